@@ -1,0 +1,32 @@
+//! Braver's sensor I/O: wire formats, streaming parsers, encoders, serial transport and MCAP
+//! flight logs.
+//!
+//! - [`ubx`], [`nmea`] and [`gps`]: u-blox GPS (UBX binary, NMEA 0183, both on one port).
+//! - [`chr6dm`]: the CH Robotics CHR-6dm AHRS.
+//! - [`airspeed`]: Eagle Tree MicroSensor V3 and MS4525DO Pitot sensors, airspeed.
+//! - [`serial`]: a non-blocking byte port trait and its serial-port implementation.
+//! - [`mcap_log`]: the flight logger (lock-free queue, writer thread) and a crash-tolerant reader.
+//!
+//! Every parser is a [`framer::Framer`]: feed any slice, take messages out; fixed buffers, no
+//! allocation, no panic, no blocking, and the same output however the stream is chunked.
+//! Decoded values are `f64` in SI units, with the unit in each field name (`_m`, `_mps`,
+//! `_rad`); GPS latitude, longitude and headings stay in degrees (`_deg`).
+//!
+//! ```
+//! use braver_io::ubx::{UbxMessage, UbxParser};
+//! let mut stream = vec![0x00, 0xB5, 0x13]; // garbage, including a stray sync byte
+//! stream.extend(UbxMessage::AckAck { class: 6, id: 1 }.to_bytes());
+//! let mut parser = UbxParser::default();
+//! let mut input = &stream[..];
+//! assert_eq!(parser.next(&mut input), Some(UbxMessage::AckAck { class: 6, id: 1 }));
+//! assert_eq!(parser.counters().discarded_bytes, 3);
+//! ```
+
+pub mod airspeed;
+pub mod chr6dm;
+pub mod framer;
+pub mod gps;
+pub mod nmea;
+pub mod ubx;
+
+pub use framer::{Counters, Framer};
