@@ -350,7 +350,13 @@ impl Chr6dmMessage {
     }
 
     fn decode(pt: u8, d: &[u8], cfg: &Chr6dmConfig) -> Result<Self, DecodeError> {
-        let fixed = |n: usize| if d.len() == n { Ok(()) } else { Err(DecodeError::BadLength) };
+        let fixed = |n: usize| {
+            if d.len() == n {
+                Ok(())
+            } else {
+                Err(DecodeError::BadLength)
+            }
+        };
         Ok(match pt {
             PT_SENSOR_DATA => {
                 if d.len() < 2 {
@@ -377,7 +383,10 @@ impl Chr6dmMessage {
                 fixed(1)?;
                 Chr6dmMessage::CommandFailed { pt: d[0] }
             }
-            PT_BAD_CHECKSUM | PT_BAD_DATA_LENGTH | PT_UNRECOGNIZED_PACKET | PT_BUFFER_OVERFLOW
+            PT_BAD_CHECKSUM
+            | PT_BAD_DATA_LENGTH
+            | PT_UNRECOGNIZED_PACKET
+            | PT_BUFFER_OVERFLOW
             | PT_SET_SILENT_MODE => {
                 fixed(0)?;
                 match pt {

@@ -26,7 +26,9 @@ pub mod airspeed;
 pub mod chr6dm;
 pub mod framer;
 pub mod gps;
+pub mod mcap_log;
 pub mod nmea;
+pub mod serial;
 pub mod ubx;
 
 pub use framer::{Counters, Framer};

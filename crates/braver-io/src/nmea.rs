@@ -555,7 +555,14 @@ fn w_time(w: &mut Buf<'_>, t: Option<u32>) -> core::fmt::Result {
     if let Some(ms) = t {
         let cs = (ms % 1000) / 10;
         let s = ms / 1000;
-        write!(w, "{:02}{:02}{:02}.{:02}", s / 3600, (s / 60) % 60, s % 60, cs)?;
+        write!(
+            w,
+            "{:02}{:02}{:02}.{:02}",
+            s / 3600,
+            (s / 60) % 60,
+            s % 60,
+            cs
+        )?;
     }
     Ok(())
 }
@@ -567,7 +574,13 @@ fn w_num(w: &mut Buf<'_>, v: Option<f64>, decimals: usize) -> core::fmt::Result 
     Ok(())
 }
 
-fn w_angle(w: &mut Buf<'_>, v: Option<f64>, deg_digits: usize, pos: char, neg: char) -> core::fmt::Result {
+fn w_angle(
+    w: &mut Buf<'_>,
+    v: Option<f64>,
+    deg_digits: usize,
+    pos: char,
+    neg: char,
+) -> core::fmt::Result {
     match v {
         Some(v) => {
             // Round to 1e-5 minute first so that 59.999996' carries into the degrees.
@@ -731,8 +744,12 @@ impl NmeaSentence {
     pub fn encode(&self, out: &mut [u8]) -> Result<usize, EncodeError> {
         self.check()?;
         let mut tmp = [0u8; MAX_FRAME];
-        let mut w = Buf { out: &mut tmp, n: 0 };
-        w.write_char('$').map_err(|_| EncodeError::TooLong(MAX_FRAME))?;
+        let mut w = Buf {
+            out: &mut tmp,
+            n: 0,
+        };
+        w.write_char('$')
+            .map_err(|_| EncodeError::TooLong(MAX_FRAME))?;
         self.write_body(&mut w)
             .map_err(|_| EncodeError::TooLong(MAX_FRAME))?;
         let x = w.out[1..w.n].iter().fold(0u8, |a, &b| a ^ b);

@@ -78,7 +78,12 @@ pub enum EncodeError {
 /// let n = braver_io::ubx::write_frame(0x06, 0x08, &[0xC8, 0, 1, 0, 1, 0], &mut out).unwrap();
 /// assert_eq!(&out[..n], &[0xB5, 0x62, 0x06, 0x08, 6, 0, 0xC8, 0, 1, 0, 1, 0, 0xDE, 0x6A]);
 /// ```
-pub fn write_frame(class: u8, id: u8, payload: &[u8], out: &mut [u8]) -> Result<usize, EncodeError> {
+pub fn write_frame(
+    class: u8,
+    id: u8,
+    payload: &[u8],
+    out: &mut [u8],
+) -> Result<usize, EncodeError> {
     if payload.len() > MAX_PAYLOAD {
         return Err(EncodeError::PayloadTooLong(payload.len()));
     }
@@ -676,7 +681,13 @@ impl UbxMessage {
 
     /// Decodes one payload of class `class`, id `id`.
     pub(crate) fn decode(class: u8, id: u8, p: &[u8]) -> Result<Self, DecodeError> {
-        let fixed = |n: usize| if p.len() == n { Ok(()) } else { Err(DecodeError::BadLength) };
+        let fixed = |n: usize| {
+            if p.len() == n {
+                Ok(())
+            } else {
+                Err(DecodeError::BadLength)
+            }
+        };
         Ok(match (class, id) {
             (CLASS_NAV, ID_NAV_PVT) => UbxMessage::NavPvt(NavPvt::decode(p)?),
             (CLASS_NAV, ID_NAV_POSLLH) => UbxMessage::NavPosllh(NavPosllh::decode(p)?),
@@ -685,11 +696,17 @@ impl UbxMessage {
             (CLASS_NAV, ID_NAV_STATUS) => UbxMessage::NavStatus(NavStatus::decode(p)?),
             (CLASS_ACK, 0x01) => {
                 fixed(2)?;
-                UbxMessage::AckAck { class: p[0], id: p[1] }
+                UbxMessage::AckAck {
+                    class: p[0],
+                    id: p[1],
+                }
             }
             (CLASS_ACK, 0x00) => {
                 fixed(2)?;
-                UbxMessage::AckNak { class: p[0], id: p[1] }
+                UbxMessage::AckNak {
+                    class: p[0],
+                    id: p[1],
+                }
             }
             (CLASS_CFG, ID_CFG_RATE) => {
                 fixed(6)?;
@@ -793,7 +810,11 @@ impl UbxMessage {
 ///
 /// With `has_pvt` false (u-blox 6: no NAV-PVT), NAV-POSLLH, NAV-VELNED, NAV-STATUS and NAV-SOL
 /// are enabled instead of NAV-PVT.
-pub fn startup_config(meas_rate_ms: u16, has_pvt: bool, out: &mut [u8]) -> Result<usize, EncodeError> {
+pub fn startup_config(
+    meas_rate_ms: u16,
+    has_pvt: bool,
+    out: &mut [u8],
+) -> Result<usize, EncodeError> {
     let mut n = UbxMessage::CfgRate(CfgRate {
         meas_rate_ms,
         nav_rate: 1,
