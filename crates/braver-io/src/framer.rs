@@ -155,6 +155,33 @@ impl<P: Protocol, const N: usize> Framer<P, N> {
         }
     }
 
+    /// Declares the end of the stream and returns the next message still in the buffer.
+    ///
+    /// The buffered partial frame can never complete, so its sync byte is discarded and the
+    /// bytes after it are scanned again (a complete frame may start inside it). Call until it
+    /// returns `None`; the buffer is then empty. Feeding more bytes afterwards starts afresh.
+    pub fn next_at_end(&mut self) -> Option<P::Message> {
+        while self.len > 0 {
+            let mut empty: &[u8] = &[];
+            if let Some(msg) = self.next(&mut empty) {
+                return Some(msg);
+            }
+            if self.len > 0 {
+                self.counters.discarded_bytes += 1;
+                self.drop_front(1);
+            }
+        }
+        None
+    }
+
+    /// Declares the end of the stream, calling `on_message` for every message still found in
+    /// the buffer (see [`Framer::next_at_end`]).
+    pub fn finish(&mut self, mut on_message: impl FnMut(P::Message)) {
+        while let Some(msg) = self.next_at_end() {
+            on_message(msg);
+        }
+    }
+
     /// Bytes held in the buffer, waiting for the rest of their frame.
     pub fn pending(&self) -> usize {
         self.len
