@@ -1,0 +1,416 @@
+//! Aerodynamic coefficients derived from the airframe's geometry (paper Section III-B, F_a and
+//! Γ_a; MODEL.md "Forces and moments").
+//!
+//! Method (all standard build-ups, e.g. Etkin & Reid ch. 3, Nelson ch. 2–3, Raymer ch. 12):
+//! - finite-wing lift slope from the aspect ratio (Helmbold's formula), for the wing, the tail
+//!   and the fin; the wing's zero-lift angle is calibrated so that the wing gives the paper's
+//!   C_L = 0.83 at a wing angle of attack of 5°;
+//! - downwash at the tail dε/dα = 2 a_w / (π AR);
+//! - pitch stability by tail-volume build-up: C_mα = a_w (h − h_ac) − η_h V_h a_h (1 − dε/dα),
+//!   C_mq = −2 η_h V_h a_h l_h / c, C_Lq = 2 η_h V_h a_h;
+//! - the fin for C_Yβ = −η_v (S_v/S) a_v, C_nβ = η_v V_v a_v, and the rate terms from the fin's
+//!   local sideslip β + 2 z_v/b · p̂ − 2 l_v/b · r̂;
+//! - dihedral C_lβ = −a_w Γ / 4 (rectangular wing) plus the fin above the C.G.;
+//! - strip theory for C_lp = −a_w / 6 (rectangular wing), C_lr = C_L / 4, C_np = −C_L / 8;
+//! - thin-airfoil flap effectiveness τ = 1 − (θ_f − sin θ_f)/π, cos θ_f = 2 c_f/c − 1, times the
+//!   file's viscous correction, for the elevator, rudder and ailerons;
+//! - drag C_D0 + C_L² / (π e AR) with Raymer's e = 1.78 (1 − 0.045 AR^0.68) − 0.64;
+//! - stall: above the stall angle a sigmoid blends the attached lift into flat-plate lift
+//!   2 sin α cos α (and flat-plate drag 2 sin² α), the usual small-UAV model (Beard & McLain).
+//!
+//! Rates are non-dimensional: p̂ = p b / 2V, q̂ = q c / 2V, r̂ = r b / 2V. The control surfaces
+//! act through forces at arms, as the paper's Γ_act; their equivalent coefficients are reported
+//! for inspection.
+
+use crate::airframe::Airframe;
+use serde::Serialize;
+use std::f64::consts::PI;
+
+/// Every derived aerodynamic quantity, by name (non-dimensional unless the name has a unit).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct AeroDerivatives {
+    /// Wing finite lift slope a_w, 1/rad.
+    pub wing_lift_slope_per_rad: f64,
+    /// Wing zero-lift angle of attack (wing axes), rad.
+    pub wing_zero_lift_alpha_rad: f64,
+    /// Horizontal-tail lift slope a_h, 1/rad.
+    pub tail_lift_slope_per_rad: f64,
+    /// Fin lift slope a_v, 1/rad.
+    pub fin_lift_slope_per_rad: f64,
+    /// Downwash gradient dε/dα.
+    pub downwash_gradient: f64,
+    /// Horizontal tail volume V_h = S_h l_h / (S c).
+    pub tail_volume: f64,
+    /// Vertical tail volume V_v = S_v l_v / (S b).
+    pub fin_volume: f64,
+    /// Oswald efficiency e.
+    pub oswald_efficiency: f64,
+    /// Static margin (h_n − h), fraction of the chord.
+    pub static_margin: f64,
+    /// Lift coefficient at α = 0 (body).
+    pub cl0: f64,
+    /// Lift-curve slope of the airplane, 1/rad.
+    pub cl_alpha: f64,
+    /// Lift due to pitch rate, per q̂.
+    pub cl_q: f64,
+    /// Lift due to elevator, 1/rad.
+    pub cl_delta_e: f64,
+    /// Body angle of attack at the stall, rad.
+    pub alpha_stall_rad: f64,
+    /// Maximum attached-flow lift coefficient.
+    pub cl_max: f64,
+    /// Zero-lift drag coefficient.
+    pub cd0: f64,
+    /// Induced-drag factor k in C_D = C_D0 + k C_L².
+    pub cd_k: f64,
+    /// Pitching moment at α = 0.
+    pub cm0: f64,
+    /// Pitch stiffness, 1/rad.
+    pub cm_alpha: f64,
+    /// Pitch damping, per q̂.
+    pub cm_q: f64,
+    /// Elevator power, 1/rad (equivalent of the force–arm model).
+    pub cm_delta_e: f64,
+    /// Side force due to sideslip, 1/rad.
+    pub cy_beta: f64,
+    /// Side force due to roll rate, per p̂.
+    pub cy_p: f64,
+    /// Side force due to yaw rate, per r̂.
+    pub cy_r: f64,
+    /// Side force due to rudder, 1/rad.
+    pub cy_delta_r: f64,
+    /// Dihedral effect, 1/rad.
+    pub cl_beta: f64,
+    /// Roll damping, per p̂.
+    pub cl_p: f64,
+    /// Fin part of roll due to yaw rate, per r̂ (the wing adds C_L / 4).
+    pub cl_r_fin: f64,
+    /// Aileron power, 1/rad (equivalent of the force–arm model).
+    pub cl_delta_a: f64,
+    /// Weathercock stability, 1/rad.
+    pub cn_beta: f64,
+    /// Fin part of yaw due to roll rate, per p̂ (the wing adds −C_L / 8).
+    pub cn_p_fin: f64,
+    /// Yaw damping, per r̂.
+    pub cn_r: f64,
+    /// Rudder power, 1/rad (equivalent of the force–arm model).
+    pub cn_delta_r: f64,
+    /// Elevator flap effectiveness τ_e.
+    pub tau_elevator: f64,
+    /// Rudder flap effectiveness τ_r.
+    pub tau_rudder: f64,
+    /// Aileron flap effectiveness τ_a.
+    pub tau_aileron: f64,
+    /// Elevator force per radian per unit dynamic pressure, N/(Pa·rad) = m²/rad.
+    pub elevator_force_m2_per_rad: f64,
+    /// Rudder force per radian per unit dynamic pressure, m²/rad.
+    pub rudder_force_m2_per_rad: f64,
+    /// One aileron's force per radian per unit dynamic pressure, m²/rad.
+    pub aileron_force_m2_per_rad: f64,
+    /// Aileron arm a (spanwise centroid of one aileron), m.
+    pub aileron_arm_m: f64,
+}
+
+/// Finite-wing lift slope from the section slope and aspect ratio (Helmbold, unswept).
+pub fn helmbold_lift_slope(section_slope_per_rad: f64, aspect_ratio: f64) -> f64 {
+    let k = section_slope_per_rad / (2.0 * PI);
+    2.0 * PI * aspect_ratio / (2.0 + (aspect_ratio * aspect_ratio / (k * k) + 4.0).sqrt())
+}
+
+/// Thin-airfoil flap effectiveness dα₀/dδ for a flap of chord ratio `e` = c_f / c.
+pub fn flap_effectiveness(chord_ratio: f64) -> f64 {
+    let e = chord_ratio.clamp(0.0, 1.0);
+    let theta_f = (2.0 * e - 1.0).acos();
+    1.0 - (theta_f - theta_f.sin()) / PI
+}
+
+impl AeroDerivatives {
+    /// Derives every coefficient from the airframe geometry.
+    pub fn from_airframe(a: &Airframe) -> Self {
+        let s = a.wing.area_m2;
+        let b = a.wing.span_m;
+        let c = a.wing.chord_m;
+        let ar = a.aspect_ratio();
+        let deg = PI / 180.0;
+
+        let a_w = helmbold_lift_slope(a.wing.section_lift_slope_per_rad, ar);
+        let alpha0_w =
+            a.wing.calibration_alpha_deg * deg - a.wing.calibration_lift_coefficient / a_w;
+        let i_w = a.wing.incidence_deg * deg;
+
+        let ht = &a.horizontal_tail;
+        let s_h = ht.chord_m * ht.span_m;
+        let ar_h = ht.span_m / ht.chord_m;
+        let a_h = helmbold_lift_slope(a.wing.section_lift_slope_per_rad, ar_h);
+        let deps = 2.0 * a_w / (PI * ar);
+        let v_h = s_h * ht.arm_m / (s * c);
+        let eta_h = ht.efficiency;
+        let i_h = ht.incidence_deg * deg;
+        let eps0 = deps * (i_w - alpha0_w);
+
+        let vt = &a.vertical_tail;
+        let s_v = vt.chord_m * vt.span_m;
+        let ar_v = vt.span_m * vt.span_m / s_v;
+        let a_v = helmbold_lift_slope(a.wing.section_lift_slope_per_rad, ar_v);
+        let v_v = s_v * vt.arm_m / (s * b);
+        let eta_v = vt.efficiency;
+
+        let visc = a.control_surfaces.viscous_correction;
+        let tau_e = flap_effectiveness(a.elevator.chord_m / ht.chord_m) * visc;
+        let tau_r = flap_effectiveness(a.rudder.chord_m / vt.chord_m) * visc;
+        let tau_a = flap_effectiveness(a.ailerons.chord_m / c) * visc;
+        let span_e = (a.elevator.span_m / ht.span_m).min(1.0);
+        let span_r = (a.rudder.span_m / vt.span_m).min(1.0);
+
+        // Lift.
+        let tail_lift = eta_h * (s_h / s) * a_h;
+        let cl_alpha = a_w + tail_lift * (1.0 - deps);
+        let cl0 = a_w * (i_w - alpha0_w) + tail_lift * (i_h - eps0);
+        let cl_q = 2.0 * eta_h * v_h * a_h;
+        let elevator_force = eta_h * s_h * a_h * tau_e * span_e;
+        let cl_delta_e = elevator_force / s;
+        let alpha_stall = a.wing.stall_alpha_deg * deg - i_w;
+
+        // Pitching moment about the C.G.
+        let h = a.mass.cg_chord_fraction;
+        let h_ac = a.wing.aerodynamic_centre_chord_fraction;
+        let cm_alpha = a_w * (h - h_ac) - eta_h * v_h * a_h * (1.0 - deps);
+        let cm0 = a.wing.pitching_moment_coefficient + a_w * (i_w - alpha0_w) * (h - h_ac)
+            - eta_h * v_h * a_h * (i_h - eps0);
+        let cm_q = -2.0 * eta_h * v_h * a_h * ht.arm_m / c;
+        let cm_delta_e = -elevator_force * ht.arm_m / (s * c);
+
+        // Lateral-directional.
+        let fin = eta_v * (s_v / s) * a_v;
+        let cy_beta = -fin;
+        let cy_p = -fin * 2.0 * vt.height_m / b;
+        let cy_r = fin * 2.0 * vt.arm_m / b;
+        let rudder_force = eta_v * s_v * a_v * tau_r * span_r;
+        let cy_delta_r = rudder_force / s;
+        let gamma = a.wing.dihedral_deg * deg;
+        let cl_beta = -a_w * gamma / 4.0 + cy_beta * vt.height_m / b;
+        let cl_p = -a_w / 6.0 + cy_p * vt.height_m / b;
+        let cl_r_fin = cy_r * vt.height_m / b;
+        let cn_beta = -cy_beta * vt.arm_m / b;
+        let cn_p_fin = -cy_p * vt.arm_m / b;
+        let cn_r = -cy_r * vt.arm_m / b - a.drag.zero_lift_coefficient / 4.0;
+        let cn_delta_r = -rudder_force * vt.arm_m / (s * b);
+
+        // Ailerons: strips of the wing between the inner and outer stations of each semi-span.
+        let half = 0.5 * b;
+        let y_in = a.ailerons.inner_span_fraction * half;
+        let y_out = a.ailerons.outer_span_fraction * half;
+        let aileron_force = c * (y_out - y_in) * a_w * tau_a;
+        let aileron_arm = 0.5 * (y_in + y_out);
+        let cl_delta_a = 2.0 * aileron_force * aileron_arm / (s * b);
+
+        // Drag.
+        let e = (1.78 * (1.0 - 0.045 * ar.powf(0.68)) - 0.64).min(a.drag.max_oswald_efficiency);
+        let cd_k = 1.0 / (PI * e * ar);
+
+        let static_margin = -cm_alpha / cl_alpha;
+
+        Self {
+            wing_lift_slope_per_rad: a_w,
+            wing_zero_lift_alpha_rad: alpha0_w,
+            tail_lift_slope_per_rad: a_h,
+            fin_lift_slope_per_rad: a_v,
+            downwash_gradient: deps,
+            tail_volume: v_h,
+            fin_volume: v_v,
+            oswald_efficiency: e,
+            static_margin,
+            cl0,
+            cl_alpha,
+            cl_q,
+            cl_delta_e,
+            alpha_stall_rad: alpha_stall,
+            cl_max: cl0 + cl_alpha * alpha_stall,
+            cd0: a.drag.zero_lift_coefficient,
+            cd_k,
+            cm0,
+            cm_alpha,
+            cm_q,
+            cm_delta_e,
+            cy_beta,
+            cy_p,
+            cy_r,
+            cy_delta_r,
+            cl_beta,
+            cl_p,
+            cl_r_fin,
+            cl_delta_a,
+            cn_beta,
+            cn_p_fin,
+            cn_r,
+            cn_delta_r,
+            tau_elevator: tau_e,
+            tau_rudder: tau_r,
+            tau_aileron: tau_a,
+            elevator_force_m2_per_rad: elevator_force,
+            rudder_force_m2_per_rad: rudder_force,
+            aileron_force_m2_per_rad: aileron_force,
+            aileron_arm_m: aileron_arm,
+        }
+    }
+}
+
+/// Non-dimensional aerodynamic coefficients at one flight condition.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Coefficients {
+    /// Lift (wind axes, up positive).
+    pub cl: f64,
+    /// Drag.
+    pub cd: f64,
+    /// Side force.
+    pub cy: f64,
+    /// Rolling moment (about body x).
+    pub c_roll: f64,
+    /// Pitching moment.
+    pub c_pitch: f64,
+    /// Yawing moment.
+    pub c_yaw: f64,
+}
+
+/// The inputs of the coefficient model.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AeroInput {
+    /// Angle of attack, rad.
+    pub alpha_rad: f64,
+    /// Sideslip, rad.
+    pub beta_rad: f64,
+    /// p b / 2V.
+    pub p_hat: f64,
+    /// q c / 2V.
+    pub q_hat: f64,
+    /// r b / 2V.
+    pub r_hat: f64,
+    /// Elevator, rad (its lift; its moment is in Γ_act).
+    pub elevator_rad: f64,
+    /// Rudder, rad (its side force; its moment is in Γ_act).
+    pub rudder_rad: f64,
+}
+
+impl AeroDerivatives {
+    /// Attached-flow weight σ ∈ (0, 1] of the stall blend at angle of attack α.
+    #[inline]
+    pub fn attached_fraction(&self, alpha_rad: f64, blend_per_rad: f64) -> f64 {
+        let a0 = self.alpha_stall_rad;
+        let e1 = (-blend_per_rad * (alpha_rad - a0)).exp();
+        let e2 = (blend_per_rad * (alpha_rad + a0)).exp();
+        // Beard & McLain's σ is the post-stall weight; this returns 1 − σ.
+        let sigma = (1.0 + e1 + e2) / ((1.0 + e1) * (1.0 + e2));
+        if sigma.is_finite() { 1.0 - sigma } else { 0.0 }
+    }
+
+    /// Coefficients at a flight condition; `blend_per_rad` is the stall sharpness.
+    #[inline]
+    pub fn coefficients(&self, x: &AeroInput, blend_per_rad: f64) -> Coefficients {
+        let (sa, ca) = x.alpha_rad.sin_cos();
+        let w = self.attached_fraction(x.alpha_rad, blend_per_rad);
+        let cl_attached = self.cl0 + self.cl_alpha * x.alpha_rad;
+        let cl_plate = 2.0 * sa * ca;
+        let cl_static = w * cl_attached + (1.0 - w) * cl_plate;
+        let cl = cl_static + self.cl_q * x.q_hat + self.cl_delta_e * x.elevator_rad;
+        let cd_attached = self.cd0 + self.cd_k * cl_attached * cl_attached;
+        let cd = w * cd_attached + (1.0 - w) * (self.cd0 + 2.0 * sa * sa);
+        let cy = self.cy_beta * x.beta_rad
+            + self.cy_p * x.p_hat
+            + self.cy_r * x.r_hat
+            + self.cy_delta_r * x.rudder_rad;
+        let c_roll = self.cl_beta * x.beta_rad
+            + self.cl_p * x.p_hat
+            + (self.cl_r_fin + cl_static / 4.0) * x.r_hat;
+        let c_pitch = self.cm0 + self.cm_alpha * x.alpha_rad + self.cm_q * x.q_hat;
+        let c_yaw = self.cn_beta * x.beta_rad
+            + (self.cn_p_fin - cl_static / 8.0) * x.p_hat
+            + self.cn_r * x.r_hat;
+        Coefficients {
+            cl,
+            cd,
+            cy,
+            c_roll,
+            c_pitch,
+            c_yaw,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stable_airplane_signs() {
+        let d = AeroDerivatives::from_airframe(&Airframe::default());
+        assert!(d.cm_alpha < 0.0, "C_mα {}", d.cm_alpha);
+        assert!(d.cl_beta < 0.0, "C_lβ {}", d.cl_beta);
+        assert!(d.cn_beta > 0.0, "C_nβ {}", d.cn_beta);
+        assert!(d.cl_p < 0.0, "C_lp {}", d.cl_p);
+        assert!(d.cm_q < 0.0, "C_mq {}", d.cm_q);
+        assert!(d.cn_r < 0.0, "C_nr {}", d.cn_r);
+        assert!(d.cy_beta < 0.0);
+        assert!(d.cm_delta_e < 0.0 && d.cl_delta_a > 0.0 && d.cn_delta_r < 0.0);
+        assert!(
+            d.static_margin > 0.05 && d.static_margin < 0.3,
+            "{}",
+            d.static_margin
+        );
+    }
+
+    #[test]
+    fn wing_is_calibrated_to_the_paper() {
+        let a = Airframe::default();
+        let d = AeroDerivatives::from_airframe(&a);
+        let cl_wing_5deg =
+            d.wing_lift_slope_per_rad * (5f64.to_radians() - d.wing_zero_lift_alpha_rad);
+        assert!((cl_wing_5deg - 0.83).abs() < 1e-12);
+        // Helmbold at AR 6 with a section slope of 5.9/rad.
+        assert!(d.wing_lift_slope_per_rad > 4.0 && d.wing_lift_slope_per_rad < 4.6);
+    }
+
+    #[test]
+    fn flap_effectiveness_limits() {
+        assert!((flap_effectiveness(1.0) - 1.0).abs() < 1e-12);
+        assert!(flap_effectiveness(0.0).abs() < 1e-12);
+        // Known thin-airfoil value: 0.55 for a 20 % flap.
+        assert!((flap_effectiveness(0.2) - 0.55).abs() < 0.005);
+    }
+
+    #[test]
+    fn lift_breaks_down_past_the_stall() {
+        let a = Airframe::default();
+        let d = AeroDerivatives::from_airframe(&a);
+        let blend = a.wing.stall_blend_per_rad;
+        let cl_at = |alpha: f64| {
+            d.coefficients(
+                &AeroInput {
+                    alpha_rad: alpha,
+                    beta_rad: 0.0,
+                    p_hat: 0.0,
+                    q_hat: 0.0,
+                    r_hat: 0.0,
+                    elevator_rad: 0.0,
+                    rudder_rad: 0.0,
+                },
+                blend,
+            )
+            .cl
+        };
+        let below = cl_at(d.alpha_stall_rad - 0.1);
+        let peak = (0..400)
+            .map(|i| cl_at(i as f64 * 0.002))
+            .fold(f64::MIN, f64::max);
+        let past = cl_at(d.alpha_stall_rad + 0.25);
+        assert!(
+            past < below,
+            "post-stall lift {past} not below pre-stall {below}"
+        );
+        assert!(peak <= d.cl_max * 1.05);
+        // Smooth: no jump between neighbouring angles.
+        for i in 0..600 {
+            let a0 = -0.6 + i as f64 * 0.002;
+            assert!((cl_at(a0 + 0.002) - cl_at(a0)).abs() < 0.05);
+        }
+    }
+}

@@ -1,0 +1,724 @@
+//! The airframe description: geometry, mass, surfaces and power plant, loaded from TOML.
+//!
+//! The Braver of the paper (Tables I–III) is embedded from `configs/braver.toml` and returned by
+//! [`Airframe::default`]. Unpublished quantities (inertia, C.G., ailerons, motor and propeller)
+//! are estimates documented in that file. Angles are degrees in the file and radians in code.
+//!
+//! Every field is required and unknown fields are rejected, so a typo cannot silently fall back
+//! to a default. Physical validity (positive mass and areas, a positive-definite inertia
+//! tensor, fractions within [0, 1]) is checked after parsing, and each error names the file,
+//! the line and the dotted field.
+
+use crate::error::AirframeError;
+use nalgebra::Matrix3;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// The Braver airframe file, embedded at compile time.
+pub const BRAVER_TOML: &str = include_str!("../../../configs/braver.toml");
+
+/// A complete airframe.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Airframe {
+    /// Human-readable name.
+    pub name: String,
+    /// Mass, inertia and C.G.
+    pub mass: Mass,
+    /// Main wing.
+    pub wing: Wing,
+    /// Parasitic and induced drag.
+    pub drag: Drag,
+    /// Horizontal stabiliser.
+    pub horizontal_tail: Tail,
+    /// Elevator on the horizontal tail.
+    pub elevator: Surface,
+    /// Fin.
+    pub vertical_tail: Fin,
+    /// Rudder on the fin.
+    pub rudder: Surface,
+    /// Ailerons on the wing.
+    pub ailerons: Ailerons,
+    /// Corrections shared by all control surfaces.
+    pub control_surfaces: ControlSurfaces,
+    /// Motor and propeller.
+    pub propulsion: Propulsion,
+    /// Air density model.
+    pub atmosphere: AtmosphereConfig,
+}
+
+/// Mass properties about the C.G. in body axes.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Mass {
+    /// Total mass, kg.
+    pub mass_kg: f64,
+    /// Moment of inertia about x, kg·m².
+    pub ixx_kgm2: f64,
+    /// Moment of inertia about y, kg·m².
+    pub iyy_kgm2: f64,
+    /// Moment of inertia about z, kg·m².
+    pub izz_kgm2: f64,
+    /// Product of inertia Ixz (the tensor holds −Ixz off the diagonal), kg·m².
+    pub ixz_kgm2: f64,
+    /// C.G. position behind the wing's leading edge, as a fraction of the chord.
+    pub cg_chord_fraction: f64,
+}
+
+/// Rectangular main wing.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Wing {
+    /// Reference area S, m².
+    pub area_m2: f64,
+    /// Span b, m.
+    pub span_m: f64,
+    /// Mean chord c, m.
+    pub chord_m: f64,
+    /// Wing-to-fuselage incidence, deg.
+    pub incidence_deg: f64,
+    /// Dihedral angle, deg.
+    pub dihedral_deg: f64,
+    /// Wing angle of attack of the calibration point, deg.
+    pub calibration_alpha_deg: f64,
+    /// Wing lift coefficient at the calibration point.
+    pub calibration_lift_coefficient: f64,
+    /// Section (2-D) lift slope, 1/rad.
+    pub section_lift_slope_per_rad: f64,
+    /// Wing angle of attack at the stall, deg.
+    pub stall_alpha_deg: f64,
+    /// Sharpness of the sigmoid blend from attached to flat-plate lift, 1/rad.
+    pub stall_blend_per_rad: f64,
+    /// Section pitching-moment coefficient about the aerodynamic centre.
+    pub pitching_moment_coefficient: f64,
+    /// Aerodynamic centre behind the leading edge, fraction of the chord.
+    pub aerodynamic_centre_chord_fraction: f64,
+}
+
+/// Drag polar parameters.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Drag {
+    /// Zero-lift drag coefficient of the whole airplane.
+    pub zero_lift_coefficient: f64,
+    /// Upper bound of the Oswald efficiency derived from the aspect ratio.
+    pub max_oswald_efficiency: f64,
+}
+
+/// Horizontal tail.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Tail {
+    /// Chord, m.
+    pub chord_m: f64,
+    /// Span, m.
+    pub span_m: f64,
+    /// Distance from the C.G. back to the tail's aerodynamic centre, m.
+    pub arm_m: f64,
+    /// Tail setting relative to the fuselage datum, deg.
+    pub incidence_deg: f64,
+    /// Dynamic-pressure ratio at the tail.
+    pub efficiency: f64,
+}
+
+/// Vertical tail.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Fin {
+    /// Chord, m.
+    pub chord_m: f64,
+    /// Span (height), m.
+    pub span_m: f64,
+    /// Distance from the C.G. back to the fin's aerodynamic centre, m.
+    pub arm_m: f64,
+    /// Height of the fin's aerodynamic centre above the C.G., m.
+    pub height_m: f64,
+    /// Dynamic-pressure ratio at the fin.
+    pub efficiency: f64,
+}
+
+/// A hinged control surface on a tail.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Surface {
+    /// Surface chord, m.
+    pub chord_m: f64,
+    /// Surface span, m.
+    pub span_m: f64,
+    /// Maximum deflection either way, deg.
+    pub travel_deg: f64,
+}
+
+/// Strip ailerons on the outer wing.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Ailerons {
+    /// Aileron chord, m.
+    pub chord_m: f64,
+    /// Inner end as a fraction of the semi-span.
+    pub inner_span_fraction: f64,
+    /// Outer end as a fraction of the semi-span.
+    pub outer_span_fraction: f64,
+    /// Maximum deflection either way, deg.
+    pub travel_deg: f64,
+}
+
+/// Corrections common to the control surfaces.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControlSurfaces {
+    /// Factor applied to thin-airfoil flap effectiveness.
+    pub viscous_correction: f64,
+}
+
+/// Motor and propeller.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Propulsion {
+    /// Propeller diameter D, m.
+    pub propeller_diameter_m: f64,
+    /// Rotor speed at full throttle, rad/s.
+    pub max_rotor_speed_radps: f64,
+    /// Thrust coefficient C_T = T / (ρ n² D⁴) at zero advance ratio.
+    pub static_thrust_coefficient: f64,
+    /// Advance ratio J = V / (n D) at which the thrust vanishes.
+    pub zero_thrust_advance_ratio: f64,
+    /// Time constant of the throttle-to-rotor-speed lag, s.
+    pub motor_time_constant_s: f64,
+    /// Rotor (propeller and motor bell) inertia about its axis, kg·m².
+    pub rotor_inertia_kgm2: f64,
+}
+
+/// Air density model.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, tag = "model", rename_all = "snake_case")]
+pub enum AtmosphereConfig {
+    /// A fixed density, kg/m³.
+    Fixed {
+        /// Density, kg/m³.
+        density_kgpm3: f64,
+    },
+    /// The ISA troposphere, with the NED origin at the given altitude above mean sea level.
+    Isa {
+        /// Altitude of the NED origin above mean sea level, m.
+        sea_level_altitude_m: f64,
+    },
+}
+
+impl Default for Airframe {
+    /// The Braver airframe of the paper.
+    fn default() -> Self {
+        Self::from_toml_str(BRAVER_TOML, Path::new("<embedded configs/braver.toml>"))
+            .expect("the embedded Braver airframe is valid (checked by a unit test)")
+    }
+}
+
+impl Airframe {
+    /// Loads and validates an airframe file.
+    pub fn from_file(path: impl AsRef<Path>) -> Result<Self, AirframeError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|source| AirframeError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::from_toml_str(&text, path)
+    }
+
+    /// Parses and validates an airframe from TOML text; `origin` names it in errors.
+    pub fn from_toml_str(text: &str, origin: &Path) -> Result<Self, AirframeError> {
+        let airframe: Airframe = toml::from_str(text).map_err(|err| {
+            let offset = err.span().map(|s| s.start).unwrap_or(0);
+            let (line, column) = line_col(text, offset);
+            let field = field_at(text, offset, err.message());
+            AirframeError::Invalid {
+                path: origin.to_path_buf(),
+                line,
+                column,
+                field,
+                message: err.message().trim().to_string(),
+            }
+        })?;
+        if let Some((field, message)) = airframe.first_violation() {
+            let (line, column) = locate_field(text, &field);
+            return Err(AirframeError::Invalid {
+                path: origin.to_path_buf(),
+                line,
+                column,
+                field,
+                message,
+            });
+        }
+        Ok(airframe)
+    }
+
+    /// The inertia tensor about the C.G. in body axes, kg·m².
+    pub fn inertia_body(&self) -> Matrix3<f64> {
+        let m = &self.mass;
+        Matrix3::new(
+            m.ixx_kgm2,
+            0.0,
+            -m.ixz_kgm2,
+            0.0,
+            m.iyy_kgm2,
+            0.0,
+            -m.ixz_kgm2,
+            0.0,
+            m.izz_kgm2,
+        )
+    }
+
+    /// Aspect ratio b²/S of the wing.
+    pub fn aspect_ratio(&self) -> f64 {
+        self.wing.span_m * self.wing.span_m / self.wing.area_m2
+    }
+
+    /// The first physically invalid field, as (dotted path, message).
+    fn first_violation(&self) -> Option<(String, String)> {
+        let mut checks: Vec<(&str, f64, Rule)> = vec![
+            ("mass.mass_kg", self.mass.mass_kg, Rule::Positive),
+            ("mass.ixx_kgm2", self.mass.ixx_kgm2, Rule::Positive),
+            ("mass.iyy_kgm2", self.mass.iyy_kgm2, Rule::Positive),
+            ("mass.izz_kgm2", self.mass.izz_kgm2, Rule::Positive),
+            ("mass.ixz_kgm2", self.mass.ixz_kgm2, Rule::Finite),
+            (
+                "mass.cg_chord_fraction",
+                self.mass.cg_chord_fraction,
+                Rule::Finite,
+            ),
+            ("wing.area_m2", self.wing.area_m2, Rule::Positive),
+            ("wing.span_m", self.wing.span_m, Rule::Positive),
+            ("wing.chord_m", self.wing.chord_m, Rule::Positive),
+            ("wing.incidence_deg", self.wing.incidence_deg, Rule::Finite),
+            ("wing.dihedral_deg", self.wing.dihedral_deg, Rule::Finite),
+            (
+                "wing.calibration_alpha_deg",
+                self.wing.calibration_alpha_deg,
+                Rule::Finite,
+            ),
+            (
+                "wing.calibration_lift_coefficient",
+                self.wing.calibration_lift_coefficient,
+                Rule::Finite,
+            ),
+            (
+                "wing.section_lift_slope_per_rad",
+                self.wing.section_lift_slope_per_rad,
+                Rule::Positive,
+            ),
+            (
+                "wing.stall_alpha_deg",
+                self.wing.stall_alpha_deg,
+                Rule::Positive,
+            ),
+            (
+                "wing.stall_blend_per_rad",
+                self.wing.stall_blend_per_rad,
+                Rule::Positive,
+            ),
+            (
+                "wing.pitching_moment_coefficient",
+                self.wing.pitching_moment_coefficient,
+                Rule::Finite,
+            ),
+            (
+                "wing.aerodynamic_centre_chord_fraction",
+                self.wing.aerodynamic_centre_chord_fraction,
+                Rule::Fraction,
+            ),
+            (
+                "drag.zero_lift_coefficient",
+                self.drag.zero_lift_coefficient,
+                Rule::NonNegative,
+            ),
+            (
+                "drag.max_oswald_efficiency",
+                self.drag.max_oswald_efficiency,
+                Rule::PositiveFraction,
+            ),
+            (
+                "horizontal_tail.chord_m",
+                self.horizontal_tail.chord_m,
+                Rule::Positive,
+            ),
+            (
+                "horizontal_tail.span_m",
+                self.horizontal_tail.span_m,
+                Rule::Positive,
+            ),
+            (
+                "horizontal_tail.arm_m",
+                self.horizontal_tail.arm_m,
+                Rule::Positive,
+            ),
+            (
+                "horizontal_tail.incidence_deg",
+                self.horizontal_tail.incidence_deg,
+                Rule::Finite,
+            ),
+            (
+                "horizontal_tail.efficiency",
+                self.horizontal_tail.efficiency,
+                Rule::PositiveFraction,
+            ),
+            ("elevator.chord_m", self.elevator.chord_m, Rule::Positive),
+            ("elevator.span_m", self.elevator.span_m, Rule::Positive),
+            (
+                "elevator.travel_deg",
+                self.elevator.travel_deg,
+                Rule::Positive,
+            ),
+            (
+                "vertical_tail.chord_m",
+                self.vertical_tail.chord_m,
+                Rule::Positive,
+            ),
+            (
+                "vertical_tail.span_m",
+                self.vertical_tail.span_m,
+                Rule::Positive,
+            ),
+            (
+                "vertical_tail.arm_m",
+                self.vertical_tail.arm_m,
+                Rule::Positive,
+            ),
+            (
+                "vertical_tail.height_m",
+                self.vertical_tail.height_m,
+                Rule::Finite,
+            ),
+            (
+                "vertical_tail.efficiency",
+                self.vertical_tail.efficiency,
+                Rule::PositiveFraction,
+            ),
+            ("rudder.chord_m", self.rudder.chord_m, Rule::Positive),
+            ("rudder.span_m", self.rudder.span_m, Rule::Positive),
+            ("rudder.travel_deg", self.rudder.travel_deg, Rule::Positive),
+            ("ailerons.chord_m", self.ailerons.chord_m, Rule::Positive),
+            (
+                "ailerons.inner_span_fraction",
+                self.ailerons.inner_span_fraction,
+                Rule::Fraction,
+            ),
+            (
+                "ailerons.outer_span_fraction",
+                self.ailerons.outer_span_fraction,
+                Rule::Fraction,
+            ),
+            (
+                "ailerons.travel_deg",
+                self.ailerons.travel_deg,
+                Rule::Positive,
+            ),
+            (
+                "control_surfaces.viscous_correction",
+                self.control_surfaces.viscous_correction,
+                Rule::PositiveFraction,
+            ),
+            (
+                "propulsion.propeller_diameter_m",
+                self.propulsion.propeller_diameter_m,
+                Rule::Positive,
+            ),
+            (
+                "propulsion.max_rotor_speed_radps",
+                self.propulsion.max_rotor_speed_radps,
+                Rule::Positive,
+            ),
+            (
+                "propulsion.static_thrust_coefficient",
+                self.propulsion.static_thrust_coefficient,
+                Rule::Positive,
+            ),
+            (
+                "propulsion.zero_thrust_advance_ratio",
+                self.propulsion.zero_thrust_advance_ratio,
+                Rule::Positive,
+            ),
+            (
+                "propulsion.motor_time_constant_s",
+                self.propulsion.motor_time_constant_s,
+                Rule::Positive,
+            ),
+            (
+                "propulsion.rotor_inertia_kgm2",
+                self.propulsion.rotor_inertia_kgm2,
+                Rule::NonNegative,
+            ),
+        ];
+        match &self.atmosphere {
+            AtmosphereConfig::Fixed { density_kgpm3 } => {
+                checks.push(("atmosphere.density_kgpm3", *density_kgpm3, Rule::Positive))
+            }
+            AtmosphereConfig::Isa {
+                sea_level_altitude_m,
+            } => checks.push((
+                "atmosphere.sea_level_altitude_m",
+                *sea_level_altitude_m,
+                Rule::Finite,
+            )),
+        }
+        for (field, value, rule) in checks {
+            if let Some(message) = rule.violation(value) {
+                return Some((field.to_string(), message));
+            }
+        }
+        // Cross-field checks.
+        if self.ailerons.inner_span_fraction >= self.ailerons.outer_span_fraction {
+            return Some((
+                "ailerons.inner_span_fraction".into(),
+                "must be smaller than outer_span_fraction".into(),
+            ));
+        }
+        if self.ailerons.chord_m > self.wing.chord_m {
+            return Some((
+                "ailerons.chord_m".into(),
+                "longer than the wing chord".into(),
+            ));
+        }
+        if self.elevator.chord_m > self.horizontal_tail.chord_m {
+            return Some((
+                "elevator.chord_m".into(),
+                "longer than the tail chord".into(),
+            ));
+        }
+        if self.rudder.chord_m > self.vertical_tail.chord_m {
+            return Some(("rudder.chord_m".into(), "longer than the fin chord".into()));
+        }
+        let inertia = self.inertia_body();
+        let eig = inertia.symmetric_eigenvalues();
+        let min = eig.min();
+        if min <= 0.0 {
+            return Some((
+                "mass.ixz_kgm2".into(),
+                format!(
+                    "inertia tensor is not positive definite (smallest eigenvalue {min:.3e} kg m^2)"
+                ),
+            ));
+        }
+        // A rigid body's principal moments obey the triangle inequality.
+        let (a, b, c) = (eig[0], eig[1], eig[2]);
+        if a > b + c || b > a + c || c > a + b {
+            return Some((
+                "mass.izz_kgm2".into(),
+                "principal moments violate the triangle inequality (no rigid body has them)".into(),
+            ));
+        }
+        None
+    }
+}
+
+#[derive(Clone, Copy)]
+enum Rule {
+    Finite,
+    Positive,
+    NonNegative,
+    Fraction,
+    PositiveFraction,
+}
+
+impl Rule {
+    fn violation(self, v: f64) -> Option<String> {
+        if !v.is_finite() {
+            return Some(format!("must be finite, got {v}"));
+        }
+        match self {
+            Rule::Finite => None,
+            Rule::Positive if v <= 0.0 => Some(format!("must be positive, got {v}")),
+            Rule::NonNegative if v < 0.0 => Some(format!("must not be negative, got {v}")),
+            Rule::Fraction if !(0.0..=1.0).contains(&v) => {
+                Some(format!("must be within [0, 1], got {v}"))
+            }
+            Rule::PositiveFraction if !(v > 0.0 && v <= 1.0) => {
+                Some(format!("must be within (0, 1], got {v}"))
+            }
+            _ => None,
+        }
+    }
+}
+
+/// 1-based line and column of a byte offset.
+fn line_col(text: &str, offset: usize) -> (usize, usize) {
+    let offset = offset.min(text.len());
+    let before = &text.as_bytes()[..offset];
+    let line = before.iter().filter(|&&b| b == b'\n').count() + 1;
+    let line_start = before
+        .iter()
+        .rposition(|&b| b == b'\n')
+        .map_or(0, |i| i + 1);
+    (line, offset - line_start + 1)
+}
+
+/// The dotted field at a byte offset: the last `[table]` header above it and the key on its
+/// line, or the field named in a "missing field" message.
+fn field_at(text: &str, offset: usize, message: &str) -> String {
+    let offset = offset.min(text.len());
+    let mut table = String::new();
+    let mut key = String::new();
+    let mut pos = 0;
+    for line in text.split_inclusive('\n') {
+        let trimmed = line.trim();
+        if pos > offset {
+            break;
+        }
+        if trimmed.starts_with('[') {
+            table = trimmed
+                .trim_matches(|c| c == '[' || c == ']')
+                .trim()
+                .to_string();
+            key.clear();
+        } else if let Some((k, _)) = trimmed.split_once('=') {
+            key = k.trim().to_string();
+        }
+        if pos + line.len() > offset {
+            break;
+        }
+        pos += line.len();
+    }
+    if let Some(missing) = message
+        .split('`')
+        .nth(1)
+        .filter(|_| message.contains("missing field"))
+    {
+        key = missing.to_string();
+    }
+    match (table.is_empty(), key.is_empty()) {
+        (true, _) => key,
+        (false, true) => table,
+        (false, false) => format!("{table}.{key}"),
+    }
+}
+
+/// 1-based line and column of the value of a dotted field `table.key` in the text, or (1, 1).
+fn locate_field(text: &str, field: &str) -> (usize, usize) {
+    let (table, key) = field.rsplit_once('.').unwrap_or(("", field));
+    let mut current = String::new();
+    for (i, line) in text.lines().enumerate() {
+        let trimmed = line.trim_start();
+        if trimmed.starts_with('[') {
+            current = trimmed
+                .split(']')
+                .next()
+                .unwrap_or("")
+                .trim_matches('[')
+                .trim()
+                .to_string();
+            continue;
+        }
+        if current == table
+            && let Some((k, _)) = trimmed.split_once('=')
+            && k.trim() == key
+        {
+            let column = line.find('=').map_or(1, |c| {
+                c + 2 + line[c + 1..].len() - line[c + 1..].trim_start().len()
+            });
+            return (i + 1, column);
+        }
+    }
+    (1, 1)
+}
+
+/// Origin name used for airframes parsed from a string in tests and bindings.
+pub fn string_origin() -> PathBuf {
+    PathBuf::from("<string>")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(text: &str) -> Result<Airframe, AirframeError> {
+        Airframe::from_toml_str(text, Path::new("test.toml"))
+    }
+
+    fn invalid(text: &str) -> (usize, String, String) {
+        match parse(text) {
+            Err(AirframeError::Invalid {
+                line,
+                field,
+                message,
+                path,
+                ..
+            }) => {
+                assert_eq!(path, Path::new("test.toml"));
+                (line, field, message)
+            }
+            other => panic!("expected an Invalid error, got {other:?}"),
+        }
+    }
+
+    fn line_of(text: &str, needle: &str) -> usize {
+        text.lines().position(|l| l.contains(needle)).unwrap() + 1
+    }
+
+    #[test]
+    fn embedded_braver_parses_with_table_values() {
+        let a = Airframe::default();
+        assert_eq!(a.mass.mass_kg, 0.70);
+        assert_eq!(a.wing.area_m2, 0.29);
+        assert_eq!(a.wing.span_m, 1.32);
+        assert!((a.aspect_ratio() - 6.0).abs() < 0.01);
+        assert_eq!(a.horizontal_tail.arm_m, 0.66);
+        assert_eq!(
+            a.atmosphere,
+            AtmosphereConfig::Fixed {
+                density_kgpm3: 1.1549
+            }
+        );
+    }
+
+    #[test]
+    fn unknown_field_is_named_with_its_line() {
+        let text = BRAVER_TOML.replace("mass_kg = 0.70", "mass_kg = 0.70\nmas_kg = 0.7");
+        let (line, field, message) = invalid(&text);
+        assert_eq!(line, line_of(&text, "mas_kg = 0.7"));
+        assert_eq!(field, "mass.mas_kg");
+        assert!(message.contains("unknown field"), "{message}");
+    }
+
+    #[test]
+    fn negative_mass_is_named_with_its_line() {
+        let text = BRAVER_TOML.replace("mass_kg = 0.70", "mass_kg = -0.70");
+        let (line, field, message) = invalid(&text);
+        assert_eq!(line, line_of(&text, "mass_kg = -0.70"));
+        assert_eq!(field, "mass.mass_kg");
+        assert!(message.contains("positive"), "{message}");
+    }
+
+    #[test]
+    fn zero_wing_area_is_named_with_its_line() {
+        let text = BRAVER_TOML.replace("area_m2 = 0.29 ", "area_m2 = 0.0 ");
+        let (line, field, _) = invalid(&text);
+        assert_eq!(line, line_of(&text, "area_m2 = 0.0"));
+        assert_eq!(field, "wing.area_m2");
+    }
+
+    #[test]
+    fn inertia_not_positive_definite_is_rejected() {
+        let text = BRAVER_TOML.replace("ixz_kgm2 = 0.001", "ixz_kgm2 = 0.05");
+        let (line, field, message) = invalid(&text);
+        assert_eq!(field, "mass.ixz_kgm2");
+        assert_eq!(line, line_of(&text, "ixz_kgm2 = 0.05"));
+        assert!(message.contains("positive definite"), "{message}");
+    }
+
+    #[test]
+    fn wrong_type_and_missing_field_name_the_field() {
+        let text = BRAVER_TOML.replace("span_m = 1.32", "span_m = \"wide\"");
+        let (line, field, _) = invalid(&text);
+        assert_eq!(field, "wing.span_m");
+        assert_eq!(line, line_of(&text, "span_m = \"wide\""));
+
+        let text = BRAVER_TOML.replace("chord_m = 0.22 ", "# no chord ");
+        let (_, field, message) = invalid(&text);
+        assert!(field.ends_with("chord_m"), "{field}");
+        assert!(message.contains("missing field"), "{message}");
+    }
+
+    #[test]
+    fn missing_file_is_an_io_error_naming_it() {
+        let err = Airframe::from_file("/nonexistent/plane.toml").unwrap_err();
+        assert!(err.to_string().contains("/nonexistent/plane.toml"));
+    }
+}

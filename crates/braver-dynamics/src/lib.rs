@@ -1,0 +1,33 @@
+//! 6-DOF flight dynamics of the Braver mini airplane (Guerrero, Martinez, Garcia and Martinez,
+//! "Mini Airplane: Design, Aerodynamic Modeling and Stability", CCE 2014).
+//!
+//! - [`frames`]: R(η), B(α, β), X(η), M(η), C(η, η̇) — eqs. (2)–(8);
+//! - [`airframe`]: the airframe file, the Braver embedded as [`Airframe::default`];
+//! - [`aero`]: coefficients derived from the geometry; [`propulsion`]: motor and propeller;
+//! - [`model`]: forces, moments and both forms of the equations of motion — eqs. (4), (9);
+//! - [`rk4`]: the integrator; [`trim`]: steady flight; [`modes`]: linearisation and modes;
+//! - [`atmosphere`]: air density.
+//!
+//! ```
+//! use braver_dynamics::{Aircraft, trim::{trim, TrimRequest}};
+//! let aircraft = Aircraft::default();
+//! let t = trim(&aircraft, &TrimRequest::level(7.0)).unwrap();
+//! assert!(t.alpha_rad.to_degrees() > 1.0 && t.alpha_rad.to_degrees() < 8.0);
+//! ```
+
+pub mod aero;
+pub mod airframe;
+pub mod atmosphere;
+pub mod error;
+pub mod frames;
+pub mod model;
+pub mod modes;
+pub mod propulsion;
+pub mod rk4;
+pub mod state;
+pub mod trim;
+
+pub use airframe::Airframe;
+pub use error::{AirframeError, DynamicsError, TrimError};
+pub use model::{Aircraft, Environment, Loads};
+pub use state::{Controls, State};

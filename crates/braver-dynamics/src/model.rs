@@ -1,0 +1,511 @@
+//! Forces, moments and the equations of motion of the airplane (paper eqs. (4)–(9)).
+//!
+//! [`Aircraft::loads`] evaluates the paper's force F = F_p + F_a, with F_a = Bᵀ(−D, Y, −L), and
+//! moment Γ = Γ_act + Γ_rot + Γ_gyro + Γ_a. Two forms of the equations of motion use them:
+//! - [`Aircraft::derivative`]: the non-singular Newton–Euler form on a quaternion state, which
+//!   the simulator integrates: ṗ = R ν, ν̇ = F/m + Rᵀ g e_z − Ω × ν, q̇ = ½ q ⊗ Ω,
+//!   I Ω̇ = Γ − Ω × I Ω;
+//! - [`Aircraft::euler_lagrange_accelerations`]: the paper's form, m ξ̈ = R F + m g e_z (4) and
+//!   M(η) η̈ + C(η, η̇) η̇ = τ_η with τ_η = X(η)ᵀ Γ (9), the paper-faithful reference.
+//!
+//! Wind enters only through the relative air velocity ν_r = ν − Rᵀ w. Surface deflections are
+//! clamped to their travel and the throttle to [0, 1], as the hardware would.
+
+use crate::aero::{AeroDerivatives, AeroInput};
+use crate::airframe::Airframe;
+use crate::atmosphere::{Atmosphere, G0_MPS2};
+use crate::error::DynamicsError;
+use crate::frames::{self, AirData, Euler};
+use crate::propulsion;
+use crate::rk4::rk4_step;
+use crate::state::{Controls, State};
+use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
+
+/// The air the airplane flies through at one instant.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Environment {
+    /// Wind (mean plus turbulence) in NED, m/s.
+    pub wind_ned_mps: Vector3<f64>,
+}
+
+/// Forces and moments on the airplane, body axes, and the flight condition they came from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Loads {
+    /// Aerodynamic plus propulsive force (no gravity), N.
+    pub force_body_n: Vector3<f64>,
+    /// Total moment about the C.G., N·m.
+    pub moment_body_nm: Vector3<f64>,
+    /// Γ_act: moments of the control-surface forces, N·m.
+    pub moment_surfaces_nm: Vector3<f64>,
+    /// Γ_a: aerodynamic moments of the airframe, N·m.
+    pub moment_aero_nm: Vector3<f64>,
+    /// Γ_rot + Γ_gyro: rotor reaction and gyroscopic moments, N·m.
+    pub moment_rotor_nm: Vector3<f64>,
+    /// Air data of the relative wind.
+    pub air: AirData,
+    /// Dynamic pressure q̄ = ½ ρ V², Pa.
+    pub dynamic_pressure_pa: f64,
+    /// Air density, kg/m³.
+    pub density_kgpm3: f64,
+    /// Propeller thrust T_c, N.
+    pub thrust_n: f64,
+    /// Rotor acceleration ω̇_r, rad/s².
+    pub rotor_accel_radps2: f64,
+}
+
+/// The airplane: its airframe, the derivatives derived from it, and cached mass properties.
+#[derive(Debug, Clone)]
+pub struct Aircraft {
+    airframe: Airframe,
+    aero: AeroDerivatives,
+    atmosphere: Atmosphere,
+    inertia: Matrix3<f64>,
+    inertia_inv: Matrix3<f64>,
+    travel_rad: Vector3<f64>,
+}
+
+impl Default for Aircraft {
+    /// The Braver of the paper.
+    fn default() -> Self {
+        Self::new(Airframe::default())
+    }
+}
+
+impl Aircraft {
+    /// Builds the model of a (validated) airframe.
+    pub fn new(airframe: Airframe) -> Self {
+        let aero = AeroDerivatives::from_airframe(&airframe);
+        let inertia = airframe.inertia_body();
+        // A validated airframe has a positive-definite inertia tensor.
+        let inertia_inv = inertia.try_inverse().unwrap_or_else(Matrix3::identity);
+        let travel_rad = Vector3::new(
+            airframe.ailerons.travel_deg,
+            airframe.elevator.travel_deg,
+            airframe.rudder.travel_deg,
+        )
+        .map(f64::to_radians);
+        Self {
+            atmosphere: Atmosphere::from_config(&airframe.atmosphere),
+            airframe,
+            aero,
+            inertia,
+            inertia_inv,
+            travel_rad,
+        }
+    }
+
+    /// The airframe description.
+    pub fn airframe(&self) -> &Airframe {
+        &self.airframe
+    }
+
+    /// The derived aerodynamic coefficients.
+    pub fn aero(&self) -> &AeroDerivatives {
+        &self.aero
+    }
+
+    /// The density model.
+    pub fn atmosphere(&self) -> &Atmosphere {
+        &self.atmosphere
+    }
+
+    /// Mass, kg.
+    pub fn mass_kg(&self) -> f64 {
+        self.airframe.mass.mass_kg
+    }
+
+    /// Inertia tensor about the C.G., body axes, kg·m².
+    pub fn inertia_body(&self) -> &Matrix3<f64> {
+        &self.inertia
+    }
+
+    /// Travel of (aileron, elevator, rudder), rad.
+    pub fn surface_travel_rad(&self) -> Vector3<f64> {
+        self.travel_rad
+    }
+
+    /// Body moment per radian of (aileron, elevator, rudder) at dynamic pressure `q̄`, N·m/rad:
+    /// roll per δa, pitch per δe, yaw per δr (the diagonal of Γ_act's Jacobian).
+    pub fn surface_moment_per_rad(&self, dynamic_pressure_pa: f64) -> Vector3<f64> {
+        let a = &self.aero;
+        Vector3::new(
+            2.0 * a.aileron_arm_m * a.aileron_force_m2_per_rad,
+            -self.airframe.horizontal_tail.arm_m * a.elevator_force_m2_per_rad,
+            -self.airframe.vertical_tail.arm_m * a.rudder_force_m2_per_rad,
+        ) * dynamic_pressure_pa
+    }
+
+    /// Forces and moments at a state, for given commands and air.
+    pub fn loads(&self, state: &State, controls: &Controls, env: &Environment) -> Loads {
+        let af = &self.airframe;
+        let r = UnitQuaternion::new_normalize(state.q_body_to_ned);
+        let v_rel = state.vel_body_mps - r.inverse_transform_vector(&env.wind_ned_mps);
+        let air = AirData::from_relative_velocity(&v_rel);
+        let v = air.airspeed_mps;
+        let rho = self.atmosphere.density_kgpm3(state.pos_ned_m.z);
+        let qbar = 0.5 * rho * v * v;
+
+        let da = controls
+            .aileron_rad
+            .clamp(-self.travel_rad.x, self.travel_rad.x);
+        let de = controls
+            .elevator_rad
+            .clamp(-self.travel_rad.y, self.travel_rad.y);
+        let dr = controls
+            .rudder_rad
+            .clamp(-self.travel_rad.z, self.travel_rad.z);
+
+        let (b, c, s) = (af.wing.span_m, af.wing.chord_m, af.wing.area_m2);
+        let inv_2v = if v > 1e-6 { 0.5 / v } else { 0.0 };
+        let om = state.omega_body_radps;
+        let coeffs = self.aero.coefficients(
+            &AeroInput {
+                alpha_rad: air.alpha_rad,
+                beta_rad: air.beta_rad,
+                p_hat: om.x * b * inv_2v,
+                q_hat: om.y * c * inv_2v,
+                r_hat: om.z * b * inv_2v,
+                elevator_rad: de,
+                rudder_rad: dr,
+            },
+            af.wing.stall_blend_per_rad,
+        );
+        let qs = qbar * s;
+        let force_wind = Vector3::new(-coeffs.cd, coeffs.cy, -coeffs.cl) * qs;
+        let force_aero = frames::body_to_wind(air.alpha_rad, air.beta_rad).transpose() * force_wind;
+
+        let prop = &af.propulsion;
+        let thrust = propulsion::thrust_n(prop, state.rotor_speed_radps, v_rel.x.max(0.0), rho);
+        let rotor_accel =
+            propulsion::rotor_acceleration(prop, controls.throttle, state.rotor_speed_radps);
+
+        let moment_aero =
+            Vector3::new(b * coeffs.c_roll, c * coeffs.c_pitch, b * coeffs.c_yaw) * qs;
+        let per_rad = self.surface_moment_per_rad(qbar);
+        let moment_surfaces = Vector3::new(per_rad.x * da, per_rad.y * de, per_rad.z * dr);
+        let ir = prop.rotor_inertia_kgm2;
+        let wr = state.rotor_speed_radps;
+        let moment_rotor = Vector3::new(ir * rotor_accel, om.z * ir * wr, -om.y * ir * wr);
+
+        Loads {
+            force_body_n: force_aero + Vector3::new(thrust, 0.0, 0.0),
+            moment_body_nm: moment_surfaces + moment_aero + moment_rotor,
+            moment_surfaces_nm: moment_surfaces,
+            moment_aero_nm: moment_aero,
+            moment_rotor_nm: moment_rotor,
+            air,
+            dynamic_pressure_pa: qbar,
+            density_kgpm3: rho,
+            thrust_n: thrust,
+            rotor_accel_radps2: rotor_accel,
+        }
+    }
+
+    /// The time derivative of the state (Newton–Euler form on the quaternion state).
+    pub fn derivative(&self, state: &State, controls: &Controls, env: &Environment) -> State {
+        let loads = self.loads(state, controls, env);
+        let mut dot = rigid_body_derivative(
+            self.mass_kg(),
+            &self.inertia,
+            &self.inertia_inv,
+            state,
+            &loads.force_body_n,
+            &loads.moment_body_nm,
+        );
+        dot.rotor_speed_radps = loads.rotor_accel_radps2;
+        dot
+    }
+
+    /// The paper's Euler–Lagrange accelerations (ξ̈ in NED, η̈) at a state given in generalised
+    /// coordinates: position ξ, NED velocity ξ̇, Euler angles η, Euler rates η̇, rotor speed.
+    #[allow(clippy::too_many_arguments)]
+    pub fn euler_lagrange_accelerations(
+        &self,
+        xi_ned_m: &Vector3<f64>,
+        xi_dot_ned_mps: &Vector3<f64>,
+        eta: &Euler,
+        eta_dot: &Euler,
+        rotor_speed_radps: f64,
+        controls: &Controls,
+        env: &Environment,
+    ) -> (Vector3<f64>, Euler) {
+        let r = frames::r_body_to_ned(eta);
+        let x = frames::euler_rates_to_body(eta);
+        let state = State::from_euler(
+            *xi_ned_m,
+            r.transpose() * xi_dot_ned_mps,
+            eta,
+            x * eta_dot,
+            rotor_speed_radps,
+        );
+        let loads = self.loads(&state, controls, env);
+        let m = self.mass_kg();
+        // (4): m ξ̈ = R (F_p + F_a) + m g e_z.
+        let xi_ddot = (r * loads.force_body_n) / m + Vector3::new(0.0, 0.0, G0_MPS2);
+        // (9): M η̈ + C η̇ = Xᵀ Γ.
+        let mass_matrix = frames::euler_inertia(&self.inertia, eta);
+        let tau = x.transpose() * loads.moment_body_nm
+            - frames::coriolis(&self.inertia, eta, eta_dot) * eta_dot;
+        let eta_ddot = mass_matrix
+            .lu()
+            .solve(&tau)
+            .unwrap_or_else(|| Vector3::repeat(f64::NAN));
+        (xi_ddot, eta_ddot)
+    }
+
+    /// One RK4 step of `dt` seconds from time `t_s`, with commands and air held over the step.
+    ///
+    /// The quaternion is re-normalised after the step. A non-finite input or result stops with
+    /// [`DynamicsError::Diverged`] carrying the last finite state.
+    pub fn step(
+        &self,
+        t_s: f64,
+        state: &State,
+        controls: &Controls,
+        env: &Environment,
+        dt_s: f64,
+    ) -> Result<State, DynamicsError> {
+        let diverged = |what| DynamicsError::Diverged {
+            time_s: t_s,
+            what,
+            last_good: Box::new(*state),
+        };
+        if !state.is_finite() {
+            return Err(diverged("non-finite state"));
+        }
+        if !controls.is_finite() {
+            return Err(diverged("non-finite controls"));
+        }
+        if !env.wind_ned_mps.iter().all(|w| w.is_finite()) {
+            return Err(diverged("non-finite wind"));
+        }
+        let next = rk4_step(
+            |_t, x: &State| self.derivative(x, controls, env),
+            t_s,
+            state,
+            dt_s,
+        )
+        .normalized();
+        if !next.is_finite() {
+            return Err(diverged("the step produced a non-finite state"));
+        }
+        Ok(next)
+    }
+}
+
+/// Newton–Euler rigid-body derivative for a body force (no gravity) and moment; gravity is
+/// added here. The rotor-speed component of the result is zero.
+pub fn rigid_body_derivative(
+    mass_kg: f64,
+    inertia: &Matrix3<f64>,
+    inertia_inv: &Matrix3<f64>,
+    state: &State,
+    force_body_n: &Vector3<f64>,
+    moment_body_nm: &Vector3<f64>,
+) -> State {
+    let q = state.q_body_to_ned;
+    let r = UnitQuaternion::new_normalize(q);
+    let nu = state.vel_body_mps;
+    let om = state.omega_body_radps;
+    let gravity_body = r.inverse_transform_vector(&Vector3::new(0.0, 0.0, G0_MPS2));
+    let q_dot = q * Quaternion::from_imag(om) * 0.5;
+    State {
+        pos_ned_m: r * nu,
+        vel_body_mps: force_body_n / mass_kg + gravity_body - om.cross(&nu),
+        q_body_to_ned: q_dot,
+        omega_body_radps: inertia_inv * (moment_body_nm - om.cross(&(inertia * om))),
+        rotor_speed_radps: 0.0,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::frames::euler_rates_to_body_dot;
+
+    /// A small deterministic generator (xorshift) so the tests need no RNG crate.
+    struct Rng(u64);
+    impl Rng {
+        fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+            self.0 ^= self.0 << 13;
+            self.0 ^= self.0 >> 7;
+            self.0 ^= self.0 << 17;
+            lo + (hi - lo) * ((self.0 >> 11) as f64 / (1u64 << 53) as f64)
+        }
+        fn vec(&mut self, lo: f64, hi: f64) -> Vector3<f64> {
+            Vector3::new(
+                self.uniform(lo, hi),
+                self.uniform(lo, hi),
+                self.uniform(lo, hi),
+            )
+        }
+    }
+
+    #[test]
+    fn euler_lagrange_and_newton_euler_agree() {
+        let ac = Aircraft::default();
+        let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
+        for _ in 0..200 {
+            let eta = Vector3::new(
+                rng.uniform(-3.0, 3.0),
+                rng.uniform(-1.4, 1.4),
+                rng.uniform(-3.0, 3.0),
+            );
+            let eta_dot = rng.vec(-2.0, 2.0);
+            let xi = rng.vec(-100.0, 100.0);
+            let r = frames::r_body_to_ned(&eta);
+            let nu = Vector3::new(
+                rng.uniform(4.0, 20.0),
+                rng.uniform(-2.0, 2.0),
+                rng.uniform(-2.0, 3.0),
+            );
+            let xi_dot = r * nu;
+            let rotor = rng.uniform(0.0, 900.0);
+            let controls = Controls {
+                aileron_rad: rng.uniform(-0.3, 0.3),
+                elevator_rad: rng.uniform(-0.3, 0.3),
+                rudder_rad: rng.uniform(-0.3, 0.3),
+                throttle: rng.uniform(0.0, 1.0),
+            };
+            let env = Environment {
+                wind_ned_mps: rng.vec(-3.0, 3.0),
+            };
+            let (xi_ddot, eta_ddot) = ac
+                .euler_lagrange_accelerations(&xi, &xi_dot, &eta, &eta_dot, rotor, &controls, &env);
+
+            let x = frames::euler_rates_to_body(&eta);
+            let state = State::from_euler(xi, nu, &eta, x * eta_dot, rotor);
+            let dot = ac.derivative(&state, &controls, &env);
+            let omega = state.omega_body_radps;
+            let xi_ddot_ne = r * (dot.vel_body_mps + omega.cross(&nu));
+            let eta_ddot_ne = x
+                .lu()
+                .solve(&(dot.omega_body_radps - euler_rates_to_body_dot(&eta, &eta_dot) * eta_dot))
+                .unwrap();
+            let scale = 1.0 + xi_ddot.norm();
+            assert!(
+                (xi_ddot - xi_ddot_ne).norm() < 1e-9 * scale,
+                "{xi_ddot} vs {xi_ddot_ne}"
+            );
+            let scale = 1.0 + eta_ddot.norm();
+            assert!(
+                (eta_ddot - eta_ddot_ne).norm() < 1e-9 * scale,
+                "{eta_ddot} vs {eta_ddot_ne}"
+            );
+        }
+    }
+
+    fn torque_free(
+        inertia: Matrix3<f64>,
+        omega0: Vector3<f64>,
+        seconds: f64,
+        dt: f64,
+    ) -> Vec<State> {
+        let inv = inertia.try_inverse().unwrap();
+        let mut s = State::from_euler(
+            Vector3::zeros(),
+            Vector3::zeros(),
+            &Vector3::zeros(),
+            omega0,
+            0.0,
+        );
+        let mut out = vec![s];
+        let steps = (seconds / dt).round() as usize;
+        for i in 0..steps {
+            s = rk4_step(
+                |_t, x: &State| {
+                    let mut d = rigid_body_derivative(
+                        1.0,
+                        &inertia,
+                        &inv,
+                        x,
+                        &Vector3::zeros(),
+                        &Vector3::zeros(),
+                    );
+                    // No gravity either: a free body.
+                    d.vel_body_mps = -x.omega_body_radps.cross(&x.vel_body_mps);
+                    d
+                },
+                i as f64 * dt,
+                &s,
+                dt,
+            )
+            .normalized();
+            out.push(s);
+        }
+        out
+    }
+
+    #[test]
+    fn torque_free_body_conserves_energy_and_momentum() {
+        let inertia = Matrix3::from_diagonal(&Vector3::new(0.025, 0.032, 0.055));
+        let omega0 = Vector3::new(1.0, 2.0, -1.5);
+        let states = torque_free(inertia, omega0, 10.0, 1e-3);
+        let energy = |s: &State| 0.5 * s.omega_body_radps.dot(&(inertia * s.omega_body_radps));
+        // |h| is frame-independent; h in NED is conserved as a vector too.
+        let h_ned = |s: &State| s.attitude() * (inertia * s.omega_body_radps);
+        let (e0, h0) = (energy(&states[0]), h_ned(&states[0]));
+        for s in &states {
+            assert!(((energy(s) - e0) / e0).abs() < 1e-8);
+            assert!(((h_ned(s).norm() - h0.norm()) / h0.norm()).abs() < 1e-8);
+            assert!((h_ned(s) - h0).norm() / h0.norm() < 1e-7);
+        }
+    }
+
+    #[test]
+    fn rotation_about_the_intermediate_axis_flips() {
+        // Dzhanibekov: spin about the intermediate axis (y) with a tiny perturbation.
+        let inertia = Matrix3::from_diagonal(&Vector3::new(0.025, 0.032, 0.055));
+        let states = torque_free(inertia, Vector3::new(1e-3, 5.0, 1e-3), 20.0, 1e-3);
+        let q0 = states[0].omega_body_radps.y;
+        let min_q = states
+            .iter()
+            .map(|s| s.omega_body_radps.y)
+            .fold(f64::MAX, f64::min);
+        assert!(
+            min_q < -0.9 * q0,
+            "the spin about y never reversed (min {min_q})"
+        );
+        // Spin about the major axis (z) stays put.
+        let states = torque_free(inertia, Vector3::new(1e-3, 1e-3, 5.0), 20.0, 1e-3);
+        assert!(states.iter().all(|s| s.omega_body_radps.z > 4.9));
+    }
+
+    #[test]
+    fn non_finite_state_is_an_error() {
+        let ac = Aircraft::default();
+        let mut s = State::from_euler(
+            Vector3::zeros(),
+            Vector3::new(10.0, 0.0, 0.0),
+            &Vector3::zeros(),
+            Vector3::zeros(),
+            500.0,
+        );
+        let env = Environment::default();
+        s.omega_body_radps.x = f64::NAN;
+        let err = ac
+            .step(1.5, &s, &Controls::default(), &env, 1e-3)
+            .unwrap_err();
+        let DynamicsError::Diverged { time_s, .. } = err;
+        assert_eq!(time_s, 1.5);
+        let good = State::from_euler(
+            Vector3::zeros(),
+            Vector3::new(10.0, 0.0, 0.0),
+            &Vector3::zeros(),
+            Vector3::zeros(),
+            500.0,
+        );
+        let bad_controls = Controls {
+            throttle: f64::INFINITY,
+            ..Controls::default()
+        };
+        assert!(ac.step(0.0, &good, &bad_controls, &env, 1e-3).is_err());
+        // A state that overflows in one step is caught and the last good state kept.
+        let mut huge = good;
+        huge.vel_body_mps.x = 1e300;
+        match ac.step(0.0, &huge, &Controls::default(), &env, 1e-3) {
+            Err(DynamicsError::Diverged { last_good, .. }) => assert_eq!(*last_good, huge),
+            Ok(s) => panic!("overflow not detected: {s:?}"),
+        }
+    }
+}

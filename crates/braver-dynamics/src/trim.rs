@@ -1,0 +1,340 @@
+//! Steady straight flight: level or climbing at a given airspeed (wings level, no sideslip).
+//!
+//! Unknowns: angle of attack α, elevator δe and thrust T; the pitch is θ = α + γ for a flight
+//! path angle γ. They are found by Newton's method (Jacobian by central differences) on the
+//! body-axis force balance u̇ = ẇ = 0 and the pitch balance q̇ = 0 of the full model; the thrust
+//! is then turned into a rotor speed and throttle through the propeller model. A trim that would
+//! need the wing past its stall, more than full throttle, less than idle or more elevator than
+//! its travel is a [`TrimError`], not a number.
+
+use crate::atmosphere::G0_MPS2;
+use crate::error::TrimError;
+use crate::model::{Aircraft, Environment};
+use crate::propulsion;
+use crate::state::{Controls, State};
+use nalgebra::{Matrix3, Vector3};
+use serde::Serialize;
+
+/// What to trim for.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrimRequest {
+    /// True airspeed, m/s.
+    pub airspeed_mps: f64,
+    /// Flight-path angle γ, rad (positive climbs).
+    pub flight_path_rad: f64,
+    /// Altitude above the NED origin, m (matters with the ISA atmosphere).
+    pub altitude_m: f64,
+}
+
+impl TrimRequest {
+    /// Level flight at an airspeed, at the NED origin's altitude.
+    pub fn level(airspeed_mps: f64) -> Self {
+        Self {
+            airspeed_mps,
+            flight_path_rad: 0.0,
+            altitude_m: 0.0,
+        }
+    }
+}
+
+/// A trimmed flight condition.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Trim {
+    /// True airspeed, m/s.
+    pub airspeed_mps: f64,
+    /// Flight-path angle, rad.
+    pub flight_path_rad: f64,
+    /// Angle of attack, rad.
+    pub alpha_rad: f64,
+    /// Pitch attitude θ = α + γ, rad.
+    pub theta_rad: f64,
+    /// Elevator, rad.
+    pub elevator_rad: f64,
+    /// Throttle in [0, 1].
+    pub throttle: f64,
+    /// Thrust, N.
+    pub thrust_n: f64,
+    /// Rotor speed, rad/s.
+    pub rotor_speed_radps: f64,
+    /// Airplane lift coefficient.
+    pub lift_coefficient: f64,
+    /// Dynamic pressure, Pa.
+    pub dynamic_pressure_pa: f64,
+    /// Largest remaining acceleration residual after convergence (m/s² or rad/s²).
+    pub residual: f64,
+    /// The trimmed state (at the requested altitude, heading north).
+    #[serde(skip)]
+    pub state: State,
+    /// The trimmed commands.
+    #[serde(skip)]
+    pub controls: Controls,
+}
+
+/// Trims the aircraft for steady straight flight in still air.
+pub fn trim(aircraft: &Aircraft, request: &TrimRequest) -> Result<Trim, TrimError> {
+    let v = request.airspeed_mps;
+    let gamma = request.flight_path_rad;
+    if !(v.is_finite() && v > 0.0) {
+        return Err(TrimError::InvalidRequest(format!(
+            "airspeed must be positive, got {v} m/s"
+        )));
+    }
+    if !(gamma.is_finite() && gamma.abs() < 1.2) {
+        return Err(TrimError::InvalidRequest(format!(
+            "flight-path angle must be within ±69 deg, got {:.1} deg",
+            gamma.to_degrees()
+        )));
+    }
+    let af = aircraft.airframe();
+    let d = aircraft.aero();
+    let m = aircraft.mass_kg();
+    let weight = m * G0_MPS2;
+    let rho = aircraft.atmosphere().density_kgpm3(-request.altitude_m);
+    let qbar = 0.5 * rho * v * v;
+    let qs = qbar * af.wing.area_m2;
+
+    let required_cl = weight * gamma.cos() / qs;
+    if required_cl > d.cl_max {
+        let stall_speed = (2.0 * weight * gamma.cos() / (rho * af.wing.area_m2 * d.cl_max)).sqrt();
+        return Err(TrimError::BelowStallSpeed {
+            airspeed_mps: v,
+            stall_speed_mps: stall_speed,
+            required_cl,
+            max_cl: d.cl_max,
+        });
+    }
+
+    let env = Environment::default();
+    let prop = &af.propulsion;
+    let build = |z: &Vector3<f64>| -> Option<(State, Controls)> {
+        let (alpha, elevator, thrust) = (z[0], z[1], z[2]);
+        let rotor = propulsion::rotor_speed_for_thrust(prop, thrust, v * alpha.cos(), rho)?;
+        let state = State::from_euler(
+            Vector3::new(0.0, 0.0, -request.altitude_m),
+            Vector3::new(v * alpha.cos(), 0.0, v * alpha.sin()),
+            &Vector3::new(0.0, alpha + gamma, 0.0),
+            Vector3::zeros(),
+            rotor,
+        );
+        let controls = Controls {
+            aileron_rad: 0.0,
+            elevator_rad: elevator,
+            rudder_rad: 0.0,
+            throttle: rotor / prop.max_rotor_speed_radps,
+        };
+        Some((state, controls))
+    };
+    // The residual is evaluated with the elevator unclamped, so that Newton can report a trim
+    // beyond the travel instead of stalling on the clamp.
+    let unclamped = unclamped_copy(aircraft);
+    let residual = |z: &Vector3<f64>| -> Option<Vector3<f64>> {
+        let (state, controls) = build(z)?;
+        let dot = unclamped.derivative(&state, &controls, &env);
+        Some(Vector3::new(
+            dot.vel_body_mps.x,
+            dot.vel_body_mps.z,
+            dot.omega_body_radps.y,
+        ))
+    };
+
+    let alpha0 = (required_cl - d.cl0) / d.cl_alpha;
+    let elevator0 = -(d.cm0 + d.cm_alpha * alpha0) / d.cm_delta_e;
+    let drag0 = qs * (d.cd0 + d.cd_k * required_cl * required_cl);
+    let mut z = Vector3::new(alpha0, elevator0, drag0 + weight * gamma.sin());
+    let below_idle = |thrust: f64| TrimError::BelowIdle {
+        airspeed_mps: v,
+        required_thrust_n: thrust,
+    };
+
+    let mut r = residual(&z).ok_or_else(|| below_idle(z[2]))?;
+    for _ in 0..60 {
+        if r.amax() < 1e-12 {
+            break;
+        }
+        let steps = Vector3::new(1e-7, 1e-7, 1e-7 * (1.0 + z[2].abs()));
+        let mut jac = Matrix3::zeros();
+        for j in 0..3 {
+            let mut zp = z;
+            let mut zm = z;
+            zp[j] += steps[j];
+            zm[j] -= steps[j];
+            let (rp, rm) = match (residual(&zp), residual(&zm)) {
+                (Some(rp), Some(rm)) => (rp, rm),
+                _ => return Err(below_idle(z[2])),
+            };
+            jac.set_column(j, &((rp - rm) / (2.0 * steps[j])));
+        }
+        let Some(dz) = jac.lu().solve(&(-r)) else {
+            return Err(TrimError::NoConvergence {
+                airspeed_mps: v,
+                residual: r.norm(),
+            });
+        };
+        // Damped step: halve until the residual decreases.
+        let mut lambda = 1.0;
+        loop {
+            let candidate = z + dz * lambda;
+            if let Some(rc) = residual(&candidate)
+                && (rc.norm() < r.norm() || lambda < 1e-3)
+            {
+                z = candidate;
+                r = rc;
+                break;
+            }
+            lambda *= 0.5;
+            if lambda < 1e-4 {
+                return Err(TrimError::NoConvergence {
+                    airspeed_mps: v,
+                    residual: r.norm(),
+                });
+            }
+        }
+    }
+    if r.amax() > 1e-9 {
+        return Err(TrimError::NoConvergence {
+            airspeed_mps: v,
+            residual: r.norm(),
+        });
+    }
+
+    let (alpha, elevator, thrust) = (z[0], z[1], z[2]);
+    if alpha > d.alpha_stall_rad {
+        let stall_speed = (2.0 * weight * gamma.cos() / (rho * af.wing.area_m2 * d.cl_max)).sqrt();
+        return Err(TrimError::BelowStallSpeed {
+            airspeed_mps: v,
+            stall_speed_mps: stall_speed,
+            required_cl,
+            max_cl: d.cl_max,
+        });
+    }
+    let travel = aircraft.surface_travel_rad().y;
+    if elevator.abs() > travel {
+        return Err(TrimError::ElevatorSaturated {
+            airspeed_mps: v,
+            elevator_deg: elevator.to_degrees(),
+            travel_deg: travel.to_degrees(),
+        });
+    }
+    let (state, controls) = build(&z).ok_or_else(|| below_idle(thrust))?;
+    if controls.throttle > 1.0 {
+        return Err(TrimError::BeyondFullThrottle {
+            airspeed_mps: v,
+            required_thrust_n: thrust,
+            max_thrust_n: propulsion::thrust_n(
+                prop,
+                prop.max_rotor_speed_radps,
+                v * alpha.cos(),
+                rho,
+            ),
+        });
+    }
+    if controls.throttle < 0.0 || thrust < 0.0 {
+        return Err(below_idle(thrust));
+    }
+    let loads = aircraft.loads(&state, &controls, &env);
+    Ok(Trim {
+        airspeed_mps: v,
+        flight_path_rad: gamma,
+        alpha_rad: alpha,
+        theta_rad: alpha + gamma,
+        elevator_rad: elevator,
+        throttle: controls.throttle,
+        thrust_n: thrust,
+        rotor_speed_radps: state.rotor_speed_radps,
+        lift_coefficient: d.cl0 + d.cl_alpha * alpha + d.cl_delta_e * elevator,
+        dynamic_pressure_pa: loads.dynamic_pressure_pa,
+        residual: r.amax(),
+        state,
+        controls,
+    })
+}
+
+/// A copy of the aircraft whose elevator travel does not clamp (for the trim search only).
+fn unclamped_copy(aircraft: &Aircraft) -> Aircraft {
+    let mut airframe = aircraft.airframe().clone();
+    airframe.elevator.travel_deg = 1e6;
+    Aircraft::new(airframe)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Airframe;
+
+    #[test]
+    fn trims_at_seven_metres_per_second_near_the_paper() {
+        let ac = Aircraft::default();
+        let t = trim(&ac, &TrimRequest::level(7.0)).unwrap();
+        // The paper: lift equals weight at a (wing) angle of attack of 5 deg at 7 m/s.
+        let wing_alpha = t.alpha_rad.to_degrees() + ac.airframe().wing.incidence_deg;
+        assert!((wing_alpha - 5.0).abs() < 3.0, "wing alpha {wing_alpha}");
+        assert!((t.alpha_rad.to_degrees() - 5.0).abs() < 4.0);
+        assert!(t.throttle > 0.0 && t.throttle < 1.0);
+        assert!(
+            t.elevator_rad.abs() < 10f64.to_radians(),
+            "elevator {}",
+            t.elevator_rad.to_degrees()
+        );
+    }
+
+    #[test]
+    fn forces_and_moments_vanish_at_trim() {
+        let ac = Aircraft::default();
+        for (v, gamma) in [(7.0, 0.0), (10.0, 0.0), (12.0, 0.05), (9.0, -0.05)] {
+            let t = trim(
+                &ac,
+                &TrimRequest {
+                    airspeed_mps: v,
+                    flight_path_rad: gamma,
+                    altitude_m: 0.0,
+                },
+            )
+            .unwrap();
+            let d = ac.derivative(&t.state, &t.controls, &Environment::default());
+            assert!(d.vel_body_mps.amax() < 1e-9, "{v}: {}", d.vel_body_mps);
+            assert!(
+                d.omega_body_radps.amax() < 1e-9,
+                "{v}: {}",
+                d.omega_body_radps
+            );
+            assert!(d.rotor_speed_radps.abs() < 1e-9);
+            // Flying along the requested path.
+            let vel = t.state.vel_ned_mps();
+            assert!(((-vel.z).atan2(vel.x) - gamma).abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn trim_errors_are_explicit() {
+        let ac = Aircraft::default();
+        assert!(matches!(
+            trim(&ac, &TrimRequest::level(3.0)),
+            Err(TrimError::BelowStallSpeed { .. })
+        ));
+        assert!(matches!(
+            trim(&ac, &TrimRequest::level(-1.0)),
+            Err(TrimError::InvalidRequest(_))
+        ));
+        assert!(matches!(
+            trim(&ac, &TrimRequest::level(f64::NAN)),
+            Err(TrimError::InvalidRequest(_))
+        ));
+        let steep = TrimRequest {
+            airspeed_mps: 12.0,
+            flight_path_rad: 0.9,
+            altitude_m: 0.0,
+        };
+        assert!(
+            matches!(trim(&ac, &steep), Err(TrimError::BeyondFullThrottle { .. })),
+            "{:?}",
+            trim(&ac, &steep)
+        );
+        // A weak motor cannot hold a fast level flight.
+        let mut weak = Airframe::default();
+        weak.propulsion.max_rotor_speed_radps = 300.0;
+        assert!(matches!(
+            trim(&Aircraft::new(weak), &TrimRequest::level(12.0)),
+            Err(TrimError::BeyondFullThrottle { .. })
+        ));
+    }
+}

@@ -1,0 +1,110 @@
+//! Bindings of braver-dynamics: the airframe, its derivatives, trim, linearisation and modes.
+
+use braver_dynamics::modes::{flight_modes, linearize};
+use braver_dynamics::trim::{TrimRequest, trim};
+use braver_dynamics::{Aircraft as CoreAircraft, Airframe};
+use numpy::{PyArray2, ToPyArray};
+use pyo3::exceptions::{PyIOError, PyValueError};
+use pyo3::prelude::*;
+
+fn json_to_py<'py>(py: Python<'py>, value: &impl serde::Serialize) -> PyResult<Bound<'py, PyAny>> {
+    let text = serde_json::to_string(value).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    py.import("json")?.call_method1("loads", (text,))
+}
+
+/// The airplane model: an airframe file (default: the embedded Braver) and its derived model.
+#[pyclass(name = "Aircraft", module = "braver", frozen)]
+pub struct PyAircraft {
+    inner: CoreAircraft,
+}
+
+#[pymethods]
+impl PyAircraft {
+    /// Aircraft(path=None): load an airframe TOML file, or the embedded Braver.
+    #[new]
+    #[pyo3(signature = (path=None))]
+    fn new(path: Option<std::path::PathBuf>) -> PyResult<Self> {
+        let airframe = match path {
+            Some(p) => Airframe::from_file(&p).map_err(|e| match e {
+                braver_dynamics::AirframeError::Io { .. } => PyIOError::new_err(e.to_string()),
+                _ => PyValueError::new_err(e.to_string()),
+            })?,
+            None => Airframe::default(),
+        };
+        Ok(Self {
+            inner: CoreAircraft::new(airframe),
+        })
+    }
+
+    /// The airframe description as a dict (SI units; angles in degrees as in the file).
+    fn airframe<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        json_to_py(py, self.inner.airframe())
+    }
+
+    /// Every aerodynamic derivative derived from the geometry, by name.
+    fn derivatives<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        json_to_py(py, self.inner.aero())
+    }
+
+    /// Body moment per radian of (aileron, elevator, rudder) at a dynamic pressure, N·m/rad.
+    fn surface_moment_per_rad(&self, dynamic_pressure_pa: f64) -> (f64, f64, f64) {
+        let v = self.inner.surface_moment_per_rad(dynamic_pressure_pa);
+        (v.x, v.y, v.z)
+    }
+
+    /// Trim for steady straight flight; returns a dict (radians, SI).
+    #[pyo3(signature = (airspeed_mps, flight_path_rad=0.0))]
+    fn trim<'py>(
+        &self,
+        py: Python<'py>,
+        airspeed_mps: f64,
+        flight_path_rad: f64,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let request = TrimRequest {
+            airspeed_mps,
+            flight_path_rad,
+            altitude_m: 0.0,
+        };
+        let t = trim(&self.inner, &request).map_err(|e| PyValueError::new_err(e.to_string()))?;
+        json_to_py(py, &t)
+    }
+
+    /// Flight modes about a level trim at an airspeed; returns a dict.
+    fn modes<'py>(&self, py: Python<'py>, airspeed_mps: f64) -> PyResult<Bound<'py, PyAny>> {
+        let t = trim(&self.inner, &TrimRequest::level(airspeed_mps))
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        json_to_py(py, &flight_modes(&self.inner, &t))
+    }
+
+    /// (A, B) of the linearisation about a level trim, in the error state of
+    /// `braver_dynamics::modes` (see `STATE_NAMES`, `INPUT_NAMES`).
+    #[allow(clippy::type_complexity)]
+    fn linearize<'py>(
+        &self,
+        py: Python<'py>,
+        airspeed_mps: f64,
+    ) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>)> {
+        let t = trim(&self.inner, &TrimRequest::level(airspeed_mps))
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let lin = linearize(&self.inner, &t.state, &t.controls);
+        let a = nalgebra::DMatrix::from_iterator(13, 13, lin.a.iter().copied());
+        let b = nalgebra::DMatrix::from_iterator(13, 4, lin.b.iter().copied());
+        Ok((to_numpy(py, &a), to_numpy(py, &b)))
+    }
+}
+
+fn to_numpy<'py>(py: Python<'py>, m: &nalgebra::DMatrix<f64>) -> Bound<'py, PyArray2<f64>> {
+    // nalgebra is column-major; numpy's default is row-major: transpose through the shape.
+    let row_major: Vec<f64> = m.transpose().iter().copied().collect();
+    numpy::ndarray::Array2::from_shape_vec((m.nrows(), m.ncols()), row_major)
+        .expect("the shape matches the element count")
+        .to_pyarray(py)
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyAircraft>()?;
+    m.add("STATE_NAMES", braver_dynamics::modes::STATE_NAMES.to_vec())?;
+    m.add("INPUT_NAMES", braver_dynamics::modes::INPUT_NAMES.to_vec())?;
+    m.add("BRAVER_TOML", braver_dynamics::airframe::BRAVER_TOML)?;
+    Ok(())
+}

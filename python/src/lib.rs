@@ -1,0 +1,15 @@
+//! The `braver._braver` extension module: thin PyO3 bindings over the core crates.
+//!
+//! Each submodule converts Python/numpy types to the core's types, calls the core and converts
+//! back; no flight logic lives here. The pure-Python package `braver` re-exports these and adds
+//! plotting.
+
+use pyo3::prelude::*;
+
+mod dynamics;
+
+#[pymodule]
+fn _braver(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    dynamics::register(m)?;
+    Ok(())
+}

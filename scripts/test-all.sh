@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# Every check a change must pass: format, lints, Rust tests, benches compile, Python tests.
+# Needs only cargo and python3 (>= 3.9) with venv; Python packages come from PyPI.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+echo "== cargo fmt"
+cargo fmt --all -- --check
+echo "== cargo clippy"
+cargo clippy --workspace --all-targets -- -D warnings
+echo "== cargo test"
+cargo test --workspace
+echo "== cargo bench --no-run"
+cargo bench --workspace --no-run
+
+echo "== python: build the module into a fresh virtual environment and run pytest"
+venv="target/test-venv"
+rm -rf "$venv"
+python3 -m venv "$venv"
+"$venv/bin/python" -m pip install --quiet --upgrade pip
+"$venv/bin/python" -m pip install --quiet "./python[test]"
+(cd python/tests && ../../"$venv"/bin/python -m pytest -q .)

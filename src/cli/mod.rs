@@ -1,0 +1,6 @@
+//! One module per subcommand of the `braver` binary.
+
+pub mod airframe;
+pub mod common;
+pub mod modes;
+pub mod trim;

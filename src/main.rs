@@ -1,0 +1,52 @@
+//! The `braver` command line: simulation (the default job), analysis and the onboard loop.
+//!
+//! Each subcommand lives in its own file under `src/cli/`; this file only parses the command
+//! line and dispatches. Errors are reported on stderr with their cause chain and a non-zero
+//! exit code, never as a panic.
+
+mod cli;
+
+use clap::{Parser, Subcommand};
+
+#[derive(Parser)]
+#[command(
+    name = "braver",
+    version,
+    about = "Flight-control core for the Braver mini airplane"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Trim the airframe for steady level or climbing flight at a given airspeed.
+    Trim(cli::trim::Args),
+    /// Linearise about a trim and print the flight modes.
+    Modes(cli::modes::Args),
+    /// Print the airframe and every aerodynamic derivative derived from its geometry.
+    Airframe(cli::airframe::Args),
+}
+
+fn main() -> std::process::ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Some(Command::Trim(args)) => cli::trim::run(&args),
+        Some(Command::Modes(args)) => cli::modes::run(&args),
+        Some(Command::Airframe(args)) => cli::airframe::run(&args),
+        None => cli::trim::run(&cli::trim::Args {
+            airspeed: 7.0,
+            climb_deg: 0.0,
+            json: false,
+            airframe: Default::default(),
+        }),
+    };
+    match result {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(err) => {
+            eprintln!("error: {err:#}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
