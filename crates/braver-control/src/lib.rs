@@ -11,9 +11,13 @@
 //!   allocation to the surfaces, the range (thrust) compensator (eqs. (17)–(18)), and the
 //!   outer loops (altitude, heading, airspeed).
 
+pub mod butterworth;
+pub mod discretize;
 pub mod error;
 pub mod margins;
 pub mod poly;
+pub mod range;
+pub mod sos;
 pub mod tf;
 pub mod timeresp;
 

@@ -199,6 +199,26 @@ pub fn roots(p: &[f64]) -> Result<Vec<C64>> {
     Ok(out)
 }
 
+/// Eigenvalues of a real square matrix (real Schur decomposition).
+pub fn eigenvalues(m: &DMatrix<f64>) -> Result<Vec<C64>> {
+    if m.nrows() == 0 {
+        return Ok(Vec::new());
+    }
+    if m.iter().any(|v| !v.is_finite()) {
+        return Err(ControlError::NonFinite {
+            what: "matrix entries",
+        });
+    }
+    let s = Schur::try_new(m.clone(), f64::EPSILON, 10_000).ok_or(ControlError::NoConvergence)?;
+    Ok(s.complex_eigenvalues().iter().copied().collect())
+}
+
+/// The characteristic polynomial `det(zI − M)` of a square matrix, from its eigenvalues (as
+/// `numpy.poly`).
+pub fn charpoly(m: &DMatrix<f64>) -> Result<Vec<f64>> {
+    Ok(from_roots(&eigenvalues(m)?))
+}
+
 /// If `p` has only even powers (`p(x) = q(x²)`), returns `q`.
 fn even_part(p: &[f64]) -> Option<Vec<f64>> {
     let n = degree(p);
