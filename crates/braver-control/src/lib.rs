@@ -11,10 +11,12 @@
 //!   allocation to the surfaces, the range (thrust) compensator (eqs. (17)–(18)), and the
 //!   outer loops (altitude, heading, airspeed).
 
+pub mod attitude;
 pub mod butterworth;
 pub mod discretize;
 pub mod error;
 pub mod margins;
+pub mod outer;
 pub mod poly;
 pub mod range;
 pub mod sos;
