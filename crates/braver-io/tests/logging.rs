@@ -1,0 +1,244 @@
+//! The MCAP logger: every record and schema written, drops counted, and a file cut at a random
+//! byte read up to its last complete chunk.
+
+use std::time::Duration;
+
+use braver_io::Counters;
+use braver_io::mcap_log::{
+    self, ActuatorCommands, Attitude, ControllerOutput, CounterRecord, GpsFix, LogConfig,
+    LogRecord, Logger, LoopTiming, RawBytes, SensorId, VehicleState,
+};
+use proptest::prelude::*;
+use proptest::test_runner::{Config, RngSeed};
+
+fn records(n: u64) -> Vec<LogRecord> {
+    let mut out = Vec::new();
+    for i in 0..n {
+        let t = 1_000_000_000 + i * 10_000_000;
+        let f = i as f64;
+        out.push(match i % 8 {
+            0 => LogRecord::Gps(GpsFix {
+                t_ns: t,
+                lat_deg: 47.0 + f * 1e-6,
+                lon_deg: 8.5,
+                height_m: 500.0 + f,
+                h_acc_m: 2.0,
+                v_acc_m: 3.0,
+                fix_type: 3,
+            }),
+            1 => LogRecord::Attitude(Attitude::from_euler(t, [f, 2.0, -100.0], 0.1, 0.05, 1.0)),
+            2 => LogRecord::State(VehicleState {
+                t_ns: t,
+                position_ned_m: [f, 0.0, -100.0],
+                velocity_ned_mps: [18.0, 0.5, 0.0],
+                euler_rad: [0.1, 0.05, 1.0],
+                body_rates_rps: [0.0, 0.01, 0.0],
+                airspeed_mps: 18.2,
+            }),
+            3 => LogRecord::Controller(ControllerOutput {
+                t_ns: t,
+                mode: 2,
+                roll_cmd_rad: 0.2,
+                pitch_cmd_rad: 0.05,
+                heading_cmd_rad: 1.1,
+                airspeed_cmd_mps: 18.0,
+                altitude_cmd_m: 100.0,
+            }),
+            4 => LogRecord::Actuators(ActuatorCommands {
+                t_ns: t,
+                aileron_rad: 0.01,
+                elevator_rad: -0.02,
+                rudder_rad: 0.0,
+                throttle: 0.6,
+            }),
+            5 => LogRecord::Timing(LoopTiming {
+                t_ns: t,
+                cycle: i,
+                period_ns: 10_000_000,
+                compute_ns: 120_000,
+                overrun: false,
+            }),
+            6 => LogRecord::Counters(CounterRecord::new(
+                t,
+                SensorId::Gps,
+                &Counters {
+                    messages: i,
+                    checksum_errors: 1,
+                    ..Counters::default()
+                },
+            )),
+            _ => LogRecord::Raw(RawBytes::new(
+                t,
+                SensorId::Ahrs,
+                &[b's', b'n', b'p', i as u8, 0, 0xFF],
+            )),
+        });
+    }
+    out
+}
+
+fn write_log(
+    path: &std::path::Path,
+    recs: &[LogRecord],
+    interval_ms: u64,
+    pause_every: usize,
+) -> mcap_log::LogStats {
+    let config = LogConfig {
+        queue_capacity: 4096,
+        chunk_interval: Duration::from_millis(interval_ms),
+        compress: true,
+    };
+    let mut logger = Logger::create(path, config).unwrap();
+    for (i, r) in recs.iter().enumerate() {
+        assert!(logger.log(*r));
+        if pause_every > 0 && i % pause_every == pause_every - 1 {
+            // Let the writer close chunks on its timer, as in flight.
+            std::thread::sleep(Duration::from_millis(interval_ms + 5));
+        }
+    }
+    logger.finish().unwrap()
+}
+
+#[test]
+fn every_record_and_schema_is_read_back() {
+    let dir = std::env::temp_dir().join(format!("braver-io-log-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("all.mcap");
+    let recs = records(80);
+    let stats = write_log(&path, &recs, 20, 0);
+    assert_eq!(stats.written, 80);
+    assert_eq!(stats.dropped, 0);
+    let log = mcap_log::read_log_file(&path).unwrap();
+    assert!(log.complete, "{:?}", log.stopped_by);
+    assert_eq!(log.messages.len(), recs.len());
+    for (m, r) in log.messages.iter().zip(&recs) {
+        assert_eq!(m.topic, r.topic());
+        assert_eq!(m.log_time_ns, r.t_ns());
+        let v: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
+        assert_eq!(v, r.to_json());
+    }
+    let schemas: std::collections::BTreeSet<&str> =
+        log.messages.iter().map(|m| m.schema.as_str()).collect();
+    for name in [
+        "foxglove.LocationFix",
+        "foxglove.PoseInFrame",
+        "braver.VehicleState",
+        "braver.ControllerOutput",
+        "braver.ActuatorCommands",
+        "braver.LoopTiming",
+        "braver.ErrorCounters",
+        "braver.RawBytes",
+    ] {
+        assert!(schemas.contains(name), "{name} missing");
+    }
+    // The raw bytes come back bit for bit.
+    let raw = log
+        .messages
+        .iter()
+        .find(|m| m.topic == "/raw/ahrs")
+        .unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&raw.data).unwrap();
+    assert_eq!(
+        mcap_log::base64_decode(v["data"].as_str().unwrap()).unwrap(),
+        vec![b's', b'n', b'p', 7, 0, 0xFF]
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn full_queue_counts_drops_without_waiting() {
+    let dir = std::env::temp_dir().join(format!("braver-io-drop-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let config = LogConfig {
+        queue_capacity: 4,
+        chunk_interval: Duration::from_millis(100),
+        compress: false,
+    };
+    let mut logger = Logger::create(dir.join("drop.mcap"), config).unwrap();
+    let rec = records(1)[0];
+    let start = std::time::Instant::now();
+    let mut accepted = 0u64;
+    for _ in 0..10_000 {
+        accepted += logger.log(rec) as u64;
+    }
+    assert!(
+        start.elapsed() < Duration::from_millis(500),
+        "log() must not wait"
+    );
+    let dropped = logger.dropped();
+    assert_eq!(accepted + dropped, 10_000);
+    assert!(dropped > 0);
+    let stats = logger.finish().unwrap();
+    assert_eq!(stats.written, accepted);
+    assert_eq!(stats.dropped, dropped);
+    let log = mcap_log::read_log_file(dir.join("drop.mcap")).unwrap();
+    assert_eq!(log.messages.len() as u64, accepted);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn bad_config_and_bad_file_are_errors() {
+    let err = Logger::with_writer(
+        std::io::Cursor::new(Vec::new()),
+        LogConfig {
+            chunk_interval: Duration::from_secs(2),
+            ..LogConfig::default()
+        },
+    )
+    .unwrap_err();
+    assert!(err.to_string().contains("chunk_interval"));
+    assert!(mcap_log::read_log(b"not an mcap file").is_err());
+    assert!(mcap_log::read_log(&[]).is_err());
+}
+
+#[test]
+fn base64_round_trip() {
+    for n in 0..20 {
+        let v: Vec<u8> = (0..n).map(|i| (i * 37 + 11) as u8).collect();
+        assert_eq!(mcap_log::base64_decode(&mcap_log::base64(&v)).unwrap(), v);
+    }
+    assert_eq!(mcap_log::base64(b"snp"), "c25w");
+    assert_eq!(mcap_log::base64(b"sn"), "c24=");
+}
+
+/// Number of messages in the chunks that end at or before `cut`, from the full file's index.
+fn messages_in_complete_chunks(full: &[u8], cut: usize) -> usize {
+    let summary = mcap::Summary::read(full).unwrap().unwrap();
+    summary
+        .chunk_indexes
+        .iter()
+        .filter(|c| (c.chunk_start_offset + c.chunk_length) as usize <= cut)
+        .map(|c| summary.stream_chunk(full, c).unwrap().count())
+        .sum()
+}
+
+proptest! {
+    #![proptest_config(Config { cases: 64, rng_seed: RngSeed::Fixed(42), failure_persistence: None, ..Config::default() })]
+
+    #[test]
+    fn truncated_log_reads_to_last_complete_chunk(cut_frac in 0.0f64..1.0) {
+        use std::sync::OnceLock;
+        static FULL: OnceLock<(Vec<u8>, Vec<LogRecord>)> = OnceLock::new();
+        let (full, recs) = FULL.get_or_init(|| {
+            let dir = std::env::temp_dir().join(format!("braver-io-cut-{}", std::process::id()));
+            std::fs::create_dir_all(&dir).unwrap();
+            let path = dir.join("cut.mcap");
+            let recs = records(120);
+            let stats = write_log(&path, &recs, 10, 15);
+            assert!(stats.chunks_closed >= 4, "{stats:?}");
+            let bytes = std::fs::read(&path).unwrap();
+            std::fs::remove_dir_all(&dir).ok();
+            (bytes, recs)
+        });
+        let cut = ((full.len() as f64) * cut_frac) as usize;
+        let cut = cut.max(8);
+        let log = mcap_log::read_log(&full[..cut]).unwrap();
+        prop_assert!(!log.complete);
+        let expected = messages_in_complete_chunks(full, cut);
+        prop_assert_eq!(log.messages.len(), expected);
+        for (m, r) in log.messages.iter().zip(recs.iter()) {
+            prop_assert_eq!(m.topic.as_str(), r.topic());
+            prop_assert_eq!(m.log_time_ns, r.t_ns());
+        }
+    }
+}
