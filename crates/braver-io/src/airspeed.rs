@@ -66,7 +66,7 @@ pub enum AirspeedError {
 /// ```
 pub fn true_airspeed_mps(dp_pa: f64, p_static_pa: f64, temp_k: f64) -> f64 {
     let rho = p_static_pa / (R_AIR * temp_k);
-    if !(dp_pa > 0.0) || !(rho > 0.0) {
+    if dp_pa.is_nan() || dp_pa <= 0.0 || rho.is_nan() || rho <= 0.0 {
         return 0.0;
     }
     (2.0 * dp_pa / rho).sqrt()
@@ -74,7 +74,7 @@ pub fn true_airspeed_mps(dp_pa: f64, p_static_pa: f64, temp_k: f64) -> f64 {
 
 /// Indicated (equivalent sea-level) airspeed: `√(2 ΔP / 1.225)`; negative ΔP gives 0.
 pub fn indicated_airspeed_mps(dp_pa: f64) -> f64 {
-    if !(dp_pa > 0.0) {
+    if dp_pa.is_nan() || dp_pa <= 0.0 {
         return 0.0;
     }
     (2.0 * dp_pa / RHO0).sqrt()

@@ -201,6 +201,8 @@ impl SensorData {
 }
 
 /// A decoded CHR-6dm packet, in either direction.
+// Plain data on purpose: boxing the large variant would allocate per packet.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 #[serde(tag = "type")]
 pub enum Chr6dmMessage {

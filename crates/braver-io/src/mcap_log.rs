@@ -288,6 +288,8 @@ impl RawBytes {
 }
 
 /// One record for the log. Plain data: enqueueing copies it and never allocates.
+// Plain data on purpose: boxing the large variant would allocate on the control loop.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum LogRecord {

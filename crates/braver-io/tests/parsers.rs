@@ -175,7 +175,7 @@ fn nmea_any_talker_and_fields() {
         panic!("no RMC")
     };
     assert_eq!(&r.talker, b"GN");
-    assert_eq!(r.utc_time_ms, Some(((0 * 60 + 10) * 60 + 31) * 1000));
+    assert_eq!(r.utc_time_ms, Some((10 * 60 + 31) * 1000));
     assert!(r.valid);
     assert!((r.lat_deg.unwrap() - (44.0 + 4.13993 / 60.0)).abs() < 1e-12);
     assert!((r.lon_deg.unwrap() + (121.0 + 18.86023 / 60.0)).abs() < 1e-12);
