@@ -1,0 +1,151 @@
+//! Throughput of the sensor parsers and the cost of one log enqueue.
+//!
+//! Run: `cargo bench --bench io -- --warm-up-time 1 --measurement-time 3`.
+
+use std::hint::black_box;
+use std::io::{Seek, SeekFrom, Write};
+
+use braver_io::chr6dm::{Chr6dmConfig, Chr6dmMessage, Chr6dmParser, SensorData};
+use braver_io::gps::GpsParser;
+use braver_io::mcap_log::{LogConfig, LogRecord, Logger, VehicleState};
+use braver_io::nmea::NmeaParser;
+use braver_io::ubx::{self, UbxParser};
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+
+/// 1000 NAV-PVT frames (100 bytes each) with varying contents.
+fn ubx_stream() -> Vec<u8> {
+    let mut out = Vec::new();
+    for i in 0..1000u32 {
+        let mut p = [0u8; 92];
+        for (k, b) in p.iter_mut().enumerate() {
+            *b = (i as usize * 31 + k * 7) as u8;
+        }
+        let mut f = [0u8; 100];
+        let n = ubx::write_frame(1, 7, &p, &mut f).unwrap();
+        out.extend_from_slice(&f[..n]);
+    }
+    out
+}
+
+/// 1000 SENSOR_DATA packets with every channel (39 bytes each).
+fn chr_stream() -> Vec<u8> {
+    let cfg = Chr6dmConfig::default();
+    let mut out = Vec::new();
+    for i in 0..1000i32 {
+        let mut raw = [0i16; 15];
+        for (k, r) in raw.iter_mut().enumerate() {
+            *r = (i * 97 + k as i32 * 1013) as i16;
+        }
+        out.extend(Chr6dmMessage::SensorData(SensorData::from_raw(0xFFFE, raw, &cfg)).to_bytes());
+    }
+    out
+}
+
+fn nmea_stream() -> Vec<u8> {
+    let lines = [
+        &b"$GPGGA,092725.00,4717.11399,N,00833.91590,E,1,08,1.01,499.6,M,48.0,M,,*5B\r\n"[..],
+        b"$GPRMC,083559.00,A,4717.11437,N,00833.91522,E,0.004,77.52,091202,,,A*57\r\n",
+        b"$GPVTG,77.52,T,,M,0.004,N,0.008,K,A*06\r\n",
+        b"$GPGSA,A,3,23,29,07,08,09,18,26,28,,,,,1.94,1.18,1.54*0D\r\n",
+    ];
+    lines.iter().cycle().take(1000).flat_map(|l| l.iter().copied()).collect()
+}
+
+fn parsers(c: &mut Criterion) {
+    let mut g = c.benchmark_group("parse");
+    let ubx = ubx_stream();
+    g.throughput(Throughput::Bytes(ubx.len() as u64));
+    g.bench_function("ubx_nav_pvt", |b| {
+        b.iter(|| {
+            let mut p = UbxParser::default();
+            let mut n = 0u32;
+            p.feed(black_box(&ubx), |m| n += black_box(&m).payload_len() as u32);
+            n
+        })
+    });
+    g.bench_function("gps_port_ubx", |b| {
+        b.iter(|| {
+            let mut p = GpsParser::default();
+            let mut n = 0u32;
+            p.feed(black_box(&ubx), |_| n += 1);
+            n
+        })
+    });
+    let chr = chr_stream();
+    g.throughput(Throughput::Bytes(chr.len() as u64));
+    g.bench_function("chr6dm_sensor_data", |b| {
+        b.iter(|| {
+            let mut p = Chr6dmParser::default();
+            let mut n = 0u32;
+            p.feed(black_box(&chr), |m| {
+                black_box(&m);
+                n += 1
+            });
+            n
+        })
+    });
+    let nmea = nmea_stream();
+    g.throughput(Throughput::Bytes(nmea.len() as u64));
+    g.bench_function("nmea", |b| {
+        b.iter(|| {
+            let mut p = NmeaParser::default();
+            let mut n = 0u32;
+            p.feed(black_box(&nmea), |m| {
+                black_box(&m);
+                n += 1
+            });
+            n
+        })
+    });
+    g.finish();
+}
+
+/// A seekable sink that keeps nothing, so the writer thread costs no memory.
+struct Discard {
+    pos: u64,
+    len: u64,
+}
+
+impl Write for Discard {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.pos += buf.len() as u64;
+        self.len = self.len.max(self.pos);
+        Ok(buf.len())
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+impl Seek for Discard {
+    fn seek(&mut self, to: SeekFrom) -> std::io::Result<u64> {
+        self.pos = match to {
+            SeekFrom::Start(p) => p,
+            SeekFrom::End(d) => (self.len as i64 + d) as u64,
+            SeekFrom::Current(d) => (self.pos as i64 + d) as u64,
+        };
+        Ok(self.pos)
+    }
+}
+
+fn logger(c: &mut Criterion) {
+    let config = LogConfig {
+        queue_capacity: 1 << 16,
+        ..LogConfig::default()
+    };
+    let mut logger = Logger::with_writer(Discard { pos: 0, len: 0 }, config).unwrap();
+    let rec = LogRecord::State(VehicleState {
+        t_ns: 1,
+        position_ned_m: [1.0, 2.0, -100.0],
+        velocity_ned_mps: [18.0, 0.0, 0.0],
+        euler_rad: [0.0, 0.05, 1.0],
+        body_rates_rps: [0.0; 3],
+        airspeed_mps: 18.0,
+    });
+    c.bench_function("log_enqueue", |b| b.iter(|| logger.log(black_box(rec))));
+    let stats = logger.finish().unwrap();
+    eprintln!("logger: {} written, {} dropped", stats.written, stats.dropped);
+}
+
+criterion_group!(benches, parsers, logger);
+criterion_main!(benches);
