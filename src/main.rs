@@ -27,6 +27,9 @@ enum Command {
     Modes(cli::modes::Args),
     /// Print the airframe and every aerodynamic derivative derived from its geometry.
     Airframe(cli::airframe::Args),
+    /// Margins, crossovers and step info of the paper's range loop (or a typed-in loop),
+    /// claimed beside computed; optionally discretised at a loop rate.
+    Analyze(cli::analyze::Args),
 }
 
 fn main() -> std::process::ExitCode {
@@ -35,6 +38,7 @@ fn main() -> std::process::ExitCode {
         Some(Command::Trim(args)) => cli::trim::run(&args),
         Some(Command::Modes(args)) => cli::modes::run(&args),
         Some(Command::Airframe(args)) => cli::airframe::run(&args),
+        Some(Command::Analyze(args)) => cli::analyze::run(&args),
         None => cli::trim::run(&cli::trim::Args {
             airspeed: 7.0,
             climb_deg: 0.0,
