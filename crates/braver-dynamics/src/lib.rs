@@ -6,7 +6,7 @@
 //! - [`aero`]: coefficients derived from the geometry; [`propulsion`]: motor and propeller;
 //! - [`model`]: forces, moments and both forms of the equations of motion — eqs. (4), (9);
 //! - [`rk4`]: the integrator; [`trim`]: steady flight; [`modes`]: linearisation and modes;
-//! - [`atmosphere`]: air density.
+//! - [`atmosphere`]: air density; [`wind`]: mean wind and Dryden turbulence.
 //!
 //! ```
 //! use braver_dynamics::{Aircraft, trim::{trim, TrimRequest}};
@@ -26,6 +26,7 @@ pub mod propulsion;
 pub mod rk4;
 pub mod state;
 pub mod trim;
+pub mod wind;
 
 pub use airframe::Airframe;
 pub use error::{AirframeError, DynamicsError, TrimError};

@@ -305,6 +305,28 @@ mod tests {
     }
 
     #[test]
+    fn trimmed_flight_holds_altitude_open_loop() {
+        // Ten seconds at 1 kHz from the 7 m/s trim, controls frozen, still air.
+        let ac = Aircraft::default();
+        let t = trim(&ac, &TrimRequest::level(7.0)).unwrap();
+        let env = Environment::default();
+        let mut s = t.state;
+        let dt = 1e-3;
+        for i in 0..10_000 {
+            s = ac.step(i as f64 * dt, &s, &t.controls, &env, dt).unwrap();
+            assert!(
+                (s.altitude_m() - t.state.altitude_m()).abs() < 0.5,
+                "t {}: {}",
+                i as f64 * dt,
+                s.altitude_m()
+            );
+        }
+        // It flew 70 m north at the trim speed, with its attitude unchanged.
+        assert!((s.pos_ned_m.x - 70.0).abs() < 0.1, "{}", s.pos_ned_m.x);
+        assert!((s.euler() - t.state.euler()).norm() < 1e-6);
+    }
+
+    #[test]
     fn trim_errors_are_explicit() {
         let ac = Aircraft::default();
         assert!(matches!(

@@ -1,0 +1,69 @@
+//! The hard real-time path allocates nothing: a counting global allocator watches one RK4 step
+//! of the full 6-DOF model, the derivative, and the loads.
+
+use braver_dynamics::trim::{TrimRequest, trim};
+use braver_dynamics::{Aircraft, Environment};
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+struct Counting;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+thread_local! {
+    // Only the measuring thread counts: the test harness allocates on its own threads.
+    static COUNTING: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+fn count() {
+    if COUNTING.with(|c| c.get()) {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+    }
+}
+
+// SAFETY: every call is forwarded unchanged to the system allocator, which upholds the
+// GlobalAlloc contract; the counter is a relaxed atomic and does not touch the memory.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        count();
+        // SAFETY: same layout the caller gave us, forwarded to System.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: ptr was allocated by System with this layout (through alloc above).
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        count();
+        // SAFETY: ptr and layout come from a previous System allocation, as the caller promises.
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn allocations_during(f: impl FnOnce()) -> usize {
+    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    COUNTING.with(|c| c.set(true));
+    f();
+    COUNTING.with(|c| c.set(false));
+    ALLOCATIONS.load(Ordering::SeqCst) - before
+}
+
+#[test]
+fn six_dof_step_does_not_allocate() {
+    let aircraft = Aircraft::default();
+    let t = trim(&aircraft, &TrimRequest::level(8.0)).unwrap();
+    let env = Environment { wind_ned_mps: nalgebra::Vector3::new(2.0, -1.0, 0.3) };
+    let mut state = t.state;
+    let n = allocations_during(|| {
+        for i in 0..1000 {
+            state = aircraft.step(i as f64 * 1e-3, &state, &t.controls, &env, 1e-3).unwrap();
+        }
+        std::hint::black_box(aircraft.loads(&state, &t.controls, &env));
+    });
+    assert_eq!(n, 0, "the 6-DOF step allocated {n} times");
+    // The counter itself works: a Vec allocates.
+    assert!(allocations_during(|| drop(std::hint::black_box(vec![1u8; 64]))) > 0);
+}
