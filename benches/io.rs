@@ -48,7 +48,12 @@ fn nmea_stream() -> Vec<u8> {
         b"$GPVTG,77.52,T,,M,0.004,N,0.008,K,A*06\r\n",
         b"$GPGSA,A,3,23,29,07,08,09,18,26,28,,,,,1.94,1.18,1.54*0D\r\n",
     ];
-    lines.iter().cycle().take(1000).flat_map(|l| l.iter().copied()).collect()
+    lines
+        .iter()
+        .cycle()
+        .take(1000)
+        .flat_map(|l| l.iter().copied())
+        .collect()
 }
 
 fn parsers(c: &mut Criterion) {
@@ -142,9 +147,40 @@ fn logger(c: &mut Criterion) {
         body_rates_rps: [0.0; 3],
         airspeed_mps: 18.0,
     });
-    c.bench_function("log_enqueue", |b| b.iter(|| logger.log(black_box(rec))));
+    // Time only enqueues that succeed: before each batch, let the writer drain the queue
+    // (it serialises JSON far slower than the loop enqueues), then push at most a queue-full.
+    // The writer must drain every timed record, so keep the timed total small.
+    let mut g = c.benchmark_group("logger");
+    g.sample_size(10)
+        .warm_up_time(std::time::Duration::from_millis(50))
+        .measurement_time(std::time::Duration::from_millis(100));
+    g.bench_function("log_enqueue", |b| {
+        b.iter_custom(|iters| {
+            let mut total = std::time::Duration::ZERO;
+            let mut left = iters;
+            while left > 0 {
+                while logger.queued() > 0 {
+                    std::thread::sleep(std::time::Duration::from_micros(200));
+                }
+                let k = left.min(config.queue_capacity as u64 / 2);
+                let start = std::time::Instant::now();
+                for _ in 0..k {
+                    black_box(logger.log(black_box(rec)));
+                }
+                total += start.elapsed();
+                left -= k;
+            }
+            total
+        })
+    });
+    g.finish();
+    let dropped = logger.dropped();
     let stats = logger.finish().unwrap();
-    eprintln!("logger: {} written, {} dropped", stats.written, stats.dropped);
+    assert_eq!(dropped, 0, "the enqueue bench must not measure drops");
+    eprintln!(
+        "logger: {} records written, {} dropped",
+        stats.written, stats.dropped
+    );
 }
 
 criterion_group!(benches, parsers, logger);

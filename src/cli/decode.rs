@@ -75,7 +75,11 @@ fn gps(m: &GpsMessage) -> Decoded {
 
 /// Decodes `bytes` with the chosen protocol (resolving `Auto`), returning the messages, the
 /// counters and the protocol used.
-fn decode(bytes: &[u8], protocol: Protocol, cfg: Chr6dmConfig) -> (Vec<Decoded>, Counters, Protocol) {
+fn decode(
+    bytes: &[u8],
+    protocol: Protocol,
+    cfg: Chr6dmConfig,
+) -> (Vec<Decoded>, Counters, Protocol) {
     let mut out = Vec::new();
     match protocol {
         Protocol::Auto => {
@@ -138,9 +142,13 @@ fn text_line(d: &Decoded) -> String {
 /// Runs `braver decode`.
 pub fn run(args: &Args) -> anyhow::Result<()> {
     if !(args.accel_scale_mg.is_finite() && args.accel_scale_mg > 0.0) {
-        anyhow::bail!("--accel-scale-mg must be a positive number, got {}", args.accel_scale_mg);
+        anyhow::bail!(
+            "--accel-scale-mg must be a positive number, got {}",
+            args.accel_scale_mg
+        );
     }
-    let bytes = std::fs::read(&args.file).with_context(|| format!("reading {}", args.file.display()))?;
+    let bytes =
+        std::fs::read(&args.file).with_context(|| format!("reading {}", args.file.display()))?;
     let cfg = Chr6dmConfig {
         accel_scale_mg: args.accel_scale_mg,
     };
@@ -160,7 +168,11 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     }
     let protocol = format!("{used:?}").to_lowercase();
     if args.json {
-        writeln!(w, "{}", json!({ "protocol": protocol, "bytes": bytes.len(), "counters": counters }))?;
+        writeln!(
+            w,
+            "{}",
+            json!({ "protocol": protocol, "bytes": bytes.len(), "counters": counters })
+        )?;
     } else {
         writeln!(
             w,

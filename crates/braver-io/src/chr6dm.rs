@@ -67,10 +67,11 @@ impl Default for Chr6dmConfig {
 impl Chr6dmConfig {
     /// SI value of one LSB of each channel, in channel order (see [`CHANNELS`]).
     pub fn scales(&self) -> [f64; 15] {
-        let ang = 0.0109863_f64.to_radians();
-        let angr = 0.0137329_f64.to_radians();
+        const RAD: f64 = core::f64::consts::PI / 180.0;
+        let ang = 0.0109863 * RAD;
+        let angr = 0.0137329 * RAD;
         let mag = 0.061035e-3 * 1e-4; // mGauss → gauss → tesla
-        let gyro = 0.01812_f64.to_radians();
+        let gyro = 0.01812 * RAD;
         let acc = self.accel_scale_mg * 1e-3 * G0;
         [
             ang, ang, ang, angr, angr, angr, mag, mag, mag, gyro, gyro, gyro, acc, acc, acc,
@@ -255,6 +256,12 @@ pub enum Chr6dmMessage {
     },
 }
 
+/// The CHR-6dm checksum: the 16-bit sum of `bytes`.
+pub fn checksum(bytes: &[u8]) -> u16 {
+    // Summed in u32 (at most 262 bytes, no overflow) so that the loop vectorises.
+    bytes.iter().map(|&b| b as u32).sum::<u32>() as u16
+}
+
 /// Broadcast rate in Hz for a SET_BROADCAST_MODE byte.
 pub fn broadcast_rate_hz(rate_byte: u8) -> f64 {
     20.0 + rate_byte as f64 * 280.0 / 255.0
@@ -307,9 +314,7 @@ pub fn write_packet(pt: u8, data: &[u8], out: &mut [u8]) -> Result<usize, Encode
     out[3] = pt;
     out[4] = data.len() as u8;
     out[5..5 + data.len()].copy_from_slice(data);
-    let sum = out[..5 + data.len()]
-        .iter()
-        .fold(0u16, |s, &b| s.wrapping_add(b as u16));
+    let sum = checksum(&out[..5 + data.len()]);
     out[5 + data.len()..need].copy_from_slice(&sum.to_be_bytes());
     Ok(need)
 }
@@ -536,10 +541,7 @@ impl Protocol for Chr6dm {
         if w.len() < total {
             return Verdict::NeedMore(total);
         }
-        let sum = w[..5 + n]
-            .iter()
-            .fold(0u16, |s, &b| s.wrapping_add(b as u16));
-        if sum != u16::from_be_bytes([w[5 + n], w[6 + n]]) {
+        if checksum(&w[..5 + n]) != u16::from_be_bytes([w[5 + n], w[6 + n]]) {
             return Verdict::Reject(Reject::Checksum);
         }
         Verdict::Frame(total)

@@ -696,6 +696,11 @@ impl Logger {
         ok
     }
 
+    /// Records waiting in the queue for the writer thread.
+    pub fn queued(&self) -> usize {
+        self.producer.buffer().capacity() - self.producer.slots()
+    }
+
     /// Records dropped so far because the queue was full.
     pub fn dropped(&self) -> u64 {
         self.dropped.load(Ordering::Relaxed)
