@@ -9,7 +9,7 @@
 //! accelerometer scale differs between sources (0.106812 mg/LSB or 0.15387 mg/LSB): it is set
 //! in [`Chr6dmConfig`], default [`ACCEL_SCALE_MG_A`].
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::framer::{DecodeError, Framer, Protocol, Reject, Verdict};
 
@@ -49,7 +49,7 @@ pub const ACCEL_SCALE_MG_B: f64 = 0.15387;
 pub const G0: f64 = 9.80665;
 
 /// Parser settings.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Chr6dmConfig {
     /// Accelerometer scale, mg per LSB (sources disagree; see [`ACCEL_SCALE_MG_A`] and
     /// [`ACCEL_SCALE_MG_B`]).
@@ -104,7 +104,7 @@ pub const fn channel_bit(i: usize) -> u16 {
 }
 
 /// A SENSOR_DATA packet: raw counts and the same values in SI units.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct SensorData {
     /// Active-channel mask as sent (bit 0 unused).
     pub mask: u16,
@@ -204,7 +204,7 @@ impl SensorData {
 /// A decoded CHR-6dm packet, in either direction.
 // Plain data on purpose: boxing the large variant would allocate per packet.
 #[allow(clippy::large_enum_variant)]
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "type")]
 pub enum Chr6dmMessage {
     /// SENSOR_DATA (0xB7).
@@ -251,7 +251,7 @@ pub enum Chr6dmMessage {
         /// Data length.
         len: u8,
         /// The first `len` bytes are the data.
-        #[serde(skip)]
+        #[serde(with = "other_data")]
         data: [u8; MAX_OTHER_DATA],
     },
 }
@@ -260,6 +260,21 @@ pub enum Chr6dmMessage {
 pub fn checksum(bytes: &[u8]) -> u16 {
     // Summed in u32 (at most 262 bytes, no overflow) so that the loop vectorises.
     bytes.iter().map(|&b| b as u32).sum::<u32>() as u16
+}
+
+mod other_data {
+    use super::MAX_OTHER_DATA;
+    use serde::{Deserialize, Deserializer, Serializer};
+    pub fn serialize<S: Serializer>(d: &[u8; MAX_OTHER_DATA], s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_bytes(d)
+    }
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<[u8; MAX_OTHER_DATA], D::Error> {
+        let v: Vec<u8> = Vec::deserialize(d)?;
+        let mut out = [0u8; MAX_OTHER_DATA];
+        let n = v.len().min(MAX_OTHER_DATA);
+        out[..n].copy_from_slice(&v[..n]);
+        Ok(out)
+    }
 }
 
 /// Broadcast rate in Hz for a SET_BROADCAST_MODE byte.

@@ -4,14 +4,14 @@
 //! mixed on one port. [`GpsParser`] frames both with one buffer: a `0xB5` starts a UBX
 //! candidate, a `$` an NMEA one, and everything else is discarded. Counters are shared.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::framer::{DecodeError, Framer, Protocol, Verdict};
 use crate::nmea::{self, Nmea, NmeaSentence};
 use crate::ubx::{self, Ubx, UbxMessage};
 
 /// A message from a GPS port.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(untagged)]
 pub enum GpsMessage {
     /// A UBX binary message.

@@ -10,7 +10,7 @@
 
 use core::fmt::Write as _;
 
-use serde::{Serialize, Serializer};
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 use crate::framer::{DecodeError, Framer, Protocol, Reject, Verdict};
 
@@ -30,8 +30,25 @@ fn opt_char<S: Serializer>(c: &Option<u8>, s: S) -> Result<S::Ok, S::Error> {
     }
 }
 
+fn talker_de<'de, D: Deserializer<'de>>(d: D) -> Result<[u8; 2], D::Error> {
+    let s = String::deserialize(d)?;
+    match s.as_bytes() {
+        [a, b] => Ok([*a, *b]),
+        _ => Err(serde::de::Error::custom("a talker id has two characters")),
+    }
+}
+
+fn opt_char_de<'de, D: Deserializer<'de>>(d: D) -> Result<Option<u8>, D::Error> {
+    let s = Option::<String>::deserialize(d)?;
+    match s.as_deref().map(str::as_bytes) {
+        None => Ok(None),
+        Some([c]) if c.is_ascii() => Ok(Some(*c)),
+        Some(_) => Err(serde::de::Error::custom("expected one ASCII character")),
+    }
+}
+
 /// A UTC date.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct NmeaDate {
     /// Year (two-digit years below 80 are 20xx, others 19xx).
     pub year: u16,
@@ -42,10 +59,10 @@ pub struct NmeaDate {
 }
 
 /// GGA: fix data.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Gga {
     /// Talker id, e.g. `GP`, `GN`.
-    #[serde(serialize_with = "talker_str")]
+    #[serde(serialize_with = "talker_str", deserialize_with = "talker_de")]
     pub talker: [u8; 2],
     /// UTC time of day, ms since midnight.
     pub utc_time_ms: Option<u32>,
@@ -70,10 +87,10 @@ pub struct Gga {
 }
 
 /// RMC: recommended minimum data.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Rmc {
     /// Talker id.
-    #[serde(serialize_with = "talker_str")]
+    #[serde(serialize_with = "talker_str", deserialize_with = "talker_de")]
     pub talker: [u8; 2],
     /// UTC time of day, ms since midnight.
     pub utc_time_ms: Option<u32>,
@@ -92,15 +109,15 @@ pub struct Rmc {
     /// Magnetic variation, degrees (east positive).
     pub mag_var_deg: Option<f64>,
     /// Mode indicator (NMEA 2.3+): `A` autonomous, `D` differential, `N` invalid, ...
-    #[serde(serialize_with = "opt_char")]
+    #[serde(serialize_with = "opt_char", deserialize_with = "opt_char_de", default)]
     pub mode: Option<u8>,
 }
 
 /// VTG: course and speed over ground.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Vtg {
     /// Talker id.
-    #[serde(serialize_with = "talker_str")]
+    #[serde(serialize_with = "talker_str", deserialize_with = "talker_de")]
     pub talker: [u8; 2],
     /// Course over ground (true), degrees.
     pub course_true_deg: Option<f64>,
@@ -109,18 +126,18 @@ pub struct Vtg {
     /// Speed over ground, m/s (from the knots field, else the km/h field).
     pub speed_mps: Option<f64>,
     /// Mode indicator (NMEA 2.3+).
-    #[serde(serialize_with = "opt_char")]
+    #[serde(serialize_with = "opt_char", deserialize_with = "opt_char_de", default)]
     pub mode: Option<u8>,
 }
 
 /// GSA: DOP and active satellites.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Gsa {
     /// Talker id.
-    #[serde(serialize_with = "talker_str")]
+    #[serde(serialize_with = "talker_str", deserialize_with = "talker_de")]
     pub talker: [u8; 2],
     /// Operation mode: `M` manual, `A` automatic.
-    #[serde(serialize_with = "opt_char")]
+    #[serde(serialize_with = "opt_char", deserialize_with = "opt_char_de", default)]
     pub op_mode: Option<u8>,
     /// Navigation mode: 1 no fix, 2 2D, 3 3D.
     pub nav_mode: u8,
@@ -137,7 +154,7 @@ pub struct Gsa {
 }
 
 /// A decoded NMEA sentence.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "type")]
 pub enum NmeaSentence {
     /// GGA.

@@ -11,7 +11,7 @@
 //! consumer needs radians. Encoding rounds each value to the nearest wire count, so
 //! `decode(encode(m)) == m` for any message that came from the wire.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::framer::{DecodeError, Framer, Protocol, Reject, Verdict};
 
@@ -171,7 +171,7 @@ const MM: f64 = 1e-3;
 const CM: f64 = 1e-2;
 
 /// UBX-NAV-PVT: navigation position, velocity and time solution.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct NavPvt {
     /// GPS time of week of the navigation epoch, ms.
     pub itow_ms: u32,
@@ -339,7 +339,7 @@ impl NavPvt {
 }
 
 /// UBX-NAV-POSLLH: geodetic position.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct NavPosllh {
     /// GPS time of week, ms.
     pub itow_ms: u32,
@@ -390,7 +390,7 @@ impl NavPosllh {
 }
 
 /// UBX-NAV-VELNED: velocity in the NED frame (note: cm/s on the wire).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct NavVelned {
     /// GPS time of week, ms.
     pub itow_ms: u32,
@@ -449,7 +449,7 @@ impl NavVelned {
 }
 
 /// UBX-NAV-SOL: ECEF navigation solution (u-blox 6 and later).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct NavSol {
     /// GPS time of week, ms.
     pub itow_ms: u32,
@@ -542,7 +542,7 @@ impl NavSol {
 }
 
 /// UBX-NAV-STATUS: receiver navigation status.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct NavStatus {
     /// GPS time of week, ms.
     pub itow_ms: u32,
@@ -593,7 +593,7 @@ impl NavStatus {
 }
 
 /// UBX-CFG-RATE: measurement and navigation rate.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct CfgRate {
     /// Measurement period, ms (e.g. 200 for 5 Hz).
     pub meas_rate_ms: u16,
@@ -604,7 +604,7 @@ pub struct CfgRate {
 }
 
 /// UBX-CFG-MSG (short form): output rate of one message on the current port.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct CfgMsg {
     /// Class of the configured message.
     pub msg_class: u8,
@@ -615,7 +615,7 @@ pub struct CfgMsg {
 }
 
 /// A decoded UBX message.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "type")]
 pub enum UbxMessage {
     /// NAV-PVT.

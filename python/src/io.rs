@@ -1,0 +1,213 @@
+//! Bindings of braver-io: parse captured bytes, encode sensor messages and start-up commands,
+//! write and read MCAP logs, decode Pitot reads.
+//!
+//! Messages cross as dicts with the same fields and units as the Rust types (a `"type"` key
+//! names the message); values go through JSON, so no logic lives here.
+
+use braver_io::Counters;
+use braver_io::airspeed::{self, Ms4525, Ms4525Type};
+use braver_io::chr6dm::{self, Chr6dm, Chr6dmConfig, Chr6dmMessage, Chr6dmParser};
+use braver_io::framer::{Framer, Protocol};
+use braver_io::gps::GpsParser;
+use braver_io::mcap_log::{self, LogConfig, LogRecord, Logger};
+use braver_io::nmea::{NmeaParser, NmeaSentence};
+use braver_io::ubx::{self, UbxMessage, UbxParser};
+use pyo3::exceptions::{PyIOError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyBytes, PyDict, PyList};
+
+fn to_py<'py>(py: Python<'py>, value: &impl serde::Serialize) -> PyResult<Bound<'py, PyAny>> {
+    let text = serde_json::to_string(value).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    py.import("json")?.call_method1("loads", (text,))
+}
+
+fn from_py<T: serde::de::DeserializeOwned>(obj: &Bound<'_, PyAny>) -> PyResult<T> {
+    let text: String = obj.py().import("json")?.call_method1("dumps", (obj,))?.extract()?;
+    serde_json::from_str(&text).map_err(|e| PyValueError::new_err(format!("bad message: {e}")))
+}
+
+fn run<P: Protocol, const N: usize>(
+    mut parser: Framer<P, N>,
+    data: &[u8],
+    chunk: usize,
+) -> (Vec<P::Message>, Counters) {
+    let mut out = Vec::new();
+    let size = if chunk == 0 { data.len().max(1) } else { chunk };
+    for part in data.chunks(size) {
+        parser.feed(part, |m| out.push(m));
+    }
+    parser.finish(|m| out.push(m));
+    (out, *parser.counters())
+}
+
+fn result<'py, M: serde::Serialize>(
+    py: Python<'py>,
+    (messages, counters): (Vec<M>, Counters),
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("messages", to_py(py, &messages)?)?;
+    d.set_item("counters", to_py(py, &counters)?)?;
+    Ok(d)
+}
+
+/// io_parse(data, protocol, chunk=0, accel_scale_mg=0.106812) -> {"messages": [...], "counters": {...}}
+///
+/// `protocol` is "ubx", "nmea", "gps" (UBX and NMEA interleaved) or "chr6dm"; `chunk` > 0
+/// feeds the bytes that many at a time (the result must not change).
+#[pyfunction]
+#[pyo3(signature = (data, protocol, chunk=0, accel_scale_mg=chr6dm::ACCEL_SCALE_MG_A))]
+fn io_parse<'py>(
+    py: Python<'py>,
+    data: &[u8],
+    protocol: &str,
+    chunk: usize,
+    accel_scale_mg: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    match protocol {
+        "ubx" => result(py, run(UbxParser::default(), data, chunk)),
+        "nmea" => result(py, run(NmeaParser::default(), data, chunk)),
+        "gps" => result(py, run(GpsParser::default(), data, chunk)),
+        "chr6dm" => {
+            let config = Chr6dmConfig { accel_scale_mg };
+            result(py, run(Chr6dmParser::new(Chr6dm { config }), data, chunk))
+        }
+        other => Err(PyValueError::new_err(format!(
+            "unknown protocol {other:?}: expected ubx, nmea, gps or chr6dm"
+        ))),
+    }
+}
+
+/// io_encode_ubx(message: dict) -> bytes: the complete UBX frame.
+#[pyfunction]
+fn io_encode_ubx<'py>(py: Python<'py>, message: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyBytes>> {
+    let m: UbxMessage = from_py(message)?;
+    Ok(PyBytes::new(py, &m.to_bytes()))
+}
+
+/// io_encode_nmea(message: dict) -> bytes: the sentence, `$` through `\r\n`.
+#[pyfunction]
+fn io_encode_nmea<'py>(py: Python<'py>, message: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyBytes>> {
+    let m: NmeaSentence = from_py(message)?;
+    let bytes = m.to_bytes().map_err(|e| PyValueError::new_err(e.to_string()))?;
+    Ok(PyBytes::new(py, &bytes))
+}
+
+/// io_encode_chr6dm(message: dict) -> bytes: the packet (SENSOR_DATA from its mask and raw counts).
+#[pyfunction]
+fn io_encode_chr6dm<'py>(py: Python<'py>, message: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyBytes>> {
+    let m: Chr6dmMessage = from_py(message)?;
+    let mut out = [0u8; 80];
+    let n = m.encode(&mut out).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    Ok(PyBytes::new(py, &out[..n]))
+}
+
+/// io_ubx_startup_config(meas_rate_ms, has_pvt=True) -> bytes: CFG-RATE and CFG-MSG frames.
+#[pyfunction]
+#[pyo3(signature = (meas_rate_ms, has_pvt=true))]
+fn io_ubx_startup_config(py: Python<'_>, meas_rate_ms: u16, has_pvt: bool) -> PyResult<Bound<'_, PyBytes>> {
+    let mut out = [0u8; 128];
+    let n = ubx::startup_config(meas_rate_ms, has_pvt, &mut out).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    Ok(PyBytes::new(py, &out[..n]))
+}
+
+/// io_chr6dm_startup_commands(mask, rate_hz) -> bytes: SET_ACTIVE_CHANNELS, SET_BROADCAST_MODE.
+#[pyfunction]
+fn io_chr6dm_startup_commands(py: Python<'_>, mask: u16, rate_hz: f64) -> PyResult<Bound<'_, PyBytes>> {
+    let mut out = [0u8; 32];
+    let n = chr6dm::startup_commands(mask, rate_hz, &mut out).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    Ok(PyBytes::new(py, &out[..n]))
+}
+
+/// io_write_log(path, records, chunk_interval_ms=500, compress=True) -> stats dict.
+///
+/// Each record is a dict tagged by "kind" (gps, attitude, state, controller, actuators,
+/// timing, counters, raw) with the fields of the Rust record; they go through the same
+/// lock-free queue and writer thread as in flight.
+#[pyfunction]
+#[pyo3(signature = (path, records, chunk_interval_ms=500, compress=true))]
+fn io_write_log<'py>(
+    py: Python<'py>,
+    path: std::path::PathBuf,
+    records: &Bound<'py, PyList>,
+    chunk_interval_ms: u64,
+    compress: bool,
+) -> PyResult<Bound<'py, PyDict>> {
+    let recs: Vec<LogRecord> = records.iter().map(|r| from_py(&r)).collect::<PyResult<_>>()?;
+    let config = LogConfig {
+        queue_capacity: recs.len().max(1),
+        chunk_interval: std::time::Duration::from_millis(chunk_interval_ms),
+        compress,
+    };
+    let mut logger = Logger::create(&path, config).map_err(|e| PyIOError::new_err(e.to_string()))?;
+    for r in recs {
+        logger.log(r);
+    }
+    let stats = logger.finish().map_err(|e| PyIOError::new_err(e.to_string()))?;
+    let d = PyDict::new(py);
+    d.set_item("written", stats.written)?;
+    d.set_item("dropped", stats.dropped)?;
+    d.set_item("chunks_closed", stats.chunks_closed)?;
+    Ok(d)
+}
+
+/// io_read_log(path) -> {"messages": [{topic, schema, log_time_ns, data}], "complete": bool}
+///
+/// Reads up to the last complete chunk of a truncated file.
+#[pyfunction]
+fn io_read_log<'py>(py: Python<'py>, path: std::path::PathBuf) -> PyResult<Bound<'py, PyDict>> {
+    let log = mcap_log::read_log_file(&path).map_err(|e| PyIOError::new_err(e.to_string()))?;
+    let msgs = PyList::empty(py);
+    for m in &log.messages {
+        let d = PyDict::new(py);
+        d.set_item("topic", &m.topic)?;
+        d.set_item("schema", &m.schema)?;
+        d.set_item("log_time_ns", m.log_time_ns)?;
+        d.set_item("data", String::from_utf8_lossy(&m.data))?;
+        msgs.append(d)?;
+    }
+    let d = PyDict::new(py);
+    d.set_item("messages", msgs)?;
+    d.set_item("complete", log.complete)?;
+    d.set_item("stopped_by", log.stopped_by)?;
+    Ok(d)
+}
+
+/// io_ms4525_decode(data, p_min_psi=-1.0, p_max_psi=1.0, type_b=False) -> reading dict.
+#[pyfunction]
+#[pyo3(signature = (data, p_min_psi=-1.0, p_max_psi=1.0, type_b=false))]
+fn io_ms4525_decode<'py>(
+    py: Python<'py>,
+    data: &[u8],
+    p_min_psi: f64,
+    p_max_psi: f64,
+    type_b: bool,
+) -> PyResult<Bound<'py, PyAny>> {
+    let s = Ms4525 {
+        output_type: if type_b { Ms4525Type::B } else { Ms4525Type::A },
+        p_min_psi,
+        p_max_psi,
+    };
+    let r = s.decode(data).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    to_py(py, &r)
+}
+
+/// io_true_airspeed_mps(dp_pa, p_static_pa, temp_k) -> float.
+#[pyfunction]
+fn io_true_airspeed_mps(dp_pa: f64, p_static_pa: f64, temp_k: f64) -> f64 {
+    airspeed::true_airspeed_mps(dp_pa, p_static_pa, temp_k)
+}
+
+/// Registers the io functions on the extension module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(io_parse, m)?)?;
+    m.add_function(wrap_pyfunction!(io_encode_ubx, m)?)?;
+    m.add_function(wrap_pyfunction!(io_encode_nmea, m)?)?;
+    m.add_function(wrap_pyfunction!(io_encode_chr6dm, m)?)?;
+    m.add_function(wrap_pyfunction!(io_ubx_startup_config, m)?)?;
+    m.add_function(wrap_pyfunction!(io_chr6dm_startup_commands, m)?)?;
+    m.add_function(wrap_pyfunction!(io_write_log, m)?)?;
+    m.add_function(wrap_pyfunction!(io_read_log, m)?)?;
+    m.add_function(wrap_pyfunction!(io_ms4525_decode, m)?)?;
+    m.add_function(wrap_pyfunction!(io_true_airspeed_mps, m)?)?;
+    Ok(())
+}
