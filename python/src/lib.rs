@@ -6,10 +6,12 @@
 
 use pyo3::prelude::*;
 
+mod control;
 mod dynamics;
 
 #[pymodule]
 fn _braver(m: &Bound<'_, PyModule>) -> PyResult<()> {
     dynamics::register(m)?;
+    control::register(m)?;
     Ok(())
 }
