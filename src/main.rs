@@ -21,12 +21,18 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Simulate a closed-loop flight on the 6-DOF model (the default when no subcommand is
+    /// given).
+    Sim(Box<cli::sim::Args>),
     /// Trim the airframe for steady level or climbing flight at a given airspeed.
     Trim(cli::trim::Args),
     /// Linearise about a trim and print the flight modes.
     Modes(cli::modes::Args),
     /// Print the airframe and every aerodynamic derivative derived from its geometry.
     Airframe(cli::airframe::Args),
+    /// Decode a captured serial dump (UBX, NMEA, CHR-6dm): one line per message, then the
+    /// error counters.
+    Decode(cli::decode::Args),
     /// Margins, crossovers and step info of the paper's range loop (or a typed-in loop),
     /// claimed beside computed; optionally discretised at a loop rate.
     Analyze(cli::analyze::Args),
@@ -35,16 +41,13 @@ enum Command {
 fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
+        Some(Command::Sim(args)) => cli::sim::run_cmd(&args),
         Some(Command::Trim(args)) => cli::trim::run(&args),
         Some(Command::Modes(args)) => cli::modes::run(&args),
         Some(Command::Airframe(args)) => cli::airframe::run(&args),
+        Some(Command::Decode(args)) => cli::decode::run(&args),
         Some(Command::Analyze(args)) => cli::analyze::run(&args),
-        None => cli::trim::run(&cli::trim::Args {
-            airspeed: 7.0,
-            climb_deg: 0.0,
-            json: false,
-            airframe: Default::default(),
-        }),
+        None => cli::sim::run_cmd(&cli::sim::Args::default()),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

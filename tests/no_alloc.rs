@@ -55,15 +55,48 @@ fn allocations_during(f: impl FnOnce()) -> usize {
 fn six_dof_step_does_not_allocate() {
     let aircraft = Aircraft::default();
     let t = trim(&aircraft, &TrimRequest::level(8.0)).unwrap();
-    let env = Environment { wind_ned_mps: nalgebra::Vector3::new(2.0, -1.0, 0.3) };
+    let env = Environment {
+        wind_ned_mps: nalgebra::Vector3::new(2.0, -1.0, 0.3),
+    };
     let mut state = t.state;
     let n = allocations_during(|| {
         for i in 0..1000 {
-            state = aircraft.step(i as f64 * 1e-3, &state, &t.controls, &env, 1e-3).unwrap();
+            state = aircraft
+                .step(i as f64 * 1e-3, &state, &t.controls, &env, 1e-3)
+                .unwrap();
         }
         std::hint::black_box(aircraft.loads(&state, &t.controls, &env));
     });
     assert_eq!(n, 0, "the 6-DOF step allocated {n} times");
     // The counter itself works: a Vec allocates.
     assert!(allocations_during(|| drop(std::hint::black_box(vec![1u8; 64]))) > 0);
+}
+
+#[test]
+fn flight_controller_cycle_does_not_allocate() {
+    use braver::flight::{FlightController, Gains, Measurement, Mode};
+    let aircraft = Aircraft::default();
+    let t = trim(&aircraft, &TrimRequest::level(7.0)).unwrap();
+    let mut fc = FlightController::new(aircraft, t, Gains::default());
+    let mode = Mode::Cruise {
+        altitude_m: 10.0,
+        heading_rad: 0.3,
+        airspeed_mps: 7.5,
+    };
+    let m = Measurement {
+        euler_rad: nalgebra::Vector3::new(0.1, 0.05, 0.3),
+        omega_body_radps: nalgebra::Vector3::new(0.1, -0.05, 0.02),
+        altitude_m: 8.0,
+        climb_rate_mps: 0.2,
+        airspeed_mps: 7.2,
+        alpha_rad: 0.06,
+        beta_rad: 0.01,
+        rotor_speed_radps: 420.0,
+    };
+    let n = allocations_during(|| {
+        for _ in 0..1000 {
+            std::hint::black_box(fc.update(&mode, std::hint::black_box(&m), 0.01));
+        }
+    });
+    assert_eq!(n, 0, "the control cycle allocated {n} times");
 }

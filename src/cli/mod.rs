@@ -3,5 +3,7 @@
 pub mod airframe;
 pub mod analyze;
 pub mod common;
+pub mod decode;
 pub mod modes;
+pub mod sim;
 pub mod trim;

@@ -1,0 +1,46 @@
+//! Speed of one control cycle of the flight controller (attitude law, outer loops, airframe
+//! moment cancellation and allocation), and of one simulated second (1000 physics steps,
+//! 100 control cycles).
+
+use braver::flight::{FlightController, Gains, Measurement, Mode};
+use braver::sim::{Pilot, SimConfig, run};
+use braver_dynamics::Aircraft;
+use braver_dynamics::trim::{TrimRequest, trim};
+use criterion::{Criterion, criterion_group, criterion_main};
+use nalgebra::Vector3;
+use std::hint::black_box;
+
+fn bench_flight(c: &mut Criterion) {
+    let aircraft = Aircraft::default();
+    let t = trim(&aircraft, &TrimRequest::level(7.0)).expect("the Braver trims at 7 m/s");
+    let mut fc = FlightController::new(aircraft.clone(), t, Gains::default());
+    let mode = Mode::Cruise {
+        altitude_m: 10.0,
+        heading_rad: 0.3,
+        airspeed_mps: 7.5,
+    };
+    let m = Measurement {
+        euler_rad: Vector3::new(0.1, 0.05, 0.3),
+        omega_body_radps: Vector3::new(0.1, -0.05, 0.02),
+        altitude_m: 8.0,
+        climb_rate_mps: 0.2,
+        airspeed_mps: 7.2,
+        alpha_rad: 0.06,
+        beta_rad: 0.01,
+        rotor_speed_radps: 420.0,
+    };
+    c.bench_function("flight/controller_cycle", |b| {
+        b.iter(|| fc.update(&mode, black_box(&m), 0.01))
+    });
+    let config = SimConfig {
+        duration_s: 1.0,
+        pilot: Pilot::Controller(mode),
+        ..SimConfig::default()
+    };
+    c.bench_function("flight/simulated_second", |b| {
+        b.iter(|| run(&aircraft, black_box(&config)).map(|r| r.samples.len()))
+    });
+}
+
+criterion_group!(benches, bench_flight);
+criterion_main!(benches);

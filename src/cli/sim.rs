@@ -1,0 +1,239 @@
+//! `braver sim` (the default job): a closed-loop flight of the airframe on the 6-DOF model.
+
+use super::common::AirframeArg;
+use anyhow::Context;
+use braver::flight::Mode;
+use braver::sim::{Pilot, SimConfig, SimError, run};
+use std::io::Write;
+use std::path::PathBuf;
+
+/// Who flies the simulated airplane.
+#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum PilotArg {
+    /// Altitude, heading and airspeed hold (the paper's attitude law inside).
+    #[default]
+    Cruise,
+    /// Wings level at the trim pitch, trim throttle.
+    Level,
+    /// Controls frozen at trim.
+    OpenLoop,
+}
+
+/// Arguments of `braver sim`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct Args {
+    /// Length of the flight, s.
+    #[arg(long, default_value_t = 30.0)]
+    pub duration: f64,
+    /// Trim (and held) airspeed, m/s.
+    #[arg(long, default_value_t = 7.0)]
+    pub airspeed: f64,
+    /// Initial bank, degrees.
+    #[arg(long, default_value_t = 30.0, allow_negative_numbers = true)]
+    pub bank_deg: f64,
+    /// Initial pitch away from trim, degrees.
+    #[arg(long, default_value_t = 10.0, allow_negative_numbers = true)]
+    pub pitch_deg: f64,
+    /// Heading to hold, degrees.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub heading_deg: f64,
+    /// Altitude change to fly to, m (cruise).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub climb_m: f64,
+    /// Mean wind north,east,down, m/s.
+    #[arg(long, value_delimiter = ',', num_args = 3, default_values_t = [0.0, 0.0, 0.0], allow_negative_numbers = true)]
+    pub wind: Vec<f64>,
+    /// Dryden turbulence: wind speed at 20 ft, m/s (0 for none).
+    #[arg(long, default_value_t = 3.0)]
+    pub turbulence: f64,
+    /// Seed of the turbulence.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Who flies.
+    #[arg(long, value_enum, default_value_t = PilotArg::Cruise)]
+    pub pilot: PilotArg,
+    /// Physics rate, Hz.
+    #[arg(long, default_value_t = 1000)]
+    pub physics_rate: u32,
+    /// Control rate, Hz.
+    #[arg(long, default_value_t = 100)]
+    pub control_rate: u32,
+    /// Write every sample (control rate) to this CSV file.
+    #[arg(long, value_name = "FILE")]
+    pub csv: Option<PathBuf>,
+    /// Print the summary as JSON.
+    #[arg(long)]
+    pub json: bool,
+    #[command(flatten)]
+    pub airframe: AirframeArg,
+}
+
+impl Default for Args {
+    fn default() -> Self {
+        <Self as clap::FromArgMatches>::from_arg_matches(
+            &<Self as clap::Args>::augment_args(clap::Command::new("sim"))
+                .get_matches_from(["sim"]),
+        )
+        .expect("the defaults parse")
+    }
+}
+
+/// Runs `braver sim`.
+pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
+    let aircraft = args.airframe.aircraft()?;
+    let altitude_m = 50.0;
+    let heading_rad = args.heading_deg.to_radians();
+    let pilot = match args.pilot {
+        PilotArg::Cruise => Pilot::Controller(Mode::Cruise {
+            altitude_m: altitude_m + args.climb_m,
+            heading_rad,
+            airspeed_mps: args.airspeed,
+        }),
+        PilotArg::Level => Pilot::Controller(Mode::Level { heading_rad }),
+        PilotArg::OpenLoop => Pilot::OpenLoop,
+    };
+    let config = SimConfig {
+        duration_s: args.duration,
+        physics_rate_hz: args.physics_rate,
+        control_rate_hz: args.control_rate,
+        airspeed_mps: args.airspeed,
+        initial_roll_rad: args.bank_deg.to_radians(),
+        initial_pitch_offset_rad: args.pitch_deg.to_radians(),
+        wind_ned_mps: nalgebra::Vector3::new(args.wind[0], args.wind[1], args.wind[2]),
+        turbulence_w20_mps: (args.turbulence > 0.0).then_some(args.turbulence),
+        seed: args.seed,
+        altitude_m,
+        pilot,
+    };
+    let result = match run(&aircraft, &config) {
+        Ok(r) => r,
+        Err(SimError::Diverged { source, samples }) => {
+            if let Some(path) = &args.csv {
+                write_csv(path, &samples)?;
+                eprintln!(
+                    "the {} samples before the divergence are in {}",
+                    samples.len(),
+                    path.display()
+                );
+            }
+            return Err(source).context("the simulation diverged");
+        }
+        Err(e) => return Err(e.into()),
+    };
+    if let Some(path) = &args.csv {
+        write_csv(path, &result.samples)?;
+    }
+    let samples = &result.samples;
+    let last = samples.last().context("no samples")?;
+    let target_alt = altitude_m
+        + if args.pilot == PilotArg::Cruise {
+            args.climb_m
+        } else {
+            0.0
+        };
+    let tail: Vec<_> = samples
+        .iter()
+        .filter(|s| s.t_s >= args.duration - 5.0)
+        .collect();
+    let rms = |f: &dyn Fn(&braver::sim::Sample) -> f64| {
+        (tail.iter().map(|s| f(s).powi(2)).sum::<f64>() / tail.len().max(1) as f64).sqrt()
+    };
+    let max_surface_deg = samples
+        .iter()
+        .flat_map(|s| s.surfaces_rad)
+        .fold(0.0f64, |m, d| m.max(d.abs()))
+        .to_degrees();
+    let summary = serde_json::json!({
+        "airframe": aircraft.airframe().name,
+        "duration_s": args.duration,
+        "trim": result.trim,
+        "final": last,
+        "last_5s_rms_altitude_error_m": rms(&|s| -s.pos_ned_m[2] - target_alt),
+        "last_5s_rms_bank_deg": rms(&|s| s.euler_rad[2].to_degrees()),
+        "last_5s_rms_airspeed_error_mps": rms(&|s| s.airspeed_mps - args.airspeed),
+        "max_surface_deflection_deg": max_surface_deg,
+    });
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&summary)?);
+        return Ok(());
+    }
+    println!(
+        "Braver simulation: {} on the 6-DOF model, {:.0} s at {} Hz physics / {} Hz control",
+        match args.pilot {
+            PilotArg::Cruise => "cruise hold",
+            PilotArg::Level => "wings-level hold",
+            PilotArg::OpenLoop => "open loop",
+        },
+        args.duration,
+        args.physics_rate,
+        args.control_rate
+    );
+    println!(
+        "start: trim at {:.1} m/s (alpha {:.2} deg, throttle {:.2}), upset {:.0} deg bank, {:+.0} deg pitch; turbulence W20 = {} m/s",
+        args.airspeed,
+        result.trim.alpha_rad.to_degrees(),
+        result.trim.throttle,
+        args.bank_deg,
+        args.pitch_deg,
+        args.turbulence
+    );
+    println!(
+        "{:>6} {:>9} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8}",
+        "t s", "north m", "alt m", "V m/s", "roll", "pitch", "yaw", "elev", "thr"
+    );
+    let every = (samples.len() / 15).max(1);
+    for s in samples.iter().step_by(every).chain(std::iter::once(last)) {
+        println!(
+            "{:>6.1} {:>9.1} {:>8.2} {:>8.2} {:>8.2} {:>8.2} {:>8.2} {:>8.2} {:>8.3}",
+            s.t_s,
+            s.pos_ned_m[0],
+            -s.pos_ned_m[2],
+            s.airspeed_mps,
+            s.euler_rad[2].to_degrees(),
+            s.euler_rad[1].to_degrees(),
+            s.euler_rad[0].to_degrees(),
+            s.surfaces_rad[1].to_degrees(),
+            s.throttle
+        );
+    }
+    println!("(angles in degrees)");
+    println!(
+        "last 5 s: rms altitude error {:.2} m, rms bank {:.2} deg, rms airspeed error {:.2} m/s; largest surface deflection {:.1} deg",
+        summary["last_5s_rms_altitude_error_m"]
+            .as_f64()
+            .unwrap_or(f64::NAN),
+        summary["last_5s_rms_bank_deg"].as_f64().unwrap_or(f64::NAN),
+        summary["last_5s_rms_airspeed_error_mps"]
+            .as_f64()
+            .unwrap_or(f64::NAN),
+        max_surface_deg
+    );
+    Ok(())
+}
+
+fn write_csv(path: &std::path::Path, samples: &[braver::sim::Sample]) -> anyhow::Result<()> {
+    let file =
+        std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?;
+    let mut w = std::io::BufWriter::new(file);
+    writeln!(
+        w,
+        "t_s,north_m,east_m,down_m,yaw_rad,pitch_rad,roll_rad,p_radps,q_radps,r_radps,airspeed_mps,alpha_rad,beta_rad,aileron_rad,elevator_rad,rudder_rad,throttle,thrust_n,wind_n_mps,wind_e_mps,wind_d_mps"
+    )?;
+    for s in samples {
+        let row: Vec<String> = [s.t_s]
+            .iter()
+            .chain(&s.pos_ned_m)
+            .chain(&s.euler_rad)
+            .chain(&s.omega_body_radps)
+            .chain(&[s.airspeed_mps, s.alpha_rad, s.beta_rad])
+            .chain(&s.surfaces_rad)
+            .chain(&[s.throttle, s.thrust_n])
+            .chain(&s.wind_ned_mps)
+            .map(|v| format!("{v}"))
+            .collect();
+        writeln!(w, "{}", row.join(","))?;
+    }
+    w.flush()
+        .with_context(|| format!("writing {}", path.display()))?;
+    Ok(())
+}

@@ -1,0 +1,268 @@
+//! The flight controller: the paper's saturated attitude law (15) with the outer loops a pilot
+//! needs (altitude, heading and airspeed hold), allocated to the Braver's surfaces and motor.
+//!
+//! One [`FlightController::update`] is one control cycle: it takes a [`Measurement`], returns
+//! the actuator [`Controls`], and allocates nothing, locks nothing and never blocks (a test
+//! with a counting allocator checks it).
+//!
+//! The paper's feedback linearisation (10) makes η̈ = Γ̄ only if Γ is the *whole* moment. The
+//! airframe's own moments (Γ_a, Γ_rot, Γ_gyro: pitch stiffness, a roll damping of ~30 1/s on
+//! this light airplane) would otherwise swamp the law, so the controller evaluates them with
+//! the airframe model at the measured flight condition and has the ailerons and elevator
+//! cancel them in roll and pitch. In yaw the airplane keeps its natural weathercock stability
+//! and damping (cancelling them would leave sideslip unstabilised); the rudder is held at trim
+//! unless the yaw gains are set. The thrust asked by the airspeed loop is turned into a
+//! throttle through the propeller model.
+
+use braver_control::attitude::{AttitudeGains, AttitudeStatus, Surfaces, attitude_law};
+use braver_control::outer::{AirspeedHold, AltitudeHold, HeadingHold};
+use braver_dynamics::frames::euler_rates_to_body;
+use braver_dynamics::trim::Trim;
+use braver_dynamics::{Aircraft, Controls, Environment, State, propulsion};
+use nalgebra::{Matrix3, Vector3};
+
+/// What the controller knows of the airplane each cycle (from the estimator, or the truth in
+/// simulation).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Measurement {
+    /// Euler angles η = (ψ, θ, φ), rad.
+    pub euler_rad: Vector3<f64>,
+    /// Body rates Ω = (p, q, r), rad/s.
+    pub omega_body_radps: Vector3<f64>,
+    /// Altitude above the origin, m.
+    pub altitude_m: f64,
+    /// Climb rate, m/s (up positive).
+    pub climb_rate_mps: f64,
+    /// True airspeed, m/s.
+    pub airspeed_mps: f64,
+    /// Angle of attack, rad (measured, or estimated as θ − γ without vanes).
+    pub alpha_rad: f64,
+    /// Sideslip, rad (estimated as zero without vanes).
+    pub beta_rad: f64,
+    /// Rotor speed, rad/s (from the ESC telemetry, or the commanded one).
+    pub rotor_speed_radps: f64,
+}
+
+/// What the pilot asks for.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Mode {
+    /// Hold wings level at the trim pitch and the given heading; trim throttle.
+    Level {
+        /// Heading to hold, rad.
+        heading_rad: f64,
+    },
+    /// Hold an altitude, a heading and an airspeed.
+    Cruise {
+        /// Altitude above the origin, m.
+        altitude_m: f64,
+        /// Heading, rad.
+        heading_rad: f64,
+        /// True airspeed, m/s.
+        airspeed_mps: f64,
+    },
+}
+
+/// Tunable gains of the flight controller.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Gains {
+    /// The attitude law's k_s1, k_s2.
+    pub attitude: AttitudeGains,
+    /// Altitude hold: proportional (rad/m), integral (rad/(m s)), climb-rate damping (rad s/m).
+    pub altitude_pid: (f64, f64, f64),
+    /// Largest pitch change from trim the altitude loop may ask, rad.
+    pub pitch_limit_rad: f64,
+    /// Heading error to turn rate, 1/s.
+    pub heading_gain_per_s: f64,
+    /// Bank limit, rad.
+    pub bank_limit_rad: f64,
+    /// Airspeed hold: proportional (N s/m), integral (N/m).
+    pub airspeed_pi: (f64, f64),
+}
+
+impl Default for Gains {
+    fn default() -> Self {
+        Self {
+            // Pitch and roll as the law's defaults (ωn = 3 rad/s, ζ = 0.8); no yaw loop
+            // (heading is steered through bank; the airframe's own yaw stability remains).
+            attitude: AttitudeGains {
+                ks1: Vector3::new(0.0, 9.0, 9.0),
+                ks2: Vector3::new(0.0, 4.8, 4.8),
+            },
+            altitude_pid: (0.1, 0.02, 0.25),
+            pitch_limit_rad: 15f64.to_radians(),
+            heading_gain_per_s: 0.4,
+            bank_limit_rad: 25f64.to_radians(),
+            airspeed_pi: (2.0, 1.0),
+        }
+    }
+}
+
+/// Diagnostics of the last cycle.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Status {
+    /// The attitude law's flags.
+    pub attitude: AttitudeStatus,
+    /// Set-point η_d given to the attitude law, rad.
+    pub euler_setpoint_rad: [f64; 3],
+    /// Thrust asked, N.
+    pub thrust_cmd_n: f64,
+}
+
+/// The flight controller of one airframe about one trim.
+#[derive(Debug, Clone)]
+pub struct FlightController {
+    aircraft: Aircraft,
+    inertia: Matrix3<f64>,
+    trim: Trim,
+    gains: Gains,
+    altitude: AltitudeHold,
+    heading: HeadingHold,
+    airspeed: AirspeedHold,
+    status: Status,
+    last: Controls,
+}
+
+impl FlightController {
+    /// A controller for `aircraft` flying about `trim`.
+    pub fn new(aircraft: Aircraft, trim: Trim, gains: Gains) -> Self {
+        let prop = &aircraft.airframe().propulsion;
+        let rho = aircraft.atmosphere().density_kgpm3(0.0);
+        let thrust_max = propulsion::thrust_n(prop, prop.max_rotor_speed_radps, 0.0, rho);
+        let (kp, ki, kd) = gains.altitude_pid;
+        Self {
+            inertia: *aircraft.inertia_body(),
+            altitude: AltitudeHold::new(kp, ki, kd, trim.theta_rad, gains.pitch_limit_rad),
+            heading: HeadingHold::new(gains.heading_gain_per_s, gains.bank_limit_rad),
+            airspeed: AirspeedHold::new(
+                gains.airspeed_pi.0,
+                gains.airspeed_pi.1,
+                trim.thrust_n,
+                thrust_max,
+            ),
+            aircraft,
+            trim,
+            gains,
+            status: Status::default(),
+            last: trim.controls,
+        }
+    }
+
+    /// The trim it flies about.
+    pub fn trim(&self) -> &Trim {
+        &self.trim
+    }
+
+    /// Diagnostics of the last cycle.
+    pub fn status(&self) -> &Status {
+        &self.status
+    }
+
+    /// One control cycle of period `dt_s`: measurement in, actuator commands out.
+    ///
+    /// A non-finite measurement holds the last commands.
+    pub fn update(&mut self, mode: &Mode, m: &Measurement, dt_s: f64) -> Controls {
+        let finite = m
+            .euler_rad
+            .iter()
+            .chain(m.omega_body_radps.iter())
+            .all(|x| x.is_finite())
+            && m.altitude_m.is_finite()
+            && m.climb_rate_mps.is_finite()
+            && m.airspeed_mps.is_finite();
+        if !finite {
+            return self.last;
+        }
+        let (theta_d, heading_ref, thrust) = match *mode {
+            Mode::Level { heading_rad } => (self.trim.theta_rad, heading_rad, self.trim.thrust_n),
+            Mode::Cruise {
+                altitude_m,
+                heading_rad,
+                airspeed_mps,
+            } => (
+                self.altitude
+                    .pitch_setpoint(altitude_m, m.altitude_m, m.climb_rate_mps, dt_s),
+                heading_rad,
+                self.airspeed.thrust(airspeed_mps, m.airspeed_mps, dt_s),
+            ),
+        };
+        let phi_d = match mode {
+            Mode::Level { .. } => 0.0,
+            Mode::Cruise { .. } => {
+                self.heading
+                    .roll_setpoint(heading_ref, m.euler_rad[0], m.airspeed_mps)
+            }
+        };
+        // ψ_d only matters if the yaw gains are set (they are zero by default).
+        let eta_d = Vector3::new(heading_ref, theta_d, phi_d);
+        // η̇ = X⁻¹ Ω (away from θ = ±90°; the law itself guards the singularity).
+        let eta_dot = euler_rates_to_body(&m.euler_rad)
+            .lu()
+            .solve(&m.omega_body_radps)
+            .unwrap_or_else(Vector3::zeros);
+        let rho = self.aircraft.atmosphere().density_kgpm3(-m.altitude_m);
+        let qbar = 0.5 * rho * m.airspeed_mps * m.airspeed_mps;
+        let travel = self.aircraft.surface_travel_rad();
+        let per_rad = self.aircraft.surface_moment_per_rad(qbar);
+        let surfaces = Surfaces {
+            moment_per_rad: per_rad,
+            travel_rad: travel,
+        };
+        let out = attitude_law(
+            &self.gains.attitude,
+            &m.euler_rad,
+            &eta_dot,
+            &eta_d,
+            &self.inertia,
+            &surfaces,
+        );
+        // The airframe's own roll and pitch moments at this flight condition, with the surfaces
+        // neutral, to be cancelled by the ailerons and elevator.
+        let other = self.airframe_moments(m, rho);
+        let cancel = |i: usize| {
+            if per_rad[i].abs() > 1e-9 {
+                -other[i] / per_rad[i]
+            } else {
+                0.0
+            }
+        };
+        let aileron = (out.aileron_rad + cancel(0)).clamp(-travel.x, travel.x);
+        let elevator = (out.elevator_rad + cancel(1)).clamp(-travel.y, travel.y);
+        let rudder = (self.trim.controls.rudder_rad + out.rudder_rad).clamp(-travel.z, travel.z);
+        let prop = &self.aircraft.airframe().propulsion;
+        let throttle = propulsion::rotor_speed_for_thrust(prop, thrust, m.airspeed_mps, rho)
+            .map_or(0.0, |w| (w / prop.max_rotor_speed_radps).clamp(0.0, 1.0));
+        self.status = Status {
+            attitude: out.status,
+            euler_setpoint_rad: [eta_d.x, eta_d.y, eta_d.z],
+            thrust_cmd_n: thrust,
+        };
+        self.last = Controls {
+            aileron_rad: aileron,
+            elevator_rad: elevator,
+            rudder_rad: rudder,
+            throttle,
+        };
+        self.last
+    }
+
+    /// Γ_a + Γ_rot + Γ_gyro of the model at the measured flight condition, surfaces neutral.
+    fn airframe_moments(&self, m: &Measurement, _rho: f64) -> Vector3<f64> {
+        let (sa, ca) = m.alpha_rad.sin_cos();
+        let (sb, cb) = m.beta_rad.sin_cos();
+        let v = m.airspeed_mps;
+        let state = State::from_euler(
+            Vector3::new(0.0, 0.0, -m.altitude_m),
+            Vector3::new(v * ca * cb, v * sb, v * sa * cb),
+            &m.euler_rad,
+            m.omega_body_radps,
+            m.rotor_speed_radps,
+        );
+        let neutral = Controls {
+            throttle: self.last.throttle,
+            ..Controls::default()
+        };
+        self.aircraft
+            .loads(&state, &neutral, &Environment::default())
+            .moment_body_nm
+    }
+}

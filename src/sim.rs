@@ -1,0 +1,243 @@
+//! The closed-loop simulator: the 6-DOF model of `braver-dynamics` flown by the
+//! [`FlightController`], with wind and Dryden turbulence.
+//!
+//! Physics runs at a fixed step (1 kHz by default), the controller at its own rate (100 Hz),
+//! which must divide the physics rate; time is an integer count of nanoseconds, never an
+//! accumulated float. The controller sees the true state for now (no sensor or estimator
+//! model between them). A state that diverges stops the run with the last finite state; the
+//! samples recorded so far are kept in the error.
+
+use crate::flight::{FlightController, Gains, Measurement, Mode};
+use braver_dynamics::trim::{TrimRequest, trim};
+use braver_dynamics::wind::{Dryden, DrydenParams, WindModel};
+use braver_dynamics::{Aircraft, Controls, DynamicsError, Environment, State, TrimError};
+use nalgebra::{UnitQuaternion, Vector3};
+
+const NS_PER_S: u64 = 1_000_000_000;
+
+/// How the airplane is flown.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Pilot {
+    /// Controls frozen at trim.
+    OpenLoop,
+    /// The flight controller in a mode.
+    Controller(Mode),
+}
+
+/// A simulation to run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimConfig {
+    /// Length of the run, s.
+    pub duration_s: f64,
+    /// Physics rate, Hz.
+    pub physics_rate_hz: u32,
+    /// Control rate, Hz (divides the physics rate).
+    pub control_rate_hz: u32,
+    /// Trim airspeed, m/s.
+    pub airspeed_mps: f64,
+    /// Initial bank away from trim, rad.
+    pub initial_roll_rad: f64,
+    /// Initial pitch away from trim, rad.
+    pub initial_pitch_offset_rad: f64,
+    /// Mean wind in NED, m/s.
+    pub wind_ned_mps: Vector3<f64>,
+    /// Dryden turbulence: wind speed at 20 ft, m/s (none if `None`).
+    pub turbulence_w20_mps: Option<f64>,
+    /// Seed of the turbulence.
+    pub seed: u64,
+    /// Initial altitude above the origin, m (also the Dryden altitude).
+    pub altitude_m: f64,
+    /// Who flies.
+    pub pilot: Pilot,
+}
+
+impl Default for SimConfig {
+    /// The main job: the Braver at 7 m/s, upset by 30° of bank and 10° of pitch, in light
+    /// turbulence, recovered and held in cruise by the flight controller for 30 s.
+    fn default() -> Self {
+        Self {
+            duration_s: 30.0,
+            physics_rate_hz: 1000,
+            control_rate_hz: 100,
+            airspeed_mps: 7.0,
+            initial_roll_rad: 30f64.to_radians(),
+            initial_pitch_offset_rad: 10f64.to_radians(),
+            wind_ned_mps: Vector3::zeros(),
+            turbulence_w20_mps: Some(3.0),
+            seed: 1,
+            altitude_m: 50.0,
+            pilot: Pilot::Controller(Mode::Cruise {
+                altitude_m: 50.0,
+                heading_rad: 0.0,
+                airspeed_mps: 7.0,
+            }),
+        }
+    }
+}
+
+/// One recorded instant (at the control rate).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Sample {
+    /// Time, s.
+    pub t_s: f64,
+    /// Position north, east, down, m.
+    pub pos_ned_m: [f64; 3],
+    /// Euler angles (ψ, θ, φ), rad.
+    pub euler_rad: [f64; 3],
+    /// Body rates, rad/s.
+    pub omega_body_radps: [f64; 3],
+    /// True airspeed, m/s.
+    pub airspeed_mps: f64,
+    /// Angle of attack, rad.
+    pub alpha_rad: f64,
+    /// Sideslip, rad.
+    pub beta_rad: f64,
+    /// Aileron, elevator, rudder, rad.
+    pub surfaces_rad: [f64; 3],
+    /// Throttle.
+    pub throttle: f64,
+    /// Thrust, N.
+    pub thrust_n: f64,
+    /// Wind in NED at this instant, m/s.
+    pub wind_ned_mps: [f64; 3],
+}
+
+/// Why a run failed.
+#[derive(Debug, thiserror::Error)]
+pub enum SimError {
+    /// The configuration cannot be run.
+    #[error("invalid simulation: {0}")]
+    Config(String),
+    /// The airframe has no trim at the requested airspeed.
+    #[error("cannot start: {0}")]
+    Trim(#[from] TrimError),
+    /// The state diverged; the samples up to then are kept.
+    #[error("{source} ({} samples recorded before)", samples.len())]
+    Diverged {
+        /// The cause, with the last finite state.
+        source: DynamicsError,
+        /// Everything recorded before.
+        samples: Vec<Sample>,
+    },
+}
+
+/// A finished run.
+#[derive(Debug, Clone)]
+pub struct SimResult {
+    /// The trim the run started from.
+    pub trim: braver_dynamics::trim::Trim,
+    /// Samples at the control rate.
+    pub samples: Vec<Sample>,
+    /// The final state.
+    pub final_state: State,
+}
+
+/// Runs a simulation of `aircraft`.
+pub fn run(aircraft: &Aircraft, config: &SimConfig) -> Result<SimResult, SimError> {
+    if config.physics_rate_hz == 0 || config.control_rate_hz == 0 {
+        return Err(SimError::Config("rates must be positive".into()));
+    }
+    if config.physics_rate_hz % config.control_rate_hz != 0 {
+        return Err(SimError::Config(format!(
+            "the control rate {} Hz must divide the physics rate {} Hz",
+            config.control_rate_hz, config.physics_rate_hz
+        )));
+    }
+    if !(config.duration_s.is_finite() && config.duration_s > 0.0) {
+        return Err(SimError::Config(format!(
+            "duration must be positive, got {} s",
+            config.duration_s
+        )));
+    }
+    let t = trim(
+        aircraft,
+        &TrimRequest {
+            airspeed_mps: config.airspeed_mps,
+            flight_path_rad: 0.0,
+            altitude_m: config.altitude_m,
+        },
+    )?;
+    let mut state = t.state;
+    let eta0 = state.euler();
+    let upset = UnitQuaternion::from_euler_angles(
+        config.initial_roll_rad,
+        eta0[1] + config.initial_pitch_offset_rad,
+        eta0[0],
+    );
+    state.q_body_to_ned = upset.into_inner();
+
+    let dt_ns = NS_PER_S / u64::from(config.physics_rate_hz);
+    let dt_s = dt_ns as f64 / NS_PER_S as f64;
+    let per_control = config.physics_rate_hz / config.control_rate_hz;
+    let control_dt_s = 1.0 / f64::from(config.control_rate_hz);
+    let steps = (config.duration_s * f64::from(config.physics_rate_hz)).round() as u64;
+
+    let mut wind = WindModel {
+        mean_ned_mps: config.wind_ned_mps,
+        turbulence: config.turbulence_w20_mps.map(|w20| {
+            Dryden::new(
+                DrydenParams {
+                    wind_speed_at_20ft_mps: w20,
+                    altitude_m: config.altitude_m,
+                    airspeed_mps: config.airspeed_mps,
+                },
+                dt_s,
+                config.seed,
+            )
+        }),
+    };
+    let mut controller = FlightController::new(aircraft.clone(), t, Gains::default());
+    let mut controls: Controls = t.controls;
+    let mut samples = Vec::with_capacity((steps / u64::from(per_control) + 1) as usize);
+    let mut env = Environment::default();
+
+    for k in 0..steps {
+        let time_ns = k * dt_ns;
+        let t_s = time_ns as f64 / NS_PER_S as f64;
+        env.wind_ned_mps = wind.step(&state.attitude());
+        if k % u64::from(per_control) == 0 {
+            let loads = aircraft.loads(&state, &controls, &env);
+            if let Pilot::Controller(mode) = &config.pilot {
+                let measurement = Measurement {
+                    euler_rad: state.euler(),
+                    omega_body_radps: state.omega_body_radps,
+                    altitude_m: state.altitude_m(),
+                    climb_rate_mps: -state.vel_ned_mps().z,
+                    airspeed_mps: loads.air.airspeed_mps,
+                    alpha_rad: loads.air.alpha_rad,
+                    beta_rad: loads.air.beta_rad,
+                    rotor_speed_radps: state.rotor_speed_radps,
+                };
+                controls = controller.update(mode, &measurement, control_dt_s);
+            }
+            samples.push(sample(t_s, &state, &controls, aircraft, &env));
+        }
+        state = match aircraft.step(t_s, &state, &controls, &env, dt_s) {
+            Ok(s) => s,
+            Err(source) => return Err(SimError::Diverged { source, samples }),
+        };
+    }
+    Ok(SimResult {
+        trim: t,
+        samples,
+        final_state: state,
+    })
+}
+
+fn sample(t_s: f64, s: &State, c: &Controls, aircraft: &Aircraft, env: &Environment) -> Sample {
+    let loads = aircraft.loads(s, c, env);
+    let eta = s.euler();
+    Sample {
+        t_s,
+        pos_ned_m: s.pos_ned_m.into(),
+        euler_rad: eta.into(),
+        omega_body_radps: s.omega_body_radps.into(),
+        airspeed_mps: loads.air.airspeed_mps,
+        alpha_rad: loads.air.alpha_rad,
+        beta_rad: loads.air.beta_rad,
+        surfaces_rad: [c.aileron_rad, c.elevator_rad, c.rudder_rad],
+        throttle: c.throttle,
+        thrust_n: loads.thrust_n,
+        wind_ned_mps: env.wind_ned_mps.into(),
+    }
+}

@@ -1,0 +1,152 @@
+//! The flight controller flying the 6-DOF model: recovery from an upset, cruise hold in
+//! turbulence, and the simulator's errors.
+
+use braver::flight::Mode;
+use braver::sim::{Pilot, SimConfig, SimError, run};
+use braver_dynamics::Aircraft;
+
+fn still_air(pilot: Pilot, seconds: f64) -> SimConfig {
+    SimConfig {
+        duration_s: seconds,
+        turbulence_w20_mps: None,
+        pilot,
+        ..SimConfig::default()
+    }
+}
+
+#[test]
+fn levels_the_airplane_from_30_deg_bank_and_10_deg_pitch() {
+    let aircraft = Aircraft::default();
+    let config = still_air(Pilot::Controller(Mode::Level { heading_rad: 0.0 }), 8.0);
+    let r = run(&aircraft, &config).unwrap();
+    let theta_trim = r.trim.theta_rad;
+    let travel = aircraft.surface_travel_rad();
+    for s in &r.samples {
+        for (d, t) in s.surfaces_rad.iter().zip(travel.iter()) {
+            assert!(d.abs() <= t + 1e-12, "surface beyond travel at {} s", s.t_s);
+        }
+        if s.t_s >= 3.0 {
+            assert!(
+                s.euler_rad[2].abs() < 2f64.to_radians(),
+                "bank {} at {} s",
+                s.euler_rad[2].to_degrees(),
+                s.t_s
+            );
+            assert!(
+                (s.euler_rad[1] - theta_trim).abs() < 3f64.to_radians(),
+                "pitch {} at {} s",
+                s.euler_rad[1].to_degrees(),
+                s.t_s
+            );
+        }
+    }
+    // The start really was an upset.
+    assert!((r.samples[0].euler_rad[2] - 30f64.to_radians()).abs() < 1e-9);
+}
+
+#[test]
+fn open_loop_upset_does_not_recover_by_itself() {
+    // The same upset without the controller: the spiral mode of the Braver at 7 m/s is
+    // unstable (see `braver modes --airspeed 7`), so the bank does not return to zero.
+    let r = run(&Aircraft::default(), &still_air(Pilot::OpenLoop, 8.0)).unwrap();
+    let last = r.samples.last().unwrap();
+    assert!(
+        last.euler_rad[2].abs() > 5f64.to_radians(),
+        "bank {}",
+        last.euler_rad[2].to_degrees()
+    );
+}
+
+#[test]
+fn cruise_holds_altitude_heading_and_airspeed_in_turbulence() {
+    let aircraft = Aircraft::default();
+    let config = SimConfig {
+        duration_s: 40.0,
+        turbulence_w20_mps: Some(3.0),
+        seed: 11,
+        ..SimConfig::default()
+    };
+    let r = run(&aircraft, &config).unwrap();
+    let tail: Vec<_> = r.samples.iter().filter(|s| s.t_s > 20.0).collect();
+    let rms = |f: &dyn Fn(&braver::sim::Sample) -> f64| {
+        (tail.iter().map(|s| f(s).powi(2)).sum::<f64>() / tail.len() as f64).sqrt()
+    };
+    assert!(rms(&|s| -s.pos_ned_m[2] - 50.0) < 2.0);
+    assert!(rms(&|s| s.euler_rad[0]) < 5f64.to_radians());
+    assert!(rms(&|s| s.airspeed_mps - 7.0) < 0.5);
+    // The turbulence was really there.
+    assert!(
+        tail.iter()
+            .any(|s| s.wind_ned_mps.iter().any(|w| w.abs() > 0.1))
+    );
+}
+
+#[test]
+fn climbs_to_a_new_altitude() {
+    let config = SimConfig {
+        duration_s: 40.0,
+        turbulence_w20_mps: None,
+        initial_roll_rad: 0.0,
+        initial_pitch_offset_rad: 0.0,
+        pilot: Pilot::Controller(Mode::Cruise {
+            altitude_m: 60.0,
+            heading_rad: 0.5,
+            airspeed_mps: 7.0,
+        }),
+        ..SimConfig::default()
+    };
+    let r = run(&Aircraft::default(), &config).unwrap();
+    let last = r.samples.last().unwrap();
+    assert!(
+        (-last.pos_ned_m[2] - 60.0).abs() < 0.5,
+        "altitude {}",
+        -last.pos_ned_m[2]
+    );
+    assert!(
+        (last.euler_rad[0] - 0.5).abs() < 0.05,
+        "heading {}",
+        last.euler_rad[0]
+    );
+}
+
+#[test]
+fn a_diverging_run_stops_with_the_last_state_and_keeps_the_samples() {
+    // RK4 at 10 Hz cannot integrate a roll subsidence of ~30 1/s: it blows up.
+    let config = SimConfig {
+        physics_rate_hz: 10,
+        control_rate_hz: 10,
+        ..still_air(Pilot::OpenLoop, 30.0)
+    };
+    match run(&Aircraft::default(), &config) {
+        Err(SimError::Diverged { source, samples }) => {
+            assert!(!samples.is_empty());
+            let braver_dynamics::DynamicsError::Diverged { last_good, .. } = source;
+            assert!(last_good.is_finite());
+        }
+        other => panic!(
+            "expected a divergence, got {:?}",
+            other.map(|r| r.samples.len())
+        ),
+    }
+}
+
+#[test]
+fn bad_configurations_are_errors() {
+    let a = Aircraft::default();
+    let bad_rates = SimConfig {
+        physics_rate_hz: 1000,
+        control_rate_hz: 300,
+        ..SimConfig::default()
+    };
+    assert!(matches!(run(&a, &bad_rates), Err(SimError::Config(_))));
+    let too_slow = SimConfig {
+        airspeed_mps: 3.0,
+        ..SimConfig::default()
+    };
+    assert!(matches!(run(&a, &too_slow), Err(SimError::Trim(_))));
+    let no_time = SimConfig {
+        duration_s: -1.0,
+        ..SimConfig::default()
+    };
+    assert!(matches!(run(&a, &no_time), Err(SimError::Config(_))));
+}
