@@ -17,7 +17,7 @@
 //! or a surface without authority (q̄ → 0) give neutral surfaces for the affected axes and a
 //! flag in [`AttitudeOutput::status`].
 
-use braver_dynamics::frames::{coriolis, euler_inertia, euler_rates_to_body};
+use braver_dynamics::frames::{euler_rates_to_body, euler_rates_to_body_dot};
 use nalgebra::{Matrix3, Vector3};
 
 /// Gains `k_s1`, `k_s2` per axis, in the order of η = (ψ, θ, φ), rad/s².
@@ -176,18 +176,20 @@ pub fn attitude_law(
         return neutral(status);
     }
     let gbar = saturated_law(gains, eta, eta_dot, eta_d);
-    let m = euler_inertia(inertia_body, eta);
-    let c = coriolis(inertia_body, eta, eta_dot);
-    let tau = m * gbar + c * eta_dot;
-    // Γ = X⁻ᵀ τ: solve Xᵀ Γ = τ.
-    let xt = euler_rates_to_body(eta).transpose();
-    let moment = match xt.lu().solve(&tau) {
-        Some(g) if finite(&g) => g,
-        _ => {
-            status.singular_attitude = true;
-            return neutral(status);
-        }
-    };
+    // Γ = X⁻ᵀ (M Γ̄ + C η̇). With Ω = X η̇ the Euler–Lagrange form (9) is the Newton–Euler
+    // form premultiplied by Xᵀ: M η̈ + C η̇ = Xᵀ (I Ω̇ + Ω × I Ω), Ω̇ = X η̈ + Ẋ η̇. Hence,
+    // exactly and without inverting X or forming M and C,
+    //   Γ = I (X Γ̄ + Ẋ η̇) + Ω × I Ω,   τ_η = Xᵀ Γ.
+    // (A unit test checks this against M(η) and C(η, η̇) of braver_dynamics::frames.)
+    let x = euler_rates_to_body(eta);
+    let x_dot = euler_rates_to_body_dot(eta, eta_dot);
+    let omega = x * eta_dot;
+    let moment = inertia_body * (x * gbar + x_dot * eta_dot) + omega.cross(&(inertia_body * omega));
+    if !finite(&moment) {
+        status.nonfinite_input = true;
+        return neutral(status);
+    }
+    let tau = x.transpose() * moment;
     let mut delta = [0.0; 3];
     for (i, d) in delta.iter_mut().enumerate() {
         let e = surfaces.moment_per_rad[i];
@@ -214,6 +216,7 @@ pub fn attitude_law(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use braver_dynamics::frames::{coriolis, euler_inertia};
 
     /// A small deterministic generator (xorshift) for random initial conditions.
     struct Rng(u64);
@@ -299,6 +302,7 @@ mod tests {
             .solve(&(x.transpose() * out.moment_body_nm - c * eta_dot))
             .unwrap();
         assert!((eta_ddot - out.eta_ddot_cmd).norm() < 1e-12);
+        assert!((out.tau_eta - (m * out.eta_ddot_cmd + c * eta_dot)).norm() < 1e-12);
         // And the allocation reproduces the moment (no clamping here).
         let d = Vector3::new(out.aileron_rad, out.elevator_rad, out.rudder_rad);
         assert!((d.component_mul(&surfaces.moment_per_rad) - out.moment_body_nm).norm() < 1e-12);
