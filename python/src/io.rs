@@ -22,7 +22,11 @@ fn to_py<'py>(py: Python<'py>, value: &impl serde::Serialize) -> PyResult<Bound<
 }
 
 fn from_py<T: serde::de::DeserializeOwned>(obj: &Bound<'_, PyAny>) -> PyResult<T> {
-    let text: String = obj.py().import("json")?.call_method1("dumps", (obj,))?.extract()?;
+    let text: String = obj
+        .py()
+        .import("json")?
+        .call_method1("dumps", (obj,))?
+        .extract()?;
     serde_json::from_str(&text).map_err(|e| PyValueError::new_err(format!("bad message: {e}")))
 }
 
@@ -79,70 +83,101 @@ fn io_parse<'py>(
 
 /// io_encode_ubx(message: dict) -> bytes: the complete UBX frame.
 #[pyfunction]
-fn io_encode_ubx<'py>(py: Python<'py>, message: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyBytes>> {
+fn io_encode_ubx<'py>(
+    py: Python<'py>,
+    message: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyBytes>> {
     let m: UbxMessage = from_py(message)?;
     Ok(PyBytes::new(py, &m.to_bytes()))
 }
 
 /// io_encode_nmea(message: dict) -> bytes: the sentence, `$` through `\r\n`.
 #[pyfunction]
-fn io_encode_nmea<'py>(py: Python<'py>, message: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyBytes>> {
+fn io_encode_nmea<'py>(
+    py: Python<'py>,
+    message: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyBytes>> {
     let m: NmeaSentence = from_py(message)?;
-    let bytes = m.to_bytes().map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let bytes = m
+        .to_bytes()
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
     Ok(PyBytes::new(py, &bytes))
 }
 
 /// io_encode_chr6dm(message: dict) -> bytes: the packet (SENSOR_DATA from its mask and raw counts).
 #[pyfunction]
-fn io_encode_chr6dm<'py>(py: Python<'py>, message: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyBytes>> {
+fn io_encode_chr6dm<'py>(
+    py: Python<'py>,
+    message: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyBytes>> {
     let m: Chr6dmMessage = from_py(message)?;
     let mut out = [0u8; 80];
-    let n = m.encode(&mut out).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let n = m
+        .encode(&mut out)
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
     Ok(PyBytes::new(py, &out[..n]))
 }
 
 /// io_ubx_startup_config(meas_rate_ms, has_pvt=True) -> bytes: CFG-RATE and CFG-MSG frames.
 #[pyfunction]
 #[pyo3(signature = (meas_rate_ms, has_pvt=true))]
-fn io_ubx_startup_config(py: Python<'_>, meas_rate_ms: u16, has_pvt: bool) -> PyResult<Bound<'_, PyBytes>> {
+fn io_ubx_startup_config(
+    py: Python<'_>,
+    meas_rate_ms: u16,
+    has_pvt: bool,
+) -> PyResult<Bound<'_, PyBytes>> {
     let mut out = [0u8; 128];
-    let n = ubx::startup_config(meas_rate_ms, has_pvt, &mut out).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let n = ubx::startup_config(meas_rate_ms, has_pvt, &mut out)
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
     Ok(PyBytes::new(py, &out[..n]))
 }
 
 /// io_chr6dm_startup_commands(mask, rate_hz) -> bytes: SET_ACTIVE_CHANNELS, SET_BROADCAST_MODE.
 #[pyfunction]
-fn io_chr6dm_startup_commands(py: Python<'_>, mask: u16, rate_hz: f64) -> PyResult<Bound<'_, PyBytes>> {
+fn io_chr6dm_startup_commands(
+    py: Python<'_>,
+    mask: u16,
+    rate_hz: f64,
+) -> PyResult<Bound<'_, PyBytes>> {
     let mut out = [0u8; 32];
-    let n = chr6dm::startup_commands(mask, rate_hz, &mut out).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let n = chr6dm::startup_commands(mask, rate_hz, &mut out)
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
     Ok(PyBytes::new(py, &out[..n]))
 }
 
-/// io_write_log(path, records, chunk_interval_ms=500, compress=True) -> stats dict.
+/// io_write_log(path, records, chunk_interval_ms=500, chunk_max_messages=0, compress=True) -> stats dict.
 ///
 /// Each record is a dict tagged by "kind" (gps, attitude, state, controller, actuators,
 /// timing, counters, raw) with the fields of the Rust record; they go through the same
 /// lock-free queue and writer thread as in flight.
 #[pyfunction]
-#[pyo3(signature = (path, records, chunk_interval_ms=500, compress=true))]
+#[pyo3(signature = (path, records, chunk_interval_ms=500, chunk_max_messages=0, compress=true))]
 fn io_write_log<'py>(
     py: Python<'py>,
     path: std::path::PathBuf,
     records: &Bound<'py, PyList>,
     chunk_interval_ms: u64,
+    chunk_max_messages: usize,
     compress: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let recs: Vec<LogRecord> = records.iter().map(|r| from_py(&r)).collect::<PyResult<_>>()?;
+    let recs: Vec<LogRecord> = records
+        .iter()
+        .map(|r| from_py(&r))
+        .collect::<PyResult<_>>()?;
     let config = LogConfig {
         queue_capacity: recs.len().max(1),
         chunk_interval: std::time::Duration::from_millis(chunk_interval_ms),
+        chunk_max_messages,
         compress,
     };
-    let mut logger = Logger::create(&path, config).map_err(|e| PyIOError::new_err(e.to_string()))?;
+    let mut logger =
+        Logger::create(&path, config).map_err(|e| PyIOError::new_err(e.to_string()))?;
     for r in recs {
         logger.log(r);
     }
-    let stats = logger.finish().map_err(|e| PyIOError::new_err(e.to_string()))?;
+    let stats = logger
+        .finish()
+        .map_err(|e| PyIOError::new_err(e.to_string()))?;
     let d = PyDict::new(py);
     d.set_item("written", stats.written)?;
     d.set_item("dropped", stats.dropped)?;
@@ -187,7 +222,9 @@ fn io_ms4525_decode<'py>(
         p_min_psi,
         p_max_psi,
     };
-    let r = s.decode(data).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let r = s
+        .decode(data)
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
     to_py(py, &r)
 }
 

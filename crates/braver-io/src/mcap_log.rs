@@ -601,6 +601,9 @@ pub struct LogConfig {
     pub queue_capacity: usize,
     /// The longest time a chunk stays open, at most one second.
     pub chunk_interval: Duration,
+    /// Also close the chunk after this many messages (0: only the timer closes chunks).
+    /// Bounds the data a crash can lose at high record rates.
+    pub chunk_max_messages: usize,
     /// zstd-compress chunks.
     pub compress: bool,
 }
@@ -610,6 +613,7 @@ impl Default for LogConfig {
         LogConfig {
             queue_capacity: 4096,
             chunk_interval: Duration::from_millis(500),
+            chunk_max_messages: 0,
             compress: true,
         }
     }
@@ -665,7 +669,7 @@ impl Logger {
         let d = dropped.clone();
         let writer = std::thread::Builder::new()
             .name("braver-log".into())
-            .spawn(move || writer_loop(consumer, &mut sink, config.chunk_interval, &d))?;
+            .spawn(move || writer_loop(consumer, &mut sink, &config, &d))?;
         Ok(Logger {
             producer,
             dropped,
@@ -796,12 +800,19 @@ impl<W: Write + Seek> McapSink<W> {
 fn writer_loop<W: Write + Seek>(
     mut consumer: rtrb::Consumer<LogRecord>,
     sink: &mut McapSink<W>,
-    interval: Duration,
+    config: &LogConfig,
     dropped: &AtomicU64,
 ) -> Result<LogStats, LogError> {
+    let interval = config.chunk_interval;
+    let max_messages = if config.chunk_max_messages == 0 {
+        usize::MAX
+    } else {
+        config.chunk_max_messages
+    };
     let mut stats = LogStats::default();
     let mut last_close = Instant::now();
     let mut unflushed = false;
+    let mut in_chunk = 0usize;
     loop {
         let mut popped = false;
         while let Ok(rec) = consumer.pop() {
@@ -809,14 +820,16 @@ fn writer_loop<W: Write + Seek>(
             stats.written += 1;
             popped = true;
             unflushed = true;
-            if last_close.elapsed() >= interval {
+            in_chunk += 1;
+            if in_chunk >= max_messages || last_close.elapsed() >= interval {
                 break;
             }
         }
-        if unflushed && last_close.elapsed() >= interval {
+        if unflushed && (in_chunk >= max_messages || last_close.elapsed() >= interval) {
             sink.writer.flush()?;
             stats.chunks_closed += 1;
             unflushed = false;
+            in_chunk = 0;
             last_close = Instant::now();
         } else if !unflushed {
             last_close = Instant::now();

@@ -86,6 +86,7 @@ fn write_log(
     let config = LogConfig {
         queue_capacity: 4096,
         chunk_interval: Duration::from_millis(interval_ms),
+        chunk_max_messages: 0,
         compress: true,
     };
     let mut logger = Logger::create(path, config).unwrap();
@@ -152,6 +153,7 @@ fn full_queue_counts_drops_without_waiting() {
     let config = LogConfig {
         queue_capacity: 4,
         chunk_interval: Duration::from_millis(100),
+        chunk_max_messages: 0,
         compress: false,
     };
     let mut logger = Logger::create(dir.join("drop.mcap"), config).unwrap();
@@ -189,6 +191,31 @@ fn bad_config_and_bad_file_are_errors() {
     assert!(err.to_string().contains("chunk_interval"));
     assert!(mcap_log::read_log(b"not an mcap file").is_err());
     assert!(mcap_log::read_log(&[]).is_err());
+}
+
+#[test]
+fn chunks_close_after_max_messages() {
+    let buf;
+    {
+        let config = LogConfig {
+            chunk_max_messages: 10,
+            ..LogConfig::default()
+        };
+        let path = std::env::temp_dir().join(format!("braver-io-max-{}.mcap", std::process::id()));
+        let mut logger = Logger::create(&path, config).unwrap();
+        for r in records(95) {
+            assert!(logger.log(r));
+        }
+        let stats = logger.finish().unwrap();
+        assert_eq!(stats.chunks_closed, 10);
+        buf = std::fs::read(&path).unwrap();
+        std::fs::remove_file(&path).ok();
+    }
+    let summary = mcap::Summary::read(&buf).unwrap().unwrap();
+    assert_eq!(summary.chunk_indexes.len(), 10);
+    for c in &summary.chunk_indexes[..9] {
+        assert_eq!(summary.stream_chunk(&buf, c).unwrap().count(), 10);
+    }
 }
 
 #[test]

@@ -1,0 +1,119 @@
+"""MCAP logs written by braver-io's logger are read by the official `mcap` Python reader with
+every message and schema intact; a log cut short is read by braver-io's reader up to its last
+complete chunk."""
+
+import json
+import random
+
+from mcap.reader import make_reader
+
+from braver import _braver
+
+SCHEMAS = {
+    "/gps/fix": "foxglove.LocationFix",
+    "/attitude": "foxglove.PoseInFrame",
+    "/state": "braver.VehicleState",
+    "/controller": "braver.ControllerOutput",
+    "/actuators": "braver.ActuatorCommands",
+    "/timing": "braver.LoopTiming",
+    "/counters": "braver.ErrorCounters",
+    "/raw/gps": "braver.RawBytes",
+}
+
+
+def _records(n):
+    out = []
+    for i in range(n):
+        t = 1_000_000_000 + i * 5_000_000
+        k = i % 8
+        if k == 0:
+            out.append({"kind": "gps", "t_ns": t, "lat_deg": 47.0 + i * 1e-6, "lon_deg": 8.5, "height_m": 500.0,
+                        "h_acc_m": 2.0, "v_acc_m": 3.0, "fix_type": 3})
+        elif k == 1:
+            out.append({"kind": "attitude", "t_ns": t, "position_ned_m": [1.0, 2.0, -100.0],
+                        "quaternion_wxyz": [1.0, 0.0, 0.0, 0.0]})
+        elif k == 2:
+            out.append({"kind": "state", "t_ns": t, "position_ned_m": [float(i), 0.0, -100.0],
+                        "velocity_ned_mps": [18.0, 0.0, 0.0], "euler_rad": [0.1, 0.0, 1.0],
+                        "body_rates_rps": [0.0, 0.0, 0.0], "airspeed_mps": 18.0})
+        elif k == 3:
+            out.append({"kind": "controller", "t_ns": t, "mode": 1, "roll_cmd_rad": 0.1, "pitch_cmd_rad": 0.0,
+                        "heading_cmd_rad": 1.0, "airspeed_cmd_mps": 18.0, "altitude_cmd_m": 100.0})
+        elif k == 4:
+            out.append({"kind": "actuators", "t_ns": t, "aileron_rad": 0.01, "elevator_rad": -0.02,
+                        "rudder_rad": 0.0, "throttle": 0.55})
+        elif k == 5:
+            out.append({"kind": "timing", "t_ns": t, "cycle": i, "period_ns": 10_000_000, "compute_ns": 90_000,
+                        "overrun": False})
+        elif k == 6:
+            out.append({"kind": "counters", "t_ns": t, "source": "gps", "messages": i, "checksum_errors": 1,
+                        "bad_length": 0, "unknown_messages": 2, "malformed": 0, "discarded_bytes": 17})
+        else:
+            out.append({"kind": "raw", "t_ns": t, "source": "gps", "len": 5, "data": [0xB5, 0x62, i % 256, 0, 255]})
+    return out
+
+
+def test_official_reader_reads_every_message_and_schema(tmp_path):
+    path = tmp_path / "flight.mcap"
+    recs = _records(400)
+    stats = _braver.io_write_log(str(path), recs, chunk_interval_ms=50)
+    assert stats == {"written": 400, "dropped": 0, "chunks_closed": stats["chunks_closed"]}
+    with open(path, "rb") as f:
+        reader = make_reader(f)
+        got = list(reader.iter_messages())
+        summary = reader.get_summary()
+    assert len(got) == len(recs)
+    assert summary.statistics.message_count == len(recs)
+    assert {s.name for s in summary.schemas.values()} >= set(SCHEMAS.values())
+    for (schema, channel, message), rec in zip(got, recs):
+        assert schema.name == SCHEMAS[channel.topic]
+        assert schema.encoding == "jsonschema"
+        assert channel.message_encoding == "json"
+        assert json.loads(schema.data)["title"] == schema.name
+        assert message.log_time == rec["t_ns"]
+        body = json.loads(message.data)
+        assert body["timestamp"] == {"sec": rec["t_ns"] // 10**9, "nsec": rec["t_ns"] % 10**9}
+        kind = rec["kind"]
+        if kind == "gps":
+            assert (body["latitude"], body["longitude"], body["altitude"]) == (rec["lat_deg"], rec["lon_deg"], 500.0)
+            assert body["position_covariance"][0] == 4.0 and body["position_covariance_type"] == 2
+        elif kind == "attitude":
+            assert body["pose"]["orientation"] == {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}
+            assert body["pose"]["position"] == {"x": 1.0, "y": 2.0, "z": -100.0}
+        elif kind == "raw":
+            import base64
+            assert list(base64.b64decode(body["data"])) == rec["data"]
+        else:
+            for key, value in rec.items():
+                if key != "kind":
+                    assert body[key] == value, (kind, key)
+        # Every property the schema declares is in the message (Foxglove plots them by name).
+        props = json.loads(schema.data)["properties"]
+        assert set(props) <= set(body) | {"fix_type"}
+
+
+def test_truncated_log_reads_to_last_complete_chunk(tmp_path):
+    path = tmp_path / "full.mcap"
+    recs = _records(300)
+    stats = _braver.io_write_log(str(path), recs, chunk_max_messages=25)
+    assert stats["chunks_closed"] == 12
+    full = path.read_bytes()
+    whole = _braver.io_read_log(str(path))
+    assert whole["complete"] and len(whole["messages"]) == 300
+    with open(path, "rb") as f:
+        idx = make_reader(f).get_summary().chunk_indexes
+    assert len(idx) >= 3
+    r = random.Random(5)
+    for _ in range(20):
+        cut = r.randrange(8, len(full))
+        part = tmp_path / "cut.mcap"
+        part.write_bytes(full[:cut])
+        got = _braver.io_read_log(str(part))
+        assert not got["complete"]
+        n = len(got["messages"])
+        assert got["messages"] == whole["messages"][:n]
+        # Exactly the messages of the chunks that end before the cut: the official reader's
+        # chunk index gives each chunk's extent and time range (log times increase).
+        complete = [c for c in idx if c.chunk_start_offset + c.chunk_length <= cut]
+        last_t = max((c.message_end_time for c in complete), default=-1)
+        assert n == sum(1 for rec in recs if rec["t_ns"] <= last_t)
