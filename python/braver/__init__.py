@@ -1,7 +1,14 @@
 """Braver: flight dynamics, control analysis and sensor formats of the Braver mini airplane.
 
-A thin Python front over the Rust core (``braver._braver``). Everything is SI and radians
-unless a name says otherwise.
+A thin Python front over the Rust core (``braver._braver``); SI units and radians unless a
+name says otherwise.
+
+- ``braver.Aircraft``: the airframe, its derived derivatives, trim, modes, linearisation;
+- ``braver.simulate``: a closed-loop flight on the 6-DOF model, numpy arrays out;
+- ``braver.control``: transfer-function analysis (margins, Bode, step), discretisation,
+  second-order-section filters, the paper's range loop;
+- ``braver.io``: the sensor wire formats (parse and encode) and MCAP logs;
+- ``braver.plot``: matplotlib figures of the above.
 
 >>> import braver
 >>> ac = braver.Aircraft()            # the Braver of the paper
@@ -10,7 +17,15 @@ unless a name says otherwise.
 True
 """
 
-from . import _braver
-from ._braver import Aircraft, BRAVER_TOML, INPUT_NAMES, STATE_NAMES
+from . import _braver, control, io
+from ._braver import BRAVER_TOML, INPUT_NAMES, STATE_NAMES, Aircraft, simulate
 
-__all__ = ["Aircraft", "BRAVER_TOML", "INPUT_NAMES", "STATE_NAMES", "_braver"]
+__all__ = [
+    "Aircraft",
+    "BRAVER_TOML",
+    "INPUT_NAMES",
+    "STATE_NAMES",
+    "control",
+    "io",
+    "simulate",
+]

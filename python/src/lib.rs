@@ -8,10 +8,14 @@ use pyo3::prelude::*;
 
 mod control;
 mod dynamics;
+mod io;
+mod sim;
 
 #[pymodule]
 fn _braver(m: &Bound<'_, PyModule>) -> PyResult<()> {
     dynamics::register(m)?;
     control::register(m)?;
+    io::register(m)?;
+    sim::register(m)?;
     Ok(())
 }

@@ -1,0 +1,114 @@
+//! Bindings of the closed-loop simulator (`braver::sim`): one call, numpy arrays out.
+
+use braver::flight::Mode;
+use braver::sim::{Pilot, SimConfig, SimError, run};
+use braver_dynamics::{Aircraft, Airframe};
+use numpy::PyArray1;
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+/// simulate(duration_s=30, airspeed_mps=7, bank_deg=30, pitch_deg=10, pilot="cruise",
+/// climb_m=0, heading_deg=0, wind_ned_mps=(0,0,0), turbulence_w20_mps=3, seed=1,
+/// physics_rate_hz=1000, control_rate_hz=100, airframe=None) -> dict of numpy arrays
+///
+/// The same flight as `braver sim`: a trim at `airspeed_mps`, an upset, then the pilot
+/// ("cruise", "level" or "open-loop"). Samples at the control rate. A diverging run raises
+/// RuntimeError naming the last finite state.
+#[pyfunction]
+#[pyo3(signature = (duration_s=30.0, airspeed_mps=7.0, bank_deg=30.0, pitch_deg=10.0, pilot="cruise", climb_m=0.0, heading_deg=0.0, wind_ned_mps=(0.0, 0.0, 0.0), turbulence_w20_mps=3.0, seed=1, physics_rate_hz=1000, control_rate_hz=100, airframe=None))]
+#[allow(clippy::too_many_arguments)]
+fn simulate<'py>(
+    py: Python<'py>,
+    duration_s: f64,
+    airspeed_mps: f64,
+    bank_deg: f64,
+    pitch_deg: f64,
+    pilot: &str,
+    climb_m: f64,
+    heading_deg: f64,
+    wind_ned_mps: (f64, f64, f64),
+    turbulence_w20_mps: f64,
+    seed: u64,
+    physics_rate_hz: u32,
+    control_rate_hz: u32,
+    airframe: Option<std::path::PathBuf>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let airframe = match airframe {
+        Some(p) => Airframe::from_file(&p).map_err(|e| PyValueError::new_err(e.to_string()))?,
+        None => Airframe::default(),
+    };
+    let base = SimConfig::default();
+    let heading_rad = heading_deg.to_radians();
+    let pilot = match pilot {
+        "cruise" => Pilot::Controller(Mode::Cruise {
+            altitude_m: base.altitude_m + climb_m,
+            heading_rad,
+            airspeed_mps,
+        }),
+        "level" => Pilot::Controller(Mode::Level { heading_rad }),
+        "open-loop" => Pilot::OpenLoop,
+        other => {
+            return Err(PyValueError::new_err(format!(
+                "pilot must be cruise, level or open-loop, got {other:?}"
+            )));
+        }
+    };
+    let config = SimConfig {
+        duration_s,
+        physics_rate_hz,
+        control_rate_hz,
+        airspeed_mps,
+        initial_roll_rad: bank_deg.to_radians(),
+        initial_pitch_offset_rad: pitch_deg.to_radians(),
+        wind_ned_mps: nalgebra::Vector3::new(wind_ned_mps.0, wind_ned_mps.1, wind_ned_mps.2),
+        turbulence_w20_mps: (turbulence_w20_mps > 0.0).then_some(turbulence_w20_mps),
+        seed,
+        pilot,
+        ..base
+    };
+    let aircraft = Aircraft::new(airframe);
+    let result = py.detach(|| run(&aircraft, &config)).map_err(|e| match e {
+        SimError::Diverged { .. } => PyRuntimeError::new_err(e.to_string()),
+        _ => PyValueError::new_err(e.to_string()),
+    })?;
+    let s = &result.samples;
+    let out = PyDict::new(py);
+    let column =
+        |f: &dyn Fn(&braver::sim::Sample) -> f64| -> Vec<f64> { s.iter().map(f).collect() };
+    let columns: [(&str, Vec<f64>); 21] = [
+        ("t_s", column(&|x| x.t_s)),
+        ("north_m", column(&|x| x.pos_ned_m[0])),
+        ("east_m", column(&|x| x.pos_ned_m[1])),
+        ("down_m", column(&|x| x.pos_ned_m[2])),
+        ("yaw_rad", column(&|x| x.euler_rad[0])),
+        ("pitch_rad", column(&|x| x.euler_rad[1])),
+        ("roll_rad", column(&|x| x.euler_rad[2])),
+        ("p_radps", column(&|x| x.omega_body_radps[0])),
+        ("q_radps", column(&|x| x.omega_body_radps[1])),
+        ("r_radps", column(&|x| x.omega_body_radps[2])),
+        ("airspeed_mps", column(&|x| x.airspeed_mps)),
+        ("alpha_rad", column(&|x| x.alpha_rad)),
+        ("beta_rad", column(&|x| x.beta_rad)),
+        ("aileron_rad", column(&|x| x.surfaces_rad[0])),
+        ("elevator_rad", column(&|x| x.surfaces_rad[1])),
+        ("rudder_rad", column(&|x| x.surfaces_rad[2])),
+        ("throttle", column(&|x| x.throttle)),
+        ("thrust_n", column(&|x| x.thrust_n)),
+        ("wind_n_mps", column(&|x| x.wind_ned_mps[0])),
+        ("wind_e_mps", column(&|x| x.wind_ned_mps[1])),
+        ("wind_d_mps", column(&|x| x.wind_ned_mps[2])),
+    ];
+    for (name, values) in columns {
+        out.set_item(name, PyArray1::from_vec(py, values))?;
+    }
+    out.set_item("trim_theta_rad", result.trim.theta_rad)?;
+    out.set_item("trim_alpha_rad", result.trim.alpha_rad)?;
+    out.set_item("trim_throttle", result.trim.throttle)?;
+    Ok(out)
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    Ok(())
+}

@@ -1,0 +1,60 @@
+"""The simulator through Python, and the plots."""
+
+import math
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import numpy as np
+import pytest
+
+import braver
+import braver.plot
+
+
+def test_simulate_recovers_from_the_upset():
+    r = braver.simulate(duration_s=8.0, turbulence_w20_mps=0.0, pilot="level")
+    t = r["t_s"]
+    assert len(t) == 800 and np.all(np.diff(t) > 0)
+    assert r["roll_rad"][0] == pytest.approx(math.radians(30.0))
+    late = t >= 3.0
+    assert np.max(np.abs(r["roll_rad"][late])) < math.radians(2.0)
+    # Every column has one value per sample.
+    assert all(len(v) == len(t) for v in r.values() if isinstance(v, np.ndarray))
+
+
+def test_simulate_is_repeatable_and_seeded():
+    a = braver.simulate(duration_s=3.0, seed=5)
+    b = braver.simulate(duration_s=3.0, seed=5)
+    c = braver.simulate(duration_s=3.0, seed=6)
+    np.testing.assert_array_equal(a["down_m"], b["down_m"])
+    assert not np.array_equal(a["wind_d_mps"], c["wind_d_mps"])
+
+
+def test_simulate_rejects_bad_input():
+    with pytest.raises(ValueError, match="pilot"):
+        braver.simulate(pilot="autopilot")
+    with pytest.raises(ValueError, match="stall"):
+        braver.simulate(airspeed_mps=3.0)
+    with pytest.raises(RuntimeError, match="diverged"):
+        braver.simulate(physics_rate_hz=10, control_rate_hz=10, pilot="open-loop")
+
+
+def test_flight_plot_has_four_panels(tmp_path):
+    fig = braver.plot.flight(braver.simulate(duration_s=2.0))
+    assert len(fig.axes) == 4
+    path = tmp_path / "flight.png"
+    fig.savefig(path)
+    assert path.stat().st_size > 10_000
+
+
+def test_bode_plot_marks_every_crossover(tmp_path):
+    num, den = braver.control.range_loop(0.5)
+    fig = braver.plot.bode(num, den)
+    lines = [ln for ln in fig.axes[0].lines if ln.get_linestyle() == ":"]
+    m = braver.control.margins(num, den)
+    assert len(lines) == len(m["gain_crossovers"]) + len(m["phase_crossovers"])
+    # The paper's loop is conditionally stable: two phase crossovers.
+    assert len(m["phase_crossovers"]) == 2
+    fig.savefig(tmp_path / "bode.png")
