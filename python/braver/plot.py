@@ -54,6 +54,9 @@ def bode(num, den, omega_radps=None, title: str = "Bode diagram", margins: bool 
         omega_radps = np.logspace(-2, 3, 1000)
     omega_radps = np.asarray(omega_radps, dtype=float)
     mag, phase = _braver.tf_bode(list(num), list(den), omega_radps)
+    # Draw the phase in the usual branch, starting within (-360, 0] deg (a type-3 loop starts
+    # at -270 deg, not +90); the shift is a whole number of turns, so nothing else changes.
+    phase = phase - 360.0 * math.ceil(phase[0] / 360.0)
     fig, (am, ap) = plt.subplots(2, 1, sharex=True, figsize=(8, 6))
     am.semilogx(omega_radps, 20.0 * np.log10(mag))
     am.axhline(0.0, color="k", lw=0.5)
