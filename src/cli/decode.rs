@@ -10,7 +10,7 @@ use braver_io::chr6dm::{self, Chr6dm, Chr6dmConfig, Chr6dmParser};
 use braver_io::gps::{GpsMessage, GpsParser};
 use braver_io::nmea::NmeaParser;
 use braver_io::ubx::UbxParser;
-use serde_json::{Value, json};
+use serde_json::Value;
 
 /// Which wire protocol the dump holds.
 #[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
@@ -39,23 +39,20 @@ pub struct Args {
     #[arg(long)]
     pub json: bool,
     /// CHR-6dm accelerometer scale, mg per LSB (sources say 0.106812 or 0.15387).
-    #[arg(long, default_value_t = chr6dm::ACCEL_SCALE_MG_A)]
+    #[arg(long, default_value_t = chr6dm::ACCEL_SCALE_MG_A, allow_negative_numbers = true)]
     pub accel_scale_mg: f64,
 }
 
-/// One decoded message: protocol name, message name and its fields as JSON.
+/// One decoded message: protocol name, message name and its fields as a JSON object (in the
+/// order the Rust type declares them, led by the `type` tag).
 struct Decoded {
     protocol: &'static str,
     name: &'static str,
-    fields: Value,
+    fields: String,
 }
 
-fn fields<T: serde::Serialize>(m: &T) -> Value {
-    let mut v = serde_json::to_value(m).unwrap_or(Value::Null);
-    if let Some(o) = v.as_object_mut() {
-        o.remove("type");
-    }
-    v
+fn fields<T: serde::Serialize>(m: &T) -> String {
+    serde_json::to_string(m).unwrap_or_else(|_| "{}".into())
 }
 
 fn gps(m: &GpsMessage) -> Decoded {
@@ -129,9 +126,10 @@ fn decode(
 
 fn text_line(d: &Decoded) -> String {
     let mut s = format!("{:<6} {:<20}", d.protocol, d.name);
-    if let Some(o) = d.fields.as_object() {
+    let v: Value = serde_json::from_str(&d.fields).unwrap_or(Value::Null);
+    if let Some(o) = v.as_object() {
         for (k, v) in o {
-            if !v.is_null() {
+            if k != "type" && !v.is_null() {
                 s.push_str(&format!(" {k}={v}"));
             }
         }
@@ -157,21 +155,23 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     let mut w = std::io::BufWriter::new(stdout.lock());
     for d in &messages {
         if args.json {
-            let mut v = json!({ "protocol": d.protocol, "message": d.name });
-            if let (Some(o), Some(f)) = (v.as_object_mut(), d.fields.as_object()) {
-                o.extend(f.clone());
+            // Protocol and message name first, then the fields in their declared order.
+            let head = format!(r#"{{"protocol":"{}","message":"{}""#, d.protocol, d.name);
+            match d.fields.strip_prefix('{').filter(|b| *b != "}") {
+                Some(rest) => writeln!(w, "{head},{rest}")?,
+                None => writeln!(w, "{head}}}")?,
             }
-            writeln!(w, "{v}")?;
         } else {
             writeln!(w, "{}", text_line(d))?;
         }
     }
     let protocol = format!("{used:?}").to_lowercase();
     if args.json {
+        let counters = serde_json::to_string(&counters)?;
         writeln!(
             w,
-            "{}",
-            json!({ "protocol": protocol, "bytes": bytes.len(), "counters": counters })
+            r#"{{"protocol":"{protocol}","bytes":{},"counters":{counters}}}"#,
+            bytes.len()
         )?;
     } else {
         writeln!(
@@ -208,7 +208,7 @@ mod tests {
         let ubx = UbxMessage::AckAck { class: 6, id: 1 }.to_bytes();
         let (m, _, p) = decode(&ubx, Protocol::Auto, cfg);
         assert_eq!((m.len(), p), (1, Protocol::Gps));
-        assert_eq!(m[0].fields["class"], 6);
+        assert_eq!(m[0].fields, r#"{"type":"AckAck","class":6,"id":1}"#);
         assert!(text_line(&m[0]).contains("ACK-ACK"));
     }
 }
