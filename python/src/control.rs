@@ -86,6 +86,14 @@ fn tf_bode<'py>(
     Ok((PyArray1::from_vec(py, mag), PyArray1::from_vec(py, ph)))
 }
 
+fn arrays<'py>(
+    py: Python<'py>,
+    r: Result<timeresp::Response, ControlError>,
+) -> PyResult<ArrayPair<'py>> {
+    let r = r.map_err(err)?;
+    Ok((PyArray1::from_vec(py, r.t_s), PyArray1::from_vec(py, r.y)))
+}
+
 /// tf_step(num, den, t_final_s, n) -> (t_s, y): the exact unit-step response on n samples.
 #[pyfunction]
 fn tf_step<'py>(
@@ -95,8 +103,7 @@ fn tf_step<'py>(
     t_final_s: f64,
     n: usize,
 ) -> PyResult<ArrayPair<'py>> {
-    let r = timeresp::step_response(&tf(num, den)?, t_final_s, n).map_err(err)?;
-    Ok((PyArray1::from_vec(py, r.t_s), PyArray1::from_vec(py, r.y)))
+    arrays(py, timeresp::step_response(&tf(num, den)?, t_final_s, n))
 }
 
 /// tf_impulse(num, den, t_final_s, n) -> (t_s, y): the exact unit-impulse response.
@@ -108,8 +115,7 @@ fn tf_impulse<'py>(
     t_final_s: f64,
     n: usize,
 ) -> PyResult<ArrayPair<'py>> {
-    let r = timeresp::impulse_response(&tf(num, den)?, t_final_s, n).map_err(err)?;
-    Ok((PyArray1::from_vec(py, r.t_s), PyArray1::from_vec(py, r.y)))
+    arrays(py, timeresp::impulse_response(&tf(num, den)?, t_final_s, n))
 }
 
 /// tf_step_info(num, den, t_final_s, n) -> dict: rise_time_s (10-90 %), settling_time_s (2 %),

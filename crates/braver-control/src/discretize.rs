@@ -80,6 +80,19 @@ fn is_at_one(p: &C64) -> bool {
     (p - C64::new(1.0, 0.0)).norm() <= 1e-12
 }
 
+/// Maps each zero and pole of `cz` by `f`; each zero at infinity (relative degree) becomes a
+/// zero at z = −1.
+fn map_roots(cz: &crate::tf::Zpk, f: impl Fn(&C64) -> C64) -> (Vec<C64>, Vec<C64>) {
+    let excess = cz.poles.len().saturating_sub(cz.zeros.len());
+    let zeros = cz
+        .zeros
+        .iter()
+        .map(&f)
+        .chain(std::iter::repeat_n(C64::new(-1.0, 0.0), excess))
+        .collect();
+    (zeros, cz.poles.iter().map(&f).collect())
+}
+
 /// Discretises `tf` at `rate_hz` with `method`.
 ///
 /// ```
@@ -137,14 +150,7 @@ pub fn discretize(tf: &TransferFunction, rate_hz: f64, method: Method) -> Result
                     why: "a pole at s = c maps to z = ∞".into(),
                 });
             }
-            let map = |r: &C64| (c + r) / (c - r);
-            let zeros: Vec<C64> = cz
-                .zeros
-                .iter()
-                .map(map)
-                .chain(std::iter::repeat_n(C64::new(-1.0, 0.0), n - cz.zeros.len()))
-                .collect();
-            let poles: Vec<C64> = cz.poles.iter().map(map).collect();
+            let (zeros, poles) = map_roots(&cz, |r| (c + r) / (c - r));
             let k = cz
                 .zeros
                 .iter()
@@ -191,14 +197,7 @@ pub fn discretize(tf: &TransferFunction, rate_hz: f64, method: Method) -> Result
             })
         }
         Method::Matched => {
-            let map = |r: &C64| (r * dt).exp();
-            let zeros: Vec<C64> = cz
-                .zeros
-                .iter()
-                .map(map)
-                .chain(std::iter::repeat_n(C64::new(-1.0, 0.0), n - cz.zeros.len()))
-                .collect();
-            let poles: Vec<C64> = cz.poles.iter().map(map).collect();
+            let (zeros, poles) = map_roots(&cz, |r| (r * dt).exp());
             let origin = |r: &&C64| r.norm() == 0.0;
             let r = cz.poles.iter().filter(origin).count() as i32
                 - cz.zeros.iter().filter(origin).count() as i32;

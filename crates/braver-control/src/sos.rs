@@ -219,7 +219,13 @@ impl<const N: usize> SosFilter<N> {
 mod tests {
     use super::*;
     use crate::discretize::{Method, discretize};
-    use crate::tf::TransferFunction;
+
+    /// The paper's compensator by Tustin at 100 Hz.
+    fn paper_sections_100hz() -> Vec<Section> {
+        discretize(&crate::range::paper_compensator(), 100.0, Method::TUSTIN)
+            .unwrap()
+            .sections()
+    }
 
     #[test]
     fn impulse_response_matches_direct_recursion() {
@@ -306,13 +312,7 @@ mod tests {
     fn anti_windup_bounds_the_overshoot_of_the_paper_loop() {
         // The paper's compensator at 100 Hz on the exact ZOH double integrator 1/(m s²),
         // m = 0.7 kg, 5 m step, thrust authority ±2 N around trim.
-        let k = 103_510.0;
-        let c = TransferFunction::new(
-            &[k, k * 1.695, k * 0.7087],
-            &[1.0, 120.0, 4496.0, 49920.0, 0.0],
-        )
-        .unwrap();
-        let secs = discretize(&c, 100.0, Method::TUSTIN).unwrap().sections();
+        let secs = paper_sections_100hz();
         let run = |aw: AntiWindup, limit: f64| {
             let mut f = SosFilter::<3>::new(&secs)
                 .unwrap()
@@ -340,13 +340,7 @@ mod tests {
 
     #[test]
     fn bumpless_start_holds_the_output() {
-        let k = 103_510.0;
-        let c = TransferFunction::new(
-            &[k, k * 1.695, k * 0.7087],
-            &[1.0, 120.0, 4496.0, 49920.0, 0.0],
-        )
-        .unwrap();
-        let secs = discretize(&c, 100.0, Method::TUSTIN).unwrap().sections();
+        let secs = paper_sections_100hz();
         let mut f = SosFilter::<3>::new(&secs)
             .unwrap()
             .with_limits(0.0, 10.0)
