@@ -45,10 +45,10 @@ pub enum MethodArg {
 #[derive(clap::Args, Debug, Clone)]
 pub struct Args {
     /// Airplane mass for the paper's loop, kg (default: the airframe's, 0.7 kg).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub mass: Option<f64>,
     /// Loop rate, Hz: also analyse the discrete loop.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub rate: Option<f64>,
     /// Samples of computation delay in the discrete loop.
     #[arg(long, default_value_t = 0)]
@@ -129,10 +129,10 @@ fn margins_json(m: &Margins) -> Value {
     })
 }
 
-fn step_json(s: &Option<StepInfo>) -> Value {
+fn step_json(s: &Result<StepInfo, String>) -> Value {
     match s {
-        None => Value::Null,
-        Some(s) => json!({
+        Err(why) => json!({ "undefined": why }),
+        Ok(s) => json!({
             "rise_time_s": s.rise_time_s,
             "settling_time_s": s.settling_time_s,
             "overshoot_pct": s.overshoot_pct,
@@ -194,13 +194,10 @@ fn print_margins(out: &mut String, m: &Margins, indent: &str) {
     );
 }
 
-fn print_step(out: &mut String, s: &Option<StepInfo>, indent: &str) {
+fn print_step(out: &mut String, s: &Result<StepInfo, String>, indent: &str) {
     match s {
-        None => say!(
-            out,
-            "{indent}step info: undefined (closed loop not asymptotically stable)"
-        ),
-        Some(s) => say!(
+        Err(why) => say!(out, "{indent}step info: undefined ({why})"),
+        Ok(s) => say!(
             out,
             "{indent}closed-loop step: rise (10-90 %) {:.3} s, settling (2 %) {:.3} s, overshoot {:.2} %, peak {:.4} at {:.3} s, final {:.4}",
             s.rise_time_s,
@@ -213,14 +210,11 @@ fn print_step(out: &mut String, s: &Option<StepInfo>, indent: &str) {
     }
 }
 
-/// Step info of the closed loop `L/(1+L)`, if it is stable.
-fn closed_loop_step(l: &TransferFunction) -> anyhow::Result<Option<StepInfo>> {
+/// Step info of the closed loop `L/(1+L)`, or why it is undefined.
+fn closed_loop_step(l: &TransferFunction) -> anyhow::Result<Result<StepInfo, String>> {
     let t = l.unity_feedback()?;
-    if !t.poles()?.iter().all(|p| p.re < 0.0) {
-        return Ok(None);
-    }
     let horizon = timeresp::default_horizon_s(&t)?;
-    Ok(timeresp::step_info(&t, horizon, 200_001).ok())
+    Ok(timeresp::step_info(&t, horizon, 200_001).map_err(|e| e.to_string()))
 }
 
 fn print_discrete(out: &mut String, d: &DiscreteTf, label: &str) {
@@ -404,7 +398,7 @@ fn paper(args: &Args) -> anyhow::Result<()> {
         &mut out,
         "response time (s)",
         "~2.5".into(),
-        f(step.map(|s| s.settling_time_s), 3),
+        f(step.as_ref().ok().map(|s| s.settling_time_s), 3),
     );
     say!(
         out,
