@@ -1,7 +1,7 @@
 //! Linear analysis, discretisation, runtime compensators and the paper's control laws for the
 //! Braver mini airplane (Guerrero et al., CCE 2014, Section IV).
 //!
-//! - [`tf`], [`margins`], [`timeresp`]: continuous transfer functions, every gain/phase margin
+//! - [`tf`], [`mod@margins`], [`timeresp`]: continuous transfer functions, every gain/phase margin
 //!   of a conditionally stable loop, exact step and impulse responses.
 //! - [`discretize`]: Tustin (optionally pre-warped), zero-order hold and matched pole-zero,
 //!   output as second-order sections in f64 with a pole at z = 1 in its own section.
