@@ -249,6 +249,86 @@ mod tests {
     }
 
     #[test]
+    fn exact_crossings_agree_with_a_dense_grid_on_random_loops() {
+        // Random loops k (s − z₁)(s − z₂) / (s^i (s − p₁)(s − p₂)(s − p₃)), i ∈ {0, 1, 2}:
+        // every sign change of |L| − 1 and of Im L (with Re L < 0) on a dense log grid
+        // must be one of the exact crossings, and every exact crossing a sign change.
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut rnd = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let grid = TransferFunction::logspace(1e-3, 1e3, 200_001);
+        for case in 0..30 {
+            let mut r = |lo: f64, hi: f64| lo * (hi / lo).powf(rnd());
+            let zeros = [C64::new(-r(0.05, 20.0), 0.0), C64::new(-r(0.05, 20.0), 0.0)];
+            let (pr, pi) = (-r(0.1, 30.0), r(0.1, 30.0));
+            let poles_c = [
+                C64::new(pr, pi),
+                C64::new(pr, -pi),
+                C64::new(-r(0.1, 50.0), 0.0),
+            ];
+            let integrators = case % 3;
+            let mut poles = poles_c.to_vec();
+            poles.extend(std::iter::repeat_n(C64::new(0.0, 0.0), integrators));
+            let k = r(0.1, 1e4) * if case % 7 == 3 { -1.0 } else { 1.0 };
+            let l = TransferFunction::from_zpk(&zeros, &poles, k).unwrap();
+            let m = margins(&l).unwrap();
+            let (mut gains, mut phases) = (Vec::new(), Vec::new());
+            let mut prev: Option<(f64, C64)> = None;
+            for &w in &grid {
+                let v = l.freq_response(w);
+                if let Some((w0, v0)) = prev {
+                    if (v0.norm() - 1.0).signum() != (v.norm() - 1.0).signum() {
+                        gains.push((w0, w));
+                    }
+                    if v0.im.signum() != v.im.signum() && (v0.re < 0.0 || v.re < 0.0) {
+                        phases.push((w0, w));
+                    }
+                }
+                prev = Some((w, v));
+            }
+            let found = |list: &[(f64, f64)], w: f64| {
+                list.iter()
+                    .any(|&(a, b)| a * (1.0 - 1e-9) <= w && w <= b * (1.0 + 1e-9))
+            };
+            let exact_g: Vec<f64> = m
+                .gain_crossovers
+                .iter()
+                .map(|g| g.omega_radps)
+                .filter(|w| (1e-3..1e3).contains(w))
+                .collect();
+            let exact_p: Vec<f64> = m
+                .phase_crossovers
+                .iter()
+                .map(|p| p.omega_radps)
+                .filter(|w| (1e-3..1e3).contains(w))
+                .collect();
+            assert_eq!(
+                exact_g.len(),
+                gains.len(),
+                "case {case}: {exact_g:?} vs {gains:?}"
+            );
+            assert_eq!(
+                exact_p.len(),
+                phases.len(),
+                "case {case}: {exact_p:?} vs {phases:?}"
+            );
+            for w in exact_g {
+                assert!(found(&gains, w), "case {case}: gain crossover {w}");
+                assert!((l.freq_response(w).norm() - 1.0).abs() < 1e-9);
+            }
+            for w in exact_p {
+                assert!(found(&phases, w), "case {case}: phase crossover {w}");
+                let v = l.freq_response(w);
+                assert!(v.im.abs() < 1e-9 * v.norm() && v.re < 0.0);
+            }
+        }
+    }
+
+    #[test]
     fn delay_margin_really_destabilises() {
         // With e^{-sτ}, τ = the delay margin, L(jω_c) e^{-jω_c τ} = −1.
         let l = TransferFunction::new(&[4.0, 2.0], &[1.0, 2.0, 0.0]).unwrap();
