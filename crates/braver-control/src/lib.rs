@@ -10,6 +10,16 @@
 //! - [`attitude`], [`range`], [`outer`]: the saturated attitude law (eqs. (10)–(16)) with
 //!   allocation to the surfaces, the range (thrust) compensator (eqs. (17)–(18)), and the
 //!   outer loops (altitude, heading, airspeed).
+//!
+//! ```
+//! use braver_control::{margins, range::paper_loop};
+//! // The paper's range loop at the airframe's 0.7 kg: one gain crossover, two phase
+//! // crossovers (conditionally stable), closed loop stable.
+//! let m = margins(&paper_loop(0.7).unwrap()).unwrap();
+//! assert_eq!((m.gain_crossovers.len(), m.phase_crossovers.len()), (1, 2));
+//! assert!((m.gain_crossovers[0].omega_radps - 3.131).abs() < 1e-3);
+//! assert!(m.closed_loop_stable);
+//! ```
 
 pub mod attitude;
 pub mod butterworth;

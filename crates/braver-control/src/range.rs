@@ -34,14 +34,11 @@ pub mod claimed {
 /// `C(s)` with `K = 103510`.
 pub fn paper_compensator() -> TransferFunction {
     let k = PAPER_K;
-    // Fixed, valid coefficients: construction cannot fail.
-    match TransferFunction::new(
-        &[k, k * 1.695, k * 0.7087],
-        &[1.0, 120.0, 4496.0, 49920.0, 0.0],
-    ) {
-        Ok(c) => c,
-        Err(_) => unreachable!("the paper's compensator is a valid transfer function"),
-    }
+    // Fixed, valid coefficients (finite, leading denominator 1, proper).
+    TransferFunction::from_valid_parts(
+        vec![k, k * 1.695, k * 0.7087],
+        vec![1.0, 120.0, 4496.0, 49920.0, 0.0],
+    )
 }
 
 /// `G(s) = 1/(m s²)`.

@@ -88,6 +88,13 @@ impl TransferFunction {
         })
     }
 
+    /// For coefficients known valid at compile time (finite, `den[0] ≠ 0`, proper, no leading
+    /// numerator zeros); checked in debug builds.
+    pub(crate) fn from_valid_parts(num: Vec<f64>, den: Vec<f64>) -> Self {
+        debug_assert!(Self::new(&num, &den).is_ok());
+        Self { num, den }
+    }
+
     /// Builds `k Π(s − zᵢ) / Π(s − pⱼ)`. Complex zeros and poles must come in conjugate pairs.
     pub fn from_zpk(zeros: &[C64], poles: &[C64], gain: f64) -> Result<Self> {
         if !gain.is_finite() || zeros.iter().chain(poles).any(|z| !z.is_finite()) {
