@@ -81,6 +81,15 @@ pub struct Args {
 }
 
 impl Args {
+    fn method_name(&self) -> String {
+        match (self.method, self.prewarp) {
+            (MethodArg::Tustin, Some(w)) => format!("tustin (pre-warped at {w} rad/s)"),
+            (MethodArg::Tustin, None) => "tustin".into(),
+            (MethodArg::Zoh, _) => "zoh".into(),
+            (MethodArg::Matched, _) => "matched".into(),
+        }
+    }
+
     fn method(&self) -> Method {
         match self.method {
             MethodArg::Tustin => Method::Tustin {
@@ -300,7 +309,7 @@ fn paper(args: &Args) -> anyhow::Result<()> {
         if let Some((rate, dm, dc)) = &discrete {
             out["discrete"] = json!({
                 "rate_hz": rate,
-                "method": format!("{:?}", args.method()),
+                "method": args.method_name(),
                 "delay_samples": args.delay_samples,
                 "compensator": discrete_json(dc),
                 "margins": margins_json(dm),
@@ -427,8 +436,8 @@ fn paper(args: &Args) -> anyhow::Result<()> {
         say!(out, "");
         say!(
             out,
-            "Discrete loop at {rate} Hz: compensator by {:?}, plant by zero-order hold, {} sample(s) of delay",
-            args.method(),
+            "Discrete loop at {rate} Hz: compensator by {}, plant by zero-order hold, {} sample(s) of delay",
+            args.method_name(),
             args.delay_samples
         );
         print_margins(&mut out, dm, "  ");
@@ -459,7 +468,7 @@ fn custom(args: &Args, num: &[f64], den: &[f64]) -> anyhow::Result<()> {
         if let Some((rate, d, dm)) = &discrete {
             out["discrete"] = json!({
                 "rate_hz": rate,
-                "method": format!("{:?}", args.method()),
+                "method": args.method_name(),
                 "delay_samples": args.delay_samples,
                 "loop": discrete_json(d),
                 "margins": margins_json(dm),
@@ -475,8 +484,8 @@ fn custom(args: &Args, num: &[f64], den: &[f64]) -> anyhow::Result<()> {
         say!(out, "");
         say!(
             out,
-            "Discretised at {rate} Hz by {:?}, {} sample(s) of delay",
-            args.method(),
+            "Discretised at {rate} Hz by {}, {} sample(s) of delay",
+            args.method_name(),
             args.delay_samples
         );
         print_discrete(&mut out, d, "L(z)");
