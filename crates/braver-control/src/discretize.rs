@@ -174,17 +174,26 @@ pub fn discretize(tf: &TransferFunction, rate_hz: f64, method: Method) -> Result
             let closed = &phi - &gam * &ss.c;
             let num = poly::add(&poly::charpoly(&closed)?, &poly::scale(&den, ss.d - 1.0));
             let poles: Vec<C64> = cz.poles.iter().map(|p| (p * dt).exp()).collect();
-            // Zeros from the numerator, ignoring round-off-sized leading coefficients.
-            let big = num.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-            let first = num
+            // Zeros, accurately even when everything crowds z = 1: in u = z − 1, with
+            // Φ − I = A Ψ (Ψ = ∫₀ᵀ e^{Aτ}dτ, no cancellation),
+            // num(1 + u) = det(uI − AΨ + ΓC) + (D − 1) det(uI − AΨ).
+            let a_psi = &ss.a * ss.exp_integral(dt)?;
+            let den_u = poly::charpoly(&a_psi)?;
+            let num_u = poly::add(
+                &poly::charpoly(&(&a_psi - &gam * &ss.c))?,
+                &poly::scale(&den_u, ss.d - 1.0),
+            );
+            // Ignore round-off-sized leading coefficients (the relative degree).
+            let big = num_u.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let first = num_u
                 .iter()
                 .position(|v| v.abs() > 1e-13 * big)
-                .unwrap_or(num.len() - 1);
-            let core = &num[first..];
+                .unwrap_or(num_u.len() - 1);
+            let core = &num_u[first..];
             let zeros = if big == 0.0 {
                 Vec::new()
             } else {
-                poly::roots(core)?
+                poly::roots(core)?.into_iter().map(|u| u + 1.0).collect()
             };
             let gain = if big == 0.0 { 0.0 } else { core[0] };
             Ok(DiscreteTf {
@@ -611,6 +620,27 @@ mod tests {
                         assert!((eval_sections(&secs, z) - exact).norm() < 1e-7 * exact.norm());
                     }
                 }
+            }
+        }
+    }
+
+    #[test]
+    fn zoh_sections_stay_accurate_at_high_rates() {
+        // Against the exact ZOH response C (zI − Φ)⁻¹ Γ + D by a complex solve.
+        let c = compensator();
+        let ss = StateSpace::from_tf(&c);
+        for rate in [100.0, 1000.0, 10_000.0] {
+            let secs = discretize(&c, rate, Method::Zoh).unwrap().sections();
+            let (phi, gam) = ss.zoh(1.0 / rate).unwrap();
+            let n = ss.order();
+            for w in [0.1, 1.0, 10.0, 100.0] {
+                let z = C64::from_polar(1.0, w / rate);
+                let m =
+                    nalgebra::DMatrix::<C64>::identity(n, n) * z - phi.map(|v| C64::new(v, 0.0));
+                let x = m.lu().solve(&gam.map(|v| C64::new(v, 0.0))).unwrap();
+                let exact = (ss.c.map(|v| C64::new(v, 0.0)) * x)[0] + ss.d;
+                let err = ((eval_sections(&secs, z) - exact) / exact).norm();
+                assert!(err < 1e-7, "{rate} Hz, {w} rad/s: {err:e}");
             }
         }
     }

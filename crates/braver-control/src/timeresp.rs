@@ -54,6 +54,23 @@ impl StateSpace {
         self.b.len()
     }
 
+    /// `Ψ = ∫₀^Δt e^{Aτ} dτ` (the top-right block of `exp([[A, I], [0, 0]]·Δt)`); then
+    /// `Φ − I = A Ψ` and `Γ = Ψ B` without the cancellation of forming `e^{AΔt} − I`.
+    pub fn exp_integral(&self, dt_s: f64) -> Result<DMatrix<f64>> {
+        if !(dt_s.is_finite() && dt_s > 0.0) {
+            return Err(ControlError::NonPositive {
+                what: "sample time",
+                value: dt_s,
+            });
+        }
+        let n = self.order();
+        let mut m = DMatrix::zeros(2 * n, 2 * n);
+        m.view_mut((0, 0), (n, n)).copy_from(&(&self.a * dt_s));
+        m.view_mut((0, n), (n, n))
+            .copy_from(&(DMatrix::<f64>::identity(n, n) * dt_s));
+        Ok(m.exp().view((0, n), (n, n)).into_owned())
+    }
+
     /// The zero-order-hold discretisation `(Φ, Γ)` at sample time `dt_s`.
     pub fn zoh(&self, dt_s: f64) -> Result<(DMatrix<f64>, DVector<f64>)> {
         if !(dt_s.is_finite() && dt_s > 0.0) {
