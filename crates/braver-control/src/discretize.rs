@@ -9,7 +9,9 @@
 //!   and each excess pole brings a zero at z = −1.
 //! - **Zero-order hold**: `Φ = e^{AT}`, `Γ = ∫₀ᵀ e^{Aτ}dτ B` of the controllable realisation,
 //!   then `den = det(zI − Φ)`, `num = det(zI − Φ + ΓC) + (D − 1) den` (the formula of
-//!   `scipy.signal.ss2tf`). Poles map exactly, `z = e^{pT}`.
+//!   `scipy.signal.ss2tf`). Poles map exactly, `z = e^{pT}`; the zeros (for the sections) are
+//!   found in `u = z − 1` from `Φ − I = A Ψ`, `Ψ = ∫₀ᵀ e^{Aτ}dτ`, so they keep their digits
+//!   when everything crowds z = 1 at high rates.
 //! - **Matched pole-zero**: poles and zeros map as `z = e^{sT}`, zeros at infinity to z = −1
 //!   (so the discrete filter has the same relative degree 0 as MATLAB's `matched`). The gain
 //!   matches at DC; with `r` net poles at s = 0 it matches `lim s^r C(s)` with
