@@ -873,19 +873,56 @@ pub struct LogContents {
     pub stopped_by: Option<String>,
 }
 
+/// Length of the prefix of `bytes` made of whole top-level records (plus the end magic if the
+/// file has it). Records are `opcode u8 | length u64 LE | body`; a record whose length runs
+/// past the end of the file is where a crash cut it.
+fn whole_records_len(bytes: &[u8]) -> usize {
+    let magic = mcap::MAGIC.len();
+    let mut pos = magic;
+    loop {
+        let rest = bytes.len() - pos;
+        if rest == magic && bytes[pos..] == *mcap::MAGIC {
+            return bytes.len();
+        }
+        if rest < 9 {
+            return pos;
+        }
+        let mut len = [0u8; 8];
+        len.copy_from_slice(&bytes[pos + 1..pos + 9]);
+        let len = u64::from_le_bytes(len);
+        if len > (rest - 9) as u64 {
+            return pos;
+        }
+        pos += 9 + len as usize;
+    }
+}
+
 /// Reads a log from memory, up to its last complete chunk if the file was cut short.
 ///
-/// Fails only if `bytes` does not start like an MCAP file.
+/// Only whole top-level records are handed to the MCAP reader (a record cut by the end of the
+/// file, or with an impossible length, ends the read), and chunk CRCs are checked, so a
+/// damaged file yields the messages before the damage and a reason, never a panic. Fails only
+/// if `bytes` does not start like an MCAP file.
 pub fn read_log(bytes: &[u8]) -> Result<LogContents, LogError> {
     if bytes.len() < mcap::MAGIC.len() || bytes[..mcap::MAGIC.len()] != *mcap::MAGIC {
         return Err(LogError::Mcap(mcap::McapError::BadMagic));
     }
+    let whole = whole_records_len(bytes);
     let mut out = LogContents {
         messages: Vec::new(),
-        complete: true,
-        stopped_by: None,
+        complete: whole == bytes.len(),
+        stopped_by: (whole < bytes.len()).then(|| {
+            format!(
+                "file cut inside a record at byte {whole} of {}",
+                bytes.len()
+            )
+        }),
     };
-    for m in mcap::MessageStream::new(bytes)? {
+    let mut options = enumset::EnumSet::only(mcap::read::Options::ValidateChunkCrcs);
+    if whole < bytes.len() {
+        options |= mcap::read::Options::IgnoreEndMagic;
+    }
+    for m in mcap::MessageStream::new_with_options(&bytes[..whole], options)? {
         match m {
             Ok(m) => out.messages.push(LoggedMessage {
                 topic: m.channel.topic.clone(),
@@ -900,7 +937,9 @@ pub fn read_log(bytes: &[u8]) -> Result<LogContents, LogError> {
             }),
             Err(e) => {
                 out.complete = false;
-                out.stopped_by = Some(e.to_string());
+                if out.stopped_by.is_none() {
+                    out.stopped_by = Some(e.to_string());
+                }
                 break;
             }
         }

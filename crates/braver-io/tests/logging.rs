@@ -219,6 +219,31 @@ fn chunks_close_after_max_messages() {
 }
 
 #[test]
+fn damaged_records_stop_the_read_without_panicking() {
+    // Found by the fuzzer: a record claiming u64::MAX bytes made the mcap crate overflow.
+    let mut file = b"\x89MCAP0\r\n".to_vec();
+    file.extend_from_slice(&[0x2a, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff]);
+    let log = mcap_log::read_log(&file).unwrap();
+    assert!(log.messages.is_empty());
+    assert!(!log.complete);
+    assert!(log.stopped_by.unwrap().contains("cut inside a record"));
+    // A valid log followed by garbage keeps its messages.
+    let dir = std::env::temp_dir().join(format!("braver-io-dmg-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("ok.mcap");
+    write_log(&path, &records(16), 10, 0);
+    let mut bytes = std::fs::read(&path).unwrap();
+    let n = mcap_log::read_log(&bytes).unwrap().messages.len();
+    assert_eq!(n, 16);
+    bytes.truncate(bytes.len() - 8);
+    bytes.extend_from_slice(&[0x05, 0x10, 0, 0, 0, 0, 0, 0, 0, 1, 2, 3]);
+    let log = mcap_log::read_log(&bytes).unwrap();
+    assert_eq!(log.messages.len(), 16);
+    assert!(!log.complete);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
 fn base64_round_trip() {
     for n in 0..20 {
         let v: Vec<u8> = (0..n).map(|i| (i * 37 + 11) as u8).collect();
