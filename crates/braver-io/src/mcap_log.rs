@@ -873,78 +873,182 @@ pub struct LogContents {
     pub stopped_by: Option<String>,
 }
 
-/// Length of the prefix of `bytes` made of whole top-level records (plus the end magic if the
-/// file has it). Records are `opcode u8 | length u64 LE | body`; a record whose length runs
-/// past the end of the file is where a crash cut it.
-fn whole_records_len(bytes: &[u8]) -> usize {
-    let magic = mcap::MAGIC.len();
-    let mut pos = magic;
-    loop {
-        let rest = bytes.len() - pos;
-        if rest == magic && bytes[pos..] == *mcap::MAGIC {
-            return bytes.len();
+/// Largest decompressed chunk the reader accepts (the writer closes chunks far below this).
+pub const MAX_CHUNK_BYTES: u64 = 64 << 20;
+
+/// A bounds-checked little-endian reader over one record body.
+struct Rd<'a>(&'a [u8]);
+
+impl<'a> Rd<'a> {
+    fn take(&mut self, n: u64) -> Option<&'a [u8]> {
+        let n = usize::try_from(n).ok()?;
+        if n > self.0.len() {
+            return None;
         }
-        if rest < 9 {
-            return pos;
-        }
-        let mut len = [0u8; 8];
-        len.copy_from_slice(&bytes[pos + 1..pos + 9]);
-        let len = u64::from_le_bytes(len);
-        if len > (rest - 9) as u64 {
-            return pos;
-        }
-        pos += 9 + len as usize;
+        let (head, rest) = self.0.split_at(n);
+        self.0 = rest;
+        Some(head)
     }
+    fn u16(&mut self) -> Option<u16> {
+        self.take(2).map(|b| u16::from_le_bytes([b[0], b[1]]))
+    }
+    fn u32(&mut self) -> Option<u32> {
+        self.take(4)
+            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+    }
+    fn u64(&mut self) -> Option<u64> {
+        let b = self.take(8)?;
+        let mut a = [0u8; 8];
+        a.copy_from_slice(b);
+        Some(u64::from_le_bytes(a))
+    }
+    fn string(&mut self) -> Option<&'a str> {
+        let n = self.u32()?;
+        core::str::from_utf8(self.take(n as u64)?).ok()
+    }
+}
+
+/// Schemas and channels seen so far, and the messages read.
+#[derive(Default)]
+struct ReadState {
+    schemas: std::collections::HashMap<u16, String>,
+    channels: std::collections::HashMap<u16, (String, u16)>,
+}
+
+const OP_FOOTER: u8 = 0x02;
+const OP_SCHEMA: u8 = 0x03;
+const OP_CHANNEL: u8 = 0x04;
+const OP_MESSAGE: u8 = 0x05;
+const OP_CHUNK: u8 = 0x06;
+
+/// Reads the records in `data` (a whole chunk's content, or the top level), appending messages
+/// to `out`. Returns `Ok(true)` on reaching the footer, `Ok(false)` at the end of `data`, and
+/// an error describing the first damage.
+fn walk(
+    data: &[u8],
+    top: bool,
+    st: &mut ReadState,
+    out: &mut Vec<LoggedMessage>,
+) -> Result<bool, String> {
+    let mut r = Rd(data);
+    while !r.0.is_empty() {
+        let at = data.len() - r.0.len();
+        let (Some(op), Some(len)) = (r.take(1).map(|b| b[0]), r.u64()) else {
+            return Err(format!("record header cut at byte {at}"));
+        };
+        let Some(body) = r.take(len) else {
+            return Err(format!(
+                "record 0x{op:02x} at byte {at} is cut short ({len} bytes claimed)"
+            ));
+        };
+        let bad = || format!("malformed record 0x{op:02x} at byte {at}");
+        let mut b = Rd(body);
+        match op {
+            OP_SCHEMA => {
+                let id = b.u16().ok_or_else(bad)?;
+                let name = b.string().ok_or_else(bad)?;
+                st.schemas.insert(id, name.to_string());
+            }
+            OP_CHANNEL => {
+                let id = b.u16().ok_or_else(bad)?;
+                let schema = b.u16().ok_or_else(bad)?;
+                let topic = b.string().ok_or_else(bad)?;
+                st.channels.insert(id, (topic.to_string(), schema));
+            }
+            OP_MESSAGE => {
+                let channel = b.u16().ok_or_else(bad)?;
+                let _sequence = b.u32().ok_or_else(bad)?;
+                let log_time_ns = b.u64().ok_or_else(bad)?;
+                let _publish = b.u64().ok_or_else(bad)?;
+                let (topic, schema_id) = st
+                    .channels
+                    .get(&channel)
+                    .ok_or_else(|| format!("message on unknown channel {channel} at byte {at}"))?;
+                out.push(LoggedMessage {
+                    topic: topic.clone(),
+                    schema: st.schemas.get(schema_id).cloned().unwrap_or_default(),
+                    log_time_ns,
+                    data: b.0.to_vec(),
+                });
+            }
+            OP_CHUNK if top => {
+                let _start = b.u64().ok_or_else(bad)?;
+                let _end = b.u64().ok_or_else(bad)?;
+                let size = b.u64().ok_or_else(bad)?;
+                let crc = b.u32().ok_or_else(bad)?;
+                let compression = b.string().ok_or_else(bad)?;
+                let n = b.u64().ok_or_else(bad)?;
+                let records = b.take(n).ok_or_else(bad)?;
+                if size > MAX_CHUNK_BYTES {
+                    return Err(format!("chunk at byte {at} claims {size} bytes"));
+                }
+                let content = match compression {
+                    "" => std::borrow::Cow::Borrowed(records),
+                    "zstd" => std::borrow::Cow::Owned(
+                        zstd::bulk::decompress(records, size as usize)
+                            .map_err(|e| format!("chunk at byte {at}: zstd: {e}"))?,
+                    ),
+                    other => {
+                        return Err(format!(
+                            "chunk at byte {at}: unsupported compression {other:?}"
+                        ));
+                    }
+                };
+                if content.len() as u64 != size {
+                    return Err(format!("chunk at byte {at}: size mismatch"));
+                }
+                if crc != 0 && crc32fast::hash(&content) != crc {
+                    return Err(format!("chunk at byte {at}: bad CRC"));
+                }
+                // A chunk counts whole or not at all.
+                let mut st2 = ReadState {
+                    schemas: st.schemas.clone(),
+                    channels: st.channels.clone(),
+                };
+                let mut msgs = Vec::new();
+                walk(&content, false, &mut st2, &mut msgs)?;
+                *st = st2;
+                out.extend(msgs);
+            }
+            OP_FOOTER if top => return Ok(true),
+            _ => {} // indexes, statistics, data end, attachments: not needed to read messages
+        }
+    }
+    Ok(false)
 }
 
 /// Reads a log from memory, up to its last complete chunk if the file was cut short.
 ///
-/// Only whole top-level records are handed to the MCAP reader (a record cut by the end of the
-/// file, or with an impossible length, ends the read), and chunk CRCs are checked, so a
-/// damaged file yields the messages before the damage and a reason, never a panic. Fails only
-/// if `bytes` does not start like an MCAP file.
+/// A small reader of its own, strict and bounds-checked: every length is checked against the
+/// bytes present, chunks are decompressed into at most [`MAX_CHUNK_BYTES`] and their CRCs
+/// checked, and a chunk is taken whole or not at all. Damage ends the read with the messages
+/// before it and a reason, never a panic. Fails only if `bytes` does not start like MCAP.
 pub fn read_log(bytes: &[u8]) -> Result<LogContents, LogError> {
-    if bytes.len() < mcap::MAGIC.len() || bytes[..mcap::MAGIC.len()] != *mcap::MAGIC {
+    let magic = mcap::MAGIC.len();
+    if bytes.len() < magic || bytes[..magic] != *mcap::MAGIC {
         return Err(LogError::Mcap(mcap::McapError::BadMagic));
     }
-    let whole = whole_records_len(bytes);
-    let mut out = LogContents {
-        messages: Vec::new(),
-        complete: whole == bytes.len(),
-        stopped_by: (whole < bytes.len()).then(|| {
-            format!(
-                "file cut inside a record at byte {whole} of {}",
-                bytes.len()
+    let mut st = ReadState::default();
+    let mut messages = Vec::new();
+    // The footer is followed by the end magic: look for it only in the last bytes.
+    let body = &bytes[magic..];
+    let (complete, stopped_by) = match walk(body, true, &mut st, &mut messages) {
+        Ok(true) => {
+            let ends_well =
+                bytes.len() >= 2 * magic && bytes[bytes.len() - magic..] == *mcap::MAGIC;
+            (
+                ends_well,
+                (!ends_well).then(|| "no end magic after the footer".to_string()),
             )
-        }),
-    };
-    let mut options = enumset::EnumSet::only(mcap::read::Options::ValidateChunkCrcs);
-    if whole < bytes.len() {
-        options |= mcap::read::Options::IgnoreEndMagic;
-    }
-    for m in mcap::MessageStream::new_with_options(&bytes[..whole], options)? {
-        match m {
-            Ok(m) => out.messages.push(LoggedMessage {
-                topic: m.channel.topic.clone(),
-                schema: m
-                    .channel
-                    .schema
-                    .as_ref()
-                    .map(|s| s.name.clone())
-                    .unwrap_or_default(),
-                log_time_ns: m.log_time,
-                data: m.data.into_owned(),
-            }),
-            Err(e) => {
-                out.complete = false;
-                if out.stopped_by.is_none() {
-                    out.stopped_by = Some(e.to_string());
-                }
-                break;
-            }
         }
-    }
-    Ok(out)
+        Ok(false) => (false, Some("file ends before the footer".to_string())),
+        Err(e) => (false, Some(e)),
+    };
+    Ok(LogContents {
+        messages,
+        complete,
+        stopped_by,
+    })
 }
 
 /// Reads a log file; see [`read_log`].

@@ -226,7 +226,7 @@ fn damaged_records_stop_the_read_without_panicking() {
     let log = mcap_log::read_log(&file).unwrap();
     assert!(log.messages.is_empty());
     assert!(!log.complete);
-    assert!(log.stopped_by.unwrap().contains("cut inside a record"));
+    assert!(log.stopped_by.unwrap().contains("cut short"));
     // A valid log followed by garbage keeps its messages.
     let dir = std::env::temp_dir().join(format!("braver-io-dmg-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
@@ -240,6 +240,29 @@ fn damaged_records_stop_the_read_without_panicking() {
     let log = mcap_log::read_log(&bytes).unwrap();
     assert_eq!(log.messages.len(), 16);
     assert!(!log.complete);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn our_reader_agrees_with_the_mcap_crate() {
+    let dir = std::env::temp_dir().join(format!("braver-io-agree-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("agree.mcap");
+    write_log(&path, &records(64), 10, 8);
+    let bytes = std::fs::read(&path).unwrap();
+    let ours = mcap_log::read_log(&bytes).unwrap();
+    let theirs: Vec<_> = mcap::MessageStream::new(&bytes)
+        .unwrap()
+        .map(|m| m.unwrap())
+        .collect();
+    assert!(ours.complete);
+    assert_eq!(ours.messages.len(), theirs.len());
+    for (a, b) in ours.messages.iter().zip(&theirs) {
+        assert_eq!(a.topic, b.channel.topic);
+        assert_eq!(a.schema, b.channel.schema.as_ref().unwrap().name);
+        assert_eq!(a.log_time_ns, b.log_time);
+        assert_eq!(a.data, b.data.as_ref());
+    }
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -282,6 +305,7 @@ proptest! {
             std::fs::remove_dir_all(&dir).ok();
             (bytes, recs)
         });
+        let _ = &recs;
         let cut = ((full.len() as f64) * cut_frac) as usize;
         let cut = cut.max(8);
         let log = mcap_log::read_log(&full[..cut]).unwrap();
@@ -292,5 +316,37 @@ proptest! {
             prop_assert_eq!(m.topic.as_str(), r.topic());
             prop_assert_eq!(m.log_time_ns, r.t_ns());
         }
+    }
+
+    #[test]
+    fn damaged_log_never_invents_messages(flips in proptest::collection::vec((any::<usize>(), 1u8..=255), 1..6), compress in any::<bool>()) {
+        use std::sync::OnceLock;
+        static LOGS: OnceLock<[(Vec<u8>, Vec<mcap_log::LoggedMessage>); 2]> = OnceLock::new();
+        let logs = LOGS.get_or_init(|| {
+            let mk = |compress: bool| {
+                let path = std::env::temp_dir().join(format!("braver-io-flip-{}-{compress}.mcap", std::process::id()));
+                let config = LogConfig { chunk_max_messages: 8, compress, ..LogConfig::default() };
+                let mut logger = Logger::create(&path, config).unwrap();
+                for r in records(64) {
+                    logger.log(r);
+                }
+                logger.finish().unwrap();
+                let bytes = std::fs::read(&path).unwrap();
+                std::fs::remove_file(&path).ok();
+                let msgs = mcap_log::read_log(&bytes).unwrap().messages;
+                (bytes, msgs)
+            };
+            [mk(false), mk(true)]
+        });
+        let (full, msgs) = &logs[compress as usize];
+        prop_assert_eq!(msgs.len(), 64);
+        let mut bytes = full.clone();
+        for (at, mask) in &flips {
+            let i = 8 + at % (bytes.len() - 8);
+            bytes[i] ^= mask;
+        }
+        let got = mcap_log::read_log(&bytes).unwrap().messages;
+        let mut it = msgs.iter();
+        prop_assert!(got.iter().all(|g| it.any(|m| m == g)), "a message that was not written");
     }
 }
