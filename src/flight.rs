@@ -215,9 +215,12 @@ impl FlightController {
             &self.inertia,
             &surfaces,
         );
+        let prop = &self.aircraft.airframe().propulsion;
+        let throttle = propulsion::rotor_speed_for_thrust(prop, thrust, m.airspeed_mps, rho)
+            .map_or(0.0, |w| (w / prop.max_rotor_speed_radps).clamp(0.0, 1.0));
         // The airframe's own roll and pitch moments at this flight condition, with the surfaces
         // neutral, to be cancelled by the ailerons and elevator.
-        let other = self.airframe_moments(m, rho);
+        let other = self.airframe_moments(m, throttle);
         let cancel = |i: usize| {
             if per_rad[i].abs() > 1e-9 {
                 -other[i] / per_rad[i]
@@ -228,9 +231,6 @@ impl FlightController {
         let aileron = (out.aileron_rad + cancel(0)).clamp(-travel.x, travel.x);
         let elevator = (out.elevator_rad + cancel(1)).clamp(-travel.y, travel.y);
         let rudder = (self.trim.controls.rudder_rad + out.rudder_rad).clamp(-travel.z, travel.z);
-        let prop = &self.aircraft.airframe().propulsion;
-        let throttle = propulsion::rotor_speed_for_thrust(prop, thrust, m.airspeed_mps, rho)
-            .map_or(0.0, |w| (w / prop.max_rotor_speed_radps).clamp(0.0, 1.0));
         self.status = Status {
             attitude: out.status,
             euler_setpoint_rad: [eta_d.x, eta_d.y, eta_d.z],
@@ -245,8 +245,9 @@ impl FlightController {
         self.last
     }
 
-    /// Γ_a + Γ_rot + Γ_gyro of the model at the measured flight condition, surfaces neutral.
-    fn airframe_moments(&self, m: &Measurement, _rho: f64) -> Vector3<f64> {
+    /// Γ_a + Γ_rot + Γ_gyro of the model at the measured flight condition, surfaces neutral,
+    /// with the throttle about to be commanded (Γ_rot follows the rotor's acceleration).
+    fn airframe_moments(&self, m: &Measurement, throttle: f64) -> Vector3<f64> {
         let (sa, ca) = m.alpha_rad.sin_cos();
         let (sb, cb) = m.beta_rad.sin_cos();
         let v = m.airspeed_mps;
@@ -258,7 +259,7 @@ impl FlightController {
             m.rotor_speed_radps,
         );
         let neutral = Controls {
-            throttle: self.last.throttle,
+            throttle,
             ..Controls::default()
         };
         self.aircraft
