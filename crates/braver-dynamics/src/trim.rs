@@ -94,14 +94,14 @@ pub fn trim(aircraft: &Aircraft, request: &TrimRequest) -> Result<Trim, TrimErro
     let qs = qbar * af.wing.area_m2;
 
     let required_cl = weight * gamma.cos() / qs;
+    let below_stall = TrimError::BelowStallSpeed {
+        airspeed_mps: v,
+        stall_speed_mps: (2.0 * weight * gamma.cos() / (rho * af.wing.area_m2 * d.cl_max)).sqrt(),
+        required_cl,
+        max_cl: d.cl_max,
+    };
     if required_cl > d.cl_max {
-        let stall_speed = (2.0 * weight * gamma.cos() / (rho * af.wing.area_m2 * d.cl_max)).sqrt();
-        return Err(TrimError::BelowStallSpeed {
-            airspeed_mps: v,
-            stall_speed_mps: stall_speed,
-            required_cl,
-            max_cl: d.cl_max,
-        });
+        return Err(below_stall);
     }
 
     let env = Environment::default();
@@ -199,13 +199,7 @@ pub fn trim(aircraft: &Aircraft, request: &TrimRequest) -> Result<Trim, TrimErro
 
     let (alpha, elevator, thrust) = (z[0], z[1], z[2]);
     if alpha > d.alpha_stall_rad {
-        let stall_speed = (2.0 * weight * gamma.cos() / (rho * af.wing.area_m2 * d.cl_max)).sqrt();
-        return Err(TrimError::BelowStallSpeed {
-            airspeed_mps: v,
-            stall_speed_mps: stall_speed,
-            required_cl,
-            max_cl: d.cl_max,
-        });
+        return Err(below_stall);
     }
     let travel = aircraft.surface_travel_rad().y;
     if elevator.abs() > travel {
