@@ -103,75 +103,64 @@ pub const fn channel_bit(i: usize) -> u16 {
     1 << (15 - i)
 }
 
-/// A SENSOR_DATA packet: raw counts and the same values in SI units.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+/// A SENSOR_DATA packet: the active-channel mask and raw counts, with the SI value of each
+/// active channel from the accessors ([`SensorData::roll_rad`], …, or [`SensorData::value`]).
+///
+/// Kept as counts (48 bytes) so that a packet moves cheaply through the parser; serialised
+/// (JSON, Python) it also carries every channel's SI value under the names in [`CHANNELS`].
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 pub struct SensorData {
     /// Active-channel mask as sent (bit 0 unused).
     pub mask: u16,
     /// Raw counts per channel in [`CHANNELS`] order; 0 for inactive channels.
     pub raw: [i16; 15],
-    /// Yaw, rad.
-    pub yaw_rad: Option<f64>,
-    /// Pitch, rad.
-    pub pitch_rad: Option<f64>,
-    /// Roll, rad.
-    pub roll_rad: Option<f64>,
-    /// Yaw rate, rad/s.
-    pub yaw_rate_rps: Option<f64>,
-    /// Pitch rate, rad/s.
-    pub pitch_rate_rps: Option<f64>,
-    /// Roll rate, rad/s.
-    pub roll_rate_rps: Option<f64>,
-    /// Magnetic field x, T.
-    pub mag_x_t: Option<f64>,
-    /// Magnetic field y, T.
-    pub mag_y_t: Option<f64>,
-    /// Magnetic field z, T.
-    pub mag_z_t: Option<f64>,
-    /// Gyro x, rad/s.
-    pub gyro_x_rps: Option<f64>,
-    /// Gyro y, rad/s.
-    pub gyro_y_rps: Option<f64>,
-    /// Gyro z, rad/s.
-    pub gyro_z_rps: Option<f64>,
-    /// Acceleration x, m/s².
-    pub accel_x_mps2: Option<f64>,
-    /// Acceleration y, m/s².
-    pub accel_y_mps2: Option<f64>,
-    /// Acceleration z, m/s².
-    pub accel_z_mps2: Option<f64>,
+    /// Accelerometer scale the packet was decoded with, mg per LSB.
+    #[serde(default = "default_accel_scale")]
+    pub accel_scale_mg: f64,
+}
+
+fn default_accel_scale() -> f64 {
+    ACCEL_SCALE_MG_A
+}
+
+impl Serialize for SensorData {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        let mut st = s.serialize_struct("SensorData", 3 + CHANNELS.len())?;
+        st.serialize_field("mask", &self.mask)?;
+        st.serialize_field("raw", &self.raw)?;
+        st.serialize_field("accel_scale_mg", &self.accel_scale_mg)?;
+        for (i, name) in CHANNELS.iter().enumerate() {
+            st.serialize_field(name, &self.value(i))?;
+        }
+        st.end()
+    }
+}
+
+macro_rules! channel_accessors {
+    ($($(#[$doc:meta])* $name:ident = $i:expr;)*) => {
+        $(
+            $(#[$doc])*
+            pub fn $name(&self) -> Option<f64> {
+                self.value($i)
+            }
+        )*
+    };
 }
 
 impl SensorData {
     /// Builds the packet from raw counts (inactive channels are ignored and kept as 0).
     pub fn from_raw(mask: u16, raw: [i16; 15], cfg: &Chr6dmConfig) -> Self {
-        let scales = cfg.scales();
-        let mut v = [None; 15];
         let mut kept = [0i16; 15];
-        for i in 0..15 {
+        for (i, k) in kept.iter_mut().enumerate() {
             if mask & channel_bit(i) != 0 {
-                v[i] = Some(raw[i] as f64 * scales[i]);
-                kept[i] = raw[i];
+                *k = raw[i];
             }
         }
         SensorData {
             mask,
             raw: kept,
-            yaw_rad: v[0],
-            pitch_rad: v[1],
-            roll_rad: v[2],
-            yaw_rate_rps: v[3],
-            pitch_rate_rps: v[4],
-            roll_rate_rps: v[5],
-            mag_x_t: v[6],
-            mag_y_t: v[7],
-            mag_z_t: v[8],
-            gyro_x_rps: v[9],
-            gyro_y_rps: v[10],
-            gyro_z_rps: v[11],
-            accel_x_mps2: v[12],
-            accel_y_mps2: v[13],
-            accel_z_mps2: v[14],
+            accel_scale_mg: cfg.accel_scale_mg,
         }
     }
 
@@ -184,7 +173,8 @@ impl SensorData {
     /// let mut si = [0.0; 15];
     /// si[2] = 0.1; // roll, rad
     /// let d = SensorData::from_si(channel_bit(2), &si, &cfg);
-    /// assert!((d.roll_rad.unwrap() - 0.1).abs() < 0.0002);
+    /// assert!((d.roll_rad().unwrap() - 0.1).abs() < 0.0002);
+    /// assert_eq!(d.yaw_rad(), None);
     /// ```
     pub fn from_si(mask: u16, si: &[f64; 15], cfg: &Chr6dmConfig) -> Self {
         let scales = cfg.scales();
@@ -195,6 +185,57 @@ impl SensorData {
         Self::from_raw(mask, raw, cfg)
     }
 
+    /// SI value of channel `i` ([`CHANNELS`] order), `None` when inactive or out of range.
+    #[inline]
+    pub fn value(&self, i: usize) -> Option<f64> {
+        if i >= 15 || self.mask & channel_bit(i) == 0 {
+            return None;
+        }
+        let scale = Chr6dmConfig {
+            accel_scale_mg: self.accel_scale_mg,
+        }
+        .scales()[i];
+        Some(self.raw[i] as f64 * scale)
+    }
+
+    /// Every channel's SI value in [`CHANNELS`] order.
+    pub fn si(&self) -> [Option<f64>; 15] {
+        core::array::from_fn(|i| self.value(i))
+    }
+
+    channel_accessors! {
+        /// Yaw, rad.
+        yaw_rad = 0;
+        /// Pitch, rad.
+        pitch_rad = 1;
+        /// Roll, rad.
+        roll_rad = 2;
+        /// Yaw rate, rad/s.
+        yaw_rate_rps = 3;
+        /// Pitch rate, rad/s.
+        pitch_rate_rps = 4;
+        /// Roll rate, rad/s.
+        roll_rate_rps = 5;
+        /// Magnetic field x, T.
+        mag_x_t = 6;
+        /// Magnetic field y, T.
+        mag_y_t = 7;
+        /// Magnetic field z, T.
+        mag_z_t = 8;
+        /// Gyro x, rad/s.
+        gyro_x_rps = 9;
+        /// Gyro y, rad/s.
+        gyro_y_rps = 10;
+        /// Gyro z, rad/s.
+        gyro_z_rps = 11;
+        /// Acceleration x, m/s².
+        accel_x_mps2 = 12;
+        /// Acceleration y, m/s².
+        accel_y_mps2 = 13;
+        /// Acceleration z, m/s².
+        accel_z_mps2 = 14;
+    }
+
     /// Number of data bytes: 2 + 2 per active channel.
     pub fn data_len(&self) -> usize {
         2 + 2 * (self.mask & 0xFFFE).count_ones() as usize
@@ -202,8 +243,6 @@ impl SensorData {
 }
 
 /// A decoded CHR-6dm packet, in either direction.
-// Plain data on purpose: boxing the large variant would allocate per packet.
-#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "type")]
 pub enum Chr6dmMessage {

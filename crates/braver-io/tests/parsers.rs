@@ -250,11 +250,11 @@ fn chr6dm_sensor_data_any_mask_scaled() {
     let Some(Chr6dmMessage::SensorData(d)) = Chr6dmParser::default().next(&mut input) else {
         panic!("no SENSOR_DATA")
     };
-    assert!((d.roll_rad.unwrap() - 10.9863f64.to_radians()).abs() < 1e-9);
-    assert!((d.gyro_z_rps.unwrap() - (-2000.0 * 0.01812f64).to_radians()).abs() < 1e-9);
-    assert!((d.accel_z_mps2.unwrap() - 9362.0 * 0.106812e-3 * 9.80665).abs() < 1e-9);
-    assert_eq!(d.yaw_rad, None);
-    assert_eq!(d.accel_x_mps2, None);
+    assert!((d.roll_rad().unwrap() - 10.9863f64.to_radians()).abs() < 1e-9);
+    assert!((d.gyro_z_rps().unwrap() - (-2000.0 * 0.01812f64).to_radians()).abs() < 1e-9);
+    assert!((d.accel_z_mps2().unwrap() - 9362.0 * 0.106812e-3 * 9.80665).abs() < 1e-9);
+    assert_eq!(d.yaw_rad(), None);
+    assert_eq!(d.accel_x_mps2(), None);
     // The other accelerometer scale gives proportionally larger values.
     let alt = Chr6dm {
         config: Chr6dmConfig {
@@ -265,8 +265,10 @@ fn chr6dm_sensor_data_any_mask_scaled() {
     let Some(Chr6dmMessage::SensorData(e)) = Chr6dmParser::new(alt).next(&mut input) else {
         panic!()
     };
-    assert!((e.accel_z_mps2.unwrap() / d.accel_z_mps2.unwrap() - 0.15387 / 0.106812).abs() < 1e-12);
-    assert_eq!(e.roll_rad, d.roll_rad);
+    assert!(
+        (e.accel_z_mps2().unwrap() / d.accel_z_mps2().unwrap() - 0.15387 / 0.106812).abs() < 1e-12
+    );
+    assert_eq!(e.roll_rad(), d.roll_rad());
 }
 
 #[test]
