@@ -350,3 +350,69 @@ proptest! {
         prop_assert!(got.iter().all(|g| it.any(|m| m == g)), "a message that was not written");
     }
 }
+
+/// A process killed mid-flight (SIGKILL, no destructor runs) leaves a file whose messages up
+/// to the last chunk interval are readable. The test runs itself as the child: with
+/// `BRAVER_IO_CRASH_CHILD` set it logs until it is killed.
+#[test]
+fn killed_process_leaves_a_readable_log() {
+    const INTERVAL_MS: u64 = 200;
+    if let Ok(path) = std::env::var("BRAVER_IO_CRASH_CHILD") {
+        let config = LogConfig {
+            chunk_interval: Duration::from_millis(INTERVAL_MS),
+            ..LogConfig::default()
+        };
+        let mut logger = Logger::create(&path, config).unwrap();
+        let start = std::time::Instant::now();
+        let template = records(8);
+        for i in 0.. {
+            let t = start.elapsed().as_nanos() as u64;
+            let mut r = template[i % 8];
+            match &mut r {
+                LogRecord::Timing(x) => x.t_ns = t,
+                LogRecord::State(x) => x.t_ns = t,
+                _ => continue,
+            }
+            logger.log(r);
+            std::thread::sleep(Duration::from_millis(1));
+        }
+        unreachable!();
+    }
+    let dir = std::env::temp_dir().join(format!("braver-io-kill-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("killed.mcap");
+    let mut child = std::process::Command::new(std::env::current_exe().unwrap())
+        .args([
+            "--exact",
+            "killed_process_leaves_a_readable_log",
+            "--nocapture",
+        ])
+        .env("BRAVER_IO_CRASH_CHILD", &path)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let run = Duration::from_millis(1500);
+    std::thread::sleep(run);
+    child.kill().unwrap(); // SIGKILL: no flush, no footer
+    child.wait().unwrap();
+    let log = mcap_log::read_log_file(&path).unwrap();
+    assert!(!log.complete);
+    let last = log
+        .messages
+        .last()
+        .expect("messages before the crash")
+        .log_time_ns;
+    // Everything but the last open chunk survives (allowing 300 ms for the child to start).
+    let floor = run.as_nanos() as u64 - (INTERVAL_MS + 300) * 1_000_000;
+    assert!(
+        last >= floor,
+        "last message at {last} ns, expected at least {floor}"
+    );
+    assert!(
+        log.messages
+            .windows(2)
+            .all(|w| w[0].log_time_ns <= w[1].log_time_ns)
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
