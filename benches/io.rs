@@ -153,7 +153,7 @@ fn logger(c: &mut Criterion) {
     let mut g = c.benchmark_group("logger");
     g.sample_size(10)
         .warm_up_time(std::time::Duration::from_millis(50))
-        .measurement_time(std::time::Duration::from_millis(100));
+        .measurement_time(std::time::Duration::from_millis(500));
     g.bench_function("log_enqueue", |b| {
         b.iter_custom(|iters| {
             let mut total = std::time::Duration::ZERO;

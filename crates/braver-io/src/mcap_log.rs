@@ -29,7 +29,7 @@ use serde_json::json;
 use crate::framer::Counters;
 
 /// Longest raw sensor read kept in one [`RawBytes`] record; longer reads are split.
-pub const RAW_MAX: usize = 256;
+pub const RAW_MAX: usize = 96;
 
 /// Errors of the logger and the reader.
 #[derive(Debug, thiserror::Error)]

@@ -143,6 +143,9 @@ fn log_enqueue_allocates_nothing() {
         assert!(logger.log_raw(7, SensorId::Ahrs, &[0u8; 600]));
     });
     assert_eq!(n, 0, "enqueue allocated");
-    assert_eq!(logger.finish().unwrap().written, 104);
+    assert_eq!(
+        logger.finish().unwrap().written as usize,
+        101 + 600usize.div_ceil(braver_io::mcap_log::RAW_MAX)
+    );
     std::fs::remove_file(&path).ok();
 }
