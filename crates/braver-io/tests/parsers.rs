@@ -314,3 +314,21 @@ fn chr6dm_startup_commands() {
     assert!((chr6dm::broadcast_rate_hz(rate_byte) - 100.0).abs() < 280.0 / 255.0 / 2.0 + 1e-9);
     assert_eq!(chr6dm::broadcast_rate_byte(1000.0), 255);
 }
+
+#[test]
+fn reset_forgets_a_partial_frame_and_counts_it() {
+    let frame = UbxMessage::AckAck { class: 6, id: 1 }.to_bytes();
+    let mut p = UbxParser::default();
+    let mut got = Vec::new();
+    p.feed(&frame[..6], |m| got.push(m));
+    assert_eq!(p.pending(), 6);
+    p.reset(); // e.g. the port was reopened at another baud rate
+    assert_eq!(p.pending(), 0);
+    assert_eq!(p.counters().discarded_bytes, 6);
+    // The rest of the old frame is garbage now; the next frame is found.
+    p.feed(&frame[6..], |m| got.push(m));
+    p.feed(&frame, |m| got.push(m));
+    assert_eq!(got, vec![UbxMessage::AckAck { class: 6, id: 1 }]);
+    let c = p.counters();
+    assert_eq!(c.frame_bytes + c.discarded_bytes, 2 * frame.len() as u64);
+}
