@@ -281,3 +281,62 @@ proptest! {
         prop_assert!(f32_close(o.altitude, m.alt_msl_m, 1e-2));
     }
 }
+
+proptest! {
+    #![proptest_config(Config { cases: 300, rng_seed: RngSeed::Fixed(9), failure_persistence: None, ..Config::default() })]
+
+    /// RMC, VTG and GSA from our encoder: the nmea crate reads the values we read.
+    #[test]
+    fn nmea_crate_agrees_on_encoded_rmc_vtg_gsa(
+        lat in -89.99f64..89.99, lon in -179.99f64..179.99, knots in 0.0f64..150.0,
+        course in 0.0f64..359.99, day in 1u8..=28, month in 1u8..=12, year in 2000u16..2079,
+        ids in proptest::collection::vec(1u16..=99, 0..12), dop in 0.5f64..20.0,
+        talker in prop_oneof![Just(*b"GP"), Just(*b"GN"), Just(*b"GL")],
+    ) {
+        let speed = knots * braver_io::nmea::KNOT_MPS;
+        let rmc = NmeaSentence::Rmc(braver_io::nmea::Rmc {
+            talker, utc_time_ms: Some(12 * 3_600_000 + 34 * 60_000 + 56_780), valid: true,
+            lat_deg: Some(lat), lon_deg: Some(lon), speed_mps: Some(speed), course_deg: Some(course),
+            date: Some(braver_io::nmea::NmeaDate { year, month, day }), mag_var_deg: None, mode: Some(b'A'),
+        });
+        let mut sv_ids = [None; 12];
+        for (s, id) in sv_ids.iter_mut().zip(&ids) {
+            *s = Some(*id);
+        }
+        let gsa = NmeaSentence::Gsa(braver_io::nmea::Gsa {
+            talker, op_mode: Some(b'A'), nav_mode: 3, sv_ids, pdop: Some(dop), hdop: Some(dop / 2.0),
+            vdop: Some(dop / 3.0), system_id: None,
+        });
+        let vtg = NmeaSentence::Vtg(braver_io::nmea::Vtg {
+            talker, course_true_deg: Some(course), course_mag_deg: None, speed_mps: Some(speed), mode: Some(b'A'),
+        });
+        for s in [rmc, gsa, vtg] {
+            let bytes = s.to_bytes().unwrap();
+            let mut input = &bytes[..];
+            let mine = NmeaParser::default().next(&mut input).ok_or_else(|| TestCaseError::fail("we rejected it"))?;
+            match (nmea_oracle(&bytes), mine) {
+                (nmea::ParseResult::RMC(o), NmeaSentence::Rmc(m)) => {
+                    prop_assert!((o.lat.unwrap() - m.lat_deg.unwrap()).abs() < 1e-9);
+                    prop_assert!((o.lon.unwrap() - m.lon_deg.unwrap()).abs() < 1e-9);
+                    prop_assert!(f32_close(o.speed_over_ground, m.speed_mps.map(|v| v / braver_io::nmea::KNOT_MPS), 1e-3));
+                    prop_assert!(f32_close(o.true_course, m.course_deg, 1e-3));
+                    prop_assert_eq!(o.fix_time.map(ms_of), m.utc_time_ms);
+                    let d = m.date.unwrap();
+                    prop_assert_eq!(o.fix_date.unwrap().to_string(), format!("{:04}-{:02}-{:02}", d.year, d.month, d.day));
+                }
+                (nmea::ParseResult::GSA(o), NmeaSentence::Gsa(m)) => {
+                    let mine: Vec<u32> = m.sv_ids.iter().flatten().map(|&s| s as u32).collect();
+                    prop_assert_eq!(o.fix_sats_prn.as_slice(), mine.as_slice());
+                    prop_assert!(f32_close(o.pdop, m.pdop, 1e-4));
+                    prop_assert!(f32_close(o.hdop, m.hdop, 1e-4));
+                    prop_assert!(f32_close(o.vdop, m.vdop, 1e-4));
+                }
+                (nmea::ParseResult::VTG(o), NmeaSentence::Vtg(m)) => {
+                    prop_assert!(f32_close(o.true_course, m.course_true_deg, 1e-3));
+                    prop_assert!(f32_close(o.speed_over_ground, m.speed_mps.map(|v| v / braver_io::nmea::KNOT_MPS), 1e-3));
+                }
+                (o, m) => return Err(TestCaseError::fail(format!("mismatch: {o:?} vs {m:?}"))),
+            }
+        }
+    }
+}
