@@ -353,20 +353,26 @@ proptest! {
 
 /// A process killed mid-flight (SIGKILL, no destructor runs) leaves a file whose messages up
 /// to the last chunk interval are readable. The test runs itself as the child: with
-/// `BRAVER_IO_CRASH_CHILD` set it logs until it is killed.
+/// `BRAVER_IO_CRASH_CHILD` set it logs until it is killed, stamping records with the wall
+/// clock that both processes share.
 #[test]
 fn killed_process_leaves_a_readable_log() {
     const INTERVAL_MS: u64 = 200;
+    let wall_ns = || {
+        std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .unwrap()
+            .as_nanos() as u64
+    };
     if let Ok(path) = std::env::var("BRAVER_IO_CRASH_CHILD") {
         let config = LogConfig {
             chunk_interval: Duration::from_millis(INTERVAL_MS),
             ..LogConfig::default()
         };
         let mut logger = Logger::create(&path, config).unwrap();
-        let start = std::time::Instant::now();
         let template = records(8);
         for i in 0.. {
-            let t = start.elapsed().as_nanos() as u64;
+            let t = wall_ns();
             let mut r = template[i % 8];
             match &mut r {
                 LogRecord::Timing(x) => x.t_ns = t,
@@ -392,22 +398,28 @@ fn killed_process_leaves_a_readable_log() {
         .stderr(std::process::Stdio::null())
         .spawn()
         .unwrap();
-    let run = Duration::from_millis(1500);
-    std::thread::sleep(run);
+    // Wait until the child has closed its first chunk, then let it fly for a while.
+    let deadline = std::time::Instant::now() + Duration::from_secs(20);
+    while mcap_log::read_log_file(&path).map_or(true, |l| l.messages.is_empty()) {
+        assert!(
+            std::time::Instant::now() < deadline,
+            "the child never logged"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    std::thread::sleep(Duration::from_millis(1000));
+    let killed_at = wall_ns();
     child.kill().unwrap(); // SIGKILL: no flush, no footer
     child.wait().unwrap();
     let log = mcap_log::read_log_file(&path).unwrap();
     assert!(!log.complete);
-    let last = log
-        .messages
-        .last()
-        .expect("messages before the crash")
-        .log_time_ns;
-    // Everything but the last open chunk survives (allowing 300 ms for the child to start).
-    let floor = run.as_nanos() as u64 - (INTERVAL_MS + 300) * 1_000_000;
+    let last = log.messages.last().unwrap().log_time_ns;
+    // Everything but the last open chunk survives (with 400 ms for a loaded machine).
+    let floor = killed_at - (INTERVAL_MS + 400) * 1_000_000;
     assert!(
         last >= floor,
-        "last message at {last} ns, expected at least {floor}"
+        "last message {} ms before the kill",
+        (killed_at - last) / 1_000_000
     );
     assert!(
         log.messages
