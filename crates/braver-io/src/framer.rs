@@ -236,6 +236,7 @@ impl<P: Protocol, const N: usize> Framer<P, N> {
                         let take = need.min(input.len()).min(N - self.len);
                         if take == 0 {
                             // Unreachable for a protocol that keeps its contract; never loop.
+                            debug_assert!(false, "protocol asked for more than MAX_FRAME bytes");
                             self.count_reject(Reject::NotAFrame);
                             self.drop_front(1);
                             continue;

@@ -477,6 +477,9 @@ impl Nmea {
         for (i, &b) in w.iter().enumerate().skip(1) {
             if b == b'*' {
                 let total = i + 5;
+                if total > MAX_FRAME {
+                    return Verdict::Reject(Reject::BadLength);
+                }
                 if w.len() < total {
                     return Verdict::NeedMore(total);
                 }
@@ -494,7 +497,8 @@ impl Nmea {
             if b == b'$' || !(0x20..=0x7e).contains(&b) {
                 return Verdict::Reject(Reject::NotAFrame);
             }
-            if i + 5 > MAX_FRAME {
+            // A body byte here leaves no room for "*HH\r\n" within the 82 characters.
+            if i + 6 > MAX_FRAME {
                 return Verdict::Reject(Reject::BadLength);
             }
             x ^= b;

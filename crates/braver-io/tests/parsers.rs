@@ -332,3 +332,52 @@ fn reset_forgets_a_partial_frame_and_counts_it() {
     let c = p.counters();
     assert_eq!(c.frame_bytes + c.discarded_bytes, 2 * frame.len() as u64);
 }
+
+/// Found by the fuzzer: a `*` too late for an 82-character sentence was judged by its checksum
+/// when the bytes came at once but as "not a frame" when they came in pieces. Long sentences
+/// are now rejected as bad length whatever the chunking.
+#[test]
+fn overlong_nmea_is_bad_length_at_any_chunking() {
+    let mut s = b"$".to_vec();
+    s.extend(std::iter::repeat_n(b'h', 77)); // the `*` lands at index 78: 83 characters
+    s.extend_from_slice(b"*DD\r\n");
+    s.extend_from_slice(b"$GPVTG,77.52,T,,M,0.004,N,0.008,K,A*06\r\n");
+    let whole = {
+        let mut p = NmeaParser::default();
+        let mut n = 0;
+        p.feed(&s, |_| n += 1);
+        p.finish(|_| n += 1);
+        (n, *p.counters())
+    };
+    assert_eq!(whole.0, 1);
+    assert_eq!(whole.1.bad_length, 1);
+    for chunk in 1..=90 {
+        let mut p = NmeaParser::default();
+        let mut n = 0;
+        for c in s.chunks(chunk) {
+            p.feed(c, |_| n += 1);
+        }
+        p.finish(|_| n += 1);
+        assert_eq!((n, *p.counters()), whole, "chunk {chunk}");
+    }
+}
+
+#[test]
+fn fuzzer_found_nmea_input_is_chunking_invariant() {
+    // The crashing input of the nmea fuzz target (first byte: chunk size - 1).
+    let data: &[u8] = include_bytes!("data/nmea-chunking.bin");
+    let stream = &data[1..];
+    let run = |chunk: usize| {
+        let mut p = NmeaParser::default();
+        let mut out = Vec::new();
+        for c in stream.chunks(chunk) {
+            p.feed(c, |m| out.push(m));
+        }
+        p.finish(|m| out.push(m));
+        (out, *p.counters())
+    };
+    let whole = run(stream.len());
+    for chunk in 1..=64 {
+        assert_eq!(run(chunk), whole, "chunk {chunk}");
+    }
+}

@@ -498,6 +498,25 @@ proptest! {
         check_corruption(GpsParser::default, &c)?;
     }
 
+    /// Text-like noise (long printable runs, near-limit sentences, stray `$`, `*` and line
+    /// ends) is where NMEA length limits bite; chunking must still not matter.
+    #[test]
+    fn nmea_chunking_on_text_noise(
+        segments in proptest::collection::vec(prop_oneof![
+            "[ -~]{0,20}".prop_map(String::into_bytes),
+            // A sentence-like run near the 82-character limit, with a checksum that may be right.
+            ("[A-Z0-9,.]{70,84}", "[0-9A-F]{2}").prop_map(|(body, ck)| format!("${body}*{ck}\r\n").into_bytes()),
+            nmea_frame(),
+        ], 1..12),
+        cuts in proptest::collection::vec(any::<usize>(), 0..30),
+    ) {
+        let stream = segments.concat();
+        check_chunking(NmeaParser::default, &stream, &cuts)?;
+        check_chunking(GpsParser::default, &stream, &cuts)?;
+        let bytewise: Vec<&[u8]> = stream.chunks(1).collect();
+        prop_assert_eq!(parse_chunks(NmeaParser::default(), &bytewise), parse_all(NmeaParser::default(), &stream));
+    }
+
     #[test]
     fn parsers_never_panic_on_noise(bytes in proptest::collection::vec(any::<u8>(), 0..2000), cuts in proptest::collection::vec(any::<usize>(), 0..10)) {
         let chunks = split(&bytes, &cuts);
