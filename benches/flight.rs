@@ -25,9 +25,8 @@ fn bench_flight(c: &mut Criterion) {
         altitude_m: 8.0,
         climb_rate_mps: 0.2,
         airspeed_mps: 7.2,
-        alpha_rad: 0.06,
-        beta_rad: 0.01,
         rotor_speed_radps: 420.0,
+        specific_force_body_mps2: nalgebra::Vector3::new(0.3, 0.05, -9.6),
     };
     c.bench_function("flight/controller_cycle", |b| {
         b.iter(|| fc.update(&mode, black_box(&m), 0.01))

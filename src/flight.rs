@@ -6,12 +6,17 @@
 //! with a counting allocator checks it).
 //!
 //! The paper's feedback linearisation (10) makes η̈ = Γ̄ only if Γ is the *whole* moment. The
-//! airframe's own moments (Γ_a, Γ_rot, Γ_gyro: pitch stiffness, a roll damping of ~30 1/s on
-//! this light airplane) would otherwise swamp the law, so the controller evaluates them with
-//! the airframe model at the measured flight condition and has the ailerons and elevator
-//! cancel them in roll and pitch. In yaw the airplane keeps its natural weathercock stability
-//! and damping (cancelling them would leave sideslip unstabilised); the rudder is held at trim
-//! unless the yaw gains are set. The thrust asked by the airspeed loop is turned into a
+//! airframe's own moments (Γ_a, Γ_rot, Γ_gyro: a roll damping of ~30 1/s and a pitch damping of
+//! ~13 1/s on this light airplane, the trim moment) would otherwise swamp the law, so the
+//! controller evaluates them with the airframe model at the measured airspeed, rates and rotor
+//! speed, and has the ailerons and elevator cancel them in roll and pitch. The angle of attack
+//! and sideslip they need come from the accelerometers, not from vanes: the specific force is
+//! the aerodynamic force over the mass, so its z component gives the lift coefficient (hence
+//! α through the lift curve) and its y component the side force (hence β through C_Yβ). Two
+//! simpler choices were tried and failed in simulation: α = θ − γ from a 5 Hz GPS drove the
+//! airplane into a stall, and leaving α and β at trim let the uncancelled dihedral couple the
+//! law's roll loop into a Dutch-roll limit cycle. In yaw the airplane keeps its natural
+//! weathercock stability and damping; the rudder is held at trim unless the yaw gains are set. The thrust asked by the airspeed loop is turned into a
 //! throttle through the propeller model.
 
 use braver_control::attitude::{AttitudeGains, AttitudeStatus, Surfaces, attitude_law};
@@ -35,12 +40,10 @@ pub struct Measurement {
     pub climb_rate_mps: f64,
     /// True airspeed, m/s.
     pub airspeed_mps: f64,
-    /// Angle of attack, rad (measured, or estimated as θ − γ without vanes).
-    pub alpha_rad: f64,
-    /// Sideslip, rad (estimated as zero without vanes).
-    pub beta_rad: f64,
     /// Rotor speed, rad/s (from the ESC telemetry, or the commanded one).
     pub rotor_speed_radps: f64,
+    /// Specific force (accelerometers) in body axes, m/s².
+    pub specific_force_body_mps2: Vector3<f64>,
 }
 
 /// What the pilot asks for.
@@ -245,11 +248,53 @@ impl FlightController {
         self.last
     }
 
-    /// Γ_a + Γ_rot + Γ_gyro of the model at the measured flight condition, surfaces neutral,
-    /// with the throttle about to be commanded (Γ_rot follows the rotor's acceleration).
+    /// Angle of attack and sideslip from the specific force, by inverting the lift curve and
+    /// the side-force model at the measured rates and the last surface commands. Below 2 m/s
+    /// (no usable aerodynamic force) the trim values.
+    pub fn air_angles_from_accelerometers(&self, m: &Measurement) -> (f64, f64) {
+        let d = self.aircraft.aero();
+        let af = self.aircraft.airframe();
+        let v = m.airspeed_mps;
+        let rho = self.aircraft.atmosphere().density_kgpm3(-m.altitude_m);
+        let qs = 0.5 * rho * v * v * af.wing.area_m2;
+        if v < 2.0 || qs <= 0.0 {
+            return (self.trim.alpha_rad, 0.0);
+        }
+        let mass = self.aircraft.mass_kg();
+        let (b, c) = (af.wing.span_m, af.wing.chord_m);
+        let om = m.omega_body_radps;
+        let (p_hat, q_hat, r_hat) = (
+            om.x * b / (2.0 * v),
+            om.y * c / (2.0 * v),
+            om.z * b / (2.0 * v),
+        );
+        // Body-axis aerodynamic force over q̄S, from the accelerometers (thrust acts along x):
+        // z = −C_L cos α − C_D sin α, y = C_Y cos β − C_D sin β (small-angle products dropped).
+        let cz = -mass * m.specific_force_body_mps2.z / qs;
+        let cy_body = mass * m.specific_force_body_mps2.y / qs;
+        let rates_and_surfaces = d.cl_q * q_hat + d.cl_delta_e * self.last.elevator_rad;
+        let mut alpha = self.trim.alpha_rad;
+        let mut cd = d.cd0;
+        // Two fixed-point passes: the drag's share is a correction of a few per cent.
+        for _ in 0..2 {
+            let (sa, ca) = alpha.sin_cos();
+            let cl = (cz - cd * sa) / ca;
+            alpha = (cl - d.cl0 - rates_and_surfaces) / d.cl_alpha;
+            cd = d.cd0 + d.cd_k * cl * cl;
+        }
+        let side_rates = d.cy_p * p_hat + d.cy_r * r_hat + d.cy_delta_r * self.last.rudder_rad;
+        let beta = (cy_body - side_rates) / (d.cy_beta - cd);
+        let stall = d.alpha_stall_rad;
+        (alpha.clamp(-stall, stall), beta.clamp(-0.5, 0.5))
+    }
+
+    /// Γ_a + Γ_rot + Γ_gyro of the model at the measured airspeed, attitude, rates and rotor
+    /// speed and the accelerometer-derived α and β, surfaces neutral, with the throttle about
+    /// to be commanded (Γ_rot follows the rotor's acceleration).
     fn airframe_moments(&self, m: &Measurement, throttle: f64) -> Vector3<f64> {
-        let (sa, ca) = m.alpha_rad.sin_cos();
-        let (sb, cb) = m.beta_rad.sin_cos();
+        let (alpha, beta) = self.air_angles_from_accelerometers(m);
+        let (sa, ca) = alpha.sin_cos();
+        let (sb, cb) = beta.sin_cos();
         let v = m.airspeed_mps;
         let state = State::from_euler(
             Vector3::new(0.0, 0.0, -m.altitude_m),

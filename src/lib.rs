@@ -6,4 +6,6 @@
 //! them together; the `braver` binary and the Python module call it.
 
 pub mod flight;
+pub mod nav;
+pub mod sensors;
 pub mod sim;

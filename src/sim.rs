@@ -3,14 +3,19 @@
 //!
 //! Physics runs at a fixed step (1 kHz by default), the controller at its own rate (100 Hz),
 //! which must divide the physics rate; time is an integer count of nanoseconds, never an
-//! accumulated float. The controller sees the true state for now (no sensor or estimator
-//! model between them). A state that diverges stops the run with the last finite state; the
-//! samples recorded so far are kept in the error.
+//! accumulated float. With sensors on (the default), the true state is turned into the bytes of
+//! the GPS, the AHRS and the Pitot sensor by braver-io's encoders ([`crate::sensors`]) and read
+//! back through the flight parsers by the [`Navigator`]; the controller flies on that estimate.
+//! With sensors off it sees the true state. A state that diverges stops the run with the last
+//! finite state; the samples recorded so far are kept in the error.
 
 use crate::flight::{FlightController, Gains, Measurement, Mode};
+use crate::nav::{NavCounters, Navigator};
+use crate::sensors::{Home, SensorBytes, SensorNoise, SensorSuite, Truth};
 use braver_dynamics::trim::{TrimRequest, trim};
 use braver_dynamics::wind::{Dryden, DrydenParams, WindModel};
 use braver_dynamics::{Aircraft, Controls, DynamicsError, Environment, State, TrimError};
+use braver_io::Counters;
 use nalgebra::{UnitQuaternion, Vector3};
 
 const NS_PER_S: u64 = 1_000_000_000;
@@ -49,7 +54,14 @@ pub struct SimConfig {
     pub altitude_m: f64,
     /// Who flies.
     pub pilot: Pilot,
+    /// Simulated sensors and their noise; `None` gives the controller the true state.
+    pub sensors: Option<SensorNoise>,
 }
+
+/// Outside air temperature of the simulated flights, K (a warm day at Monterrey); with the
+/// airframe's density it sets the static pressure the Pitot conversion uses.
+pub const AIR_TEMPERATURE_K: f64 = 298.15;
+const R_AIR: f64 = 287.052_87;
 
 impl Default for SimConfig {
     /// The main job: the Braver at 7 m/s, upset by 30° of bank and 10° of pitch, in light
@@ -71,6 +83,7 @@ impl Default for SimConfig {
                 heading_rad: 0.0,
                 airspeed_mps: 7.0,
             }),
+            sensors: Some(SensorNoise::default()),
         }
     }
 }
@@ -100,6 +113,12 @@ pub struct Sample {
     pub thrust_n: f64,
     /// Wind in NED at this instant, m/s.
     pub wind_ned_mps: [f64; 3],
+    /// What the controller was given: Euler angles, rad.
+    pub est_euler_rad: [f64; 3],
+    /// What the controller was given: altitude, m.
+    pub est_altitude_m: f64,
+    /// What the controller was given: airspeed, m/s.
+    pub est_airspeed_mps: f64,
 }
 
 /// Why a run failed.
@@ -130,6 +149,10 @@ pub struct SimResult {
     pub samples: Vec<Sample>,
     /// The final state.
     pub final_state: State,
+    /// What the navigator used (zero without sensors).
+    pub nav: NavCounters,
+    /// Framing counters of the GPS and AHRS parsers (zero without sensors).
+    pub parsers: (Counters, Counters),
 }
 
 /// Runs a simulation of `aircraft`.
@@ -190,41 +213,111 @@ pub fn run(aircraft: &Aircraft, config: &SimConfig) -> Result<SimResult, SimErro
     let mut controls: Controls = t.controls;
     let mut samples = Vec::with_capacity((steps / u64::from(per_control) + 1) as usize);
     let mut env = Environment::default();
+    let truth_measurement = |state: &State, env: &Environment, controls: &Controls| {
+        let loads = aircraft.loads(state, controls, env);
+        let air = loads.air;
+        Measurement {
+            euler_rad: state.euler(),
+            omega_body_radps: state.omega_body_radps,
+            altitude_m: state.altitude_m(),
+            climb_rate_mps: -state.vel_ned_mps().z,
+            airspeed_mps: air.airspeed_mps,
+            rotor_speed_radps: state.rotor_speed_radps,
+            specific_force_body_mps2: loads.force_body_n / aircraft.mass_kg(),
+        }
+    };
+    let prop = &aircraft.airframe().propulsion;
+    let mut sensors = config.sensors.map(|noise| {
+        let home = Home::default();
+        let suite = SensorSuite::new(home, noise, config.seed.wrapping_add(0x5E45_0125));
+        let nav = Navigator::new(
+            home,
+            *suite.pitot(),
+            &truth_measurement(&state, &env, &t.controls),
+            prop.max_rotor_speed_radps,
+            prop.motor_time_constant_s,
+        );
+        (suite, nav, SensorBytes::default())
+    });
 
     for k in 0..steps {
         let time_ns = k * dt_ns;
         let t_s = time_ns as f64 / NS_PER_S as f64;
         env.wind_ned_mps = wind.step(&state.attitude());
         if k % u64::from(per_control) == 0 {
-            let loads = aircraft.loads(&state, &controls, &env);
+            let truth = truth_measurement(&state, &env, &controls);
+            let measurement = match sensors.as_mut() {
+                None => truth,
+                Some((suite, nav, bytes)) => {
+                    let loads = aircraft.loads(&state, &controls, &env);
+                    suite.sample(
+                        &Truth {
+                            time_ns,
+                            pos_ned_m: state.pos_ned_m,
+                            vel_ned_mps: state.vel_ned_mps(),
+                            euler_rad: truth.euler_rad,
+                            omega_body_radps: state.omega_body_radps,
+                            specific_force_body_mps2: loads.force_body_n / aircraft.mass_kg(),
+                            dynamic_pressure_pa: loads.dynamic_pressure_pa,
+                            temperature_k: AIR_TEMPERATURE_K,
+                        },
+                        bytes,
+                    );
+                    nav.feed_gps(&bytes.gps[..bytes.gps_len]);
+                    nav.feed_ahrs(&bytes.ahrs[..bytes.ahrs_len]);
+                    if let Some(read) = bytes.pitot {
+                        // A rejected read is counted by the navigator, which keeps the last
+                        // airspeed.
+                        let _ =
+                            nav.feed_pitot(&read, loads.density_kgpm3 * R_AIR * AIR_TEMPERATURE_K);
+                    }
+                    nav.measurement()
+                }
+            };
             if let Pilot::Controller(mode) = &config.pilot {
-                let measurement = Measurement {
-                    euler_rad: state.euler(),
-                    omega_body_radps: state.omega_body_radps,
-                    altitude_m: state.altitude_m(),
-                    climb_rate_mps: -state.vel_ned_mps().z,
-                    airspeed_mps: loads.air.airspeed_mps,
-                    alpha_rad: loads.air.alpha_rad,
-                    beta_rad: loads.air.beta_rad,
-                    rotor_speed_radps: state.rotor_speed_radps,
-                };
                 controls = controller.update(mode, &measurement, control_dt_s);
             }
-            samples.push(sample(t_s, &state, &controls, aircraft, &env));
+            if let Some((_, nav, _)) = sensors.as_mut() {
+                nav.propagate(control_dt_s, controls.throttle);
+            }
+            samples.push(sample(t_s, &state, &controls, aircraft, &env, &measurement));
         }
         state = match aircraft.step(t_s, &state, &controls, &env, dt_s) {
             Ok(s) => s,
             Err(source) => return Err(SimError::Diverged { source, samples }),
         };
     }
+    let (nav, parsers) = sensors.as_ref().map_or_else(
+        || {
+            (
+                NavCounters::default(),
+                (Counters::default(), Counters::default()),
+            )
+        },
+        |(_, nav, _)| {
+            (
+                *nav.counters(),
+                (*nav.parser_counters().0, *nav.parser_counters().1),
+            )
+        },
+    );
     Ok(SimResult {
         trim: t,
         samples,
         final_state: state,
+        nav,
+        parsers,
     })
 }
 
-fn sample(t_s: f64, s: &State, c: &Controls, aircraft: &Aircraft, env: &Environment) -> Sample {
+fn sample(
+    t_s: f64,
+    s: &State,
+    c: &Controls,
+    aircraft: &Aircraft,
+    env: &Environment,
+    m: &Measurement,
+) -> Sample {
     let loads = aircraft.loads(s, c, env);
     let eta = s.euler();
     Sample {
@@ -239,5 +332,8 @@ fn sample(t_s: f64, s: &State, c: &Controls, aircraft: &Aircraft, env: &Environm
         throttle: c.throttle,
         thrust_n: loads.thrust_n,
         wind_ned_mps: env.wind_ned_mps.into(),
+        est_euler_rad: m.euler_rad.into(),
+        est_altitude_m: m.altitude_m,
+        est_airspeed_mps: m.airspeed_mps,
     }
 }

@@ -150,3 +150,32 @@ fn bad_configurations_are_errors() {
     };
     assert!(matches!(run(&a, &no_time), Err(SimError::Config(_))));
 }
+
+#[test]
+fn the_sensor_path_tracks_the_truth_and_loses_nothing() {
+    // The default run flies on the bytes of the simulated GPS, AHRS and Pitot sensor.
+    let config = SimConfig {
+        duration_s: 20.0,
+        ..SimConfig::default()
+    };
+    assert!(config.sensors.is_some());
+    let r = run(&Aircraft::default(), &config).unwrap();
+    // Every sample of every device was decoded, none rejected, no framing error.
+    assert_eq!(r.nav.gps_fixes, 100);
+    assert_eq!(r.nav.ahrs_samples, 2000);
+    assert_eq!(r.nav.pitot_samples, 200);
+    assert_eq!(r.nav.pitot_rejected + r.nav.gps_no_fix, 0);
+    assert_eq!(r.parsers.0.errors() + r.parsers.1.errors(), 0);
+    let n = r.samples.len() as f64;
+    let rms = |f: &dyn Fn(&braver::sim::Sample) -> f64| {
+        (r.samples.iter().map(|s| f(s).powi(2)).sum::<f64>() / n).sqrt()
+    };
+    // The estimate is the truth plus the sensors' noise and quantisation, and GPS lag.
+    assert!(rms(&|s| s.est_euler_rad[2] - s.euler_rad[2]) < 1f64.to_radians());
+    assert!(rms(&|s| s.est_euler_rad[1] - s.euler_rad[1]) < 1f64.to_radians());
+    assert!(rms(&|s| s.est_altitude_m + s.pos_ned_m[2]) < 2.0);
+    assert!(rms(&|s| s.est_airspeed_mps - s.airspeed_mps) < 0.3);
+    // And the airplane is flown well on it.
+    let last = r.samples.last().unwrap();
+    assert!((-last.pos_ned_m[2] - 50.0).abs() < 3.0 && last.euler_rad[2].abs() < 5f64.to_radians());
+}

@@ -2,7 +2,7 @@
 //! saturation and anti-windup, including non-finite inputs and a bumpless restart), a
 //! Butterworth pre-filter, the attitude law with its allocation, and the outer loops.
 //!
-//! One test in this binary, so no other test thread allocates while it counts.
+//! Only the measuring thread counts: the test harness allocates on its own threads.
 
 use braver_control::attitude::{AttitudeGains, Surfaces, attitude_law};
 use braver_control::butterworth::lowpass;
@@ -20,10 +20,20 @@ struct CountingAllocator;
 
 static COUNT: AtomicUsize = AtomicUsize::new(0);
 
+thread_local! {
+    static COUNTING: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+fn count() {
+    if COUNTING.with(|c| c.get()) {
+        COUNT.fetch_add(1, Ordering::Relaxed);
+    }
+}
+
 // SAFETY: each call is forwarded unchanged to `System`, which upholds the contract.
 unsafe impl GlobalAlloc for CountingAllocator {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        COUNT.fetch_add(1, Ordering::Relaxed);
+        count();
         // SAFETY: the caller's layout, forwarded.
         unsafe { System.alloc(layout) }
     }
@@ -32,7 +42,7 @@ unsafe impl GlobalAlloc for CountingAllocator {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, size: usize) -> *mut u8 {
-        COUNT.fetch_add(1, Ordering::Relaxed);
+        count();
         // SAFETY: `ptr` and `layout` come from an earlier `System` allocation.
         unsafe { System.realloc(ptr, layout, size) }
     }
@@ -55,6 +65,7 @@ fn control_loop_pieces_do_not_allocate() {
     let mut airspeed = AirspeedHold::new(2.0, 1.0, 0.6, 4.0);
 
     let before = COUNT.load(Ordering::SeqCst);
+    COUNTING.with(|c| c.set(true));
     let mut acc = 0.0;
     for k in 0..10_000 {
         let t = k as f64 * 0.01;
@@ -84,6 +95,7 @@ fn control_loop_pieces_do_not_allocate() {
         acc += out.aileron_rad + heading.roll_setpoint(1.0, eta[0], 7.0);
         acc += airspeed.thrust(7.0, 6.8, 0.01);
     }
+    COUNTING.with(|c| c.set(false));
     let allocations = COUNT.load(Ordering::SeqCst) - before;
     assert!(black_box(acc).is_finite());
     assert_eq!(
@@ -94,6 +106,7 @@ fn control_loop_pieces_do_not_allocate() {
     assert!(prefilter.nonfinite_count() > 0);
     // The counter works.
     let before = COUNT.load(Ordering::SeqCst);
+    COUNTING.with(|c| c.set(true));
     drop(black_box(vec![0u8; 32]));
     assert!(COUNT.load(Ordering::SeqCst) > before);
 }

@@ -89,9 +89,8 @@ fn flight_controller_cycle_does_not_allocate() {
         altitude_m: 8.0,
         climb_rate_mps: 0.2,
         airspeed_mps: 7.2,
-        alpha_rad: 0.06,
-        beta_rad: 0.01,
         rotor_speed_radps: 420.0,
+        specific_force_body_mps2: nalgebra::Vector3::new(0.3, 0.05, -9.6),
     };
     let n = allocations_during(|| {
         for _ in 0..1000 {

@@ -10,13 +10,16 @@ use pyo3::types::PyDict;
 
 /// simulate(duration_s=30, airspeed_mps=7, bank_deg=30, pitch_deg=10, pilot="cruise",
 /// climb_m=0, heading_deg=0, wind_ned_mps=(0,0,0), turbulence_w20_mps=3, seed=1,
-/// physics_rate_hz=1000, control_rate_hz=100, airframe=None) -> dict of numpy arrays
+/// physics_rate_hz=1000, control_rate_hz=100, sensors=True, airframe=None) -> dict of numpy
+/// arrays
 ///
 /// The same flight as `braver sim`: a trim at `airspeed_mps`, an upset, then the pilot
-/// ("cruise", "level" or "open-loop"). Samples at the control rate. A diverging run raises
+/// ("cruise", "level" or "open-loop"). With `sensors` the controller flies on the simulated
+/// GPS, AHRS and Pitot bytes read back through the flight parsers (the `est_*` columns are what
+/// it saw); without, on the true state. Samples at the control rate. A diverging run raises
 /// RuntimeError naming the last finite state.
 #[pyfunction]
-#[pyo3(signature = (duration_s=30.0, airspeed_mps=7.0, bank_deg=30.0, pitch_deg=10.0, pilot="cruise", climb_m=0.0, heading_deg=0.0, wind_ned_mps=(0.0, 0.0, 0.0), turbulence_w20_mps=3.0, seed=1, physics_rate_hz=1000, control_rate_hz=100, airframe=None))]
+#[pyo3(signature = (duration_s=30.0, airspeed_mps=7.0, bank_deg=30.0, pitch_deg=10.0, pilot="cruise", climb_m=0.0, heading_deg=0.0, wind_ned_mps=(0.0, 0.0, 0.0), turbulence_w20_mps=3.0, seed=1, physics_rate_hz=1000, control_rate_hz=100, sensors=true, airframe=None))]
 #[allow(clippy::too_many_arguments)]
 fn simulate<'py>(
     py: Python<'py>,
@@ -32,6 +35,7 @@ fn simulate<'py>(
     seed: u64,
     physics_rate_hz: u32,
     control_rate_hz: u32,
+    sensors: bool,
     airframe: Option<std::path::PathBuf>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let airframe = match airframe {
@@ -65,6 +69,7 @@ fn simulate<'py>(
         turbulence_w20_mps: (turbulence_w20_mps > 0.0).then_some(turbulence_w20_mps),
         seed,
         pilot,
+        sensors: sensors.then(braver::sensors::SensorNoise::default),
         ..base
     };
     let aircraft = Aircraft::new(airframe);
@@ -76,7 +81,7 @@ fn simulate<'py>(
     let out = PyDict::new(py);
     let column =
         |f: &dyn Fn(&braver::sim::Sample) -> f64| -> Vec<f64> { s.iter().map(f).collect() };
-    let columns: [(&str, Vec<f64>); 21] = [
+    let columns: [(&str, Vec<f64>); 26] = [
         ("t_s", column(&|x| x.t_s)),
         ("north_m", column(&|x| x.pos_ned_m[0])),
         ("east_m", column(&|x| x.pos_ned_m[1])),
@@ -98,6 +103,11 @@ fn simulate<'py>(
         ("wind_n_mps", column(&|x| x.wind_ned_mps[0])),
         ("wind_e_mps", column(&|x| x.wind_ned_mps[1])),
         ("wind_d_mps", column(&|x| x.wind_ned_mps[2])),
+        ("est_yaw_rad", column(&|x| x.est_euler_rad[0])),
+        ("est_pitch_rad", column(&|x| x.est_euler_rad[1])),
+        ("est_roll_rad", column(&|x| x.est_euler_rad[2])),
+        ("est_altitude_m", column(&|x| x.est_altitude_m)),
+        ("est_airspeed_mps", column(&|x| x.est_airspeed_mps)),
     ];
     for (name, values) in columns {
         out.set_item(name, PyArray1::from_vec(py, values))?;

@@ -24,6 +24,16 @@ def test_simulate_recovers_from_the_upset():
     assert all(len(v) == len(t) for v in r.values() if isinstance(v, np.ndarray))
 
 
+def test_sensor_path_estimate_follows_the_truth():
+    r = braver.simulate(duration_s=10.0)
+    err = np.degrees(r["est_roll_rad"] - r["roll_rad"])
+    assert np.sqrt(np.mean(err**2)) < 1.0
+    alt_err = r["est_altitude_m"] + r["down_m"]
+    assert np.sqrt(np.mean(alt_err**2)) < 2.0
+    truth = braver.simulate(duration_s=10.0, sensors=False)
+    np.testing.assert_array_equal(truth["est_roll_rad"], truth["roll_rad"])
+
+
 def test_simulate_is_repeatable_and_seeded():
     a = braver.simulate(duration_s=3.0, seed=5)
     b = braver.simulate(duration_s=3.0, seed=5)

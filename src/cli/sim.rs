@@ -58,6 +58,9 @@ pub struct Args {
     /// Control rate, Hz.
     #[arg(long, default_value_t = 100)]
     pub control_rate: u32,
+    /// Give the controller the true state instead of the simulated sensors' bytes.
+    #[arg(long)]
+    pub no_sensors: bool,
     /// Write every sample (control rate) to this CSV file.
     #[arg(long, value_name = "FILE")]
     pub csv: Option<PathBuf>,
@@ -104,6 +107,7 @@ pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
         seed: args.seed,
         altitude_m,
         pilot,
+        sensors: (!args.no_sensors).then(braver::sensors::SensorNoise::default),
     };
     let result = match run(&aircraft, &config) {
         Ok(r) => r,
@@ -152,6 +156,14 @@ pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
         "last_5s_rms_bank_deg": rms(&|s| s.euler_rad[2].to_degrees()),
         "last_5s_rms_airspeed_error_mps": rms(&|s| s.airspeed_mps - args.airspeed),
         "max_surface_deflection_deg": max_surface_deg,
+        "sensor_path": {
+            "gps_fixes": result.nav.gps_fixes,
+            "ahrs_samples": result.nav.ahrs_samples,
+            "pitot_samples": result.nav.pitot_samples,
+            "pitot_rejected": result.nav.pitot_rejected,
+            "gps_parser": result.parsers.0,
+            "ahrs_parser": result.parsers.1,
+        },
     });
     if args.json {
         println!("{}", serde_json::to_string_pretty(&summary)?);
@@ -197,6 +209,19 @@ pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
         );
     }
     println!("(angles in degrees)");
+    if args.no_sensors {
+        println!("the controller read the true state (--no-sensors)");
+    } else {
+        println!(
+            "sensor path: {} GPS fixes (UBX NAV-PVT), {} AHRS packets (CHR-6dm), {} Pitot reads (MS4525DO, {} rejected); parser errors: GPS {}, AHRS {}",
+            result.nav.gps_fixes,
+            result.nav.ahrs_samples,
+            result.nav.pitot_samples,
+            result.nav.pitot_rejected,
+            result.parsers.0.errors(),
+            result.parsers.1.errors()
+        );
+    }
     println!(
         "last 5 s: rms altitude error {:.2} m, rms bank {:.2} deg, rms airspeed error {:.2} m/s; largest surface deflection {:.1} deg",
         summary["last_5s_rms_altitude_error_m"]
@@ -217,7 +242,7 @@ fn write_csv(path: &std::path::Path, samples: &[braver::sim::Sample]) -> anyhow:
     let mut w = std::io::BufWriter::new(file);
     writeln!(
         w,
-        "t_s,north_m,east_m,down_m,yaw_rad,pitch_rad,roll_rad,p_radps,q_radps,r_radps,airspeed_mps,alpha_rad,beta_rad,aileron_rad,elevator_rad,rudder_rad,throttle,thrust_n,wind_n_mps,wind_e_mps,wind_d_mps"
+        "t_s,north_m,east_m,down_m,yaw_rad,pitch_rad,roll_rad,p_radps,q_radps,r_radps,airspeed_mps,alpha_rad,beta_rad,aileron_rad,elevator_rad,rudder_rad,throttle,thrust_n,wind_n_mps,wind_e_mps,wind_d_mps,est_yaw_rad,est_pitch_rad,est_roll_rad,est_altitude_m,est_airspeed_mps"
     )?;
     for s in samples {
         let row: Vec<String> = [s.t_s]
@@ -229,6 +254,8 @@ fn write_csv(path: &std::path::Path, samples: &[braver::sim::Sample]) -> anyhow:
             .chain(&s.surfaces_rad)
             .chain(&[s.throttle, s.thrust_n])
             .chain(&s.wind_ned_mps)
+            .chain(&s.est_euler_rad)
+            .chain(&[s.est_altitude_m, s.est_airspeed_mps])
             .map(|v| format!("{v}"))
             .collect();
         writeln!(w, "{}", row.join(","))?;

@@ -1,0 +1,320 @@
+//! Simulated sensors: the true state of the 6-DOF model turned into the exact bytes the
+//! Braver's three devices send (Section V-B of the paper; wire formats in SENSORS.md):
+//!
+//! - the u-blox GPS: UBX NAV-PVT at 5 Hz (position from a flat-earth offset about a home point,
+//!   NED velocity), with white position and velocity noise;
+//! - the CHR-6dm AHRS: SENSOR_DATA at 100 Hz with yaw, pitch, roll, the three gyros and the
+//!   three accelerometers (specific force), with white angle and rate noise;
+//! - the MS4525DO Pitot sensor: its 4-byte I²C read at 10 Hz (the paper's 10 Hz bandwidth),
+//!   differential pressure ½ ρ V² plus noise.
+//!
+//! The bytes come from braver-io's encoders, so the simulated flight controller reads them
+//! through the same parsers as in flight. Encoding writes into fixed buffers: no allocation.
+
+use braver_io::airspeed::Ms4525;
+use braver_io::chr6dm::{Chr6dmConfig, Chr6dmMessage, SensorData, channel_bit};
+use braver_io::ubx::{NavPvt, UbxMessage};
+use nalgebra::Vector3;
+use rand::rngs::SmallRng;
+use rand::{Rng, SeedableRng};
+use rand_distr::StandardNormal;
+
+/// WGS-84 semi-major axis, m.
+const WGS84_A_M: f64 = 6_378_137.0;
+/// WGS-84 first eccentricity squared.
+const WGS84_E2: f64 = 6.694_379_990_14e-3;
+
+/// The geodetic point the NED origin sits on.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Home {
+    /// Latitude, degrees.
+    pub lat_deg: f64,
+    /// Longitude, degrees.
+    pub lon_deg: f64,
+    /// Height above mean sea level, m.
+    pub h_msl_m: f64,
+}
+
+impl Default for Home {
+    /// Monterrey, where the paper's airplane was built (CIIIA, UANL), about 540 m above sea level.
+    fn default() -> Self {
+        Self {
+            lat_deg: 25.7250,
+            lon_deg: -100.3130,
+            h_msl_m: 540.0,
+        }
+    }
+}
+
+impl Home {
+    /// Meridian and prime-vertical radii of curvature at the home latitude, m.
+    fn radii_m(&self) -> (f64, f64) {
+        let s = self.lat_deg.to_radians().sin();
+        let w = (1.0 - WGS84_E2 * s * s).sqrt();
+        (WGS84_A_M * (1.0 - WGS84_E2) / (w * w * w), WGS84_A_M / w)
+    }
+
+    /// Latitude and longitude (degrees) of a NED offset (flat earth, exact enough over km).
+    pub fn lat_lon_deg(&self, north_m: f64, east_m: f64) -> (f64, f64) {
+        let (rm, rn) = self.radii_m();
+        let lat = self.lat_deg + (north_m / rm).to_degrees();
+        let lon = self.lon_deg + (east_m / (rn * self.lat_deg.to_radians().cos())).to_degrees();
+        (lat, lon)
+    }
+
+    /// North and east offsets (m) of a latitude and longitude (the inverse of
+    /// [`Home::lat_lon_deg`]).
+    pub fn north_east_m(&self, lat_deg: f64, lon_deg: f64) -> (f64, f64) {
+        let (rm, rn) = self.radii_m();
+        let north = (lat_deg - self.lat_deg).to_radians() * rm;
+        let east = (lon_deg - self.lon_deg).to_radians() * rn * self.lat_deg.to_radians().cos();
+        (north, east)
+    }
+}
+
+/// Noise of the simulated sensors (standard deviations of white noise per sample).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SensorNoise {
+    /// GPS horizontal and vertical position, m.
+    pub gps_position_m: f64,
+    /// GPS velocity, m/s.
+    pub gps_velocity_mps: f64,
+    /// AHRS Euler angles, rad.
+    pub ahrs_angle_rad: f64,
+    /// AHRS gyros, rad/s.
+    pub ahrs_rate_radps: f64,
+    /// AHRS accelerometers, m/s².
+    pub ahrs_accel_mps2: f64,
+    /// Pitot differential pressure, Pa.
+    pub pitot_pa: f64,
+}
+
+impl Default for SensorNoise {
+    /// Typical figures: a u-blox 6 (about 1 m, 0.1 m/s), the CHR-6dm's EKF output (0.5°,
+    /// 0.5°/s), an MS4525DO at low speed (0.5 Pa).
+    fn default() -> Self {
+        Self {
+            gps_position_m: 1.0,
+            gps_velocity_mps: 0.1,
+            ahrs_angle_rad: 0.5f64.to_radians(),
+            ahrs_rate_radps: 0.5f64.to_radians(),
+            ahrs_accel_mps2: 0.05,
+            pitot_pa: 0.5,
+        }
+    }
+}
+
+/// The truth a sensor sample is made from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Truth {
+    /// Simulation time, ns.
+    pub time_ns: u64,
+    /// Position in NED, m.
+    pub pos_ned_m: Vector3<f64>,
+    /// Velocity in NED, m/s.
+    pub vel_ned_mps: Vector3<f64>,
+    /// Euler angles (ψ, θ, φ), rad.
+    pub euler_rad: Vector3<f64>,
+    /// Body rates, rad/s.
+    pub omega_body_radps: Vector3<f64>,
+    /// Specific force (non-gravitational acceleration) in body axes, m/s².
+    pub specific_force_body_mps2: Vector3<f64>,
+    /// Differential (dynamic) pressure at the Pitot tube, Pa.
+    pub dynamic_pressure_pa: f64,
+    /// Outside air temperature, K.
+    pub temperature_k: f64,
+}
+
+/// Active channels of the simulated AHRS: angles, gyros, accelerometers.
+pub const AHRS_MASK: u16 = channel_bit(0)
+    | channel_bit(1)
+    | channel_bit(2)
+    | channel_bit(9)
+    | channel_bit(10)
+    | channel_bit(11)
+    | channel_bit(12)
+    | channel_bit(13)
+    | channel_bit(14);
+
+/// Periods of the devices, ns.
+const GPS_PERIOD_NS: u64 = 200_000_000;
+const AHRS_PERIOD_NS: u64 = 10_000_000;
+const PITOT_PERIOD_NS: u64 = 100_000_000;
+
+/// Bytes produced by the sensors in one call, each in its own fixed buffer.
+#[derive(Debug, Clone)]
+pub struct SensorBytes {
+    /// GPS serial port bytes.
+    pub gps: [u8; 128],
+    /// Valid length of `gps`.
+    pub gps_len: usize,
+    /// AHRS serial port bytes.
+    pub ahrs: [u8; 64],
+    /// Valid length of `ahrs`.
+    pub ahrs_len: usize,
+    /// The Pitot sensor's 4-byte I²C read, if one was due.
+    pub pitot: Option<[u8; 4]>,
+}
+
+impl Default for SensorBytes {
+    fn default() -> Self {
+        Self {
+            gps: [0; 128],
+            gps_len: 0,
+            ahrs: [0; 64],
+            ahrs_len: 0,
+            pitot: None,
+        }
+    }
+}
+
+/// The three simulated devices.
+#[derive(Debug, Clone)]
+pub struct SensorSuite {
+    home: Home,
+    noise: SensorNoise,
+    ahrs_config: Chr6dmConfig,
+    pitot: Ms4525,
+    rng: SmallRng,
+    next_gps_ns: u64,
+    next_ahrs_ns: u64,
+    next_pitot_ns: u64,
+}
+
+impl SensorSuite {
+    /// Sensors about `home` with `noise`, seeded.
+    pub fn new(home: Home, noise: SensorNoise, seed: u64) -> Self {
+        Self {
+            home,
+            noise,
+            ahrs_config: Chr6dmConfig::default(),
+            pitot: Ms4525::default(),
+            rng: SmallRng::seed_from_u64(seed),
+            next_gps_ns: 0,
+            next_ahrs_ns: 0,
+            next_pitot_ns: 0,
+        }
+    }
+
+    /// The home point.
+    pub fn home(&self) -> &Home {
+        &self.home
+    }
+
+    /// The Pitot sensor model (its transfer function is what a parser must invert).
+    pub fn pitot(&self) -> &Ms4525 {
+        &self.pitot
+    }
+
+    fn gauss(&mut self, sigma: f64) -> f64 {
+        if sigma > 0.0 {
+            sigma * self.rng.sample::<f64, _>(StandardNormal)
+        } else {
+            0.0
+        }
+    }
+
+    /// Writes the bytes of every device whose sample is due at `truth.time_ns` into `out`
+    /// (lengths are reset first).
+    pub fn sample(&mut self, truth: &Truth, out: &mut SensorBytes) {
+        out.gps_len = 0;
+        out.ahrs_len = 0;
+        out.pitot = None;
+        let t = truth.time_ns;
+        if t >= self.next_gps_ns {
+            self.next_gps_ns += GPS_PERIOD_NS;
+            let msg = UbxMessage::NavPvt(self.nav_pvt(truth));
+            // A NAV-PVT frame is 100 bytes: it always fits.
+            out.gps_len = msg.encode(&mut out.gps).unwrap_or(0);
+        }
+        if t >= self.next_ahrs_ns {
+            self.next_ahrs_ns += AHRS_PERIOD_NS;
+            let mut si = [0.0; 15];
+            for k in 0..3 {
+                si[k] = truth.euler_rad[k] + self.gauss(self.noise.ahrs_angle_rad);
+                si[9 + k] = truth.omega_body_radps[k] + self.gauss(self.noise.ahrs_rate_radps);
+                si[12 + k] =
+                    truth.specific_force_body_mps2[k] + self.gauss(self.noise.ahrs_accel_mps2);
+            }
+            // The device reports yaw in (−180°, 180°].
+            si[0] = braver_control::attitude::wrap_pi(si[0]);
+            let msg =
+                Chr6dmMessage::SensorData(SensorData::from_si(AHRS_MASK, &si, &self.ahrs_config));
+            out.ahrs_len = msg.encode(&mut out.ahrs).unwrap_or(0);
+        }
+        if t >= self.next_pitot_ns {
+            self.next_pitot_ns += PITOT_PERIOD_NS;
+            let dp = truth.dynamic_pressure_pa + self.gauss(self.noise.pitot_pa);
+            // Out of the sensor's span, the device would report a rail code: give none.
+            out.pitot = self.pitot.encode(dp, truth.temperature_k).ok();
+        }
+    }
+
+    fn nav_pvt(&mut self, truth: &Truth) -> NavPvt {
+        let n = self.noise;
+        let north = truth.pos_ned_m.x + self.gauss(n.gps_position_m);
+        let east = truth.pos_ned_m.y + self.gauss(n.gps_position_m);
+        let down = truth.pos_ned_m.z + self.gauss(n.gps_position_m);
+        let (lat, lon) = self.home.lat_lon_deg(north, east);
+        let vel = truth.vel_ned_mps
+            + Vector3::new(
+                self.gauss(n.gps_velocity_mps),
+                self.gauss(n.gps_velocity_mps),
+                self.gauss(n.gps_velocity_mps),
+            );
+        let ground_speed = vel.x.hypot(vel.y);
+        let h_msl = self.home.h_msl_m - down;
+        let itow_ms = (truth.time_ns / 1_000_000 % 604_800_000) as u32;
+        NavPvt {
+            itow_ms,
+            year: 2014,
+            month: 9,
+            day: 29,
+            hour: 12,
+            min: 0,
+            sec: 0,
+            valid: 0x07,
+            t_acc_ns: 50,
+            nano_ns: 0,
+            fix_type: 3,
+            flags: 0x01,
+            flags2: 0,
+            num_sv: 9,
+            lon_deg: lon,
+            lat_deg: lat,
+            // The geoid undulation at Monterrey is about −20 m.
+            height_m: h_msl - 20.0,
+            h_msl_m: h_msl,
+            h_acc_m: n.gps_position_m,
+            v_acc_m: 1.5 * n.gps_position_m,
+            vel_n_mps: vel.x,
+            vel_e_mps: vel.y,
+            vel_d_mps: vel.z,
+            g_speed_mps: ground_speed,
+            head_mot_deg: vel.y.atan2(vel.x).to_degrees().rem_euclid(360.0),
+            s_acc_mps: n.gps_velocity_mps,
+            head_acc_deg: 1.0,
+            p_dop: 1.2,
+            reserved: [0; 6],
+            head_veh_deg: Some(0.0),
+            mag_dec_deg: Some(4.0),
+            mag_acc_deg: Some(0.5),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn home_offsets_round_trip() {
+        let home = Home::default();
+        let (lat, lon) = home.lat_lon_deg(1234.5, -678.9);
+        let (n, e) = home.north_east_m(lat, lon);
+        assert!((n - 1234.5).abs() < 1e-6 && (e + 678.9).abs() < 1e-6);
+        // One degree of latitude is about 110.8 km at 25.7° N.
+        let (lat1, _) = home.lat_lon_deg(110_800.0, 0.0);
+        assert!((lat1 - home.lat_deg - 1.0).abs() < 0.005);
+    }
+}
