@@ -99,3 +99,49 @@ fn flight_controller_cycle_does_not_allocate() {
     });
     assert_eq!(n, 0, "the control cycle allocated {n} times");
 }
+
+#[test]
+fn sensor_encoding_and_navigation_do_not_allocate() {
+    use braver::flight::Measurement;
+    use braver::nav::Navigator;
+    use braver::sensors::{Home, SensorBytes, SensorNoise, SensorSuite, Truth};
+    use nalgebra::Vector3;
+    let home = Home::default();
+    let mut suite = SensorSuite::new(home, SensorNoise::default(), 3);
+    let initial = Measurement {
+        euler_rad: Vector3::zeros(),
+        omega_body_radps: Vector3::zeros(),
+        altitude_m: 0.0,
+        climb_rate_mps: 0.0,
+        airspeed_mps: 7.0,
+        rotor_speed_radps: 400.0,
+        specific_force_body_mps2: Vector3::new(0.0, 0.0, -9.8),
+    };
+    let mut nav = Navigator::new(home, *suite.pitot(), &initial, 942.0, 0.08);
+    let mut bytes = SensorBytes::default();
+    let mut truth = Truth {
+        time_ns: 0,
+        pos_ned_m: Vector3::new(10.0, 5.0, -50.0),
+        vel_ned_mps: Vector3::new(7.0, 0.0, 0.0),
+        euler_rad: Vector3::new(0.1, 0.06, 0.0),
+        omega_body_radps: Vector3::zeros(),
+        specific_force_body_mps2: Vector3::new(0.2, 0.0, -9.8),
+        dynamic_pressure_pa: 28.3,
+        temperature_k: 298.15,
+    };
+    let n = allocations_during(|| {
+        for k in 0..1000u64 {
+            truth.time_ns = k * 10_000_000;
+            suite.sample(&truth, &mut bytes);
+            nav.feed_gps(&bytes.gps[..bytes.gps_len]);
+            nav.feed_ahrs(&bytes.ahrs[..bytes.ahrs_len]);
+            if let Some(read) = bytes.pitot {
+                let _ = nav.feed_pitot(&read, 97_000.0);
+            }
+            nav.propagate(0.01, 0.5);
+            std::hint::black_box(nav.measurement());
+        }
+    });
+    assert_eq!(n, 0, "the sensor path allocated {n} times");
+    assert_eq!(nav.counters().ahrs_samples, 1000);
+}
