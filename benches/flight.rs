@@ -27,6 +27,8 @@ fn bench_flight(c: &mut Criterion) {
         airspeed_mps: 7.2,
         rotor_speed_radps: 420.0,
         specific_force_body_mps2: nalgebra::Vector3::new(0.3, 0.05, -9.6),
+        pos_ned_m: nalgebra::Vector3::new(100.0, 20.0, -8.0),
+        vel_ned_mps: nalgebra::Vector3::new(7.0, 0.5, -0.2),
     };
     c.bench_function("flight/controller_cycle", |b| {
         b.iter(|| fc.update(&mode, black_box(&m), 0.01))

@@ -44,6 +44,10 @@ pub struct Measurement {
     pub rotor_speed_radps: f64,
     /// Specific force (accelerometers) in body axes, m/s².
     pub specific_force_body_mps2: Vector3<f64>,
+    /// Position in NED, m (horizontal from the GPS; down is −altitude).
+    pub pos_ned_m: Vector3<f64>,
+    /// Velocity in NED, m/s.
+    pub vel_ned_mps: Vector3<f64>,
 }
 
 /// What the pilot asks for.
@@ -109,6 +113,12 @@ pub struct Status {
     pub euler_setpoint_rad: [f64; 3],
     /// Thrust asked, N.
     pub thrust_cmd_n: f64,
+    /// The mode: 0 level, 1 cruise.
+    pub mode_id: u8,
+    /// Altitude reference, m (NaN when the mode holds none).
+    pub altitude_ref_m: f64,
+    /// Airspeed reference, m/s (NaN when the mode holds none).
+    pub airspeed_ref_mps: f64,
 }
 
 /// The flight controller of one airframe about one trim.
@@ -238,6 +248,18 @@ impl FlightController {
             attitude: out.status,
             euler_setpoint_rad: [eta_d.x, eta_d.y, eta_d.z],
             thrust_cmd_n: thrust,
+            mode_id: match mode {
+                Mode::Level { .. } => 0,
+                Mode::Cruise { .. } => 1,
+            },
+            altitude_ref_m: match *mode {
+                Mode::Level { .. } => f64::NAN,
+                Mode::Cruise { altitude_m, .. } => altitude_m,
+            },
+            airspeed_ref_mps: match *mode {
+                Mode::Level { .. } => f64::NAN,
+                Mode::Cruise { airspeed_mps, .. } => airspeed_mps,
+            },
         };
         self.last = Controls {
             aileron_rad: aileron,

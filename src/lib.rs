@@ -6,6 +6,7 @@
 //! them together; the `braver` binary and the Python module call it.
 
 pub mod flight;
+pub mod flight_log;
 pub mod nav;
 pub mod sensors;
 pub mod sim;

@@ -13,7 +13,7 @@ use braver_io::Counters;
 use braver_io::airspeed::{AirspeedError, Ms4525, true_airspeed_mps};
 use braver_io::chr6dm::{Chr6dmMessage, Chr6dmParser};
 use braver_io::gps::{GpsMessage, GpsParser};
-use braver_io::ubx::UbxMessage;
+use braver_io::ubx::{NavPvt, UbxMessage};
 use nalgebra::Vector3;
 
 /// Counts of what the navigator has taken in.
@@ -44,9 +44,11 @@ pub struct Navigator {
     specific_force_mps2: Vector3<f64>,
     altitude_m: f64,
     climb_rate_mps: f64,
-    ground_speed_mps: f64,
     airspeed_mps: f64,
     rotor_speed_radps: f64,
+    pos_ned_m: Vector3<f64>,
+    vel_ned_mps: Vector3<f64>,
+    last_fix: Option<NavPvt>,
     max_rotor_speed_radps: f64,
     motor_time_constant_s: f64,
 }
@@ -72,9 +74,11 @@ impl Navigator {
             specific_force_mps2: initial.specific_force_body_mps2,
             altitude_m: initial.altitude_m,
             climb_rate_mps: initial.climb_rate_mps,
-            ground_speed_mps: initial.airspeed_mps,
             airspeed_mps: initial.airspeed_mps,
             rotor_speed_radps: initial.rotor_speed_radps,
+            pos_ned_m: initial.pos_ned_m,
+            vel_ned_mps: initial.vel_ned_mps,
+            last_fix: None,
             max_rotor_speed_radps,
             motor_time_constant_s,
         }
@@ -92,7 +96,10 @@ impl Navigator {
                 self.counters.gps_fixes += 1;
                 self.altitude_m = pvt.h_msl_m - self.home.h_msl_m;
                 self.climb_rate_mps = -pvt.vel_d_mps;
-                self.ground_speed_mps = pvt.g_speed_mps;
+                let (north, east) = self.home.north_east_m(pvt.lat_deg, pvt.lon_deg);
+                self.pos_ned_m = Vector3::new(north, east, -self.altitude_m);
+                self.vel_ned_mps = Vector3::new(pvt.vel_n_mps, pvt.vel_e_mps, pvt.vel_d_mps);
+                self.last_fix = Some(pvt);
             }
         }
     }
@@ -142,6 +149,7 @@ impl Navigator {
     /// Advances the propagated quantities by `dt_s` with the throttle that was commanded.
     pub fn propagate(&mut self, dt_s: f64, throttle: f64) {
         self.altitude_m += self.climb_rate_mps * dt_s;
+        self.pos_ned_m += self.vel_ned_mps * dt_s;
         let target = throttle.clamp(0.0, 1.0) * self.max_rotor_speed_radps;
         let k = (dt_s / self.motor_time_constant_s).min(1.0);
         self.rotor_speed_radps += (target - self.rotor_speed_radps) * k;
@@ -157,7 +165,14 @@ impl Navigator {
             airspeed_mps: self.airspeed_mps,
             rotor_speed_radps: self.rotor_speed_radps,
             specific_force_body_mps2: self.specific_force_mps2,
+            pos_ned_m: self.pos_ned_m,
+            vel_ned_mps: self.vel_ned_mps,
         }
+    }
+
+    /// The last GPS solution used, as decoded.
+    pub fn last_fix(&self) -> Option<&NavPvt> {
+        self.last_fix.as_ref()
     }
 
     /// The latest specific force from the AHRS, body axes, m/s².
@@ -190,6 +205,8 @@ mod tests {
             airspeed_mps: 7.0,
             rotor_speed_radps: 400.0,
             specific_force_body_mps2: Vector3::new(0.0, 0.0, -9.8),
+            pos_ned_m: Vector3::zeros(),
+            vel_ned_mps: Vector3::new(7.0, 0.0, 0.0),
         }
     }
 

@@ -63,6 +63,12 @@ pub struct SimConfig {
 pub const AIR_TEMPERATURE_K: f64 = 298.15;
 const R_AIR: f64 = 287.052_87;
 
+/// Static pressure the simulated Pitot conversion uses at a density, Pa (ideal gas at
+/// [`AIR_TEMPERATURE_K`]).
+pub fn static_pressure_pa(density_kgpm3: f64) -> f64 {
+    density_kgpm3 * R_AIR * AIR_TEMPERATURE_K
+}
+
 impl Default for SimConfig {
     /// The main job: the Braver at 7 m/s, upset by 30° of bank and 10° of pitch, in light
     /// turbulence, recovered and held in cruise by the flight controller for 30 s.
@@ -155,8 +161,42 @@ pub struct SimResult {
     pub parsers: (Counters, Counters),
 }
 
+/// Everything one control cycle saw and decided, handed to an observer (e.g. a flight log).
+#[derive(Debug, Clone, Copy)]
+pub struct ControlTick<'a> {
+    /// Simulation time, ns.
+    pub time_ns: u64,
+    /// Control cycle number.
+    pub cycle: u64,
+    /// The true state.
+    pub state: &'a State,
+    /// What the controller was given.
+    pub measurement: &'a Measurement,
+    /// The commands it returned.
+    pub controls: &'a Controls,
+    /// The controller's set-points and flags.
+    pub status: &'a crate::flight::Status,
+    /// The sensor bytes of this cycle (none without sensors).
+    pub sensor_bytes: Option<&'a SensorBytes>,
+    /// The GPS solution decoded this cycle, if one arrived.
+    pub gps_fix: Option<&'a braver_io::ubx::NavPvt>,
+    /// The GPS and AHRS parser counters so far (none without sensors).
+    pub parsers: Option<(&'a Counters, &'a Counters)>,
+    /// Wall-clock time the sensor path and the controller took this cycle, ns.
+    pub compute_ns: u64,
+}
+
 /// Runs a simulation of `aircraft`.
 pub fn run(aircraft: &Aircraft, config: &SimConfig) -> Result<SimResult, SimError> {
+    run_observed(aircraft, config, |_| {})
+}
+
+/// Runs a simulation, calling `observer` after every control cycle.
+pub fn run_observed(
+    aircraft: &Aircraft,
+    config: &SimConfig,
+    mut observer: impl FnMut(&ControlTick<'_>),
+) -> Result<SimResult, SimError> {
     if config.physics_rate_hz == 0 || config.control_rate_hz == 0 {
         return Err(SimError::Config("rates must be positive".into()));
     }
@@ -224,6 +264,8 @@ pub fn run(aircraft: &Aircraft, config: &SimConfig) -> Result<SimResult, SimErro
             airspeed_mps: air.airspeed_mps,
             rotor_speed_radps: state.rotor_speed_radps,
             specific_force_body_mps2: loads.force_body_n / aircraft.mass_kg(),
+            pos_ned_m: state.pos_ned_m,
+            vel_ned_mps: state.vel_ned_mps(),
         }
     };
     let prop = &aircraft.airframe().propulsion;
@@ -245,6 +287,7 @@ pub fn run(aircraft: &Aircraft, config: &SimConfig) -> Result<SimResult, SimErro
         let t_s = time_ns as f64 / NS_PER_S as f64;
         env.wind_ned_mps = wind.step(&state.attitude());
         if k % u64::from(per_control) == 0 {
+            let started = std::time::Instant::now();
             let truth = truth_measurement(&state, &env, &controls);
             let measurement = match sensors.as_mut() {
                 None => truth,
@@ -268,8 +311,7 @@ pub fn run(aircraft: &Aircraft, config: &SimConfig) -> Result<SimResult, SimErro
                     if let Some(read) = bytes.pitot {
                         // A rejected read is counted by the navigator, which keeps the last
                         // airspeed.
-                        let _ =
-                            nav.feed_pitot(&read, loads.density_kgpm3 * R_AIR * AIR_TEMPERATURE_K);
+                        let _ = nav.feed_pitot(&read, static_pressure_pa(loads.density_kgpm3));
                     }
                     nav.measurement()
                 }
@@ -280,7 +322,23 @@ pub fn run(aircraft: &Aircraft, config: &SimConfig) -> Result<SimResult, SimErro
             if let Some((_, nav, _)) = sensors.as_mut() {
                 nav.propagate(control_dt_s, controls.throttle);
             }
+            let compute_ns = started.elapsed().as_nanos() as u64;
             samples.push(sample(t_s, &state, &controls, aircraft, &env, &measurement));
+            observer(&ControlTick {
+                time_ns,
+                cycle: k / u64::from(per_control),
+                state: &state,
+                measurement: &measurement,
+                controls: &controls,
+                status: controller.status(),
+                sensor_bytes: sensors.as_ref().map(|(_, _, b)| b),
+                gps_fix: sensors
+                    .as_ref()
+                    .filter(|(_, _, b)| b.gps_len > 0)
+                    .and_then(|(_, nav, _)| nav.last_fix()),
+                parsers: sensors.as_ref().map(|(_, nav, _)| nav.parser_counters()),
+                compute_ns,
+            });
         }
         state = match aircraft.step(t_s, &state, &controls, &env, dt_s) {
             Ok(s) => s,

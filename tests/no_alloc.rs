@@ -91,6 +91,8 @@ fn flight_controller_cycle_does_not_allocate() {
         airspeed_mps: 7.2,
         rotor_speed_radps: 420.0,
         specific_force_body_mps2: nalgebra::Vector3::new(0.3, 0.05, -9.6),
+        pos_ned_m: nalgebra::Vector3::new(100.0, 20.0, -8.0),
+        vel_ned_mps: nalgebra::Vector3::new(7.0, 0.5, -0.2),
     };
     let n = allocations_during(|| {
         for _ in 0..1000 {
@@ -116,6 +118,8 @@ fn sensor_encoding_and_navigation_do_not_allocate() {
         airspeed_mps: 7.0,
         rotor_speed_radps: 400.0,
         specific_force_body_mps2: Vector3::new(0.0, 0.0, -9.8),
+        pos_ned_m: Vector3::zeros(),
+        vel_ned_mps: Vector3::new(7.0, 0.0, 0.0),
     };
     let mut nav = Navigator::new(home, *suite.pitot(), &initial, 942.0, 0.08);
     let mut bytes = SensorBytes::default();

@@ -1,25 +1,27 @@
 //! Bindings of the closed-loop simulator (`braver::sim`): one call, numpy arrays out.
 
 use braver::flight::Mode;
-use braver::sim::{Pilot, SimConfig, SimError, run};
+use braver::flight_log::FlightLog;
+use braver::sim::{Pilot, SimConfig, SimError, run_observed};
 use braver_dynamics::{Aircraft, Airframe};
 use numpy::PyArray1;
-use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::exceptions::{PyIOError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 /// simulate(duration_s=30, airspeed_mps=7, bank_deg=30, pitch_deg=10, pilot="cruise",
 /// climb_m=0, heading_deg=0, wind_ned_mps=(0,0,0), turbulence_w20_mps=3, seed=1,
-/// physics_rate_hz=1000, control_rate_hz=100, sensors=True, airframe=None) -> dict of numpy
-/// arrays
+/// physics_rate_hz=1000, control_rate_hz=100, sensors=True, log_path=None, airframe=None)
+/// -> dict of numpy arrays
 ///
 /// The same flight as `braver sim`: a trim at `airspeed_mps`, an upset, then the pilot
 /// ("cruise", "level" or "open-loop"). With `sensors` the controller flies on the simulated
 /// GPS, AHRS and Pitot bytes read back through the flight parsers (the `est_*` columns are what
-/// it saw); without, on the true state. Samples at the control rate. A diverging run raises
+/// it saw); without, on the true state. With `log_path` the flight is also written to that MCAP
+/// file (raw sensor bytes, estimate, set-points, commands, timing). Samples at the control rate. A diverging run raises
 /// RuntimeError naming the last finite state.
 #[pyfunction]
-#[pyo3(signature = (duration_s=30.0, airspeed_mps=7.0, bank_deg=30.0, pitch_deg=10.0, pilot="cruise", climb_m=0.0, heading_deg=0.0, wind_ned_mps=(0.0, 0.0, 0.0), turbulence_w20_mps=3.0, seed=1, physics_rate_hz=1000, control_rate_hz=100, sensors=true, airframe=None))]
+#[pyo3(signature = (duration_s=30.0, airspeed_mps=7.0, bank_deg=30.0, pitch_deg=10.0, pilot="cruise", climb_m=0.0, heading_deg=0.0, wind_ned_mps=(0.0, 0.0, 0.0), turbulence_w20_mps=3.0, seed=1, physics_rate_hz=1000, control_rate_hz=100, sensors=true, log_path=None, airframe=None))]
 #[allow(clippy::too_many_arguments)]
 fn simulate<'py>(
     py: Python<'py>,
@@ -36,6 +38,7 @@ fn simulate<'py>(
     physics_rate_hz: u32,
     control_rate_hz: u32,
     sensors: bool,
+    log_path: Option<std::path::PathBuf>,
     airframe: Option<std::path::PathBuf>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let airframe = match airframe {
@@ -73,7 +76,25 @@ fn simulate<'py>(
         ..base
     };
     let aircraft = Aircraft::new(airframe);
-    let result = py.detach(|| run(&aircraft, &config)).map_err(|e| match e {
+    let mut log = match &log_path {
+        Some(p) => Some(
+            FlightLog::create(p, true)
+                .map_err(|e| PyIOError::new_err(format!("{}: {e}", p.display())))?,
+        ),
+        None => None,
+    };
+    let outcome = py.detach(|| {
+        run_observed(&aircraft, &config, |tick| {
+            if let Some(log) = log.as_mut() {
+                log.record(tick);
+            }
+        })
+    });
+    if let Some(log) = log {
+        log.finish()
+            .map_err(|e| PyIOError::new_err(e.to_string()))?;
+    }
+    let result = outcome.map_err(|e| match e {
         SimError::Diverged { .. } => PyRuntimeError::new_err(e.to_string()),
         _ => PyValueError::new_err(e.to_string()),
     })?;

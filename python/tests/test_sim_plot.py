@@ -34,6 +34,30 @@ def test_sensor_path_estimate_follows_the_truth():
     np.testing.assert_array_equal(truth["est_roll_rad"], truth["roll_rad"])
 
 
+def test_flight_log_reads_in_the_official_mcap_reader(tmp_path):
+    from mcap.reader import make_reader
+    import json
+
+    path = tmp_path / "flight.mcap"
+    r = braver.simulate(duration_s=3.0, log_path=str(path))
+    counts, schemas = {}, {}
+    with open(path, "rb") as f:
+        for schema, channel, message in make_reader(f).iter_messages():
+            counts[channel.topic] = counts.get(channel.topic, 0) + 1
+            schemas[channel.topic] = (schema.name, schema.encoding, channel.message_encoding)
+            if channel.topic == "/actuators":
+                last_actuators = json.loads(message.data)
+    cycles = len(r["t_s"])
+    for topic in ("/state", "/attitude", "/controller", "/actuators", "/timing", "/raw/ahrs"):
+        assert counts[topic] == cycles
+    assert counts["/gps/fix"] == 15 and counts["/raw/airspeed"] == 30
+    assert schemas["/gps/fix"] == ("foxglove.LocationFix", "jsonschema", "json")
+    assert schemas["/attitude"][0] == "foxglove.PoseInFrame"
+    # The log holds the same commands as the returned arrays.
+    assert last_actuators["elevator_rad"] == r["elevator_rad"][-1]
+    assert last_actuators["throttle"] == r["throttle"][-1]
+
+
 def test_simulate_is_repeatable_and_seeded():
     a = braver.simulate(duration_s=3.0, seed=5)
     b = braver.simulate(duration_s=3.0, seed=5)

@@ -3,7 +3,7 @@
 use super::common::AirframeArg;
 use anyhow::Context;
 use braver::flight::Mode;
-use braver::sim::{Pilot, SimConfig, SimError, run};
+use braver::sim::{Pilot, SimConfig, SimError, run_observed};
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -61,6 +61,10 @@ pub struct Args {
     /// Give the controller the true state instead of the simulated sensors' bytes.
     #[arg(long)]
     pub no_sensors: bool,
+    /// Write the flight (raw sensor bytes, estimate, set-points, commands, timing, counters) to
+    /// this MCAP file, for Foxglove and replay.
+    #[arg(long, value_name = "FILE")]
+    pub log: Option<PathBuf>,
     /// Write every sample (control rate) to this CSV file.
     #[arg(long, value_name = "FILE")]
     pub csv: Option<PathBuf>,
@@ -109,7 +113,30 @@ pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
         pilot,
         sensors: (!args.no_sensors).then(braver::sensors::SensorNoise::default),
     };
-    let result = match run(&aircraft, &config) {
+    let mut log = match &args.log {
+        Some(path) => Some(
+            braver::flight_log::FlightLog::create(path, true)
+                .with_context(|| format!("creating the flight log {}", path.display()))?,
+        ),
+        None => None,
+    };
+    let outcome = run_observed(&aircraft, &config, |tick| {
+        if let Some(log) = log.as_mut() {
+            log.record(tick);
+        }
+    });
+    if let (Some(log), Some(path)) = (log, &args.log) {
+        let stats = log
+            .finish()
+            .with_context(|| format!("writing the flight log {}", path.display()))?;
+        eprintln!(
+            "flight log: {} messages in {} ({} dropped)",
+            stats.written,
+            path.display(),
+            stats.dropped
+        );
+    }
+    let result = match outcome {
         Ok(r) => r,
         Err(SimError::Diverged { source, samples }) => {
             if let Some(path) = &args.csv {

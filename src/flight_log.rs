@@ -1,0 +1,166 @@
+//! The flight log: every control cycle of a run (simulated or real) to an MCAP file through
+//! braver-io's logger, so that a flight can be plotted in Foxglove and replayed bit for bit.
+//!
+//! Per cycle: the raw bytes of each sensor as received (`/raw/gps`, `/raw/ahrs`,
+//! `/raw/airspeed`), the estimate (`/state`), the true or estimated pose (`/attitude`,
+//! foxglove.PoseInFrame, of the estimate), the set-points (`/controller`), the commands (`/actuators`) and the
+//! loop timing (`/timing`); a GPS fix (`/gps/fix`, foxglove.LocationFix) when one arrived, and
+//! the parser counters (`/counters`) once a second.
+//!
+//! In flight the loop never waits for the log (a full queue drops and counts). A simulation
+//! runs faster than real time, so there [`FlightLog::record`] can be told to wait for room in
+//! the queue instead: nothing is lost.
+
+use crate::sim::ControlTick;
+use braver_io::mcap_log::Logger;
+use braver_io::mcap_log::{
+    ActuatorCommands, Attitude, ControllerOutput, CounterRecord, GpsFix, LogConfig, LogError,
+    LogRecord, LogStats, LoopTiming, SensorId, VehicleState,
+};
+use std::path::Path;
+
+/// Queue capacity of a flight log, records (about ten cycles' worth per slot of headroom).
+const QUEUE_CAPACITY: usize = 16_384;
+/// Most records one control cycle enqueues.
+const RECORDS_PER_CYCLE: usize = 16;
+
+/// A flight log being written.
+pub struct FlightLog {
+    logger: Logger,
+    wait_for_room: bool,
+    last_period_start_ns: Option<u64>,
+    next_counters_ns: u64,
+}
+
+impl std::fmt::Debug for FlightLog {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("FlightLog")
+            .field("logger", &self.logger)
+            .finish_non_exhaustive()
+    }
+}
+
+impl FlightLog {
+    /// Creates the MCAP file. `wait_for_room`: block when the queue is full (simulation)
+    /// instead of dropping (flight).
+    pub fn create(path: impl AsRef<Path>, wait_for_room: bool) -> Result<Self, LogError> {
+        let config = LogConfig {
+            queue_capacity: QUEUE_CAPACITY,
+            ..LogConfig::default()
+        };
+        Ok(Self {
+            logger: Logger::create(path, config)?,
+            wait_for_room,
+            last_period_start_ns: None,
+            next_counters_ns: 0,
+        })
+    }
+
+    fn push(&mut self, record: LogRecord) {
+        self.logger.log(record);
+    }
+
+    /// Logs one control cycle.
+    pub fn record(&mut self, tick: &ControlTick<'_>) {
+        if self.wait_for_room {
+            while self.logger.queued() + RECORDS_PER_CYCLE > QUEUE_CAPACITY {
+                std::thread::sleep(std::time::Duration::from_micros(200));
+            }
+        }
+        let t = tick.time_ns;
+        if let Some(bytes) = tick.sensor_bytes {
+            if bytes.gps_len > 0 {
+                self.logger
+                    .log_raw(t, SensorId::Gps, &bytes.gps[..bytes.gps_len]);
+            }
+            if bytes.ahrs_len > 0 {
+                self.logger
+                    .log_raw(t, SensorId::Ahrs, &bytes.ahrs[..bytes.ahrs_len]);
+            }
+            if let Some(read) = bytes.pitot {
+                self.logger.log_raw(t, SensorId::Airspeed, &read);
+            }
+        }
+        if let Some(fix) = tick.gps_fix {
+            self.push(LogRecord::Gps(GpsFix {
+                t_ns: t,
+                lat_deg: fix.lat_deg,
+                lon_deg: fix.lon_deg,
+                height_m: fix.height_m,
+                h_acc_m: fix.h_acc_m,
+                v_acc_m: fix.v_acc_m,
+                fix_type: fix.fix_type,
+            }));
+        }
+        let m = tick.measurement;
+        self.push(LogRecord::State(VehicleState {
+            t_ns: t,
+            position_ned_m: m.pos_ned_m.into(),
+            velocity_ned_mps: m.vel_ned_mps.into(),
+            euler_rad: [m.euler_rad[2], m.euler_rad[1], m.euler_rad[0]],
+            body_rates_rps: m.omega_body_radps.into(),
+            airspeed_mps: m.airspeed_mps,
+        }));
+        let e = m.euler_rad;
+        self.push(LogRecord::Attitude(Attitude::from_euler(
+            t,
+            m.pos_ned_m.into(),
+            e[2],
+            e[1],
+            e[0],
+        )));
+        let st = tick.status;
+        let sp = st.euler_setpoint_rad;
+        self.push(LogRecord::Controller(ControllerOutput {
+            t_ns: t,
+            mode: st.mode_id,
+            roll_cmd_rad: sp[2],
+            pitch_cmd_rad: sp[1],
+            heading_cmd_rad: sp[0],
+            airspeed_cmd_mps: st.airspeed_ref_mps,
+            altitude_cmd_m: st.altitude_ref_m,
+        }));
+        let c = tick.controls;
+        self.push(LogRecord::Actuators(ActuatorCommands {
+            t_ns: t,
+            aileron_rad: c.aileron_rad,
+            elevator_rad: c.elevator_rad,
+            rudder_rad: c.rudder_rad,
+            throttle: c.throttle,
+        }));
+        let period = self.last_period_start_ns.map_or(0, |last| t - last);
+        self.last_period_start_ns = Some(t);
+        self.push(LogRecord::Timing(LoopTiming {
+            t_ns: t,
+            cycle: tick.cycle,
+            period_ns: period,
+            compute_ns: tick.compute_ns,
+            overrun: period > 0 && tick.compute_ns > period,
+        }));
+        if t >= self.next_counters_ns {
+            self.next_counters_ns = t + 1_000_000_000;
+            if let Some((gps, ahrs)) = tick.parsers {
+                self.push(LogRecord::Counters(CounterRecord::new(
+                    t,
+                    SensorId::Gps,
+                    gps,
+                )));
+                self.push(LogRecord::Counters(CounterRecord::new(
+                    t,
+                    SensorId::Ahrs,
+                    ahrs,
+                )));
+            }
+        }
+    }
+
+    /// Records dropped so far (zero when waiting for room).
+    pub fn dropped(&self) -> u64 {
+        self.logger.dropped()
+    }
+
+    /// Writes what is queued and closes the file.
+    pub fn finish(self) -> Result<LogStats, LogError> {
+        self.logger.finish()
+    }
+}
