@@ -12,6 +12,9 @@ echo "== cargo test"
 cargo test --workspace
 echo "== cargo bench --no-run"
 cargo bench --workspace --no-run
+echo "== fuzz targets compile (cargo-fuzz runs them; see the README)"
+cargo fmt --manifest-path fuzz/Cargo.toml -- --check
+cargo check --manifest-path fuzz/Cargo.toml
 
 echo "== python: build the module into a fresh virtual environment and run pytest"
 venv="target/test-venv"
