@@ -178,6 +178,7 @@ impl FlightController {
             .euler_rad
             .iter()
             .chain(m.omega_body_radps.iter())
+            .chain(m.specific_force_body_mps2.iter())
             .all(|x| x.is_finite())
             && m.altitude_m.is_finite()
             && m.climb_rate_mps.is_finite()
@@ -228,12 +229,15 @@ impl FlightController {
             &self.inertia,
             &surfaces,
         );
+        let (alpha, beta) = self.air_angles_from_accelerometers(m);
         let prop = &self.aircraft.airframe().propulsion;
-        let throttle = propulsion::rotor_speed_for_thrust(prop, thrust, m.airspeed_mps, rho)
+        // The propeller sees the axial component of the relative wind.
+        let axial_mps = m.airspeed_mps * alpha.cos() * beta.cos();
+        let throttle = propulsion::rotor_speed_for_thrust(prop, thrust, axial_mps, rho)
             .map_or(0.0, |w| (w / prop.max_rotor_speed_radps).clamp(0.0, 1.0));
         // The airframe's own roll and pitch moments at this flight condition, with the surfaces
         // neutral, to be cancelled by the ailerons and elevator.
-        let other = self.airframe_moments(m, throttle);
+        let other = self.airframe_moments(m, alpha, beta, throttle);
         let cancel = |i: usize| {
             if per_rad[i].abs() > 1e-9 {
                 -other[i] / per_rad[i]
@@ -313,8 +317,13 @@ impl FlightController {
     /// Γ_a + Γ_rot + Γ_gyro of the model at the measured airspeed, attitude, rates and rotor
     /// speed and the accelerometer-derived α and β, surfaces neutral, with the throttle about
     /// to be commanded (Γ_rot follows the rotor's acceleration).
-    fn airframe_moments(&self, m: &Measurement, throttle: f64) -> Vector3<f64> {
-        let (alpha, beta) = self.air_angles_from_accelerometers(m);
+    fn airframe_moments(
+        &self,
+        m: &Measurement,
+        alpha: f64,
+        beta: f64,
+        throttle: f64,
+    ) -> Vector3<f64> {
         let (sa, ca) = alpha.sin_cos();
         let (sb, cb) = beta.sin_cos();
         let v = m.airspeed_mps;
@@ -332,5 +341,85 @@ impl FlightController {
         self.aircraft
             .loads(&state, &neutral, &Environment::default())
             .moment_body_nm
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use braver_dynamics::trim::{TrimRequest, trim};
+
+    fn controller() -> FlightController {
+        let aircraft = Aircraft::default();
+        let t = trim(&aircraft, &TrimRequest::level(7.0)).unwrap();
+        FlightController::new(aircraft, t, Gains::default())
+    }
+
+    fn at_trim(fc: &FlightController) -> Measurement {
+        let t = fc.trim();
+        Measurement {
+            euler_rad: t.state.euler(),
+            omega_body_radps: Vector3::zeros(),
+            altitude_m: 0.0,
+            climb_rate_mps: 0.0,
+            airspeed_mps: t.airspeed_mps,
+            rotor_speed_radps: t.rotor_speed_radps,
+            // In trimmed level flight the accelerometers read the reaction to gravity.
+            specific_force_body_mps2: -(t.state.attitude().inverse()
+                * Vector3::new(0.0, 0.0, braver_dynamics::atmosphere::G0_MPS2)),
+            pos_ned_m: Vector3::zeros(),
+            vel_ned_mps: t.state.vel_ned_mps(),
+        }
+    }
+
+    #[test]
+    fn at_trim_it_commands_the_trim() {
+        let mut fc = controller();
+        let m = at_trim(&fc);
+        let c = fc.update(&Mode::Level { heading_rad: 0.0 }, &m, 0.01);
+        let t = fc.trim().controls;
+        assert!(
+            (c.elevator_rad - t.elevator_rad).abs() < 1e-3,
+            "{} vs {}",
+            c.elevator_rad,
+            t.elevator_rad
+        );
+        // Within what the accelerometer estimate of α (small-angle terms dropped) leaves.
+        assert!(c.aileron_rad.abs() < 2e-5, "aileron {}", c.aileron_rad);
+        assert!(
+            (c.throttle - t.throttle).abs() < 1e-4,
+            "throttle {} vs {}",
+            c.throttle,
+            t.throttle
+        );
+        // The accelerometers give back the trim angle of attack and no sideslip.
+        let (alpha, beta) = fc.air_angles_from_accelerometers(&m);
+        assert!(
+            (alpha - fc.trim().alpha_rad).abs() < 2e-3 && beta.abs() < 1e-9,
+            "{alpha} {beta}"
+        );
+    }
+
+    #[test]
+    fn a_non_finite_measurement_holds_the_last_commands() {
+        let mut fc = controller();
+        let mut m = at_trim(&fc);
+        m.euler_rad[2] = 0.3;
+        let mode = Mode::Cruise {
+            altitude_m: 5.0,
+            heading_rad: 0.0,
+            airspeed_mps: 7.0,
+        };
+        let before = fc.update(&mode, &m, 0.01);
+        for bad in [f64::NAN, f64::INFINITY] {
+            let mut b = m;
+            b.specific_force_body_mps2.z = bad;
+            assert_eq!(fc.update(&mode, &b, 0.01), before);
+            let mut b = m;
+            b.airspeed_mps = bad;
+            assert_eq!(fc.update(&mode, &b, 0.01), before);
+        }
+        // A right bank asks for left aileron.
+        assert!(before.aileron_rad < 0.0);
     }
 }
