@@ -10,9 +10,17 @@ fuzz_target!(|data: &[u8]| {
     }
     let offset = data.first().map_or(1600, |&b| 1400 + b as u16);
     for mode in [
-        EagleTreeMode::Raw { offset, law: EagleTreeLaw::Sqrt { k: 1.8 } },
-        EagleTreeMode::Raw { offset, law: EagleTreeLaw::CountsArePascal },
-        EagleTreeMode::ThirdParty { unit: ThirdPartyUnit::Mph },
+        EagleTreeMode::Raw {
+            offset,
+            law: EagleTreeLaw::Sqrt { k: 1.8 },
+        },
+        EagleTreeMode::Raw {
+            offset,
+            law: EagleTreeLaw::CountsArePascal,
+        },
+        EagleTreeMode::ThirdParty {
+            unit: ThirdPartyUnit::Mph,
+        },
     ] {
         if let Ok(r) = (EagleTreeV3 { mode }).decode(data.get(1..).unwrap_or(&[])) {
             assert!(r.dp_pa.is_finite() && r.ias_mps.is_finite() && r.ias_mps >= 0.0);
