@@ -1,28 +1,36 @@
-//! The hard real-time path allocates nothing: a counting global allocator watches one RK4 step
-//! of the full 6-DOF model, the derivative, and the loads.
+//! The hard real-time path allocates nothing. A counting global allocator watches, each on its
+//! own thread: one RK4 step of the full 6-DOF model with its loads; one flight-controller
+//! cycle; the sensor encoding and the navigator; and braver-control's run-time pieces.
 
+use braver_control::attitude::{AttitudeGains, Surfaces, attitude_law};
+use braver_control::butterworth::lowpass;
+use braver_control::outer::{AirspeedHold, AltitudeHold, HeadingHold};
+use braver_control::range::RangeController;
+use braver_control::sos::SosFilter;
 use braver_dynamics::trim::{TrimRequest, trim};
 use braver_dynamics::{Aircraft, Environment};
+use nalgebra::Vector3;
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::hint::black_box;
 
 struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
 
 thread_local! {
     // Only the measuring thread counts: the test harness allocates on its own threads.
     static COUNTING: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+    // Per thread too, so that concurrent tests do not add to each other's counts.
+    static ALLOCATIONS: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
 }
 
 fn count() {
     if COUNTING.with(|c| c.get()) {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        ALLOCATIONS.with(|n| n.set(n.get() + 1));
     }
 }
 
 // SAFETY: every call is forwarded unchanged to the system allocator, which upholds the
-// GlobalAlloc contract; the counter is a relaxed atomic and does not touch the memory.
+// GlobalAlloc contract; the counters are const-initialised thread-locals without destructors,
+// so touching them never allocates or re-enters the allocator.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
         count();
@@ -44,11 +52,11 @@ unsafe impl GlobalAlloc for Counting {
 static GLOBAL: Counting = Counting;
 
 fn allocations_during(f: impl FnOnce()) -> usize {
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let before = ALLOCATIONS.with(|n| n.get());
     COUNTING.with(|c| c.set(true));
     f();
     COUNTING.with(|c| c.set(false));
-    ALLOCATIONS.load(Ordering::SeqCst) - before
+    ALLOCATIONS.with(|n| n.get()) - before
 }
 
 #[test]
@@ -148,4 +156,60 @@ fn sensor_encoding_and_navigation_do_not_allocate() {
     });
     assert_eq!(n, 0, "the sensor path allocated {n} times");
     assert_eq!(nav.counters().ahrs_samples, 1000);
+}
+
+/// braver-control's run-time pieces: the range compensator (SOS cascade with saturation and
+/// anti-windup, including non-finite inputs and a bumpless restart), a Butterworth
+/// pre-filter, the attitude law with its allocation, and the outer loops.
+#[test]
+fn control_loop_pieces_do_not_allocate() {
+    // Set-up may allocate.
+    let mut range = RangeController::new(100.0, 4.0).unwrap();
+    let mut prefilter = SosFilter::<2>::new(&lowpass(4, 10.0, 100.0).unwrap()).unwrap();
+    let aircraft = Aircraft::default();
+    let inertia = *aircraft.inertia_body();
+    let travel = aircraft.surface_travel_rad();
+    let gains = AttitudeGains::default();
+    let mut altitude = AltitudeHold::new(0.1, 0.02, 0.25, 0.05, 0.3);
+    let mut heading = HeadingHold::new(0.4, 0.4);
+    let mut airspeed = AirspeedHold::new(2.0, 1.0, 0.6, 4.0);
+
+    let mut acc = 0.0;
+    let allocations = allocations_during(|| {
+        for k in 0..10_000 {
+            let t = k as f64 * 0.01;
+            let x = if k % 997 == 0 {
+                f64::NAN
+            } else {
+                (t * 0.7).sin() * 3.0
+            };
+            let measured = prefilter.step(x);
+            acc += range.step(7.0 * t + 2.0, 7.0 * t + measured);
+            if k == 5000 {
+                range.bumpless_start(1.0);
+            }
+            let surfaces = Surfaces {
+                moment_per_rad: aircraft.surface_moment_per_rad(20.0 + (t * 0.1).sin()),
+                travel_rad: travel,
+            };
+            let eta = Vector3::new(0.1 * t.sin(), 0.2 * t.cos(), 0.5 * (0.3 * t).sin());
+            let out = attitude_law(
+                &gains,
+                black_box(&eta),
+                &Vector3::new(0.1, -0.2, 0.3),
+                &Vector3::new(0.0, altitude.pitch_setpoint(50.0, 49.0, 0.1, 0.01), 0.0),
+                &inertia,
+                &surfaces,
+            );
+            acc += out.aileron_rad + heading.roll_setpoint(1.0, eta[0], 7.0);
+            acc += airspeed.thrust(7.0, 6.8, 0.01);
+        }
+    });
+    assert!(black_box(acc).is_finite());
+    assert_eq!(
+        allocations, 0,
+        "the control loop allocated {allocations} times"
+    );
+    assert_eq!(range.nonfinite_count(), 0);
+    assert!(prefilter.nonfinite_count() > 0);
 }
