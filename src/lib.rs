@@ -8,5 +8,6 @@
 pub mod flight;
 pub mod flight_log;
 pub mod nav;
+pub mod replay;
 pub mod sensors;
 pub mod sim;

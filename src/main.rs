@@ -24,6 +24,9 @@ enum Command {
     /// Simulate a closed-loop flight on the 6-DOF model (the default when no subcommand is
     /// given).
     Sim(Box<cli::sim::Args>),
+    /// Replay a flight log's sensor bytes through the flight controller (same or changed
+    /// gains) and compare its commands with the logged ones.
+    Replay(cli::replay::Args),
     /// Trim the airframe for steady level or climbing flight at a given airspeed.
     Trim(cli::trim::Args),
     /// Linearise about a trim and print the flight modes.
@@ -42,6 +45,7 @@ fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Some(Command::Sim(args)) => cli::sim::run_cmd(&args),
+        Some(Command::Replay(args)) => cli::replay::run(&args),
         Some(Command::Trim(args)) => cli::trim::run(&args),
         Some(Command::Modes(args)) => cli::modes::run(&args),
         Some(Command::Airframe(args)) => cli::airframe::run(&args),
@@ -52,8 +56,25 @@ fn main() -> std::process::ExitCode {
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(err) => {
-            eprintln!("error: {err:#}");
+            eprintln!("error: {}", describe(&err));
             std::process::ExitCode::FAILURE
         }
     }
+}
+
+/// The error and its causes on one line, each cause once: library errors often repeat their
+/// source in their own message, and printing the chain would say it twice.
+fn describe(err: &anyhow::Error) -> String {
+    let mut out = String::new();
+    for cause in err.chain() {
+        let text = cause.to_string();
+        if out.contains(&text) {
+            continue;
+        }
+        if !out.is_empty() {
+            out.push_str(": ");
+        }
+        out.push_str(&text);
+    }
+    out
 }

@@ -56,6 +56,8 @@ pub struct SimConfig {
     pub pilot: Pilot,
     /// Simulated sensors and their noise; `None` gives the controller the true state.
     pub sensors: Option<SensorNoise>,
+    /// The flight controller's gains.
+    pub gains: Gains,
 }
 
 /// Outside air temperature of the simulated flights, K (a warm day at Monterrey); with the
@@ -90,6 +92,7 @@ impl Default for SimConfig {
                 airspeed_mps: 7.0,
             }),
             sensors: Some(SensorNoise::default()),
+            gains: Gains::default(),
         }
     }
 }
@@ -249,7 +252,7 @@ pub fn run_observed(
             )
         }),
     };
-    let mut controller = FlightController::new(aircraft.clone(), t, Gains::default());
+    let mut controller = FlightController::new(aircraft.clone(), t, config.gains);
     let mut controls: Controls = t.controls;
     let mut samples = Vec::with_capacity((steps / u64::from(per_control) + 1) as usize);
     let mut env = Environment::default();

@@ -135,3 +135,50 @@ fn logged_flight_is_complete_and_replays_bit_for_bit() {
     }
     assert_eq!(nav.counters().gps_fixes, 25);
 }
+
+#[test]
+fn replay_through_the_same_controller_reproduces_every_command() {
+    use braver::flight::Gains;
+    use braver::replay::replay;
+    let path = std::env::temp_dir().join(format!("braver-replay-{}.mcap", std::process::id()));
+    let aircraft = Aircraft::default();
+    let config = SimConfig {
+        duration_s: 6.0,
+        ..SimConfig::default()
+    };
+    let mut log = FlightLog::create(&path, true).unwrap();
+    let result = run_observed(&aircraft, &config, |tick| log.record(tick)).unwrap();
+    log.finish().unwrap();
+    let contents = read_log_file(&path).unwrap();
+    std::fs::remove_file(&path).ok();
+
+    let same = replay(
+        &aircraft,
+        &contents,
+        Gains::default(),
+        config.airspeed_mps,
+        Home::default(),
+    )
+    .unwrap();
+    assert_eq!(same.cycles.len(), result.samples.len());
+    assert_eq!(
+        same.first_difference_t_ns, None,
+        "{:?}",
+        same.max_abs_difference
+    );
+    assert_eq!(same.max_abs_difference, [0.0; 4]);
+
+    // A stiffer roll loop commands different ailerons from the first cycle of the upset.
+    let mut stiffer = Gains::default();
+    stiffer.attitude.ks1.z *= 2.0;
+    let changed = replay(
+        &aircraft,
+        &contents,
+        stiffer,
+        config.airspeed_mps,
+        Home::default(),
+    )
+    .unwrap();
+    assert_eq!(changed.first_difference_t_ns, Some(0));
+    assert!(changed.max_abs_difference[0] > 1e-3);
+}

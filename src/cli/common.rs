@@ -22,3 +22,45 @@ impl AirframeArg {
         Ok(Aircraft::new(airframe))
     }
 }
+
+/// The attitude law's gains on the command line.
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct GainsArg {
+    /// Roll gains k_s1,k_s2 of the attitude law (default 9,4.8: ωn 3 rad/s, ζ 0.8).
+    #[arg(
+        long,
+        value_name = "KS1,KS2",
+        value_delimiter = ',',
+        allow_hyphen_values = true
+    )]
+    pub roll_gains: Option<Vec<f64>>,
+    /// Pitch gains k_s1,k_s2 of the attitude law (default 9,4.8).
+    #[arg(
+        long,
+        value_name = "KS1,KS2",
+        value_delimiter = ',',
+        allow_hyphen_values = true
+    )]
+    pub pitch_gains: Option<Vec<f64>>,
+}
+
+impl GainsArg {
+    /// The controller gains: the defaults with what was given.
+    pub fn gains(&self) -> anyhow::Result<braver::flight::Gains> {
+        let mut g = braver::flight::Gains::default();
+        for (given, axis, name) in [
+            (&self.roll_gains, 2, "--roll-gains"),
+            (&self.pitch_gains, 1, "--pitch-gains"),
+        ] {
+            if let Some(v) = given {
+                anyhow::ensure!(
+                    v.len() == 2 && v.iter().all(|x| x.is_finite() && *x > 0.0),
+                    "{name} takes two positive numbers k_s1,k_s2, got {v:?}"
+                );
+                g.attitude.ks1[axis] = v[0];
+                g.attitude.ks2[axis] = v[1];
+            }
+        }
+        Ok(g)
+    }
+}

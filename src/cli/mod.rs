@@ -5,5 +5,6 @@ pub mod analyze;
 pub mod common;
 pub mod decode;
 pub mod modes;
+pub mod replay;
 pub mod sim;
 pub mod trim;

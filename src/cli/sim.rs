@@ -1,6 +1,6 @@
 //! `braver sim` (the default job): a closed-loop flight of the airframe on the 6-DOF model.
 
-use super::common::AirframeArg;
+use super::common::{AirframeArg, GainsArg};
 use anyhow::Context;
 use braver::flight::Mode;
 use braver::sim::{Pilot, SimConfig, SimError, run_observed};
@@ -41,7 +41,7 @@ pub struct Args {
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub climb_m: f64,
     /// Mean wind north,east,down, m/s.
-    #[arg(long, value_delimiter = ',', num_args = 3, default_values_t = [0.0, 0.0, 0.0], allow_negative_numbers = true)]
+    #[arg(long, value_name = "N,E,D", value_delimiter = ',', default_values_t = [0.0, 0.0, 0.0], allow_hyphen_values = true)]
     pub wind: Vec<f64>,
     /// Dryden turbulence: wind speed at 20 ft, m/s (0 for none).
     #[arg(long, default_value_t = 3.0)]
@@ -73,6 +73,8 @@ pub struct Args {
     pub json: bool,
     #[command(flatten)]
     pub airframe: AirframeArg,
+    #[command(flatten)]
+    pub gains: GainsArg,
 }
 
 impl Default for Args {
@@ -87,6 +89,11 @@ impl Default for Args {
 
 /// Runs `braver sim`.
 pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
+    anyhow::ensure!(
+        args.wind.len() == 3 && args.wind.iter().all(|w| w.is_finite()),
+        "--wind takes three numbers north,east,down in m/s, got {:?}",
+        args.wind
+    );
     let aircraft = args.airframe.aircraft()?;
     let altitude_m = 50.0;
     let heading_rad = args.heading_deg.to_radians();
@@ -112,6 +119,7 @@ pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
         altitude_m,
         pilot,
         sensors: (!args.no_sensors).then(braver::sensors::SensorNoise::default),
+        gains: args.gains.gains()?,
     };
     let mut log = match &args.log {
         Some(path) => Some(

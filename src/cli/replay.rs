@@ -1,0 +1,107 @@
+//! `braver replay`: a flight log's sensor bytes through the flight controller again, with the
+//! same or changed gains, and its commands compared with the logged ones.
+
+use super::common::{AirframeArg, GainsArg};
+use anyhow::Context;
+use braver::replay::replay;
+use braver::sensors::Home;
+use braver_io::mcap_log::read_log_file;
+use std::io::Write;
+use std::path::PathBuf;
+
+/// Arguments of `braver replay`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct Args {
+    /// The MCAP flight log (from `braver sim --log`).
+    pub log: PathBuf,
+    /// Airspeed the flight was trimmed at, m/s.
+    #[arg(long, default_value_t = 7.0)]
+    pub airspeed: f64,
+    /// Write logged and replayed commands per cycle to this CSV file.
+    #[arg(long, value_name = "FILE")]
+    pub csv: Option<PathBuf>,
+    /// Print the summary as JSON.
+    #[arg(long)]
+    pub json: bool,
+    #[command(flatten)]
+    pub airframe: AirframeArg,
+    #[command(flatten)]
+    pub gains: GainsArg,
+}
+
+/// Runs `braver replay`.
+pub fn run(args: &Args) -> anyhow::Result<()> {
+    let aircraft = args.airframe.aircraft()?;
+    let contents =
+        read_log_file(&args.log).with_context(|| format!("reading {}", args.log.display()))?;
+    if let Some(why) = &contents.stopped_by {
+        eprintln!(
+            "note: {} is cut short ({why}); replaying its complete chunks",
+            args.log.display()
+        );
+    }
+    let report = replay(
+        &aircraft,
+        &contents,
+        args.gains.gains()?,
+        args.airspeed,
+        Home::default(),
+    )
+    .with_context(|| format!("replaying {}", args.log.display()))?;
+    if let Some(path) = &args.csv {
+        let file =
+            std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?;
+        let mut w = std::io::BufWriter::new(file);
+        writeln!(
+            w,
+            "t_s,logged_aileron_rad,logged_elevator_rad,logged_rudder_rad,logged_throttle,replayed_aileron_rad,replayed_elevator_rad,replayed_rudder_rad,replayed_throttle"
+        )?;
+        for c in &report.cycles {
+            let (l, r) = (c.logged, c.replayed);
+            writeln!(
+                w,
+                "{},{},{},{},{},{},{},{},{}",
+                c.t_ns as f64 / 1e9,
+                l.aileron_rad,
+                l.elevator_rad,
+                l.rudder_rad,
+                l.throttle,
+                r.aileron_rad,
+                r.elevator_rad,
+                r.rudder_rad,
+                r.throttle
+            )?;
+        }
+        w.flush()
+            .with_context(|| format!("writing {}", path.display()))?;
+    }
+    let d = report.max_abs_difference;
+    let first_s = report.first_difference_t_ns.map(|t| t as f64 / 1e9);
+    if args.json {
+        let out = serde_json::json!({
+            "cycles": report.cycles.len(),
+            "max_abs_difference": {
+                "aileron_rad": d[0], "elevator_rad": d[1], "rudder_rad": d[2], "throttle": d[3],
+            },
+            "first_difference_s": first_s,
+        });
+        println!("{}", serde_json::to_string_pretty(&out)?);
+        return Ok(());
+    }
+    println!(
+        "Replayed {} control cycles of {}",
+        report.cycles.len(),
+        args.log.display()
+    );
+    match first_s {
+        None => println!("every command identical to the log"),
+        Some(t) => {
+            println!("commands first differ at t = {t:.3} s; largest differences:");
+            println!("  aileron  {:.4} deg", d[0].to_degrees());
+            println!("  elevator {:.4} deg", d[1].to_degrees());
+            println!("  rudder   {:.4} deg", d[2].to_degrees());
+            println!("  throttle {:.4}", d[3]);
+        }
+    }
+    Ok(())
+}
