@@ -5,6 +5,7 @@ name says otherwise.
 
 - ``braver.Aircraft``: the airframe, its derived derivatives, trim, modes, linearisation;
 - ``braver.simulate``: a closed-loop flight on the 6-DOF model, numpy arrays out;
+- ``braver.replay``: a flight log's sensor bytes through the controller again (changed gains);
 - ``braver.control``: transfer-function analysis (margins, Bode, step), discretisation,
   second-order-section filters, the paper's range loop;
 - ``braver.io``: the sensor wire formats (parse and encode) and MCAP logs;
@@ -18,7 +19,7 @@ True
 """
 
 from . import _braver, control, io
-from ._braver import BRAVER_TOML, INPUT_NAMES, STATE_NAMES, Aircraft, simulate
+from ._braver import BRAVER_TOML, INPUT_NAMES, STATE_NAMES, Aircraft, replay, simulate
 
 __all__ = [
     "Aircraft",
@@ -27,5 +28,6 @@ __all__ = [
     "STATE_NAMES",
     "control",
     "io",
+    "replay",
     "simulate",
 ]

@@ -139,7 +139,76 @@ fn simulate<'py>(
     Ok(out)
 }
 
+/// replay(log_path, airspeed_mps=7, roll_gains=None, pitch_gains=None, airframe=None) -> dict
+///
+/// Feeds the flight log's raw sensor bytes through the navigator and a flight controller with
+/// the given attitude gains ((k_s1, k_s2) per axis; default the simulator's) and returns the
+/// logged and replayed commands per cycle as numpy arrays, with `first_difference_s` (None when
+/// every command is identical).
+#[pyfunction]
+#[pyo3(signature = (log_path, airspeed_mps=7.0, roll_gains=None, pitch_gains=None, airframe=None))]
+fn replay<'py>(
+    py: Python<'py>,
+    log_path: std::path::PathBuf,
+    airspeed_mps: f64,
+    roll_gains: Option<(f64, f64)>,
+    pitch_gains: Option<(f64, f64)>,
+    airframe: Option<std::path::PathBuf>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let airframe = match airframe {
+        Some(p) => Airframe::from_file(&p).map_err(|e| PyValueError::new_err(e.to_string()))?,
+        None => Airframe::default(),
+    };
+    let mut gains = braver::flight::Gains::default();
+    for (given, axis) in [(roll_gains, 2), (pitch_gains, 1)] {
+        if let Some((ks1, ks2)) = given {
+            gains.attitude.ks1[axis] = ks1;
+            gains.attitude.ks2[axis] = ks2;
+        }
+    }
+    let contents = braver_io::mcap_log::read_log_file(&log_path)
+        .map_err(|e| PyIOError::new_err(format!("{}: {e}", log_path.display())))?;
+    let aircraft = Aircraft::new(airframe);
+    let report = braver::replay::replay(
+        &aircraft,
+        &contents,
+        gains,
+        airspeed_mps,
+        braver::sensors::Home::default(),
+    )
+    .map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let c = &report.cycles;
+    let out = PyDict::new(py);
+    out.set_item(
+        "t_s",
+        PyArray1::from_vec(py, c.iter().map(|x| x.t_ns as f64 / 1e9).collect()),
+    )?;
+    type Field = fn(&braver_dynamics::Controls) -> f64;
+    let fields: [(&str, Field); 4] = [
+        ("aileron_rad", |c| c.aileron_rad),
+        ("elevator_rad", |c| c.elevator_rad),
+        ("rudder_rad", |c| c.rudder_rad),
+        ("throttle", |c| c.throttle),
+    ];
+    for (name, get) in fields {
+        out.set_item(
+            format!("logged_{name}"),
+            PyArray1::from_vec(py, c.iter().map(|x| get(&x.logged)).collect()),
+        )?;
+        out.set_item(
+            format!("replayed_{name}"),
+            PyArray1::from_vec(py, c.iter().map(|x| get(&x.replayed)).collect()),
+        )?;
+    }
+    out.set_item(
+        "first_difference_s",
+        report.first_difference_t_ns.map(|t| t as f64 / 1e9),
+    )?;
+    Ok(out)
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(replay, m)?)?;
     Ok(())
 }

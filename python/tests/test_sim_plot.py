@@ -92,3 +92,16 @@ def test_bode_plot_marks_every_crossover(tmp_path):
     # The paper's loop is conditionally stable: two phase crossovers.
     assert len(m["phase_crossovers"]) == 2
     fig.savefig(tmp_path / "bode.png")
+
+
+def test_replay_reproduces_the_log_and_shows_a_gain_change(tmp_path):
+    path = str(tmp_path / "flight.mcap")
+    r = braver.simulate(duration_s=3.0, log_path=path)
+    same = braver.replay(path)
+    assert same["first_difference_s"] is None
+    np.testing.assert_array_equal(same["replayed_elevator_rad"], r["elevator_rad"])
+    stiffer = braver.replay(path, roll_gains=(20.0, 8.0))
+    assert stiffer["first_difference_s"] == 0.0
+    assert np.max(np.abs(stiffer["replayed_aileron_rad"] - stiffer["logged_aileron_rad"])) > 1e-3
+    with pytest.raises(OSError):
+        braver.replay(str(tmp_path / "missing.mcap"))
