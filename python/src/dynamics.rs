@@ -46,6 +46,15 @@ impl PyAircraft {
         json_to_py(py, self.inner.aero())
     }
 
+    /// Every derivative at an airspeed: the coefficients and their dimensional values.
+    fn derivatives_at<'py>(
+        &self,
+        py: Python<'py>,
+        airspeed_mps: f64,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        json_to_py(py, &self.inner.derivatives_at(airspeed_mps))
+    }
+
     /// Body moment per radian of (aileron, elevator, rudder) at a dynamic pressure, N·m/rad.
     fn surface_moment_per_rad(&self, dynamic_pressure_pa: f64) -> (f64, f64, f64) {
         let v = self.inner.surface_moment_per_rad(dynamic_pressure_pa);

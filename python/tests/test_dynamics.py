@@ -22,6 +22,16 @@ def test_derivatives_have_stable_signs():
     assert d["cl_p"] < 0 and d["cm_q"] < 0 and d["cn_r"] < 0
 
 
+def test_derivatives_at_an_airspeed_scale_with_dynamic_pressure():
+    ac = braver.Aircraft()
+    slow, fast = ac.derivatives_at(7.0), ac.derivatives_at(14.0)
+    assert fast["dynamic_pressure_pa"] == pytest.approx(4 * slow["dynamic_pressure_pa"])
+    assert fast["pitch_moment_per_alpha_nm_per_rad"] == pytest.approx(4 * slow["pitch_moment_per_alpha_nm_per_rad"])
+    # Rate damping grows only with V (q̄ times 1/V).
+    assert fast["roll_damping_nm_per_radps"] == pytest.approx(2 * slow["roll_damping_nm_per_radps"])
+    assert slow["coefficients"] == ac.derivatives()
+
+
 def test_trim_carries_the_weight():
     ac = braver.Aircraft()
     t = ac.trim(7.0)

@@ -5,7 +5,7 @@ use super::common::AirframeArg;
 /// Arguments of `braver airframe`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct Args {
-    /// Airspeed at which to give the dimensional control effectiveness, m/s.
+    /// Airspeed at which to give the dimensional derivatives, m/s.
     #[arg(long, default_value_t = 7.0)]
     pub airspeed: f64,
     /// Print JSON instead of a listing.
@@ -17,24 +17,15 @@ pub struct Args {
 
 /// Runs `braver airframe`.
 pub fn run(args: &Args) -> anyhow::Result<()> {
+    anyhow::ensure!(
+        args.airspeed.is_finite() && args.airspeed > 0.0,
+        "--airspeed must be positive, got {}",
+        args.airspeed
+    );
     let aircraft = args.airframe.aircraft()?;
-    let rho = aircraft.atmosphere().density_kgpm3(0.0);
-    let qbar = 0.5 * rho * args.airspeed * args.airspeed;
-    let per_rad = aircraft.surface_moment_per_rad(qbar);
-    let derivatives = serde_json::to_value(aircraft.aero())?;
-    let effectiveness = serde_json::json!({
-        "airspeed_mps": args.airspeed,
-        "dynamic_pressure_pa": qbar,
-        "roll_moment_per_aileron_nm_per_rad": per_rad.x,
-        "pitch_moment_per_elevator_nm_per_rad": per_rad.y,
-        "yaw_moment_per_rudder_nm_per_rad": per_rad.z,
-    });
+    let at = aircraft.derivatives_at(args.airspeed);
     if args.json {
-        let out = serde_json::json!({
-            "airframe": aircraft.airframe(),
-            "derivatives": derivatives,
-            "control_effectiveness": effectiveness,
-        });
+        let out = serde_json::json!({ "airframe": aircraft.airframe(), "derivatives": at });
         println!("{}", serde_json::to_string_pretty(&out)?);
         return Ok(());
     }
@@ -48,18 +39,21 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         af.wing.chord_m,
         af.aspect_ratio()
     );
-    println!("Derived aerodynamic quantities (radians; rates per p b/2V, q c/2V, r b/2V):");
-    if let serde_json::Value::Object(map) = &derivatives {
-        for (name, value) in map {
-            println!("  {name:28} {:>12.5}", value.as_f64().unwrap_or(f64::NAN));
+    println!("Derived aerodynamic coefficients (radians; rates per p b/2V, q c/2V, r b/2V):");
+    let print_all = |value: &serde_json::Value| {
+        if let serde_json::Value::Object(map) = value {
+            for (name, v) in map {
+                if let Some(x) = v.as_f64() {
+                    println!("  {name:38} {x:>12.5}");
+                }
+            }
         }
-    }
+    };
+    print_all(&serde_json::to_value(at.coefficients)?);
     println!(
-        "Control effectiveness at {:.2} m/s (q = {:.3} Pa):",
-        args.airspeed, qbar
+        "Dimensional derivatives at {:.2} m/s (q = {:.3} Pa):",
+        at.airspeed_mps, at.dynamic_pressure_pa
     );
-    println!("  roll  per aileron  {:>10.5} N m/rad", per_rad.x);
-    println!("  pitch per elevator {:>10.5} N m/rad", per_rad.y);
-    println!("  yaw   per rudder   {:>10.5} N m/rad", per_rad.z);
+    print_all(&serde_json::to_value(at)?);
     Ok(())
 }

@@ -30,5 +30,5 @@ pub mod wind;
 
 pub use airframe::Airframe;
 pub use error::{AirframeError, DynamicsError, TrimError};
-pub use model::{Aircraft, Environment, Loads};
+pub use model::{Aircraft, DerivativesAt, Environment, Loads};
 pub use state::{Controls, State};

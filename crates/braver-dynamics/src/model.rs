@@ -53,6 +53,39 @@ pub struct Loads {
     pub rotor_accel_radps2: f64,
 }
 
+/// The derivatives of the airplane at one airspeed, by name (see [`Aircraft::derivatives_at`]).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct DerivativesAt {
+    /// Airspeed, m/s.
+    pub airspeed_mps: f64,
+    /// Dynamic pressure, Pa.
+    pub dynamic_pressure_pa: f64,
+    /// The non-dimensional coefficients (independent of airspeed in this model).
+    pub coefficients: AeroDerivatives,
+    /// ∂L/∂α, N/rad.
+    pub lift_per_alpha_n_per_rad: f64,
+    /// ∂M/∂α, N·m/rad.
+    pub pitch_moment_per_alpha_nm_per_rad: f64,
+    /// ∂M/∂q, N·m/(rad/s).
+    pub pitch_damping_nm_per_radps: f64,
+    /// ∂Y/∂β, N/rad.
+    pub side_force_per_beta_n_per_rad: f64,
+    /// ∂L̄/∂β (dihedral), N·m/rad.
+    pub roll_moment_per_beta_nm_per_rad: f64,
+    /// ∂N̄/∂β (weathercock), N·m/rad.
+    pub yaw_moment_per_beta_nm_per_rad: f64,
+    /// ∂L̄/∂p, N·m/(rad/s).
+    pub roll_damping_nm_per_radps: f64,
+    /// ∂N̄/∂r, N·m/(rad/s).
+    pub yaw_damping_nm_per_radps: f64,
+    /// Roll moment per radian of aileron, N·m/rad.
+    pub roll_moment_per_aileron_nm_per_rad: f64,
+    /// Pitch moment per radian of elevator, N·m/rad.
+    pub pitch_moment_per_elevator_nm_per_rad: f64,
+    /// Yaw moment per radian of rudder, N·m/rad.
+    pub yaw_moment_per_rudder_nm_per_rad: f64,
+}
+
 /// The airplane: its airframe, the derivatives derived from it, and cached mass properties.
 #[derive(Debug, Clone)]
 pub struct Aircraft {
@@ -133,6 +166,42 @@ impl Aircraft {
             -self.airframe.horizontal_tail.arm_m * a.elevator_force_m2_per_rad,
             -self.airframe.vertical_tail.arm_m * a.rudder_force_m2_per_rad,
         ) * dynamic_pressure_pa
+    }
+
+    /// Every derivative at an airspeed (at the NED origin's density): the non-dimensional
+    /// coefficients and their dimensional values at that dynamic pressure.
+    pub fn derivatives_at(&self, airspeed_mps: f64) -> DerivativesAt {
+        let af = &self.airframe;
+        let d = &self.aero;
+        let rho = self.atmosphere.density_kgpm3(0.0);
+        let qbar = 0.5 * rho * airspeed_mps * airspeed_mps;
+        let (s, b, c) = (af.wing.area_m2, af.wing.span_m, af.wing.chord_m);
+        let qs = qbar * s;
+        // Rate derivatives are per p̂ = p b / 2V: per rad/s they carry b / 2V (or c / 2V).
+        let per_radps = |len: f64| {
+            if airspeed_mps > 0.0 {
+                len / (2.0 * airspeed_mps)
+            } else {
+                0.0
+            }
+        };
+        let surfaces = self.surface_moment_per_rad(qbar);
+        DerivativesAt {
+            airspeed_mps,
+            dynamic_pressure_pa: qbar,
+            coefficients: *d,
+            lift_per_alpha_n_per_rad: qs * d.cl_alpha,
+            pitch_moment_per_alpha_nm_per_rad: qs * c * d.cm_alpha,
+            pitch_damping_nm_per_radps: qs * c * d.cm_q * per_radps(c),
+            side_force_per_beta_n_per_rad: qs * d.cy_beta,
+            roll_moment_per_beta_nm_per_rad: qs * b * d.cl_beta,
+            yaw_moment_per_beta_nm_per_rad: qs * b * d.cn_beta,
+            roll_damping_nm_per_radps: qs * b * d.cl_p * per_radps(b),
+            yaw_damping_nm_per_radps: qs * b * d.cn_r * per_radps(b),
+            roll_moment_per_aileron_nm_per_rad: surfaces.x,
+            pitch_moment_per_elevator_nm_per_rad: surfaces.y,
+            yaw_moment_per_rudder_nm_per_rad: surfaces.z,
+        }
     }
 
     /// Forces and moments at a state, for given commands and air.
@@ -469,6 +538,34 @@ mod tests {
         // Spin about the major axis (z) stays put.
         let states = torque_free(inertia, Vector3::new(1e-3, 1e-3, 5.0), 20.0, 1e-3);
         assert!(states.iter().all(|s| s.omega_body_radps.z > 4.9));
+    }
+
+    #[test]
+    fn dimensional_derivatives_match_the_loads() {
+        // ∂M/∂α and ∂L̄/∂p from the report against central differences of the full loads.
+        let ac = Aircraft::default();
+        let v = 9.0;
+        let d = ac.derivatives_at(v);
+        assert_eq!(d.coefficients, *ac.aero());
+        let controls = Controls::default();
+        let env = Environment::default();
+        let at = |alpha: f64, p: f64| {
+            let s = State::from_euler(
+                Vector3::zeros(),
+                Vector3::new(v * alpha.cos(), 0.0, v * alpha.sin()),
+                &Vector3::zeros(),
+                Vector3::new(p, 0.0, 0.0),
+                0.0,
+            );
+            ac.loads(&s, &controls, &env).moment_aero_nm
+        };
+        let h = 1e-5;
+        let dm_dalpha = (at(0.05 + h, 0.0).y - at(0.05 - h, 0.0).y) / (2.0 * h);
+        assert!((dm_dalpha / d.pitch_moment_per_alpha_nm_per_rad - 1.0).abs() < 1e-3);
+        let dl_dp = (at(0.05, h).x - at(0.05, -h).x) / (2.0 * h);
+        assert!((dl_dp / d.roll_damping_nm_per_radps - 1.0).abs() < 1e-3);
+        assert!(d.roll_damping_nm_per_radps < 0.0 && d.pitch_moment_per_alpha_nm_per_rad < 0.0);
+        assert!(d.dynamic_pressure_pa > 0.0 && d.roll_moment_per_aileron_nm_per_rad > 0.0);
     }
 
     #[test]
