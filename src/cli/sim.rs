@@ -170,9 +170,11 @@ pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
         } else {
             0.0
         };
+    // The hold errors are taken over the last 5 s (the whole flight if it is shorter).
+    let window_s = args.duration.min(5.0);
     let tail: Vec<_> = samples
         .iter()
-        .filter(|s| s.t_s >= args.duration - 5.0)
+        .filter(|s| s.t_s >= args.duration - window_s)
         .collect();
     let rms = |f: &dyn Fn(&braver::sim::Sample) -> f64| {
         (tail.iter().map(|s| f(s).powi(2)).sum::<f64>() / tail.len().max(1) as f64).sqrt()
@@ -187,9 +189,10 @@ pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
         "duration_s": args.duration,
         "trim": result.trim,
         "final": last,
-        "last_5s_rms_altitude_error_m": rms(&|s| -s.pos_ned_m[2] - target_alt),
-        "last_5s_rms_bank_deg": rms(&|s| s.euler_rad[2].to_degrees()),
-        "last_5s_rms_airspeed_error_mps": rms(&|s| s.airspeed_mps - args.airspeed),
+        "hold_rms_altitude_error_m": rms(&|s| -s.pos_ned_m[2] - target_alt),
+        "hold_rms_bank_deg": rms(&|s| s.euler_rad[2].to_degrees()),
+        "hold_rms_airspeed_error_mps": rms(&|s| s.airspeed_mps - args.airspeed),
+        "hold_window_s": window_s,
         "max_surface_deflection_deg": max_surface_deg,
         "sensor_path": {
             "gps_fixes": result.nav.gps_fixes,
@@ -258,12 +261,12 @@ pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
         );
     }
     println!(
-        "last 5 s: rms altitude error {:.2} m, rms bank {:.2} deg, rms airspeed error {:.2} m/s; largest surface deflection {:.1} deg",
-        summary["last_5s_rms_altitude_error_m"]
+        "last {window_s} s: rms altitude error {:.2} m, rms bank {:.2} deg, rms airspeed error {:.2} m/s; largest surface deflection {:.1} deg",
+        summary["hold_rms_altitude_error_m"]
             .as_f64()
             .unwrap_or(f64::NAN),
-        summary["last_5s_rms_bank_deg"].as_f64().unwrap_or(f64::NAN),
-        summary["last_5s_rms_airspeed_error_mps"]
+        summary["hold_rms_bank_deg"].as_f64().unwrap_or(f64::NAN),
+        summary["hold_rms_airspeed_error_mps"]
             .as_f64()
             .unwrap_or(f64::NAN),
         max_surface_deg
