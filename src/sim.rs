@@ -18,6 +18,7 @@ use braver_dynamics::wind::{Dryden, DrydenParams, WindModel};
 use braver_dynamics::{Aircraft, Controls, DynamicsError, Environment, State, TrimError};
 use braver_flight::cycle::{AIR_TEMPERATURE_K, CycleRecord};
 use braver_flight::health::Event;
+use braver_flight::mission::Mission;
 use braver_flight::nav::NavCounters;
 use braver_flight::{Gains, Measurement, Mode};
 use braver_io::Counters;
@@ -66,6 +67,8 @@ pub struct SimConfig {
     pub sensors: Option<SensorNoise>,
     /// The flight controller's gains.
     pub gains: Gains,
+    /// The mission flown in auto (about the simulator's home, [`braver_flight::Home::default`]).
+    pub mission: Option<Mission>,
 }
 
 impl Default for SimConfig {
@@ -91,6 +94,7 @@ impl Default for SimConfig {
             }),
             sensors: Some(SensorNoise::default()),
             gains: Gains::default(),
+            mission: None,
         }
     }
 }

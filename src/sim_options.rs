@@ -4,6 +4,7 @@
 
 use crate::sensors::SensorNoise;
 use crate::sim::{Pilot, SimConfig};
+use braver_flight::mission::Mission;
 use braver_flight::{Gains, Mode};
 use nalgebra::Vector3;
 
@@ -22,7 +23,7 @@ pub struct SimOptions {
     pub bank_deg: f64,
     /// Initial pitch away from trim, degrees.
     pub pitch_deg: f64,
-    /// `cruise`, `level` or `open-loop`.
+    /// `cruise`, `level`, `auto`, `loiter`, `return` or `open-loop`.
     pub pilot: String,
     /// Altitude change to fly to in cruise, m.
     pub climb_m: f64,
@@ -44,6 +45,9 @@ pub struct SimOptions {
     pub rotational_gusts: bool,
     /// The controller's gains.
     pub gains: Gains,
+    /// The mission (`--mission FILE`, `mission=`): flown in auto, the pilot a mission implies
+    /// (`cruise`, the default, is taken as `auto` when there is one).
+    pub mission: Option<Mission>,
 }
 
 impl Default for SimOptions {
@@ -65,6 +69,7 @@ impl Default for SimOptions {
             sensors: true,
             rotational_gusts: false,
             gains: Gains::default(),
+            mission: None,
         }
     }
 }
@@ -188,7 +193,26 @@ impl SimOptions {
         }
         let base = SimConfig::default();
         let heading_rad = heading.to_radians();
+        let altitude_m = base.altitude_m + climb_m;
         let pilot = match self.pilot.as_str() {
+            "cruise" | "auto" if self.mission.is_some() => {
+                Pilot::Controller(Mode::Auto { airspeed_mps })
+            }
+            "auto" => {
+                return Err(OptionError {
+                    flag: "--pilot",
+                    keyword: "pilot",
+                    message: "auto needs a mission (--mission FILE, mission=...)".into(),
+                });
+            }
+            "loiter" => Pilot::Controller(Mode::Loiter {
+                altitude_m,
+                airspeed_mps,
+            }),
+            "return" => Pilot::Controller(Mode::Return {
+                altitude_m,
+                airspeed_mps,
+            }),
             "cruise" => Pilot::Controller(Mode::Cruise {
                 altitude_m: base.altitude_m + climb_m,
                 heading_rad,
@@ -200,7 +224,9 @@ impl SimOptions {
                 return Err(OptionError {
                     flag: "--pilot",
                     keyword: "pilot",
-                    message: format!("must be cruise, level or open-loop, got {other:?}"),
+                    message: format!(
+                        "must be cruise, level, auto, loiter, return or open-loop, got {other:?}"
+                    ),
                 });
             }
         };
@@ -218,6 +244,7 @@ impl SimOptions {
             pilot,
             sensors: self.sensors.then(SensorNoise::default),
             gains: self.gains,
+            mission: self.mission,
             ..base
         })
     }
@@ -299,7 +326,7 @@ mod tests {
         };
         assert_eq!(
             o.config().unwrap_err().to_string(),
-            "--pilot (pilot) must be cruise, level or open-loop, got \"autopilot\""
+            "--pilot (pilot) must be cruise, level, auto, loiter, return or open-loop, got \"autopilot\""
         );
     }
 }

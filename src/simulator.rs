@@ -70,6 +70,10 @@ impl Simulator {
                 start: Start::InFlight,
             },
         );
+        let mut core = core;
+        if let Some(mission) = &config.mission {
+            core.set_mission(mission);
+        }
         let sensors = config.sensors.map(|noise| {
             let suite = SensorSuite::new(
                 Home::default(),

@@ -270,3 +270,97 @@ fn control_loop_pieces_do_not_allocate() {
     assert_eq!(range.nonfinite_count(), 0);
     assert!(prefilter.nonfinite_count() > 0);
 }
+
+/// The guided modes inside the flight core: auto along a four-waypoint mission (L1 tracks, the
+/// sequencer, item changes), loiter and return, a new mission and a current-item change taken
+/// between cycles, over 10 000 cycles of a point-mass airplane flying the banks asked.
+#[test]
+fn the_guided_modes_and_mission_changes_do_not_allocate() {
+    use braver_flight::health::EventKind;
+    use braver_flight::mission::{Mission, MissionItem};
+    use braver_flight::{
+        CoreConfig, FlightCore, Gains, Home, Measurement, Mode, SourceTimes, Start,
+    };
+    let aircraft = Aircraft::default();
+    let t = trim(&aircraft, &TrimRequest::level(7.0)).unwrap();
+    let home = Home::default();
+    let items: Vec<MissionItem> = [(150.0, 0.0), (150.0, 150.0), (0.0, 150.0), (0.0, 0.0)]
+        .iter()
+        .map(|&(n, e)| {
+            let (lat, lon) = home.lat_lon_deg(n, e);
+            MissionItem::waypoint(lat, lon, 50.0)
+        })
+        .collect();
+    let mission = Mission::from_items(&items).unwrap();
+    let mut core = FlightCore::new(
+        aircraft,
+        t,
+        CoreConfig {
+            mode: Mode::Auto { airspeed_mps: 7.0 },
+            gains: Gains::default(),
+            home,
+            failsafe: Default::default(),
+            pitot: Default::default(),
+            static_pressure_pa: 97_000.0,
+            period_ns: 10_000_000,
+            start: Start::InFlight,
+        },
+    );
+    core.set_mission(&mission);
+    let (mut pos, mut course) = ([0.0f64, 0.0f64], 0.0f64);
+    let (mut reached, mut changes) = (0, 0);
+    let n = allocations_during(|| {
+        for k in 0..10_000u64 {
+            let t_ns = k * 10_000_000;
+            match k {
+                5000 => core.set_mode(Mode::Loiter {
+                    altitude_m: 50.0,
+                    airspeed_mps: 7.0,
+                }),
+                6000 => core.set_mode(Mode::Return {
+                    altitude_m: 50.0,
+                    airspeed_mps: 7.0,
+                }),
+                7000 => {
+                    core.set_mission(black_box(&mission));
+                    core.set_mode(Mode::Auto { airspeed_mps: 7.0 });
+                }
+                8000 => assert!(core.set_current_item(2)),
+                _ => {}
+            }
+            let m = Measurement {
+                t_ns,
+                sources: SourceTimes {
+                    last_good_ns: [Some(t_ns); 3],
+                },
+                euler_rad: Vector3::new(course, t.theta_rad, 0.0),
+                omega_body_radps: Vector3::zeros(),
+                altitude_m: 50.0,
+                climb_rate_mps: 0.0,
+                airspeed_mps: 7.0,
+                rotor_speed_radps: t.rotor_speed_radps,
+                specific_force_body_mps2: Vector3::new(0.0, 0.0, -9.8),
+                pos_ned_m: Vector3::new(pos[0], pos[1], -50.0),
+                vel_ned_mps: Vector3::new(7.0 * course.cos(), 7.0 * course.sin(), 0.0),
+            };
+            black_box(core.cycle_measured(&m, false));
+            // The point mass turns at the rate of the bank asked.
+            let bank = core.controller().status().euler_setpoint_rad[2];
+            course += 9.80665 * bank.tan() / 7.0 * 0.01;
+            pos = [pos[0] + 0.07 * course.cos(), pos[1] + 0.07 * course.sin()];
+            while let Some(e) = core.pop_event() {
+                match e.kind {
+                    EventKind::WaypointReached => reached += 1,
+                    EventKind::ModeChanged => changes += 1,
+                    _ => {}
+                }
+            }
+        }
+    });
+    assert_eq!(n, 0, "the guided modes allocated {n} times");
+    // 50 s of auto at 7 m/s: the first two corners of the 150 m square (at about 19 and 40 s);
+    // the restarted mission is still on its way to item 2 when the run ends.
+    assert_eq!(reached, 2);
+    assert_eq!(core.autopilot().current_item(), 2);
+    assert_eq!(changes, 3);
+}

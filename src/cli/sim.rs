@@ -15,6 +15,12 @@ pub enum PilotArg {
     Cruise,
     /// Wings level at the trim pitch, trim throttle.
     Level,
+    /// Fly the mission (`--mission`, which implies it) with L1 guidance.
+    Auto,
+    /// Circle the starting point.
+    Loiter,
+    /// Fly home and circle over it.
+    Return,
     /// Controls frozen at trim.
     OpenLoop,
 }
@@ -56,6 +62,10 @@ pub struct Args {
     /// Who flies.
     #[arg(long, value_enum, default_value_t = PilotArg::Cruise)]
     pub pilot: PilotArg,
+    /// Fly this mission in auto: a QGroundControl `.plan` file or a `QGC WPL 110` waypoint file,
+    /// about the simulator's home (25.7250° N, 100.3130° W, 540 m).
+    #[arg(long, value_name = "FILE")]
+    pub mission: Option<PathBuf>,
     /// Physics rate, Hz.
     #[arg(long, default_value_t = 1000)]
     pub physics_rate: u32,
@@ -108,6 +118,9 @@ pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
         pilot: match args.pilot {
             PilotArg::Cruise => "cruise",
             PilotArg::Level => "level",
+            PilotArg::Auto => "auto",
+            PilotArg::Loiter => "loiter",
+            PilotArg::Return => "return",
             PilotArg::OpenLoop => "open-loop",
         }
         .into(),
@@ -121,6 +134,13 @@ pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
         sensors: !args.no_sensors,
         rotational_gusts: args.rotational_gusts,
         gains: args.gains.gains()?,
+        mission: match &args.mission {
+            Some(path) => Some(braver_flight::mission_file::load(
+                path,
+                &braver_flight::Home::default(),
+            )?),
+            None => None,
+        },
     }
     .config()?;
     let mut log = match &args.log {
@@ -196,6 +216,12 @@ pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
         "hold_rms_airspeed_error_mps": rms(&|s| s.airspeed_mps - args.airspeed),
         "hold_window_s": window_s,
         "max_surface_deflection_deg": max_surface_deg,
+        "mission_items_reached": result
+            .events
+            .iter()
+            .filter(|e| e.kind == braver_flight::health::EventKind::WaypointReached)
+            .map(|e| serde_json::json!({"item": e.value, "t_s": e.t_ns as f64 / 1e9}))
+            .collect::<Vec<_>>(),
         "sensor_path": {
             "gps_fixes": result.nav.gps_fixes,
             "ahrs_samples": result.nav.ahrs_samples,
@@ -212,8 +238,12 @@ pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
     println!(
         "Braver simulation: {} on the 6-DOF model, {:.0} s at {} Hz physics / {} Hz control",
         match args.pilot {
+            PilotArg::Cruise | PilotArg::Auto if args.mission.is_some() => "mission (auto)",
             PilotArg::Cruise => "cruise hold",
             PilotArg::Level => "wings-level hold",
+            PilotArg::Auto => "auto",
+            PilotArg::Loiter => "loiter",
+            PilotArg::Return => "return to launch",
             PilotArg::OpenLoop => "open loop",
         },
         args.duration,
@@ -249,6 +279,11 @@ pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
         );
     }
     println!("(angles in degrees)");
+    for e in &result.events {
+        if e.kind == braver_flight::health::EventKind::WaypointReached {
+            println!("{e}");
+        }
+    }
     if args.no_sensors {
         println!("the controller read the true state (--no-sensors)");
     } else {

@@ -19,6 +19,7 @@
 //! weathercock stability and damping; the rudder is held at trim unless the yaw gains are set. The thrust asked by the airspeed loop is turned into a
 //! throttle through the propeller model.
 
+use crate::guidance::L1Params;
 use crate::measurement::Measurement;
 use braver_control::attitude::{AttitudeGains, AttitudeStatus, Surfaces, attitude_law};
 use braver_control::outer::{AirspeedHold, AltitudeHold, HeadingHold};
@@ -44,15 +45,44 @@ pub enum Mode {
         /// True airspeed, m/s.
         airspeed_mps: f64,
     },
+    /// Fly the mission ([`crate::mission`]) with L1 guidance, each item's altitude and
+    /// airspeed (or this airspeed where an item gives none).
+    Auto {
+        /// Airspeed where an item gives none, m/s.
+        airspeed_mps: f64,
+    },
+    /// Circle the point where the mode was entered (the guidance's loiter radius, clockwise).
+    Loiter {
+        /// Altitude above home, m.
+        altitude_m: f64,
+        /// True airspeed, m/s.
+        airspeed_mps: f64,
+    },
+    /// Fly home and circle over it.
+    Return {
+        /// Altitude above home, m.
+        altitude_m: f64,
+        /// True airspeed, m/s.
+        airspeed_mps: f64,
+    },
 }
 
 impl Mode {
-    /// The mode's number in logs: 0 level, 1 cruise.
+    /// The mode's number in logs and the ground link's custom mode: 0 level, 1 cruise, 2 auto,
+    /// 3 loiter, 4 return.
     pub fn number(&self) -> u8 {
         match self {
             Mode::Level { .. } => 0,
             Mode::Cruise { .. } => 1,
+            Mode::Auto { .. } => 2,
+            Mode::Loiter { .. } => 3,
+            Mode::Return { .. } => 4,
         }
+    }
+
+    /// The mode's name: `level`, `cruise`, `auto`, `loiter` or `return`.
+    pub fn name(&self) -> &'static str {
+        MODE_NAMES[usize::from(self.number())]
     }
 
     /// The mode of a number with its set-points (`None` for an unknown number or a non-finite
@@ -68,6 +98,15 @@ impl Mode {
             1 => Mode::Cruise {
                 altitude_m,
                 heading_rad,
+                airspeed_mps,
+            },
+            2 => Mode::Auto { airspeed_mps },
+            3 => Mode::Loiter {
+                altitude_m,
+                airspeed_mps,
+            },
+            4 => Mode::Return {
+                altitude_m,
                 airspeed_mps,
             },
             _ => return None,
@@ -89,10 +128,21 @@ impl Mode {
                     && airspeed_mps.is_finite()
                     && airspeed_mps > 0.0
             }
+            Mode::Auto { airspeed_mps } => airspeed_mps.is_finite() && airspeed_mps > 0.0,
+            Mode::Loiter {
+                altitude_m,
+                airspeed_mps,
+            }
+            | Mode::Return {
+                altitude_m,
+                airspeed_mps,
+            } => altitude_m.is_finite() && airspeed_mps.is_finite() && airspeed_mps > 0.0,
         }
     }
 
-    /// The targets the mode sets.
+    /// The targets the mode sets. The guided modes (auto, loiter, return) set their altitude
+    /// and airspeed here (auto: none, its items give them) and steer by the bank the guidance
+    /// asks ([`crate::autopilot`]); until then wings level.
     pub fn targets(&self) -> Targets {
         match *self {
             Mode::Level { heading_rad } => Targets {
@@ -100,6 +150,7 @@ impl Mode {
                 heading_rad,
                 steer_heading: false,
                 airspeed_mps: None,
+                bank_rad: None,
             },
             Mode::Cruise {
                 altitude_m,
@@ -110,10 +161,35 @@ impl Mode {
                 heading_rad,
                 steer_heading: true,
                 airspeed_mps: Some(airspeed_mps),
+                bank_rad: None,
+            },
+            Mode::Auto { airspeed_mps } => Targets {
+                altitude_m: None,
+                heading_rad: f64::NAN,
+                steer_heading: false,
+                airspeed_mps: Some(airspeed_mps),
+                bank_rad: None,
+            },
+            Mode::Loiter {
+                altitude_m,
+                airspeed_mps,
+            }
+            | Mode::Return {
+                altitude_m,
+                airspeed_mps,
+            } => Targets {
+                altitude_m: Some(altitude_m),
+                heading_rad: f64::NAN,
+                steer_heading: false,
+                airspeed_mps: Some(airspeed_mps),
+                bank_rad: None,
             },
         }
     }
 }
+
+/// The modes' names by number ([`Mode::number`]).
+pub const MODE_NAMES: [&str; 5] = ["level", "cruise", "auto", "loiter", "return"];
 
 /// What one cycle flies to: a mode's set-points after the failsafes have removed what the
 /// sensors cannot support (no altitude hold without the GPS, no airspeed hold without the
@@ -128,6 +204,9 @@ pub struct Targets {
     pub steer_heading: bool,
     /// Airspeed to hold, m/s; `None` gives the trim thrust.
     pub airspeed_mps: Option<f64>,
+    /// Bank of a coordinated turn asked by the guidance, rad (within the bank limit); when set
+    /// it takes the place of the heading hold.
+    pub bank_rad: Option<f64>,
 }
 
 /// Tunable gains of the flight controller.
@@ -145,6 +224,8 @@ pub struct Gains {
     pub bank_limit_rad: f64,
     /// Airspeed hold: proportional (N s/m), integral (N/m).
     pub airspeed_pi: (f64, f64),
+    /// L1 guidance of the auto, loiter and return modes.
+    pub guidance: L1Params,
 }
 
 impl Default for Gains {
@@ -161,6 +242,7 @@ impl Default for Gains {
             heading_gain_per_s: 0.4,
             bank_limit_rad: 25f64.to_radians(),
             airspeed_pi: (2.0, 1.0),
+            guidance: L1Params::default(),
         }
     }
 }
@@ -267,6 +349,20 @@ impl FlightController {
         self.last = self.trim.controls;
     }
 
+    /// Changes the gains between cycles. The holds take the new gains and keep their
+    /// integrators.
+    pub fn set_gains(&mut self, gains: Gains) {
+        self.gains = gains;
+        let (kp, ki, kd) = gains.altitude_pid;
+        self.altitude.kp_rad_per_m = kp;
+        self.altitude.ki_rad_per_m_s = ki;
+        self.altitude.kd_rad_per_mps = kd;
+        self.altitude.theta_limit_rad = gains.pitch_limit_rad.abs();
+        self.heading.k_psi_per_s = gains.heading_gain_per_s;
+        self.heading.max_bank_rad = gains.bank_limit_rad.abs();
+        (self.airspeed.kp_n_per_mps, self.airspeed.ki_n_per_m) = gains.airspeed_pi;
+    }
+
     /// The gains it flies with.
     pub fn gains(&self) -> &Gains {
         &self.gains
@@ -317,8 +413,15 @@ impl FlightController {
             Some(v) => self.airspeed.thrust(v, m.airspeed_mps, dt_s),
             None => self.trim.thrust_n,
         };
-        let heading_ref = targets.heading_rad;
-        let phi_d = if targets.steer_heading {
+        let heading_ref = if targets.heading_rad.is_finite() {
+            targets.heading_rad
+        } else {
+            m.euler_rad[0]
+        };
+        let limit = self.gains.bank_limit_rad;
+        let phi_d = if let Some(bank) = targets.bank_rad.filter(|b| b.is_finite()) {
+            bank.clamp(-limit, limit)
+        } else if targets.steer_heading {
             self.heading
                 .roll_setpoint(heading_ref, m.euler_rad[0], m.airspeed_mps)
         } else {

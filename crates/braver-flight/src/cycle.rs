@@ -9,12 +9,14 @@
 //! test runs it for 10 000 cycles); it is deterministic in its inputs (the bytes and their loop
 //! times), which is what makes a log replay bit for bit.
 
+use crate::autopilot::Autopilot;
 use crate::controller::{FlightController, Gains, Mode, Status, Targets};
 use crate::health::{
     Event, EventKind, EventQueue, FailsafeConfig, FenceAction, Health, TerminateAction,
 };
 use crate::home::Home;
 use crate::measurement::{Measurement, Source};
+use crate::mission::Mission;
 use crate::nav::{NavCounters, Navigator};
 use braver_dynamics::trim::Trim;
 use braver_dynamics::{Aircraft, Controls};
@@ -142,6 +144,7 @@ pub struct FlightCore {
     events: EventQueue,
     travel_rad: Vector3<f64>,
     nose_up_sign: f64,
+    autopilot: Autopilot,
 }
 
 impl FlightCore {
@@ -193,6 +196,7 @@ impl FlightCore {
             events: EventQueue::default(),
             travel_rad,
             nose_up_sign,
+            autopilot: Autopilot::default(),
         }
     }
 
@@ -278,11 +282,12 @@ impl FlightCore {
                 self.controller.reset();
                 self.bypassed = false;
             }
+            let (gps_ok, pitot_ok) = (h.healthy(Source::Gps), h.healthy(Source::Pitot));
             let mut targets = self.targets(&m);
-            if !h.healthy(Source::Gps) {
+            if !gps_ok {
                 targets.altitude_m = None;
             }
-            if !h.healthy(Source::Pitot) {
+            if !pitot_ok {
                 targets.airspeed_mps = None;
             }
             self.controller
@@ -292,8 +297,22 @@ impl FlightCore {
         controls
     }
 
-    fn targets(&self, m: &Measurement) -> Targets {
-        let mut targets = self.config.mode.targets();
+    fn targets(&mut self, m: &Measurement) -> Targets {
+        let (mut targets, reached) = self.autopilot.targets(
+            &self.config.mode,
+            self.config.mode.targets(),
+            &self.config.gains,
+            &self.config.home,
+            m,
+        );
+        if let Some(r) = reached {
+            self.events.push(Event {
+                t_ns: m.t_ns,
+                kind: EventKind::WaypointReached,
+                source: None,
+                value: r.index as f64,
+            });
+        }
         if self.health.fence_breached() {
             match self
                 .config
@@ -304,6 +323,7 @@ impl FlightCore {
                 Some((FenceAction::Return, ceiling_m)) => {
                     targets.heading_rad = (-m.pos_ned_m.y).atan2(-m.pos_ned_m.x);
                     targets.steer_heading = true;
+                    targets.bank_rad = None;
                     let alt = targets.altitude_m.unwrap_or(m.altitude_m);
                     targets.altitude_m = Some(alt.min(ceiling_m - 10.0));
                 }
@@ -376,10 +396,41 @@ impl FlightCore {
     }
 
     /// Changes the mode flown (from the ground link or a replayed log); takes effect next cycle.
+    /// A change of mode number is an event (value: the new number).
     pub fn set_mode(&mut self, mode: Mode) {
         if mode != self.config.mode {
+            if mode.number() != self.config.mode.number() {
+                self.events.push(Event {
+                    t_ns: self.last_t_ns.unwrap_or(0),
+                    kind: EventKind::ModeChanged,
+                    source: None,
+                    value: f64::from(mode.number()),
+                });
+            }
             self.config.mode = mode;
         }
+    }
+
+    /// The mission flown in auto, its current item and the last guidance figures.
+    pub fn autopilot(&self) -> &Autopilot {
+        &self.autopilot
+    }
+
+    /// Takes a new mission (between cycles), restarting it from its first item.
+    pub fn set_mission(&mut self, mission: &Mission) {
+        self.autopilot.set_mission(mission);
+    }
+
+    /// Makes `index` the current mission item; false beyond the mission.
+    pub fn set_current_item(&mut self, index: usize) -> bool {
+        self.autopilot.set_current_item(index)
+    }
+
+    /// Changes the controller's gains and guidance parameters (between cycles); the holds keep
+    /// their state where the gains allow.
+    pub fn set_gains(&mut self, gains: Gains) {
+        self.config.gains = gains;
+        self.controller.set_gains(gains);
     }
 
     /// Whether armed.

@@ -172,6 +172,14 @@ pub enum EventKind {
     PortLost,
     /// A device's port was opened again.
     PortReopened,
+    /// The flown mode changed (value: the new mode's number).
+    ModeChanged,
+    /// Auto reached a mission item (value: its index).
+    WaypointReached,
+    /// No heartbeat from the ground station for the link-loss time-out (value: the silence, s).
+    LinkLost,
+    /// The ground station's heartbeat came back.
+    LinkRegained,
 }
 
 impl EventKind {
@@ -189,6 +197,10 @@ impl EventKind {
             EventKind::FenceClear => "fence_clear",
             EventKind::PortLost => "port_lost",
             EventKind::PortReopened => "port_reopened",
+            EventKind::ModeChanged => "mode_changed",
+            EventKind::WaypointReached => "waypoint_reached",
+            EventKind::LinkLost => "link_lost",
+            EventKind::LinkRegained => "link_regained",
         }
     }
 }
@@ -228,6 +240,22 @@ impl std::fmt::Display for Event {
             EventKind::FenceBreach => {
                 write!(f, "t = {t:.3} s: geofence breached ({:.1} m)", self.value)
             }
+            EventKind::ModeChanged => write!(
+                f,
+                "t = {t:.3} s: mode {}",
+                crate::controller::MODE_NAMES
+                    .get(self.value as usize)
+                    .copied()
+                    .unwrap_or("?")
+            ),
+            EventKind::WaypointReached => {
+                write!(f, "t = {t:.3} s: mission item {} reached", self.value)
+            }
+            EventKind::LinkLost => write!(
+                f,
+                "t = {t:.3} s: ground link lost (no heartbeat for {:.1} s)",
+                self.value
+            ),
             k => write!(f, "t = {t:.3} s: {}", k.name()),
         }
     }

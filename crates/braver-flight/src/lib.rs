@@ -6,6 +6,8 @@
 //! - [`health`]: per-sensor health with time-outs and hysteresis, and the failsafes.
 //! - [`controller`]: the paper's saturated attitude law (15) with the feedback linearisation
 //!   (10), inside altitude, heading and airspeed holds.
+//! - [`guidance`], [`mission`], [`autopilot`]: L1 waypoint and loiter guidance, the mission
+//!   items and their sequencer, and the guided modes (auto, loiter, return) they make.
 //! - [`cycle`]: the one control cycle that the simulator, replay, the hardware-in-the-loop child
 //!   and `braver fly` all call.
 //! - [`log`]: every cycle to an MCAP flight log.
@@ -46,14 +48,18 @@
 //! with), braver-control (the laws) and braver-io (wire formats); the simulator depends on it,
 //! never the reverse.
 
+pub mod autopilot;
 pub mod config;
 pub mod controller;
 pub mod cycle;
 pub mod devices;
+pub mod guidance;
 pub mod health;
 pub mod home;
 pub mod log;
 pub mod measurement;
+pub mod mission;
+pub mod mission_file;
 pub mod nav;
 pub mod onboard;
 pub mod reopen;
