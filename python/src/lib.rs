@@ -9,6 +9,7 @@ use pyo3::prelude::*;
 mod control;
 mod dynamics;
 mod io;
+mod mission;
 mod sim;
 mod simulator;
 

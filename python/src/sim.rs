@@ -12,16 +12,21 @@ use pyo3::types::PyDict;
 /// simulate(duration_s=30, airspeed_mps=7, bank_deg=30, pitch_deg=10, pilot="cruise",
 /// climb_m=0, heading_deg=0, wind_ned_mps=(0,0,0), turbulence_w20_mps=3, seed=1,
 /// physics_rate_hz=1000, control_rate_hz=100, sensors=True, log_path=None, airframe=None,
-/// rotational_gusts=False) -> dict of numpy arrays
+/// rotational_gusts=False, mission=None) -> dict of numpy arrays
 ///
 /// The same flight as `braver sim`: a trim at `airspeed_mps`, an upset, then the pilot
 /// ("cruise", "level" or "open-loop"). With `sensors` the controller flies on the simulated
 /// GPS, AHRS and Pitot bytes read back through the flight parsers (the `est_*` columns are what
 /// it saw); without, on the true state. With `log_path` the flight is also written to that MCAP
 /// file (raw sensor bytes, estimate, set-points, commands, timing). Samples at the control rate. A diverging run raises
-/// RuntimeError naming the last finite state.
+/// RuntimeError naming the last finite state. `mission` (a `.plan` or `QGC WPL 110` path, or a
+/// list of item dicts: `command` "waypoint" (default), "loiter_unlim", "loiter_time" or
+/// "return_to_launch"; `lat_deg`/`lon_deg` or `north_m`/`east_m` of the simulator's home;
+/// `altitude_m`, `airspeed_mps`, `acceptance_radius_m`, `loiter_radius_m` (negative:
+/// counter-clockwise), `loiter_time_s`) is flown in auto; the result then has
+/// `mission_reached_t_s`, the time each item was reached.
 #[pyfunction]
-#[pyo3(signature = (duration_s=30.0, airspeed_mps=7.0, bank_deg=30.0, pitch_deg=10.0, pilot="cruise", climb_m=0.0, heading_deg=0.0, wind_ned_mps=(0.0, 0.0, 0.0), turbulence_w20_mps=3.0, seed=1, physics_rate_hz=1000, control_rate_hz=100, sensors=true, log_path=None, airframe=None, rotational_gusts=false))]
+#[pyo3(signature = (duration_s=30.0, airspeed_mps=7.0, bank_deg=30.0, pitch_deg=10.0, pilot="cruise", climb_m=0.0, heading_deg=0.0, wind_ned_mps=(0.0, 0.0, 0.0), turbulence_w20_mps=3.0, seed=1, physics_rate_hz=1000, control_rate_hz=100, sensors=true, log_path=None, airframe=None, rotational_gusts=false, mission=None))]
 #[allow(clippy::too_many_arguments)]
 fn simulate<'py>(
     py: Python<'py>,
@@ -41,7 +46,12 @@ fn simulate<'py>(
     log_path: Option<std::path::PathBuf>,
     airframe: Option<std::path::PathBuf>,
     rotational_gusts: bool,
+    mission: Option<Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let mission = mission
+        .as_ref()
+        .map(crate::mission::mission_arg)
+        .transpose()?;
     let airframe = match airframe {
         Some(p) => Airframe::from_file(&p).map_err(|e| PyValueError::new_err(e.to_string()))?,
         None => Airframe::default(),
@@ -62,6 +72,7 @@ fn simulate<'py>(
         sensors,
         rotational_gusts,
         gains: braver_flight::Gains::default(),
+        mission,
     }
     .config()
     .map_err(|e| PyValueError::new_err(e.to_string()))?;
@@ -111,6 +122,15 @@ fn simulate<'py>(
     out.set_item("trim_theta_rad", result.trim.theta_rad)?;
     out.set_item("trim_alpha_rad", result.trim.alpha_rad)?;
     out.set_item("trim_throttle", result.trim.throttle)?;
+    if config.mission.is_some() {
+        let reached: Vec<f64> = result
+            .events
+            .iter()
+            .filter(|e| e.kind == braver_flight::health::EventKind::WaypointReached)
+            .map(|e| e.t_ns as f64 / 1e9)
+            .collect();
+        out.set_item("mission_reached_t_s", PyArray1::from_vec(py, reached))?;
+    }
     Ok(out)
 }
 

@@ -123,6 +123,9 @@ def test_replay_reproduces_the_log_and_shows_a_gain_change(tmp_path):
         ({"bank_deg": float("nan")}, "bank_deg"),
         ({"wind_ned_mps": (0.0, float("inf"), 0.0)}, "wind_ned_mps"),
         ({"control_rate_hz": 0}, "control_rate_hz"),
+        ({"pilot": "auto"}, "pilot"),
+        ({"mission": [{"north_m": float("nan"), "east_m": 0.0}]}, "mission"),
+        ({"mission": [{"lat_deg": 0.0, "lon_deg": 1e308}]}, "mission"),
     ],
 )
 def test_simulate_names_the_argument_out_of_bounds(kwargs, name):

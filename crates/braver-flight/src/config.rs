@@ -268,7 +268,13 @@ pub struct GainsConfig {
 
 impl Default for GainsConfig {
     fn default() -> Self {
-        let g = Gains::default();
+        Self::from_gains(&Gains::default())
+    }
+}
+
+impl GainsConfig {
+    /// The gains by name (the inverse of [`GainsConfig::gains`], which checks them).
+    pub fn from_gains(g: &Gains) -> Self {
         Self {
             roll_ks1: g.attitude.ks1[2],
             roll_ks2: g.attitude.ks2[2],
@@ -284,9 +290,7 @@ impl Default for GainsConfig {
             airspeed_ki_n_per_m: g.airspeed_pi.1,
         }
     }
-}
 
-impl GainsConfig {
     /// The controller's gains, or the first field out of range.
     pub fn gains(&self) -> Result<Gains, (String, String)> {
         let mut g = Gains::default();

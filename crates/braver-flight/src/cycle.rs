@@ -478,6 +478,11 @@ impl FlightCore {
         &self.measurement
     }
 
+    /// Adds an event decided outside the cycle (a ground-link loss), for the log.
+    pub fn note_event(&mut self, e: Event) {
+        self.events.push(e);
+    }
+
     /// The oldest event not yet taken.
     pub fn pop_event(&mut self) -> Option<Event> {
         self.events.pop()

@@ -53,6 +53,7 @@ pub mod config;
 pub mod controller;
 pub mod cycle;
 pub mod devices;
+pub mod ground;
 pub mod guidance;
 pub mod health;
 pub mod home;

@@ -1,0 +1,243 @@
+//! Commands from a ground station as the flight core takes them, between cycles, and the
+//! watchdog of the ground station's heartbeat. Nothing here knows the wire protocol: the
+//! ground link (crate braver-link, MAVLink) turns messages into [`GroundCommand`]s and hands
+//! them over a wait-free queue; the host applies them with [`apply`] before a cycle and calls
+//! [`LinkWatchdog::check`] with the loop's clock, so that a link loss is decided, acted on and
+//! logged on the control thread, deterministically, whatever the link thread is doing.
+
+use crate::controller::{Gains, Mode};
+use crate::cycle::{ArmRefusal, FlightCore};
+use crate::health::{Event, EventKind};
+use crate::mission::Mission;
+
+/// What a ground station asks.
+///
+/// The mission travels inline (4 kB): boxed, it would be allocated on the link thread and freed
+/// on the control thread, inside the cycle's no-allocation rule.
+#[allow(clippy::large_enum_variant)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum GroundCommand {
+    /// Arm (refused with the reason when a sensor is unhealthy).
+    Arm,
+    /// Disarm.
+    Disarm,
+    /// Fly the mode of this number ([`Mode::number`]), its set-points taken from the present
+    /// flight (altitude, heading and airspeed as they are).
+    SetMode(u8),
+    /// Fly at this airspeed, m/s (in the modes that hold one).
+    ChangeAirspeed(f64),
+    /// Hold this altitude above home, m (cruise, loiter, return).
+    ChangeAltitude(f64),
+    /// Take this mission (from its first item).
+    SetMission(Mission),
+    /// Make this item current.
+    SetCurrentItem(u16),
+    /// Fly with these gains.
+    SetGains(Gains),
+    /// The ground station's heartbeat arrived.
+    Heartbeat,
+}
+
+/// Why a command was refused.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum CommandRefusal {
+    /// Arming refused.
+    #[error("arming refused: {0}")]
+    Arm(#[from] ArmRefusal),
+    /// No such mode.
+    #[error("no mode number {0} (0 level, 1 cruise, 2 auto, 3 loiter, 4 return)")]
+    UnknownMode(u8),
+    /// The mode holds no airspeed, or the airspeed is out of bounds.
+    #[error("airspeed {0} m/s cannot be flown now (1..=60 m/s, in cruise, auto, loiter or return)")]
+    Airspeed(f64),
+    /// The mode holds no altitude of its own, or the altitude is out of bounds.
+    #[error("altitude {0} m cannot be held now (-500..=10000 m, in cruise, loiter or return)")]
+    Altitude(f64),
+    /// The item is beyond the mission.
+    #[error("no mission item {0}")]
+    NoItem(u16),
+    /// The gains are out of bounds.
+    #[error("gains out of bounds")]
+    Gains,
+}
+
+/// The mode of `number` with its set-points taken from the flight as it is now: the present
+/// altitude and heading, the airspeed the present mode holds (else the trim airspeed).
+pub fn mode_now(core: &FlightCore, number: u8) -> Option<Mode> {
+    let m = core.measurement();
+    let airspeed = core
+        .config()
+        .mode
+        .targets()
+        .airspeed_mps
+        .unwrap_or(core.trim().airspeed_mps);
+    let altitude = core
+        .config()
+        .mode
+        .targets()
+        .altitude_m
+        .unwrap_or(m.altitude_m);
+    Mode::from_number(number, altitude, m.euler_rad[0], airspeed)
+}
+
+/// Applies one command to the core at loop time `t_ns` (between cycles).
+pub fn apply(
+    core: &mut FlightCore,
+    command: &GroundCommand,
+    watchdog: &mut LinkWatchdog,
+    t_ns: u64,
+) -> Result<(), CommandRefusal> {
+    match *command {
+        GroundCommand::Arm => core.request_arm(t_ns)?,
+        GroundCommand::Disarm => core.disarm(t_ns),
+        GroundCommand::SetMode(n) => {
+            let mode = mode_now(core, n).ok_or(CommandRefusal::UnknownMode(n))?;
+            core.set_mode(mode);
+        }
+        GroundCommand::ChangeAirspeed(v) => {
+            if !(v.is_finite() && (1.0..=60.0).contains(&v)) {
+                return Err(CommandRefusal::Airspeed(v));
+            }
+            let mode = match core.config().mode {
+                Mode::Level { .. } => return Err(CommandRefusal::Airspeed(v)),
+                Mode::Cruise {
+                    altitude_m,
+                    heading_rad,
+                    ..
+                } => Mode::Cruise {
+                    altitude_m,
+                    heading_rad,
+                    airspeed_mps: v,
+                },
+                Mode::Auto { .. } => Mode::Auto { airspeed_mps: v },
+                Mode::Loiter { altitude_m, .. } => Mode::Loiter {
+                    altitude_m,
+                    airspeed_mps: v,
+                },
+                Mode::Return { altitude_m, .. } => Mode::Return {
+                    altitude_m,
+                    airspeed_mps: v,
+                },
+            };
+            core.set_mode(mode);
+        }
+        GroundCommand::ChangeAltitude(h) => {
+            if !(h.is_finite() && (-500.0..=10_000.0).contains(&h)) {
+                return Err(CommandRefusal::Altitude(h));
+            }
+            let mode = match core.config().mode {
+                Mode::Cruise {
+                    heading_rad,
+                    airspeed_mps,
+                    ..
+                } => Mode::Cruise {
+                    altitude_m: h,
+                    heading_rad,
+                    airspeed_mps,
+                },
+                Mode::Loiter { airspeed_mps, .. } => Mode::Loiter {
+                    altitude_m: h,
+                    airspeed_mps,
+                },
+                Mode::Return { airspeed_mps, .. } => Mode::Return {
+                    altitude_m: h,
+                    airspeed_mps,
+                },
+                Mode::Level { .. } | Mode::Auto { .. } => return Err(CommandRefusal::Altitude(h)),
+            };
+            core.set_mode(mode);
+        }
+        GroundCommand::SetMission(ref mission) => core.set_mission(mission),
+        GroundCommand::SetCurrentItem(i) => {
+            if !core.set_current_item(usize::from(i)) {
+                return Err(CommandRefusal::NoItem(i));
+            }
+        }
+        GroundCommand::SetGains(g) => {
+            if g.guidance.check().is_err() {
+                return Err(CommandRefusal::Gains);
+            }
+            core.set_gains(g);
+        }
+        GroundCommand::Heartbeat => watchdog.heartbeat(t_ns),
+    }
+    Ok(())
+}
+
+/// What to do when the ground station falls silent.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LinkLossAction {
+    /// Fly home and circle over it.
+    Return,
+    /// Circle where the loss happened.
+    Loiter,
+    /// Carry on (log it only).
+    Continue,
+}
+
+/// The ground station's heartbeat watchdog: armed by the first heartbeat (no ground station,
+/// no loss), lost when none came for `timeout_s`, regained with the next.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LinkWatchdog {
+    /// Silence that counts as a loss, s.
+    pub timeout_s: f64,
+    /// What to do then.
+    pub action: LinkLossAction,
+    last_ns: Option<u64>,
+    lost: bool,
+}
+
+impl LinkWatchdog {
+    /// A watchdog with the time-out and action.
+    pub fn new(timeout_s: f64, action: LinkLossAction) -> Self {
+        Self {
+            timeout_s,
+            action,
+            last_ns: None,
+            lost: false,
+        }
+    }
+
+    /// A heartbeat at `t_ns`.
+    pub fn heartbeat(&mut self, t_ns: u64) {
+        self.last_ns = Some(t_ns);
+    }
+
+    /// Whether the link is lost now.
+    pub fn lost(&self) -> bool {
+        self.lost
+    }
+
+    /// Once per cycle at `t_ns`: on a loss, logs it and flies the action; on the heartbeat's
+    /// return, logs that (the mode stays what the action made it until the ground changes it).
+    pub fn check(&mut self, core: &mut FlightCore, t_ns: u64) {
+        let Some(last) = self.last_ns else { return };
+        let silence_s = t_ns.saturating_sub(last) as f64 / 1e9;
+        let lost = silence_s >= self.timeout_s;
+        if lost == self.lost {
+            return;
+        }
+        self.lost = lost;
+        core.note_event(Event {
+            t_ns,
+            kind: if lost {
+                EventKind::LinkLost
+            } else {
+                EventKind::LinkRegained
+            },
+            source: None,
+            value: if lost { silence_s } else { f64::NAN },
+        });
+        if lost {
+            let number = match self.action {
+                LinkLossAction::Return => Some(4),
+                LinkLossAction::Loiter => Some(3),
+                LinkLossAction::Continue => None,
+            };
+            if let Some(mode) = number.and_then(|n| mode_now(core, n)) {
+                core.set_mode(mode);
+            }
+        }
+    }
+}

@@ -1,0 +1,4 @@
+//! tmp
+pub mod params;
+pub mod snapshot;
+pub mod url;
