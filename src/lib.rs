@@ -12,5 +12,6 @@ pub mod replay;
 pub mod scripted;
 pub mod sensors;
 pub mod sim;
+pub mod sim_link;
 pub mod sim_options;
 pub mod simulator;

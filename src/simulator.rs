@@ -193,6 +193,11 @@ impl Simulator {
         Ok(out)
     }
 
+    /// The flight core, to hand it ground commands between steps.
+    pub fn core_mut(&mut self) -> &mut FlightCore {
+        &mut self.core
+    }
+
     /// The true state.
     pub fn state(&self) -> &State {
         &self.state

@@ -6,6 +6,7 @@ pub mod common;
 pub mod decode;
 pub mod fly;
 pub mod hil;
+pub mod link;
 pub mod modes;
 pub mod replay;
 pub mod sim;

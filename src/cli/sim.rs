@@ -2,7 +2,7 @@
 
 use super::common::{AirframeArg, GainsArg};
 use anyhow::Context;
-use braver::sim::{SimConfig, SimError, run_observed};
+use braver::sim::{SimConfig, SimError};
 use braver::sim_options::SimOptions;
 use std::io::Write;
 use std::path::PathBuf;
@@ -89,6 +89,8 @@ pub struct Args {
     pub airframe: AirframeArg,
     #[command(flatten)]
     pub gains: GainsArg,
+    #[command(flatten)]
+    pub link: super::link::LinkArgs,
 }
 
 impl Default for Args {
@@ -150,11 +152,11 @@ pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
         ),
         None => None,
     };
-    let outcome = run_observed(&aircraft, &config, |tick| {
+    let outcome = super::link::run(&args.link, &aircraft, &config, |tick| {
         if let Some(log) = log.as_mut() {
             log.record(&tick.record);
         }
-    });
+    })?;
     if let (Some(log), Some(path)) = (log, &args.log) {
         let stats = log
             .finish()

@@ -391,6 +391,9 @@ pub struct FlyConfig {
     /// Real-time priority, CPU and memory locking.
     #[serde(default)]
     pub rt: RtConfig,
+    /// The MAVLink ground link; absent: none.
+    #[serde(default)]
+    pub mavlink: Option<crate::link_config::MavlinkConfig>,
 }
 
 /// A configuration that cannot be used.
@@ -488,6 +491,7 @@ impl Default for FlyConfig {
                 path: "braver-{t}.mcap".into(),
             }),
             rt: RtConfig::default(),
+            mavlink: None,
         }
     }
 }
@@ -603,6 +607,9 @@ impl FlyConfig {
         }
         if let Some((field, message)) = self.failsafe.first_violation() {
             return Some((field.into(), message));
+        }
+        if let Some((field, message)) = self.mavlink.as_ref().and_then(|m| m.first_violation()) {
+            return Some((format!("mavlink.{field}"), message));
         }
         let a = &self.actuators;
         if a.driver == OutputDriver::Maestro && a.path.is_none() {

@@ -57,6 +57,7 @@ pub mod ground;
 pub mod guidance;
 pub mod health;
 pub mod home;
+pub mod link_config;
 pub mod log;
 pub mod measurement;
 pub mod mission;
