@@ -115,9 +115,7 @@ impl Params {
             14 => guidance.loiter_radius_m = v,
             _ => guidance.acceptance_radius_m = v,
         }
-        let mut gains = c
-            .gains()
-            .map_err(|(field, e)| format!("{name} ({field}): {e}"))?;
+        let mut gains = c.gains().map_err(|(_, e)| format!("{name}: {e}"))?;
         guidance.check().map_err(|e| format!("{name}: {e}"))?;
         gains.guidance = guidance;
         self.gains = gains;
@@ -162,9 +160,6 @@ mod tests {
         assert_eq!(p.set(16, 8.5), Ok(GroundCommand::ChangeAirspeed(8.5)));
         assert!(p.set(18, 1.0).is_err());
         let e = p.set(9, 80.0).unwrap_err();
-        assert_eq!(
-            e,
-            "BANK_LIM_DEG (gains.bank_limit_deg): must be within 1..=60, got 80"
-        );
+        assert_eq!(e, "BANK_LIM_DEG: must be within 1..=60, got 80");
     }
 }

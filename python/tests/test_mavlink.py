@@ -1,0 +1,254 @@
+"""The ground link against an independent ground station: pymavlink (its own MAVLink 2
+parser and CRC tables) talks to `braver sim --mavlink udpout:127.0.0.1:PORT --realtime` over
+loopback UDP: it decodes every telemetry stream, uploads and downloads a mission, arms and
+disarms, changes mode and speed, sets a parameter and reads it back, and sees the link-loss
+action fire within its time-out once its heartbeats stop."""
+
+import math
+import os
+import pathlib
+import socket
+import subprocess
+import time
+
+import pytest
+
+os.environ["MAVLINK20"] = "1"
+from pymavlink import mavutil  # noqa: E402
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+HOME_LAT, HOME_LON, HOME_MSL = 25.7250, -100.3130, 540.0
+M = mavutil.mavlink
+
+
+def braver_binary():
+    """The braver binary: $BRAVER_BIN, else the workspace's build (built if missing)."""
+    if os.environ.get("BRAVER_BIN"):
+        return os.environ["BRAVER_BIN"]
+    for profile in ("debug", "release"):
+        p = ROOT / "target" / profile / "braver"
+        if p.exists():
+            return str(p)
+    subprocess.run(["cargo", "build", "--bin", "braver"], cwd=ROOT, check=True)
+    return str(ROOT / "target" / "debug" / "braver")
+
+
+def free_udp_port():
+    s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    s.bind(("127.0.0.1", 0))
+    port = s.getsockname()[1]
+    s.close()
+    return port
+
+
+class Flight:
+    """A `braver sim --mavlink` child and a pymavlink ground station listening for it."""
+
+    def __init__(self, *args):
+        port = free_udp_port()
+        self.gcs = mavutil.mavlink_connection(
+            f"udpin:127.0.0.1:{port}", source_system=255, source_component=190
+        )
+        self.proc = subprocess.Popen(
+            [braver_binary(), "sim", "--realtime", "--bank-deg", "0", "--pitch-deg", "0",
+             "--mavlink", f"udpout:127.0.0.1:{port}", *args],
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.PIPE,
+        )
+        self.seen = {}
+        self.texts = []
+        self.last_heartbeat = 0.0
+
+    def beat(self):
+        if time.monotonic() - self.last_heartbeat >= 0.5:
+            self.gcs.mav.heartbeat_send(M.MAV_TYPE_GCS, M.MAV_AUTOPILOT_INVALID, 0, 0, 0)
+            self.last_heartbeat = time.monotonic()
+
+    def recv(self, type_=None, timeout=5.0, beat=True, where=lambda m: True):
+        """The next message (of a type, satisfying `where`), sending our heartbeat meanwhile."""
+        end = time.monotonic() + timeout
+        while time.monotonic() < end:
+            if beat:
+                self.beat()
+            m = self.gcs.recv_match(blocking=True, timeout=0.05)
+            if m is None:
+                continue
+            t = m.get_type()
+            self.seen[t] = self.seen.get(t, 0) + 1
+            if t == "STATUSTEXT":
+                self.texts.append((time.monotonic(), m.text))
+            if (type_ is None or t == type_) and where(m):
+                return m
+        raise AssertionError(f"no {type_} within {timeout} s; seen {self.seen}")
+
+    def text(self, pred, timeout=5.0, beat=True):
+        """The time of the first STATUSTEXT (already seen or still to come) whose text fits."""
+        for t, text in self.texts:
+            if pred(text):
+                return t
+        self.recv("STATUSTEXT", timeout, beat, where=lambda m: pred(m.text))
+        return self.texts[-1][0]
+
+    def ack(self, command, timeout=3.0):
+        return self.recv("COMMAND_ACK", timeout, where=lambda m: m.command == command)
+
+    def close(self):
+        self.proc.wait(timeout=60)
+        err = self.proc.stderr.read().decode()
+        assert self.proc.returncode == 0, err
+        return err
+
+
+@pytest.fixture
+def flight():
+    f = Flight("--duration", "40")
+    f.recv("HEARTBEAT", timeout=15)
+    yield f
+    f.proc.kill()
+
+
+def test_every_stream_decodes_with_its_crc_and_fields(flight):
+    end = time.monotonic() + 3.0
+    while time.monotonic() < end:
+        flight.recv(timeout=1.0)
+    for t in ["HEARTBEAT", "SYS_STATUS", "ATTITUDE", "GLOBAL_POSITION_INT", "GPS_RAW_INT",
+              "VFR_HUD", "SERVO_OUTPUT_RAW", "MISSION_CURRENT", "NAV_CONTROLLER_OUTPUT"]:
+        assert flight.seen.get(t, 0) >= 1, (t, flight.seen)
+    # Rates: attitude at 10 Hz, heartbeat at 1 Hz (3 s of each, one either way).
+    assert 25 <= flight.seen["ATTITUDE"] <= 35, flight.seen
+    assert 2 <= flight.seen["HEARTBEAT"] <= 5, flight.seen
+    # pymavlink checked every frame's CRC (with the messages' CRC_EXTRA) and found no error.
+    assert flight.gcs.mav.total_receive_errors == 0
+    hb = flight.recv("HEARTBEAT")
+    assert hb.type == M.MAV_TYPE_FIXED_WING and hb.autopilot == M.MAV_AUTOPILOT_GENERIC
+    assert hb.base_mode & M.MAV_MODE_FLAG_SAFETY_ARMED and hb.base_mode & M.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
+    assert hb.custom_mode == 1  # cruise
+    assert flight.gcs.mavlink20()
+    st = flight.recv("SYS_STATUS")
+    want = (M.MAV_SYS_STATUS_SENSOR_GPS | M.MAV_SYS_STATUS_SENSOR_3D_GYRO | M.MAV_SYS_STATUS_SENSOR_3D_ACCEL
+            | M.MAV_SYS_STATUS_SENSOR_3D_MAG | M.MAV_SYS_STATUS_SENSOR_DIFFERENTIAL_PRESSURE)
+    assert st.onboard_control_sensors_present == want and st.onboard_control_sensors_health == want
+    p = flight.recv("GLOBAL_POSITION_INT")
+    # Cruise at 50 m above home, heading north from it at about 7 m/s.
+    assert abs(p.relative_alt - 50_000) < 3_000, p
+    assert abs(p.alt - (HOME_MSL + 50) * 1000) < 3_000, p
+    assert abs(p.lat / 1e7 - HOME_LAT) < 0.01 and abs(p.lon / 1e7 - HOME_LON) < 0.001, p
+    assert 500 < p.vx < 900 and abs(p.vy) < 150, p
+    g = flight.recv("GPS_RAW_INT")
+    assert g.fix_type == M.GPS_FIX_TYPE_3D_FIX and g.satellites_visible > 0
+    assert abs(g.lat / 1e7 - p.lat / 1e7) < 1e-3
+    hud = flight.recv("VFR_HUD")
+    assert abs(hud.airspeed - 7.0) < 1.0 and abs(hud.alt - 50.0) < 3.0, hud
+    a = flight.recv("ATTITUDE")
+    assert abs(a.roll) < math.radians(10) and abs(a.pitch) < math.radians(15), a
+    s = flight.recv("SERVO_OUTPUT_RAW")
+    assert all(1000 <= v <= 2000 for v in (s.servo1_raw, s.servo2_raw, s.servo3_raw, s.servo4_raw)), s
+    assert s.servo4_raw > 1000  # the motor runs
+
+
+def test_parameters_set_read_back_and_refuse_out_of_bounds(flight):
+    flight.gcs.mav.param_request_list_send(1, 1)
+    names = set()
+    while len(names) < 18:
+        v = flight.recv("PARAM_VALUE")
+        assert v.param_count == 18
+        names.add(v.param_id)
+    assert {"ROLL_KS1", "BANK_LIM_DEG", "L1_PERIOD", "SP_AIRSPEED"} <= names
+    flight.gcs.mav.param_set_send(1, 1, b"BANK_LIM_DEG", 30.0, M.MAV_PARAM_TYPE_REAL32)
+    v = flight.recv("PARAM_VALUE", where=lambda m: m.param_id == "BANK_LIM_DEG")
+    assert v.param_value == pytest.approx(30.0)
+    flight.gcs.mav.param_request_read_send(1, 1, b"BANK_LIM_DEG", -1)
+    v = flight.recv("PARAM_VALUE", where=lambda m: m.param_id == "BANK_LIM_DEG")
+    assert v.param_value == pytest.approx(30.0)
+    # Out of bounds: refused with the reason, the value unchanged.
+    flight.gcs.mav.param_set_send(1, 1, b"BANK_LIM_DEG", float("nan"), M.MAV_PARAM_TYPE_REAL32)
+    v = flight.recv("PARAM_VALUE", where=lambda m: m.param_id == "BANK_LIM_DEG")
+    assert v.param_value == pytest.approx(30.0)
+    flight.text(lambda t: "BANK_LIM_DEG" in t and "must be within" in t)
+
+
+def test_arm_disarm_mode_speed_and_a_mission_round_trip(flight):
+    g = flight.gcs.mav
+    g.command_long_send(1, 1, M.MAV_CMD_COMPONENT_ARM_DISARM, 0, 0, 0, 0, 0, 0, 0, 0)
+    assert flight.ack(M.MAV_CMD_COMPONENT_ARM_DISARM).result == M.MAV_RESULT_ACCEPTED
+    hb = flight.recv("HEARTBEAT", where=lambda m: not m.base_mode & M.MAV_MODE_FLAG_SAFETY_ARMED)
+    assert hb.system_status == M.MAV_STATE_STANDBY
+    g.command_long_send(1, 1, M.MAV_CMD_COMPONENT_ARM_DISARM, 0, 1, 0, 0, 0, 0, 0, 0)
+    assert flight.ack(M.MAV_CMD_COMPONENT_ARM_DISARM).result == M.MAV_RESULT_ACCEPTED
+    flight.recv("HEARTBEAT", where=lambda m: m.base_mode & M.MAV_MODE_FLAG_SAFETY_ARMED)
+    # An unknown custom mode is denied; loiter (3) is taken.
+    g.command_long_send(1, 1, M.MAV_CMD_DO_SET_MODE, 0, M.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, 9, 0, 0, 0, 0, 0)
+    assert flight.ack(M.MAV_CMD_DO_SET_MODE).result == M.MAV_RESULT_DENIED
+    g.command_long_send(1, 1, M.MAV_CMD_DO_SET_MODE, 0, M.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, 3, 0, 0, 0, 0, 0)
+    assert flight.ack(M.MAV_CMD_DO_SET_MODE).result == M.MAV_RESULT_ACCEPTED
+    flight.recv("HEARTBEAT", where=lambda m: m.custom_mode == 3)
+    flight.text(lambda t: t == "mode loiter")
+    g.command_long_send(1, 1, M.MAV_CMD_DO_CHANGE_SPEED, 0, 0, 8.5, -1, 0, 0, 0, 0)
+    assert flight.ack(M.MAV_CMD_DO_CHANGE_SPEED).result == M.MAV_RESULT_ACCEPTED
+    flight.recv("NAV_CONTROLLER_OUTPUT", timeout=10,
+                where=lambda m: abs(m.aspd_error) < 0.5 and abs(m.aspd_error) > 0.0)
+    hud = flight.recv("VFR_HUD", timeout=10, where=lambda m: abs(m.airspeed - 8.5) < 0.5)
+    assert hud.airspeed > 7.5
+    # Upload: 60 m north, then 60 m east of that, then loiter; QGroundControl's exchange.
+    items = [(60.0, 0.0, M.MAV_CMD_NAV_WAYPOINT), (60.0, 60.0, M.MAV_CMD_NAV_WAYPOINT),
+             (0.0, 60.0, M.MAV_CMD_NAV_LOITER_UNLIM)]
+    lat = lambda n: HOME_LAT + n / 110_790.0  # noqa: E731  (metres per degree at 25.7 deg N)
+    lon = lambda e: HOME_LON + e / (111_320.0 * math.cos(math.radians(HOME_LAT)))  # noqa: E731
+    g.mission_count_send(1, 1, len(items))
+    for _ in items:
+        req = flight.recv("MISSION_REQUEST_INT")
+        n, e, cmd = items[req.seq]
+        g.mission_item_int_send(1, 1, req.seq, M.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT, cmd, 0, 1,
+                                0, 12, 0, float("nan"), int(lat(n) * 1e7), int(lon(e) * 1e7), 55.0)
+    assert flight.recv("MISSION_ACK").type == M.MAV_MISSION_ACCEPTED
+    # Download it back: the same items.
+    g.mission_request_list_send(1, 1)
+    assert flight.recv("MISSION_COUNT").count == 3
+    for seq, (n, e, cmd) in enumerate(items):
+        g.mission_request_int_send(1, 1, seq)
+        it = flight.recv("MISSION_ITEM_INT", where=lambda m, s=seq: m.seq == s)
+        assert it.command == cmd and abs(it.x - int(lat(n) * 1e7)) <= 1 and it.z == 55.0
+    g.mission_ack_send(1, 1, M.MAV_MISSION_ACCEPTED)
+    # Fly it: auto (2); the first waypoint (60 m at 8.5 m/s) is reached and item 1 is current.
+    g.command_long_send(1, 1, M.MAV_CMD_DO_SET_MODE, 0, M.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, 2, 0, 0, 0, 0, 0)
+    assert flight.ack(M.MAV_CMD_DO_SET_MODE).result == M.MAV_RESULT_ACCEPTED
+    flight.text(lambda t: t == "mission item 0 reached", timeout=20)
+    flight.recv("MISSION_CURRENT", where=lambda m: m.seq == 1)
+    nav = flight.recv("NAV_CONTROLLER_OUTPUT")
+    assert 0 < nav.wp_dist < 90, nav
+    # MISSION_SET_CURRENT back to item 0.
+    g.mission_set_current_send(1, 1, 0)
+    flight.recv("MISSION_CURRENT", where=lambda m: m.seq == 0)
+    # A mission item Braver does not fly is refused with the reason.
+    g.mission_count_send(1, 1, 1)
+    flight.recv("MISSION_REQUEST_INT")
+    g.mission_item_int_send(1, 1, 0, M.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT, M.MAV_CMD_NAV_LAND, 0, 1,
+                            0, 0, 0, 0, int(lat(0) * 1e7), int(lon(0) * 1e7), 0.0)
+    assert flight.recv("MISSION_ACK").type == M.MAV_MISSION_UNSUPPORTED
+    # Clearing leaves no items.
+    g.mission_clear_all_send(1, 1)
+    assert flight.recv("MISSION_ACK").type == M.MAV_MISSION_ACCEPTED
+    g.mission_request_list_send(1, 1)
+    assert flight.recv("MISSION_COUNT").count == 0
+
+
+def test_link_loss_returns_home_within_its_time_out():
+    f = Flight("--duration", "14", "--link-loss-s", "2")
+    f.recv("HEARTBEAT", timeout=15)
+    # Heartbeats for 3 s, then silence.
+    end = time.monotonic() + 3.0
+    while time.monotonic() < end:
+        f.recv(timeout=1.0)
+    last = f.last_heartbeat
+    dt = f.text(lambda t: t.startswith("ground link lost"), timeout=6.0, beat=False) - last
+    # 2 s of silence, decided on the loop's clock (paced to the wall clock): 2.0 s to 2.5 s
+    # after the last heartbeat (the 0.5 s heartbeat period of this ground station, and the
+    # link thread's 5 ms polling).
+    print(f"link loss noticed {dt:.3f} s after the last heartbeat")
+    assert 1.9 <= dt <= 2.6, (dt, f.texts)
+    f.recv("HEARTBEAT", beat=False, where=lambda m: m.custom_mode == 4)  # return
+    f.text(lambda t: t == "mode return", beat=False)
+    # Back again: regained, and the mode stays return until the ground changes it.
+    f.text(lambda t: t == "link_regained")
+    err = f.close()
+    assert "commands applied" in err
