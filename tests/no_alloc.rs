@@ -364,3 +364,102 @@ fn the_guided_modes_and_mission_changes_do_not_allocate() {
     assert_eq!(core.autopilot().current_item(), 2);
     assert_eq!(changes, 3);
 }
+
+/// The loop's side of the ground link: every cycle a snapshot of the core published, the
+/// events handed over, the commands that arrived applied (modes, speed, gains, a whole mission,
+/// heartbeats) and the watchdog checked, over 10 000 cycles with the link thread's end kept
+/// busy (commands pushed, snapshots drained) outside the counted region.
+#[test]
+fn the_ground_links_loop_side_does_not_allocate() {
+    use braver_flight::ground::{GroundCommand, LinkLossAction, LinkWatchdog, apply};
+    use braver_flight::mission::{Mission, MissionItem};
+    use braver_flight::{
+        CoreConfig, FlightCore, Gains, Home, Measurement, Mode, SourceTimes, Start,
+    };
+    use braver_link::snapshot::{Snapshot, queues};
+    let aircraft = Aircraft::default();
+    let t = trim(&aircraft, &TrimRequest::level(7.0)).unwrap();
+    let home = Home::default();
+    let (lat, lon) = home.lat_lon_deg(100.0, 0.0);
+    let mission = Mission::from_items(&[MissionItem::waypoint(lat, lon, 50.0)]).unwrap();
+    let mut core = FlightCore::new(
+        aircraft,
+        t,
+        CoreConfig {
+            mode: Mode::Cruise {
+                altitude_m: 50.0,
+                heading_rad: 0.0,
+                airspeed_mps: 7.0,
+            },
+            gains: Gains::default(),
+            home,
+            failsafe: Default::default(),
+            pitot: Default::default(),
+            static_pressure_pa: 97_000.0,
+            period_ns: 10_000_000,
+            start: Start::InFlight,
+        },
+    );
+    let (mut loop_end, mut link_end) = queues();
+    let mut watchdog = LinkWatchdog::new(2.0, LinkLossAction::Return);
+    let commands = [
+        GroundCommand::Heartbeat,
+        GroundCommand::SetMission(mission),
+        GroundCommand::SetMode(2),
+        GroundCommand::ChangeAirspeed(8.0),
+        GroundCommand::SetGains(Gains::default()),
+        GroundCommand::SetMode(3),
+        GroundCommand::ChangeAltitude(60.0),
+        GroundCommand::SetMode(1),
+    ];
+    let (mut applied, mut published) = (0, 0);
+    let mut total = 0;
+    for k in 0..10_000u64 {
+        // The link thread's side, not counted: a command every 10th cycle, snapshots taken.
+        if k % 10 == 0 {
+            let c = commands[(k / 10) as usize % commands.len()];
+            link_end.commands.push((k as u32, c)).unwrap();
+        }
+        while link_end.snapshots.pop().is_ok() {
+            published += 1;
+        }
+        while link_end.outcomes.pop().is_ok() {}
+        while link_end.events.pop().is_ok() {}
+        let t_ns = k * 10_000_000;
+        let m = Measurement {
+            t_ns,
+            sources: SourceTimes {
+                last_good_ns: [Some(t_ns); 3],
+            },
+            euler_rad: Vector3::new(0.0, t.theta_rad, 0.0),
+            omega_body_radps: Vector3::zeros(),
+            altitude_m: 50.0,
+            climb_rate_mps: 0.0,
+            airspeed_mps: 7.0,
+            rotor_speed_radps: t.rotor_speed_radps,
+            specific_force_body_mps2: Vector3::new(0.0, 0.0, -9.8),
+            pos_ned_m: Vector3::new(0.07 * k as f64, 0.0, -50.0),
+            vel_ned_mps: Vector3::new(7.0, 0.0, 0.0),
+        };
+        total += allocations_during(|| {
+            while let Some((token, c)) = loop_end.command() {
+                let outcome = apply(&mut core, &c, &mut watchdog, t_ns).err();
+                loop_end.outcome(token, outcome);
+                applied += 1;
+            }
+            watchdog.check(&mut core, t_ns);
+            black_box(core.cycle_measured(&m, false));
+            loop_end.publish(&Snapshot::of(&core));
+            while let Some(e) = core.pop_event() {
+                loop_end.event(&e);
+            }
+        });
+    }
+    assert_eq!(total, 0, "the link's loop side allocated {total} times");
+    while link_end.snapshots.pop().is_ok() {
+        published += 1;
+    }
+    assert_eq!(applied, 1000);
+    assert_eq!(published, 10_000);
+    assert_eq!(loop_end.dropped(), 0);
+}

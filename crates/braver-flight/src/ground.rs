@@ -241,3 +241,93 @@ impl LinkWatchdog {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cycle::{CoreConfig, Start};
+    use crate::measurement::Source;
+    use braver_dynamics::Aircraft;
+    use braver_dynamics::trim::{TrimRequest, trim};
+
+    fn core() -> FlightCore {
+        let aircraft = Aircraft::default();
+        let t = trim(&aircraft, &TrimRequest::level(7.0)).unwrap();
+        FlightCore::new(
+            aircraft,
+            t,
+            CoreConfig {
+                mode: Mode::Cruise {
+                    altitude_m: 50.0,
+                    heading_rad: 0.0,
+                    airspeed_mps: 7.0,
+                },
+                gains: Gains::default(),
+                home: Default::default(),
+                failsafe: Default::default(),
+                pitot: Default::default(),
+                static_pressure_pa: 98_800.0,
+                period_ns: 10_000_000,
+                start: Start::Disarmed,
+            },
+        )
+    }
+
+    #[test]
+    fn arming_is_refused_naming_the_unhealthy_sensor_and_commands_are_bounded() {
+        let mut c = core();
+        let mut w = LinkWatchdog::new(5.0, LinkLossAction::Return);
+        // On the ground, no sample yet: the GPS is the first unhealthy source.
+        let e = apply(&mut c, &GroundCommand::Arm, &mut w, 0).unwrap_err();
+        assert_eq!(e, CommandRefusal::Arm(ArmRefusal::Unhealthy(Source::Gps)));
+        assert_eq!(e.to_string(), "arming refused: gps is not healthy");
+        assert!(!c.armed());
+        assert_eq!(
+            apply(&mut c, &GroundCommand::SetMode(7), &mut w, 0),
+            Err(CommandRefusal::UnknownMode(7))
+        );
+        for v in [f64::NAN, 0.0, 1e308] {
+            assert!(matches!(
+                apply(&mut c, &GroundCommand::ChangeAirspeed(v), &mut w, 0),
+                Err(CommandRefusal::Airspeed(_))
+            ));
+        }
+        assert_eq!(
+            apply(&mut c, &GroundCommand::SetCurrentItem(0), &mut w, 0),
+            Err(CommandRefusal::NoItem(0))
+        );
+        apply(&mut c, &GroundCommand::ChangeAltitude(80.0), &mut w, 0).unwrap();
+        apply(&mut c, &GroundCommand::SetMode(3), &mut w, 0).unwrap();
+        assert_eq!(
+            c.config().mode,
+            Mode::Loiter {
+                altitude_m: 80.0,
+                airspeed_mps: 7.0
+            }
+        );
+    }
+
+    #[test]
+    fn the_watchdog_waits_for_a_first_heartbeat_then_acts_at_its_time_out() {
+        let mut c = core();
+        let mut w = LinkWatchdog::new(3.0, LinkLossAction::Return);
+        let s = 1_000_000_000u64;
+        // No ground station ever: no loss however long.
+        w.check(&mut c, 100 * s);
+        assert!(!w.lost());
+        apply(&mut c, &GroundCommand::Heartbeat, &mut w, 100 * s).unwrap();
+        w.check(&mut c, 103 * s - 1);
+        assert!(!w.lost());
+        w.check(&mut c, 103 * s);
+        assert!(w.lost());
+        assert_eq!(c.config().mode.number(), 4);
+        let kinds: Vec<_> = std::iter::from_fn(|| c.pop_event())
+            .map(|e| e.kind)
+            .collect();
+        assert_eq!(kinds, [EventKind::LinkLost, EventKind::ModeChanged]);
+        apply(&mut c, &GroundCommand::Heartbeat, &mut w, 104 * s).unwrap();
+        w.check(&mut c, 104 * s);
+        assert!(!w.lost());
+        assert_eq!(c.pop_event().map(|e| e.kind), Some(EventKind::LinkRegained));
+    }
+}

@@ -117,7 +117,8 @@ mod tests {
     #[test]
     fn the_defaults_pass_and_hostile_values_are_named() {
         assert_eq!(MavlinkConfig::default().first_violation(), None);
-        let cases: [(fn(&mut MavlinkConfig), &str); 6] = [
+        type Set = fn(&mut MavlinkConfig);
+        let cases: [(Set, &str); 6] = [
             (|c| c.url = "tcp:1:2".into(), "url"),
             (|c| c.url = String::new(), "url"),
             (|c| c.heartbeat_hz = 0.0, "heartbeat_hz"),

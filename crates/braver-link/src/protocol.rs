@@ -142,7 +142,6 @@ impl Ground {
         out.messages.push(MavMessage::COMMAND_ACK(COMMAND_ACK_DATA {
             command,
             result,
-            ..Default::default()
         }));
     }
 
@@ -218,11 +217,9 @@ impl Ground {
     /// Handles one message from the ground at the link's clock `now_s`.
     pub fn handle(&mut self, msg: &MavMessage, now_s: f64, out: &mut Out) {
         match msg {
-            MavMessage::HEARTBEAT(h) => {
-                // Only ground stations' heartbeats keep the link alive.
-                if h.mavtype == MavType::MAV_TYPE_GCS {
-                    out.commands.push((0, GroundCommand::Heartbeat));
-                }
+            // Only ground stations' heartbeats keep the link alive.
+            MavMessage::HEARTBEAT(h) if h.mavtype == MavType::MAV_TYPE_GCS => {
+                out.commands.push((0, GroundCommand::Heartbeat));
             }
             MavMessage::COMMAND_LONG(c) if for_us(c.target_system) => self.command_long(c, out),
             MavMessage::SET_MODE(m) if for_us(m.target_system) => {

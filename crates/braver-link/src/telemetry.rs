@@ -310,7 +310,6 @@ pub fn statustext(severity: MavSeverity, text: &str) -> MavMessage {
     MavMessage::STATUSTEXT(STATUSTEXT_DATA {
         severity,
         text: mavlink::types::CharArray::new(data),
-        ..Default::default()
     })
 }
 
