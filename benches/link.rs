@@ -110,10 +110,7 @@ fn bench_link(c: &mut Criterion) {
         link_end,
     )
     .expect("a UDP link");
-    let mut ground = GroundSide {
-        end: loop_end,
-        watchdog: LinkWatchdog::new(10.0, LinkLossAction::Return),
-    };
+    let mut ground = GroundSide::new(loop_end, LinkWatchdog::new(10.0, LinkLossAction::Return));
     c.bench_function("link/simulated_second_with_link", |b| {
         b.iter(|| {
             run_linked(

@@ -10,20 +10,11 @@
 use crate::sim::{ControlTick, SimConfig, SimError, SimResult};
 use crate::simulator::Simulator;
 use braver_dynamics::Aircraft;
-use braver_flight::ground::{LinkWatchdog, apply};
+use braver_flight::ground::GroundHook;
 use braver_flight::nav::NavCounters;
 use braver_io::Counters;
-use braver_link::snapshot::{LoopEnd, Snapshot};
+pub use braver_link::hook::LoopSide as GroundSide;
 use std::time::{Duration, Instant};
-
-/// The loop's side of a ground link.
-#[derive(Debug)]
-pub struct GroundSide {
-    /// The queues to and from the link thread.
-    pub end: LoopEnd,
-    /// The heartbeat watchdog and its action.
-    pub watchdog: LinkWatchdog,
-}
 
 /// What a linked run did besides the flight.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -76,15 +67,7 @@ pub fn run_linked(
                 }
             }
             if let Some(g) = ground.as_deref_mut() {
-                while let Some((token, command)) = g.end.command() {
-                    counters.commands += 1;
-                    let outcome = apply(sim.core_mut(), &command, &mut g.watchdog, t_ns).err();
-                    counters.refused += u64::from(outcome.is_some());
-                    if token != 0 {
-                        g.end.outcome(token, outcome);
-                    }
-                }
-                g.watchdog.check(sim.core_mut(), t_ns);
+                g.before_cycle(sim.core_mut(), t_ns);
             }
         }
         match sim.advance(None, &mut observer) {
@@ -95,12 +78,14 @@ pub fn run_linked(
         if control {
             counters.cycles += 1;
             if let Some(g) = ground.as_deref_mut() {
-                g.end.publish(&Snapshot::of(sim.core()));
+                g.after_cycle(sim.core());
                 for e in &sim.events()[events_sent..] {
-                    g.end.event(e);
+                    g.event(e);
                 }
                 events_sent = sim.events().len();
                 counters.dropped = g.end.dropped();
+                counters.commands = g.commands;
+                counters.refused = g.refused;
             }
         }
     }

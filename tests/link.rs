@@ -33,10 +33,7 @@ fn an_absent_stalled_or_unheard_link_changes_nothing_in_the_loop() {
 
     // Stalled: the link's end is held but never read.
     let (loop_end, _stalled_link_end) = queues();
-    let mut ground = GroundSide {
-        end: loop_end,
-        watchdog: watchdog(),
-    };
+    let mut ground = GroundSide::new(loop_end, watchdog());
     let (stalled, c) = run_linked(
         &aircraft,
         &config,
@@ -72,10 +69,7 @@ fn an_absent_stalled_or_unheard_link_changes_nothing_in_the_loop() {
         link_end,
     )
     .unwrap();
-    let mut ground = GroundSide {
-        end: loop_end,
-        watchdog: watchdog(),
-    };
+    let mut ground = GroundSide::new(loop_end, watchdog());
     let (unheard, c) = run_linked(
         &aircraft,
         &config,

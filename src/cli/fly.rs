@@ -132,6 +132,7 @@ pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
         eprintln!("warning: {w}");
     }
     let mut onboard = Onboard::new(core, devices, &config, log, args.arm_after);
+    let link = super::link::attach_to_fly(&mut onboard, &config, path, gains, home)?;
     // Whatever ends the loop, the last bytes on the wire are the safe outputs.
     let loop_result = run_safely(
         &mut onboard,
@@ -140,6 +141,13 @@ pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
         args.duration.map(|d| (d * 1e9) as u64),
     );
     let log_stats = onboard.finish_log();
+    if let Some(link) = link {
+        let s = link.stop();
+        eprintln!(
+            "ground link: {} messages sent, {} received ({} undecodable)",
+            s.sent, s.received, s.undecodable
+        );
+    }
     let report = loop_result?;
     let events: Vec<_> = onboard.events().copied().collect();
     if args.json {

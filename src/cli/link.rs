@@ -135,10 +135,10 @@ pub fn run(
         },
         link_end,
     )?;
-    let mut ground = GroundSide {
-        end: loop_end,
-        watchdog: LinkWatchdog::new(mc.link_loss_s, mc.link_loss_action),
-    };
+    let mut ground = GroundSide::new(
+        loop_end,
+        LinkWatchdog::new(mc.link_loss_s, mc.link_loss_action),
+    );
     let outcome = run_linked(
         aircraft,
         config,
@@ -162,4 +162,41 @@ pub fn run(
         counters.dropped
     );
     Ok(outcome.map(|(r, _)| r))
+}
+
+/// `braver fly` with a `[mavlink]` table: the link thread started and hooked into the loop.
+pub fn attach_to_fly(
+    onboard: &mut braver_flight::onboard::Onboard,
+    config: &braver_flight::config::FlyConfig,
+    config_path: &std::path::Path,
+    gains: braver_flight::Gains,
+    home: Home,
+) -> anyhow::Result<Option<Link>> {
+    let Some(mc) = &config.mavlink else {
+        return Ok(None);
+    };
+    let url: LinkUrl = mc
+        .url
+        .parse()
+        .with_context(|| format!("{}: mavlink.url", config_path.display()))?;
+    let (loop_end, link_end) = braver_link::snapshot::queues();
+    let link = Link::spawn(
+        LinkConfig {
+            url,
+            rates: Rates { hz: mc.rates_hz() },
+            home,
+            params: Params {
+                gains,
+                airspeed_mps: config.control.airspeed_mps,
+                altitude_m: config.control.altitude_m,
+            },
+            mission: Default::default(),
+        },
+        link_end,
+    )?;
+    onboard.set_ground(Box::new(GroundSide::new(
+        loop_end,
+        LinkWatchdog::new(mc.link_loss_s, mc.link_loss_action),
+    )));
+    Ok(Some(link))
 }

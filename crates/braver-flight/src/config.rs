@@ -783,6 +783,44 @@ mod tests {
                 .to_string();
             assert!(e.contains(msg), "{e}");
         }
+        // The [mavlink] table, documented commented out in the example: it reads, and a bad
+        // rate is named with its line and column.
+        let with_link: String = example()
+            .lines()
+            .map(|l| {
+                let after = l.strip_prefix("# ").unwrap_or(l);
+                if after.starts_with("[mavlink]")
+                    || after.starts_with("url = \"udpout")
+                    || after.contains("_hz = ")
+                    || after.starts_with("link_loss")
+                {
+                    after.to_string()
+                } else {
+                    l.to_string()
+                }
+            })
+            .collect::<Vec<_>>()
+            .join("\n");
+        let c = FlyConfig::from_toml_str(&with_link, Path::new("f.toml")).unwrap();
+        assert_eq!(
+            c.mavlink,
+            Some(crate::link_config::MavlinkConfig::default())
+        );
+        let bad = with_link.replace("attitude_hz = 10.0", "attitude_hz = 1e308");
+        let line = bad
+            .lines()
+            .position(|l| l.starts_with("attitude_hz"))
+            .unwrap()
+            + 1;
+        let e = FlyConfig::from_toml_str(&bad, Path::new("f.toml"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with(&format!(
+                "f.toml:{line}:15: mavlink.attitude_hz: must be within"
+            )),
+            "{e}"
+        );
         let text = example().replace("gps_timeout_s = 1.0", "gps_timeout_s = nan");
         let e = FlyConfig::from_toml_str(&text, Path::new("f.toml"))
             .unwrap_err()

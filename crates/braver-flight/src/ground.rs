@@ -164,6 +164,18 @@ pub fn apply(
     Ok(())
 }
 
+/// A ground link as the onboard loop sees it ([`crate::onboard::Onboard::set_ground`]): called
+/// on the control thread, so an implementation must neither wait, lock nor allocate (the link
+/// crate's is a pair of wait-free queues).
+pub trait GroundHook: Send {
+    /// Before the cycle at `t_ns`: apply the commands that arrived, check the watchdog.
+    fn before_cycle(&mut self, core: &mut FlightCore, t_ns: u64);
+    /// After the cycle: hand over what the ground should see.
+    fn after_cycle(&mut self, core: &FlightCore);
+    /// An event of the flight (mode changes, failsafes, ...), for the ground.
+    fn event(&mut self, e: &Event);
+}
+
 /// What to do when the ground station falls silent.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]

@@ -75,9 +75,16 @@ pub struct Onboard {
     cycles: u64,
     last_controls: Controls,
     port_seen: [(u64, u64); 2],
+    ground: Option<Box<dyn crate::ground::GroundHook>>,
 }
 
 impl Onboard {
+    /// Connects a ground link (its commands applied before each cycle, the flight handed to it
+    /// after).
+    pub fn set_ground(&mut self, ground: Box<dyn crate::ground::GroundHook>) {
+        self.ground = Some(ground);
+    }
+
     /// The program of `core` on `devices`, with the channel map and arming of `config`; arms
     /// `arm_after_s` after the first step once every sensor is healthy (never if `None`).
     pub fn new(
@@ -129,6 +136,7 @@ impl Onboard {
             n_events: 0,
             cycles: 0,
             port_seen: [(0, 0); 2],
+            ground: None,
         }
     }
 
@@ -166,7 +174,13 @@ impl Onboard {
             pitot: &self.pitot_buf[..n_pitot],
             overran,
         };
+        if let Some(g) = self.ground.as_mut() {
+            g.before_cycle(&mut self.core, t_ns);
+        }
         let controls = self.core.cycle(&input);
+        if let Some(g) = self.ground.as_mut() {
+            g.after_cycle(&self.core);
+        }
         write_pulses(
             &self.channels,
             &mut self.pulses_us[..self.n_pulses],
@@ -221,6 +235,9 @@ impl Onboard {
     fn keep(&mut self, e: Event) {
         if let Some(log) = self.log.as_mut() {
             log.event(&e);
+        }
+        if let Some(g) = self.ground.as_mut() {
+            g.event(&e);
         }
         if self.n_events < EVENTS_KEPT {
             self.events[self.n_events] = Some(e);

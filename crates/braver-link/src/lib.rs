@@ -23,6 +23,7 @@
 //! assert!(link_end.snapshots.pop().is_ok());        // the link thread takes it
 //! ```
 
+pub mod hook;
 pub mod link;
 pub mod params;
 pub mod protocol;
