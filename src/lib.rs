@@ -12,6 +12,7 @@ pub mod replay;
 pub mod scripted;
 pub mod sensors;
 pub mod sim;
+#[cfg(feature = "mavlink")]
 pub mod sim_link;
 pub mod sim_options;
 pub mod simulator;

@@ -105,6 +105,70 @@ fn bad_input_is_a_clear_error() {
             "{flag} {value}: {err}"
         );
     }
+    // The ground link's and the mission's flags name themselves too.
+    for (args, want) in [
+        (
+            &["--mavlink", "tcp:1.2.3.4:5"][..],
+            "--mavlink: must be udpout:",
+        ),
+        (
+            &["--mavlink", "udpout:127.0.0.1:0"],
+            "--mavlink: link address",
+        ),
+        (&["--mavlink", "udpout:127.0.0.1:99999"], "port \"99999\""),
+        (
+            &["--link-loss-s", "nan"],
+            "--link-loss-s: must be within 1..=600 s",
+        ),
+        (&["--link-loss-s", "1e308"], "--link-loss-s: must be within"),
+        (&["--link-loss-s", "-1"], "--link-loss-s: must be within"),
+        (
+            &[
+                "--mavlink",
+                "udpout:127.0.0.1:9",
+                "--telemetry",
+                "attitude_hz=nan",
+            ],
+            "--telemetry attitude_hz: must be within 0..=50 Hz",
+        ),
+        (
+            &[
+                "--mavlink",
+                "udpout:127.0.0.1:9",
+                "--telemetry",
+                "attitude_hz=1e308",
+            ],
+            "--telemetry attitude_hz: must be within",
+        ),
+        (
+            &[
+                "--mavlink",
+                "udpout:127.0.0.1:9",
+                "--telemetry",
+                "heartbeat_hz=0",
+            ],
+            "--telemetry heartbeat_hz: must be within 0.2..=50 Hz",
+        ),
+        (
+            &[
+                "--mavlink",
+                "udpout:127.0.0.1:9",
+                "--telemetry",
+                "wind_hz=1",
+            ],
+            "--telemetry: unknown stream \"wind_hz\"",
+        ),
+        (
+            &["--mission", "/nonexistent/m.plan"],
+            "--mission: /nonexistent/m.plan:0: file",
+        ),
+        (&["--mission", ""], "--mission"),
+    ] {
+        let mut all = vec!["sim", "--duration", "1"];
+        all.extend_from_slice(args);
+        let (ok, _, err) = braver(&all);
+        assert!(!ok && err.contains(want), "{args:?}: {err}");
+    }
 }
 
 #[test]

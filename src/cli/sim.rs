@@ -137,10 +137,10 @@ pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
         rotational_gusts: args.rotational_gusts,
         gains: args.gains.gains()?,
         mission: match &args.mission {
-            Some(path) => Some(braver_flight::mission_file::load(
-                path,
-                &braver_flight::Home::default(),
-            )?),
+            Some(path) => Some(
+                braver_flight::mission_file::load(path, &braver_flight::Home::default())
+                    .context("--mission")?,
+            ),
             None => None,
         },
     }
