@@ -150,7 +150,7 @@ struct RangeRun {
 fn fly_range(step_m: f64, anti_windup: AntiWindup, thrust_max_n: f64, seconds: u64) -> RangeRun {
     let aircraft = Aircraft::default();
     let t = trim(&aircraft, &TrimRequest::level(CRUISE_MPS)).expect("trim at 7 m/s");
-    let prop = aircraft.airframe().propulsion.clone();
+    let prop = aircraft.airframe().propulsion;
     let rho = aircraft.atmosphere().density_kgpm3(0.0);
     let dt_c = 1.0 / CONTROL_HZ as f64;
     let mut range =
@@ -182,7 +182,10 @@ fn fly_range(step_m: f64, anti_windup: AntiWindup, thrust_max_n: f64, seconds: u
             }
             run.saturated_periods += usize::from(range.is_saturated());
             let throttle = propulsion::rotor_speed_for_thrust(&prop, thrust, air.airspeed_mps, rho)
-                .map_or(0.0, |w| (w / prop.max_rotor_speed_radps).clamp(0.0, 1.0));
+                .map_or(0.0, |w| {
+                    propulsion::throttle_for_rotor_speed(&prop, w, air.airspeed_mps, rho)
+                        .clamp(0.0, 1.0)
+                });
             let theta_d = altitude.pitch_setpoint(
                 t.state.altitude_m(),
                 state.altitude_m(),
@@ -243,7 +246,8 @@ fn anti_windup_bounds_the_overshoot_when_thrust_saturates() {
         with.overshoot_m, without.overshoot_m
     );
     // The numbers it reports (a deterministic run): 0.0015 m of overshoot with back-calculation,
-    // 15.19 m without, the integrator wound up over the saturated stretch. Held to ±0.0005 m
+    // 16.31 m without, the integrator wound up over the saturated stretch (15.19 m when the
+    // rotor was a first-order lag; with the DC motor, whose ESC brakes, 16.31 m). Held to ±0.0005 m
     // and ±1 %, which a change of the anti-windup or of the loop would leave.
     assert!(
         (with.overshoot_m - 0.0015).abs() < 0.0005,
@@ -251,7 +255,7 @@ fn anti_windup_bounds_the_overshoot_when_thrust_saturates() {
         with.overshoot_m
     );
     assert!(
-        (without.overshoot_m / 15.19 - 1.0).abs() < 0.01,
+        (without.overshoot_m / 16.31 - 1.0).abs() < 0.01,
         "without anti-windup {} m",
         without.overshoot_m
     );

@@ -3,6 +3,7 @@
 //! garbage or corrupt frames counted and skipped.
 
 use braver::sensors::{Home, SensorBytes, SensorNoise, SensorSuite, Truth};
+use braver_dynamics::Airframe;
 use braver_flight::Measurement;
 use braver_flight::nav::Navigator;
 use nalgebra::Vector3;
@@ -48,7 +49,13 @@ fn noiseless_sensors_decode_to_the_truth() {
         pitot_pa: 0.0,
     };
     let mut suite = SensorSuite::new(home, quiet, 1);
-    let mut nav = Navigator::new(home, *suite.pitot(), &initial(), 942.0, 0.08);
+    let mut nav = Navigator::new(
+        home,
+        *suite.pitot(),
+        &initial(),
+        Airframe::default().propulsion,
+        1.1549,
+    );
     let mut bytes = SensorBytes::default();
     suite.sample(&truth(), &mut bytes);
     nav.feed_gps(0, &bytes.gps[..bytes.gps_len]);
@@ -71,7 +78,13 @@ fn noiseless_sensors_decode_to_the_truth() {
 fn garbage_and_corrupt_frames_are_counted_and_skipped() {
     let home = Home::default();
     let mut suite = SensorSuite::new(home, SensorNoise::default(), 2);
-    let mut nav = Navigator::new(home, *suite.pitot(), &initial(), 942.0, 0.08);
+    let mut nav = Navigator::new(
+        home,
+        *suite.pitot(),
+        &initial(),
+        Airframe::default().propulsion,
+        1.1549,
+    );
     let mut bytes = SensorBytes::default();
     suite.sample(&truth(), &mut bytes);
     let good = &bytes.ahrs[..bytes.ahrs_len];

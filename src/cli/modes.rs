@@ -54,7 +54,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         );
     }
     println!(
-        "  largest longitudinal/lateral coupling in A: {:.3e} (propeller gyroscopic moment)",
+        "  largest longitudinal/lateral coupling in A: {:.3e} (the propeller: gyroscopic moment, and the aileron that holds its torque)",
         modes.coupling
     );
     Ok(())

@@ -48,6 +48,10 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         "  elevator          {:8.3} deg",
         t.elevator_rad.to_degrees()
     );
+    println!(
+        "  aileron           {:8.3} deg (holds the motor's reaction torque)",
+        t.aileron_rad.to_degrees()
+    );
     println!("  throttle          {:8.3}", t.throttle);
     println!("  thrust            {:8.3} N", t.thrust_n);
     println!("  rotor speed       {:8.1} rad/s", t.rotor_speed_radps);

@@ -18,7 +18,14 @@
 //!   adds C_Lα̇ = 2 η_h V_h a_h dε/dα and C_mα̇ = −2 η_h V_h a_h dε/dα l_h / c = C_mq dε/dα,
 //!   both per α̇ c / 2V (the model in `model.rs` solves for α̇ in closed form, no loop);
 //! - the fin for C_Yβ = −η_v (S_v/S) a_v, C_nβ = η_v V_v a_v, and the rate terms from the fin's
-//!   local sideslip β + 2 z_v/b · p̂ − 2 l_v/b · r̂;
+//!   local sideslip β + 2 z_v/b · p̂ − 2 l_v/b · r̂; its lift slope from Helmbold at the
+//!   effective aspect ratio, the geometric one times the end-plate factor of the horizontal tail
+//!   at its root (an airframe input, DATCOM §5.3.1.1);
+//! - the fuselage by Munk's slender-body theory (Munk 1924, NACA Report 184): in potential flow a
+//!   body of volume 𝒱 at incidence feels a destabilising couple M = 2 q̄ 𝒱 (k₂ − k₁) α about any
+//!   point, with Lamb's apparent-mass factors k₁, k₂ of the prolate spheroid of the same
+//!   fineness ratio (Lamb, Hydrodynamics §373); taken as the ellipsoid of the fuselage's length,
+//!   width and depth, ΔC_mα = 2 (k₂ − k₁) 𝒱 / (S c) and ΔC_nβ = −2 (k₂ − k₁) 𝒱 / (S b);
 //! - dihedral by strip theory: a panel of chord c at span y with dihedral Γ sees a local angle
 //!   of attack Γ β, so C_lβ = −(2 a_w Γ c / (S b)) ∫ y dy over the panels with dihedral, which
 //!   is −a_w Γ (1 − η₁²) / 4 for a rectangular wing with dihedral outboard of η₁ = 2y₁/b (the
@@ -55,6 +62,10 @@ pub struct AeroDerivatives {
     pub tail_lift_slope_per_rad: f64,
     /// Fin lift slope a_v, 1/rad.
     pub fin_lift_slope_per_rad: f64,
+    /// The fuselage's share of C_mα (Munk moment, destabilising), 1/rad.
+    pub c_pitch_alpha_fuselage: f64,
+    /// The fuselage's share of C_nβ (Munk moment, destabilising), 1/rad.
+    pub c_yaw_beta_fuselage: f64,
     /// Downwash gradient dε/dα.
     pub downwash_gradient: f64,
     /// Horizontal tail volume V_h = S_h l_h / (S c).
@@ -158,6 +169,30 @@ pub fn flap_effectiveness(chord_ratio: f64) -> f64 {
     1.0 - (theta_f - theta_f.sin()) / PI
 }
 
+/// Lamb's apparent-mass factors (k₁ axial, k₂ transverse) of a prolate spheroid of fineness
+/// ratio `fineness` = length / diameter ≥ 1 (Lamb, Hydrodynamics §373).
+pub fn lamb_apparent_mass_factors(fineness: f64) -> (f64, f64) {
+    if fineness <= 1.0 + 1e-9 {
+        return (0.5, 0.5); // the sphere
+    }
+    let e = (1.0 - 1.0 / (fineness * fineness)).sqrt();
+    let ln = ((1.0 + e) / (1.0 - e)).ln();
+    let one_e2 = 1.0 - e * e;
+    let e3 = e * e * e;
+    let alpha0 = 2.0 * one_e2 / e3 * (0.5 * ln - e);
+    let beta0 = 1.0 / (e * e) - one_e2 / (2.0 * e3) * ln;
+    (alpha0 / (2.0 - alpha0), beta0 / (2.0 - beta0))
+}
+
+/// 2 (k₂ − k₁) 𝒱, m³: Munk's couple per pascal of dynamic pressure per radian of incidence of
+/// the fuselage's ellipsoid.
+fn munk_moment_factor(f: &crate::airframe::Fuselage) -> f64 {
+    let volume = PI / 6.0 * f.length_m * f.width_m * f.depth_m;
+    let diameter = (f.width_m * f.depth_m).sqrt();
+    let (k1, k2) = lamb_apparent_mass_factors((f.length_m / diameter).max(1.0));
+    2.0 * (k2 - k1) * volume
+}
+
 impl AeroDerivatives {
     /// Derives every coefficient from the airframe geometry.
     pub fn from_airframe(a: &Airframe) -> Self {
@@ -191,7 +226,10 @@ impl AeroDerivatives {
         let vt = &a.vertical_tail;
         let s_v = vt.chord_m * vt.span_m;
         let ar_v = vt.span_m * vt.span_m / s_v;
-        let a_v = helmbold_lift_slope(a.wing.section_lift_slope_per_rad, ar_v);
+        let a_v = helmbold_lift_slope(
+            a.wing.section_lift_slope_per_rad,
+            ar_v * vt.end_plate_factor,
+        );
         let v_v = s_v * vt.arm_m / (s * b);
         let eta_v = vt.efficiency;
 
@@ -215,7 +253,10 @@ impl AeroDerivatives {
         // Pitching moment about the C.G.
         let h = a.mass.cg_chord_fraction;
         let h_ac = a.wing.aerodynamic_centre_chord_fraction;
-        let c_pitch_alpha = a_w * (h - h_ac) - eta_h * v_h * a_h * (1.0 - deps);
+        let munk = munk_moment_factor(&a.fuselage);
+        let c_pitch_alpha_fuselage = munk / (s * c);
+        let c_pitch_alpha =
+            a_w * (h - h_ac) - eta_h * v_h * a_h * (1.0 - deps) + c_pitch_alpha_fuselage;
         let c_pitch_0 = a.wing.pitching_moment_coefficient + a_w * (i_w - alpha0_w) * (h - h_ac)
             - eta_h * v_h * a_h * (i_h - eps0);
         let c_pitch_q = -2.0 * eta_h * v_h * a_h * ht.arm_m / c;
@@ -238,7 +279,8 @@ impl AeroDerivatives {
             -a_w * gamma * (1.0 - eta_1 * eta_1) / 4.0 + c_side_beta * vt.height_m / b;
         let c_roll_p = -a_w / 6.0 + c_side_p * vt.height_m / b;
         let c_roll_r_fin = c_side_r * vt.height_m / b;
-        let c_yaw_beta = -c_side_beta * vt.arm_m / b;
+        let c_yaw_beta_fuselage = -munk / (s * b);
+        let c_yaw_beta = -c_side_beta * vt.arm_m / b + c_yaw_beta_fuselage;
         let c_yaw_p_fin = -c_side_p * vt.arm_m / b;
         let c_yaw_r = -c_side_r * vt.arm_m / b - a.drag.zero_lift_coefficient / 4.0;
         let c_yaw_delta_r = -rudder_force * vt.arm_m / (s * b);
@@ -262,6 +304,8 @@ impl AeroDerivatives {
             wing_zero_lift_alpha_rad: alpha0_w,
             tail_lift_slope_per_rad: a_h,
             fin_lift_slope_per_rad: a_v,
+            c_pitch_alpha_fuselage,
+            c_yaw_beta_fuselage,
             downwash_gradient: deps,
             tail_volume: v_h,
             fin_volume: v_v,
@@ -464,6 +508,68 @@ mod tests {
     use super::*;
 
     #[test]
+    fn lamb_factors_match_his_table() {
+        // Lamb, Hydrodynamics §373: his table's fineness ratios and three decimals (1.5e-3
+        // covers the rounding of both columns).
+        assert_eq!(lamb_apparent_mass_factors(1.0), (0.5, 0.5));
+        for &(fineness, k1, k2) in &[
+            (2.99, 0.122, 0.803),
+            (3.99, 0.082, 0.860),
+            (4.99, 0.059, 0.895),
+            (6.01, 0.045, 0.918),
+            (6.97, 0.036, 0.933),
+            (8.01, 0.029, 0.945),
+            (9.97, 0.021, 0.960),
+        ] {
+            let (a, b) = lamb_apparent_mass_factors(fineness);
+            assert!(
+                (a - k1).abs() < 1.5e-3 && (b - k2).abs() < 1.5e-3,
+                "{fineness}: {a} {b}"
+            );
+        }
+    }
+
+    #[test]
+    fn the_fuselage_destabilises_by_munks_moment() {
+        // 0.90 × 0.07 × 0.08 m ellipsoid: 𝒱 = 2.64e-3 m³, fineness 12.0, k₂ − k₁ = 0.955;
+        // ΔC_mα = 2 (k₂ − k₁) 𝒱 / (S c) = +0.0791 /rad, ΔC_nβ = −0.0132 /rad.
+        let af = Airframe::default();
+        let d = AeroDerivatives::from_airframe(&af);
+        assert!(
+            (d.c_pitch_alpha_fuselage - 0.0791).abs() < 5e-4,
+            "{}",
+            d.c_pitch_alpha_fuselage
+        );
+        assert!(
+            (d.c_yaw_beta_fuselage + 0.0132).abs() < 2e-4,
+            "{}",
+            d.c_yaw_beta_fuselage
+        );
+        // Without the fuselage's share the margin is larger by ΔC_mα / C_Lα.
+        let margin_without = -(d.c_pitch_alpha - d.c_pitch_alpha_fuselage) / d.c_lift_alpha;
+        let shift = margin_without - d.static_margin;
+        assert!((shift - d.c_pitch_alpha_fuselage / d.c_lift_alpha).abs() < 1e-15);
+        assert!((shift - 0.017).abs() < 1e-3, "margin shift {shift}");
+    }
+
+    #[test]
+    fn the_end_plate_raises_the_fin_slope() {
+        let mut af = Airframe::default();
+        let with = AeroDerivatives::from_airframe(&af).fin_lift_slope_per_rad;
+        af.vertical_tail.end_plate_factor = 1.0;
+        let without = AeroDerivatives::from_airframe(&af).fin_lift_slope_per_rad;
+        let ar = af.vertical_tail.span_m / af.vertical_tail.chord_m;
+        let slope = af.wing.section_lift_slope_per_rad;
+        assert!((without - helmbold_lift_slope(slope, ar)).abs() < 1e-15);
+        assert!((with - helmbold_lift_slope(slope, 1.5 * ar)).abs() < 1e-15);
+        // Helmbold at A = 1.66 and 2.49: 2.23 → 2.94 /rad (+32 %).
+        assert!(
+            (without - 2.234).abs() < 1e-3 && (with - 2.941).abs() < 1e-3,
+            "{without} {with}"
+        );
+    }
+
+    #[test]
     fn stable_airplane_signs() {
         let d = AeroDerivatives::from_airframe(&Airframe::default());
         assert!(d.c_pitch_alpha < 0.0, "C_mα {}", d.c_pitch_alpha);
@@ -625,7 +731,7 @@ mod tests {
         let coefficients = keys
             .iter()
             .filter(|k| axes.iter().any(|a| k.starts_with(a)));
-        assert_eq!(coefficients.count(), 25, "{keys:?}");
+        assert_eq!(coefficients.count(), 27, "{keys:?}");
         assert!(keys.iter().any(|k| *k == "c_lift_alpha"));
         assert!(keys.iter().any(|k| *k == "c_roll_beta"));
     }
@@ -652,8 +758,8 @@ mod tests {
     #[test]
     fn neutral_point_and_margin_are_reported_against_the_cg_input() {
         // The C.G. is the file's input (30 % of the chord); the neutral point follows from it:
-        // h_n = h − C_mα / C_Lα = 0.491 (static margin 0.191; it was 0.150 with the far-wake
-        // downwash).
+        // h_n = h − C_mα / C_Lα = 0.474 (static margin 0.174; it was 0.150 with the far-wake
+        // downwash, 0.191 with DATCOM's before the fuselage's Munk moment).
         let a = Airframe::default();
         let d = AeroDerivatives::from_airframe(&a);
         assert_eq!(d.cg_chord_fraction, a.mass.cg_chord_fraction);
@@ -661,14 +767,14 @@ mod tests {
         assert!(
             (d.neutral_point_chord_fraction - d.cg_chord_fraction - d.static_margin).abs() < 1e-15
         );
-        assert!((d.neutral_point_chord_fraction - 0.4908).abs() < 1e-4);
-        assert!((d.static_margin - 0.1908).abs() < 1e-4);
+        assert!((d.neutral_point_chord_fraction - 0.4740).abs() < 1e-4);
+        assert!((d.static_margin - 0.1740).abs() < 1e-4);
     }
 
     #[test]
     fn dihedral_only_at_the_tips_reduces_the_dihedral_effect() {
         // Dihedral outboard of 60 % of the semi-span gives (1 − 0.6²) = 64 % of the whole-span
-        // wing's −a_w Γ / 4; with the fin's share, C_lβ goes from −0.0816 to −0.0567 (−31 %).
+        // wing's −a_w Γ / 4; with the fin's share, C_lβ goes from −0.0855 to −0.0606 (−29 %).
         let a = Airframe::default();
         let tips = AeroDerivatives::from_airframe(&a);
         let mut whole = a.clone();
@@ -685,12 +791,12 @@ mod tests {
                 < 1e-12
         );
         assert!(
-            (whole.c_roll_beta + 0.0816).abs() < 1e-4,
+            (whole.c_roll_beta + 0.0855).abs() < 1e-4,
             "{}",
             whole.c_roll_beta
         );
         assert!(
-            (tips.c_roll_beta + 0.0567).abs() < 1e-4,
+            (tips.c_roll_beta + 0.0606).abs() < 1e-4,
             "{}",
             tips.c_roll_beta
         );

@@ -35,6 +35,8 @@ pub struct Airframe {
     pub elevator: Surface,
     /// Fin.
     pub vertical_tail: Fin,
+    /// Fuselage (its Munk moment in pitch and yaw).
+    pub fuselage: Fuselage,
     /// Rudder on the fin.
     pub rudder: Surface,
     /// Ailerons on the wing.
@@ -141,6 +143,21 @@ pub struct Fin {
     pub height_m: f64,
     /// Dynamic-pressure ratio at the fin.
     pub efficiency: f64,
+    /// Ratio of the fin's effective to geometric aspect ratio: the horizontal tail at its root
+    /// acts as an end plate (DATCOM §5.3.1.1).
+    pub end_plate_factor: f64,
+}
+
+/// The fuselage, as the ellipsoid of its length, width and depth (for its Munk moment).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Fuselage {
+    /// Overall length, m.
+    pub length_m: f64,
+    /// Largest width, m.
+    pub width_m: f64,
+    /// Largest depth, m.
+    pub depth_m: f64,
 }
 
 /// A hinged control surface on a tail.
@@ -178,19 +195,32 @@ pub struct ControlSurfaces {
 }
 
 /// Motor and propeller.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+///
+/// The propeller is two linear coefficient curves in the advance ratio J = V / (n D); the
+/// motor is a brushed-equivalent DC machine (the usual model of a brushless outrunner behind
+/// its ESC): the throttle sets the average voltage δt V_batt, the winding (with the ESC and
+/// battery) has resistance R, and the torque and back-EMF constants are K_t = K_e = 1 / K_v.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Propulsion {
     /// Propeller diameter D, m.
     pub propeller_diameter_m: f64,
-    /// Rotor speed at full throttle, rad/s.
-    pub max_rotor_speed_radps: f64,
     /// Thrust coefficient C_T = T / (ρ n² D⁴) at zero advance ratio.
     pub static_thrust_coefficient: f64,
     /// Advance ratio J = V / (n D) at which the thrust vanishes.
     pub zero_thrust_advance_ratio: f64,
-    /// Time constant of the throttle-to-rotor-speed lag, s.
-    pub motor_time_constant_s: f64,
+    /// Power coefficient C_P = P / (ρ n³ D⁵) at zero advance ratio.
+    pub static_power_coefficient: f64,
+    /// Power coefficient at the zero-thrust advance ratio (C_P is linear in J between the two).
+    pub zero_thrust_power_coefficient: f64,
+    /// Battery voltage at full throttle, V.
+    pub battery_voltage_v: f64,
+    /// Motor speed constant K_v, rpm per volt.
+    pub motor_kv_rpm_per_v: f64,
+    /// Resistance of the winding, ESC and battery in series, Ω.
+    pub motor_resistance_ohm: f64,
+    /// No-load current (friction and iron losses), A.
+    pub motor_no_load_current_a: f64,
     /// Rotor (propeller and motor bell) inertia about its axis, kg·m².
     pub rotor_inertia_kgm2: f64,
     /// Which way the propeller turns, seen from behind.
@@ -432,6 +462,14 @@ impl Airframe {
                 self.vertical_tail.efficiency,
                 Rule::PositiveFraction,
             ),
+            (
+                "vertical_tail.end_plate_factor",
+                self.vertical_tail.end_plate_factor,
+                Rule::Positive,
+            ),
+            ("fuselage.length_m", self.fuselage.length_m, Rule::Positive),
+            ("fuselage.width_m", self.fuselage.width_m, Rule::Positive),
+            ("fuselage.depth_m", self.fuselage.depth_m, Rule::Positive),
             ("rudder.chord_m", self.rudder.chord_m, Rule::Positive),
             ("rudder.span_m", self.rudder.span_m, Rule::Positive),
             ("rudder.travel_deg", self.rudder.travel_deg, Rule::Positive),
@@ -462,11 +500,6 @@ impl Airframe {
                 Rule::Positive,
             ),
             (
-                "propulsion.max_rotor_speed_radps",
-                self.propulsion.max_rotor_speed_radps,
-                Rule::Positive,
-            ),
-            (
                 "propulsion.static_thrust_coefficient",
                 self.propulsion.static_thrust_coefficient,
                 Rule::Positive,
@@ -477,14 +510,39 @@ impl Airframe {
                 Rule::Positive,
             ),
             (
-                "propulsion.motor_time_constant_s",
-                self.propulsion.motor_time_constant_s,
+                "propulsion.static_power_coefficient",
+                self.propulsion.static_power_coefficient,
                 Rule::Positive,
+            ),
+            (
+                "propulsion.zero_thrust_power_coefficient",
+                self.propulsion.zero_thrust_power_coefficient,
+                Rule::Positive,
+            ),
+            (
+                "propulsion.battery_voltage_v",
+                self.propulsion.battery_voltage_v,
+                Rule::Positive,
+            ),
+            (
+                "propulsion.motor_kv_rpm_per_v",
+                self.propulsion.motor_kv_rpm_per_v,
+                Rule::Positive,
+            ),
+            (
+                "propulsion.motor_resistance_ohm",
+                self.propulsion.motor_resistance_ohm,
+                Rule::Positive,
+            ),
+            (
+                "propulsion.motor_no_load_current_a",
+                self.propulsion.motor_no_load_current_a,
+                Rule::NonNegative,
             ),
             (
                 "propulsion.rotor_inertia_kgm2",
                 self.propulsion.rotor_inertia_kgm2,
-                Rule::NonNegative,
+                Rule::Positive,
             ),
         ];
         match &self.atmosphere {

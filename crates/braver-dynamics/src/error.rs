@@ -86,6 +86,18 @@ pub enum TrimError {
         /// The elevator's travel.
         travel_deg: f64,
     },
+    /// Holding the motor's reaction torque needs more aileron than its travel.
+    #[error(
+        "no trim at {airspeed_mps:.2} m/s: aileron {aileron_deg:.2} deg beyond its travel of ±{travel_deg:.1} deg (the motor's reaction torque)"
+    )]
+    AileronSaturated {
+        /// Requested airspeed.
+        airspeed_mps: f64,
+        /// Aileron the trim needs.
+        aileron_deg: f64,
+        /// The ailerons' travel.
+        travel_deg: f64,
+    },
     /// Newton's method did not converge.
     #[error("trim did not converge at {airspeed_mps:.2} m/s (residual {residual:.3e})")]
     NoConvergence {

@@ -62,6 +62,8 @@ pub struct Loads {
     pub thrust_n: f64,
     /// Rotor acceleration ω̇_r, rad/s².
     pub rotor_accel_radps2: f64,
+    /// The motor's shaft torque τ_m = I_r ω̇_r + Q, N·m (its reaction rolls the airframe).
+    pub motor_torque_nm: f64,
     /// Rate of change of the angle of attack α̇ the α̇ terms were evaluated at, rad/s.
     pub alpha_rate_radps: f64,
 }
@@ -363,8 +365,10 @@ impl Aircraft {
 
         let prop = &af.propulsion;
         let wr = state.rotor_speed_radps;
-        let thrust = propulsion::thrust_n(prop, wr, u.max(0.0), rho);
-        let rotor_accel = propulsion::rotor_acceleration(prop, held.throttle, wr);
+        let axial_mps = u.max(0.0);
+        let thrust = propulsion::thrust_n(prop, wr, axial_mps, rho);
+        let (rotor_accel, motor_torque) =
+            propulsion::rotor_dynamics(prop, held.throttle, wr, axial_mps, rho);
 
         // α̇ terms. The lift per α̇, k = q̄ S C_Lα̇ c / 2V (N per rad/s), along the lift's body
         // direction (sin α, 0, −cos α).
@@ -390,11 +394,14 @@ impl Aircraft {
 
         let moment_aero = Vector3::new(b * coeffs.c_roll, c * c_pitch, b * coeffs.c_yaw) * qs;
         let moment_surfaces = held.surface_moment_per_pa * qbar;
-        // The rotor's angular momentum h = ±I_r ω_r x_B (sign by the sense of rotation): the
-        // reaction to spinning it up is −ḣ, the gyroscopic moment −Ω × h. The paper's
-        // Γ_rot + Γ_gyro = (I_r ω̇_r, r I_r ω_r, −q I_r ω_r) is the counter-clockwise case.
-        let ir = prop.rotor_inertia_kgm2 * prop.rotation.axis_sign();
-        let moment_rotor = Vector3::new(-ir * rotor_accel, -om.z * ir * wr, om.y * ir * wr);
+        // The rotor's angular momentum h = ±I_r ω_r x_B (sign by the sense of rotation). The
+        // motor's reaction on the airframe is −τ_m = −(I_r ω̇_r + Q) about the spin axis (the
+        // paper's Γ_rot and the propeller's drag torque), the gyroscopic moment −Ω × h. The
+        // paper's Γ_rot + Γ_gyro = (I_r ω̇_r, r I_r ω_r, −q I_r ω_r) is the counter-clockwise
+        // case without the drag torque.
+        let sense = prop.rotation.axis_sign();
+        let ir = prop.rotor_inertia_kgm2 * sense;
+        let moment_rotor = Vector3::new(-sense * motor_torque, -om.z * ir * wr, om.y * ir * wr);
 
         Loads {
             force_body_n: force_aero + Vector3::new(thrust, 0.0, 0.0),
@@ -407,6 +414,7 @@ impl Aircraft {
             density_kgpm3: rho,
             thrust_n: thrust,
             rotor_accel_radps2: rotor_accel,
+            motor_torque_nm: motor_torque,
             alpha_rate_radps: alpha_rate,
         }
     }
@@ -998,8 +1006,13 @@ mod tests {
             PropellerRotation::ClockwiseFromBehind
         );
         let l = ccw.loads(&state, &controls, &env);
-        let ir = ccw.airframe().propulsion.rotor_inertia_kgm2;
-        let paper = Vector3::new(ir * l.rotor_accel_radps2, r * ir * wr, -q * ir * wr);
+        let prop = &ccw.airframe().propulsion;
+        let ir = prop.rotor_inertia_kgm2;
+        // The paper's Γ_rot + Γ_gyro, plus the propeller's drag torque Q about the spin axis.
+        let drag = crate::propulsion::propeller_torque_nm(prop, wr, 9.0, l.density_kgpm3);
+        assert!(drag > 0.01, "{drag}");
+        let paper = Vector3::new(ir * l.rotor_accel_radps2 + drag, r * ir * wr, -q * ir * wr);
+        assert!((l.motor_torque_nm - (ir * l.rotor_accel_radps2 + drag)).abs() < 1e-15);
         assert!(
             (l.moment_rotor_nm - paper).norm() < 1e-15,
             "{}",

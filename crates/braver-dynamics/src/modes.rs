@@ -476,11 +476,22 @@ mod tests {
 
     #[test]
     fn only_the_propeller_couples_longitudinal_and_lateral() {
-        let mut airframe = crate::Airframe::default();
-        airframe.propulsion.rotor_inertia_kgm2 = 0.0;
-        let ac = Aircraft::new(airframe);
-        let t = trim(&ac, &TrimRequest::level(10.0)).unwrap();
-        assert!(flight_modes(&ac, &t).coupling < 1e-6);
+        // A vanishing rotor inertia (zero is not a valid airframe: the rotor would have no
+        // dynamics) removes the gyroscopic terms. What couples then is the motor's reaction
+        // torque, through the aileron that holds it at trim: its roll moment grows with q̄, so
+        // ṗ depends on u and w. The coupling is proportional to that aileron: a propeller with a
+        // third less torque needs a third less aileron and couples a third less.
+        let coupling_per_aileron = |power_coefficient: f64| {
+            let mut airframe = crate::Airframe::default();
+            airframe.propulsion.rotor_inertia_kgm2 = 1e-12;
+            airframe.propulsion.static_power_coefficient = power_coefficient;
+            let ac = Aircraft::new(airframe);
+            let t = trim(&ac, &TrimRequest::level(10.0)).unwrap();
+            assert!(t.aileron_rad.abs() > 1e-3, "{}", t.aileron_rad);
+            flight_modes(&ac, &t).coupling / t.aileron_rad.abs()
+        };
+        let (a, b) = (coupling_per_aileron(0.045), coupling_per_aileron(0.030));
+        assert!((a / b - 1.0).abs() < 0.01, "{a} vs {b}");
     }
 
     #[test]
@@ -488,30 +499,32 @@ mod tests {
         // C_mα̇ = C_mq dε/dα and C_Lα̇: at 10 m/s the short period's damping ratio was 0.814
         // without them (λ = −12.0 ± 8.55 i) and 0.9955 with them at the far-wake downwash
         // dε/dα = 0.46 (λ = −14.3 ± 1.36 i); with DATCOM's 0.34 at the tail's distance it is
-        // 0.906 (λ = −13.83 ± 6.48 i).
+        // 0.906 (λ = −13.83 ± 6.48 i), and 0.922 (λ = −13.82 ± 5.82 i) once the fuselage's
+        // destabilising Munk moment is in C_mα.
         let ac = Aircraft::default();
         let d = ac.aero();
         assert!((d.c_pitch_alpha_dot / (d.c_pitch_q * d.downwash_gradient) - 1.0).abs() < 1e-12);
         assert!((d.c_lift_alpha_dot / (d.c_lift_q * d.downwash_gradient) - 1.0).abs() < 1e-12);
         let t = trim(&ac, &TrimRequest::level(10.0)).unwrap();
         let sp = flight_modes(&ac, &t).get("short period").unwrap().clone();
-        assert!((sp.damping_ratio - 0.9056).abs() < 0.002, "{sp:?}");
-        assert!((sp.real_per_s + 13.83).abs() < 0.05, "{sp:?}");
+        assert!((sp.damping_ratio - 0.9217).abs() < 0.002, "{sp:?}");
+        assert!((sp.real_per_s + 13.82).abs() < 0.05, "{sp:?}");
     }
 
     #[test]
     fn an_aperiodic_phugoid_is_not_called_the_short_period() {
-        // A faster motor (1500 rad/s) trims at 24 m/s, where the phugoid splits into two real
-        // roots (−0.585 and −0.276 /s) while the short period stays a pair (−33.1 ± 15.5i /s).
+        // A fully charged 4S battery (16.8 V) trims at 24 m/s, where the phugoid splits into two
+        // real roots (−0.608 and −0.262 /s) while the short period stays a pair
+        // (−33.1 ± 13.9i /s).
         // Counting complex pairs called that pair "phugoid" and the slow roots "short period".
         let mut airframe = crate::Airframe::default();
-        airframe.propulsion.max_rotor_speed_radps = 1500.0;
+        airframe.propulsion.battery_voltage_v = 16.8;
         let ac = Aircraft::new(airframe);
         let t = trim(&ac, &TrimRequest::level(24.0)).unwrap();
         let modes = flight_modes(&ac, &t);
         let sp = modes.get("short period").expect("short period");
         assert!((sp.real_per_s + 33.14).abs() < 0.05, "{sp:?}");
-        assert!((sp.imag_radps - 15.49).abs() < 0.05, "{sp:?}");
+        assert!((sp.imag_radps - 13.91).abs() < 0.05, "{sp:?}");
         let slow: Vec<f64> = modes
             .longitudinal
             .iter()
@@ -519,8 +532,8 @@ mod tests {
             .map(|m| m.real_per_s)
             .collect();
         assert_eq!(slow.len(), 2, "{modes:#?}");
-        assert!(slow.iter().any(|r| (r + 0.585).abs() < 0.01), "{slow:?}");
-        assert!(slow.iter().any(|r| (r + 0.276).abs() < 0.01), "{slow:?}");
+        assert!(slow.iter().any(|r| (r + 0.608).abs() < 0.01), "{slow:?}");
+        assert!(slow.iter().any(|r| (r + 0.262).abs() < 0.01), "{slow:?}");
         assert!(modes.get("phugoid").is_none());
         // The lateral modes are unaffected.
         for name in ["roll subsidence", "spiral", "dutch roll"] {

@@ -53,6 +53,8 @@ pub struct Trim {
     pub theta_rad: f64,
     /// Elevator, rad.
     pub elevator_rad: f64,
+    /// Aileron that holds the motor's reaction torque, rad.
+    pub aileron_rad: f64,
     /// Throttle in [0, 1].
     pub throttle: f64,
     /// Thrust, N.
@@ -124,7 +126,7 @@ pub fn trim(aircraft: &Aircraft, request: &TrimRequest) -> Result<Trim, TrimErro
             aileron_rad: 0.0,
             elevator_rad: elevator,
             rudder_rad: 0.0,
-            throttle: rotor / prop.max_rotor_speed_radps,
+            throttle: propulsion::throttle_for_rotor_speed(prop, rotor, v * alpha.cos(), rho),
         };
         Some((state, controls))
     };
@@ -219,17 +221,29 @@ pub fn trim(aircraft: &Aircraft, request: &TrimRequest) -> Result<Trim, TrimErro
             travel_deg: travel.to_degrees(),
         });
     }
-    let (state, controls) = build(&z).ok_or_else(|| below_idle(thrust))?;
+    let (state, mut controls) = build(&z).ok_or_else(|| below_idle(thrust))?;
+    // The motor's reaction torque rolls the airplane; the ailerons hold it. Nothing else rolls
+    // it in straight, unyawed flight and the roll moment is linear in the aileron, so one
+    // evaluation gives the deflection exactly.
+    let roll_per_aileron = aircraft.surface_moment_per_rad(qbar).x;
+    let roll = aircraft
+        .derivative(&state, &controls, &env)
+        .omega_body_radps;
+    let roll_moment = (aircraft.inertia_body() * roll).x;
+    controls.aileron_rad = -roll_moment / roll_per_aileron;
+    let aileron_travel = aircraft.surface_travel_rad().x;
+    if controls.aileron_rad.abs() > aileron_travel {
+        return Err(TrimError::AileronSaturated {
+            airspeed_mps: v,
+            aileron_deg: controls.aileron_rad.to_degrees(),
+            travel_deg: aileron_travel.to_degrees(),
+        });
+    }
     if controls.throttle > 1.0 {
         return Err(TrimError::BeyondFullThrottle {
             airspeed_mps: v,
             required_thrust_n: thrust,
-            max_thrust_n: propulsion::thrust_n(
-                prop,
-                prop.max_rotor_speed_radps,
-                v * alpha.cos(),
-                rho,
-            ),
+            max_thrust_n: propulsion::max_thrust_n(prop, v * alpha.cos(), rho),
         });
     }
     if controls.throttle < 0.0 || thrust < 0.0 {
@@ -242,6 +256,7 @@ pub fn trim(aircraft: &Aircraft, request: &TrimRequest) -> Result<Trim, TrimErro
         alpha_rad: alpha,
         theta_rad: alpha + gamma,
         elevator_rad: elevator,
+        aileron_rad: controls.aileron_rad,
         throttle: controls.throttle,
         thrust_n: thrust,
         rotor_speed_radps: state.rotor_speed_radps,
@@ -357,7 +372,7 @@ mod tests {
         );
         // A weak motor cannot hold a fast level flight.
         let mut weak = Airframe::default();
-        weak.propulsion.max_rotor_speed_radps = 300.0;
+        weak.propulsion.battery_voltage_v = 4.0;
         assert!(matches!(
             trim(&Aircraft::new(weak), &TrimRequest::level(12.0)),
             Err(TrimError::BeyondFullThrottle { .. })

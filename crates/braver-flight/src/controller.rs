@@ -243,7 +243,7 @@ impl FlightController {
     pub fn new(aircraft: Aircraft, trim: Trim, gains: Gains) -> Self {
         let prop = &aircraft.airframe().propulsion;
         let rho = aircraft.atmosphere().density_kgpm3(0.0);
-        let thrust_max_n = propulsion::thrust_n(prop, prop.max_rotor_speed_radps, 0.0, rho);
+        let thrust_max_n = propulsion::max_thrust_n(prop, 0.0, rho);
         let (altitude, heading, airspeed) = holds(&gains, &trim, thrust_max_n);
         Self {
             inertia: *aircraft.inertia_body(),
@@ -352,7 +352,9 @@ impl FlightController {
         // The propeller sees the axial component of the relative wind.
         let axial_mps = m.airspeed_mps * alpha.cos() * beta.cos();
         let throttle = propulsion::rotor_speed_for_thrust(prop, thrust, axial_mps, rho)
-            .map_or(0.0, |w| (w / prop.max_rotor_speed_radps).clamp(0.0, 1.0));
+            .map_or(0.0, |w| {
+                propulsion::throttle_for_rotor_speed(prop, w, axial_mps, rho).clamp(0.0, 1.0)
+            });
         // The airframe's own roll and pitch moments at this flight condition, with the surfaces
         // neutral, to be cancelled by the ailerons and elevator.
         let other = self.airframe_moments(m, alpha, beta, throttle);
@@ -499,7 +501,13 @@ mod tests {
             t.elevator_rad
         );
         // Within what the accelerometer estimate of α (small-angle terms dropped) leaves.
-        assert!(c.aileron_rad.abs() < 2e-5, "aileron {}", c.aileron_rad);
+        // The aileron holds the motor's reaction torque, as the trim's does.
+        assert!(
+            (c.aileron_rad - t.aileron_rad).abs() < 2e-5,
+            "aileron {} vs {}",
+            c.aileron_rad,
+            t.aileron_rad
+        );
         assert!(
             (c.throttle - t.throttle).abs() < 1e-4,
             "throttle {} vs {}",

@@ -165,8 +165,8 @@ impl FlightCore {
             config.home,
             config.pitot,
             &initial,
-            prop.max_rotor_speed_radps,
-            prop.motor_time_constant_s,
+            *prop,
+            aircraft.atmosphere().density_kgpm3(0.0),
         );
         let travel_rad = aircraft.surface_travel_rad();
         let qbar = 0.5 * aircraft.atmosphere().density_kgpm3(0.0) * trim.airspeed_mps.powi(2);

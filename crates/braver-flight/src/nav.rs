@@ -13,6 +13,8 @@
 
 use crate::home::Home;
 use crate::measurement::{Measurement, Source, SourceTimes};
+use braver_dynamics::airframe::Propulsion;
+use braver_dynamics::propulsion;
 use braver_io::Counters;
 use braver_io::airspeed::{Ms4525, true_airspeed_mps};
 use braver_io::chr6dm::{Chr6dmMessage, Chr6dmParser};
@@ -57,19 +59,20 @@ pub struct Navigator {
     pos_ned_m: Vector3<f64>,
     vel_ned_mps: Vector3<f64>,
     last_fix: Option<NavPvt>,
-    max_rotor_speed_radps: f64,
-    motor_time_constant_s: f64,
+    propulsion: Propulsion,
+    density_kgpm3: f64,
 }
 
 impl Navigator {
-    /// A navigator about `home`, for a Pitot sensor `pitot` and a motor of the given maximum
-    /// speed and time constant; `initial` seeds the estimate before the first samples.
+    /// A navigator about `home`, for a Pitot sensor `pitot` and the power plant `propulsion`
+    /// (whose rotor speed, not measured, it propagates from the throttle at the air density
+    /// `density_kgpm3`); `initial` seeds the estimate before the first samples.
     pub fn new(
         home: Home,
         pitot: Ms4525,
         initial: &Measurement,
-        max_rotor_speed_radps: f64,
-        motor_time_constant_s: f64,
+        propulsion: Propulsion,
+        density_kgpm3: f64,
     ) -> Self {
         Self {
             home,
@@ -89,8 +92,8 @@ impl Navigator {
             pos_ned_m: initial.pos_ned_m,
             vel_ned_mps: initial.vel_ned_mps,
             last_fix: None,
-            max_rotor_speed_radps,
-            motor_time_constant_s,
+            propulsion,
+            density_kgpm3,
         }
     }
 
@@ -193,9 +196,16 @@ impl Navigator {
         self.t_ns = t_ns;
         self.altitude_m += self.climb_rate_mps * dt_s;
         self.pos_ned_m += self.vel_ned_mps * dt_s;
-        let target = throttle.clamp(0.0, 1.0) * self.max_rotor_speed_radps;
-        let k = (dt_s / self.motor_time_constant_s).min(1.0);
-        self.rotor_speed_radps += (target - self.rotor_speed_radps) * k;
+        // The motor model with the measured airspeed as the axial flow; the rotor's time
+        // constant (≥ 0.09 s) is many control periods, so one Euler step is stable.
+        let (accel, _) = propulsion::rotor_dynamics(
+            &self.propulsion,
+            throttle,
+            self.rotor_speed_radps,
+            self.airspeed_mps,
+            self.density_kgpm3,
+        );
+        self.rotor_speed_radps = (self.rotor_speed_radps + accel * dt_s).max(0.0);
     }
 
     /// The estimate for the flight controller.
