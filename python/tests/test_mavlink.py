@@ -185,10 +185,11 @@ def test_arm_disarm_mode_speed_and_a_mission_round_trip(flight):
     flight.text(lambda t: t == "mode loiter")
     g.command_long_send(1, 1, M.MAV_CMD_DO_CHANGE_SPEED, 0, 0, 8.5, -1, 0, 0, 0, 0)
     assert flight.ack(M.MAV_CMD_DO_CHANGE_SPEED).result == M.MAV_RESULT_ACCEPTED
-    flight.recv("NAV_CONTROLLER_OUTPUT", timeout=10,
-                where=lambda m: abs(m.aspd_error) < 0.5 and abs(m.aspd_error) > 0.0)
-    hud = flight.recv("VFR_HUD", timeout=10, where=lambda m: abs(m.airspeed - 8.5) < 0.5)
-    assert hud.airspeed > 7.5
+    # The airspeed hold takes the new set-point: within 0.5 m/s of 8.5 m/s inside 10 s.
+    flight.recv("VFR_HUD", timeout=10, where=lambda m: abs(m.airspeed - 8.5) < 0.5)
+    flight.gcs.mav.param_request_read_send(1, 1, b"SP_AIRSPEED", -1)
+    v = flight.recv("PARAM_VALUE", where=lambda m: m.param_id == "SP_AIRSPEED")
+    assert v.param_value == pytest.approx(8.5)
     # Upload: 60 m north, then 60 m east of that, then loiter; QGroundControl's exchange.
     items = [(60.0, 0.0, M.MAV_CMD_NAV_WAYPOINT), (60.0, 60.0, M.MAV_CMD_NAV_WAYPOINT),
              (0.0, 60.0, M.MAV_CMD_NAV_LOITER_UNLIM)]
@@ -233,7 +234,7 @@ def test_arm_disarm_mode_speed_and_a_mission_round_trip(flight):
 
 
 def test_link_loss_returns_home_within_its_time_out():
-    f = Flight("--duration", "14", "--link-loss-s", "2")
+    f = Flight("--duration", "10", "--link-loss-s", "2")
     f.recv("HEARTBEAT", timeout=15)
     # Heartbeats for 3 s, then silence.
     end = time.monotonic() + 3.0

@@ -26,7 +26,7 @@ def test_a_square_of_item_dicts_is_flown_corner_by_corner():
     assert len(reached) == 4
     # 150 m legs at 7 m/s: one corner about every 20 s.
     assert np.all(np.diff(reached) > 15.0) and np.all(np.diff(reached) < 25.0)
-    # The true track passes each corner within 5 m (measured 3.0 to 4.2 m in the Rust test);
+    # The true track passes each corner within 5 m (measured 3.1 to 4.2 m in the Rust test);
     # the last corner is home, where it started, so only the first three are informative.
     assert max(closest_approaches(r)[:3]) < 5.0
 

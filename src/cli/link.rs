@@ -124,7 +124,7 @@ pub fn run(
     let link = Link::spawn(
         LinkConfig {
             url,
-            rates: Rates { hz: mc.rates_hz() },
+            rates: Rates::of(&mc),
             home: Home::default(),
             params: Params {
                 gains: config.gains,
@@ -183,7 +183,7 @@ pub fn attach_to_fly(
     let link = Link::spawn(
         LinkConfig {
             url,
-            rates: Rates { hz: mc.rates_hz() },
+            rates: Rates::of(mc),
             home,
             params: Params {
                 gains,

@@ -1,6 +1,6 @@
 //! The parameters a ground station reads and sets: the controller's gains (by the same names
 //! and bounds as the `[gains]` table of the fly configuration, [`GainsConfig`]), the L1
-//! guidance's ([`L1Params`]), and the airspeed and altitude set-points of the mode flown.
+//! guidance's ([`braver_flight::guidance::L1Params`]), and the airspeed and altitude set-points of the mode flown.
 //! A set value is checked here with the configuration's own check, then handed to the loop,
 //! which applies it between cycles.
 

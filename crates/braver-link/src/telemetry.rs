@@ -7,6 +7,7 @@
 
 use crate::snapshot::Snapshot;
 use braver_flight::Home;
+use braver_flight::link_config::MavlinkConfig;
 use mavlink::common::*;
 
 /// Custom modes in HEARTBEAT.custom_mode and SET_MODE / MAV_CMD_DO_SET_MODE: Braver's mode
@@ -34,31 +35,39 @@ pub struct Rates {
 }
 
 impl Default for Rates {
-    /// Heartbeat and status at 1 Hz, attitude at 10 Hz, position, HUD and outputs at 4 Hz,
-    /// the GPS, mission and navigation at 2 Hz.
+    /// The `[mavlink]` table's defaults: heartbeat and status at 1 Hz, attitude at 10 Hz,
+    /// position, HUD and outputs at 4 Hz, the GPS, mission and navigation at 2 Hz.
     fn default() -> Self {
-        Self {
-            hz: [1.0, 1.0, 10.0, 4.0, 2.0, 4.0, 4.0, 2.0, 2.0],
-        }
+        Self::of(&MavlinkConfig::default())
     }
 }
 
 impl Rates {
-    /// Checks every rate is within 0..=50 Hz and the heartbeat at least 0.2 Hz (a ground station
-    /// counts the link lost after a few seconds without one).
+    /// The rates of the `[mavlink]` table.
+    pub fn of(c: &MavlinkConfig) -> Self {
+        Self { hz: c.rates_hz() }
+    }
+
+    /// Checks the rates with the `[mavlink]` table's own check (0..=50 Hz, the heartbeat at
+    /// least 0.2 Hz), naming the table's field.
     pub fn check(&self) -> Result<(), String> {
-        for (name, hz) in STREAMS.iter().zip(self.hz) {
-            if !(hz.is_finite() && (0.0..=50.0).contains(&hz)) {
-                return Err(format!("{name} rate must be within 0..=50 Hz, got {hz}"));
-            }
+        let [h, s, a, p, g, v, o, m, n] = self.hz;
+        let c = MavlinkConfig {
+            heartbeat_hz: h,
+            sys_status_hz: s,
+            attitude_hz: a,
+            position_hz: p,
+            gps_hz: g,
+            vfr_hud_hz: v,
+            servo_hz: o,
+            mission_hz: m,
+            nav_hz: n,
+            ..MavlinkConfig::default()
+        };
+        match c.first_violation() {
+            Some((field, message)) => Err(format!("{field}: {message}")),
+            None => Ok(()),
         }
-        if self.hz[0] < 0.2 {
-            return Err(format!(
-                "HEARTBEAT rate must be at least 0.2 Hz, got {}",
-                self.hz[0]
-            ));
-        }
-        Ok(())
     }
 }
 
@@ -372,9 +381,17 @@ mod tests {
         assert!(Rates::default().check().is_ok());
         let mut r = Rates::default();
         r.hz[2] = f64::NAN;
-        assert!(r.check().unwrap_err().contains("ATTITUDE"));
+        assert!(
+            r.check()
+                .unwrap_err()
+                .starts_with("attitude_hz: must be within")
+        );
         r.hz[2] = 1.0;
         r.hz[0] = 0.0;
-        assert!(r.check().unwrap_err().contains("HEARTBEAT"));
+        assert!(
+            r.check()
+                .unwrap_err()
+                .starts_with("heartbeat_hz: must be within 0.2")
+        );
     }
 }
