@@ -52,11 +52,7 @@ impl PyAircraft {
         py: Python<'py>,
         airspeed_mps: f64,
     ) -> PyResult<Bound<'py, PyAny>> {
-        if !(airspeed_mps.is_finite() && airspeed_mps > 0.0 && airspeed_mps <= 100.0) {
-            return Err(pyo3::exceptions::PyValueError::new_err(format!(
-                "airspeed_mps must be within (0, 100] m/s, got {airspeed_mps}"
-            )));
-        }
+        let airspeed_mps = checked_airspeed(airspeed_mps)?;
         json_to_py(py, &self.inner.derivatives_at(airspeed_mps))
     }
 
@@ -74,8 +70,13 @@ impl PyAircraft {
         airspeed_mps: f64,
         flight_path_rad: f64,
     ) -> PyResult<Bound<'py, PyAny>> {
+        if !(flight_path_rad.is_finite() && flight_path_rad.abs() < 1.2) {
+            return Err(PyValueError::new_err(format!(
+                "flight_path_rad must be within ±1.2 rad (±69 deg), got {flight_path_rad}"
+            )));
+        }
         let request = TrimRequest {
-            airspeed_mps,
+            airspeed_mps: checked_airspeed(airspeed_mps)?,
             flight_path_rad,
             altitude_m: 0.0,
         };
@@ -85,8 +86,11 @@ impl PyAircraft {
 
     /// Flight modes about a level trim at an airspeed; returns a dict.
     fn modes<'py>(&self, py: Python<'py>, airspeed_mps: f64) -> PyResult<Bound<'py, PyAny>> {
-        let t = trim(&self.inner, &TrimRequest::level(airspeed_mps))
-            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let t = trim(
+            &self.inner,
+            &TrimRequest::level(checked_airspeed(airspeed_mps)?),
+        )
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
         json_to_py(py, &flight_modes(&self.inner, &t))
     }
 
@@ -98,8 +102,11 @@ impl PyAircraft {
         py: Python<'py>,
         airspeed_mps: f64,
     ) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>)> {
-        let t = trim(&self.inner, &TrimRequest::level(airspeed_mps))
-            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let t = trim(
+            &self.inner,
+            &TrimRequest::level(checked_airspeed(airspeed_mps)?),
+        )
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
         let lin = linearize(&self.inner, &t.state, &t.controls);
         let a = nalgebra::DMatrix::from_iterator(13, 13, lin.a.iter().copied());
         let b = nalgebra::DMatrix::from_iterator(13, 4, lin.b.iter().copied());
@@ -121,4 +128,16 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("INPUT_NAMES", braver_dynamics::modes::INPUT_NAMES.to_vec())?;
     m.add("BRAVER_TOML", braver_dynamics::airframe::BRAVER_TOML)?;
     Ok(())
+}
+
+/// The airspeed argument of every trim-based method: finite, positive and at most 100 m/s (far
+/// beyond what a small UAV flies, and where the model's fixed density still holds).
+fn checked_airspeed(airspeed_mps: f64) -> PyResult<f64> {
+    if airspeed_mps.is_finite() && airspeed_mps > 0.0 && airspeed_mps <= 100.0 {
+        Ok(airspeed_mps)
+    } else {
+        Err(PyValueError::new_err(format!(
+            "airspeed_mps must be within (0, 100] m/s, got {airspeed_mps}"
+        )))
+    }
 }

@@ -58,11 +58,13 @@ def test_modes_and_linearisation_agree():
     assert {"short period", "phugoid", "roll subsidence", "spiral", "dutch roll"} <= names
     a, b = ac.linearize(10.0)
     assert a.shape == (13, 13) and b.shape == (13, 4)
-    # Every named mode is an eigenvalue of the full linearisation.
+    # Every named mode is an eigenvalue of the full linearisation, to what the decoupled blocks
+    # leave out: the coupling through the propeller and the aileron that holds its torque moves
+    # the short period by 4.3e-6 of its magnitude at 10 m/s.
     eig = np.linalg.eigvals(a)
     for m in modes["longitudinal"] + modes["lateral"]:
         lam = complex(m["real_per_s"], m["imag_radps"])
-        assert np.min(np.abs(eig - lam)) < 1e-6 * max(1.0, abs(lam))
+        assert np.min(np.abs(eig - lam)) < 1e-5 * max(1.0, abs(lam))
     # ṅ = u at level trim: the kinematic row is the identity on u (row-major layout check).
     assert a[0, 3] == pytest.approx(math.cos(0.0) * math.cos(ac.trim(10.0)["theta_rad"]), abs=1e-6)
 
@@ -76,10 +78,32 @@ def test_bad_airframe_file_names_field_and_line(tmp_path):
         braver.Aircraft(str(path))
 
 
-@pytest.mark.parametrize("v", [-1.0, 0.0, float("nan"), float("inf"), 1e308])
-def test_derivatives_at_names_a_bad_airspeed(v):
-    with pytest.raises(ValueError, match="airspeed_mps"):
-        braver.Aircraft().derivatives_at(v)
+@pytest.mark.parametrize("method", ["derivatives_at", "trim", "modes", "linearize"])
+@pytest.mark.parametrize(
+    "v, error",
+    [
+        (-1.0, ValueError),
+        (0.0, ValueError),
+        (float("nan"), ValueError),
+        (float("inf"), ValueError),
+        (-float("inf"), ValueError),
+        (1e308, ValueError),
+        (101.0, ValueError),
+        ("7", TypeError),
+        (None, TypeError),
+        ([7.0], TypeError),
+    ],
+)
+def test_every_trim_based_method_names_a_bad_airspeed(method, v, error):
+    with pytest.raises(error, match="airspeed_mps"):
+        getattr(braver.Aircraft(), method)(v)
+
+
+@pytest.mark.parametrize("gamma, error", [(float("nan"), ValueError), (2.0, ValueError),
+                                          (-1e308, ValueError), ("up", TypeError)])
+def test_trim_names_a_bad_flight_path(gamma, error):
+    with pytest.raises(error, match="flight_path_rad"):
+        braver.Aircraft().trim(7.0, gamma)
 
 
 def test_an_absurd_airframe_is_refused_when_loaded(tmp_path):

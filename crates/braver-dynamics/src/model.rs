@@ -24,7 +24,7 @@ use crate::airframe::Airframe;
 use crate::atmosphere::{Atmosphere, G0_MPS2};
 use crate::error::DynamicsError;
 use crate::frames::{self, AirData, Euler};
-use crate::propulsion;
+use crate::propulsion::PowerPlant;
 use crate::rk4::rk4_step;
 use crate::state::{Controls, State};
 use nalgebra::{Matrix3, Quaternion, Vector3};
@@ -118,6 +118,8 @@ pub struct Aircraft {
     surface_moment_per_rad_pa: Vector3<f64>,
     /// 1 / m, so that the step multiplies instead of dividing, 1/kg.
     inv_mass_per_kg: f64,
+    /// The motor and propeller's constants.
+    power: PowerPlant,
 }
 
 impl Default for Aircraft {
@@ -146,6 +148,7 @@ impl Aircraft {
             -airframe.horizontal_tail.arm_m * aero.elevator_force_m2_per_rad,
             -airframe.vertical_tail.arm_m * aero.rudder_force_m2_per_rad,
         );
+        let power = PowerPlant::new(&airframe.propulsion);
         Self {
             atmosphere: Atmosphere::from_config(&airframe.atmosphere),
             airframe,
@@ -155,6 +158,7 @@ impl Aircraft {
             travel_rad,
             surface_moment_per_rad_pa,
             inv_mass_per_kg: 1.0 / airframe_mass,
+            power,
         }
     }
 
@@ -366,9 +370,9 @@ impl Aircraft {
         let prop = &af.propulsion;
         let wr = state.rotor_speed_radps;
         let axial_mps = u.max(0.0);
-        let thrust = propulsion::thrust_n(prop, wr, axial_mps, rho);
+        let thrust = self.power.thrust_n(wr, axial_mps, rho);
         let (rotor_accel, motor_torque) =
-            propulsion::rotor_dynamics(prop, held.throttle, wr, axial_mps, rho);
+            self.power.rotor_dynamics(held.throttle, wr, axial_mps, rho);
 
         // α̇ terms. The lift per α̇, k = q̄ S C_Lα̇ c / 2V (N per rad/s), along the lift's body
         // direction (sin α, 0, −cos α).
@@ -613,6 +617,7 @@ struct HeldInputs {
 mod tests {
     use super::*;
     use crate::frames::euler_rates_to_body_dot;
+    use crate::propulsion;
 
     /// A small deterministic generator (xorshift) so the tests need no RNG crate.
     struct Rng(u64);
@@ -1009,7 +1014,7 @@ mod tests {
         let prop = &ccw.airframe().propulsion;
         let ir = prop.rotor_inertia_kgm2;
         // The paper's Γ_rot + Γ_gyro, plus the propeller's drag torque Q about the spin axis.
-        let drag = crate::propulsion::propeller_torque_nm(prop, wr, 9.0, l.density_kgpm3);
+        let drag = propulsion::propeller_torque_nm(prop, wr, 9.0, l.density_kgpm3);
         assert!(drag > 0.01, "{drag}");
         let paper = Vector3::new(ir * l.rotor_accel_radps2 + drag, r * ir * wr, -q * ir * wr);
         assert!((l.motor_torque_nm - (ir * l.rotor_accel_radps2 + drag)).abs() < 1e-15);

@@ -7,9 +7,12 @@
 //!
 //! For the modes, the attitude perturbation is mapped to Euler-angle perturbations
 //! (δη = X(η₀)⁻¹ δθ, a similarity transform, so the eigenvalues are unchanged). At a symmetric
-//! trim the longitudinal set (u, w, q, θ) and the lateral set (v, p, r, φ) decouple; position,
-//! heading and rotor speed do not feed back into them (with a fixed density), so each 4×4 block
-//! gives its modes: short period and phugoid; roll subsidence, spiral and Dutch roll.
+//! trim the longitudinal set (u, w, q, θ) and the lateral set (v, p, r, φ) nearly decouple;
+//! position and heading do not feed back into them (with a fixed density), so each 4×4 block
+//! names its modes: short period and phugoid; roll subsidence, spiral and Dutch roll. The
+//! values are the roots of the coupled system of both sets and the rotor speed: at a fixed
+//! throttle the rotor speeds up with airspeed (the motor model), which feeds the thrust back
+//! into the phugoid, and its own real root is the "rotor" mode.
 //!
 //! Modes are named by their eigenvectors, not by counting complex pairs (which called the short
 //! period "phugoid" whenever the phugoid split into two real roots): in the longitudinal set the
@@ -222,47 +225,108 @@ pub fn flight_modes(aircraft: &Aircraft, trim: &Trim) -> FlightModes {
         }
     }
     let half_span = 0.5 * aircraft.airframe().wing.span_m;
-    let mut longitudinal = classify_longitudinal(&block(&LONGITUDINAL));
-    let mut lateral = classify_lateral(
+    let longitudinal = classify_longitudinal(&block(&LONGITUDINAL));
+    let lateral = classify_lateral(
         &block(&LATERAL),
         trim.airspeed_mps,
         trim.alpha_rad,
         half_span,
     );
-    // The blocks name the modes; the values come from the coupled 8×8 system (the propeller's
-    // gyroscopic moment couples the two sets), each block root replaced by its nearest
-    // coupled root.
-    let both: [usize; 8] = [3, 5, 10, 7, 4, 9, 11, 8];
+    // The blocks name the modes; the values come from the coupled 9×9 system (the propeller's
+    // gyroscopic moment and the aileron that holds its torque couple the two sets; the rotor
+    // speed feeds the thrust back).
+    let both: [usize; 9] = [3, 5, 10, 7, 4, 9, 11, 8, 12];
     let coupled =
-        SMatrix::<f64, 8, 8>::from_fn(|i, j| az[(both[i], both[j])]).complex_eigenvalues();
-    let mut taken = [false; 8];
-    for mode in longitudinal.iter_mut().chain(lateral.iter_mut()) {
-        let target = nalgebra::Complex::new(mode.real_per_s, mode.imag_radps);
-        let best = (0..8)
-            .filter(|&k| !taken[k] && coupled[k].im >= -1e-12)
-            .min_by(|&a, &b| {
-                (coupled[a] - target)
-                    .norm()
-                    .total_cmp(&(coupled[b] - target).norm())
-            });
-        if let Some(k) = best {
-            taken[k] = true;
-            if coupled[k].im.abs() > 1e-9 {
-                // Also consume the conjugate.
-                if let Some(c) =
-                    (0..8).find(|&c| !taken[c] && (coupled[c] - coupled[k].conj()).norm() < 1e-9)
-                {
-                    taken[c] = true;
-                }
-            }
-            *mode = Mode::new(&mode.name, coupled[k].re, coupled[k].im);
-        }
-    }
+        SMatrix::<f64, 9, 9>::from_fn(|i, j| az[(both[i], both[j])]).complex_eigenvalues();
+    let (longitudinal, lateral) = values_from_coupled(&longitudinal, &lateral, &coupled);
     FlightModes {
         longitudinal,
         lateral,
         coupling,
     }
+}
+
+/// Gives each named block mode the eigenvalues of the coupled system nearest to its own.
+///
+/// Every block eigenvalue (a pair counts twice) is matched to one coupled eigenvalue, the
+/// closest pairs first. A name keeps what it was given: a conjugate pair is one oscillatory
+/// mode, two real roots are two aperiodic ones (so a block's aperiodic phugoid that the
+/// coupling turns into a slow oscillation is reported as that oscillation). The one coupled
+/// root no block claims is the rotor's lag.
+fn values_from_coupled(
+    longitudinal: &[Mode],
+    lateral: &[Mode],
+    coupled: &nalgebra::OVector<nalgebra::Complex<f64>, nalgebra::Const<9>>,
+) -> (Vec<Mode>, Vec<Mode>) {
+    use nalgebra::Complex;
+    let base = |name: &str| name.trim_end_matches(" (aperiodic)").to_string();
+    // (set: 0 longitudinal, 1 lateral; base name; eigenvalue) for every block eigenvalue.
+    let mut wanted: Vec<(usize, String, Complex<f64>)> = Vec::new();
+    for (set, modes) in [longitudinal, lateral].iter().enumerate() {
+        for m in modes.iter() {
+            wanted.push((set, base(&m.name), Complex::new(m.real_per_s, m.imag_radps)));
+            if m.imag_radps != 0.0 {
+                wanted.push((
+                    set,
+                    base(&m.name),
+                    Complex::new(m.real_per_s, -m.imag_radps),
+                ));
+            }
+        }
+    }
+    let mut pairs: Vec<(f64, usize, usize)> = Vec::new();
+    for (w, (_, _, z)) in wanted.iter().enumerate() {
+        for (k, c) in coupled.iter().enumerate() {
+            pairs.push(((c - z).norm(), w, k));
+        }
+    }
+    pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut given: Vec<Option<usize>> = vec![None; wanted.len()];
+    let mut taken = [false; 9];
+    for (_, w, k) in pairs {
+        if given[w].is_none() && !taken[k] {
+            given[w] = Some(k);
+            taken[k] = true;
+        }
+    }
+    let mut out = (Vec::new(), Vec::new());
+    let mut done = vec![false; wanted.len()];
+    for w in 0..wanted.len() {
+        if done[w] {
+            continue;
+        }
+        let (set, name, _) = &wanted[w];
+        let list = if *set == 0 { &mut out.0 } else { &mut out.1 };
+        // All coupled eigenvalues given to this name.
+        let mine: Vec<Complex<f64>> = (w..wanted.len())
+            .filter(|&x| wanted[x].0 == *set && wanted[x].1 == *name)
+            .filter_map(|x| {
+                done[x] = true;
+                given[x].map(|k| coupled[k])
+            })
+            .collect();
+        let complex: Vec<&Complex<f64>> = mine.iter().filter(|z| z.im.abs() > 1e-9).collect();
+        if !complex.is_empty() {
+            for z in complex.iter().filter(|z| z.im > 0.0) {
+                list.push(Mode::new(name, z.re, z.im));
+            }
+        } else if mine.len() > 1 {
+            let label = format!("{name} (aperiodic)");
+            for z in &mine {
+                list.push(Mode::new(&label, z.re, 0.0));
+            }
+        } else {
+            for z in &mine {
+                list.push(Mode::new(name, z.re, 0.0));
+            }
+        }
+    }
+    for (k, c) in coupled.iter().enumerate() {
+        if !taken[k] && c.im.abs() <= 1e-9 {
+            out.0.push(Mode::new("rotor", c.re, 0.0));
+        }
+    }
+    (out.0, out.1)
 }
 
 /// One root of a 4×4 block (a complex pair is one root with Im > 0) and its eigenvector.
@@ -495,6 +559,44 @@ mod tests {
     }
 
     #[test]
+    fn the_rotor_speeding_up_with_airspeed_lowers_the_phugoid_damping() {
+        // At a fixed throttle the DC motor lets the rotor speed up as the airplane does, so the
+        // thrust falls less with speed than at a frozen rotor speed and the phugoid loses some
+        // of its speed damping: at 10 m/s ζ = 0.2187 (λ = −0.194 ± 0.866 i) against 0.2290
+        // with the rotor speed held (λ = −0.203 ± 0.865 i). The rotor's own root is −7.74 /s.
+        let ac = Aircraft::default();
+        let t = trim(&ac, &TrimRequest::level(10.0)).unwrap();
+        let modes = flight_modes(&ac, &t);
+        let phugoid = modes.get("phugoid").unwrap().clone();
+        assert!((phugoid.damping_ratio - 0.2187).abs() < 5e-4, "{phugoid:?}");
+        let rotor = modes.get("rotor").expect("the rotor's mode");
+        assert!((rotor.real_per_s + 7.737).abs() < 0.01, "{rotor:?}");
+        // The same airplane with the rotor speed frozen: the 8×8 system without it.
+        let lin = linearize(&ac, &t.state, &t.controls);
+        let x_inv = frames::euler_rates_to_body(&t.state.euler())
+            .try_inverse()
+            .unwrap();
+        let mut tr = SMatrix::<f64, N_STATE, N_STATE>::identity();
+        let mut tr_inv = tr;
+        tr.fixed_view_mut::<3, 3>(6, 6).copy_from(&x_inv);
+        tr_inv
+            .fixed_view_mut::<3, 3>(6, 6)
+            .copy_from(&frames::euler_rates_to_body(&t.state.euler()));
+        let az = tr * lin.a * tr_inv;
+        let idx = [3, 5, 10, 7, 4, 9, 11, 8];
+        let frozen =
+            SMatrix::<f64, 8, 8>::from_fn(|i, j| az[(idx[i], idx[j])]).complex_eigenvalues();
+        let held = frozen
+            .iter()
+            .filter(|z| z.im > 0.5 && z.im < 1.2)
+            .map(|z| -z.re / z.norm())
+            .next()
+            .expect("the frozen-rotor phugoid");
+        assert!((held - 0.2290).abs() < 5e-4, "{held}");
+        assert!(phugoid.damping_ratio < held);
+    }
+
+    #[test]
     fn downwash_lag_damps_the_short_period() {
         // C_mα̇ = C_mq dε/dα and C_Lα̇: at 10 m/s the short period's damping ratio was 0.814
         // without them (λ = −12.0 ± 8.55 i) and 0.9955 with them at the far-wake downwash
@@ -513,18 +615,19 @@ mod tests {
 
     #[test]
     fn an_aperiodic_phugoid_is_not_called_the_short_period() {
-        // A fully charged 4S battery (16.8 V) trims at 24 m/s, where the phugoid splits into two
-        // real roots (−0.608 and −0.262 /s) while the short period stays a pair
-        // (−33.1 ± 13.9i /s).
+        // A fully charged 4S battery (16.8 V) trims at 26 m/s, where the phugoid splits into two
+        // real roots (−0.623 and −0.223 /s) while the short period stays a pair
+        // (−35.9 ± 15.1i /s). (At 24 m/s the rotor's feedback keeps a slow pair, −0.394 ±
+        // 0.050i, which the blocks alone called aperiodic.)
         // Counting complex pairs called that pair "phugoid" and the slow roots "short period".
         let mut airframe = crate::Airframe::default();
         airframe.propulsion.battery_voltage_v = 16.8;
         let ac = Aircraft::new(airframe);
-        let t = trim(&ac, &TrimRequest::level(24.0)).unwrap();
+        let t = trim(&ac, &TrimRequest::level(26.0)).unwrap();
         let modes = flight_modes(&ac, &t);
         let sp = modes.get("short period").expect("short period");
-        assert!((sp.real_per_s + 33.14).abs() < 0.05, "{sp:?}");
-        assert!((sp.imag_radps - 13.91).abs() < 0.05, "{sp:?}");
+        assert!((sp.real_per_s + 35.90).abs() < 0.05, "{sp:?}");
+        assert!((sp.imag_radps - 15.07).abs() < 0.05, "{sp:?}");
         let slow: Vec<f64> = modes
             .longitudinal
             .iter()
@@ -532,8 +635,8 @@ mod tests {
             .map(|m| m.real_per_s)
             .collect();
         assert_eq!(slow.len(), 2, "{modes:#?}");
-        assert!(slow.iter().any(|r| (r + 0.608).abs() < 0.01), "{slow:?}");
-        assert!(slow.iter().any(|r| (r + 0.262).abs() < 0.01), "{slow:?}");
+        assert!(slow.iter().any(|r| (r + 0.623).abs() < 0.01), "{slow:?}");
+        assert!(slow.iter().any(|r| (r + 0.223).abs() < 0.01), "{slow:?}");
         assert!(modes.get("phugoid").is_none());
         // The lateral modes are unaffected.
         for name in ["roll subsidence", "spiral", "dutch roll"] {

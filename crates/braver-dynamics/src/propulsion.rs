@@ -31,68 +31,129 @@ use std::f64::consts::{FRAC_1_PI, PI};
 /// the model has no discontinuity at rest.
 const FRICTION_FADE_RADPS: f64 = 10.0;
 
+/// The power plant's constants, derived once from a [`Propulsion`]: the model runs four times
+/// per RK4 step and keeps only multiplications on its critical path.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PowerPlant {
+    /// ρ-free thrust factor D⁴ C_T0, m⁴.
+    thrust_k: f64,
+    /// 1 / (D J₀), 1/m: n V / (D J₀) is the thrust's advance-ratio term.
+    inv_d_j0: f64,
+    /// ρ-free torque factors D⁵ C_P0 / 2π and D⁵ (dC_P/dJ) / (2π D), m⁵ and m⁴.
+    torque_k0: f64,
+    torque_k1: f64,
+    /// K_t = K_e, N·m/A.
+    k_t: f64,
+    inv_resistance: f64,
+    battery_voltage_v: f64,
+    no_load_current_a: f64,
+    inv_rotor_inertia: f64,
+}
+
+impl PowerPlant {
+    /// The constants of a (validated) power plant.
+    pub fn new(p: &Propulsion) -> Self {
+        let d = p.propeller_diameter_m;
+        let d4 = d * d * d * d;
+        let slope_per_j = (p.zero_thrust_power_coefficient - p.static_power_coefficient)
+            / p.zero_thrust_advance_ratio;
+        Self {
+            thrust_k: d4 * p.static_thrust_coefficient,
+            inv_d_j0: 1.0 / (d * p.zero_thrust_advance_ratio),
+            torque_k0: d4 * d * p.static_power_coefficient * (0.5 * FRAC_1_PI),
+            torque_k1: d4 * slope_per_j * (0.5 * FRAC_1_PI),
+            k_t: 60.0 / (2.0 * PI * p.motor_kv_rpm_per_v),
+            inv_resistance: 1.0 / p.motor_resistance_ohm,
+            battery_voltage_v: p.battery_voltage_v,
+            no_load_current_a: p.motor_no_load_current_a,
+            inv_rotor_inertia: 1.0 / p.rotor_inertia_kgm2,
+        }
+    }
+
+    /// Thrust, N, at rotor speed, axial airspeed and density.
+    #[inline]
+    pub fn thrust_n(&self, rotor_speed_radps: f64, airspeed_mps: f64, density_kgpm3: f64) -> f64 {
+        let n = rotor_speed_radps * (0.5 * FRAC_1_PI);
+        // T = ρ D⁴ C_T0 (n² − n V / (D J₀)): the linear C_T(J) written without dividing by n.
+        density_kgpm3 * self.thrust_k * (n * n.abs() - n.abs() * airspeed_mps * self.inv_d_j0)
+    }
+
+    /// The propeller's drag torque Q, N·m, resisting the rotation.
+    #[inline]
+    pub fn propeller_torque_nm(
+        &self,
+        rotor_speed_radps: f64,
+        airspeed_mps: f64,
+        density_kgpm3: f64,
+    ) -> f64 {
+        let n = rotor_speed_radps * (0.5 * FRAC_1_PI);
+        // Q = ρ D⁵ (C_P0 n² + (dC_P/dJ) n V / D) / 2π, again without dividing by n.
+        density_kgpm3 * n.abs() * (self.torque_k0 * n + self.torque_k1 * airspeed_mps)
+    }
+
+    /// The motor's shaft torque τ_m, N·m, at a throttle in [0, 1] (clamped) and rotor speed.
+    #[inline]
+    pub fn motor_torque_nm(&self, throttle: f64, rotor_speed_radps: f64) -> f64 {
+        let volts = throttle.clamp(0.0, 1.0) * self.battery_voltage_v;
+        // Off, the ESC's body diodes pass current only into the battery when the back-EMF
+        // exceeds its voltage, which the rotor of a throttled-down airplane never does.
+        let current = if volts > 0.0 {
+            (volts - self.k_t * rotor_speed_radps) * self.inv_resistance
+        } else {
+            0.0
+        };
+        let fade = (rotor_speed_radps * (1.0 / FRICTION_FADE_RADPS)).clamp(-1.0, 1.0);
+        self.k_t * (current - self.no_load_current_a * fade)
+    }
+
+    /// Rotor acceleration ω̇_r = (τ_m − Q) / I_r, rad/s², and the motor torque τ_m, N·m.
+    #[inline]
+    pub fn rotor_dynamics(
+        &self,
+        throttle: f64,
+        rotor_speed_radps: f64,
+        airspeed_mps: f64,
+        density_kgpm3: f64,
+    ) -> (f64, f64) {
+        let motor = self.motor_torque_nm(throttle, rotor_speed_radps);
+        let drag = self.propeller_torque_nm(rotor_speed_radps, airspeed_mps, density_kgpm3);
+        ((motor - drag) * self.inv_rotor_inertia, motor)
+    }
+}
+
 /// Thrust, N, at rotor speed `rotor_speed_radps`, axial airspeed and density.
-#[inline]
 pub fn thrust_n(
     p: &Propulsion,
     rotor_speed_radps: f64,
     airspeed_mps: f64,
     density_kgpm3: f64,
 ) -> f64 {
-    // Multiplications by reciprocals: this runs four times per RK4 step, on its critical path.
-    let n = rotor_speed_radps * (0.5 * FRAC_1_PI);
-    let d = p.propeller_diameter_m;
-    let d2 = d * d;
-    // T = ρ D⁴ C_T0 (n² − n V / (D J₀)): the linear C_T(J) written without dividing by n.
-    density_kgpm3
-        * (d2 * d2)
-        * p.static_thrust_coefficient
-        * (n * n.abs() - n.abs() * airspeed_mps / (d * p.zero_thrust_advance_ratio))
+    PowerPlant::new(p).thrust_n(rotor_speed_radps, airspeed_mps, density_kgpm3)
 }
 
 /// The propeller's aerodynamic (drag) torque Q, N·m, about its spin axis, resisting the
 /// rotation, at rotor speed, axial airspeed and density.
-#[inline]
 pub fn propeller_torque_nm(
     p: &Propulsion,
     rotor_speed_radps: f64,
     airspeed_mps: f64,
     density_kgpm3: f64,
 ) -> f64 {
-    let n = rotor_speed_radps * (0.5 * FRAC_1_PI);
-    let d = p.propeller_diameter_m;
-    let d2 = d * d;
-    let slope = (p.zero_thrust_power_coefficient - p.static_power_coefficient)
-        / (d * p.zero_thrust_advance_ratio);
-    // Q = ρ D⁵ (C_P0 n² + (dC_P/dJ) n V / D) / 2π, again without dividing by n.
-    density_kgpm3
-        * (d2 * d2 * d)
-        * (0.5 * FRAC_1_PI)
-        * (p.static_power_coefficient * n * n.abs() + slope * n.abs() * airspeed_mps)
+    PowerPlant::new(p).propeller_torque_nm(rotor_speed_radps, airspeed_mps, density_kgpm3)
 }
 
 /// Torque and back-EMF constant K_t = K_e, N·m/A = V·s/rad.
-#[inline]
 pub fn motor_constant(p: &Propulsion) -> f64 {
-    60.0 / (2.0 * PI * p.motor_kv_rpm_per_v)
+    PowerPlant::new(p).k_t
 }
 
 /// The motor's shaft torque τ_m, N·m, at a throttle in [0, 1] (clamped) and rotor speed.
-#[inline]
 pub fn motor_torque_nm(p: &Propulsion, throttle: f64, rotor_speed_radps: f64) -> f64 {
-    let k = motor_constant(p);
-    let volts = throttle.clamp(0.0, 1.0) * p.battery_voltage_v;
-    let current = (volts - k * rotor_speed_radps) / p.motor_resistance_ohm;
-    // Off, the ESC's body diodes pass current only into the battery when the back-EMF exceeds
-    // it, which the rotor of a throttled-down airplane never does: no current at all.
-    let current = if volts > 0.0 { current } else { 0.0 };
-    let fade = (rotor_speed_radps / FRICTION_FADE_RADPS).clamp(-1.0, 1.0);
-    k * (current - p.motor_no_load_current_a * fade)
+    PowerPlant::new(p).motor_torque_nm(throttle, rotor_speed_radps)
 }
 
 /// Rotor acceleration ω̇_r = (τ_m − Q) / I_r, rad/s², at a throttle, rotor speed, axial
 /// airspeed and density; also returns the motor torque τ_m, N·m.
-#[inline]
 pub fn rotor_dynamics(
     p: &Propulsion,
     throttle: f64,
@@ -100,9 +161,7 @@ pub fn rotor_dynamics(
     airspeed_mps: f64,
     density_kgpm3: f64,
 ) -> (f64, f64) {
-    let motor = motor_torque_nm(p, throttle, rotor_speed_radps);
-    let drag = propeller_torque_nm(p, rotor_speed_radps, airspeed_mps, density_kgpm3);
-    ((motor - drag) / p.rotor_inertia_kgm2, motor)
+    PowerPlant::new(p).rotor_dynamics(throttle, rotor_speed_radps, airspeed_mps, density_kgpm3)
 }
 
 /// Rotor speed, rad/s, that gives `thrust_n` at an airspeed, or `None` if no positive speed

@@ -128,7 +128,7 @@ pub struct Controls {
     pub elevator_rad: f64,
     /// Rudder deflection δr, rad; positive is trailing edge left (nose-left moment).
     pub rudder_rad: f64,
-    /// Throttle δt in [0, 1]; the commanded rotor speed is δt ω_max.
+    /// Throttle δt in [0, 1]: the fraction of the battery voltage the ESC applies to the motor.
     pub throttle: f64,
 }
 
