@@ -471,7 +471,7 @@ impl AeroDerivatives {
 
     /// [`AeroDerivatives::coefficients`] with sin α and cos α supplied (the model has them from
     /// the velocity components and saves the trigonometric call).
-    #[inline]
+    #[inline(always)]
     pub fn coefficients_trig(&self, x: &AeroInput, sin_alpha: f64, cos_alpha: f64) -> Coefficients {
         let (sa, ca) = (sin_alpha, cos_alpha);
         let w = self.attached_fraction(x.alpha_rad);

@@ -26,7 +26,7 @@ use crate::error::DynamicsError;
 use crate::frames::{self, AirData, Euler};
 use crate::propulsion::PowerPlant;
 use crate::rk4::rk4_step;
-use crate::state::{Controls, State};
+use crate::state::{Controls, State, zero_if_finite3};
 use nalgebra::{Matrix3, Quaternion, Vector3};
 
 /// The air the airplane flies through at one instant.
@@ -499,18 +499,13 @@ impl Aircraft {
             what,
             last_good: Box::new(*state),
         };
-        if !state.is_finite() {
-            return Err(diverged("non-finite state"));
-        }
+        // Checked before the step: a NaN throttle would otherwise read as "ESC off".
         if !controls.is_finite() {
             return Err(diverged("non-finite controls"));
         }
-        if !env
-            .wind_ned_mps
-            .iter()
-            .chain(env.gust_rates_body_radps.iter())
-            .all(|w| w.is_finite())
-        {
+        let wind = &env.wind_ned_mps;
+        let gust = &env.gust_rates_body_radps;
+        if zero_if_finite3(wind) + zero_if_finite3(gust) != 0.0 {
             return Err(diverged("non-finite wind"));
         }
         // The clamped surfaces, their moments per pascal and the wind are the same in all four
@@ -523,10 +518,14 @@ impl Aircraft {
             dt_s,
         )
         .normalized();
-        if !next.is_finite() {
-            return Err(diverged("the step produced a non-finite state"));
+        if next.is_finite() {
+            return Ok(next);
         }
-        Ok(next)
+        // A non-finite state gives a non-finite result: only then find out which it was.
+        if !state.is_finite() {
+            return Err(diverged("non-finite state"));
+        }
+        Err(diverged("the step produced a non-finite state"))
     }
 }
 
@@ -1064,5 +1063,43 @@ mod tests {
             Err(DynamicsError::Diverged { last_good, .. }) => assert_eq!(*last_good, huge),
             Ok(s) => panic!("overflow not detected: {s:?}"),
         }
+        // Every one of the 14 components, each of inf, −inf and NaN, is named as the state's
+        // fault; a NaN throttle (which the motor model would read as "off") and a NaN gust are
+        // named as theirs.
+        let what = |r: Result<State, DynamicsError>| match r {
+            Err(DynamicsError::Diverged { what, .. }) => what,
+            Ok(_) => "accepted",
+        };
+        for i in 0..14 {
+            for bad in [f64::INFINITY, f64::NEG_INFINITY, f64::NAN] {
+                let mut s = good;
+                match i {
+                    0..=2 => s.pos_ned_m[i] = bad,
+                    3..=5 => s.vel_body_mps[i - 3] = bad,
+                    6..=9 => s.q_body_to_ned.coords[i - 6] = bad,
+                    10..=12 => s.omega_body_radps[i - 10] = bad,
+                    _ => s.rotor_speed_radps = bad,
+                }
+                assert!(!s.is_finite());
+                let w = what(ac.step(0.0, &s, &Controls::default(), &env, 1e-3));
+                assert_eq!(w, "non-finite state", "component {i} = {bad}");
+            }
+        }
+        let nan_throttle = Controls {
+            throttle: f64::NAN,
+            ..Controls::default()
+        };
+        let w = what(ac.step(0.0, &good, &nan_throttle, &env, 1e-3));
+        assert_eq!(w, "non-finite controls");
+        let gusty = Environment {
+            gust_rates_body_radps: Vector3::new(0.0, f64::NAN, 0.0),
+            ..Environment::default()
+        };
+        let w = what(ac.step(0.0, &good, &Controls::default(), &gusty, 1e-3));
+        assert_eq!(w, "non-finite wind");
+        // Large but finite values are finite.
+        let mut big = good;
+        big.pos_ned_m = Vector3::new(1e307, -1e307, 1e307);
+        assert!(big.is_finite());
     }
 }

@@ -8,6 +8,20 @@ use crate::frames::{self, Euler};
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 use std::ops::{Add, Mul};
 
+/// 0 for a finite `x`, NaN for ±inf or NaN: a sum of these is 0 exactly when every term's `x`
+/// is finite, which checks many values without a branch per value.
+#[inline(always)]
+#[allow(clippy::eq_op)] // x − x is the point: it is not 0 for ±inf or NaN.
+pub(crate) fn zero_if_finite(x: f64) -> f64 {
+    x - x
+}
+
+/// [`zero_if_finite`] summed over a vector's components.
+#[inline(always)]
+pub(crate) fn zero_if_finite3(v: &Vector3<f64>) -> f64 {
+    zero_if_finite(v.x) + zero_if_finite(v.y) + zero_if_finite(v.z)
+}
+
 /// Position, velocity, attitude, body rates and rotor speed.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct State {
@@ -74,11 +88,17 @@ impl State {
 
     /// True when every component is finite.
     pub fn is_finite(&self) -> bool {
-        self.pos_ned_m.iter().all(|x| x.is_finite())
-            && self.vel_body_mps.iter().all(|x| x.is_finite())
-            && self.q_body_to_ned.coords.iter().all(|x| x.is_finite())
-            && self.omega_body_radps.iter().all(|x| x.is_finite())
-            && self.rotor_speed_radps.is_finite()
+        // No branch per component: this runs on every step.
+        let q = &self.q_body_to_ned.coords;
+        let sum = zero_if_finite3(&self.pos_ned_m)
+            + zero_if_finite3(&self.vel_body_mps)
+            + zero_if_finite3(&self.omega_body_radps)
+            + zero_if_finite(q.x)
+            + zero_if_finite(q.y)
+            + zero_if_finite(q.z)
+            + zero_if_finite(q.w)
+            + zero_if_finite(self.rotor_speed_radps);
+        sum == 0.0
     }
 
     /// The all-zero value (the zero of the derivative space, not a valid attitude).
