@@ -354,35 +354,35 @@ proptest! {
     }
 }
 
-/// A process killed mid-flight (SIGKILL, no destructor runs) leaves a file whose messages up
-/// to the last chunk interval are readable. The test runs itself as the child: with
-/// `BRAVER_IO_CRASH_CHILD` set it logs until it is killed, stamping records with the wall
-/// clock that both processes share.
+/// A process killed mid-flight (SIGKILL, no destructor runs) leaves a file that still reads:
+/// every message that had reached the file before the kill is there after it, in order, and
+/// the log says it is incomplete. The test runs itself as the child: with
+/// `BRAVER_IO_CRASH_CHILD` set it logs until it is killed. Nothing here depends on how fast
+/// either process runs (a loaded machine only makes the child log fewer messages): the parent
+/// kills the child once the file holds at least three closed chunks.
 #[test]
 fn killed_process_leaves_a_readable_log() {
-    const INTERVAL_MS: u64 = 200;
-    let wall_ns = || {
-        std::time::SystemTime::now()
-            .duration_since(std::time::UNIX_EPOCH)
-            .unwrap()
-            .as_nanos() as u64
-    };
+    const CHUNK_MESSAGES: usize = 16;
     if let Ok(path) = std::env::var("BRAVER_IO_CRASH_CHILD") {
         let config = LogConfig {
-            chunk_interval: Duration::from_millis(INTERVAL_MS),
+            chunk_max_messages: CHUNK_MESSAGES,
             ..LogConfig::default()
         };
         let mut logger = Logger::create(&path, config).unwrap();
         let template = records(8);
+        let mut stamp = 0u64;
         for i in 0.. {
-            let t = wall_ns();
             let mut r = template[i % 8];
             match &mut r {
-                LogRecord::Timing(x) => x.t_ns = t,
-                LogRecord::State(x) => x.t_ns = t,
+                LogRecord::Timing(x) => x.t_ns = stamp,
+                LogRecord::State(x) => x.t_ns = stamp,
                 _ => continue,
             }
-            logger.log(r);
+            // A record the queue refused (the writer behind) is not in the file: count only
+            // those accepted, so that the stamps in the file run without gaps.
+            if logger.log(r) {
+                stamp += 1;
+            }
             std::thread::sleep(Duration::from_millis(1));
         }
         unreachable!();
@@ -401,34 +401,30 @@ fn killed_process_leaves_a_readable_log() {
         .stderr(std::process::Stdio::null())
         .spawn()
         .unwrap();
-    // Wait until the child has closed its first chunk, then let it fly for a while.
-    let deadline = std::time::Instant::now() + Duration::from_secs(20);
-    while mcap_log::read_log_file(&path).map_or(true, |l| l.messages.is_empty()) {
+    // Poll the file as another reader would, until three chunks' worth of messages are in it.
+    // (The deadline only stops a broken child from hanging the test.)
+    let deadline = std::time::Instant::now() + Duration::from_secs(120);
+    let seen = loop {
+        if let Ok(log) = mcap_log::read_log_file(&path)
+            && log.messages.len() >= 3 * CHUNK_MESSAGES
+        {
+            break log.messages;
+        }
         assert!(
             std::time::Instant::now() < deadline,
             "the child never logged"
         );
         std::thread::sleep(Duration::from_millis(20));
-    }
-    std::thread::sleep(Duration::from_millis(1000));
-    let killed_at = wall_ns();
+    };
     child.kill().unwrap(); // SIGKILL: no flush, no footer
     child.wait().unwrap();
     let log = mcap_log::read_log_file(&path).unwrap();
     assert!(!log.complete);
-    let last = log.messages.last().unwrap().log_time_ns;
-    // Everything but the last open chunk survives (with 400 ms for a loaded machine).
-    let floor = killed_at - (INTERVAL_MS + 400) * 1_000_000;
-    assert!(
-        last >= floor,
-        "last message {} ms before the kill",
-        (killed_at - last) / 1_000_000
-    );
-    assert!(
-        log.messages
-            .windows(2)
-            .all(|w| w[0].log_time_ns <= w[1].log_time_ns)
-    );
+    assert!(log.messages.len() >= seen.len(), "messages were lost");
+    assert_eq!(&log.messages[..seen.len()], &seen[..]);
+    // The stamps are the child's message counter: in order, none skipped.
+    let stamps: Vec<u64> = log.messages.iter().map(|m| m.log_time_ns).collect();
+    assert!(stamps.windows(2).all(|w| w[1] == w[0] + 1), "{stamps:?}");
     std::fs::remove_dir_all(&dir).ok();
 }
 
