@@ -12,7 +12,7 @@
 //! disappears and returns: the child sees the GPS through a symbolic link in the work
 //! directory, which the world removes and points at a new pseudo-terminal).
 
-use crate::sensors::{Home, SensorBytes, SensorNoise, SensorSuite};
+use crate::sensors::{Home, SensorBytes, SensorModel, SensorSuite};
 use crate::sim::{SimConfig, start, truth};
 use braver_dynamics::{Aircraft, Controls};
 use braver_flight::config::{Channel, FlyConfig, Function, LogConfig, OutputDriver, PitotDriver};
@@ -542,7 +542,7 @@ impl BytePort for SerialPortSink {
 pub fn default_world(duration_s: f64) -> SimConfig {
     SimConfig {
         duration_s,
-        sensors: Some(SensorNoise::default()),
+        sensors: Some(SensorModel::default()),
         ..SimConfig::default()
     }
 }

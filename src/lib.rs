@@ -10,6 +10,7 @@
 pub mod hil;
 pub mod replay;
 pub mod scripted;
+pub mod sensor_models;
 pub mod sensors;
 pub mod sim;
 pub mod sim_options;

@@ -8,9 +8,14 @@
 //! - the MS4525DO Pitot sensor: its 4-byte I²C read at 10 Hz (the paper's 10 Hz bandwidth),
 //!   differential pressure ½ ρ V² plus noise.
 //!
+//! Two error models ([`SensorModel`]): `white`, the white noise above, and `realistic`, the
+//! devices' own error sources ([`crate::sensor_models`]: Gauss–Markov GPS error and latency, a
+//! leaning AHRS filter, Pitot offset and lag), the default.
+//!
 //! The bytes come from braver-io's encoders, so the simulated flight controller reads them
 //! through the same parsers as in flight. Encoding writes into fixed buffers: no allocation.
 
+use crate::sensor_models::{RealisticModel, RealisticState};
 pub use braver_flight::Home;
 use braver_io::airspeed::Ms4525;
 use braver_io::chr6dm::{Chr6dmConfig, Chr6dmMessage, SensorData, channel_bit};
@@ -21,7 +26,8 @@ use rand::{Rng, SeedableRng};
 use rand_distr::StandardNormal;
 
 /// Noise of the simulated sensors (standard deviations of white noise per sample).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields, default)]
 pub struct SensorNoise {
     /// GPS horizontal and vertical position, m.
     pub gps_position_m: f64,
@@ -48,6 +54,41 @@ impl Default for SensorNoise {
             ahrs_rate_radps: 0.5f64.to_radians(),
             ahrs_accel_mps2: 0.05,
             pitot_pa: 0.5,
+        }
+    }
+}
+
+/// The error model of the simulated sensors.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(tag = "preset", rename_all = "snake_case", deny_unknown_fields)]
+pub enum SensorModel {
+    /// White noise on every quantity, nothing else (the model before issue 10).
+    White(SensorNoise),
+    /// The devices' error sources (the default).
+    Realistic(RealisticModel),
+}
+
+impl Default for SensorModel {
+    /// The realistic model: the flight side's estimator is configured for the real devices
+    /// (the u-blox's latency, its Gauss–Markov error), so it is what the simulation should show.
+    fn default() -> Self {
+        SensorModel::Realistic(RealisticModel::default())
+    }
+}
+
+impl From<SensorNoise> for SensorModel {
+    fn from(n: SensorNoise) -> Self {
+        SensorModel::White(n)
+    }
+}
+
+impl SensorModel {
+    /// The preset by name: `white` or `realistic`.
+    pub fn preset(name: &str) -> Option<Self> {
+        match name {
+            "white" => Some(SensorModel::White(SensorNoise::default())),
+            "realistic" => Some(Self::default()),
+            _ => None,
         }
     }
 }
@@ -121,6 +162,8 @@ impl Default for SensorBytes {
 pub struct SensorSuite {
     home: Home,
     noise: SensorNoise,
+    realistic: Option<RealisticState>,
+    last_gps_ns: Option<u64>,
     ahrs_config: Chr6dmConfig,
     pitot: Ms4525,
     rng: SmallRng,
@@ -130,14 +173,25 @@ pub struct SensorSuite {
 }
 
 impl SensorSuite {
-    /// Sensors about `home` with `noise`, seeded.
-    pub fn new(home: Home, noise: SensorNoise, seed: u64) -> Self {
+    /// Sensors about `home` with the error `model` (a [`SensorNoise`] is the white model),
+    /// seeded.
+    pub fn new(home: Home, model: impl Into<SensorModel>, seed: u64) -> Self {
+        let mut rng = SmallRng::seed_from_u64(seed);
+        let (noise, realistic) = match model.into() {
+            SensorModel::White(n) => (n, None),
+            SensorModel::Realistic(m) => (
+                SensorNoise::default(),
+                Some(RealisticState::new(m, &mut rng)),
+            ),
+        };
         Self {
             home,
             noise,
+            realistic,
+            last_gps_ns: None,
             ahrs_config: Chr6dmConfig::default(),
             pitot: Ms4525::default(),
-            rng: SmallRng::seed_from_u64(seed),
+            rng,
             next_gps_ns: 0,
             next_ahrs_ns: 0,
             next_pitot_ns: 0,
@@ -168,6 +222,10 @@ impl SensorSuite {
         out.gps_len = 0;
         out.ahrs_len = 0;
         out.pitot = None;
+        if self.realistic.is_some() {
+            self.sample_realistic(truth, out);
+            return;
+        }
         let t = truth.time_ns;
         if t >= self.next_gps_ns {
             self.next_gps_ns += GPS_PERIOD_NS;
@@ -198,21 +256,97 @@ impl SensorSuite {
         }
     }
 
+    fn sample_realistic(&mut self, truth: &Truth, out: &mut SensorBytes) {
+        let Some(model) = self.realistic.as_mut() else {
+            return;
+        };
+        let t = truth.time_ns;
+        model.record(t, truth.pos_ned_m, truth.vel_ned_mps);
+        if t >= self.next_gps_ns {
+            self.next_gps_ns += GPS_PERIOD_NS;
+            let dt_s = self
+                .last_gps_ns
+                .map_or(GPS_PERIOD_NS, |last| t.saturating_sub(last)) as f64
+                / 1e9;
+            self.last_gps_ns = Some(t);
+            let sol = model.gps(t, dt_s, &mut self.rng);
+            let mut pvt = nav_pvt(
+                &self.home,
+                t,
+                sol.pos_ned_m,
+                sol.vel_ned_mps,
+                [sol.h_acc_m, sol.v_acc_m, sol.s_acc_mps],
+            );
+            if !sol.fix {
+                // What a u-blox sends without a fix: no fix type, the gnssFixOK flag clear,
+                // accuracies that say so.
+                pvt.fix_type = 0;
+                pvt.flags = 0;
+                pvt.num_sv = 2;
+                pvt.h_acc_m = 4_000.0;
+                pvt.v_acc_m = 4_000.0;
+                pvt.s_acc_mps = 20.0;
+            }
+            out.gps_len = UbxMessage::NavPvt(pvt).encode(&mut out.gps).unwrap_or(0);
+        }
+        if t >= self.next_ahrs_ns {
+            self.next_ahrs_ns += AHRS_PERIOD_NS;
+            let s = model.ahrs(
+                t,
+                truth.euler_rad,
+                truth.omega_body_radps,
+                truth.specific_force_body_mps2,
+                &mut self.rng,
+            );
+            let mut si = [0.0; 15];
+            for k in 0..3 {
+                si[k] = s.euler_rad[k];
+                si[9 + k] = s.omega_body_radps[k];
+                si[12 + k] = s.specific_force_body_mps2[k];
+            }
+            si[0] = braver_control::attitude::wrap_pi(si[0]);
+            let msg =
+                Chr6dmMessage::SensorData(SensorData::from_si(AHRS_MASK, &si, &self.ahrs_config));
+            out.ahrs_len = msg.encode(&mut out.ahrs).unwrap_or(0);
+        }
+        // The lag runs at every call, the reads at 10 Hz.
+        let dp = model.pitot(t, truth.dynamic_pressure_pa, &mut self.rng);
+        if t >= self.next_pitot_ns {
+            self.next_pitot_ns += PITOT_PERIOD_NS;
+            out.pitot = self.pitot.encode(dp, truth.temperature_k).ok();
+        }
+    }
+
     fn nav_pvt(&mut self, truth: &Truth) -> NavPvt {
         let n = self.noise;
         let north = truth.pos_ned_m.x + self.gauss(n.gps_position_m);
         let east = truth.pos_ned_m.y + self.gauss(n.gps_position_m);
         let down = truth.pos_ned_m.z + self.gauss(n.gps_position_m);
-        let (lat, lon) = self.home.lat_lon_deg(north, east);
         let vel = truth.vel_ned_mps
             + Vector3::new(
                 self.gauss(n.gps_velocity_mps),
                 self.gauss(n.gps_velocity_mps),
                 self.gauss(n.gps_velocity_mps),
             );
+        nav_pvt(
+            &self.home,
+            truth.time_ns,
+            Vector3::new(north, east, down),
+            vel,
+            [n.gps_position_m, 1.5 * n.gps_position_m, n.gps_velocity_mps],
+        )
+    }
+}
+
+/// A 3-D-fix NAV-PVT of a position and velocity about `home` with the accuracies
+/// (hAcc, vAcc, sAcc).
+fn nav_pvt(home: &Home, t_ns: u64, pos: Vector3<f64>, vel: Vector3<f64>, acc: [f64; 3]) -> NavPvt {
+    {
+        let (north, east, down) = (pos.x, pos.y, pos.z);
+        let (lat, lon) = home.lat_lon_deg(north, east);
         let ground_speed = vel.x.hypot(vel.y);
-        let h_msl = self.home.h_msl_m - down;
-        let itow_ms = (truth.time_ns / 1_000_000 % 604_800_000) as u32;
+        let h_msl = home.h_msl_m - down;
+        let itow_ms = (t_ns / 1_000_000 % 604_800_000) as u32;
         NavPvt {
             itow_ms,
             year: 2014,
@@ -233,14 +367,14 @@ impl SensorSuite {
             // The geoid undulation at Monterrey is about −20 m.
             height_m: h_msl - 20.0,
             h_msl_m: h_msl,
-            h_acc_m: n.gps_position_m,
-            v_acc_m: 1.5 * n.gps_position_m,
+            h_acc_m: acc[0],
+            v_acc_m: acc[1],
             vel_n_mps: vel.x,
             vel_e_mps: vel.y,
             vel_d_mps: vel.z,
             g_speed_mps: ground_speed,
             head_mot_deg: vel.y.atan2(vel.x).to_degrees().rem_euclid(360.0),
-            s_acc_mps: n.gps_velocity_mps,
+            s_acc_mps: acc[2],
             head_acc_deg: 1.0,
             p_dop: 1.2,
             reserved: [0; 6],

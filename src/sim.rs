@@ -11,7 +11,7 @@
 //! that diverges stops the run with the last finite state; the samples recorded so far are kept
 //! in the error.
 
-use crate::sensors::{SensorNoise, Truth};
+use crate::sensors::{SensorModel, Truth};
 use crate::simulator::Simulator;
 use braver_dynamics::trim::{TrimRequest, trim};
 use braver_dynamics::wind::{Dryden, DrydenParams, WindModel};
@@ -62,8 +62,8 @@ pub struct SimConfig {
     pub altitude_m: f64,
     /// Who flies.
     pub pilot: Pilot,
-    /// Simulated sensors and their noise; `None` gives the controller the true state.
-    pub sensors: Option<SensorNoise>,
+    /// Simulated sensors and their error model; `None` gives the controller the true state.
+    pub sensors: Option<SensorModel>,
     /// The flight controller's gains.
     pub gains: Gains,
 }
@@ -89,7 +89,7 @@ impl Default for SimConfig {
                 heading_rad: 0.0,
                 airspeed_mps: 7.0,
             }),
-            sensors: Some(SensorNoise::default()),
+            sensors: Some(SensorModel::default()),
             gains: Gains::default(),
         }
     }

@@ -2,7 +2,7 @@
 //! keyword arguments), parsed and bounded in one place, so that `braver sim` and
 //! `braver.simulate` accept and refuse exactly the same flights.
 
-use crate::sensors::SensorNoise;
+use crate::sensors::SensorModel;
 use crate::sim::{Pilot, SimConfig};
 use braver_flight::{Gains, Mode};
 use nalgebra::Vector3;
@@ -40,6 +40,8 @@ pub struct SimOptions {
     pub control_rate_hz: u32,
     /// Fly on the simulated sensors (else the true state).
     pub sensors: bool,
+    /// Their error model: `realistic` or `white`.
+    pub sensor_model: String,
     /// Also fly the rotational gusts.
     pub rotational_gusts: bool,
     /// The controller's gains.
@@ -63,6 +65,7 @@ impl Default for SimOptions {
             physics_rate_hz: 1000,
             control_rate_hz: 100,
             sensors: true,
+            sensor_model: "realistic".into(),
             rotational_gusts: false,
             gains: Gains::default(),
         }
@@ -204,6 +207,13 @@ impl SimOptions {
                 });
             }
         };
+        let Some(model) = SensorModel::preset(&self.sensor_model) else {
+            return Err(OptionError {
+                flag: "--sensors",
+                keyword: "sensor_model",
+                message: format!("must be realistic or white, got {:?}", self.sensor_model),
+            });
+        };
         Ok(SimConfig {
             duration_s,
             physics_rate_hz: self.physics_rate_hz,
@@ -216,7 +226,7 @@ impl SimOptions {
             seed: self.seed,
             rotational_gusts: self.rotational_gusts,
             pilot,
-            sensors: self.sensors.then(SensorNoise::default),
+            sensors: self.sensors.then_some(model),
             gains: self.gains,
             ..base
         })
@@ -301,5 +311,15 @@ mod tests {
             o.config().unwrap_err().to_string(),
             "--pilot (pilot) must be cruise, level or open-loop, got \"autopilot\""
         );
+        for bad in ["", "gaussian", "WHITE"] {
+            let o = SimOptions {
+                sensor_model: bad.into(),
+                ..SimOptions::default()
+            };
+            assert_eq!(
+                o.config().unwrap_err().to_string(),
+                format!("--sensors (sensor_model) must be realistic or white, got {bad:?}")
+            );
+        }
     }
 }

@@ -1,7 +1,17 @@
 //! The flight controller flying the 6-DOF model: recovery from an upset, cruise hold in
 //! turbulence, and the simulator's errors.
 
+use braver::sensors::{SensorModel, SensorNoise};
 use braver::sim::{Pilot, SimConfig, SimError, run};
+
+/// The main job on the white-noise sensors: these tests are of the controller (the realistic
+/// sensors and the estimator are tested in `tests/estimator.rs`).
+fn white() -> SimConfig {
+    SimConfig {
+        sensors: Some(SensorModel::White(SensorNoise::default())),
+        ..SimConfig::default()
+    }
+}
 use braver_dynamics::Aircraft;
 use braver_flight::Mode;
 
@@ -10,7 +20,7 @@ fn still_air(pilot: Pilot, seconds: f64) -> SimConfig {
         duration_s: seconds,
         turbulence_w20_mps: None,
         pilot,
-        ..SimConfig::default()
+        ..white()
     }
 }
 
@@ -64,7 +74,7 @@ fn cruise_holds_altitude_heading_and_airspeed_in_turbulence() {
         duration_s: 40.0,
         turbulence_w20_mps: Some(3.0),
         seed: 11,
-        ..SimConfig::default()
+        ..white()
     };
     let r = run(&aircraft, &config).unwrap();
     let tail: Vec<_> = r.samples.iter().filter(|s| s.t_s > 20.0).collect();
@@ -93,7 +103,7 @@ fn climbs_to_a_new_altitude() {
             heading_rad: 0.5,
             airspeed_mps: 7.0,
         }),
-        ..SimConfig::default()
+        ..white()
     };
     let r = run(&Aircraft::default(), &config).unwrap();
     let last = r.samples.last().unwrap();
@@ -136,17 +146,17 @@ fn bad_configurations_are_errors() {
     let bad_rates = SimConfig {
         physics_rate_hz: 1000,
         control_rate_hz: 300,
-        ..SimConfig::default()
+        ..white()
     };
     assert!(matches!(run(&a, &bad_rates), Err(SimError::Config(_))));
     let too_slow = SimConfig {
         airspeed_mps: 3.0,
-        ..SimConfig::default()
+        ..white()
     };
     assert!(matches!(run(&a, &too_slow), Err(SimError::Trim(_))));
     let no_time = SimConfig {
         duration_s: -1.0,
-        ..SimConfig::default()
+        ..white()
     };
     assert!(matches!(run(&a, &no_time), Err(SimError::Config(_))));
 }
@@ -156,7 +166,7 @@ fn the_sensor_path_tracks_the_truth_and_loses_nothing() {
     // The default run flies on the bytes of the simulated GPS, AHRS and Pitot sensor.
     let config = SimConfig {
         duration_s: 20.0,
-        ..SimConfig::default()
+        ..white()
     };
     assert!(config.sensors.is_some());
     let r = run(&Aircraft::default(), &config).unwrap();

@@ -11,7 +11,7 @@ use pyo3::types::PyDict;
 
 /// simulate(duration_s=30, airspeed_mps=7, bank_deg=30, pitch_deg=10, pilot="cruise",
 /// climb_m=0, heading_deg=0, wind_ned_mps=(0,0,0), turbulence_w20_mps=3, seed=1,
-/// physics_rate_hz=1000, control_rate_hz=100, sensors=True, log_path=None, airframe=None,
+/// physics_rate_hz=1000, control_rate_hz=100, sensors=True, sensor_model="realistic", log_path=None, airframe=None,
 /// rotational_gusts=False) -> dict of numpy arrays
 ///
 /// The same flight as `braver sim`: a trim at `airspeed_mps`, an upset, then the pilot
@@ -21,7 +21,7 @@ use pyo3::types::PyDict;
 /// file (raw sensor bytes, estimate, set-points, commands, timing). Samples at the control rate. A diverging run raises
 /// RuntimeError naming the last finite state.
 #[pyfunction]
-#[pyo3(signature = (duration_s=30.0, airspeed_mps=7.0, bank_deg=30.0, pitch_deg=10.0, pilot="cruise", climb_m=0.0, heading_deg=0.0, wind_ned_mps=(0.0, 0.0, 0.0), turbulence_w20_mps=3.0, seed=1, physics_rate_hz=1000, control_rate_hz=100, sensors=true, log_path=None, airframe=None, rotational_gusts=false))]
+#[pyo3(signature = (duration_s=30.0, airspeed_mps=7.0, bank_deg=30.0, pitch_deg=10.0, pilot="cruise", climb_m=0.0, heading_deg=0.0, wind_ned_mps=(0.0, 0.0, 0.0), turbulence_w20_mps=3.0, seed=1, physics_rate_hz=1000, control_rate_hz=100, sensors=true, sensor_model="realistic", log_path=None, airframe=None, rotational_gusts=false))]
 #[allow(clippy::too_many_arguments)]
 fn simulate<'py>(
     py: Python<'py>,
@@ -38,6 +38,7 @@ fn simulate<'py>(
     physics_rate_hz: u32,
     control_rate_hz: u32,
     sensors: bool,
+    sensor_model: &str,
     log_path: Option<std::path::PathBuf>,
     airframe: Option<std::path::PathBuf>,
     rotational_gusts: bool,
@@ -60,6 +61,7 @@ fn simulate<'py>(
         physics_rate_hz,
         control_rate_hz,
         sensors,
+        sensor_model: sensor_model.to_string(),
         rotational_gusts,
         gains: braver_flight::Gains::default(),
     }

@@ -14,7 +14,7 @@ const MAX_STEPS: u64 = 10_000_000;
 
 /// Simulator(airspeed_mps=7, bank_deg=30, pitch_deg=10, pilot="cruise", climb_m=0,
 /// heading_deg=0, wind_ned_mps=(0,0,0), turbulence_w20_mps=3, seed=1, physics_rate_hz=1000,
-/// control_rate_hz=100, sensors=True, rotational_gusts=False, airframe=None)
+/// control_rate_hz=100, sensors=True, sensor_model="realistic", rotational_gusts=False, airframe=None)
 ///
 /// The flight of `simulate`, a physics step at a time. `step(n, controls=None)` advances n
 /// steps, flown by the flight controller, or open loop on `controls` (a dict with
@@ -106,7 +106,7 @@ fn steps(
 #[pymethods]
 impl PySimulator {
     #[new]
-    #[pyo3(signature = (airspeed_mps=7.0, bank_deg=30.0, pitch_deg=10.0, pilot="cruise", climb_m=0.0, heading_deg=0.0, wind_ned_mps=(0.0, 0.0, 0.0), turbulence_w20_mps=3.0, seed=1, physics_rate_hz=1000, control_rate_hz=100, sensors=true, rotational_gusts=false, airframe=None))]
+    #[pyo3(signature = (airspeed_mps=7.0, bank_deg=30.0, pitch_deg=10.0, pilot="cruise", climb_m=0.0, heading_deg=0.0, wind_ned_mps=(0.0, 0.0, 0.0), turbulence_w20_mps=3.0, seed=1, physics_rate_hz=1000, control_rate_hz=100, sensors=true, sensor_model="realistic", rotational_gusts=false, airframe=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         airspeed_mps: f64,
@@ -121,6 +121,7 @@ impl PySimulator {
         physics_rate_hz: u32,
         control_rate_hz: u32,
         sensors: bool,
+        sensor_model: &str,
         rotational_gusts: bool,
         airframe: Option<std::path::PathBuf>,
     ) -> PyResult<Self> {
@@ -141,6 +142,7 @@ impl PySimulator {
             physics_rate_hz,
             control_rate_hz,
             sensors,
+            sensor_model: sensor_model.to_string(),
             rotational_gusts,
             ..SimOptions::default()
         }

@@ -65,6 +65,10 @@ pub struct Args {
     /// Give the controller the true state instead of the simulated sensors' bytes.
     #[arg(long)]
     pub no_sensors: bool,
+    /// The simulated sensors' error model: `realistic` (Gauss–Markov GPS error and latency,
+    /// the AHRS filter's lean, Pitot offset and lag) or `white` (white noise only).
+    #[arg(long, value_name = "MODEL", default_value = "realistic")]
+    pub sensors: String,
     /// Write the flight (raw sensor bytes, estimate, set-points, commands, timing, counters) to
     /// this MCAP file, for Foxglove and replay.
     #[arg(long, value_name = "FILE")]
@@ -119,6 +123,7 @@ pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
         physics_rate_hz: args.physics_rate,
         control_rate_hz: args.control_rate,
         sensors: !args.no_sensors,
+        sensor_model: args.sensors.clone(),
         rotational_gusts: args.rotational_gusts,
         gains: args.gains.gains()?,
     }
