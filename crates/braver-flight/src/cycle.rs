@@ -10,6 +10,7 @@
 //! times), which is what makes a log replay bit for bit.
 
 use crate::controller::{FlightController, Gains, Mode, Status, Targets};
+use crate::estimator::GpsOutcome;
 use crate::health::{
     Event, EventKind, EventQueue, FailsafeConfig, FenceAction, Health, TerminateAction,
 };
@@ -223,6 +224,14 @@ impl FlightCore {
             self.nav.feed_pitot(t, read, self.config.static_pressure_pa);
         }
         self.fix_this_cycle = self.nav.counters().gps_fixes > had_fixes;
+        if let Some(GpsOutcome::Reset { jump_m }) = self.nav.take_gps_outcome() {
+            self.events.push(Event {
+                t_ns: t,
+                kind: EventKind::NavReset,
+                source: Some(Source::Gps),
+                value: jump_m,
+            });
+        }
         let m = self.nav.measurement();
         self.decide(m, dt_s, input.overran)
     }
@@ -251,9 +260,12 @@ impl FlightCore {
             .update(&m, overran, self.armed, &mut self.events);
         let h = &self.health;
         if !h.healthy(Source::Pitot) {
-            // No airspeed: the ground speed stands in for the dynamic pressure the allocation
-            // and the moment cancellation need (no wind estimate yet), else the trim airspeed.
-            m.airspeed_mps = if h.healthy(Source::Gps) {
+            // No airspeed: the ground speed minus the estimated wind stands in for the dynamic
+            // pressure the allocation and the moment cancellation need, else the trim airspeed.
+            let est = self.nav.estimator();
+            m.airspeed_mps = if est.initialised() {
+                est.airspeed_from_wind_mps().max(1.0)
+            } else if h.healthy(Source::Gps) {
                 m.vel_ned_mps.norm().max(1.0)
             } else {
                 self.trim.airspeed_mps

@@ -172,6 +172,9 @@ pub enum EventKind {
     PortLost,
     /// A device's port was opened again.
     PortReopened,
+    /// The navigation estimator re-initialised its position on the GPS after a sustained
+    /// disagreement (`value`: the jump, m).
+    NavReset,
 }
 
 impl EventKind {
@@ -189,6 +192,7 @@ impl EventKind {
             EventKind::FenceClear => "fence_clear",
             EventKind::PortLost => "port_lost",
             EventKind::PortReopened => "port_reopened",
+            EventKind::NavReset => "nav_reset",
         }
     }
 }

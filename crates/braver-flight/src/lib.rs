@@ -50,6 +50,7 @@ pub mod config;
 pub mod controller;
 pub mod cycle;
 pub mod devices;
+pub mod estimator;
 pub mod health;
 pub mod home;
 pub mod log;

@@ -1,16 +1,23 @@
 //! The navigator: sensor bytes in, the flight controller's [`Measurement`] out.
 //!
-//! It owns one streaming parser per port (braver-io) and keeps the latest of each quantity:
-//! attitude, body rates and specific force from the CHR-6dm (whose on-board EKF already fuses
-//! its gyros, accelerometers and magnetometer), position and velocity from the GPS, airspeed
-//! from the Pitot sensor. Between GPS fixes (5 Hz) the altitude is propagated with the GPS climb
-//! rate; the rotor speed follows the commanded throttle through the motor lag of the airframe
-//! model. Everything is fixed-size: feeding bytes allocates nothing.
+//! It owns one streaming parser per port (braver-io) and the navigation estimator
+//! ([`crate::estimator`]): attitude, body rates and specific force come from the CHR-6dm;
+//! position, velocity and the wind come from the estimator, which predicts with the AHRS at
+//! every cycle and fuses each GPS fix and Pitot read; the airspeed is the Pitot's times the
+//! estimated scale. The controller flies on the AHRS's own attitude, not the estimator's
+//! corrected one: on the main job the correction changed the holds by less than their
+//! run-to-run spread (rms bank 0.48° raw, 0.56° corrected) while a mis-specified GPS (the
+//! white-noise model has no latency) turned velocity innovations into tilt corrections of
+//! several degrees after an upset; the correction is estimated and logged. Before the first GPS fix the latest of
+//! each quantity is given, the altitude propagated with the GPS climb rate. The rotor speed
+//! follows the commanded throttle through the motor lag of the airframe model. Everything is
+//! fixed-size: feeding bytes allocates nothing.
 //!
 //! Each good sample stamps its source with the loop time it arrived at
 //! ([`Measurement::sources`]); a sample with a non-finite value is rejected and counted, so an
 //! AHRS sending garbage ages out like a silent one.
 
+use crate::estimator::{Estimator, EstimatorConfig, GpsFix, GpsOutcome};
 use crate::home::Home;
 use crate::measurement::{Measurement, Source, SourceTimes};
 use braver_io::Counters;
@@ -59,6 +66,8 @@ pub struct Navigator {
     last_fix: Option<NavPvt>,
     max_rotor_speed_radps: f64,
     motor_time_constant_s: f64,
+    estimator: Estimator,
+    gps_outcome: Option<GpsOutcome>,
 }
 
 impl Navigator {
@@ -91,6 +100,8 @@ impl Navigator {
             last_fix: None,
             max_rotor_speed_radps,
             motor_time_constant_s,
+            estimator: Estimator::new(EstimatorConfig::default()),
+            gps_outcome: None,
         }
     }
 
@@ -120,6 +131,16 @@ impl Navigator {
                 let (north, east) = self.home.north_east_m(pvt.lat_deg, pvt.lon_deg);
                 self.pos_ned_m = Vector3::new(north, east, -self.altitude_m);
                 self.vel_ned_mps = Vector3::new(pvt.vel_n_mps, pvt.vel_e_mps, pvt.vel_d_mps);
+                self.gps_outcome = Some(self.estimator.update_gps(
+                    t_ns,
+                    &GpsFix {
+                        pos_ned_m: self.pos_ned_m,
+                        vel_ned_mps: self.vel_ned_mps,
+                        h_acc_m: pvt.h_acc_m,
+                        v_acc_m: pvt.v_acc_m,
+                        s_acc_mps: pvt.s_acc_mps,
+                    },
+                ));
                 self.last_fix = Some(pvt);
             }
         }
@@ -178,6 +199,7 @@ impl Navigator {
                 self.counters.pitot_samples += 1;
                 self.sources.last_good_ns[Source::Pitot.index()] = Some(t_ns);
                 self.airspeed_mps = v;
+                self.estimator.update_airspeed(v);
                 true
             }
             Err(_) => {
@@ -191,6 +213,8 @@ impl Navigator {
     /// throttle that was commanded.
     pub fn propagate(&mut self, t_ns: u64, dt_s: f64, throttle: f64) {
         self.t_ns = t_ns;
+        self.estimator
+            .predict(t_ns, dt_s, &self.euler_rad, &self.specific_force_mps2);
         self.altitude_m += self.climb_rate_mps * dt_s;
         self.pos_ned_m += self.vel_ned_mps * dt_s;
         let target = throttle.clamp(0.0, 1.0) * self.max_rotor_speed_radps;
@@ -198,8 +222,26 @@ impl Navigator {
         self.rotor_speed_radps += (target - self.rotor_speed_radps) * k;
     }
 
-    /// The estimate for the flight controller.
+    /// The estimate for the flight controller: the estimator's once it has started.
     pub fn measurement(&self) -> Measurement {
+        let e = &self.estimator;
+        if e.initialised() {
+            let pos = e.pos_ned_m();
+            let vel = e.vel_ned_mps();
+            return Measurement {
+                t_ns: self.t_ns,
+                sources: self.sources,
+                euler_rad: self.euler_rad,
+                omega_body_radps: self.omega_body_radps,
+                altitude_m: -pos.z,
+                climb_rate_mps: -vel.z,
+                airspeed_mps: self.airspeed_mps * e.pitot_scale(),
+                rotor_speed_radps: self.rotor_speed_radps,
+                specific_force_body_mps2: self.specific_force_mps2,
+                pos_ned_m: pos,
+                vel_ned_mps: vel,
+            };
+        }
         Measurement {
             t_ns: self.t_ns,
             sources: self.sources,
@@ -213,6 +255,16 @@ impl Navigator {
             pos_ned_m: self.pos_ned_m,
             vel_ned_mps: self.vel_ned_mps,
         }
+    }
+
+    /// The navigation estimator.
+    pub fn estimator(&self) -> &Estimator {
+        &self.estimator
+    }
+
+    /// What became of the last GPS fix fed, once (the core turns a reset into an event).
+    pub fn take_gps_outcome(&mut self) -> Option<GpsOutcome> {
+        self.gps_outcome.take()
     }
 
     /// The last GPS solution used, as decoded.
