@@ -265,12 +265,10 @@ impl RealisticModel {
 pub const MAX_LATENCY_S: f64 = 0.6;
 const HISTORY: usize = 64;
 
+/// A normal draw of σ `sigma`; always draws, so that zeroing one error source leaves every
+/// other draw of a seed as it was.
 fn gauss(rng: &mut SmallRng, sigma: f64) -> f64 {
-    if sigma > 0.0 {
-        sigma * rng.sample::<f64, _>(StandardNormal)
-    } else {
-        0.0
-    }
+    sigma * rng.sample::<f64, _>(StandardNormal)
 }
 
 fn gauss3(rng: &mut SmallRng, sigma: f64) -> Vector3<f64> {

@@ -235,6 +235,12 @@ impl Simulator {
         &self.core
     }
 
+    /// Changes the mode the flight controller flies (from the next control cycle), as a
+    /// ground station would.
+    pub fn set_mode(&mut self, mode: Mode) {
+        self.core.set_mode(mode);
+    }
+
     /// Health and failsafe events so far.
     pub fn events(&self) -> &[Event] {
         &self.events

@@ -280,7 +280,7 @@ impl Estimator {
                 self.p[(idx::ATT + k, idx::ATT + k)] = 3f64.to_radians().powi(2);
             }
             self.p[(idx::ACCEL_BIAS_Z, idx::ACCEL_BIAS_Z)] = 0.1f64.powi(2);
-            self.p[(idx::PITOT_SCALE, idx::PITOT_SCALE)] = 0.03f64.powi(2);
+            self.p[(idx::PITOT_SCALE, idx::PITOT_SCALE)] = 0.05f64.powi(2);
         }
         self.history_len = 0;
         self.initialised = true;
@@ -324,21 +324,32 @@ impl Estimator {
         let decay = (-dt_s / tau).exp();
         self.gps_bias_m *= decay;
 
-        // Φ = I + F dt for the error state.
-        let mut phi = Mat::identity();
-        for k in 0..3 {
-            phi[(idx::POS + k, idx::VEL + k)] = dt_s;
-            phi[(idx::GPS_BIAS + k, idx::GPS_BIAS + k)] = decay;
-        }
+        // Φ = I + G for the error state (G = F dt, and the Gauss–Markov decay); G has 18
+        // entries, so Φ P Φᵀ is applied entry by entry instead of as two dense products.
+        let mut g = [(0usize, 0usize, 0.0f64); 18];
         let dv_datt = -skew(&f_ned) * dt_s;
         let z_axis = r * Vector3::z();
-        for i in 0..3 {
+        for k in 0..3 {
+            g[k] = (idx::POS + k, idx::VEL + k, dt_s);
+            g[3 + k] = (idx::GPS_BIAS + k, idx::GPS_BIAS + k, decay - 1.0);
+            g[6 + k] = (idx::VEL + k, idx::ACCEL_BIAS_Z, -z_axis[k] * dt_s);
             for j in 0..3 {
-                phi[(idx::VEL + i, idx::ATT + j)] = dv_datt[(i, j)];
+                g[9 + 3 * k + j] = (idx::VEL + k, idx::ATT + j, dv_datt[(k, j)]);
             }
-            phi[(idx::VEL + i, idx::ACCEL_BIAS_Z)] = -z_axis[i] * dt_s;
         }
-        self.p = phi * self.p * phi.transpose();
+        // A = Φ P (rows), then P = A Φᵀ (columns), each from the unmodified copy.
+        let p0 = self.p;
+        for &(i, j, v) in &g {
+            for c in 0..N {
+                self.p[(i, c)] += v * p0[(j, c)];
+            }
+        }
+        let a = self.p;
+        for &(i, j, v) in &g {
+            for rr in 0..N {
+                self.p[(rr, i)] += v * a[(rr, j)];
+            }
+        }
         let c = &self.config;
         let m = self.markov_sigma();
         for k in 0..3 {
@@ -393,9 +404,8 @@ impl Estimator {
         }
         let k = ph * s_inv;
         let dx = k * nu;
-        let ikh = Mat::identity() - k * h;
-        self.p = ikh * self.p * ikh.transpose()
-            + k * SMatrix::<f64, M, M>::from_diagonal(r) * k.transpose();
+        // P − K S Kᵀ = P − K (P Hᵀ)ᵀ, symmetrised.
+        self.p -= k * ph.transpose();
         self.p = 0.5 * (self.p + self.p.transpose());
         self.inject(&dx);
         (nis, true)

@@ -3,12 +3,14 @@
 //! It owns one streaming parser per port (braver-io) and the navigation estimator
 //! ([`crate::estimator`]): attitude, body rates and specific force come from the CHR-6dm;
 //! position, velocity and the wind come from the estimator, which predicts with the AHRS at
-//! every cycle and fuses each GPS fix and Pitot read; the airspeed is the Pitot's times the
-//! estimated scale. The controller flies on the AHRS's own attitude, not the estimator's
-//! corrected one: on the main job the correction changed the holds by less than their
-//! run-to-run spread (rms bank 0.48° raw, 0.56° corrected) while a mis-specified GPS (the
-//! white-noise model has no latency) turned velocity innovations into tilt corrections of
-//! several degrees after an upset; the correction is estimated and logged. Before the first GPS fix the latest of
+//! every cycle and fuses each GPS fix and Pitot read. The controller flies on the AHRS's own
+//! attitude and the Pitot's own airspeed, not the estimator's corrected ones: on the main job
+//! the attitude correction changed the holds by less than their run-to-run spread (rms bank
+//! 0.48° raw, 0.56° corrected) while a mis-specified GPS (the white-noise model has no latency)
+//! turned velocity innovations into tilt corrections of several degrees after an upset; and
+//! the Pitot scale, observable only in turns, wandered with the along-track gusts early in a
+//! flight, and the airspeed hold flying on it diverged in 5 of 8 seeded main jobs. Both are
+//! estimated and logged. Before the first GPS fix the latest of
 //! each quantity is given, the altitude propagated with the GPS climb rate. The rotor speed
 //! follows the commanded throttle through the motor lag of the airframe model. Everything is
 //! fixed-size: feeding bytes allocates nothing.
@@ -235,7 +237,7 @@ impl Navigator {
                 omega_body_radps: self.omega_body_radps,
                 altitude_m: -pos.z,
                 climb_rate_mps: -vel.z,
-                airspeed_mps: self.airspeed_mps * e.pitot_scale(),
+                airspeed_mps: self.airspeed_mps,
                 rotor_speed_radps: self.rotor_speed_radps,
                 specific_force_body_mps2: self.specific_force_mps2,
                 pos_ned_m: pos,
