@@ -58,7 +58,10 @@ fn noiseless_sensors_decode_to_the_truth() {
     let m = nav.measurement();
     let t = truth();
     // Within the wire formats' resolution: 1 mm, 1 mm/s, 0.011°, 0.018°/s, 0.1 mg, 1 count.
-    assert!((m.altitude_m - 35.0).abs() < 2e-3);
+    // The estimator starts on the fix carried forward over the receiver latency it assumes
+    // (0.15 s at 0.5 m/s of climb).
+    let latency_s = nav.estimator().config().gps_latency_s;
+    assert!((m.altitude_m - (35.0 + 0.5 * latency_s)).abs() < 2e-3);
     assert!((m.climb_rate_mps - 0.5).abs() < 2e-3);
     assert!((m.euler_rad - t.euler_rad).amax() < 1e-4);
     assert!((m.omega_body_radps - t.omega_body_radps).amax() < 2e-4);

@@ -93,7 +93,7 @@ impl Default for EstimatorConfig {
             gps_markov_time_s: 30.0,
             gps_min_white_m: 0.3,
             accel_noise: 0.15,
-            wind_walk: 0.3,
+            wind_walk: 0.05,
             attitude_walk: 0.3f64.to_radians(),
             air_velocity_sigma_mps: 1.0,
             reset_after_s: 5.0,
@@ -280,7 +280,7 @@ impl Estimator {
                 self.p[(idx::ATT + k, idx::ATT + k)] = 3f64.to_radians().powi(2);
             }
             self.p[(idx::ACCEL_BIAS_Z, idx::ACCEL_BIAS_Z)] = 0.1f64.powi(2);
-            self.p[(idx::PITOT_SCALE, idx::PITOT_SCALE)] = 0.05f64.powi(2);
+            self.p[(idx::PITOT_SCALE, idx::PITOT_SCALE)] = 0.1f64.powi(2);
         }
         self.history_len = 0;
         self.initialised = true;
@@ -465,7 +465,9 @@ impl Estimator {
         let (nis, used) = self.update(&nu_p, &h, &r, CHI2_3);
         self.innovations.gps_pos_m = nu_p.into();
         self.innovations.gps_pos_nis = nis;
-        if !used {
+        if used {
+            self.rejected_since_ns = None;
+        } else {
             self.counters.gps_rejected += 1;
             let since = *self.rejected_since_ns.get_or_insert(t_ns);
             if t_ns.saturating_sub(since) as f64 / 1e9 >= self.config.reset_after_s {
@@ -477,9 +479,9 @@ impl Estimator {
                     jump_m: (self.pos_ned_m - before).norm(),
                 };
             }
-            return GpsOutcome::Rejected { nis };
         }
-        self.rejected_since_ns = None;
+        // The velocity is a measurement of its own (Doppler): a position glitch does not
+        // take it with it.
         let nu_v = fix.vel_ned_mps - v_then;
         let mut hv = SMatrix::<f64, 3, N>::zeros();
         for k in 0..3 {
@@ -490,6 +492,9 @@ impl Estimator {
         self.innovations.gps_vel_mps = nu_v.into();
         if !vel_used {
             self.counters.gps_vel_rejected += 1;
+        }
+        if !used {
+            return GpsOutcome::Rejected { nis };
         }
         self.counters.gps_fused += 1;
         GpsOutcome::Fused

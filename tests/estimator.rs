@@ -1,0 +1,352 @@
+//! The navigation estimator against the simulation's truth, on the realistic sensor models
+//! (issue 10): accuracy against the raw GPS, wind convergence, consistency (NEES) over seeded
+//! runs, a GPS glitch, a GPS outage, and the main job flown on it.
+
+use braver::sensor_models::{GpsModel, RealisticModel};
+use braver::sensors::{Home, SensorModel};
+use braver::sim::SimConfig;
+use braver::simulator::Simulator;
+use braver_dynamics::Aircraft;
+use braver_flight::Mode;
+use braver_flight::estimator::idx;
+use nalgebra::Vector3;
+
+/// What one run gives, at the control rate.
+struct Track {
+    t_s: Vec<f64>,
+    /// Estimated minus true position, NED, m.
+    pos_err: Vec<Vector3<f64>>,
+    /// Estimated minus true velocity, NED, m/s.
+    vel_err: Vec<Vector3<f64>>,
+    /// Estimated wind north, east, m/s.
+    wind: Vec<[f64; 2]>,
+    /// NEES of position and velocity (6 degrees of freedom).
+    nees: Vec<f64>,
+    /// σ of the horizontal position from the covariance, m (√(P_nn + P_ee)).
+    sigma_h: Vec<f64>,
+    /// Raw GPS position minus the truth at each fix's arrival, NED, m.
+    raw_gps_err: Vec<Vector3<f64>>,
+    /// True wind north, east (mean and turbulence), m/s.
+    true_wind: Vec<[f64; 2]>,
+    /// The rms hold errors of the last 5 s: altitude (m), bank (rad), airspeed (m/s).
+    holds: [f64; 3],
+    /// GPS positions rejected so far, at each cycle.
+    rejected_so_far: Vec<u64>,
+    /// GPS positions rejected, re-initialisations.
+    rejected: u64,
+    resets: u64,
+}
+
+fn model(gps: GpsModel) -> SensorModel {
+    SensorModel::Realistic(RealisticModel {
+        gps,
+        ..RealisticModel::default()
+    })
+}
+
+/// Flies `config`, turning by 90° every `turn_every_s` (none if 0), and records the track.
+fn fly(config: &SimConfig, turn_every_s: f64) -> Track {
+    let aircraft = Aircraft::default();
+    let mut sim = Simulator::new(&aircraft, config).unwrap();
+    let home = Home::default();
+    let mut tr = Track {
+        t_s: vec![],
+        pos_err: vec![],
+        vel_err: vec![],
+        wind: vec![],
+        nees: vec![],
+        sigma_h: vec![],
+        raw_gps_err: vec![],
+        true_wind: vec![],
+        holds: [0.0; 3],
+        rejected_so_far: vec![],
+        rejected: 0,
+        resets: 0,
+    };
+    let mut tail = [0.0; 3];
+    let mut tail_n = 0;
+    let rate = f64::from(config.physics_rate_hz);
+    let steps = (config.duration_s * rate) as u64;
+    let mut fixes = 0;
+    let mut heading = 0.0;
+    for k in 0..steps {
+        if turn_every_s > 0.0 && k > 0 && k % (turn_every_s * rate) as u64 == 0 {
+            heading = braver_control::attitude::wrap_pi(heading + std::f64::consts::FRAC_PI_2);
+            sim.set_mode(Mode::Cruise {
+                altitude_m: 50.0,
+                heading_rad: heading,
+                airspeed_mps: 7.0,
+            });
+        }
+        let Some(sample) = sim.advance(None, &mut |_| {}).unwrap() else {
+            continue;
+        };
+        tr.true_wind
+            .push([sample.wind_ned_mps[0], sample.wind_ned_mps[1]]);
+        if sample.t_s > config.duration_s - 5.0 {
+            tail[0] += (-sample.pos_ned_m[2] - config.altitude_m).powi(2);
+            tail[1] += sample.euler_rad[2].powi(2);
+            tail[2] += (sample.airspeed_mps - config.airspeed_mps).powi(2);
+            tail_n += 1;
+        }
+        let nav = sim.core().nav();
+        let e = nav.estimator();
+        let st = sim.state();
+        let dp = e.pos_ned_m() - st.pos_ned_m;
+        let dv = e.vel_ned_mps() - st.vel_ned_mps();
+        let p = e.covariance();
+        let mut x = nalgebra::SVector::<f64, 6>::zeros();
+        let mut c = nalgebra::SMatrix::<f64, 6, 6>::zeros();
+        for i in 0..6 {
+            x[i] = if i < 3 { dp[i] } else { dv[i - 3] };
+            for j in 0..6 {
+                c[(i, j)] = p[(idx::POS + i, idx::POS + j)];
+            }
+        }
+        tr.t_s.push(sim.time_s() - 1.0 / rate);
+        tr.nees
+            .push((x.transpose() * c.try_inverse().unwrap() * x)[(0, 0)]);
+        tr.sigma_h.push((p[(0, 0)] + p[(1, 1)]).sqrt());
+        tr.pos_err.push(dp);
+        tr.vel_err.push(dv);
+        tr.rejected_so_far.push(e.counters().gps_rejected);
+        let w = e.wind_ne_mps();
+        tr.wind.push([w.x, w.y]);
+        if nav.counters().gps_fixes > fixes {
+            fixes = nav.counters().gps_fixes;
+            let fix = nav.last_fix().unwrap();
+            let (n, e) = home.north_east_m(fix.lat_deg, fix.lon_deg);
+            let raw = Vector3::new(n, e, home.h_msl_m - fix.h_msl_m);
+            tr.raw_gps_err.push(raw - st.pos_ned_m);
+        }
+    }
+    let c = sim.core().nav().estimator().counters();
+    tr.rejected = c.gps_rejected;
+    tr.resets = c.resets;
+    tr.holds = tail.map(|x| (x / tail_n as f64).sqrt());
+    tr
+}
+
+fn rms(v: impl Iterator<Item = f64>) -> f64 {
+    let (n, s) = v.fold((0usize, 0.0), |(n, s), x| (n + 1, s + x * x));
+    (s / n as f64).sqrt()
+}
+
+/// The χ² quantile of `k` degrees of freedom at the standard normal quantile `z`
+/// (Wilson–Hilferty; within 0.1 % at the 72 degrees of freedom used here).
+fn chi2_quantile(k: f64, z: f64) -> f64 {
+    let a = 2.0 / (9.0 * k);
+    k * (1.0 - a + z * a.sqrt()).powi(3)
+}
+
+/// The estimator's tests fly at 200 Hz physics (RK4 is stable and accurate there for the
+/// Braver's fastest mode, the 30 1/s roll subsidence) to keep the file fast in debug builds;
+/// the sensors and the control cycle run at their own rates as always.
+fn fast(config: SimConfig) -> SimConfig {
+    SimConfig {
+        physics_rate_hz: 200,
+        ..config
+    }
+}
+
+/// The first time after which the 10 s trailing mean of the wind estimate stays within 0.5 m/s
+/// of `mean` to the end, s (infinite if never), and the error of that mean at the end.
+fn wind_converged_s(tr: &Track, mean: [f64; 2]) -> (f64, f64) {
+    let window = 1000;
+    let mean_err = |k: usize| {
+        let m = tr.wind[k + 1 - window..=k].iter().fold([0.0; 2], |a, w| {
+            [a[0] + w[0] / window as f64, a[1] + w[1] / window as f64]
+        });
+        (m[0] - mean[0]).hypot(m[1] - mean[1])
+    };
+    let last_bad = (window..tr.wind.len())
+        .filter(|&k| mean_err(k) >= 0.5)
+        .max()
+        .unwrap_or(window - 1);
+    let t = tr.t_s.get(last_bad + 1).copied().unwrap_or(f64::INFINITY);
+    (t, mean_err(tr.wind.len() - 1))
+}
+
+/// 75 s of cruise in a 3 m/s wind from the west (blowing east), turning by 90° every 15 s.
+fn windy_cruise(turbulence_w20_mps: Option<f64>) -> Track {
+    fly(
+        &fast(SimConfig {
+            duration_s: 75.0,
+            wind_ned_mps: Vector3::new(0.0, 3.0, 0.0),
+            turbulence_w20_mps,
+            ..SimConfig::default()
+        }),
+        15.0,
+    )
+}
+
+#[test]
+fn position_and_altitude_beat_the_raw_gps_and_the_wind_converges_in_turns() {
+    // In the main job's light turbulence.
+    let tr = windy_cruise(Some(3.0));
+    // After the upset (5 s): horizontal and vertical rms errors, estimate against raw fixes
+    // (the raw fix as it arrives, so its latency counts against it, as it would in flight).
+    let from = 500;
+    let est_h = rms(tr.pos_err[from..].iter().map(|e| e.xy().norm()));
+    let raw_h = rms(tr.raw_gps_err[25..].iter().map(|e| e.xy().norm()));
+    let est_v = rms(tr.pos_err[from..].iter().map(|e| e.z));
+    let raw_v = rms(tr.raw_gps_err[25..].iter().map(|e| e.z));
+    println!("horizontal rms: estimate {est_h:.3} m, raw GPS {raw_h:.3} m");
+    println!("vertical rms: estimate {est_v:.3} m, raw GPS {raw_v:.3} m");
+    // Measured 1.91 m against 2.76 m, and 1.01 m against 2.44 m.
+    assert!(est_h < 0.8 * raw_h, "{est_h} vs {raw_h}");
+    assert!(est_v < 0.6 * raw_v, "{est_v} vs {raw_v}");
+    let (t, end) = wind_converged_s(&tr, [0.0, 3.0]);
+    println!(
+        "turbulent wind: converged at {t:.2} s, error of the 10 s mean at the end {end:.3} m/s"
+    );
+    // Measured 51.4 s: the turbulence's own slow part moves the wind away from its mean.
+    assert!(t < 60.0, "{t}");
+    // In the steady wind alone it converges at once (measured 10.0 s, the first full window).
+    let (t, end) = wind_converged_s(&windy_cruise(None), [0.0, 3.0]);
+    println!("steady wind: converged at {t:.2} s, error of the 10 s mean at the end {end:.3} m/s");
+    assert!(t < 60.0, "{t}");
+    assert!(end < 0.3, "{end}");
+}
+
+#[test]
+fn the_nees_of_position_and_velocity_stays_inside_its_chi2_bounds_over_12_seeds() {
+    let runs = 12;
+    let tracks: Vec<Track> = (1..=runs)
+        .map(|seed| {
+            fly(
+                &fast(SimConfig {
+                    duration_s: 25.0,
+                    seed,
+                    ..SimConfig::default()
+                }),
+                0.0,
+            )
+        })
+        .collect();
+    // The mean over the runs of the 6-state NEES, every 0.1 s from 5 s on, against the
+    // two-sided 95 % interval of χ²(6·12)/12.
+    let dof = 6.0 * runs as f64;
+    let lo = chi2_quantile(dof, -1.959964) / runs as f64;
+    let hi = chi2_quantile(dof, 1.959964) / runs as f64;
+    let n = tracks[0].nees.len();
+    let means: Vec<f64> = (500..n)
+        .step_by(10)
+        .map(|k| tracks.iter().map(|t| t.nees[k]).sum::<f64>() / runs as f64)
+        .collect();
+    let inside = means.iter().filter(|m| (lo..=hi).contains(*m)).count();
+    let overall = means.iter().sum::<f64>() / means.len() as f64;
+    println!(
+        "NEES bounds [{lo:.3}, {hi:.3}]; {inside} of {} instants inside; mean {overall:.3}",
+        means.len()
+    );
+    // 95 % bounds: about 5 % of the instants may fall outside by chance (they are
+    // correlated in time, so allow 10 %).
+    assert!(inside as f64 >= 0.9 * means.len() as f64);
+    assert!((lo..=hi).contains(&overall));
+}
+
+#[test]
+fn a_50_m_glitch_is_rejected_and_a_30_s_outage_dead_reckons_within_its_covariance() {
+    let config = fast(SimConfig {
+        duration_s: 52.0,
+        sensors: Some(model(GpsModel {
+            glitch_start_s: 12.0,
+            glitch_duration_s: 2.0,
+            glitch_ned_m: [50.0, 0.0, 0.0],
+            outage_start_s: 20.0,
+            outage_duration_s: 30.0,
+            ..GpsModel::default()
+        })),
+        ..SimConfig::default()
+    });
+    let tr = fly(&config, 0.0);
+    // 2 s of fixes at 5 Hz jumped by 50 m: every one rejected, the estimate stays.
+    let at = |t: f64| tr.rejected_so_far[tr.t_s.iter().position(|&x| x >= t).unwrap()];
+    println!(
+        "rejected by 11.9 s {}, by 13.9 s {}, in all {}; resets {}",
+        at(11.9),
+        at(13.9),
+        tr.rejected,
+        tr.resets
+    );
+    // Every jumped fix (12.0 … 13.8 s) rejected; of the 240-odd good ones, a 99.9 % gate
+    // may reject one by chance (here one, at 15.8 s).
+    assert_eq!(at(13.9) - at(11.9), 10);
+    assert!(tr.rejected <= 12, "{}", tr.rejected);
+    assert_eq!(tr.resets, 0);
+    let during: f64 = (1200..1450)
+        .map(|k| tr.pos_err[k].xy().norm())
+        .fold(0.0, f64::max);
+    println!("largest horizontal error during the glitch {during:.2} m");
+    assert!(during < 6.0, "{during}");
+    // The last cycle before the fix returns at 50 s (latency 0.15 s): 30 s of dead
+    // reckoning from airspeed, heading and the wind estimate.
+    let k = tr.t_s.iter().position(|&t| t >= 50.0).unwrap();
+    let err = tr.pos_err[k].xy().norm();
+    let sigma = tr.sigma_h[k];
+    let sigma_start = tr.sigma_h[tr.t_s.iter().position(|&t| t >= 20.0).unwrap()];
+    println!(
+        "after 30 s without GPS: horizontal error {err:.2} m, predicted σ {sigma:.2} m (from {sigma_start:.2} m)"
+    );
+    // Measured 0.42 m against a predicted σ of 2.52 m (2.23 m when the GPS went): flying
+    // straight, the dead-reckoned velocity keeps the wind that made airspeed and heading agree
+    // with the GPS, so it errs little; the covariance grows with the wind's random walk. The
+    // radial 99 % bound of a circular normal is 3.03 σ per axis = 2.15 √(σn² + σe²).
+    assert!(err < 2.15 * sigma, "{err} vs {sigma}");
+    assert!(
+        sigma > sigma_start,
+        "the covariance grew: {sigma_start} → {sigma}"
+    );
+}
+
+#[test]
+fn a_sustained_50_m_disagreement_re_initialises_on_the_gps() {
+    let config = fast(SimConfig {
+        duration_s: 20.0,
+        sensors: Some(model(GpsModel {
+            glitch_start_s: 10.0,
+            glitch_duration_s: 100.0,
+            glitch_ned_m: [50.0, 0.0, 0.0],
+            ..GpsModel::default()
+        })),
+        ..SimConfig::default()
+    });
+    let aircraft = Aircraft::default();
+    let mut sim = Simulator::new(&aircraft, &config).unwrap();
+    for _ in 0..(20 * 200) {
+        sim.advance(None, &mut |_| {}).unwrap();
+    }
+    let resets: Vec<_> = sim
+        .events()
+        .iter()
+        .filter(|e| e.kind == braver_flight::health::EventKind::NavReset)
+        .collect();
+    assert_eq!(resets.len(), 1);
+    // Rejected from the first jumped fix (10.0 s) for 5 s: reset at the fix of 15.0 s, which
+    // arrives then; the position jumps by about the 50 m.
+    let t = resets[0].t_ns as f64 / 1e9;
+    assert!((t - 15.0).abs() < 0.21, "{t}");
+    assert!((resets[0].value - 50.0).abs() < 5.0, "{}", resets[0].value);
+    let e = sim.core().nav().estimator();
+    assert!((e.pos_ned_m() - sim.state().pos_ned_m).x > 45.0);
+}
+
+#[test]
+fn the_main_job_flies_on_the_realistic_sensors_and_the_estimator() {
+    // The README's main job as it is (1 kHz physics), on the default (realistic) sensors.
+    let config = SimConfig::default();
+    assert!(matches!(config.sensors, Some(SensorModel::Realistic(_))));
+    let tr = fly(&config, 0.0);
+    let [alt, bank, speed] = tr.holds;
+    println!(
+        "main job, last 5 s: rms altitude error {alt:.3} m, bank {:.3}°, airspeed error {speed:.3} m/s",
+        bank.to_degrees()
+    );
+    // Measured 1.00 m, 0.66°, 0.47 m/s (seed 1); the altitude error is the GPS's slow vertical
+    // error (σ 3 m), which nothing on board can see without a barometer, and the airspeed error
+    // the Pitot's (scale 0.95 and a +4.8 Pa offset drawn for this seed).
+    assert!((alt - 1.00).abs() < 0.1, "{alt}");
+    assert!((bank.to_degrees() - 0.66).abs() < 0.1, "{bank}");
+    assert!((speed - 0.47).abs() < 0.05, "{speed}");
+}
