@@ -126,6 +126,9 @@ pub struct Sample {
     pub est_altitude_m: f64,
     /// What the controller was given: airspeed, m/s.
     pub est_airspeed_mps: f64,
+    /// The navigation estimator's wind north, east, m/s (NaN before it starts, and without
+    /// sensors).
+    pub est_wind_ne_mps: [f64; 2],
 }
 
 /// Why a run failed.
@@ -338,5 +341,6 @@ pub fn sample(
         est_euler_rad: m.euler_rad.into(),
         est_altitude_m: m.altitude_m,
         est_airspeed_mps: m.airspeed_mps,
+        est_wind_ne_mps: [f64::NAN; 2],
     }
 }

@@ -117,6 +117,7 @@ impl Simulator {
         if self.step % self.per_control == 0 {
             let started = std::time::Instant::now();
             let mut pitot = [[0u8; 4]; 1];
+            let on_sensors = self.sensors.is_some();
             let input = match self.sensors.as_mut() {
                 None => {
                     let m = truth_measurement(
@@ -159,14 +160,19 @@ impl Simulator {
                 self.controls = *self.core.controls();
             }
             let compute_ns = started.elapsed().as_nanos() as u64;
-            out = Some(sample(
+            let mut s = sample(
                 t_s,
                 &self.state,
                 &self.controls,
                 &self.aircraft,
                 &env,
                 self.core.measurement(),
-            ));
+            );
+            let est = self.core.nav().estimator();
+            if on_sensors && est.initialised() {
+                s.est_wind_ne_mps = est.wind_ne_mps().into();
+            }
+            out = Some(s);
             observer(&ControlTick {
                 record: self.core.record(input, compute_ns, 0),
                 state: &self.state,

@@ -25,6 +25,7 @@ fn the_main_job_needs_no_flags() {
     );
     assert!(out.contains("parser errors: GPS 0, AHRS 0"), "{out}");
     assert!(out.contains("last 5 s: rms altitude error"), "{out}");
+    assert!(out.contains("wind estimate at the end:"), "{out}");
 }
 
 #[test]
@@ -36,6 +37,8 @@ fn a_logged_flight_replays_identically() {
     assert!(ok, "{err}");
     let summary: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert_eq!(summary["sensor_path"]["gps_fixes"], 15);
+    let wind = summary["wind_estimate_ne_mps"].as_array().unwrap();
+    assert!(wind.len() == 2 && wind.iter().all(|w| w.as_f64().unwrap().abs() < 5.0));
     assert!(err.contains("0 dropped"), "{err}");
     let (ok, out, err) = braver(&["replay", log_s, "--json"]);
     assert!(ok, "{err}");
@@ -98,6 +101,9 @@ fn bad_input_is_a_clear_error() {
         ("--turbulence", "-1"),
         ("--bank-deg", "1e308"),
         ("--bank-deg", "nan"),
+        ("--sensors", "gaussian"),
+        ("--sensors", ""),
+        ("--sensors", "nan"),
     ] {
         let (ok, _, err) = braver(&["sim", flag, value]);
         assert!(

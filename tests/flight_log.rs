@@ -53,6 +53,7 @@ fn logged_flight_is_complete_and_replays_bit_for_bit() {
         "/actuators",
         "/timing",
         "/raw/ahrs",
+        "/estimator",
     ] {
         assert_eq!(count(topic), cycles, "{topic}");
     }

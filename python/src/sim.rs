@@ -243,6 +243,8 @@ pub fn samples_dict<'py>(
         ("est_roll_rad", column(&|x| x.est_euler_rad[2])),
         ("est_altitude_m", column(&|x| x.est_altitude_m)),
         ("est_airspeed_mps", column(&|x| x.est_airspeed_mps)),
+        ("est_wind_n_mps", column(&|x| x.est_wind_ne_mps[0])),
+        ("est_wind_e_mps", column(&|x| x.est_wind_ne_mps[1])),
     ];
     for (name, values) in columns {
         out.set_item(name, PyArray1::from_vec(py, values))?;

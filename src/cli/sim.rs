@@ -201,6 +201,9 @@ pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
         "hold_rms_airspeed_error_mps": rms(&|s| s.airspeed_mps - args.airspeed),
         "hold_window_s": window_s,
         "max_surface_deflection_deg": max_surface_deg,
+        // The estimator's final wind (null without sensors), beside the true mean wind.
+        "wind_estimate_ne_mps": last.est_wind_ne_mps,
+        "wind_mean_ned_mps": args.wind,
         "sensor_path": {
             "gps_fixes": result.nav.gps_fixes,
             "ahrs_samples": result.nav.ahrs_samples,
@@ -267,6 +270,13 @@ pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
             result.parsers.1.errors()
         );
     }
+    if !args.no_sensors {
+        let w = last.est_wind_ne_mps;
+        println!(
+            "wind estimate at the end: {:.2} m/s north, {:.2} m/s east (mean wind {:.2}, {:.2}; the estimate includes the turbulence)",
+            w[0], w[1], args.wind[0], args.wind[1]
+        );
+    }
     println!(
         "last {window_s} s: rms altitude error {:.2} m, rms bank {:.2} deg, rms airspeed error {:.2} m/s; largest surface deflection {:.1} deg",
         summary["hold_rms_altitude_error_m"]
@@ -287,7 +297,7 @@ fn write_csv(path: &std::path::Path, samples: &[braver::sim::Sample]) -> anyhow:
     let mut w = std::io::BufWriter::new(file);
     writeln!(
         w,
-        "t_s,north_m,east_m,down_m,yaw_rad,pitch_rad,roll_rad,p_radps,q_radps,r_radps,airspeed_mps,alpha_rad,beta_rad,aileron_rad,elevator_rad,rudder_rad,throttle,thrust_n,wind_n_mps,wind_e_mps,wind_d_mps,est_yaw_rad,est_pitch_rad,est_roll_rad,est_altitude_m,est_airspeed_mps"
+        "t_s,north_m,east_m,down_m,yaw_rad,pitch_rad,roll_rad,p_radps,q_radps,r_radps,airspeed_mps,alpha_rad,beta_rad,aileron_rad,elevator_rad,rudder_rad,throttle,thrust_n,wind_n_mps,wind_e_mps,wind_d_mps,est_yaw_rad,est_pitch_rad,est_roll_rad,est_altitude_m,est_airspeed_mps,est_wind_n_mps,est_wind_e_mps"
     )?;
     for s in samples {
         let row: Vec<String> = [s.t_s]
@@ -301,6 +311,7 @@ fn write_csv(path: &std::path::Path, samples: &[braver::sim::Sample]) -> anyhow:
             .chain(&s.wind_ned_mps)
             .chain(&s.est_euler_rad)
             .chain(&[s.est_altitude_m, s.est_airspeed_mps])
+            .chain(&s.est_wind_ne_mps)
             .map(|v| format!("{v}"))
             .collect();
         writeln!(w, "{}", row.join(","))?;

@@ -10,7 +10,7 @@
 //! times), which is what makes a log replay bit for bit.
 
 use crate::controller::{FlightController, Gains, Mode, Status, Targets};
-use crate::estimator::GpsOutcome;
+use crate::estimator::{Estimator, GpsOutcome};
 use crate::health::{
     Event, EventKind, EventQueue, FailsafeConfig, FenceAction, Health, TerminateAction,
 };
@@ -105,6 +105,8 @@ pub struct CycleRecord<'a> {
     pub gps_fix: Option<&'a NavPvt>,
     /// GPS and AHRS parser counters so far.
     pub parsers: (&'a Counters, &'a Counters),
+    /// The navigation estimator after this cycle.
+    pub estimator: &'a Estimator,
     /// Time since the previous cycle started, ns (0 for the first).
     pub period_ns: u64,
     /// Time the cycle took, ns (as measured by the caller; 0 if not).
@@ -467,6 +469,7 @@ impl FlightCore {
                 None
             },
             parsers: self.nav.parser_counters(),
+            estimator: self.nav.estimator(),
             period_ns: self.period_ns,
             compute_ns,
             lateness_ns,

@@ -16,15 +16,15 @@ use crate::cycle::CycleRecord;
 use crate::health::Event;
 use braver_io::mcap_log::Logger;
 use braver_io::mcap_log::{
-    ActuatorCommands, Attitude, ControllerOutput, CounterRecord, EventRecord, GpsFix, LogConfig,
-    LogError, LogRecord, LogStats, LoopTiming, SensorId, VehicleState,
+    ActuatorCommands, Attitude, ControllerOutput, CounterRecord, EstimatorState, EventRecord,
+    GpsFix, LogConfig, LogError, LogRecord, LogStats, LoopTiming, SensorId, VehicleState,
 };
 use std::path::Path;
 
 /// Queue capacity of a flight log, records (about ten cycles' worth per slot of headroom).
 const QUEUE_CAPACITY: usize = 16_384;
 /// Most records one control cycle enqueues.
-const RECORDS_PER_CYCLE: usize = 16;
+const RECORDS_PER_CYCLE: usize = 17;
 
 /// A flight log being written.
 pub struct FlightLog {
@@ -91,6 +91,32 @@ impl FlightLog {
                 h_acc_m: fix.h_acc_m,
                 v_acc_m: fix.v_acc_m,
                 fix_type: fix.fix_type,
+            }));
+        }
+        let est = tick.estimator;
+        if est.initialised() {
+            let inn = est.innovations();
+            let v = est.variances();
+            let mut variances = [0.0; 16];
+            variances.copy_from_slice(v.as_slice());
+            let w = est.wind_ne_mps();
+            self.push(LogRecord::Estimator(EstimatorState {
+                t_ns: t,
+                position_ned_m: est.pos_ned_m().into(),
+                velocity_ned_mps: est.vel_ned_mps().into(),
+                wind_ne_mps: [w.x, w.y],
+                attitude_error_rad: est.attitude_error_rad().into(),
+                accel_bias_z_mps2: est.accel_bias_z_mps2(),
+                pitot_scale: est.pitot_scale(),
+                gps_error_ned_m: est.gps_bias_m().into(),
+                variances,
+                gps_pos_innovation_m: inn.gps_pos_m,
+                gps_vel_innovation_mps: inn.gps_vel_mps,
+                gps_pos_nis: inn.gps_pos_nis,
+                air_innovation_mps: inn.air_vel_mps,
+                air_nis: inn.air_nis,
+                gps_rejected: est.counters().gps_rejected,
+                resets: est.counters().resets,
             }));
         }
         let m = tick.measurement;

@@ -35,8 +35,9 @@ pub use reader::{
     read_log_file,
 };
 pub use records::{
-    ActuatorCommands, Attitude, ControllerOutput, CounterRecord, EventRecord, GpsFix, LogRecord,
-    LoopTiming, RAW_MAX, RawBytes, SensorId, VehicleState, base64, base64_decode,
+    ActuatorCommands, Attitude, ControllerOutput, CounterRecord, EstimatorState, EventRecord,
+    GpsFix, LogRecord, LoopTiming, RAW_MAX, RawBytes, SensorId, VehicleState, base64,
+    base64_decode,
 };
 pub use schemas::schemas;
 pub use writer::{LogConfig, LogStats, Logger};

@@ -110,6 +110,44 @@ pub struct VehicleState {
     pub airspeed_mps: f64,
 }
 
+/// The navigation estimator's state, covariance diagonal and latest innovations
+/// (`braver.EstimatorState`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct EstimatorState {
+    /// Time, ns.
+    pub t_ns: u64,
+    /// Position north, east, down, m.
+    pub position_ned_m: [f64; 3],
+    /// Velocity north, east, down, m/s.
+    pub velocity_ned_mps: [f64; 3],
+    /// Horizontal wind north, east, m/s.
+    pub wind_ne_mps: [f64; 2],
+    /// Estimated correction of the AHRS attitude (a small rotation in NED), rad.
+    pub attitude_error_rad: [f64; 3],
+    /// Accelerometer body-z bias, m/s².
+    pub accel_bias_z_mps2: f64,
+    /// Pitot scale (true airspeed over the sensor's).
+    pub pitot_scale: f64,
+    /// The GPS receiver's slow position error, north, east, down, m.
+    pub gps_error_ned_m: [f64; 3],
+    /// Covariance diagonal, in the state order above (16 variances, SI units squared).
+    pub variances: [f64; 16],
+    /// Latest GPS position innovation, north, east, down, m.
+    pub gps_pos_innovation_m: [f64; 3],
+    /// Latest GPS velocity innovation, north, east, down, m/s.
+    pub gps_vel_innovation_mps: [f64; 3],
+    /// Its normalised square (position).
+    pub gps_pos_nis: f64,
+    /// Latest air-velocity innovation north, east, m/s.
+    pub air_innovation_mps: [f64; 2],
+    /// Its normalised square.
+    pub air_nis: f64,
+    /// GPS positions rejected by the gate so far.
+    pub gps_rejected: u64,
+    /// Re-initialisations on the GPS so far.
+    pub resets: u64,
+}
+
 /// The flight controller's outputs (`braver.ControllerOutput`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ControllerOutput {
@@ -167,6 +205,7 @@ impl EventRecord {
         "fence_clear",
         "port_lost",
         "port_reopened",
+        "nav_reset",
     ];
 
     fn static_name(name: &str) -> &'static str {
@@ -340,6 +379,8 @@ pub enum LogRecord {
     Raw(RawBytes),
     /// A flight event.
     Event(EventRecord),
+    /// The navigation estimator.
+    Estimator(EstimatorState),
 }
 
 impl LogRecord {
@@ -355,6 +396,7 @@ impl LogRecord {
             LogRecord::Counters(r) => r.t_ns,
             LogRecord::Raw(r) => r.t_ns,
             LogRecord::Event(r) => r.t_ns,
+            LogRecord::Estimator(r) => r.t_ns,
         }
     }
 
@@ -370,6 +412,7 @@ impl LogRecord {
             LogRecord::Counters(_) => "/counters",
             LogRecord::Raw(r) => r.source.topic(),
             LogRecord::Event(_) => "/events",
+            LogRecord::Estimator(_) => "/estimator",
         }
     }
 
@@ -384,6 +427,7 @@ impl LogRecord {
             LogRecord::Counters(_) => 6,
             LogRecord::Raw(_) => 7,
             LogRecord::Event(_) => 8,
+            LogRecord::Estimator(_) => 9,
         }
     }
 

@@ -27,7 +27,7 @@ fn object(title: &str, desc: &str, props: &[(&str, String)]) -> String {
 }
 
 /// The (name, JSON Schema) of each schema, in [`LogRecord`](super::LogRecord) variant order.
-pub fn schemas() -> [(&'static str, String); 9] {
+pub fn schemas() -> [(&'static str, String); 10] {
     let location_fix = object(
         "foxglove.LocationFix",
         "A navigation satellite fix for any Global Navigation Satellite System",
@@ -170,6 +170,51 @@ pub fn schemas() -> [(&'static str, String); 9] {
             ),
         ],
     );
+    let vecn = |n: usize, desc: &str| {
+        format!(
+            r#"{{"type":"array","items":{{"type":"number"}},"minItems":{n},"maxItems":{n},"description":"{desc}"}}"#
+        )
+    };
+    let estimator = object(
+        "braver.EstimatorState",
+        "Navigation estimator: state, covariance diagonal, innovations",
+        &[
+            ("t_ns", integer("time, ns")),
+            ("position_ned_m", vec3("north, east, down, m")),
+            ("velocity_ned_mps", vec3("north, east, down, m/s")),
+            ("wind_ne_mps", vecn(2, "wind north, east, m/s")),
+            (
+                "attitude_error_rad",
+                vec3("correction of the AHRS attitude, rotation in NED, rad"),
+            ),
+            (
+                "accel_bias_z_mps2",
+                number("accelerometer body-z bias, m/s2"),
+            ),
+            ("pitot_scale", number("true over sensed airspeed")),
+            ("gps_error_ned_m", vec3("GPS slow position error, m")),
+            (
+                "variances",
+                vecn(
+                    16,
+                    "covariance diagonal: position 3, velocity 3, wind 2, attitude 3, accel bias z, pitot scale, GPS error 3",
+                ),
+            ),
+            ("gps_pos_innovation_m", vec3("GPS position innovation, m")),
+            (
+                "gps_vel_innovation_mps",
+                vec3("GPS velocity innovation, m/s"),
+            ),
+            ("gps_pos_nis", number("normalised innovation squared")),
+            (
+                "air_innovation_mps",
+                vecn(2, "air-velocity innovation, m/s"),
+            ),
+            ("air_nis", number("normalised innovation squared")),
+            ("gps_rejected", integer("GPS positions gated so far")),
+            ("resets", integer("re-initialisations so far")),
+        ],
+    );
     [
         ("foxglove.LocationFix", location_fix),
         ("foxglove.PoseInFrame", pose_in_frame),
@@ -180,5 +225,6 @@ pub fn schemas() -> [(&'static str, String); 9] {
         ("braver.ErrorCounters", counters),
         ("braver.RawBytes", raw),
         ("braver.Event", event),
+        ("braver.EstimatorState", estimator),
     ]
 }

@@ -155,7 +155,7 @@ impl Drop for Logger {
 /// The MCAP writer with one channel per topic.
 struct McapSink<W: Write + Seek> {
     writer: mcap::Writer<W>,
-    schema_ids: [u16; 9],
+    schema_ids: [u16; 10],
     channels: Vec<(&'static str, u16)>,
     sequence: u32,
     buf: Vec<u8>,
@@ -172,7 +172,7 @@ impl<W: Write + Seek> McapSink<W> {
             .profile("")
             .library("braver-io");
         let mut writer = opts.create(w)?;
-        let mut schema_ids = [0u16; 9];
+        let mut schema_ids = [0u16; 10];
         for (i, (name, schema)) in schemas().iter().enumerate() {
             schema_ids[i] = writer.add_schema(name, "jsonschema", schema.as_bytes())?;
         }
