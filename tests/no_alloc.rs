@@ -113,15 +113,27 @@ fn flight_controller_cycle_does_not_allocate() {
     assert_eq!(n, 0, "the control cycle allocated {n} times");
 }
 
-/// The simulated sensors' encoding and the onboard library's whole control cycle (parsers,
-/// navigator, health monitor, controller) over 10 000 cycles.
+/// The simulated sensors' encoding (the realistic model, with a sustained 50 m GPS glitch from
+/// 50 s on) and the onboard library's whole control cycle (parsers, navigator and its
+/// estimator through prediction, fusion, gating and a re-initialisation, health monitor,
+/// controller) over 10 000 cycles.
 #[test]
 fn sensor_encoding_and_the_flight_core_cycle_do_not_allocate() {
-    use braver::sensors::{Home, SensorBytes, SensorNoise, SensorSuite, Truth};
+    use braver::sensor_models::{GpsModel, RealisticModel};
+    use braver::sensors::{Home, SensorBytes, SensorModel, SensorSuite, Truth};
     use braver_flight::{CoreConfig, CycleInput, FlightCore, Gains, Mode, Start};
     use nalgebra::Vector3;
     let home = Home::default();
-    let mut suite = SensorSuite::new(home, SensorNoise::default(), 3);
+    let model = SensorModel::Realistic(RealisticModel {
+        gps: GpsModel {
+            glitch_start_s: 50.0,
+            glitch_duration_s: 1000.0,
+            glitch_ned_m: [50.0, 0.0, 0.0],
+            ..GpsModel::default()
+        },
+        ..RealisticModel::default()
+    });
+    let mut suite = SensorSuite::new(home, model, 3);
     let aircraft = Aircraft::default();
     let t = trim(&aircraft, &TrimRequest::level(7.0)).unwrap();
     let mut core = FlightCore::new(
@@ -157,6 +169,7 @@ fn sensor_encoding_and_the_flight_core_cycle_do_not_allocate() {
     let n = allocations_during(|| {
         for k in 0..10_000u64 {
             truth.time_ns = k * 10_000_000;
+            truth.pos_ned_m.x = 10.0 + 7.0 * truth.time_ns as f64 / 1e9;
             suite.sample(&truth, &mut bytes);
             let pitot = bytes.pitot.map_or([[0; 4]; 1], |r| [r]);
             let input = CycleInput {
@@ -176,7 +189,11 @@ fn sensor_encoding_and_the_flight_core_cycle_do_not_allocate() {
     assert_eq!(n, 0, "the sensor path and the cycle allocated {n} times");
     assert_eq!(core.nav_counters().ahrs_samples, 10_000);
     assert_eq!(core.nav_counters().gps_fixes, 500);
-    assert_eq!(events, 0);
+    // The glitch: rejected for 5 s, then one re-initialisation (its event).
+    let est = core.nav().estimator().counters();
+    assert_eq!(est.resets, 1);
+    assert!(est.gps_rejected >= 25, "{est:?}");
+    assert_eq!(events, 1);
 }
 
 /// The whole `braver fly` cycle ([`Onboard::step`]): non-blocking reads of the three

@@ -47,15 +47,32 @@ def test_flight_log_reads_in_the_official_mcap_reader(tmp_path):
             schemas[channel.topic] = (schema.name, schema.encoding, channel.message_encoding)
             if channel.topic == "/actuators":
                 last_actuators = json.loads(message.data)
+            if channel.topic == "/estimator":
+                last_estimator = json.loads(message.data)
     cycles = len(r["t_s"])
-    for topic in ("/state", "/attitude", "/controller", "/actuators", "/timing", "/raw/ahrs"):
+    for topic in ("/state", "/attitude", "/controller", "/actuators", "/timing", "/raw/ahrs", "/estimator"):
         assert counts[topic] == cycles
+    assert schemas["/estimator"] == ("braver.EstimatorState", "jsonschema", "json")
+    assert len(last_estimator["variances"]) == 16 and min(last_estimator["variances"]) > 0.0
+    assert last_estimator["wind_ne_mps"] == [r["est_wind_n_mps"][-1], r["est_wind_e_mps"][-1]]
     assert counts["/gps/fix"] == 15 and counts["/raw/airspeed"] == 30
     assert schemas["/gps/fix"] == ("foxglove.LocationFix", "jsonschema", "json")
     assert schemas["/attitude"][0] == "foxglove.PoseInFrame"
     # The log holds the same commands as the returned arrays.
     assert last_actuators["elevator_rad"] == r["elevator_rad"][-1]
     assert last_actuators["throttle"] == r["throttle"][-1]
+
+
+def test_simulate_returns_the_wind_estimate():
+    # 40 s of the main job in a 3 m/s wind blowing east, straight ahead after the upset.
+    r = braver.simulate(duration_s=40.0, wind_ned_mps=(0.0, 3.0, 0.0))
+    late = r["t_s"] >= 30.0
+    east, north = np.mean(r["est_wind_e_mps"][late]), np.mean(r["est_wind_n_mps"][late])
+    assert abs(east - 3.0) < 0.5 and abs(north) < 0.5, (north, east)
+    white = braver.simulate(duration_s=1.0, sensor_model="white")
+    assert np.all(np.isfinite(white["est_wind_e_mps"]))
+    truth = braver.simulate(duration_s=1.0, sensors=False)
+    assert np.all(np.isnan(truth["est_wind_e_mps"]))
 
 
 def test_simulate_is_repeatable_and_seeded():
@@ -123,6 +140,9 @@ def test_replay_reproduces_the_log_and_shows_a_gain_change(tmp_path):
         ({"bank_deg": float("nan")}, "bank_deg"),
         ({"wind_ned_mps": (0.0, float("inf"), 0.0)}, "wind_ned_mps"),
         ({"control_rate_hz": 0}, "control_rate_hz"),
+        ({"sensor_model": "gaussian"}, "sensor_model"),
+        ({"sensor_model": ""}, "sensor_model"),
+        ({"sensor_model": "WHITE"}, "sensor_model"),
     ],
 )
 def test_simulate_names_the_argument_out_of_bounds(kwargs, name):
@@ -136,6 +156,8 @@ def test_simulate_wrong_types_name_the_argument():
         braver.simulate(duration_s="long")
     with pytest.raises((TypeError, OverflowError), match="seed"):
         braver.simulate(seed=-1)
+    with pytest.raises(TypeError, match="sensor_model"):
+        braver.simulate(sensor_model=3)
 
 
 def test_replay_gains_are_checked_as_on_the_command_line(tmp_path):

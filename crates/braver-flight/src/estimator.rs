@@ -363,6 +363,14 @@ impl Estimator {
         self.p[(idx::ACCEL_BIAS_Z, idx::ACCEL_BIAS_Z)] += 1e-4f64.powi(2) * dt_s;
         self.p[(idx::PITOT_SCALE, idx::PITOT_SCALE)] += 1e-4f64.powi(2) * dt_s;
         self.p = 0.5 * (self.p + self.p.transpose());
+        // Without fixes the Gauss–Markov terms decay geometrically; flushed before they turn
+        // subnormal, whose arithmetic is tens of times slower (a real-time hazard after hours
+        // of dead reckoning, and what a long benchmark of predictions alone would time).
+        for v in self.p.iter_mut().chain(self.gps_bias_m.iter_mut()) {
+            if v.abs() < 1e-150 {
+                *v = 0.0;
+            }
+        }
 
         self.history[self.history_next] = (t_ns, self.pos_ned_m, self.vel_ned_mps);
         self.history_next = (self.history_next + 1) % HISTORY;
