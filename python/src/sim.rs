@@ -216,7 +216,7 @@ pub fn samples_dict<'py>(
     let out = PyDict::new(py);
     let column =
         |f: &dyn Fn(&braver::sim::Sample) -> f64| -> Vec<f64> { s.iter().map(f).collect() };
-    let columns: [(&str, Vec<f64>); 26] = [
+    let columns: [(&str, Vec<f64>); 28] = [
         ("t_s", column(&|x| x.t_s)),
         ("north_m", column(&|x| x.pos_ned_m[0])),
         ("east_m", column(&|x| x.pos_ned_m[1])),

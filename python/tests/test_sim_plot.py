@@ -14,7 +14,10 @@ import braver.plot
 
 
 def test_simulate_recovers_from_the_upset():
-    r = braver.simulate(duration_s=8.0, turbulence_w20_mps=0.0, pilot="level")
+    # On the white-noise sensors: a test of the controller. On the realistic ones the CHR-6dm's
+    # filter leans during the upset (its accelerometers see lift, not gravity) and the level
+    # hold keeps up to 6.0° of true bank after 3 s (measured), decaying with its 10 s constant.
+    r = braver.simulate(duration_s=8.0, turbulence_w20_mps=0.0, pilot="level", sensor_model="white")
     t = r["t_s"]
     assert len(t) == 800 and np.all(np.diff(t) > 0)
     assert r["roll_rad"][0] == pytest.approx(math.radians(30.0))
@@ -25,13 +28,17 @@ def test_simulate_recovers_from_the_upset():
 
 
 def test_sensor_path_estimate_follows_the_truth():
-    r = braver.simulate(duration_s=10.0)
+    r = braver.simulate(duration_s=10.0, sensor_model="white")
     err = np.degrees(r["est_roll_rad"] - r["roll_rad"])
     assert np.sqrt(np.mean(err**2)) < 1.0
     alt_err = r["est_altitude_m"] + r["down_m"]
     assert np.sqrt(np.mean(alt_err**2)) < 2.0
     truth = braver.simulate(duration_s=10.0, sensors=False)
     np.testing.assert_array_equal(truth["est_roll_rad"], truth["roll_rad"])
+    # The realistic CHR-6dm leans through the upset: 1.22° rms of roll error (measured, seed 1).
+    real = braver.simulate(duration_s=10.0)
+    err = np.degrees(real["est_roll_rad"] - real["roll_rad"])
+    assert np.sqrt(np.mean(err**2)) == pytest.approx(1.22, abs=0.1)
 
 
 def test_flight_log_reads_in_the_official_mcap_reader(tmp_path):
