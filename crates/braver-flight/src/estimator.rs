@@ -4,7 +4,7 @@
 //! The nominal state is propagated with the AHRS attitude and accelerometers (strapdown in
 //! NED: v̇ = R (f − b) + g, ṗ = v); the filter estimates the error of 16 states
 //! ([`idx`]): position and velocity NED, the horizontal wind, a small rotation ε that corrects
-//! the AHRS attitude (R = (I + [ε]×) R_ahrs: the CHR-6dm's lean in turns and its
+//! the AHRS attitude (`R = (I + [ε]×) R_ahrs`: the CHR-6dm's lean in turns and its
 //! magnetometer heading error, observable through the GPS velocity), the accelerometer's
 //! body-z bias, the Pitot scale (true airspeed over the sensor's), and the GPS receiver's
 //! slowly wandering position error as a first-order Gauss–Markov process per axis (Beard &
