@@ -11,7 +11,7 @@
 //! that diverges stops the run with the last finite state; the samples recorded so far are kept
 //! in the error.
 
-use crate::sensors::{SensorNoise, Truth};
+use crate::sensors::{SensorModel, Truth};
 use crate::simulator::Simulator;
 use braver_dynamics::trim::{TrimRequest, trim};
 use braver_dynamics::wind::{Dryden, DrydenParams, WindModel};
@@ -62,8 +62,8 @@ pub struct SimConfig {
     pub altitude_m: f64,
     /// Who flies.
     pub pilot: Pilot,
-    /// Simulated sensors and their noise; `None` gives the controller the true state.
-    pub sensors: Option<SensorNoise>,
+    /// Simulated sensors and their error model; `None` gives the controller the true state.
+    pub sensors: Option<SensorModel>,
     /// The flight controller's gains.
     pub gains: Gains,
 }
@@ -89,7 +89,7 @@ impl Default for SimConfig {
                 heading_rad: 0.0,
                 airspeed_mps: 7.0,
             }),
-            sensors: Some(SensorNoise::default()),
+            sensors: Some(SensorModel::default()),
             gains: Gains::default(),
         }
     }
@@ -126,6 +126,9 @@ pub struct Sample {
     pub est_altitude_m: f64,
     /// What the controller was given: airspeed, m/s.
     pub est_airspeed_mps: f64,
+    /// The navigation estimator's wind north, east, m/s (NaN before it starts, and without
+    /// sensors).
+    pub est_wind_ne_mps: [f64; 2],
 }
 
 /// Why a run failed.
@@ -338,5 +341,6 @@ pub fn sample(
         est_euler_rad: m.euler_rad.into(),
         est_altitude_m: m.altitude_m,
         est_airspeed_mps: m.airspeed_mps,
+        est_wind_ne_mps: [f64::NAN; 2],
     }
 }
