@@ -10,6 +10,7 @@
 pub mod hil;
 pub mod replay;
 pub mod scripted;
+pub mod sensor_models;
 pub mod sensors;
 pub mod sim;
 #[cfg(feature = "mavlink")]

@@ -121,6 +121,7 @@ impl Simulator {
         if self.step % self.per_control == 0 {
             let started = std::time::Instant::now();
             let mut pitot = [[0u8; 4]; 1];
+            let on_sensors = self.sensors.is_some();
             let input = match self.sensors.as_mut() {
                 None => {
                     let m = truth_measurement(
@@ -163,14 +164,19 @@ impl Simulator {
                 self.controls = *self.core.controls();
             }
             let compute_ns = started.elapsed().as_nanos() as u64;
-            out = Some(sample(
+            let mut s = sample(
                 t_s,
                 &self.state,
                 &self.controls,
                 &self.aircraft,
                 &env,
                 self.core.measurement(),
-            ));
+            );
+            let est = self.core.nav().estimator();
+            if on_sensors && est.initialised() {
+                s.est_wind_ne_mps = est.wind_ne_mps().into();
+            }
+            out = Some(s);
             observer(&ControlTick {
                 record: self.core.record(input, compute_ns, 0),
                 state: &self.state,
@@ -242,6 +248,12 @@ impl Simulator {
     /// The flight core (navigator, health, controller).
     pub fn core(&self) -> &FlightCore {
         &self.core
+    }
+
+    /// Changes the mode the flight controller flies (from the next control cycle), as a
+    /// ground station would.
+    pub fn set_mode(&mut self, mode: Mode) {
+        self.core.set_mode(mode);
     }
 
     /// Health and failsafe events so far.

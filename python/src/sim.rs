@@ -11,7 +11,7 @@ use pyo3::types::PyDict;
 
 /// simulate(duration_s=30, airspeed_mps=7, bank_deg=30, pitch_deg=10, pilot="cruise",
 /// climb_m=0, heading_deg=0, wind_ned_mps=(0,0,0), turbulence_w20_mps=3, seed=1,
-/// physics_rate_hz=1000, control_rate_hz=100, sensors=True, log_path=None, airframe=None,
+/// physics_rate_hz=1000, control_rate_hz=100, sensors=True, sensor_model="realistic", log_path=None, airframe=None,
 /// rotational_gusts=False, mission=None) -> dict of numpy arrays
 ///
 /// The same flight as `braver sim`: a trim at `airspeed_mps`, an upset, then the pilot
@@ -26,7 +26,7 @@ use pyo3::types::PyDict;
 /// counter-clockwise), `loiter_time_s`) is flown in auto; the result then has
 /// `mission_reached_t_s`, the time each item was reached.
 #[pyfunction]
-#[pyo3(signature = (duration_s=30.0, airspeed_mps=7.0, bank_deg=30.0, pitch_deg=10.0, pilot="cruise", climb_m=0.0, heading_deg=0.0, wind_ned_mps=(0.0, 0.0, 0.0), turbulence_w20_mps=3.0, seed=1, physics_rate_hz=1000, control_rate_hz=100, sensors=true, log_path=None, airframe=None, rotational_gusts=false, mission=None))]
+#[pyo3(signature = (duration_s=30.0, airspeed_mps=7.0, bank_deg=30.0, pitch_deg=10.0, pilot="cruise", climb_m=0.0, heading_deg=0.0, wind_ned_mps=(0.0, 0.0, 0.0), turbulence_w20_mps=3.0, seed=1, physics_rate_hz=1000, control_rate_hz=100, sensors=true, sensor_model="realistic", log_path=None, airframe=None, rotational_gusts=false, mission=None))]
 #[allow(clippy::too_many_arguments)]
 fn simulate<'py>(
     py: Python<'py>,
@@ -43,6 +43,7 @@ fn simulate<'py>(
     physics_rate_hz: u32,
     control_rate_hz: u32,
     sensors: bool,
+    sensor_model: &str,
     log_path: Option<std::path::PathBuf>,
     airframe: Option<std::path::PathBuf>,
     rotational_gusts: bool,
@@ -70,6 +71,7 @@ fn simulate<'py>(
         physics_rate_hz,
         control_rate_hz,
         sensors,
+        sensor_model: sensor_model.to_string(),
         rotational_gusts,
         gains: braver_flight::Gains::default(),
         mission,
@@ -234,7 +236,7 @@ pub fn samples_dict<'py>(
     let out = PyDict::new(py);
     let column =
         |f: &dyn Fn(&braver::sim::Sample) -> f64| -> Vec<f64> { s.iter().map(f).collect() };
-    let columns: [(&str, Vec<f64>); 26] = [
+    let columns: [(&str, Vec<f64>); 28] = [
         ("t_s", column(&|x| x.t_s)),
         ("north_m", column(&|x| x.pos_ned_m[0])),
         ("east_m", column(&|x| x.pos_ned_m[1])),
@@ -261,6 +263,8 @@ pub fn samples_dict<'py>(
         ("est_roll_rad", column(&|x| x.est_euler_rad[2])),
         ("est_altitude_m", column(&|x| x.est_altitude_m)),
         ("est_airspeed_mps", column(&|x| x.est_airspeed_mps)),
+        ("est_wind_n_mps", column(&|x| x.est_wind_ne_mps[0])),
+        ("est_wind_e_mps", column(&|x| x.est_wind_ne_mps[1])),
     ];
     for (name, values) in columns {
         out.set_item(name, PyArray1::from_vec(py, values))?;

@@ -11,6 +11,7 @@
 
 use crate::autopilot::Autopilot;
 use crate::controller::{FlightController, Gains, Mode, Status, Targets};
+use crate::estimator::{Estimator, GpsOutcome};
 use crate::health::{
     Event, EventKind, EventQueue, FailsafeConfig, FenceAction, Health, TerminateAction,
 };
@@ -106,6 +107,8 @@ pub struct CycleRecord<'a> {
     pub gps_fix: Option<&'a NavPvt>,
     /// GPS and AHRS parser counters so far.
     pub parsers: (&'a Counters, &'a Counters),
+    /// The navigation estimator after this cycle.
+    pub estimator: &'a Estimator,
     /// Time since the previous cycle started, ns (0 for the first).
     pub period_ns: u64,
     /// Time the cycle took, ns (as measured by the caller; 0 if not).
@@ -227,6 +230,14 @@ impl FlightCore {
             self.nav.feed_pitot(t, read, self.config.static_pressure_pa);
         }
         self.fix_this_cycle = self.nav.counters().gps_fixes > had_fixes;
+        if let Some(GpsOutcome::Reset { jump_m }) = self.nav.take_gps_outcome() {
+            self.events.push(Event {
+                t_ns: t,
+                kind: EventKind::NavReset,
+                source: Some(Source::Gps),
+                value: jump_m,
+            });
+        }
         let m = self.nav.measurement();
         self.decide(m, dt_s, input.overran)
     }
@@ -255,9 +266,12 @@ impl FlightCore {
             .update(&m, overran, self.armed, &mut self.events);
         let h = &self.health;
         if !h.healthy(Source::Pitot) {
-            // No airspeed: the ground speed stands in for the dynamic pressure the allocation
-            // and the moment cancellation need (no wind estimate yet), else the trim airspeed.
-            m.airspeed_mps = if h.healthy(Source::Gps) {
+            // No airspeed: the ground speed minus the estimated wind stands in for the dynamic
+            // pressure the allocation and the moment cancellation need, else the trim airspeed.
+            let est = self.nav.estimator();
+            m.airspeed_mps = if est.initialised() {
+                est.airspeed_from_wind_mps().max(1.0)
+            } else if h.healthy(Source::Gps) {
                 m.vel_ned_mps.norm().max(1.0)
             } else {
                 self.trim.airspeed_mps
@@ -511,6 +525,7 @@ impl FlightCore {
                 None
             },
             parsers: self.nav.parser_counters(),
+            estimator: self.nav.estimator(),
             period_ns: self.period_ns,
             compute_ns,
             lateness_ns,

@@ -180,6 +180,9 @@ pub enum EventKind {
     LinkLost,
     /// The ground station's heartbeat came back.
     LinkRegained,
+    /// The navigation estimator re-initialised its position on the GPS after a sustained
+    /// disagreement (`value`: the jump, m).
+    NavReset,
 }
 
 impl EventKind {
@@ -201,6 +204,7 @@ impl EventKind {
             EventKind::WaypointReached => "waypoint_reached",
             EventKind::LinkLost => "link_lost",
             EventKind::LinkRegained => "link_regained",
+            EventKind::NavReset => "nav_reset",
         }
     }
 }
