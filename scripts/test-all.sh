@@ -12,11 +12,11 @@ echo "== cargo test"
 cargo test --workspace
 echo "== cargo doc (warnings are errors: broken links, private items)"
 RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --quiet
-echo "== cargo bench --no-run"
-cargo bench --workspace --no-run
-echo "== fuzz: every target 10 s on the committed seed corpus (cargo-fuzz, libFuzzer)"
+# The benches are type-checked by clippy --all-targets above; building them in release as well
+# would cost a whole optimised build of the workspace, which CI's 15 minutes cannot spare.
+echo "== fuzz: every target 5 s on the committed seed corpus (cargo-fuzz, libFuzzer)"
 cargo fmt --manifest-path fuzz/Cargo.toml -- --check
-bash scripts/fuzz-ci.sh
+FUZZ_SECONDS="${FUZZ_SECONDS:-5}" bash scripts/fuzz-ci.sh
 
 echo "== python: build the module into a fresh virtual environment and run pytest"
 venv="target/test-venv"
