@@ -345,7 +345,7 @@ pub fn run(aircraft: &Aircraft, config: &HilConfig) -> Result<HilReport, HilErro
     for k in 0..steps {
         let t_ns = k * 1_000_000;
         let t_s = t_ns as f64 / 1e9;
-        let env = crate::sim::environment(&mut wind, world);
+        let env = crate::sim::environment(&mut wind, world, t_s);
         if k % 10 == 0 {
             // Real-time pace: the child's clock is the wall clock.
             sleep_until(started + t_ns);

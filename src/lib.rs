@@ -7,10 +7,15 @@
 //! onboard program. This crate builds the world around the onboard library; the `braver` binary
 //! and the Python module call it.
 
+pub mod disturbance;
 pub mod hil;
+pub mod metrics;
 pub mod replay;
+pub mod scenario;
+pub mod schedule;
 pub mod scripted;
 pub mod sensors;
 pub mod sim;
 pub mod sim_options;
 pub mod simulator;
+pub mod world;

@@ -24,6 +24,8 @@ enum Command {
     /// Simulate a closed-loop flight on the 6-DOF model (the default when no subcommand is
     /// given).
     Sim(Box<cli::sim::Args>),
+    /// List the built-in scenarios (`braver sim --scenario NAME`), or print one as TOML.
+    Scenarios(cli::scenarios::Args),
     /// Replay a flight log's sensor bytes through the flight controller (same or changed
     /// gains) and compare its commands with the logged ones.
     Replay(cli::replay::Args),
@@ -51,6 +53,7 @@ fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Some(Command::Sim(args)) => cli::sim::run_cmd(&args),
+        Some(Command::Scenarios(args)) => cli::scenarios::run(&args),
         Some(Command::Replay(args)) => cli::replay::run(&args),
         Some(Command::Fly(args)) => cli::fly::run_cmd(&args),
         Some(Command::Hil(args)) => cli::hil::run_cmd(&args),

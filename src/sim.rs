@@ -11,8 +11,11 @@
 //! that diverges stops the run with the last finite state; the samples recorded so far are kept
 //! in the error.
 
+use crate::disturbance::Disturbance;
+use crate::schedule::Schedule;
 use crate::sensors::{SensorNoise, Truth};
 use crate::simulator::Simulator;
+use crate::world::World;
 use braver_dynamics::trim::{TrimRequest, trim};
 use braver_dynamics::wind::{Dryden, DrydenParams, WindModel};
 use braver_dynamics::{Aircraft, Controls, DynamicsError, Environment, State, TrimError};
@@ -66,6 +69,15 @@ pub struct SimConfig {
     pub sensors: Option<SensorNoise>,
     /// The flight controller's gains.
     pub gains: Gains,
+    /// The simulated airplane, if it is not the controller's model.
+    pub world: World,
+    /// Set-point or open-loop control steps over time.
+    pub schedule: Schedule,
+    /// Wind added to the mean and the turbulence: a sine perturbation, discrete gusts.
+    pub disturbance: Disturbance,
+    /// The run ends when the airplane's altitude falls below this, m (`f64::NEG_INFINITY`:
+    /// no ground).
+    pub ground_altitude_m: f64,
 }
 
 impl Default for SimConfig {
@@ -91,6 +103,10 @@ impl Default for SimConfig {
             }),
             sensors: Some(SensorNoise::default()),
             gains: Gains::default(),
+            world: World::default(),
+            schedule: Schedule::default(),
+            disturbance: Disturbance::default(),
+            ground_altitude_m: 0.0,
         }
     }
 }
@@ -137,6 +153,14 @@ pub enum SimError {
     /// The airframe has no trim at the requested airspeed.
     #[error("cannot start: {0}")]
     Trim(#[from] TrimError),
+    /// The airplane hit the ground; the samples up to then are kept.
+    #[error("hit the ground at t = {t_s:.2} s ({} samples recorded before)", samples.len())]
+    Ground {
+        /// When, s.
+        t_s: f64,
+        /// Everything recorded before.
+        samples: Vec<Sample>,
+    },
     /// The caller asked to stop; the samples up to then are kept.
     #[error("interrupted after {} samples", samples.len())]
     Interrupted {
@@ -194,14 +218,7 @@ pub fn start(
             altitude_m: config.altitude_m,
         },
     )?;
-    let mut state = t.state;
-    let eta0 = state.euler();
-    let upset = UnitQuaternion::from_euler_angles(
-        config.initial_roll_rad,
-        eta0[1] + config.initial_pitch_offset_rad,
-        eta0[0],
-    );
-    state.q_body_to_ned = upset.into_inner();
+    let state = upset(t.state, config);
     let dt_s = 1.0 / f64::from(config.physics_rate_hz.max(1));
     let wind = WindModel {
         mean_ned_mps: config.wind_ned_mps,
@@ -221,9 +238,26 @@ pub fn start(
     Ok((t, state, wind))
 }
 
-/// The air of the next physics step: the wind, and the rotational gusts if asked for.
-pub fn environment(wind: &mut WindModel, config: &SimConfig) -> Environment {
+/// A trimmed state turned by the configuration's upset: its bank, and its pitch offset from
+/// the trim pitch.
+pub fn upset(mut state: State, config: &SimConfig) -> State {
+    let eta0 = state.euler();
+    let upset = UnitQuaternion::from_euler_angles(
+        config.initial_roll_rad,
+        eta0[1] + config.initial_pitch_offset_rad,
+        eta0[0],
+    );
+    state.q_body_to_ned = upset.into_inner();
+    state
+}
+
+/// The air of the next physics step at `t_s`: the wind, the added disturbance, and the
+/// rotational gusts if asked for.
+pub fn environment(wind: &mut WindModel, config: &SimConfig, t_s: f64) -> Environment {
     let mut env = wind.step();
+    if !config.disturbance.is_none() {
+        env.wind_ned_mps += config.disturbance.wind_ned_mps(t_s);
+    }
     if !config.rotational_gusts {
         env.gust_rates_body_radps = Vector3::zeros();
     }
@@ -292,6 +326,12 @@ pub fn run_interruptible(
             Ok(Some(s)) => samples.push(s),
             Ok(None) => {}
             Err(source) => return Err(SimError::Diverged { source, samples }),
+        }
+        if sim.state().altitude_m() < config.ground_altitude_m {
+            return Err(SimError::Ground {
+                t_s: sim.time_s(),
+                samples,
+            });
         }
     }
     let (nav, parsers) = if config.sensors.is_some() {

@@ -1,11 +1,12 @@
 //! The simulator's options as people give them (degrees, names, the CLI's flags and Python's
-//! keyword arguments), parsed and bounded in one place, so that `braver sim` and
-//! `braver.simulate` accept and refuse exactly the same flights.
+//! keyword arguments), converted into a [`Scenario`], which bounds them: `braver sim` and
+//! `braver.simulate` accept and refuse exactly the same flights as a scenario file does, and
+//! their errors name the flag and the keyword.
 
-use crate::sensors::SensorNoise;
-use crate::sim::{Pilot, SimConfig};
-use braver_flight::{Gains, Mode};
-use nalgebra::Vector3;
+use crate::scenario::{Initial, PilotMode, PilotToml, Rates, Scenario, SensorsToml, WindToml};
+use crate::sim::SimConfig;
+use braver_flight::Gains;
+use braver_flight::config::GainsConfig;
 
 /// The longest simulation, s: its samples are kept in memory (about 200 bytes per control
 /// cycle, so an hour at 100 Hz is 72 MB).
@@ -81,145 +82,136 @@ pub struct OptionError {
     pub message: String,
 }
 
-fn within(
-    flag: &'static str,
-    keyword: &'static str,
-    v: f64,
-    lo: f64,
-    hi: f64,
-    unit: &str,
-) -> Result<f64, OptionError> {
-    if v.is_finite() && (lo..=hi).contains(&v) {
-        Ok(v)
-    } else {
-        Err(OptionError {
-            flag,
-            keyword,
-            message: format!("must be a number within {lo}..={hi} {unit}, got {v}"),
-        })
+/// The option each scenario field is given by: (scenario field prefix, flag, keyword).
+const FIELDS: [(&str, &str, &str); 15] = [
+    ("duration_s", "--duration", "duration_s"),
+    ("rates.physics_hz", "--physics-rate", "physics_rate_hz"),
+    ("rates.control_hz", "--control-rate", "control_rate_hz"),
+    ("initial.airspeed_mps", "--airspeed", "airspeed_mps"),
+    ("pilot.airspeed_mps", "--airspeed", "airspeed_mps"),
+    ("initial.bank_deg", "--bank-deg", "bank_deg"),
+    ("initial.pitch_deg", "--pitch-deg", "pitch_deg"),
+    ("pilot.altitude_m", "--climb-m", "climb_m"),
+    ("pilot.heading_deg", "--heading-deg", "heading_deg"),
+    ("wind.mean_ned_mps", "--wind", "wind_ned_mps"),
+    (
+        "wind.turbulence_w20_mps",
+        "--turbulence",
+        "turbulence_w20_mps",
+    ),
+    ("gains.roll", "--roll-gains", "roll_gains"),
+    ("gains.pitch", "--pitch-gains", "pitch_gains"),
+    ("gains.", "--gains", "gains"),
+    ("", "--scenario", "scenario"),
+];
+
+impl SimOptions {
+    /// The scenario these options describe (not yet checked).
+    pub fn scenario(&self) -> Scenario {
+        let base = Scenario::default();
+        let mode = match self.pilot.as_str() {
+            "cruise" => Some(PilotMode::Cruise),
+            "level" => Some(PilotMode::Level),
+            "open-loop" => Some(PilotMode::OpenLoop),
+            _ => None,
+        };
+        Scenario {
+            name: "options".into(),
+            description: "braver sim's flags or braver.simulate's keywords".into(),
+            duration_s: self.duration_s,
+            seed: self.seed,
+            rates: Rates {
+                physics_hz: self.physics_rate_hz,
+                control_hz: self.control_rate_hz,
+            },
+            initial: Initial {
+                airspeed_mps: self.airspeed_mps,
+                bank_deg: self.bank_deg,
+                pitch_deg: self.pitch_deg,
+                ..base.initial
+            },
+            pilot: PilotToml {
+                mode: mode.unwrap_or(PilotMode::Cruise),
+                altitude_m: Some(base.initial.altitude_m + self.climb_m),
+                heading_deg: self.heading_deg,
+                airspeed_mps: None,
+                ..base.pilot
+            },
+            gains: gains_config(&self.gains),
+            wind: WindToml {
+                mean_ned_mps: self.wind_ned_mps,
+                turbulence_w20_mps: self.turbulence_w20_mps,
+                rotational_gusts: self.rotational_gusts,
+                ..base.wind
+            },
+            sensors: SensorsToml {
+                simulated: self.sensors,
+                ..base.sensors
+            },
+            ..base
+        }
+    }
+
+    /// The simulation, or the first option out of bounds (checked by [`Scenario`], named
+    /// here by flag and keyword).
+    pub fn config(&self) -> Result<SimConfig, OptionError> {
+        if !matches!(self.pilot.as_str(), "cruise" | "level" | "open-loop") {
+            return Err(OptionError {
+                flag: "--pilot",
+                keyword: "pilot",
+                message: format!("must be cruise, level or open-loop, got {:?}", self.pilot),
+            });
+        }
+        if !(self.climb_m.is_finite() && self.climb_m.abs() <= 1000.0) {
+            return Err(OptionError {
+                flag: "--climb-m",
+                keyword: "climb_m",
+                message: format!(
+                    "must be a number within -1000..=1000 m, got {}",
+                    self.climb_m
+                ),
+            });
+        }
+        self.scenario()
+            .config_with(None)
+            .map_err(|(field, message)| named(&field, message))
     }
 }
 
-impl SimOptions {
-    /// The simulation, or the first option out of bounds.
-    pub fn config(&self) -> Result<SimConfig, OptionError> {
-        let duration_s = within(
-            "--duration",
-            "duration_s",
-            self.duration_s,
-            0.0,
-            MAX_DURATION_S,
-            "s",
-        )?;
-        if duration_s == 0.0 {
-            return Err(OptionError {
-                flag: "--duration",
-                keyword: "duration_s",
-                message: "must be positive".into(),
-            });
-        }
-        let airspeed_mps = within(
-            "--airspeed",
-            "airspeed_mps",
-            self.airspeed_mps,
-            1.0,
-            60.0,
-            "m/s",
-        )?;
-        let bank = within(
-            "--bank-deg",
-            "bank_deg",
-            self.bank_deg,
-            -180.0,
-            180.0,
-            "degrees",
-        )?;
-        let pitch = within(
-            "--pitch-deg",
-            "pitch_deg",
-            self.pitch_deg,
-            -80.0,
-            80.0,
-            "degrees",
-        )?;
-        let climb_m = within("--climb-m", "climb_m", self.climb_m, -1000.0, 1000.0, "m")?;
-        let heading = within(
-            "--heading-deg",
-            "heading_deg",
-            self.heading_deg,
-            -360.0,
-            360.0,
-            "degrees",
-        )?;
-        for w in self.wind_ned_mps {
-            within("--wind", "wind_ned_mps", w, -30.0, 30.0, "m/s per axis")?;
-        }
-        let w20 = within(
-            "--turbulence",
-            "turbulence_w20_mps",
-            self.turbulence_w20_mps,
-            0.0,
-            30.0,
-            "m/s",
-        )?;
-        let rate_err = |flag, keyword, message: String| OptionError {
-            flag,
-            keyword,
-            message,
-        };
-        if !(10..=10_000).contains(&self.physics_rate_hz) {
-            return Err(rate_err(
-                "--physics-rate",
-                "physics_rate_hz",
-                format!("must be within 10..=10000 Hz, got {}", self.physics_rate_hz),
-            ));
-        }
-        if !(1..=1000).contains(&self.control_rate_hz)
-            || self.physics_rate_hz % self.control_rate_hz != 0
-        {
-            return Err(rate_err(
-                "--control-rate",
-                "control_rate_hz",
-                format!(
-                    "must be within 1..=1000 Hz and divide the physics rate {} Hz, got {}",
-                    self.physics_rate_hz, self.control_rate_hz
-                ),
-            ));
-        }
-        let base = SimConfig::default();
-        let heading_rad = heading.to_radians();
-        let pilot = match self.pilot.as_str() {
-            "cruise" => Pilot::Controller(Mode::Cruise {
-                altitude_m: base.altitude_m + climb_m,
-                heading_rad,
-                airspeed_mps,
-            }),
-            "level" => Pilot::Controller(Mode::Level { heading_rad }),
-            "open-loop" => Pilot::OpenLoop,
-            other => {
-                return Err(OptionError {
-                    flag: "--pilot",
-                    keyword: "pilot",
-                    message: format!("must be cruise, level or open-loop, got {other:?}"),
-                });
-            }
-        };
-        Ok(SimConfig {
-            duration_s,
-            physics_rate_hz: self.physics_rate_hz,
-            control_rate_hz: self.control_rate_hz,
-            airspeed_mps,
-            initial_roll_rad: bank.to_radians(),
-            initial_pitch_offset_rad: pitch.to_radians(),
-            wind_ned_mps: Vector3::from(self.wind_ned_mps),
-            turbulence_w20_mps: (w20 > 0.0).then_some(w20),
-            seed: self.seed,
-            rotational_gusts: self.rotational_gusts,
-            pilot,
-            sensors: self.sensors.then(SensorNoise::default),
-            gains: self.gains,
-            ..base
-        })
+/// A scenario field's violation, named by the option that sets it.
+pub fn named(field: &str, message: String) -> OptionError {
+    let (_, flag, keyword) = FIELDS
+        .iter()
+        .find(|(prefix, _, _)| field.starts_with(prefix))
+        .copied()
+        .unwrap_or(("", "--scenario", "scenario"));
+    let message = if flag == "--scenario" || flag == "--gains" {
+        format!("{field}: {message}")
+    } else {
+        message
+    };
+    OptionError {
+        flag,
+        keyword,
+        message,
+    }
+}
+
+/// The gains as the scenario's (and the configuration file's) table.
+pub fn gains_config(g: &Gains) -> GainsConfig {
+    GainsConfig {
+        roll_ks1: g.attitude.ks1[2],
+        roll_ks2: g.attitude.ks2[2],
+        pitch_ks1: g.attitude.ks1[1],
+        pitch_ks2: g.attitude.ks2[1],
+        altitude_kp_rad_per_m: g.altitude_pid.0,
+        altitude_ki_rad_per_m_s: g.altitude_pid.1,
+        altitude_kd_rad_s_per_m: g.altitude_pid.2,
+        pitch_limit_deg: g.pitch_limit_rad.to_degrees(),
+        heading_gain_per_s: g.heading_gain_per_s,
+        bank_limit_deg: g.bank_limit_rad.to_degrees(),
+        airspeed_kp_n_s_per_m: g.airspeed_pi.0,
+        airspeed_ki_n_per_m: g.airspeed_pi.1,
     }
 }
 

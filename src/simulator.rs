@@ -4,11 +4,12 @@
 //! [`crate::sim::run`] is a loop over [`Simulator::advance`]; Python's `braver.Simulator` is a
 //! thin wrapper of this type.
 
+use crate::schedule::Cursor;
 use crate::sensors::{Home, SensorBytes, SensorSuite};
 use crate::sim::{
-    ControlTick, Pilot, Sample, SimConfig, SimError, environment, sample, start, truth,
+    ControlTick, Pilot, Sample, SimConfig, SimError, environment, sample, start, truth, upset,
 };
-use braver_dynamics::trim::Trim;
+use braver_dynamics::trim::{Trim, TrimRequest};
 use braver_dynamics::wind::WindModel;
 use braver_dynamics::{Aircraft, Controls, DynamicsError, Environment, State};
 use braver_flight::cycle::{CycleInput, static_pressure_pa};
@@ -20,7 +21,11 @@ const NS_PER_S: u64 = 1_000_000_000;
 /// A simulation that the caller steps.
 #[derive(Debug, Clone)]
 pub struct Simulator {
+    /// The controller's model (and the world's, unless the configuration gives another).
     aircraft: Aircraft,
+    /// The simulated airplane.
+    world: Aircraft,
+    schedule: Cursor,
     config: SimConfig,
     trim: Trim,
     initial: (State, WindModel),
@@ -29,6 +34,8 @@ pub struct Simulator {
     core: FlightCore,
     sensors: Option<(SensorSuite, SensorBytes)>,
     controls: Controls,
+    /// The controls the open-loop schedule's offsets are taken from (the world's trim).
+    open_loop_trim: Controls,
     step: u64,
     dt_ns: u64,
     per_control: u64,
@@ -47,7 +54,22 @@ impl Simulator {
                 config.control_rate_hz, config.physics_rate_hz
             )));
         }
-        let (trim, state, wind) = start(aircraft, config)?;
+        let (trim, mut state, wind) = start(aircraft, config)?;
+        let world = config.world.aircraft(aircraft);
+        // A world that differs from the model starts in its own trim (when it has one at that
+        // airspeed); the controller keeps the model's trim as its reference.
+        let mut controls = trim.controls;
+        if !config.world.is_model() {
+            let request = TrimRequest {
+                airspeed_mps: config.airspeed_mps,
+                flight_path_rad: 0.0,
+                altitude_m: config.altitude_m,
+            };
+            if let Ok(t) = braver_dynamics::trim::trim(&world, &request) {
+                state = upset(t.state, config);
+                controls = t.controls;
+            }
+        }
         let mode = match config.pilot {
             Pilot::Controller(mode) => mode,
             // Flown by nobody: the core still reads the sensors (for the log); its commands
@@ -80,6 +102,8 @@ impl Simulator {
         });
         Ok(Self {
             aircraft: aircraft.clone(),
+            world,
+            schedule: Cursor::default(),
             config: config.clone(),
             trim,
             initial: (state, wind.clone()),
@@ -87,7 +111,8 @@ impl Simulator {
             wind,
             core,
             sensors,
-            controls: trim.controls,
+            controls,
+            open_loop_trim: controls,
             step: 0,
             dt_ns: NS_PER_S / u64::from(config.physics_rate_hz),
             per_control: u64::from(config.physics_rate_hz / config.control_rate_hz),
@@ -112,20 +137,22 @@ impl Simulator {
     ) -> Result<Option<Sample>, DynamicsError> {
         let time_ns = self.step * self.dt_ns;
         let t_s = time_ns as f64 / NS_PER_S as f64;
-        let env = environment(&mut self.wind, &self.config);
+        let env = environment(&mut self.wind, &self.config, t_s);
         let mut out = None;
         if self.step % self.per_control == 0 {
+            if let Pilot::Controller(_) = self.config.pilot
+                && let Some(mode) =
+                    self.schedule
+                        .setpoints_due(&self.config.schedule, t_s, self.core.config().mode)
+            {
+                self.core.set_mode(mode);
+            }
             let started = std::time::Instant::now();
             let mut pitot = [[0u8; 4]; 1];
             let input = match self.sensors.as_mut() {
                 None => {
-                    let m = truth_measurement(
-                        &self.aircraft,
-                        time_ns,
-                        &self.state,
-                        &env,
-                        &self.controls,
-                    );
+                    let m =
+                        truth_measurement(&self.world, time_ns, &self.state, &env, &self.controls);
                     self.core.cycle_measured(&m, false);
                     CycleInput {
                         t_ns: time_ns,
@@ -134,7 +161,7 @@ impl Simulator {
                 }
                 Some((suite, bytes)) => {
                     suite.sample(
-                        &truth(&self.aircraft, &self.state, &self.controls, &env, time_ns),
+                        &truth(&self.world, &self.state, &self.controls, &env, time_ns),
                         bytes,
                     );
                     let n_pitot = match bytes.pitot {
@@ -155,15 +182,25 @@ impl Simulator {
                     input
                 }
             };
-            if let (None, Pilot::Controller(_)) = (controls, self.config.pilot) {
-                self.controls = *self.core.controls();
+            match (controls, self.config.pilot) {
+                (None, Pilot::Controller(_)) => self.controls = *self.core.controls(),
+                (None, Pilot::OpenLoop) if !self.config.schedule.controls.is_empty() => {
+                    let travel = self.world.surface_travel_rad();
+                    self.controls = self.schedule.controls_at(
+                        &self.config.schedule,
+                        t_s,
+                        &self.open_loop_trim,
+                        travel.into(),
+                    );
+                }
+                _ => {}
             }
             let compute_ns = started.elapsed().as_nanos() as u64;
             out = Some(sample(
                 t_s,
                 &self.state,
                 &self.controls,
-                &self.aircraft,
+                &self.world,
                 &env,
                 self.core.measurement(),
             ));
@@ -178,7 +215,7 @@ impl Simulator {
         if let Some(c) = controls {
             self.controls = c;
         }
-        self.state = self.aircraft.step(
+        self.state = self.world.step(
             t_s,
             &self.state,
             &self.controls,
@@ -243,6 +280,12 @@ impl Simulator {
     /// The configuration.
     pub fn config(&self) -> &SimConfig {
         &self.config
+    }
+
+    /// The simulated airplane (the controller's model unless the configuration's world
+    /// differs).
+    pub fn world(&self) -> &Aircraft {
+        &self.world
     }
 
     /// The state at the start.

@@ -111,10 +111,12 @@ fn climbs_to_a_new_altitude() {
 
 #[test]
 fn a_diverging_run_stops_with_the_last_state_and_keeps_the_samples() {
-    // RK4 at 10 Hz cannot integrate a roll subsidence of ~30 1/s: it blows up.
+    // RK4 at 10 Hz cannot integrate a roll subsidence of ~30 1/s: it blows up (with no
+    // ground, which the wild state would otherwise reach first).
     let config = SimConfig {
         physics_rate_hz: 10,
         control_rate_hz: 10,
+        ground_altitude_m: f64::NEG_INFINITY,
         ..still_air(Pilot::OpenLoop, 30.0)
     };
     match run(&Aircraft::default(), &config) {

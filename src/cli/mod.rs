@@ -8,5 +8,6 @@ pub mod fly;
 pub mod hil;
 pub mod modes;
 pub mod replay;
+pub mod scenarios;
 pub mod sim;
 pub mod trim;

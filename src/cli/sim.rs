@@ -2,8 +2,12 @@
 
 use super::common::{AirframeArg, GainsArg};
 use anyhow::Context;
-use braver::sim::{SimConfig, SimError, run_observed};
+use braver::metrics::Metrics;
+use braver::scenario::Scenario;
+use braver::sim::{Pilot, SimConfig, SimError, run_observed};
 use braver::sim_options::SimOptions;
+use braver_dynamics::Aircraft;
+use braver_flight::Mode;
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -19,9 +23,34 @@ pub enum PilotArg {
     OpenLoop,
 }
 
+/// The flags that shape the flight, which a scenario gives instead.
+const FLIGHT_FLAGS: [&str; 17] = [
+    "duration",
+    "airspeed",
+    "bank_deg",
+    "pitch_deg",
+    "heading_deg",
+    "climb_m",
+    "wind",
+    "turbulence",
+    "seed",
+    "rotational_gusts",
+    "pilot",
+    "physics_rate",
+    "control_rate",
+    "no_sensors",
+    "roll_gains",
+    "pitch_gains",
+    "airframe",
+];
+
 /// Arguments of `braver sim`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct Args {
+    /// Fly a scenario: a built-in by name (`braver scenarios` lists them) or a scenario TOML
+    /// file; it gives the whole flight, so the flags that shape one are refused beside it.
+    #[arg(long, value_name = "NAME|FILE", conflicts_with_all = FLIGHT_FLAGS)]
+    pub scenario: Option<String>,
     /// Length of the flight, s.
     #[arg(long, default_value_t = 30.0, allow_negative_numbers = true)]
     pub duration: f64,
@@ -99,8 +128,16 @@ pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
         args.wind
     );
     let aircraft = args.airframe.aircraft()?;
-    let altitude_m = SimConfig::default().altitude_m;
-    let config = SimOptions {
+    let config = match &args.scenario {
+        Some(name) => Scenario::load(name)?.config()?,
+        None => options_config(args)?,
+    };
+    fly(args, &aircraft, &config)
+}
+
+/// The flight of the flags.
+fn options_config(args: &Args) -> anyhow::Result<SimConfig> {
+    Ok(SimOptions {
         duration_s: args.duration,
         airspeed_mps: args.airspeed,
         bank_deg: args.bank_deg,
@@ -122,7 +159,11 @@ pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
         rotational_gusts: args.rotational_gusts,
         gains: args.gains.gains()?,
     }
-    .config()?;
+    .config()?)
+}
+
+/// Flies `config` and prints its summary.
+fn fly(args: &Args, aircraft: &Aircraft, config: &SimConfig) -> anyhow::Result<()> {
     let mut log = match &args.log {
         Some(path) => Some(
             braver_flight::log::FlightLog::create(path, true)
@@ -130,7 +171,8 @@ pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
         ),
         None => None,
     };
-    let outcome = run_observed(&aircraft, &config, |tick| {
+    let world = config.world.aircraft(aircraft);
+    let outcome = run_observed(aircraft, config, |tick| {
         if let Some(log) = log.as_mut() {
             log.record(&tick.record);
         }
@@ -159,6 +201,17 @@ pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
             }
             return Err(source).context("the simulation diverged");
         }
+        Err(e @ SimError::Ground { .. }) => {
+            if let (Some(path), SimError::Ground { samples, .. }) = (&args.csv, &e) {
+                write_csv(path, samples)?;
+                eprintln!(
+                    "the {} samples before the ground are in {}",
+                    samples.len(),
+                    path.display()
+                );
+            }
+            return Err(e.into());
+        }
         Err(e) => return Err(e.into()),
     };
     if let Some(path) = &args.csv {
@@ -166,36 +219,21 @@ pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
     }
     let samples = &result.samples;
     let last = samples.last().context("no samples")?;
-    let target_alt = altitude_m
-        + if args.pilot == PilotArg::Cruise {
-            args.climb_m
-        } else {
-            0.0
-        };
-    // The hold errors are taken over the last 5 s (the whole flight if it is shorter).
-    let window_s = args.duration.min(5.0);
-    let tail: Vec<_> = samples
-        .iter()
-        .filter(|s| s.t_s >= args.duration - window_s)
-        .collect();
-    let rms = |f: &dyn Fn(&braver::sim::Sample) -> f64| {
-        (tail.iter().map(|s| f(s).powi(2)).sum::<f64>() / tail.len().max(1) as f64).sqrt()
-    };
-    let max_surface_deg = samples
-        .iter()
-        .flat_map(|s| s.surfaces_rad)
-        .fold(0.0f64, |m, d| m.max(d.abs()))
-        .to_degrees();
+    let m = Metrics::of(samples, config, &world, None);
+    let window_s = m.hold_window_s;
+    let max_surface_deg = m.max_surface_deflection_deg;
     let summary = serde_json::json!({
         "airframe": aircraft.airframe().name,
-        "duration_s": args.duration,
+        "scenario": args.scenario,
+        "duration_s": config.duration_s,
         "trim": result.trim,
         "final": last,
-        "hold_rms_altitude_error_m": rms(&|s| -s.pos_ned_m[2] - target_alt),
-        "hold_rms_bank_deg": rms(&|s| s.euler_rad[2].to_degrees()),
-        "hold_rms_airspeed_error_mps": rms(&|s| s.airspeed_mps - args.airspeed),
+        "hold_rms_altitude_error_m": m.hold_rms_altitude_error_m,
+        "hold_rms_bank_deg": m.hold_rms_bank_deg,
+        "hold_rms_airspeed_error_mps": m.hold_rms_airspeed_error_mps,
         "hold_window_s": window_s,
         "max_surface_deflection_deg": max_surface_deg,
+        "metrics": m,
         "sensor_path": {
             "gps_fixes": result.nav.gps_fixes,
             "ahrs_samples": result.nav.ahrs_samples,
@@ -209,26 +247,32 @@ pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
         println!("{}", serde_json::to_string_pretty(&summary)?);
         return Ok(());
     }
+    if let Some(name) = &args.scenario {
+        println!("scenario: {name}");
+    }
     println!(
         "Braver simulation: {} on the 6-DOF model, {:.0} s at {} Hz physics / {} Hz control",
-        match args.pilot {
-            PilotArg::Cruise => "cruise hold",
-            PilotArg::Level => "wings-level hold",
-            PilotArg::OpenLoop => "open loop",
+        match config.pilot {
+            Pilot::Controller(Mode::Cruise { .. }) => "cruise hold",
+            Pilot::Controller(Mode::Level { .. }) => "wings-level hold",
+            Pilot::OpenLoop => "open loop",
         },
-        args.duration,
-        args.physics_rate,
-        args.control_rate
+        config.duration_s,
+        config.physics_rate_hz,
+        config.control_rate_hz
     );
     println!(
         "start: trim at {:.1} m/s (alpha {:.2} deg, throttle {:.2}), upset {:.0} deg bank, {:+.0} deg pitch; turbulence W20 = {} m/s",
-        args.airspeed,
+        config.airspeed_mps,
         result.trim.alpha_rad.to_degrees(),
         result.trim.throttle,
-        args.bank_deg,
-        args.pitch_deg,
-        args.turbulence
+        config.initial_roll_rad.to_degrees(),
+        config.initial_pitch_offset_rad.to_degrees(),
+        config.turbulence_w20_mps.unwrap_or(0.0)
     );
+    if !config.world.is_model() {
+        println!("the simulated airplane differs from the controller's model (scenario [world])");
+    }
     println!(
         "{:>6} {:>9} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8}",
         "t s", "north m", "alt m", "V m/s", "roll", "pitch", "yaw", "elev", "thr"
@@ -249,7 +293,7 @@ pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
         );
     }
     println!("(angles in degrees)");
-    if args.no_sensors {
+    if config.sensors.is_none() {
         println!("the controller read the true state (--no-sensors)");
     } else {
         println!(

@@ -18,6 +18,7 @@
 pub mod aero;
 pub mod airframe;
 pub mod atmosphere;
+pub mod dispersion;
 pub mod error;
 pub mod frames;
 pub mod model;

@@ -156,6 +156,21 @@ impl Aircraft {
         }
     }
 
+    /// The same airplane with other aerodynamic coefficients (a dispersed or identified
+    /// model, see [`crate::dispersion`]); the surfaces' moment per radian follows them.
+    pub fn with_aero(self, aero: AeroDerivatives) -> Self {
+        let surface_moment_per_rad_pa = Vector3::new(
+            2.0 * aero.aileron_arm_m * aero.aileron_force_m2_per_rad,
+            -self.airframe.horizontal_tail.arm_m * aero.elevator_force_m2_per_rad,
+            -self.airframe.vertical_tail.arm_m * aero.rudder_force_m2_per_rad,
+        );
+        Self {
+            aero,
+            surface_moment_per_rad_pa,
+            ..self
+        }
+    }
+
     /// The airframe description.
     pub fn airframe(&self) -> &Airframe {
         &self.airframe

@@ -1,0 +1,190 @@
+//! What a flight achieved, as numbers: the hold errors over its last seconds against the
+//! final set-points, the largest bank and angle of attack, the smallest airspeed margin to the
+//! stall, the time spent with a control saturated, and whether it succeeded (and if not, why).
+//! `braver sim` prints these; Monte Carlo campaigns ([`crate::monte_carlo`]) collect them per
+//! run.
+
+use crate::sim::{Pilot, Sample, SimConfig, SimError};
+use braver_dynamics::Aircraft;
+use braver_flight::Mode;
+use serde::Serialize;
+
+/// The hold errors are the rms over this last part of a flight (the whole of a shorter one), s.
+pub const HOLD_WINDOW_S: f64 = 5.0;
+
+/// A flight succeeds when it ends normally with its rms altitude error below this, m ...
+pub const MAX_ALTITUDE_ERROR_M: f64 = 2.0;
+/// ... its rms bank below this, degrees ...
+pub const MAX_BANK_RMS_DEG: f64 = 5.0;
+/// ... and its rms airspeed error below this, m/s, over [`HOLD_WINDOW_S`].
+pub const MAX_AIRSPEED_ERROR_MPS: f64 = 1.0;
+
+/// How a flight ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Outcome {
+    /// It ran its whole duration and held its set-points.
+    Success,
+    /// It ran its whole duration but a hold error is over its bound.
+    HoldError,
+    /// It hit the ground.
+    Ground,
+    /// Its state diverged.
+    Diverged,
+}
+
+impl Outcome {
+    /// The name in tables (`success`, `hold_error`, `ground`, `diverged`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Outcome::Success => "success",
+            Outcome::HoldError => "hold_error",
+            Outcome::Ground => "ground",
+            Outcome::Diverged => "diverged",
+        }
+    }
+}
+
+/// The numbers of one flight.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Metrics {
+    /// How it ended.
+    pub outcome: Outcome,
+    /// Simulated time flown, s.
+    pub flown_s: f64,
+    /// The window of the hold errors, s.
+    pub hold_window_s: f64,
+    /// Rms altitude error over the window against the final altitude set-point, m.
+    pub hold_rms_altitude_error_m: f64,
+    /// Rms bank over the window, degrees.
+    pub hold_rms_bank_deg: f64,
+    /// Rms airspeed error over the window against the final airspeed set-point, m/s.
+    pub hold_rms_airspeed_error_mps: f64,
+    /// Largest |bank| of the flight, degrees.
+    pub max_bank_deg: f64,
+    /// Largest angle of attack of the flight, degrees.
+    pub max_alpha_deg: f64,
+    /// Smallest airspeed less the world's 1 g stall speed, m/s.
+    pub min_stall_margin_mps: f64,
+    /// Time with a surface at its travel or the throttle at 0 or 1, s.
+    pub saturated_s: f64,
+    /// Largest |surface deflection|, degrees.
+    pub max_surface_deflection_deg: f64,
+}
+
+/// The altitude and airspeed a flight holds at its end (after its set-point steps).
+pub fn final_targets(config: &SimConfig) -> (f64, f64) {
+    match config.pilot {
+        Pilot::Controller(mode) => {
+            let mode = config
+                .schedule
+                .setpoints
+                .iter()
+                .fold(mode, |m, s| s.apply(m));
+            match mode {
+                Mode::Cruise {
+                    altitude_m,
+                    airspeed_mps,
+                    ..
+                } => (altitude_m, airspeed_mps),
+                Mode::Level { .. } => (config.altitude_m, config.airspeed_mps),
+            }
+        }
+        Pilot::OpenLoop => (config.altitude_m, config.airspeed_mps),
+    }
+}
+
+/// The world's stall speed in level flight at the start altitude, m/s.
+pub fn stall_speed_mps(world: &Aircraft, altitude_m: f64) -> f64 {
+    let rho = world.atmosphere().density_kgpm3(-altitude_m);
+    let weight = world.mass_kg() * braver_dynamics::atmosphere::G0_MPS2;
+    (2.0 * weight / (rho * world.airframe().wing.area_m2 * world.aero().c_lift_max)).sqrt()
+}
+
+impl Metrics {
+    /// The numbers of a flight of `config` by `world` that recorded `samples` and ended as
+    /// `ended` (`None`: it ran its whole duration).
+    pub fn of(
+        samples: &[Sample],
+        config: &SimConfig,
+        world: &Aircraft,
+        ended: Option<&SimError>,
+    ) -> Self {
+        let (target_alt, target_v) = final_targets(config);
+        let flown_s = samples.last().map_or(0.0, |s| s.t_s);
+        let window_s = config.duration_s.min(HOLD_WINDOW_S);
+        let tail = samples
+            .iter()
+            .filter(|s| s.t_s >= config.duration_s - window_s);
+        let (mut n, mut alt, mut bank, mut v) = (0usize, 0.0, 0.0, 0.0);
+        for s in tail {
+            n += 1;
+            alt += (-s.pos_ned_m[2] - target_alt).powi(2);
+            bank += s.euler_rad[2].to_degrees().powi(2);
+            v += (s.airspeed_mps - target_v).powi(2);
+        }
+        let rms = |sum: f64| (sum / n.max(1) as f64).sqrt();
+        let travel = world.surface_travel_rad();
+        let v_stall = stall_speed_mps(world, config.altitude_m);
+        let dt = 1.0 / f64::from(config.control_rate_hz.max(1));
+        let mut m = Self {
+            outcome: Outcome::Success,
+            flown_s,
+            hold_window_s: window_s,
+            hold_rms_altitude_error_m: rms(alt),
+            hold_rms_bank_deg: rms(bank),
+            hold_rms_airspeed_error_mps: rms(v),
+            max_bank_deg: 0.0,
+            max_alpha_deg: f64::NEG_INFINITY,
+            min_stall_margin_mps: f64::INFINITY,
+            saturated_s: 0.0,
+            max_surface_deflection_deg: 0.0,
+        };
+        for s in samples {
+            m.max_bank_deg = m.max_bank_deg.max(s.euler_rad[2].to_degrees().abs());
+            m.max_alpha_deg = m.max_alpha_deg.max(s.alpha_rad.to_degrees());
+            m.min_stall_margin_mps = m.min_stall_margin_mps.min(s.airspeed_mps - v_stall);
+            let surfaces_saturated = s
+                .surfaces_rad
+                .iter()
+                .zip(travel.iter())
+                .any(|(d, t)| d.abs() >= t - 1e-9);
+            if surfaces_saturated || s.throttle <= 0.0 || s.throttle >= 1.0 {
+                m.saturated_s += dt;
+            }
+            for d in s.surfaces_rad {
+                m.max_surface_deflection_deg = m.max_surface_deflection_deg.max(d.abs());
+            }
+        }
+        m.max_surface_deflection_deg = m.max_surface_deflection_deg.to_degrees();
+        m.outcome = match ended {
+            Some(SimError::Ground { .. }) => Outcome::Ground,
+            Some(_) => Outcome::Diverged,
+            None if m.hold_rms_altitude_error_m > MAX_ALTITUDE_ERROR_M
+                || m.hold_rms_bank_deg > MAX_BANK_RMS_DEG
+                || m.hold_rms_airspeed_error_mps > MAX_AIRSPEED_ERROR_MPS
+                || !m.hold_rms_altitude_error_m.is_finite() =>
+            {
+                Outcome::HoldError
+            }
+            None => Outcome::Success,
+        };
+        m
+    }
+
+    /// Why it failed, in words (`None` for a success).
+    pub fn reason(&self) -> Option<String> {
+        match self.outcome {
+            Outcome::Success => None,
+            Outcome::Ground => Some(format!("hit the ground at t = {:.2} s", self.flown_s)),
+            Outcome::Diverged => Some(format!("diverged at t = {:.2} s", self.flown_s)),
+            Outcome::HoldError => Some(format!(
+                "hold errors over the last {} s: altitude {:.2} m (bound {MAX_ALTITUDE_ERROR_M}), bank {:.2} deg (bound {MAX_BANK_RMS_DEG}), airspeed {:.2} m/s (bound {MAX_AIRSPEED_ERROR_MPS})",
+                self.hold_window_s,
+                self.hold_rms_altitude_error_m,
+                self.hold_rms_bank_deg,
+                self.hold_rms_airspeed_error_mps
+            )),
+        }
+    }
+}

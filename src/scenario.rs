@@ -1,0 +1,847 @@
+//! Scenarios: a simulated experiment as a TOML file (`braver sim --scenario FILE`,
+//! `braver.simulate(scenario=...)`), or one of the built-ins by name (`braver scenarios` lists
+//! them; their files are `scenarios/*.toml`, embedded at compile time).
+//!
+//! A scenario gives the start (a trim at an airspeed and altitude, then an upset of bank and
+//! pitch), the pilot (the flight controller in a mode with a schedule of set-point steps, or
+//! open loop with a schedule of surface and throttle steps away from trim), the controller's
+//! gains (the same table and names as `braver fly`'s configuration), the wind (mean, Dryden
+//! intensity of MIL-F-8785C, the paper's sine perturbation, 1 − cos discrete gusts), the
+//! sensors, the rates and the duration, and the simulated airplane when it differs from the
+//! controller's model (another airframe file, and scale factors on its mass, inertia and
+//! aerodynamic coefficients and a C.G. shift). Every field but `name` has a default; the
+//! default scenario is `upset-recovery`, today's main job. Unknown fields are errors, and every
+//! error names `file:line:col: table.field: message`.
+//!
+//! This type is the one place where the options of a simulation are checked: `braver sim`'s
+//! flags and `braver.simulate`'s keywords are converted into a scenario
+//! ([`crate::sim_options`]).
+
+use crate::disturbance::{Disturbance, Gust, SineWind};
+use crate::schedule::{ControlStep, Schedule, SetPointStep};
+use crate::sensors::SensorNoise;
+use crate::sim::{Pilot, SimConfig};
+use crate::sim_options::MAX_DURATION_S;
+use crate::world::World;
+use braver_dynamics::Airframe;
+use braver_dynamics::airframe::{field_at, line_col, locate_field};
+use braver_dynamics::dispersion::{COEFFICIENTS, Dispersion};
+use braver_flight::Mode;
+use braver_flight::config::GainsConfig;
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// The built-in scenarios: name, TOML text.
+pub const BUILT_IN: [(&str, &str); 6] = [
+    (
+        "upset-recovery",
+        include_str!("../scenarios/upset-recovery.toml"),
+    ),
+    ("paper-fig5", include_str!("../scenarios/paper-fig5.toml")),
+    ("cruise", include_str!("../scenarios/cruise.toml")),
+    ("gust", include_str!("../scenarios/gust.toml")),
+    (
+        "attitude-steps",
+        include_str!("../scenarios/attitude-steps.toml"),
+    ),
+    (
+        "climbing-turn",
+        include_str!("../scenarios/climbing-turn.toml"),
+    ),
+];
+
+/// Physics and control rates.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Rates {
+    /// Physics (RK4) rate, Hz, 10..=10000.
+    pub physics_hz: u32,
+    /// Control rate, Hz, 1..=1000, dividing the physics rate.
+    pub control_hz: u32,
+}
+
+impl Default for Rates {
+    fn default() -> Self {
+        Self {
+            physics_hz: 1000,
+            control_hz: 100,
+        }
+    }
+}
+
+/// The start: a trim, then an upset.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Initial {
+    /// Trim airspeed, m/s, 1..=60.
+    pub airspeed_mps: f64,
+    /// Altitude above home, m, 1..=3000 (also the Dryden altitude).
+    pub altitude_m: f64,
+    /// Bank, degrees, within ±180.
+    pub bank_deg: f64,
+    /// Pitch away from the trim pitch, degrees, within ±80.
+    pub pitch_deg: f64,
+}
+
+impl Default for Initial {
+    fn default() -> Self {
+        Self {
+            airspeed_mps: 7.0,
+            altitude_m: 50.0,
+            bank_deg: 30.0,
+            pitch_deg: 10.0,
+        }
+    }
+}
+
+/// Who flies.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PilotMode {
+    /// Altitude, heading and airspeed holds.
+    Cruise,
+    /// Wings level at the trim pitch, trim throttle, heading hold.
+    Level,
+    /// Surfaces and throttle at trim plus the `[[pilot.control]]` steps.
+    OpenLoop,
+}
+
+/// A set-point step (`[[pilot.setpoint]]`); absent fields keep their value.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SetPointToml {
+    /// When, s.
+    pub t_s: f64,
+    /// Altitude above home, m.
+    #[serde(default)]
+    pub altitude_m: Option<f64>,
+    /// Heading, degrees.
+    #[serde(default)]
+    pub heading_deg: Option<f64>,
+    /// Airspeed, m/s.
+    #[serde(default)]
+    pub airspeed_mps: Option<f64>,
+}
+
+/// An open-loop step (`[[pilot.control]]`) away from trim; absent fields keep their value.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControlToml {
+    /// When, s.
+    pub t_s: f64,
+    /// Aileron away from trim, degrees.
+    #[serde(default)]
+    pub aileron_delta_deg: Option<f64>,
+    /// Elevator away from trim, degrees.
+    #[serde(default)]
+    pub elevator_delta_deg: Option<f64>,
+    /// Rudder away from trim, degrees.
+    #[serde(default)]
+    pub rudder_delta_deg: Option<f64>,
+    /// Throttle away from trim.
+    #[serde(default)]
+    pub throttle_delta: Option<f64>,
+}
+
+/// The pilot.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PilotToml {
+    /// `cruise`, `level` or `open-loop`.
+    pub mode: PilotMode,
+    /// Altitude to hold, m (absent: the initial altitude).
+    pub altitude_m: Option<f64>,
+    /// Heading to hold, degrees.
+    pub heading_deg: f64,
+    /// Airspeed to hold, m/s (absent: the initial airspeed).
+    pub airspeed_mps: Option<f64>,
+    /// Set-point steps, in time order.
+    pub setpoint: Vec<SetPointToml>,
+    /// Open-loop steps, in time order.
+    pub control: Vec<ControlToml>,
+}
+
+impl Default for PilotToml {
+    fn default() -> Self {
+        Self {
+            mode: PilotMode::Cruise,
+            altitude_m: None,
+            heading_deg: 0.0,
+            airspeed_mps: None,
+            setpoint: Vec::new(),
+            control: Vec::new(),
+        }
+    }
+}
+
+/// The wind.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct WindToml {
+    /// Mean wind north, east, down, m/s (each within ±30).
+    pub mean_ned_mps: [f64; 3],
+    /// Dryden turbulence: the wind speed at 20 ft, m/s (0: none), 0..=30.
+    pub turbulence_w20_mps: f64,
+    /// Also fly the rotational gusts of MIL-F-8785C.
+    pub rotational_gusts: bool,
+    /// The sine perturbation.
+    pub sine: Option<SineWind>,
+    /// Discrete 1 − cos gusts.
+    pub gust: Vec<Gust>,
+}
+
+impl Default for WindToml {
+    fn default() -> Self {
+        Self {
+            mean_ned_mps: [0.0; 3],
+            turbulence_w20_mps: 3.0,
+            rotational_gusts: false,
+            sine: None,
+            gust: Vec::new(),
+        }
+    }
+}
+
+/// The sensors: whether the controller flies on the simulated devices' bytes, and their noise
+/// (one standard deviation each).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SensorsToml {
+    /// Fly on the simulated GPS, AHRS and Pitot bytes (false: the true state).
+    pub simulated: bool,
+    /// GPS position, m.
+    pub gps_position_m: f64,
+    /// GPS velocity, m/s.
+    pub gps_velocity_mps: f64,
+    /// AHRS angles, degrees.
+    pub ahrs_angle_deg: f64,
+    /// AHRS rates, degrees/s.
+    pub ahrs_rate_degps: f64,
+    /// AHRS accelerometers, m/s².
+    pub ahrs_accel_mps2: f64,
+    /// Pitot differential pressure, Pa.
+    pub pitot_pa: f64,
+}
+
+impl Default for SensorsToml {
+    fn default() -> Self {
+        let n = SensorNoise::default();
+        Self {
+            simulated: true,
+            gps_position_m: n.gps_position_m,
+            gps_velocity_mps: n.gps_velocity_mps,
+            ahrs_angle_deg: n.ahrs_angle_rad.to_degrees(),
+            ahrs_rate_degps: n.ahrs_rate_radps.to_degrees(),
+            ahrs_accel_mps2: n.ahrs_accel_mps2,
+            pitot_pa: n.pitot_pa,
+        }
+    }
+}
+
+impl SensorsToml {
+    /// The noise model.
+    pub fn noise(&self) -> SensorNoise {
+        SensorNoise {
+            gps_position_m: self.gps_position_m,
+            gps_velocity_mps: self.gps_velocity_mps,
+            ahrs_angle_rad: self.ahrs_angle_deg.to_radians(),
+            ahrs_rate_radps: self.ahrs_rate_degps.to_radians(),
+            ahrs_accel_mps2: self.ahrs_accel_mps2,
+            pitot_pa: self.pitot_pa,
+        }
+    }
+}
+
+/// The simulated airplane, when it differs from the controller's model.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct WorldToml {
+    /// Another airframe file for the world, relative to the scenario file.
+    pub airframe: Option<PathBuf>,
+    /// Factor on the mass, 0.1..=10.
+    pub mass_scale: f64,
+    /// Factor on the inertia, 0.1..=10.
+    pub inertia_scale: f64,
+    /// C.G. moved aft, fraction of the chord, within ±0.5.
+    pub cg_shift_chord: f64,
+    /// Factors on aerodynamic coefficients by name (`c_roll_p = 0.8`), 0.1..=10.
+    pub aero_scale: BTreeMap<String, f64>,
+}
+
+impl Default for WorldToml {
+    fn default() -> Self {
+        Self {
+            airframe: None,
+            mass_scale: 1.0,
+            inertia_scale: 1.0,
+            cg_shift_chord: 0.0,
+            aero_scale: BTreeMap::new(),
+        }
+    }
+}
+
+impl WorldToml {
+    /// The dispersion, or the first unknown coefficient name.
+    pub fn dispersion(&self) -> Result<Dispersion, (String, String)> {
+        let mut d = Dispersion {
+            mass_scale: self.mass_scale,
+            inertia_scale: self.inertia_scale,
+            cg_shift_chord: self.cg_shift_chord,
+            ..Dispersion::default()
+        };
+        for (name, &k) in &self.aero_scale {
+            let i = Dispersion::coefficient_index(name).ok_or_else(|| {
+                let known: Vec<_> = COEFFICIENTS.iter().map(|(n, _)| *n).collect();
+                (
+                    format!("world.aero_scale.{name}"),
+                    format!("unknown coefficient; known: {}", known.join(", ")),
+                )
+            })?;
+            d.aero_scale[i] = k;
+        }
+        if let Some((field, message)) = d.first_violation() {
+            return Err((format!("world.{field}"), message));
+        }
+        Ok(d)
+    }
+}
+
+/// A scenario file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Scenario {
+    /// Its name.
+    pub name: String,
+    /// What it shows.
+    pub description: String,
+    /// Length, s, within (0, 3600].
+    pub duration_s: f64,
+    /// Seed of the turbulence and the sensor noise.
+    pub seed: u64,
+    /// Physics and control rates.
+    pub rates: Rates,
+    /// The start.
+    pub initial: Initial,
+    /// The pilot.
+    pub pilot: PilotToml,
+    /// The controller's gains (the names of `braver fly`'s `[gains]`).
+    pub gains: GainsConfig,
+    /// The wind.
+    pub wind: WindToml,
+    /// The sensors.
+    pub sensors: SensorsToml,
+    /// The simulated airplane.
+    pub world: WorldToml,
+}
+
+impl Default for Scenario {
+    /// `upset-recovery`.
+    fn default() -> Self {
+        Self {
+            name: "upset-recovery".into(),
+            description: String::new(),
+            duration_s: 30.0,
+            seed: 1,
+            rates: Rates::default(),
+            initial: Initial::default(),
+            pilot: PilotToml::default(),
+            gains: GainsConfig::default(),
+            wind: WindToml::default(),
+            sensors: SensorsToml::default(),
+            world: WorldToml::default(),
+        }
+    }
+}
+
+/// A scenario that cannot be used.
+#[derive(Debug, thiserror::Error)]
+pub enum ScenarioError {
+    /// No built-in of that name and no such file.
+    #[error(
+        "no scenario {name:?}: not a built-in ({}) and no such file",
+        built_in_names()
+    )]
+    Unknown {
+        /// What was asked for.
+        name: String,
+    },
+    /// The file could not be read.
+    #[error("cannot read {path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// A field is malformed, unknown or out of range.
+    #[error("{path}:{line}:{column}: {field}: {message}")]
+    Invalid {
+        /// The file (or `<built-in NAME>`, `<options>`).
+        path: PathBuf,
+        /// 1-based line.
+        line: usize,
+        /// 1-based column.
+        column: usize,
+        /// Dotted field.
+        field: String,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+fn built_in_names() -> String {
+    BUILT_IN.map(|(n, _)| n).join(", ")
+}
+
+/// A field out of range: its dotted name and why.
+pub type Violation = (String, String);
+
+fn within(field: &str, v: f64, lo: f64, hi: f64, unit: &str) -> Result<f64, Violation> {
+    if v.is_finite() && (lo..=hi).contains(&v) {
+        Ok(v)
+    } else {
+        Err((
+            field.to_string(),
+            format!("must be a number within {lo}..={hi} {unit}, got {v}"),
+        ))
+    }
+}
+
+impl Scenario {
+    /// A built-in by name, or else a file.
+    pub fn load(name_or_path: &str) -> Result<Self, ScenarioError> {
+        if let Some((name, text)) = BUILT_IN.iter().find(|(n, _)| *n == name_or_path) {
+            return Self::from_toml_str(text, Path::new(&format!("<built-in {name}>")));
+        }
+        let path = Path::new(name_or_path);
+        if !path.exists() {
+            return Err(ScenarioError::Unknown {
+                name: name_or_path.into(),
+            });
+        }
+        Self::from_file(path)
+    }
+
+    /// Reads a scenario file.
+    pub fn from_file(path: &Path) -> Result<Self, ScenarioError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::from_toml_str(&text, path)
+    }
+
+    /// Parses and checks TOML text; `origin` names it in errors (and a relative
+    /// `world.airframe` is taken from its directory).
+    pub fn from_toml_str(text: &str, origin: &Path) -> Result<Self, ScenarioError> {
+        let mut s: Scenario = toml::from_str(text).map_err(|err| {
+            let offset = err.span().map_or(0, |s| s.start);
+            let (line, column) = line_col(text, offset);
+            ScenarioError::Invalid {
+                path: origin.to_path_buf(),
+                line,
+                column,
+                field: field_at(text, offset, err.message()),
+                message: err.message().trim().to_string(),
+            }
+        })?;
+        if let Some(p) = &s.world.airframe
+            && p.is_relative()
+            && let Some(dir) = origin.parent()
+        {
+            s.world.airframe = Some(dir.join(p));
+        }
+        let invalid = |(field, message): Violation| {
+            let (line, column) = locate_field(text, &field);
+            ScenarioError::Invalid {
+                path: origin.to_path_buf(),
+                line,
+                column,
+                field,
+                message,
+            }
+        };
+        s.check().map_err(invalid)?;
+        Ok(s)
+    }
+
+    /// This scenario as TOML that [`Scenario::from_toml_str`] reads back.
+    pub fn to_toml(&self) -> String {
+        // Plain data of strings, numbers, booleans, tables and arrays: always serialisable.
+        toml::to_string_pretty(self).unwrap_or_default()
+    }
+
+    /// Every bound, without loading the world's airframe file.
+    pub fn check(&self) -> Result<(), Violation> {
+        self.config_with(None).map(|_| ())
+    }
+
+    /// The simulation, loading the world's airframe file if one is given.
+    pub fn config(&self) -> Result<SimConfig, ScenarioError> {
+        let airframe = match &self.world.airframe {
+            Some(p) => Some(Airframe::from_file(p).map_err(|e| ScenarioError::Invalid {
+                path: p.clone(),
+                line: 1,
+                column: 1,
+                field: "world.airframe".into(),
+                message: e.to_string(),
+            })?),
+            None => None,
+        };
+        self.config_with(airframe)
+            .map_err(|(field, message)| ScenarioError::Invalid {
+                path: PathBuf::from(format!("<scenario {}>", self.name)),
+                line: 1,
+                column: 1,
+                field,
+                message,
+            })
+    }
+
+    /// The simulation with the world's airframe given, or the first field out of bounds.
+    pub fn config_with(&self, world_airframe: Option<Airframe>) -> Result<SimConfig, Violation> {
+        let duration_s = within("duration_s", self.duration_s, 0.0, MAX_DURATION_S, "s")?;
+        if duration_s == 0.0 {
+            return Err(("duration_s".into(), "must be positive".into()));
+        }
+        let r = self.rates;
+        if !(10..=10_000).contains(&r.physics_hz) {
+            return Err((
+                "rates.physics_hz".into(),
+                format!("must be within 10..=10000 Hz, got {}", r.physics_hz),
+            ));
+        }
+        if !(1..=1000).contains(&r.control_hz) || r.physics_hz % r.control_hz != 0 {
+            return Err((
+                "rates.control_hz".into(),
+                format!(
+                    "must be within 1..=1000 Hz and divide the physics rate {} Hz, got {}",
+                    r.physics_hz, r.control_hz
+                ),
+            ));
+        }
+        let i = self.initial;
+        let airspeed = within("initial.airspeed_mps", i.airspeed_mps, 1.0, 60.0, "m/s")?;
+        let altitude = within("initial.altitude_m", i.altitude_m, 1.0, 3000.0, "m")?;
+        let bank = within("initial.bank_deg", i.bank_deg, -180.0, 180.0, "degrees")?;
+        let pitch = within("initial.pitch_deg", i.pitch_deg, -80.0, 80.0, "degrees")?;
+        let p = &self.pilot;
+        let alt_sp = within(
+            "pilot.altitude_m",
+            p.altitude_m.unwrap_or(altitude),
+            -100.0,
+            3000.0,
+            "m",
+        )?;
+        let heading = within("pilot.heading_deg", p.heading_deg, -360.0, 360.0, "degrees")?;
+        let v_sp = within(
+            "pilot.airspeed_mps",
+            p.airspeed_mps.unwrap_or(airspeed),
+            1.0,
+            60.0,
+            "m/s",
+        )?;
+        let mut setpoints = Vec::with_capacity(p.setpoint.len());
+        let mut last_t = 0.0;
+        for sp in &p.setpoint {
+            let t_s = within("pilot.setpoint.t_s", sp.t_s, last_t, MAX_DURATION_S, "s")?;
+            last_t = t_s;
+            let opt = |field, v: Option<f64>, lo, hi, unit| {
+                v.map(|v| within(field, v, lo, hi, unit)).transpose()
+            };
+            setpoints.push(SetPointStep {
+                t_s,
+                altitude_m: opt(
+                    "pilot.setpoint.altitude_m",
+                    sp.altitude_m,
+                    -100.0,
+                    3000.0,
+                    "m",
+                )?,
+                heading_rad: opt(
+                    "pilot.setpoint.heading_deg",
+                    sp.heading_deg,
+                    -360.0,
+                    360.0,
+                    "degrees",
+                )?
+                .map(f64::to_radians),
+                airspeed_mps: opt(
+                    "pilot.setpoint.airspeed_mps",
+                    sp.airspeed_mps,
+                    1.0,
+                    60.0,
+                    "m/s",
+                )?,
+            });
+        }
+        let mut controls = Vec::with_capacity(p.control.len());
+        let mut last_t = 0.0;
+        for c in &p.control {
+            let t_s = within("pilot.control.t_s", c.t_s, last_t, MAX_DURATION_S, "s")?;
+            last_t = t_s;
+            let deg = |field, v: Option<f64>| {
+                v.map(|v| within(field, v, -90.0, 90.0, "degrees").map(f64::to_radians))
+                    .transpose()
+            };
+            controls.push(ControlStep {
+                t_s,
+                aileron_delta_rad: deg("pilot.control.aileron_delta_deg", c.aileron_delta_deg)?,
+                elevator_delta_rad: deg("pilot.control.elevator_delta_deg", c.elevator_delta_deg)?,
+                rudder_delta_rad: deg("pilot.control.rudder_delta_deg", c.rudder_delta_deg)?,
+                throttle_delta: c
+                    .throttle_delta
+                    .map(|v| within("pilot.control.throttle_delta", v, -1.0, 1.0, ""))
+                    .transpose()?,
+            });
+        }
+        if p.mode != PilotMode::OpenLoop && !controls.is_empty() {
+            return Err((
+                "pilot.control".into(),
+                "open-loop steps need mode = \"open-loop\"".into(),
+            ));
+        }
+        let heading_rad = heading.to_radians();
+        let pilot = match p.mode {
+            PilotMode::Cruise => Pilot::Controller(Mode::Cruise {
+                altitude_m: alt_sp,
+                heading_rad,
+                airspeed_mps: v_sp,
+            }),
+            PilotMode::Level => Pilot::Controller(Mode::Level { heading_rad }),
+            PilotMode::OpenLoop => Pilot::OpenLoop,
+        };
+        let gains = self.gains.gains()?;
+        let w = &self.wind;
+        for v in w.mean_ned_mps {
+            within("wind.mean_ned_mps", v, -30.0, 30.0, "m/s per axis")?;
+        }
+        let w20 = within(
+            "wind.turbulence_w20_mps",
+            w.turbulence_w20_mps,
+            0.0,
+            30.0,
+            "m/s",
+        )?;
+        if let Some(s) = &w.sine {
+            for v in s.amplitude_ned_mps {
+                within(
+                    "wind.sine.amplitude_ned_mps",
+                    v,
+                    -30.0,
+                    30.0,
+                    "m/s per axis",
+                )?;
+            }
+            within("wind.sine.frequency_hz", s.frequency_hz, 0.0, 100.0, "Hz")?;
+        }
+        for g in &w.gust {
+            within("wind.gust.start_s", g.start_s, 0.0, MAX_DURATION_S, "s")?;
+            within("wind.gust.duration_s", g.duration_s, 0.01, 600.0, "s")?;
+            for v in g.amplitude_ned_mps {
+                within(
+                    "wind.gust.amplitude_ned_mps",
+                    v,
+                    -30.0,
+                    30.0,
+                    "m/s per axis",
+                )?;
+            }
+        }
+        let s = &self.sensors;
+        for (field, v, hi) in [
+            ("sensors.gps_position_m", s.gps_position_m, 100.0),
+            ("sensors.gps_velocity_mps", s.gps_velocity_mps, 10.0),
+            ("sensors.ahrs_angle_deg", s.ahrs_angle_deg, 30.0),
+            ("sensors.ahrs_rate_degps", s.ahrs_rate_degps, 100.0),
+            ("sensors.ahrs_accel_mps2", s.ahrs_accel_mps2, 10.0),
+            ("sensors.pitot_pa", s.pitot_pa, 100.0),
+        ] {
+            within(field, v, 0.0, hi, "")?;
+        }
+        let dispersion = self.world.dispersion()?;
+        Ok(SimConfig {
+            duration_s,
+            physics_rate_hz: r.physics_hz,
+            control_rate_hz: r.control_hz,
+            airspeed_mps: airspeed,
+            initial_roll_rad: bank.to_radians(),
+            initial_pitch_offset_rad: pitch.to_radians(),
+            wind_ned_mps: Vector3::from(w.mean_ned_mps),
+            turbulence_w20_mps: (w20 > 0.0).then_some(w20),
+            seed: self.seed,
+            rotational_gusts: w.rotational_gusts,
+            altitude_m: altitude,
+            pilot,
+            sensors: s.simulated.then(|| s.noise()),
+            gains,
+            world: World {
+                airframe: world_airframe,
+                dispersion,
+            },
+            schedule: Schedule {
+                setpoints,
+                controls,
+            },
+            disturbance: Disturbance {
+                sine: w.sine,
+                gusts: w.gust.clone(),
+            },
+            ground_altitude_m: 0.0,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn upset_recovery_is_the_main_job() {
+        let s = Scenario::load("upset-recovery").unwrap();
+        assert_eq!(s.config().unwrap(), SimConfig::default());
+        assert_eq!(Scenario::default().config().unwrap(), SimConfig::default());
+    }
+
+    #[test]
+    fn every_built_in_loads_and_round_trips() {
+        for (name, _) in BUILT_IN {
+            let s = Scenario::load(name).unwrap_or_else(|e| panic!("{name}: {e}"));
+            assert_eq!(s.name, name);
+            assert!(!s.description.is_empty(), "{name} has no description");
+            let back = Scenario::from_toml_str(&s.to_toml(), Path::new("x.toml")).unwrap();
+            assert_eq!(back, s, "{name}");
+        }
+    }
+
+    #[test]
+    fn errors_name_the_line_and_the_field() {
+        let bad = "name = \"x\"\n[initial]\nairspeed_mps = -7\n";
+        let e = Scenario::from_toml_str(bad, Path::new("s.toml"))
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            e,
+            "s.toml:3:16: initial.airspeed_mps: must be a number within 1..=60 m/s, got -7"
+        );
+        let unknown = "name = \"x\"\n[wind]\nturbulence = 3\n";
+        let e = Scenario::from_toml_str(unknown, Path::new("s.toml"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("s.toml:3:1: wind.turbulence: unknown field"),
+            "{e}"
+        );
+        let coef = "[world.aero_scale]\nc_roll_pp = 0.8\n";
+        let e = Scenario::from_toml_str(coef, Path::new("s.toml"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("s.toml:2:13: world.aero_scale.c_roll_pp: unknown coefficient"),
+            "{e}"
+        );
+        let gains = "[gains]\nroll_ks1 = -9\n";
+        let e = Scenario::from_toml_str(gains, Path::new("s.toml"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("s.toml:2:12: gains.roll_ks1:"), "{e}");
+        assert!(matches!(
+            Scenario::load("no-such-scenario"),
+            Err(ScenarioError::Unknown { .. })
+        ));
+    }
+
+    #[test]
+    fn hostile_values_are_refused_by_field() {
+        type Set = fn(&mut Scenario, f64);
+        let cases: [(&str, Set, &[f64]); 10] = [
+            (
+                "duration_s",
+                |s, v| s.duration_s = v,
+                &[0.0, -1.0, 1e7, f64::NAN, f64::INFINITY],
+            ),
+            (
+                "initial.altitude_m",
+                |s, v| s.initial.altitude_m = v,
+                &[0.0, f64::NAN, 1e308],
+            ),
+            (
+                "pilot.altitude_m",
+                |s, v| s.pilot.altitude_m = Some(v),
+                &[f64::NAN, -1e9],
+            ),
+            (
+                "pilot.airspeed_mps",
+                |s, v| s.pilot.airspeed_mps = Some(v),
+                &[0.0, f64::INFINITY],
+            ),
+            (
+                "wind.turbulence_w20_mps",
+                |s, v| s.wind.turbulence_w20_mps = v,
+                &[-1.0, f64::NAN],
+            ),
+            (
+                "wind.sine.frequency_hz",
+                |s, v| {
+                    s.wind.sine = Some(SineWind {
+                        amplitude_ned_mps: [1.0, 0.0, 0.0],
+                        frequency_hz: v,
+                    })
+                },
+                &[-0.1, f64::NAN, 1e9],
+            ),
+            (
+                "wind.gust.duration_s",
+                |s, v| {
+                    s.wind.gust = vec![Gust {
+                        start_s: 1.0,
+                        duration_s: v,
+                        amplitude_ned_mps: [0.0, 0.0, 1.0],
+                    }]
+                },
+                &[0.0, -1.0, f64::NAN],
+            ),
+            (
+                "sensors.ahrs_angle_deg",
+                |s, v| s.sensors.ahrs_angle_deg = v,
+                &[-1.0, f64::NAN],
+            ),
+            (
+                "world.mass_scale",
+                |s, v| s.world.mass_scale = v,
+                &[0.0, -1.0, 1e3, f64::NAN],
+            ),
+            (
+                "world.cg_shift_chord",
+                |s, v| s.world.cg_shift_chord = v,
+                &[0.6, f64::NAN],
+            ),
+        ];
+        for (field, set, values) in cases {
+            for &v in values {
+                let mut s = Scenario::default();
+                set(&mut s, v);
+                let (f, m) = s.check().unwrap_err();
+                assert_eq!(f, field, "{field} = {v}: {m}");
+            }
+        }
+        let mut s = Scenario::default();
+        s.pilot.setpoint = vec![
+            SetPointToml {
+                t_s: 5.0,
+                altitude_m: Some(60.0),
+                heading_deg: None,
+                airspeed_mps: None,
+            },
+            SetPointToml {
+                t_s: 2.0,
+                altitude_m: Some(60.0),
+                heading_deg: None,
+                airspeed_mps: None,
+            },
+        ];
+        assert_eq!(s.check().unwrap_err().0, "pilot.setpoint.t_s");
+    }
+}

@@ -1,0 +1,191 @@
+//! Scenarios as users fly them: the built-ins, the world apart from the controller's model,
+//! the schedules and gusts reaching the flight, the ground ending a run, and the CLI's errors.
+
+use braver::metrics::{Metrics, Outcome};
+use braver::scenario::{BUILT_IN, Scenario};
+use braver::sim::{SimConfig, SimError, run};
+use braver_dynamics::Aircraft;
+use std::process::Command;
+
+fn braver(args: &[&str]) -> (bool, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_braver"))
+        .args(args)
+        .output()
+        .expect("the binary runs");
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into(),
+        String::from_utf8_lossy(&out.stderr).into(),
+    )
+}
+
+#[test]
+fn upset_recovery_flies_bit_for_bit_as_the_main_job() {
+    let a = Aircraft::default();
+    let scenario = Scenario::load("upset-recovery").unwrap().config().unwrap();
+    let main_job = run(&a, &SimConfig::default()).unwrap();
+    let flown = run(&a, &scenario).unwrap();
+    assert_eq!(flown.samples.len(), 3000);
+    assert_eq!(flown.samples, main_job.samples);
+}
+
+#[test]
+fn every_built_in_succeeds() {
+    let a = Aircraft::default();
+    for (name, _) in BUILT_IN {
+        let config = Scenario::load(name).unwrap().config().unwrap();
+        let r = run(&a, &config).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let m = Metrics::of(&r.samples, &config, &a, None);
+        assert_eq!(m.outcome, Outcome::Success, "{name}: {:?}", m.reason());
+        assert!(m.min_stall_margin_mps > 1.0, "{name}: {m:?}");
+    }
+}
+
+#[test]
+fn the_gust_and_the_set_points_reach_the_flight() {
+    let a = Aircraft::default();
+    let gust = Scenario::load("gust").unwrap().config().unwrap();
+    let r = run(&a, &gust).unwrap();
+    // Still air but for the 1 − cos gust of 2 m/s upward from 5 s to 7 s: its peak at 6 s.
+    let at = |t: f64| r.samples.iter().find(|s| (s.t_s - t).abs() < 1e-9).unwrap();
+    assert!((at(6.0).wind_ned_mps[2] + 2.0).abs() < 1e-9);
+    assert_eq!(at(4.99).wind_ned_mps, [0.0; 3]);
+    assert_eq!(at(7.01).wind_ned_mps, [0.0; 3]);
+    let steps = Scenario::load("attitude-steps").unwrap().config().unwrap();
+    let r = run(&a, &steps).unwrap();
+    let at = |t: f64| r.samples.iter().find(|s| (s.t_s - t).abs() < 1e-9).unwrap();
+    // Heading +30° from 5 s, -30° from 15 s; the altitude steps to 55 m at 32 s.
+    assert!((at(14.9).euler_rad[0].to_degrees() - 30.0).abs() < 3.0);
+    assert!((at(24.9).euler_rad[0].to_degrees() + 30.0).abs() < 3.0);
+    let climbed = r
+        .samples
+        .iter()
+        .filter(|s| s.t_s > 32.0 && s.t_s < 41.0)
+        .map(|s| -s.pos_ned_m[2])
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert!(climbed > 55.0 && climbed < 57.0, "{climbed}");
+}
+
+#[test]
+fn the_world_can_differ_from_the_controllers_model() {
+    let a = Aircraft::default();
+    let mut s = Scenario::load("upset-recovery").unwrap();
+    s.world.mass_scale = 1.1;
+    s.world.inertia_scale = 1.3;
+    let config = s.config().unwrap();
+    let nominal = run(&a, &SimConfig::default()).unwrap();
+    let r = run(&a, &config).unwrap();
+    // The controller keeps its model's trim; the world starts in its own (10 % heavier).
+    assert_eq!(r.trim, nominal.trim);
+    assert_ne!(r.samples, nominal.samples);
+    let world = config.world.aircraft(&a);
+    assert!((world.mass_kg() - 1.1 * a.mass_kg()).abs() < 1e-12);
+    let m = Metrics::of(&r.samples, &config, &world, None);
+    assert_eq!(m.outcome, Outcome::Success, "{:?}", m.reason());
+}
+
+#[test]
+fn the_ground_ends_a_run_with_its_reason() {
+    let a = Aircraft::default();
+    // Open loop: the motor off and the elevator 3° down from trim at 1 s.
+    let text = "name = \"dive\"\ndescription = \"motor off\"\nduration_s = 60\n\
+                [initial]\nbank_deg = 0\npitch_deg = 0\n[wind]\nturbulence_w20_mps = 0\n\
+                [pilot]\nmode = \"open-loop\"\n[[pilot.control]]\nt_s = 1\n\
+                elevator_delta_deg = 3\nthrottle_delta = -1\n";
+    let config = Scenario::from_toml_str(text, "dive.toml".as_ref())
+        .unwrap()
+        .config()
+        .unwrap();
+    match run(&a, &config) {
+        Err(e @ SimError::Ground { .. }) => {
+            let SimError::Ground { t_s, ref samples } = e else {
+                unreachable!()
+            };
+            assert!(t_s > 50.0 && t_s < 60.0, "{t_s}");
+            let m = Metrics::of(samples, &config, &a, Some(&e));
+            assert_eq!(m.outcome, Outcome::Ground);
+            assert!(e.to_string().starts_with("hit the ground at t = "), "{e}");
+        }
+        other => panic!(
+            "expected the ground, got {:?}",
+            other.map(|r| r.final_state)
+        ),
+    }
+    let path = std::env::temp_dir().join(format!("braver-dive-{}.toml", std::process::id()));
+    std::fs::write(&path, text).unwrap();
+    let (ok, _, err) = braver(&["sim", "--scenario", path.to_str().unwrap()]);
+    std::fs::remove_file(&path).ok();
+    assert!(!ok && err.contains("hit the ground at t = "), "{err}");
+}
+
+#[test]
+fn the_cli_lists_flies_and_refuses_scenarios() {
+    let (ok, out, err) = braver(&["scenarios"]);
+    assert!(ok, "{err}");
+    for (name, _) in BUILT_IN {
+        assert!(out.contains(name), "{out}");
+    }
+    let (ok, out, _) = braver(&["scenarios", "--show", "gust"]);
+    assert!(ok && out.contains("[[wind.gust]]"), "{out}");
+    let (ok, out, err) = braver(&["sim", "--scenario", "gust", "--json"]);
+    assert!(ok, "{err}");
+    let summary: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(summary["duration_s"], 20.0);
+    assert_eq!(summary["metrics"]["outcome"], "success");
+    // A scenario gives the whole flight: a flag that shapes one is refused beside it.
+    let (ok, _, err) = braver(&["sim", "--scenario", "gust", "--airspeed", "9"]);
+    assert!(!ok && err.contains("cannot be used with"), "{err}");
+    let (ok, _, err) = braver(&["sim", "--scenario", "no-such"]);
+    assert!(!ok && err.contains("upset-recovery, paper-fig5"), "{err}");
+    // Hostile scenario files name file:line:col and the field.
+    let dir = std::env::temp_dir();
+    for (i, (text, expect)) in [
+        (
+            "[initial]\nairspeed_mps = nan\n",
+            ":2:16: initial.airspeed_mps: must be a number",
+        ),
+        (
+            "duration_s = 1e308\n",
+            ":1:14: duration_s: must be a number",
+        ),
+        ("duration_s = -3\n", ":1:14: duration_s: must be a number"),
+        (
+            "[wind]\nturbulence_w20_mps = \"3\"\n",
+            ":2:22: wind.turbulence_w20_mps: invalid type",
+        ),
+        (
+            "[wind]\nmean_ned_mps = []\n",
+            ":2:16: wind.mean_ned_mps: invalid length 0",
+        ),
+        (
+            "[rates]\ncontrol_hz = 300\n",
+            ":2:14: rates.control_hz: must be within 1..=1000 Hz",
+        ),
+        (
+            "[pilot]\nmode = \"autopilot\"\n",
+            ":2:8: pilot.mode: unknown variant `autopilot`",
+        ),
+        (
+            "[world]\nmass_scale = 1e9\n",
+            ":2:14: world.mass_scale: must be a factor",
+        ),
+        (
+            "[world]\nairframe = \"/nonexistent/plane.toml\"\n",
+            "world.airframe: cannot read",
+        ),
+        ("colour = \"red\"\n", ":1:1: colour: unknown field `colour`"),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let path = dir.join(format!("braver-scenario-{}-{i}.toml", std::process::id()));
+        std::fs::write(&path, text).unwrap();
+        let (ok, _, err) = braver(&["sim", "--scenario", path.to_str().unwrap()]);
+        std::fs::remove_file(&path).ok();
+        assert!(!ok, "{text}");
+        assert!(err.contains(expect), "{text}: {err}");
+        if !expect.starts_with("world.airframe") {
+            assert!(err.contains(path.to_str().unwrap()), "{err}");
+        }
+    }
+}
