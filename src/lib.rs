@@ -10,6 +10,7 @@
 pub mod disturbance;
 pub mod hil;
 pub mod metrics;
+pub mod monte_carlo;
 pub mod replay;
 pub mod scenario;
 pub mod schedule;

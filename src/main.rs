@@ -26,6 +26,9 @@ enum Command {
     Sim(Box<cli::sim::Args>),
     /// List the built-in scenarios (`braver sim --scenario NAME`), or print one as TOML.
     Scenarios(cli::scenarios::Args),
+    /// A Monte Carlo campaign: dispersed flights of a scenario on every core, the success
+    /// rate and what matters most.
+    MonteCarlo(cli::monte_carlo::Args),
     /// Replay a flight log's sensor bytes through the flight controller (same or changed
     /// gains) and compare its commands with the logged ones.
     Replay(cli::replay::Args),
@@ -54,6 +57,7 @@ fn main() -> std::process::ExitCode {
     let result = match cli.command {
         Some(Command::Sim(args)) => cli::sim::run_cmd(&args),
         Some(Command::Scenarios(args)) => cli::scenarios::run(&args),
+        Some(Command::MonteCarlo(args)) => cli::monte_carlo::run(&args),
         Some(Command::Replay(args)) => cli::replay::run(&args),
         Some(Command::Fly(args)) => cli::fly::run_cmd(&args),
         Some(Command::Hil(args)) => cli::hil::run_cmd(&args),

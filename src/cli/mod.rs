@@ -7,6 +7,7 @@ pub mod decode;
 pub mod fly;
 pub mod hil;
 pub mod modes;
+pub mod monte_carlo;
 pub mod replay;
 pub mod scenarios;
 pub mod sim;

@@ -38,7 +38,7 @@ pub const COEFFICIENTS: [(&str, Field); 16] = [
 ];
 
 /// How the simulated airplane differs from its airframe file. The default changes nothing.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Dispersion {
     /// Factor on the mass.
