@@ -4,7 +4,10 @@ A thin Python front over the Rust core (``braver._braver``); SI units and radian
 name says otherwise.
 
 - ``braver.Aircraft``: the airframe, its derived derivatives, trim, modes, linearisation;
-- ``braver.simulate``: a closed-loop flight on the 6-DOF model, numpy arrays out;
+- ``braver.simulate``: a closed-loop flight on the 6-DOF model, numpy arrays out, of the
+  keywords or of a scenario (``braver.scenarios()`` lists the built-ins);
+- ``braver.monte_carlo``: dispersed flights of a scenario on every core or a Dask cluster,
+  one row per run; ``braver.refly`` flies one of them again exactly;
 - ``braver.replay``: a flight log's sensor bytes through the controller again (changed gains);
 - ``braver.control``: transfer-function analysis (margins, Bode, step), discretisation,
   second-order-section filters, the paper's range loop;
@@ -18,8 +21,9 @@ name says otherwise.
 True
 """
 
-from . import _braver, control, io
-from ._braver import BRAVER_TOML, INPUT_NAMES, STATE_NAMES, Aircraft, Simulator, replay, simulate
+from . import _braver, control, io, plot
+from ._braver import BRAVER_TOML, INPUT_NAMES, STATE_NAMES, Aircraft, Simulator, replay, scenarios, simulate
+from .monte_carlo import monte_carlo, refly
 
 __all__ = [
     "Aircraft",
@@ -29,6 +33,10 @@ __all__ = [
     "Simulator",
     "control",
     "io",
+    "monte_carlo",
+    "plot",
+    "refly",
     "replay",
+    "scenarios",
     "simulate",
 ]

@@ -90,6 +90,59 @@ impl PyAircraft {
         json_to_py(py, &flight_modes(&self.inner, &t))
     }
 
+    /// handling_qualities(airspeeds_mps, phase="B") -> list of dicts
+    ///
+    /// The flight modes in level flight at each airspeed (a number or a sequence of them)
+    /// against MIL-F-8785C for a Class I airplane in flight phase Category "B" or "C": per
+    /// airspeed the worst `level` (1-3, None when a requirement misses Level 3), the
+    /// `limiting` requirement, and every check (requirement, its Level 1-3 bounds, the value,
+    /// the level it meets; a stable mode's infinite time to double is None).
+    #[pyo3(signature = (airspeeds_mps, phase="B"))]
+    fn handling_qualities<'py>(
+        &self,
+        py: Python<'py>,
+        airspeeds_mps: Bound<'py, PyAny>,
+        phase: &str,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        use braver_dynamics::handling::{Phase, handling_qualities};
+        let phase = match phase {
+            "B" | "b" => Phase::B,
+            "C" | "c" => Phase::C,
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "phase must be \"B\" or \"C\", got {other:?}"
+                )));
+            }
+        };
+        let speeds: Vec<f64> = match airspeeds_mps.extract::<f64>() {
+            Ok(v) => vec![v],
+            Err(_) => airspeeds_mps.extract::<Vec<f64>>().map_err(|_| {
+                pyo3::exceptions::PyTypeError::new_err(
+                    "airspeeds_mps must be a number or a sequence of numbers",
+                )
+            })?,
+        };
+        if speeds.is_empty() || speeds.len() > 1000 {
+            return Err(PyValueError::new_err(format!(
+                "airspeeds_mps must hold 1..=1000 airspeeds, got {}",
+                speeds.len()
+            )));
+        }
+        let mut out = Vec::with_capacity(speeds.len());
+        for v in speeds {
+            if !(v.is_finite() && (1.0..=100.0).contains(&v)) {
+                return Err(PyValueError::new_err(format!(
+                    "airspeeds_mps must be within 1..=100 m/s, got {v}"
+                )));
+            }
+            out.push(
+                handling_qualities(&self.inner, v, phase)
+                    .map_err(|e| PyValueError::new_err(format!("airspeeds_mps {v}: {e}")))?,
+            );
+        }
+        json_to_py(py, &out)
+    }
+
     /// (A, B) of the linearisation about a level trim, in the error state of
     /// `braver_dynamics::modes` (see `STATE_NAMES`, `INPUT_NAMES`).
     #[allow(clippy::type_complexity)]

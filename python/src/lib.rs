@@ -9,6 +9,7 @@ use pyo3::prelude::*;
 mod control;
 mod dynamics;
 mod io;
+mod monte_carlo;
 mod sim;
 mod simulator;
 
@@ -17,6 +18,7 @@ fn _braver(m: &Bound<'_, PyModule>) -> PyResult<()> {
     dynamics::register(m)?;
     control::register(m)?;
     io::register(m)?;
+    monte_carlo::register(m)?;
     sim::register(m)?;
     simulator::register(m)?;
     Ok(())

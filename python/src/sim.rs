@@ -12,16 +12,19 @@ use pyo3::types::PyDict;
 /// simulate(duration_s=30, airspeed_mps=7, bank_deg=30, pitch_deg=10, pilot="cruise",
 /// climb_m=0, heading_deg=0, wind_ned_mps=(0,0,0), turbulence_w20_mps=3, seed=1,
 /// physics_rate_hz=1000, control_rate_hz=100, sensors=True, log_path=None, airframe=None,
-/// rotational_gusts=False) -> dict of numpy arrays
+/// rotational_gusts=False, scenario=None) -> dict of numpy arrays
 ///
 /// The same flight as `braver sim`: a trim at `airspeed_mps`, an upset, then the pilot
 /// ("cruise", "level" or "open-loop"). With `sensors` the controller flies on the simulated
 /// GPS, AHRS and Pitot bytes read back through the flight parsers (the `est_*` columns are what
 /// it saw); without, on the true state. With `log_path` the flight is also written to that MCAP
 /// file (raw sensor bytes, estimate, set-points, commands, timing). Samples at the control rate. A diverging run raises
-/// RuntimeError naming the last finite state.
+/// RuntimeError naming the last finite state, as does hitting the ground. `scenario` (a
+/// built-in name, see `braver.scenarios()`, or a scenario TOML file) gives the whole flight
+/// instead of the keywords, which must then stay at their defaults; `airframe` remains the
+/// flight controller's model.
 #[pyfunction]
-#[pyo3(signature = (duration_s=30.0, airspeed_mps=7.0, bank_deg=30.0, pitch_deg=10.0, pilot="cruise", climb_m=0.0, heading_deg=0.0, wind_ned_mps=(0.0, 0.0, 0.0), turbulence_w20_mps=3.0, seed=1, physics_rate_hz=1000, control_rate_hz=100, sensors=true, log_path=None, airframe=None, rotational_gusts=false))]
+#[pyo3(signature = (duration_s=30.0, airspeed_mps=7.0, bank_deg=30.0, pitch_deg=10.0, pilot="cruise", climb_m=0.0, heading_deg=0.0, wind_ned_mps=(0.0, 0.0, 0.0), turbulence_w20_mps=3.0, seed=1, physics_rate_hz=1000, control_rate_hz=100, sensors=true, log_path=None, airframe=None, rotational_gusts=false, scenario=None))]
 #[allow(clippy::too_many_arguments)]
 fn simulate<'py>(
     py: Python<'py>,
@@ -41,12 +44,13 @@ fn simulate<'py>(
     log_path: Option<std::path::PathBuf>,
     airframe: Option<std::path::PathBuf>,
     rotational_gusts: bool,
+    scenario: Option<String>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let airframe = match airframe {
         Some(p) => Airframe::from_file(&p).map_err(|e| PyValueError::new_err(e.to_string()))?,
         None => Airframe::default(),
     };
-    let config = SimOptions {
+    let options = SimOptions {
         duration_s,
         airspeed_mps,
         bank_deg,
@@ -62,9 +66,22 @@ fn simulate<'py>(
         sensors,
         rotational_gusts,
         gains: braver_flight::Gains::default(),
-    }
-    .config()
-    .map_err(|e| PyValueError::new_err(e.to_string()))?;
+    };
+    let config = match scenario {
+        None => options
+            .config()
+            .map_err(|e| PyValueError::new_err(e.to_string()))?,
+        Some(name) => {
+            if options != SimOptions::default() {
+                return Err(PyValueError::new_err(
+                    "scenario gives the whole flight: leave the flight keywords (duration_s, airspeed_mps, ...) at their defaults",
+                ));
+            }
+            crate::monte_carlo::load_scenario(&name, false)?
+                .config()
+                .map_err(|e| PyValueError::new_err(format!("scenario: {e}")))?
+        }
+    };
     let aircraft = Aircraft::new(airframe);
     let mut log = match &log_path {
         Some(p) => Some(
@@ -104,7 +121,9 @@ fn simulate<'py>(
         return Err(e);
     }
     let result = outcome.map_err(|e| match e {
-        SimError::Diverged { .. } => PyRuntimeError::new_err(e.to_string()),
+        SimError::Diverged { .. } | SimError::Ground { .. } => {
+            PyRuntimeError::new_err(e.to_string())
+        }
         _ => PyValueError::new_err(e.to_string()),
     })?;
     let out = samples_dict(py, &result.samples)?;

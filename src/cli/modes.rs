@@ -13,6 +13,18 @@ pub struct Args {
     /// Print JSON instead of a table.
     #[arg(long)]
     pub json: bool,
+    /// Assess the modes against MIL-F-8785C (Class I, flight phases B and C, Levels 1-3)
+    /// over an airspeed sweep.
+    #[arg(long)]
+    pub handling: bool,
+    /// The sweep of `--handling`: FROM:TO:STEP in m/s.
+    #[arg(
+        long,
+        value_name = "FROM:TO:STEP",
+        default_value = "6:15:1",
+        requires = "handling"
+    )]
+    pub airspeeds: String,
     #[command(flatten)]
     pub airframe: AirframeArg,
 }
@@ -20,6 +32,9 @@ pub struct Args {
 /// Runs `braver modes`.
 pub fn run(args: &Args) -> anyhow::Result<()> {
     let aircraft = args.airframe.aircraft()?;
+    if args.handling {
+        return handling(args, &aircraft);
+    }
     let t = trim(&aircraft, &TrimRequest::level(args.airspeed))?;
     let modes = flight_modes(&aircraft, &t);
     if args.json {
@@ -57,5 +72,90 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         "  largest longitudinal/lateral coupling in A: {:.3e} (propeller gyroscopic moment)",
         modes.coupling
     );
+    Ok(())
+}
+
+/// The airspeeds of `FROM:TO:STEP`, each bounded.
+pub fn sweep(text: &str) -> anyhow::Result<Vec<f64>> {
+    let parts: Vec<&str> = text.split(':').collect();
+    let [from, to, step] = parts.as_slice() else {
+        anyhow::bail!("--airspeeds takes FROM:TO:STEP in m/s, got {text:?}");
+    };
+    let num = |s: &str| -> anyhow::Result<f64> {
+        let v: f64 = s
+            .trim()
+            .parse()
+            .map_err(|_| anyhow::anyhow!("--airspeeds: {s:?} is not a number"))?;
+        anyhow::ensure!(v.is_finite(), "--airspeeds: {s:?} is not finite");
+        Ok(v)
+    };
+    let (from, to, step) = (num(from)?, num(to)?, num(step)?);
+    anyhow::ensure!(
+        (1.0..=100.0).contains(&from) && (from..=100.0).contains(&to),
+        "--airspeeds: FROM and TO must be within 1..=100 m/s with FROM <= TO, got {from}:{to}"
+    );
+    anyhow::ensure!(
+        step > 0.0 && (to - from) / step <= 1000.0,
+        "--airspeeds: STEP must be positive and give at most 1000 airspeeds, got {step}"
+    );
+    let n = ((to - from) / step + 1e-9).floor() as usize;
+    Ok((0..=n).map(|i| from + step * i as f64).collect())
+}
+
+fn handling(args: &Args, aircraft: &braver_dynamics::Aircraft) -> anyhow::Result<()> {
+    use braver_dynamics::handling::{Phase, handling_qualities};
+    let speeds = sweep(&args.airspeeds)?;
+    let mut rows = Vec::new();
+    let mut skipped = Vec::new();
+    for &v in &speeds {
+        for phase in [Phase::B, Phase::C] {
+            match handling_qualities(aircraft, v, phase) {
+                Ok(hq) => rows.push(hq),
+                Err(e) => {
+                    if phase == Phase::B {
+                        skipped.push(format!("{v} m/s: {e}"));
+                    }
+                }
+            }
+        }
+    }
+    if args.json {
+        let out = serde_json::json!({ "specification": "MIL-F-8785C, Class I", "rows": rows, "no_trim": skipped });
+        println!("{}", serde_json::to_string_pretty(&out)?);
+        return Ok(());
+    }
+    println!(
+        "Flying qualities of {} against MIL-F-8785C, Class I (level trim)",
+        aircraft.airframe().name
+    );
+    println!(
+        "  {:>6} {:>5} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7} {:>8} {:>5}  limiting",
+        "V m/s", "phase", "z_sp", "z_ph", "z_dr", "zw_dr", "wn_dr", "tau_R", "T2_sp s", "level"
+    );
+    for hq in &rows {
+        let v = |i: usize| hq.checks[i].value;
+        let t2 = if v(7).is_infinite() {
+            "stable".to_string()
+        } else {
+            format!("{:.1}", v(7))
+        };
+        println!(
+            "  {:>6.1} {:>5} {:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>8} {:>5}  {}",
+            hq.airspeed_mps,
+            hq.phase.letter(),
+            v(0),
+            v(1),
+            v(3),
+            v(4),
+            v(5),
+            v(6),
+            t2,
+            hq.level.map_or_else(|| ">3".to_string(), |l| l.to_string()),
+            hq.limiting
+        );
+    }
+    for s in skipped {
+        println!("  no trim at {s}");
+    }
     Ok(())
 }

@@ -6,6 +6,7 @@
 //! - [`aero`]: coefficients derived from the geometry; [`propulsion`]: motor and propeller;
 //! - [`model`]: forces, moments and both forms of the equations of motion — eqs. (4), (9);
 //! - [`rk4`]: the integrator; [`trim`]: steady flight; [`modes`]: linearisation and modes;
+//! - [`handling`]: the modes against MIL-F-8785C; [`dispersion`]: a world unlike its model;
 //! - [`atmosphere`]: air density; [`wind`]: mean wind and Dryden turbulence.
 //!
 //! ```
@@ -21,6 +22,7 @@ pub mod atmosphere;
 pub mod dispersion;
 pub mod error;
 pub mod frames;
+pub mod handling;
 pub mod model;
 pub mod modes;
 pub mod propulsion;

@@ -1,0 +1,140 @@
+"""Scenarios and Monte Carlo campaigns from Python: the same seed gives the same runs on one
+machine and on a Dask cluster, a run flies again exactly, Ctrl-C stops a campaign, and bad
+input names the argument."""
+
+import os
+import signal
+import threading
+
+import numpy as np
+import pytest
+
+import braver
+from braver.monte_carlo import row
+
+SHORT = 'name = "short"\ndescription = "upset recovery cut to 3 s"\nduration_s = 3\n'
+DISPERSIONS = {"aero": ("uniform", 0.8, 1.2), "mass": 0.1, "cg": 0.02, "turbulence_seed": 1}
+
+
+@pytest.fixture
+def short(tmp_path):
+    path = tmp_path / "short.toml"
+    path.write_text(SHORT)
+    return path
+
+
+def test_scenarios_are_listed_and_flown():
+    names = [s["name"] for s in braver.scenarios()]
+    assert names == ["upset-recovery", "paper-fig5", "cruise", "gust", "attitude-steps", "climbing-turn"]
+    # upset-recovery is the main job, array for array.
+    a = braver.simulate(scenario="upset-recovery")
+    b = braver.simulate()
+    for key, values in b.items():
+        if isinstance(values, np.ndarray):
+            np.testing.assert_array_equal(a[key], values, err_msg=key)
+    gust = braver.simulate(scenario="gust")
+    assert gust["t_s"][-1] == pytest.approx(19.99)
+    i = int(np.argmin(np.abs(gust["t_s"] - 6.0)))
+    # The 1 - cos gust's 2 m/s updraft at its peak (still air otherwise).
+    assert gust["wind_d_mps"][i] == pytest.approx(-2.0, abs=1e-9)
+    with pytest.raises(ValueError, match="scenario gives the whole flight"):
+        braver.simulate(scenario="gust", airspeed_mps=9.0)
+    with pytest.raises(ValueError, match="no scenario"):
+        braver.simulate(scenario="no-such")
+
+
+def test_the_same_seed_gives_the_same_runs_whatever_the_workers(short):
+    one = braver.monte_carlo(short, n=6, dispersions=DISPERSIONS, seed=5, workers=1, progress=False)
+    two = braver.monte_carlo(short, n=6, dispersions=DISPERSIONS, seed=5, workers=2, progress=False)
+    assert set(one) == set(two)
+    for key in one:
+        np.testing.assert_array_equal(one[key], two[key], err_msg=key)
+    assert list(one["index"]) == list(range(6))
+    assert len(set(one["seed"])) == 6
+    assert set(one["outcome"]) <= {"success", "hold_error", "ground", "diverged"}
+    assert all((0.8 <= one[f"aero_scale.{c}"]).all() and (one[f"aero_scale.{c}"] <= 1.2).all()
+               for c in ("c_roll_p", "c_pitch_alpha"))
+    other = braver.monte_carlo(short, n=6, dispersions=DISPERSIONS, seed=6, progress=False)
+    assert not np.array_equal(other["mass_scale"], one["mass_scale"])
+    df = braver.monte_carlo(short, n=3, dispersions=DISPERSIONS, seed=5, dataframe=True, progress=False)
+    assert len(df) == 3
+    np.testing.assert_array_equal(df["hold_rms_bank_deg"].to_numpy(), one["hold_rms_bank_deg"][:3])
+
+
+def test_a_dask_cluster_flies_the_same_runs_in_chunks(short):
+    distributed = pytest.importorskip("dask.distributed", reason="dask[distributed] is in the test extra")
+    local = braver.monte_carlo(short, n=6, dispersions=DISPERSIONS, seed=5, progress=False)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster, distributed.Client(cluster) as client:
+        assert len(client.scheduler_info()["workers"]) == 2
+        for chunk in (1, 4):
+            remote = braver.monte_carlo(short, n=6, dispersions=DISPERSIONS, seed=5, executor=client,
+                                        chunk_size=chunk, progress=False)
+            for key in local:
+                np.testing.assert_array_equal(remote[key], local[key], err_msg=f"{key}, chunk {chunk}")
+
+
+def test_a_run_flies_again_exactly(short):
+    runs = braver.monte_carlo(short, n=3, dispersions=DISPERSIONS, seed=9, progress=False)
+    for i in range(3):
+        again = braver.refly(short, row(runs, i))
+        m = again["metrics"]
+        assert m["outcome"] == runs["outcome"][i]
+        for key in ("hold_rms_altitude_error_m", "hold_rms_bank_deg", "max_alpha_deg", "min_stall_margin_mps"):
+            assert m[key] == runs[key][i], key
+        assert len(again["t_s"]) == 300
+
+
+def test_ctrl_c_stops_a_campaign_with_keyboard_interrupt():
+    timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            braver.monte_carlo("upset-recovery", n=100000, progress=False)
+    finally:
+        timer.cancel()
+    assert len(braver.monte_carlo("gust", n=1, progress=False)["success"]) == 1
+
+
+@pytest.mark.parametrize(
+    "kwargs, error, name",
+    [
+        ({"n": 0}, ValueError, "n must be"),
+        ({"n": -1}, ValueError, "n must be"),
+        ({"n": 10**12}, ValueError, "n must be"),
+        ({"n": 1.5}, TypeError, "n must be an integer"),
+        ({"n": "3"}, TypeError, "n must be an integer"),
+        ({"n": True}, TypeError, "n must be an integer"),
+        ({"seed": -1}, ValueError, "seed must be"),
+        ({"workers": 0}, ValueError, "workers must be"),
+        ({"workers": 2.0}, TypeError, "workers must be an integer"),
+        ({"dispersions": {"mass": float("nan")}}, ValueError, 'dispersion "mass"'),
+        ({"dispersions": {"mass": float("inf")}}, ValueError, 'dispersion "mass"'),
+        ({"dispersions": {"mass": -0.1}}, ValueError, 'dispersion "mass"'),
+        ({"dispersions": {"mass": 1e308}}, ValueError, 'dispersion "mass"'),
+        ({"dispersions": {"mass": "big"}}, TypeError, r"dispersions\['mass'\]"),
+        ({"dispersions": {"mass": ("gamma", 2)}}, TypeError, r"dispersions\['mass'\]"),
+        ({"dispersions": {"aero": ("uniform", 1.2, 0.8)}}, ValueError, "uniform needs"),
+        ({"dispersions": {"wings": 0.1}}, ValueError, 'dispersion "wings": unknown'),
+        ({"dispersions": [("mass", 0.1)]}, TypeError, "dispersions must be a dict"),
+        ({"scenario": "no-such"}, ValueError, "no scenario"),
+        ({"scenario": 3}, TypeError, "scenario must be"),
+        ({"chunk_size": 0, "executor": object()}, ValueError, "chunk_size must be"),
+    ],
+)
+def test_bad_campaigns_name_the_argument(kwargs, error, name):
+    args = {"scenario": "gust", "n": 1, "progress": False, **kwargs}
+    with pytest.raises(error, match=name):
+        braver.monte_carlo(**args)
+
+
+def test_bad_scenario_files_name_file_line_and_field(tmp_path):
+    path = tmp_path / "bad.toml"
+    path.write_text("[initial]\nairspeed_mps = nan\n")
+    with pytest.raises(ValueError, match=r"bad.toml:2:16: initial.airspeed_mps: must be a number"):
+        braver.simulate(scenario=str(path))
+    with pytest.raises(ValueError, match=r"initial.airspeed_mps: must be a number"):
+        braver.monte_carlo(path, n=1, progress=False)
+    params = {"seed": 1, "mass_scale": float("nan")}
+    with pytest.raises(ValueError, match="params"):
+        braver.refly("gust", params)

@@ -1,0 +1,54 @@
+//! `braver modes --handling`: the sweep's table and JSON, and its bad input named.
+
+use std::process::Command;
+
+fn braver(args: &[&str]) -> (bool, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_braver"))
+        .args(args)
+        .output()
+        .expect("the binary runs");
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into(),
+        String::from_utf8_lossy(&out.stderr).into(),
+    )
+}
+
+#[test]
+fn the_sweep_gives_both_phases_at_every_airspeed() {
+    let (ok, out, err) = braver(&["modes", "--handling", "--airspeeds", "7:12:2.5", "--json"]);
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let rows = v["rows"].as_array().unwrap();
+    // 7, 9.5, 12 m/s, phases B and C.
+    assert_eq!(rows.len(), 6);
+    assert_eq!(rows[0]["airspeed_mps"], 7.0);
+    assert_eq!(rows[1]["phase"], "C");
+    assert_eq!(rows[5]["airspeed_mps"], 12.0);
+    assert_eq!(rows[0]["checks"].as_array().unwrap().len(), 8);
+    let (ok, out, _) = braver(&["modes", "--handling", "--airspeeds", "4:6:1"]);
+    assert!(ok && out.contains("no trim at 4 m/s"), "{out}");
+    assert!(out.contains("MIL-F-8785C"), "{out}");
+}
+
+#[test]
+fn bad_sweeps_are_named() {
+    for (sweep, expect) in [
+        ("7:12", "FROM:TO:STEP"),
+        ("nan:12:1", "not finite"),
+        ("7:12:0", "STEP must be positive"),
+        ("7:12:-1", "STEP must be positive"),
+        ("7:1e9:1", "within 1..=100"),
+        ("12:7:1", "FROM <= TO"),
+        ("1:100:0.001", "at most 1000"),
+        ("a:b:c", "is not a number"),
+    ] {
+        let (ok, _, err) = braver(&["modes", "--handling", "--airspeeds", sweep]);
+        assert!(
+            !ok && err.contains("--airspeeds") && err.contains(expect),
+            "{sweep}: {err}"
+        );
+    }
+    let (ok, _, err) = braver(&["modes", "--airspeeds", "7:9:1"]);
+    assert!(!ok && err.contains("--handling"), "{err}");
+}
