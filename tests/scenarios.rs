@@ -189,3 +189,24 @@ fn the_cli_lists_flies_and_refuses_scenarios() {
         }
     }
 }
+
+#[test]
+fn the_readme_schema_example_is_a_valid_scenario() {
+    let readme =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    let start = readme
+        .find("```toml\n")
+        .expect("the README shows a scenario")
+        + 8;
+    let text = &readme[start..start + readme[start..].find("```").unwrap()];
+    let s = Scenario::from_toml_str(text, "README.md".as_ref()).unwrap();
+    assert_eq!(s.name, "my-test");
+    assert_eq!(s.pilot.setpoint.len(), 1);
+    assert_eq!(s.world.aero_scale["c_roll_p"], 0.8);
+    // Its world airframe file is the reader's own: loading the flight says which is missing.
+    let e = s.config().unwrap_err().to_string();
+    assert!(
+        e.contains("other.toml") && e.contains("world.airframe"),
+        "{e}"
+    );
+}

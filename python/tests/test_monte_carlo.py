@@ -138,3 +138,40 @@ def test_bad_scenario_files_name_file_line_and_field(tmp_path):
     params = {"seed": 1, "mass_scale": float("nan")}
     with pytest.raises(ValueError, match="params"):
         braver.refly("gust", params)
+
+
+def test_handling_qualities_against_mil_f_8785c():
+    ac = braver.Aircraft()
+    rows = ac.handling_qualities([7.0, 12.0], phase="C")
+    assert [r["airspeed_mps"] for r in rows] == [7.0, 12.0]
+    slow, fast = rows
+    assert all(r["phase"] == "C" for r in rows)
+    # At 7 m/s the spiral doubles in under 4 s: beyond Level 3, and it is the limiting mode.
+    assert slow["level"] is None and slow["limiting"].startswith("spiral: time to double")
+    spiral = [c for c in slow["checks"] if c["requirement"]["mode"] == "spiral"][0]
+    assert 1.0 < spiral["value"] < 4.0
+    assert spiral["requirement"]["levels"][0]["min"] == 20.0
+    sp = [c for c in fast["checks"] if c["requirement"]["mode"] == "short period"][0]
+    assert sp["level"] == 1 and sp["requirement"]["levels"][0] == {"min": 0.35, "max": 1.3}
+    # The same numbers as the modes themselves.
+    modes = ac.modes(12.0)
+    short = [m for m in modes["longitudinal"] if m["name"] == "short period"][0]
+    assert sp["value"] == pytest.approx(short["damping_ratio"], rel=1e-12)
+    assert ac.handling_qualities(12.0)[0]["phase"] == "B"
+
+
+@pytest.mark.parametrize(
+    "args, error, match",
+    [
+        ((float("nan"),), ValueError, "airspeeds_mps must be within"),
+        ((1e308,), ValueError, "airspeeds_mps must be within"),
+        ((-7.0,), ValueError, "airspeeds_mps must be within"),
+        (([],), ValueError, "1..=1000 airspeeds"),
+        (("fast",), TypeError, "airspeeds_mps must be a number"),
+        ((3.0,), ValueError, "airspeeds_mps 3: no trim"),
+        ((10.0, "D"), ValueError, "phase must be"),
+    ],
+)
+def test_handling_qualities_bad_input_names_the_argument(args, error, match):
+    with pytest.raises(error, match=match):
+        braver.Aircraft().handling_qualities(*args)
