@@ -454,7 +454,17 @@ impl Scenario {
             s.world.airframe = Some(dir.join(p));
         }
         let invalid = |(field, message): Violation| {
-            let (line, column) = locate_field(text, &field);
+            let (line, column) = match locate_field(text, &field) {
+                // A table or an array of tables: its header.
+                (1, 1) => text
+                    .lines()
+                    .position(|l| {
+                        let h = l.trim().trim_start_matches('[').trim_end_matches(']');
+                        l.trim_start().starts_with('[') && h.trim() == field
+                    })
+                    .map_or((1, 1), |i| (i + 1, 1)),
+                at => at,
+            };
             ScenarioError::Invalid {
                 path: origin.to_path_buf(),
                 line,
@@ -741,6 +751,14 @@ mod tests {
         assert!(
             e.starts_with("s.toml:2:13: world.aero_scale.c_roll_pp: unknown coefficient"),
             "{e}"
+        );
+        let mixed = "[pilot]\nmode = \"cruise\"\n[[pilot.control]]\nt_s = 1\n";
+        let e = Scenario::from_toml_str(mixed, Path::new("s.toml"))
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            e,
+            "s.toml:3:1: pilot.control: open-loop steps need mode = \"open-loop\""
         );
         let gains = "[gains]\nroll_ks1 = -9\n";
         let e = Scenario::from_toml_str(gains, Path::new("s.toml"))
