@@ -9,6 +9,7 @@ import pytest
 import scipy.signal as sig
 
 import control
+import braver
 from braver import _braver as b
 
 PAPER_K = 103510.0
@@ -351,3 +352,37 @@ def test_array_arguments_take_any_sequence_of_numbers():
         braver.control.sosfilt(3, [1.0])
     with pytest.raises(ValueError, match="^sos must have 6 columns$"):
         braver.control.sosfilt([[1.0, 2.0]], [1.0])
+
+
+def test_systems_of_python_control_and_scipy_stand_for_coefficients():
+    import control
+    from scipy import signal
+
+    num, den = braver.control.range_loop(0.7)
+    ref = braver.control.margins(num, den)
+    w = np.logspace(-1, 2, 50)
+    mag, ph = braver.control.bode(num, den, w)
+    k = num[0]
+    zpk = signal.ZerosPolesGain(np.roots(np.asarray(num) / k), np.roots(den), k / den[0])
+    for system in (control.tf(num, den), signal.lti(num, den), signal.TransferFunction(num, den), zpk):
+        m = braver.control.margins(system)
+        assert m["gain_crossovers"][0][0] == pytest.approx(ref["gain_crossovers"][0][0], rel=1e-9)
+        assert len(m["phase_crossovers"]) == 2
+        m2, p2 = braver.control.bode(system, w)
+        np.testing.assert_allclose(m2, mag, rtol=1e-8)
+        np.testing.assert_allclose(p2, ph, rtol=1e-8, atol=1e-9)
+    t, y = braver.control.step(control.tf([1.0], [1.0, 1.0]), 5.0, 101)
+    assert y[-1] == pytest.approx(1.0 - np.exp(-5.0), rel=1e-9)
+    d = braver.control.discretize(signal.lti([1.0], [1.0, 1.0]), 100.0, "zoh")
+    ref_d = braver.control.discretize([1.0], [1.0, 1.0], 100.0, "zoh")
+    assert set(d) == set(ref_d)
+    for key, value in ref_d.items():
+        np.testing.assert_array_equal(d[key], value, err_msg=key)
+    # And back: the same loop in scipy and python-control.
+    back = braver.control.to_scipy(num, den)
+    np.testing.assert_allclose(back.den, np.asarray(den) / den[0])
+    assert braver.control.to_control(num, den).num[0][0][0] == pytest.approx(num[0])
+    with pytest.raises(ValueError, match="continuous-time"):
+        braver.control.margins(control.tf([1.0], [1.0, -0.5], 0.01))
+    with pytest.raises(ValueError, match="single-input single-output"):
+        braver.control.margins(control.tf([[[1.0], [1.0]]], [[[1.0, 1.0], [1.0, 2.0]]]))
