@@ -210,3 +210,44 @@ fn the_readme_schema_example_is_a_valid_scenario() {
         "{e}"
     );
 }
+
+/// The finding of the ±20 % Monte Carlo campaign in one flight each: the controller cancels
+/// its model's roll damping and aileron moment, so a world with 20 % less roll damping, or
+/// 20 % more aileron effectiveness, is left with negative roll damping and spirals into the
+/// ground in under 5 s, while the opposite errors are flown to a success.
+#[test]
+fn the_roll_cancellation_needs_the_worlds_roll_damping() {
+    let a = Aircraft::default();
+    let fly = |coefficient: &str, k: f64| {
+        let mut s = Scenario::load("upset-recovery").unwrap();
+        s.world.aero_scale.insert(coefficient.into(), k);
+        let config = s.config().unwrap();
+        let world = config.world.aircraft(&a);
+        match run(&a, &config) {
+            Ok(r) => Metrics::of(&r.samples, &config, &world, None),
+            Err(e @ SimError::Ground { .. }) => {
+                let SimError::Ground { ref samples, .. } = e else {
+                    unreachable!()
+                };
+                Metrics::of(samples, &config, &world, Some(&e))
+            }
+            Err(e) => panic!("{coefficient} x {k}: {e}"),
+        }
+    };
+    for (coefficient, bad, good) in [("c_roll_delta_a", 1.2, 0.8), ("c_roll_p", 0.8, 1.2)] {
+        let m = fly(coefficient, bad);
+        assert_eq!(m.outcome, Outcome::Ground, "{coefficient} x {bad}");
+        assert!(
+            m.flown_s > 4.0 && m.flown_s < 5.0,
+            "{coefficient}: {}",
+            m.flown_s
+        );
+        let m = fly(coefficient, good);
+        assert_eq!(
+            m.outcome,
+            Outcome::Success,
+            "{coefficient} x {good}: {:?}",
+            m.reason()
+        );
+    }
+}
