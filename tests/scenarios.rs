@@ -29,8 +29,10 @@ fn upset_recovery_flies_bit_for_bit_as_the_main_job() {
     assert_eq!(flown.samples, main_job.samples);
 }
 
+/// Each built-in flown once: every one succeeds, and the gust and the set-point steps of two
+/// of them reach the flight.
 #[test]
-fn every_built_in_succeeds() {
+fn every_built_in_succeeds_and_its_schedule_reaches_the_flight() {
     let a = Aircraft::default();
     for (name, _) in BUILT_IN {
         let config = Scenario::load(name).unwrap().config().unwrap();
@@ -38,32 +40,29 @@ fn every_built_in_succeeds() {
         let m = Metrics::of(&r.samples, &config, &a, None);
         assert_eq!(m.outcome, Outcome::Success, "{name}: {:?}", m.reason());
         assert!(m.min_stall_margin_mps > 1.0, "{name}: {m:?}");
+        let at = |t: f64| r.samples.iter().find(|s| (s.t_s - t).abs() < 1e-9).unwrap();
+        match name {
+            "gust" => {
+                // Still air but for the 1 − cos gust of 2 m/s upward from 5 s to 7 s.
+                assert!((at(6.0).wind_ned_mps[2] + 2.0).abs() < 1e-9);
+                assert_eq!(at(4.99).wind_ned_mps, [0.0; 3]);
+                assert_eq!(at(7.01).wind_ned_mps, [0.0; 3]);
+            }
+            "attitude-steps" => {
+                // Heading +30° from 5 s, -30° from 15 s; the altitude steps to 55 m at 32 s.
+                assert!((at(14.9).euler_rad[0].to_degrees() - 30.0).abs() < 3.0);
+                assert!((at(24.9).euler_rad[0].to_degrees() + 30.0).abs() < 3.0);
+                let climbed = r
+                    .samples
+                    .iter()
+                    .filter(|s| s.t_s > 32.0 && s.t_s < 41.0)
+                    .map(|s| -s.pos_ned_m[2])
+                    .fold(f64::NEG_INFINITY, f64::max);
+                assert!(climbed > 55.0 && climbed < 57.0, "{climbed}");
+            }
+            _ => {}
+        }
     }
-}
-
-#[test]
-fn the_gust_and_the_set_points_reach_the_flight() {
-    let a = Aircraft::default();
-    let gust = Scenario::load("gust").unwrap().config().unwrap();
-    let r = run(&a, &gust).unwrap();
-    // Still air but for the 1 − cos gust of 2 m/s upward from 5 s to 7 s: its peak at 6 s.
-    let at = |t: f64| r.samples.iter().find(|s| (s.t_s - t).abs() < 1e-9).unwrap();
-    assert!((at(6.0).wind_ned_mps[2] + 2.0).abs() < 1e-9);
-    assert_eq!(at(4.99).wind_ned_mps, [0.0; 3]);
-    assert_eq!(at(7.01).wind_ned_mps, [0.0; 3]);
-    let steps = Scenario::load("attitude-steps").unwrap().config().unwrap();
-    let r = run(&a, &steps).unwrap();
-    let at = |t: f64| r.samples.iter().find(|s| (s.t_s - t).abs() < 1e-9).unwrap();
-    // Heading +30° from 5 s, -30° from 15 s; the altitude steps to 55 m at 32 s.
-    assert!((at(14.9).euler_rad[0].to_degrees() - 30.0).abs() < 3.0);
-    assert!((at(24.9).euler_rad[0].to_degrees() + 30.0).abs() < 3.0);
-    let climbed = r
-        .samples
-        .iter()
-        .filter(|s| s.t_s > 32.0 && s.t_s < 41.0)
-        .map(|s| -s.pos_ned_m[2])
-        .fold(f64::NEG_INFINITY, f64::max);
-    assert!(climbed > 55.0 && climbed < 57.0, "{climbed}");
 }
 
 #[test]
@@ -73,11 +72,12 @@ fn the_world_can_differ_from_the_controllers_model() {
     s.world.mass_scale = 1.1;
     s.world.inertia_scale = 1.3;
     let config = s.config().unwrap();
-    let nominal = run(&a, &SimConfig::default()).unwrap();
+    let (nominal_trim, _, _) = braver::sim::start(&a, &SimConfig::default()).unwrap();
     let r = run(&a, &config).unwrap();
-    // The controller keeps its model's trim; the world starts in its own (10 % heavier).
-    assert_eq!(r.trim, nominal.trim);
-    assert_ne!(r.samples, nominal.samples);
+    // The controller keeps its model's trim; the world starts in its own (10 % heavier, so
+    // more throttle).
+    assert_eq!(r.trim, nominal_trim);
+    assert!(r.samples[0].throttle > nominal_trim.throttle + 0.01);
     let world = config.world.aircraft(&a);
     assert!((world.mass_kg() - 1.1 * a.mass_kg()).abs() < 1e-12);
     let m = Metrics::of(&r.samples, &config, &world, None);
