@@ -101,7 +101,8 @@ fn the_ground_ends_a_run_with_its_reason() {
             let SimError::Ground { t_s, ref samples } = e else {
                 unreachable!()
             };
-            assert!(t_s > 50.0 && t_s < 60.0, "{t_s}");
+            // The glide from 50 m ends at 48.45 s (with main's motor torque model).
+            assert!(t_s > 40.0 && t_s < 55.0, "{t_s}");
             let m = Metrics::of(samples, &config, &a, Some(&e));
             assert_eq!(m.outcome, Outcome::Ground);
             assert!(e.to_string().starts_with("hit the ground at t = "), "{e}");
