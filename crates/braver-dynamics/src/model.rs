@@ -24,9 +24,9 @@ use crate::airframe::Airframe;
 use crate::atmosphere::{Atmosphere, G0_MPS2};
 use crate::error::DynamicsError;
 use crate::frames::{self, AirData, Euler};
-use crate::propulsion;
+use crate::propulsion::PowerPlant;
 use crate::rk4::rk4_step;
-use crate::state::{Controls, State};
+use crate::state::{Controls, State, zero_if_finite3};
 use nalgebra::{Matrix3, Quaternion, Vector3};
 
 /// The air the airplane flies through at one instant.
@@ -118,6 +118,8 @@ pub struct Aircraft {
     surface_moment_per_rad_pa: Vector3<f64>,
     /// 1 / m, so that the step multiplies instead of dividing, 1/kg.
     inv_mass_per_kg: f64,
+    /// The motor and propeller's constants.
+    power: PowerPlant,
 }
 
 impl Default for Aircraft {
@@ -146,6 +148,7 @@ impl Aircraft {
             -airframe.horizontal_tail.arm_m * aero.elevator_force_m2_per_rad,
             -airframe.vertical_tail.arm_m * aero.rudder_force_m2_per_rad,
         );
+        let power = PowerPlant::new(&airframe.propulsion);
         Self {
             atmosphere: Atmosphere::from_config(&airframe.atmosphere),
             airframe,
@@ -155,6 +158,7 @@ impl Aircraft {
             travel_rad,
             surface_moment_per_rad_pa,
             inv_mass_per_kg: 1.0 / airframe_mass,
+            power,
         }
     }
 
@@ -381,9 +385,9 @@ impl Aircraft {
         let prop = &af.propulsion;
         let wr = state.rotor_speed_radps;
         let axial_mps = u.max(0.0);
-        let thrust = propulsion::thrust_n(prop, wr, axial_mps, rho);
+        let thrust = self.power.thrust_n(wr, axial_mps, rho);
         let (rotor_accel, motor_torque) =
-            propulsion::rotor_dynamics(prop, held.throttle, wr, axial_mps, rho);
+            self.power.rotor_dynamics(held.throttle, wr, axial_mps, rho);
 
         // α̇ terms. The lift per α̇, k = q̄ S C_Lα̇ c / 2V (N per rad/s), along the lift's body
         // direction (sin α, 0, −cos α).
@@ -510,18 +514,13 @@ impl Aircraft {
             what,
             last_good: Box::new(*state),
         };
-        if !state.is_finite() {
-            return Err(diverged("non-finite state"));
-        }
+        // Checked before the step: a NaN throttle would otherwise read as "ESC off".
         if !controls.is_finite() {
             return Err(diverged("non-finite controls"));
         }
-        if !env
-            .wind_ned_mps
-            .iter()
-            .chain(env.gust_rates_body_radps.iter())
-            .all(|w| w.is_finite())
-        {
+        let wind = &env.wind_ned_mps;
+        let gust = &env.gust_rates_body_radps;
+        if zero_if_finite3(wind) + zero_if_finite3(gust) != 0.0 {
             return Err(diverged("non-finite wind"));
         }
         // The clamped surfaces, their moments per pascal and the wind are the same in all four
@@ -534,10 +533,14 @@ impl Aircraft {
             dt_s,
         )
         .normalized();
-        if !next.is_finite() {
-            return Err(diverged("the step produced a non-finite state"));
+        if next.is_finite() {
+            return Ok(next);
         }
-        Ok(next)
+        // A non-finite state gives a non-finite result: only then find out which it was.
+        if !state.is_finite() {
+            return Err(diverged("non-finite state"));
+        }
+        Err(diverged("the step produced a non-finite state"))
     }
 }
 
@@ -628,6 +631,7 @@ struct HeldInputs {
 mod tests {
     use super::*;
     use crate::frames::euler_rates_to_body_dot;
+    use crate::propulsion;
 
     /// A small deterministic generator (xorshift) so the tests need no RNG crate.
     struct Rng(u64);
@@ -1024,7 +1028,7 @@ mod tests {
         let prop = &ccw.airframe().propulsion;
         let ir = prop.rotor_inertia_kgm2;
         // The paper's Γ_rot + Γ_gyro, plus the propeller's drag torque Q about the spin axis.
-        let drag = crate::propulsion::propeller_torque_nm(prop, wr, 9.0, l.density_kgpm3);
+        let drag = propulsion::propeller_torque_nm(prop, wr, 9.0, l.density_kgpm3);
         assert!(drag > 0.01, "{drag}");
         let paper = Vector3::new(ir * l.rotor_accel_radps2 + drag, r * ir * wr, -q * ir * wr);
         assert!((l.motor_torque_nm - (ir * l.rotor_accel_radps2 + drag)).abs() < 1e-15);
@@ -1074,5 +1078,43 @@ mod tests {
             Err(DynamicsError::Diverged { last_good, .. }) => assert_eq!(*last_good, huge),
             Ok(s) => panic!("overflow not detected: {s:?}"),
         }
+        // Every one of the 14 components, each of inf, −inf and NaN, is named as the state's
+        // fault; a NaN throttle (which the motor model would read as "off") and a NaN gust are
+        // named as theirs.
+        let what = |r: Result<State, DynamicsError>| match r {
+            Err(DynamicsError::Diverged { what, .. }) => what,
+            Ok(_) => "accepted",
+        };
+        for i in 0..14 {
+            for bad in [f64::INFINITY, f64::NEG_INFINITY, f64::NAN] {
+                let mut s = good;
+                match i {
+                    0..=2 => s.pos_ned_m[i] = bad,
+                    3..=5 => s.vel_body_mps[i - 3] = bad,
+                    6..=9 => s.q_body_to_ned.coords[i - 6] = bad,
+                    10..=12 => s.omega_body_radps[i - 10] = bad,
+                    _ => s.rotor_speed_radps = bad,
+                }
+                assert!(!s.is_finite());
+                let w = what(ac.step(0.0, &s, &Controls::default(), &env, 1e-3));
+                assert_eq!(w, "non-finite state", "component {i} = {bad}");
+            }
+        }
+        let nan_throttle = Controls {
+            throttle: f64::NAN,
+            ..Controls::default()
+        };
+        let w = what(ac.step(0.0, &good, &nan_throttle, &env, 1e-3));
+        assert_eq!(w, "non-finite controls");
+        let gusty = Environment {
+            gust_rates_body_radps: Vector3::new(0.0, f64::NAN, 0.0),
+            ..Environment::default()
+        };
+        let w = what(ac.step(0.0, &good, &Controls::default(), &gusty, 1e-3));
+        assert_eq!(w, "non-finite wind");
+        // Large but finite values are finite.
+        let mut big = good;
+        big.pos_ned_m = Vector3::new(1e307, -1e307, 1e307);
+        assert!(big.is_finite());
     }
 }
