@@ -15,6 +15,7 @@ pub mod replay;
 pub mod scenario;
 pub mod schedule;
 pub mod scripted;
+pub mod sensor_models;
 pub mod sensors;
 pub mod sim;
 pub mod sim_options;

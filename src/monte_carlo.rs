@@ -19,9 +19,10 @@
 //! | `wind` | mean wind north and east added, m/s: `σ` absolute, `uniform:LO:HI` a range |
 //! | `turbulence` | factor on the Dryden intensity |
 //! | `turbulence_seed` | each run its own turbulence and sensor-noise seed (the value is ignored) |
-//! | `sensors` | factor on every sensor noise |
+//! | `sensors` | factor on every sensor noise (the `white` sensor model only) |
 
 use crate::metrics::{Metrics, Outcome};
+use crate::sensors::SensorModel;
 use crate::sim::{SimConfig, SimError, run};
 use braver_dynamics::Aircraft;
 use braver_dynamics::dispersion::{COEFFICIENTS, Dispersion};
@@ -225,6 +226,9 @@ pub enum CampaignError {
         /// Runs finished.
         done: usize,
     },
+    /// A dispersion the scenario cannot take.
+    #[error("{0}")]
+    Unsupported(String),
     /// The worker pool could not be built.
     #[error("workers: {0}")]
     Pool(String),
@@ -303,7 +307,7 @@ pub fn run_config(base: &SimConfig, p: &RunParams) -> SimConfig {
     c.wind_ned_mps.x += p.wind_ne_mps[0];
     c.wind_ned_mps.y += p.wind_ne_mps[1];
     c.turbulence_w20_mps = c.turbulence_w20_mps.map(|w| w * p.turbulence_scale);
-    if let Some(n) = c.sensors.as_mut() {
+    if let Some(SensorModel::White(n)) = c.sensors.as_mut() {
         let k = p.sensor_scale;
         n.gps_position_m *= k;
         n.gps_velocity_mps *= k;
@@ -368,6 +372,17 @@ impl Campaign<'_> {
         workers: Option<usize>,
         control: &Control,
     ) -> Result<Vec<RunResult>, CampaignError> {
+        if self
+            .dispersions
+            .0
+            .iter()
+            .any(|(t, _)| *t == Target::Sensors)
+            && !matches!(self.base.sensors, Some(SensorModel::White(_)))
+        {
+            return Err(CampaignError::Unsupported(
+                "dispersion \"sensors\" scales the white sensor model's noise: give the scenario [sensors] model = \"white\"".into(),
+            ));
+        }
         let mut pool = rayon::ThreadPoolBuilder::new();
         if let Some(n) = workers {
             pool = pool.num_threads(n.max(1));

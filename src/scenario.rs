@@ -19,7 +19,7 @@
 
 use crate::disturbance::{Disturbance, Gust, SineWind};
 use crate::schedule::{ControlStep, Schedule, SetPointStep};
-use crate::sensors::SensorNoise;
+use crate::sensors::{SensorModel, SensorNoise};
 use crate::sim::{Pilot, SimConfig};
 use crate::sim_options::MAX_DURATION_S;
 use crate::world::World;
@@ -204,13 +204,16 @@ impl Default for WindToml {
     }
 }
 
-/// The sensors: whether the controller flies on the simulated devices' bytes, and their noise
-/// (one standard deviation each).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+/// The sensors: whether the controller flies on the simulated devices' bytes, their error
+/// model (`realistic`: the devices' error sources, `crate::sensor_models`; `white`: white noise
+/// of the standard deviations below, which only this model uses).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SensorsToml {
     /// Fly on the simulated GPS, AHRS and Pitot bytes (false: the true state).
     pub simulated: bool,
+    /// `realistic` or `white`.
+    pub model: String,
     /// GPS position, m.
     pub gps_position_m: f64,
     /// GPS velocity, m/s.
@@ -230,6 +233,7 @@ impl Default for SensorsToml {
         let n = SensorNoise::default();
         Self {
             simulated: true,
+            model: "realistic".into(),
             gps_position_m: n.gps_position_m,
             gps_velocity_mps: n.gps_velocity_mps,
             ahrs_angle_deg: n.ahrs_angle_rad.to_degrees(),
@@ -671,6 +675,16 @@ impl Scenario {
         ] {
             within(field, v, 0.0, hi, "")?;
         }
+        let model = match s.model.as_str() {
+            "realistic" => SensorModel::default(),
+            "white" => SensorModel::White(s.noise()),
+            other => {
+                return Err((
+                    "sensors.model".into(),
+                    format!("must be realistic or white, got {other:?}"),
+                ));
+            }
+        };
         let dispersion = self.world.dispersion()?;
         Ok(SimConfig {
             duration_s,
@@ -685,7 +699,7 @@ impl Scenario {
             rotational_gusts: w.rotational_gusts,
             altitude_m: altitude,
             pilot,
-            sensors: s.simulated.then(|| s.noise()),
+            sensors: s.simulated.then_some(model),
             gains,
             world: World {
                 airframe: world_airframe,

@@ -13,7 +13,7 @@
 
 use crate::disturbance::Disturbance;
 use crate::schedule::Schedule;
-use crate::sensors::{SensorNoise, Truth};
+use crate::sensors::{SensorModel, Truth};
 use crate::simulator::Simulator;
 use crate::world::World;
 use braver_dynamics::trim::{TrimRequest, trim};
@@ -65,8 +65,8 @@ pub struct SimConfig {
     pub altitude_m: f64,
     /// Who flies.
     pub pilot: Pilot,
-    /// Simulated sensors and their noise; `None` gives the controller the true state.
-    pub sensors: Option<SensorNoise>,
+    /// Simulated sensors and their error model; `None` gives the controller the true state.
+    pub sensors: Option<SensorModel>,
     /// The flight controller's gains.
     pub gains: Gains,
     /// The simulated airplane, if it is not the controller's model.
@@ -101,7 +101,7 @@ impl Default for SimConfig {
                 heading_rad: 0.0,
                 airspeed_mps: 7.0,
             }),
-            sensors: Some(SensorNoise::default()),
+            sensors: Some(SensorModel::default()),
             gains: Gains::default(),
             world: World::default(),
             schedule: Schedule::default(),
@@ -142,6 +142,9 @@ pub struct Sample {
     pub est_altitude_m: f64,
     /// What the controller was given: airspeed, m/s.
     pub est_airspeed_mps: f64,
+    /// The navigation estimator's wind north, east, m/s (NaN before it starts, and without
+    /// sensors).
+    pub est_wind_ne_mps: [f64; 2],
 }
 
 /// Why a run failed.
@@ -378,5 +381,6 @@ pub fn sample(
         est_euler_rad: m.euler_rad.into(),
         est_altitude_m: m.altitude_m,
         est_airspeed_mps: m.airspeed_mps,
+        est_wind_ne_mps: [f64::NAN; 2],
     }
 }

@@ -41,6 +41,8 @@ pub struct SimOptions {
     pub control_rate_hz: u32,
     /// Fly on the simulated sensors (else the true state).
     pub sensors: bool,
+    /// Their error model: `realistic` or `white`.
+    pub sensor_model: String,
     /// Also fly the rotational gusts.
     pub rotational_gusts: bool,
     /// The controller's gains.
@@ -64,6 +66,7 @@ impl Default for SimOptions {
             physics_rate_hz: 1000,
             control_rate_hz: 100,
             sensors: true,
+            sensor_model: "realistic".into(),
             rotational_gusts: false,
             gains: Gains::default(),
         }
@@ -83,7 +86,7 @@ pub struct OptionError {
 }
 
 /// The option each scenario field is given by: (scenario field prefix, flag, keyword).
-const FIELDS: [(&str, &str, &str); 15] = [
+const FIELDS: [(&str, &str, &str); 16] = [
     ("duration_s", "--duration", "duration_s"),
     ("rates.physics_hz", "--physics-rate", "physics_rate_hz"),
     ("rates.control_hz", "--control-rate", "control_rate_hz"),
@@ -102,6 +105,7 @@ const FIELDS: [(&str, &str, &str); 15] = [
     ("gains.roll", "--roll-gains", "roll_gains"),
     ("gains.pitch", "--pitch-gains", "pitch_gains"),
     ("gains.", "--gains", "gains"),
+    ("sensors.model", "--sensors", "sensor_model"),
     ("", "--scenario", "scenario"),
 ];
 
@@ -146,6 +150,7 @@ impl SimOptions {
             },
             sensors: SensorsToml {
                 simulated: self.sensors,
+                model: self.sensor_model.clone(),
                 ..base.sensors
             },
             ..base
@@ -293,5 +298,15 @@ mod tests {
             o.config().unwrap_err().to_string(),
             "--pilot (pilot) must be cruise, level or open-loop, got \"autopilot\""
         );
+        for bad in ["", "gaussian", "WHITE"] {
+            let o = SimOptions {
+                sensor_model: bad.into(),
+                ..SimOptions::default()
+            };
+            assert_eq!(
+                o.config().unwrap_err().to_string(),
+                format!("--sensors (sensor_model) must be realistic or white, got {bad:?}")
+            );
+        }
     }
 }

@@ -149,6 +149,7 @@ impl Simulator {
             }
             let started = std::time::Instant::now();
             let mut pitot = [[0u8; 4]; 1];
+            let on_sensors = self.sensors.is_some();
             let input = match self.sensors.as_mut() {
                 None => {
                     let m =
@@ -196,14 +197,19 @@ impl Simulator {
                 _ => {}
             }
             let compute_ns = started.elapsed().as_nanos() as u64;
-            out = Some(sample(
+            let mut s = sample(
                 t_s,
                 &self.state,
                 &self.controls,
                 &self.world,
                 &env,
                 self.core.measurement(),
-            ));
+            );
+            let est = self.core.nav().estimator();
+            if on_sensors && est.initialised() {
+                s.est_wind_ne_mps = est.wind_ne_mps().into();
+            }
+            out = Some(s);
             observer(&ControlTick {
                 record: self.core.record(input, compute_ns, 0),
                 state: &self.state,
@@ -270,6 +276,12 @@ impl Simulator {
     /// The flight core (navigator, health, controller).
     pub fn core(&self) -> &FlightCore {
         &self.core
+    }
+
+    /// Changes the mode the flight controller flies (from the next control cycle), as a
+    /// ground station would.
+    pub fn set_mode(&mut self, mode: Mode) {
+        self.core.set_mode(mode);
     }
 
     /// Health and failsafe events so far.

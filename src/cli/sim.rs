@@ -94,6 +94,10 @@ pub struct Args {
     /// Give the controller the true state instead of the simulated sensors' bytes.
     #[arg(long)]
     pub no_sensors: bool,
+    /// The simulated sensors' error model: `realistic` (Gauss–Markov GPS error and latency,
+    /// the AHRS filter's lean, Pitot offset and lag) or `white` (white noise only).
+    #[arg(long, value_name = "MODEL", default_value = "realistic")]
+    pub sensors: String,
     /// Write the flight (raw sensor bytes, estimate, set-points, commands, timing, counters) to
     /// this MCAP file, for Foxglove and replay.
     #[arg(long, value_name = "FILE")]
@@ -156,6 +160,7 @@ fn options_config(args: &Args) -> anyhow::Result<SimConfig> {
         physics_rate_hz: args.physics_rate,
         control_rate_hz: args.control_rate,
         sensors: !args.no_sensors,
+        sensor_model: args.sensors.clone(),
         rotational_gusts: args.rotational_gusts,
         gains: args.gains.gains()?,
     }
@@ -234,6 +239,9 @@ fn fly(args: &Args, aircraft: &Aircraft, config: &SimConfig) -> anyhow::Result<(
         "hold_window_s": window_s,
         "max_surface_deflection_deg": max_surface_deg,
         "metrics": m,
+        // The estimator's final wind (null without sensors), beside the true mean wind.
+        "wind_estimate_ne_mps": last.est_wind_ne_mps,
+        "wind_mean_ned_mps": [config.wind_ned_mps.x, config.wind_ned_mps.y, config.wind_ned_mps.z],
         "sensor_path": {
             "gps_fixes": result.nav.gps_fixes,
             "ahrs_samples": result.nav.ahrs_samples,
@@ -306,6 +314,13 @@ fn fly(args: &Args, aircraft: &Aircraft, config: &SimConfig) -> anyhow::Result<(
             result.parsers.1.errors()
         );
     }
+    if !args.no_sensors {
+        let w = last.est_wind_ne_mps;
+        println!(
+            "wind estimate at the end: {:.2} m/s north, {:.2} m/s east (mean wind {:.2}, {:.2}; the estimate includes the turbulence)",
+            w[0], w[1], args.wind[0], args.wind[1]
+        );
+    }
     println!(
         "last {window_s} s: rms altitude error {:.2} m, rms bank {:.2} deg, rms airspeed error {:.2} m/s; largest surface deflection {:.1} deg",
         summary["hold_rms_altitude_error_m"]
@@ -326,7 +341,7 @@ fn write_csv(path: &std::path::Path, samples: &[braver::sim::Sample]) -> anyhow:
     let mut w = std::io::BufWriter::new(file);
     writeln!(
         w,
-        "t_s,north_m,east_m,down_m,yaw_rad,pitch_rad,roll_rad,p_radps,q_radps,r_radps,airspeed_mps,alpha_rad,beta_rad,aileron_rad,elevator_rad,rudder_rad,throttle,thrust_n,wind_n_mps,wind_e_mps,wind_d_mps,est_yaw_rad,est_pitch_rad,est_roll_rad,est_altitude_m,est_airspeed_mps"
+        "t_s,north_m,east_m,down_m,yaw_rad,pitch_rad,roll_rad,p_radps,q_radps,r_radps,airspeed_mps,alpha_rad,beta_rad,aileron_rad,elevator_rad,rudder_rad,throttle,thrust_n,wind_n_mps,wind_e_mps,wind_d_mps,est_yaw_rad,est_pitch_rad,est_roll_rad,est_altitude_m,est_airspeed_mps,est_wind_n_mps,est_wind_e_mps"
     )?;
     for s in samples {
         let row: Vec<String> = [s.t_s]
@@ -340,6 +355,7 @@ fn write_csv(path: &std::path::Path, samples: &[braver::sim::Sample]) -> anyhow:
             .chain(&s.wind_ned_mps)
             .chain(&s.est_euler_rad)
             .chain(&[s.est_altitude_m, s.est_airspeed_mps])
+            .chain(&s.est_wind_ne_mps)
             .map(|v| format!("{v}"))
             .collect();
         writeln!(w, "{}", row.join(","))?;
