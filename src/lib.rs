@@ -7,8 +7,13 @@
 //! onboard program. This crate builds the world around the onboard library; the `braver` binary
 //! and the Python module call it.
 
+pub mod disturbance;
 pub mod hil;
+pub mod metrics;
+pub mod monte_carlo;
 pub mod replay;
+pub mod scenario;
+pub mod schedule;
 pub mod scripted;
 pub mod sensor_models;
 pub mod sensors;
@@ -17,3 +22,4 @@ pub mod sim;
 pub mod sim_link;
 pub mod sim_options;
 pub mod simulator;
+pub mod world;

@@ -10,6 +10,7 @@ mod control;
 mod dynamics;
 mod io;
 mod mission;
+mod monte_carlo;
 mod sim;
 mod simulator;
 
@@ -18,6 +19,7 @@ fn _braver(m: &Bound<'_, PyModule>) -> PyResult<()> {
     dynamics::register(m)?;
     control::register(m)?;
     io::register(m)?;
+    monte_carlo::register(m)?;
     sim::register(m)?;
     simulator::register(m)?;
     Ok(())

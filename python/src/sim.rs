@@ -12,7 +12,7 @@ use pyo3::types::PyDict;
 /// simulate(duration_s=30, airspeed_mps=7, bank_deg=30, pitch_deg=10, pilot="cruise",
 /// climb_m=0, heading_deg=0, wind_ned_mps=(0,0,0), turbulence_w20_mps=3, seed=1,
 /// physics_rate_hz=1000, control_rate_hz=100, sensors=True, sensor_model="realistic", log_path=None, airframe=None,
-/// rotational_gusts=False, mission=None) -> dict of numpy arrays
+/// rotational_gusts=False, mission=None, scenario=None) -> dict of numpy arrays
 ///
 /// The same flight as `braver sim`: a trim at `airspeed_mps`, an upset, then the pilot
 /// ("cruise", "level" or "open-loop"). With `sensors` the controller flies on the simulated
@@ -25,8 +25,12 @@ use pyo3::types::PyDict;
 /// `altitude_m`, `airspeed_mps`, `acceptance_radius_m`, `loiter_radius_m` (negative:
 /// counter-clockwise), `loiter_time_s`) is flown in auto; the result then has
 /// `mission_reached_t_s`, the time each item was reached.
+/// Hitting the ground raises RuntimeError too. `scenario` (a
+/// built-in name, see `braver.scenarios()`, or a scenario TOML file) gives the whole flight
+/// instead of the keywords, which must then stay at their defaults; `airframe` remains the
+/// flight controller's model.
 #[pyfunction]
-#[pyo3(signature = (duration_s=30.0, airspeed_mps=7.0, bank_deg=30.0, pitch_deg=10.0, pilot="cruise", climb_m=0.0, heading_deg=0.0, wind_ned_mps=(0.0, 0.0, 0.0), turbulence_w20_mps=3.0, seed=1, physics_rate_hz=1000, control_rate_hz=100, sensors=true, sensor_model="realistic", log_path=None, airframe=None, rotational_gusts=false, mission=None))]
+#[pyo3(signature = (duration_s=30.0, airspeed_mps=7.0, bank_deg=30.0, pitch_deg=10.0, pilot="cruise", climb_m=0.0, heading_deg=0.0, wind_ned_mps=(0.0, 0.0, 0.0), turbulence_w20_mps=3.0, seed=1, physics_rate_hz=1000, control_rate_hz=100, sensors=true, sensor_model="realistic", log_path=None, airframe=None, rotational_gusts=false, mission=None, scenario=None))]
 #[allow(clippy::too_many_arguments)]
 fn simulate<'py>(
     py: Python<'py>,
@@ -48,6 +52,7 @@ fn simulate<'py>(
     airframe: Option<std::path::PathBuf>,
     rotational_gusts: bool,
     mission: Option<Bound<'py, PyAny>>,
+    scenario: Option<String>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let mission = mission
         .as_ref()
@@ -57,7 +62,7 @@ fn simulate<'py>(
         Some(p) => Airframe::from_file(&p).map_err(|e| PyValueError::new_err(e.to_string()))?,
         None => Airframe::default(),
     };
-    let config = SimOptions {
+    let options = SimOptions {
         duration_s,
         airspeed_mps,
         bank_deg,
@@ -75,9 +80,22 @@ fn simulate<'py>(
         rotational_gusts,
         gains: braver_flight::Gains::default(),
         mission,
-    }
-    .config()
-    .map_err(|e| PyValueError::new_err(e.to_string()))?;
+    };
+    let config = match scenario {
+        None => options
+            .config()
+            .map_err(|e| PyValueError::new_err(e.to_string()))?,
+        Some(name) => {
+            if options != SimOptions::default() {
+                return Err(PyValueError::new_err(
+                    "scenario gives the whole flight: leave the flight keywords (duration_s, airspeed_mps, ...) at their defaults",
+                ));
+            }
+            crate::monte_carlo::load_scenario(&name, false)?
+                .config()
+                .map_err(|e| PyValueError::new_err(format!("scenario: {e}")))?
+        }
+    };
     let aircraft = Aircraft::new(airframe);
     let mut log = match &log_path {
         Some(p) => Some(
@@ -117,7 +135,9 @@ fn simulate<'py>(
         return Err(e);
     }
     let result = outcome.map_err(|e| match e {
-        SimError::Diverged { .. } => PyRuntimeError::new_err(e.to_string()),
+        SimError::Diverged { .. } | SimError::Ground { .. } => {
+            PyRuntimeError::new_err(e.to_string())
+        }
         _ => PyValueError::new_err(e.to_string()),
     })?;
     let out = samples_dict(py, &result.samples)?;

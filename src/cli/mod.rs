@@ -8,6 +8,8 @@ pub mod fly;
 pub mod hil;
 pub mod link;
 pub mod modes;
+pub mod monte_carlo;
 pub mod replay;
+pub mod scenarios;
 pub mod sim;
 pub mod trim;
