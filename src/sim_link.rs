@@ -75,6 +75,13 @@ pub fn run_linked(
             Ok(None) => {}
             Err(source) => return Err(SimError::Diverged { source, samples }),
         }
+        // The same end as `sim::run_interruptible`'s: hitting the scenario's ground.
+        if sim.state().altitude_m() < config.ground_altitude_m {
+            return Err(SimError::Ground {
+                t_s: sim.time_s(),
+                samples,
+            });
+        }
         if control {
             counters.cycles += 1;
             if let Some(g) = ground.as_deref_mut() {

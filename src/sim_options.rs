@@ -221,7 +221,7 @@ impl SimOptions {
                 },
             });
         }
-        config.mission = self.mission.clone();
+        config.mission = self.mission;
         Ok(config)
     }
 }
