@@ -54,6 +54,9 @@ enum Command {
 
 fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
+    if !matches!(cli.command, Some(Command::Fly(_)) | Some(Command::Hil(_))) {
+        quiet_on_closed_pipe();
+    }
     let result = match cli.command {
         Some(Command::Sim(args)) => cli::sim::run_cmd(&args),
         Some(Command::Scenarios(args)) => cli::scenarios::run(&args),
@@ -75,6 +78,16 @@ fn main() -> std::process::ExitCode {
             std::process::ExitCode::FAILURE
         }
     }
+}
+
+/// Lets a closed pipe (`braver monte-carlo | head`) end the program quietly, as it ends every
+/// Unix tool, instead of making `println!` panic: Rust's runtime ignores SIGPIPE, and this puts
+/// back its default action. Not for `fly` and `hil`, which must outlive a reader that goes away.
+fn quiet_on_closed_pipe() {
+    use nix::sys::signal::{SigHandler, Signal, signal};
+    // SAFETY: SIG_DFL installs no handler of ours, so no code of ours can run in signal
+    // context, and this runs at start-up before any other thread exists.
+    let _ = unsafe { signal(Signal::SIGPIPE, SigHandler::SigDfl) };
 }
 
 /// The error and its causes on one line, each cause once: library errors often repeat their

@@ -221,3 +221,28 @@ fn fly_and_hil_reject_bad_input_with_the_field_or_flag_named() {
     let (ok, _, err) = braver(&["hil", "--duration", "0"]);
     assert!(!ok && err.contains("--duration"), "{err}");
 }
+
+/// A reader that has gone (`braver scenarios | head -0`) ends the program by SIGPIPE, as it ends
+/// any Unix tool, not with a panic and its backtrace. The pipe's read end is closed before the
+/// program starts, so its first write finds no reader: no race.
+#[test]
+fn a_closed_stdout_ends_the_program_quietly() {
+    use std::os::unix::process::ExitStatusExt;
+    for args in [
+        &["scenarios"][..],
+        &["airframe"],
+        &["trim", "--airspeed", "7"],
+    ] {
+        let (reader, writer) = std::io::pipe().unwrap();
+        drop(reader);
+        let out = Command::new(env!("CARGO_BIN_EXE_braver"))
+            .args(args)
+            .stdout(writer)
+            .stderr(std::process::Stdio::piped())
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
+        assert_eq!(out.status.signal(), Some(13), "{args:?}: {:?}", out.status);
+    }
+}
