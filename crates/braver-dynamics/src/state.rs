@@ -88,17 +88,13 @@ impl State {
 
     /// True when every component is finite.
     pub fn is_finite(&self) -> bool {
-        // No branch per component: this runs on every step.
-        let q = &self.q_body_to_ned.coords;
-        let sum = zero_if_finite3(&self.pos_ned_m)
-            + zero_if_finite3(&self.vel_body_mps)
-            + zero_if_finite3(&self.omega_body_radps)
-            + zero_if_finite(q.x)
-            + zero_if_finite(q.y)
-            + zero_if_finite(q.z)
-            + zero_if_finite(q.w)
-            + zero_if_finite(self.rotor_speed_radps);
-        sum == 0.0
+        // Well-predicted branches beat a branch-free sum here: the sum's serial chain of adds
+        // cost more than the 14 tests (measured on the RK4 step).
+        self.pos_ned_m.iter().all(|x| x.is_finite())
+            && self.vel_body_mps.iter().all(|x| x.is_finite())
+            && self.q_body_to_ned.coords.iter().all(|x| x.is_finite())
+            && self.omega_body_radps.iter().all(|x| x.is_finite())
+            && self.rotor_speed_radps.is_finite()
     }
 
     /// The all-zero value (the zero of the derivative space, not a valid attitude).
