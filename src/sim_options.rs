@@ -146,7 +146,7 @@ impl SimOptions {
                 airspeed_mps: None,
                 ..base.pilot
             },
-            gains: gains_config(&self.gains),
+            gains: GainsConfig::from_gains(&self.gains),
             wind: WindToml {
                 mean_ned_mps: self.wind_ned_mps,
                 turbulence_w20_mps: self.turbulence_w20_mps,
@@ -242,24 +242,6 @@ pub fn named(field: &str, message: String) -> OptionError {
         flag,
         keyword,
         message,
-    }
-}
-
-/// The gains as the scenario's (and the configuration file's) table.
-pub fn gains_config(g: &Gains) -> GainsConfig {
-    GainsConfig {
-        roll_ks1: g.attitude.ks1[2],
-        roll_ks2: g.attitude.ks2[2],
-        pitch_ks1: g.attitude.ks1[1],
-        pitch_ks2: g.attitude.ks2[1],
-        altitude_kp_rad_per_m: g.altitude_pid.0,
-        altitude_ki_rad_per_m_s: g.altitude_pid.1,
-        altitude_kd_rad_s_per_m: g.altitude_pid.2,
-        pitch_limit_deg: g.pitch_limit_rad.to_degrees(),
-        heading_gain_per_s: g.heading_gain_per_s,
-        bank_limit_deg: g.bank_limit_rad.to_degrees(),
-        airspeed_kp_n_s_per_m: g.airspeed_pi.0,
-        airspeed_ki_n_per_m: g.airspeed_pi.1,
     }
 }
 
