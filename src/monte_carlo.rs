@@ -19,9 +19,15 @@
 //! | `wind` | mean wind north and east added, m/s: `σ` absolute, `uniform:LO:HI` a range |
 //! | `turbulence` | factor on the Dryden intensity |
 //! | `turbulence_seed` | each run its own turbulence and sensor-noise seed (the value is ignored) |
-//! | `sensors` | factor on every sensor noise (the `white` sensor model only) |
+//! | `sensors` | the `white` model: one factor on every noise; the `realistic` model: each of its error parameters ([`SENSOR_PARAMETERS`]: the GPS's Gauss–Markov and white σ, the gyro and accelerometer bias σ and noise, the magnetometer's offset σ and hard iron, the Pitot's scale, offset σ and noise) by its own factor |
+//! | `sensors.NAME` | one realistic-model parameter (`sensors.pitot.scale`), instead of `sensors`' draw for it |
+//!
+//! The realistic model's constant errors (each gyro's and accelerometer's bias, the Pitot's
+//! offset, the heading offset) are drawn by the sensor suite from the run's seed with the
+//! dispersed σ: a run's factors and seed give them again exactly.
 
 use crate::metrics::{Metrics, Outcome};
+use crate::sensor_models::RealisticModel;
 use crate::sensors::SensorModel;
 use crate::sim::{SimConfig, SimError, run};
 use braver_dynamics::Aircraft;
@@ -72,8 +78,51 @@ pub enum Target {
     Turbulence,
     /// A seed per run.
     TurbulenceSeed,
-    /// Sensor noise factor.
+    /// Sensor noise factor (white model), or every realistic-model parameter's factor.
     Sensors,
+    /// One realistic-model parameter's factor, by its index in [`SENSOR_PARAMETERS`].
+    SensorParameter(usize),
+}
+
+/// The realistic sensor model's error parameters that `sensors` disperses, by their names in a
+/// scenario's `[sensors]` table.
+pub const SENSOR_PARAMETERS: [&str; 15] = [
+    "gps.horizontal_sigma_m",
+    "gps.vertical_sigma_m",
+    "gps.white_horizontal_m",
+    "gps.white_vertical_m",
+    "gps.velocity_sigma_mps",
+    "ahrs.gyro_bias_sigma_radps",
+    "ahrs.gyro_noise_radps",
+    "ahrs.accel_bias_sigma_mps2",
+    "ahrs.accel_noise_mps2",
+    "ahrs.heading_offset_sigma_rad",
+    "ahrs.heading_hard_iron_rad",
+    "ahrs.angle_noise_rad",
+    "pitot.scale",
+    "pitot.offset_sigma_pa",
+    "pitot.noise_pa",
+];
+
+/// The realistic-model parameter `SENSOR_PARAMETERS[i]`.
+fn sensor_parameter(m: &mut RealisticModel, i: usize) -> &mut f64 {
+    match i {
+        0 => &mut m.gps.horizontal_sigma_m,
+        1 => &mut m.gps.vertical_sigma_m,
+        2 => &mut m.gps.white_horizontal_m,
+        3 => &mut m.gps.white_vertical_m,
+        4 => &mut m.gps.velocity_sigma_mps,
+        5 => &mut m.ahrs.gyro_bias_sigma_radps,
+        6 => &mut m.ahrs.gyro_noise_radps,
+        7 => &mut m.ahrs.accel_bias_sigma_mps2,
+        8 => &mut m.ahrs.accel_noise_mps2,
+        9 => &mut m.ahrs.heading_offset_sigma_rad,
+        10 => &mut m.ahrs.heading_hard_iron_rad,
+        11 => &mut m.ahrs.angle_noise_rad,
+        12 => &mut m.pitot.scale,
+        13 => &mut m.pitot.offset_sigma_pa,
+        _ => &mut m.pitot.noise_pa,
+    }
 }
 
 /// A campaign's dispersions, checked.
@@ -106,15 +155,19 @@ impl Dispersions {
             "turbulence" => Target::Turbulence,
             "turbulence_seed" => Target::TurbulenceSeed,
             "sensors" => Target::Sensors,
-            _ => match name
-                .strip_prefix("aero.")
-                .and_then(Dispersion::coefficient_index)
-            {
-                Some(i) => Target::Coefficient(i),
-                None => {
+            _ => match (
+                name.strip_prefix("aero.")
+                    .and_then(Dispersion::coefficient_index),
+                name.strip_prefix("sensors.")
+                    .and_then(|n| SENSOR_PARAMETERS.iter().position(|p| *p == n)),
+            ) {
+                (Some(i), _) => Target::Coefficient(i),
+                (_, Some(i)) => Target::SensorParameter(i),
+                _ => {
                     return Err(err(format!(
-                        "unknown; known: mass, inertia, cg, aero, aero.NAME ({}), wind, turbulence, turbulence_seed, sensors",
-                        COEFFICIENTS.map(|(n, _)| n).join(", ")
+                        "unknown; known: mass, inertia, cg, aero, aero.NAME ({}), wind, turbulence, turbulence_seed, sensors, sensors.NAME ({})",
+                        COEFFICIENTS.map(|(n, _)| n).join(", "),
+                        SENSOR_PARAMETERS.join(", ")
                     )));
                 }
             },
@@ -196,8 +249,11 @@ pub struct RunParams {
     pub wind_ne_mps: [f64; 2],
     /// Factor on the Dryden intensity.
     pub turbulence_scale: f64,
-    /// Factor on every sensor noise.
+    /// Factor on every sensor noise (the white sensor model).
     pub sensor_scale: f64,
+    /// Factors on the realistic sensor model's parameters, in the order of
+    /// [`SENSOR_PARAMETERS`].
+    pub sensor_scales: [f64; SENSOR_PARAMETERS.len()],
 }
 
 /// One run: what it drew and what it achieved.
@@ -256,7 +312,9 @@ pub fn draw(base: &SimConfig, dispersions: &Dispersions, seed: u64, index: usize
         wind_ne_mps: [0.0; 2],
         turbulence_scale: 1.0,
         sensor_scale: 1.0,
+        sensor_scales: [1.0; SENSOR_PARAMETERS.len()],
     };
+    let realistic = matches!(base.sensors, Some(SensorModel::Realistic(_)));
     let mut sample = |d: &Distribution, offset: bool| -> f64 {
         match *d {
             Distribution::Normal { sigma } => {
@@ -287,7 +345,13 @@ pub fn draw(base: &SimConfig, dispersions: &Dispersions, seed: u64, index: usize
             }
             Target::Turbulence => p.turbulence_scale = sample(d, false),
             Target::TurbulenceSeed => p.seed = run_seed(seed ^ 0x7E5E_ED00, index),
+            Target::Sensors if realistic => {
+                for k in p.sensor_scales.iter_mut() {
+                    *k = sample(d, false);
+                }
+            }
             Target::Sensors => p.sensor_scale = sample(d, false),
+            Target::SensorParameter(i) => p.sensor_scales[*i] = sample(d, false),
         }
     }
     p
@@ -315,6 +379,13 @@ pub fn run_config(base: &SimConfig, p: &RunParams) -> SimConfig {
         n.ahrs_rate_radps *= k;
         n.ahrs_accel_mps2 *= k;
         n.pitot_pa *= k;
+    }
+    if let Some(SensorModel::Realistic(m)) = c.sensors.as_mut() {
+        for (i, k) in p.sensor_scales.iter().enumerate() {
+            *sensor_parameter(m, i) *= k;
+        }
+        // The Pitot's scale is a factor itself, kept within the model's bounds.
+        m.pitot.scale = m.pitot.scale.clamp(0.5, 2.0);
     }
     c.seed = p.seed;
     c
@@ -372,16 +443,23 @@ impl Campaign<'_> {
         workers: Option<usize>,
         control: &Control,
     ) -> Result<Vec<RunResult>, CampaignError> {
-        if self
-            .dispersions
-            .0
-            .iter()
-            .any(|(t, _)| *t == Target::Sensors)
-            && !matches!(self.base.sensors, Some(SensorModel::White(_)))
-        {
-            return Err(CampaignError::Unsupported(
-                "dispersion \"sensors\" scales the white sensor model's noise: give the scenario [sensors] model = \"white\"".into(),
-            ));
+        for (t, _) in &self.dispersions.0 {
+            match (t, &self.base.sensors) {
+                (Target::Sensors, None) => {
+                    return Err(CampaignError::Unsupported(
+                        "dispersion \"sensors\" needs the simulated sensors: the scenario has [sensors] simulated = false".into(),
+                    ));
+                }
+                (Target::SensorParameter(i), s)
+                    if !matches!(s, Some(SensorModel::Realistic(_))) =>
+                {
+                    return Err(CampaignError::Unsupported(format!(
+                        "dispersion \"sensors.{}\" is a parameter of the realistic sensor model: give the scenario [sensors] model = \"realistic\"",
+                        SENSOR_PARAMETERS[*i]
+                    )));
+                }
+                _ => {}
+            }
         }
         let mut pool = rayon::ThreadPoolBuilder::new();
         if let Some(n) = workers {
@@ -425,22 +503,72 @@ pub struct Summary {
     pub failure_correlation: Vec<(String, f64)>,
 }
 
-/// The dispersed parameters of a run by name (what [`Summary::failure_correlation`] ranks).
-pub fn parameters(p: &RunParams) -> Vec<(String, f64)> {
-    let d = &p.dispersion;
-    let mut out = vec![
-        ("mass_scale".to_string(), d.mass_scale),
-        ("inertia_scale".to_string(), d.inertia_scale),
-        ("cg_shift_chord".to_string(), d.cg_shift_chord),
+/// Every dispersed parameter of a run, by name, to read or to set (the one list that
+/// [`parameters`] and [`params_from`] share).
+fn fields(p: &mut RunParams) -> Vec<(String, &mut f64)> {
+    let d = &mut p.dispersion;
+    let mut out: Vec<(String, &mut f64)> = vec![
+        ("mass_scale".to_string(), &mut d.mass_scale),
+        ("inertia_scale".to_string(), &mut d.inertia_scale),
+        ("cg_shift_chord".to_string(), &mut d.cg_shift_chord),
     ];
-    for ((name, _), k) in COEFFICIENTS.iter().zip(d.aero_scale) {
+    for ((name, _), k) in COEFFICIENTS.iter().zip(d.aero_scale.iter_mut()) {
         out.push((format!("aero_scale.{name}"), k));
     }
-    out.push(("wind_n_mps".into(), p.wind_ne_mps[0]));
-    out.push(("wind_e_mps".into(), p.wind_ne_mps[1]));
-    out.push(("turbulence_scale".into(), p.turbulence_scale));
-    out.push(("sensor_scale".into(), p.sensor_scale));
+    let [n, e] = &mut p.wind_ne_mps;
+    out.push(("wind_n_mps".into(), n));
+    out.push(("wind_e_mps".into(), e));
+    out.push(("turbulence_scale".into(), &mut p.turbulence_scale));
+    out.push(("sensor_scale".into(), &mut p.sensor_scale));
+    for (name, k) in SENSOR_PARAMETERS.iter().zip(p.sensor_scales.iter_mut()) {
+        out.push((format!("sensor_scale.{name}"), k));
+    }
     out
+}
+
+/// The dispersed parameters of a run by name (what [`Summary::failure_correlation`] ranks).
+pub fn parameters(p: &RunParams) -> Vec<(String, f64)> {
+    fields(&mut p.clone())
+        .into_iter()
+        .map(|(name, v)| (name, *v))
+        .collect()
+}
+
+/// A run's parameters from their values by name (the columns of [`parameters`], e.g. one row of
+/// a campaign's table) and its seed: what [`run_config`] needs to fly it again. A missing or
+/// out-of-range value is an error naming it.
+pub fn params_from(
+    index: usize,
+    seed: u64,
+    value: impl Fn(&str) -> Option<f64>,
+) -> Result<RunParams, String> {
+    let mut p = RunParams {
+        index,
+        seed,
+        dispersion: Dispersion::default(),
+        wind_ne_mps: [0.0; 2],
+        turbulence_scale: 1.0,
+        sensor_scale: 1.0,
+        sensor_scales: [1.0; SENSOR_PARAMETERS.len()],
+    };
+    for (name, slot) in fields(&mut p) {
+        let v = value(&name).ok_or_else(|| format!("needs {name} (a number)"))?;
+        let (lo, hi) = if name.starts_with("wind") {
+            (-60.0, 60.0)
+        } else if name.starts_with("sensor_scale") || name == "turbulence_scale" {
+            (0.0, 10.0)
+        } else {
+            (f64::NEG_INFINITY, f64::INFINITY)
+        };
+        if !(v.is_finite() && (lo..=hi).contains(&v)) {
+            return Err(format!("{name} out of range, got {v}"));
+        }
+        *slot = v;
+    }
+    if let Some((field, message)) = p.dispersion.first_violation() {
+        return Err(format!("{field}: {message}"));
+    }
+    Ok(p)
 }
 
 /// The summary of a campaign's runs.
@@ -488,45 +616,7 @@ fn correlation(x: &[f64], y: &[f64]) -> Option<f64> {
     (sxx > 0.0 && syy > 0.0).then(|| sxy / (sxx * syy).sqrt())
 }
 
-/// The runs as CSV: one row per run, its index, seed, outcome, reason, metrics and drawn
-/// parameters.
-pub fn to_csv(runs: &[RunResult]) -> String {
-    let mut out = String::from(
-        "index,seed,outcome,reason,flown_s,hold_rms_altitude_error_m,hold_rms_bank_deg,hold_rms_airspeed_error_mps,max_bank_deg,max_alpha_deg,min_stall_margin_mps,saturated_s,max_surface_deflection_deg",
-    );
-    if let Some(r) = runs.first() {
-        for (name, _) in parameters(&r.params) {
-            out.push(',');
-            out.push_str(&name);
-        }
-    }
-    out.push('\n');
-    for r in runs {
-        let m = &r.metrics;
-        let reason = m.reason().unwrap_or_default().replace('"', "'");
-        out.push_str(&format!(
-            "{},{},{},\"{}\",{},{},{},{},{},{},{},{},{}",
-            r.params.index,
-            r.params.seed,
-            m.outcome.name(),
-            reason,
-            m.flown_s,
-            m.hold_rms_altitude_error_m,
-            m.hold_rms_bank_deg,
-            m.hold_rms_airspeed_error_mps,
-            m.max_bank_deg,
-            m.max_alpha_deg,
-            m.min_stall_margin_mps,
-            m.saturated_s,
-            m.max_surface_deflection_deg
-        ));
-        for (_, v) in parameters(&r.params) {
-            out.push_str(&format!(",{v}"));
-        }
-        out.push('\n');
-    }
-    out
-}
+pub use crate::runs_table::{Column, table, to_csv};
 
 #[cfg(test)]
 mod tests {

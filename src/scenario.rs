@@ -106,6 +106,9 @@ pub enum PilotMode {
     Level,
     /// Surfaces and throttle at trim plus the `[[pilot.control]]` steps.
     OpenLoop,
+    /// The paper's range loop on the throttle (`[pilot.range]`, [`crate::range_pilot`]), the
+    /// attitude set by the altitude and heading holds and held by law (15).
+    Range,
 }
 
 /// A set-point step (`[[pilot.setpoint]]`); absent fields keep their value.
@@ -149,7 +152,7 @@ pub struct ControlToml {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PilotToml {
-    /// `cruise`, `level` or `open-loop`.
+    /// `cruise`, `level`, `open-loop` or `range`.
     pub mode: PilotMode,
     /// Altitude to hold, m (absent: the initial altitude).
     pub altitude_m: Option<f64>,
@@ -161,6 +164,8 @@ pub struct PilotToml {
     pub setpoint: Vec<SetPointToml>,
     /// Open-loop steps, in time order.
     pub control: Vec<ControlToml>,
+    /// The range loop (`mode = "range"` only; absent: the paper's Fig. 5 defaults).
+    pub range: Option<crate::range_pilot::RangeLoop>,
 }
 
 impl Default for PilotToml {
@@ -172,6 +177,7 @@ impl Default for PilotToml {
             airspeed_mps: None,
             setpoint: Vec::new(),
             control: Vec::new(),
+            range: None,
         }
     }
 }
@@ -617,9 +623,34 @@ impl Scenario {
                 "open-loop steps need mode = \"open-loop\"".into(),
             ));
         }
+        if p.mode != PilotMode::Range && p.range.is_some() {
+            return Err((
+                "pilot.range".into(),
+                "the range loop needs mode = \"range\"".into(),
+            ));
+        }
+        let range = match p.mode {
+            PilotMode::Range => {
+                // The range is north, the way the trim heads.
+                if heading != 0.0 {
+                    return Err((
+                        "pilot.heading_deg".into(),
+                        format!("the range loop flies north: must be 0, got {heading}"),
+                    ));
+                }
+                let r = p.range.unwrap_or_default();
+                if let Some((field, message)) = r.first_violation(duration_s) {
+                    return Err((format!("pilot.range.{field}"), message));
+                }
+                Some(r)
+            }
+            _ => None,
+        };
         let heading_rad = heading.to_radians();
         let pilot = match p.mode {
-            PilotMode::Cruise => Pilot::Controller(Mode::Cruise {
+            // In range the controller's airspeed hold is not flown: the range loop sets the
+            // throttle, the holds of altitude and heading give law (15) its attitude.
+            PilotMode::Cruise | PilotMode::Range => Pilot::Controller(Mode::Cruise {
                 altitude_m: alt_sp,
                 heading_rad,
                 airspeed_mps: v_sp,
@@ -715,6 +746,7 @@ impl Scenario {
                 gusts: w.gust.clone(),
             },
             ground_altitude_m: 0.0,
+            range,
         })
     }
 }

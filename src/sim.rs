@@ -81,6 +81,9 @@ pub struct SimConfig {
     /// The run ends when the airplane's altitude falls below this, m (`f64::NEG_INFINITY`:
     /// no ground).
     pub ground_altitude_m: f64,
+    /// The paper's range loop setting the throttle (a scenario's `mode = "range"`), with the
+    /// controller holding the attitude.
+    pub range: Option<crate::range_pilot::RangeLoop>,
 }
 
 impl Default for SimConfig {
@@ -111,6 +114,7 @@ impl Default for SimConfig {
             schedule: Schedule::default(),
             disturbance: Disturbance::default(),
             ground_altitude_m: 0.0,
+            range: None,
         }
     }
 }

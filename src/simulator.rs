@@ -4,6 +4,7 @@
 //! [`crate::sim::run`] is a loop over [`Simulator::advance`]; Python's `braver.Simulator` is a
 //! thin wrapper of this type.
 
+use crate::range_pilot::RangePilot;
 use crate::schedule::Cursor;
 use crate::sensors::{Home, SensorBytes, SensorSuite};
 use crate::sim::{
@@ -40,6 +41,8 @@ pub struct Simulator {
     dt_ns: u64,
     per_control: u64,
     events: Vec<Event>,
+    /// The paper's range loop on the throttle, when the configuration flies it.
+    range: Option<RangePilot>,
 }
 
 impl Simulator {
@@ -104,7 +107,23 @@ impl Simulator {
             );
             (suite, SensorBytes::default())
         });
+        let range = config
+            .range
+            .map(|r| {
+                // The reference moves north at the trim's ground speed.
+                RangePilot::new(
+                    r,
+                    aircraft,
+                    f64::from(config.physics_rate_hz),
+                    state.pos_ned_m.x,
+                    config.airspeed_mps + config.wind_ned_mps.x,
+                    trim.thrust_n,
+                )
+            })
+            .transpose()
+            .map_err(SimError::Config)?;
         Ok(Self {
+            range,
             aircraft: aircraft.clone(),
             world,
             schedule: Cursor::default(),
@@ -200,6 +219,23 @@ impl Simulator {
                 }
                 _ => {}
             }
+            if controls.is_none()
+                && let Some(range) = self.range.as_mut()
+            {
+                let (thrust_n, throttle) = range_step(
+                    range,
+                    &self.aircraft,
+                    &self.core,
+                    &self.state,
+                    on_sensors,
+                    self.config.airspeed_mps,
+                    t_s,
+                );
+                self.controls.throttle = throttle;
+                self.core
+                    .controller_mut()
+                    .set_thrust_override(Some(thrust_n));
+            }
             let compute_ns = started.elapsed().as_nanos() as u64;
             let mut s = sample(
                 t_s,
@@ -224,6 +260,22 @@ impl Simulator {
         }
         if let Some(c) = controls {
             self.controls = c;
+        } else if out.is_none()
+            && let Some(range) = self.range.as_mut()
+        {
+            let (thrust_n, throttle) = range_step(
+                range,
+                &self.aircraft,
+                &self.core,
+                &self.state,
+                self.sensors.is_some(),
+                self.config.airspeed_mps,
+                t_s,
+            );
+            self.controls.throttle = throttle;
+            self.core
+                .controller_mut()
+                .set_thrust_override(Some(thrust_n));
         }
         self.state = self.world.step(
             t_s,
@@ -234,6 +286,11 @@ impl Simulator {
         )?;
         self.step += 1;
         Ok(out)
+    }
+
+    /// The range loop's reference at `t_s` (north, m), when the configuration flies it.
+    pub fn range_reference_m(&self, t_s: f64) -> Option<f64> {
+        self.range.as_ref().map(|r| r.reference_m(t_s))
     }
 
     /// The flight core, to hand it ground commands between steps.
@@ -313,6 +370,32 @@ impl Simulator {
     pub fn initial_state(&self) -> &State {
         &self.initial.0
     }
+}
+
+/// The range loop's thrust and throttle for one physics step: on the navigation estimate's
+/// north position with the sensors, else on the true one, at the measured airspeed (the
+/// trim's before the first cycle has measured one).
+fn range_step(
+    range: &mut RangePilot,
+    aircraft: &Aircraft,
+    core: &FlightCore,
+    state: &State,
+    on_sensors: bool,
+    trim_airspeed_mps: f64,
+    t_s: f64,
+) -> (f64, f64) {
+    let m = core.measurement();
+    let north_m = if on_sensors {
+        m.pos_ned_m.x
+    } else {
+        state.pos_ned_m.x
+    };
+    let airspeed_mps = if m.airspeed_mps > 1.0 {
+        m.airspeed_mps
+    } else {
+        trim_airspeed_mps
+    };
+    range.step(aircraft, t_s, north_m, airspeed_mps)
 }
 
 /// The true state as the controller would see it without sensors.

@@ -25,7 +25,12 @@ fn the_sweep_gives_both_phases_at_every_airspeed() {
     assert_eq!(rows[0]["airspeed_mps"], 7.0);
     assert_eq!(rows[1]["phase"], "C");
     assert_eq!(rows[5]["airspeed_mps"], 12.0);
-    assert_eq!(rows[0]["checks"].as_array().unwrap().len(), 8);
+    assert_eq!(rows[0]["checks"].as_array().unwrap().len(), 9);
+    assert_eq!(
+        rows[0]["checks"][1]["requirement"]["clause"],
+        "3.2.2.1.1, CAP"
+    );
+    assert_eq!(rows[0]["checks"][1]["level"], 3);
     let (ok, out, _) = braver(&["modes", "--handling", "--airspeeds", "4:6:1"]);
     assert!(ok && out.contains("no trim at 4 m/s"), "{out}");
     assert!(out.contains("MIL-F-8785C"), "{out}");

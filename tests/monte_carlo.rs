@@ -134,6 +134,8 @@ fn the_cli_runs_a_campaign_and_refuses_bad_input_by_name() {
         csv.to_str().unwrap(),
     ]);
     assert!(ok, "{err}");
+    // Not a terminal: no progress bar on stderr.
+    assert!(!err.contains("runs"), "{err}");
     let summary: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert_eq!(summary["summary"]["runs"], 4);
     let rows = std::fs::read_to_string(&csv).unwrap();
@@ -151,6 +153,10 @@ fn the_cli_runs_a_campaign_and_refuses_bad_input_by_name() {
         ),
         (vec!["-d", "aero=uniform:1.2:0.8"], "uniform needs"),
         (vec!["--scenario", "no-such"], "no scenario \"no-such\""),
+        (
+            vec!["-n", "1", "--out", "/no/such/dir/runs.parquet"],
+            "--out: writing /no/such/dir/runs.parquet",
+        ),
     ] {
         let mut full = vec!["monte-carlo"];
         if args[0] != "--scenario" {
@@ -161,4 +167,112 @@ fn the_cli_runs_a_campaign_and_refuses_bad_input_by_name() {
         assert!(!ok && err.contains(expect), "{args:?}: {err}");
     }
     std::fs::remove_file(&scenario).ok();
+}
+
+#[test]
+fn the_realistic_sensors_are_dispersed_and_each_run_flies_again_exactly() {
+    use braver::monte_carlo::{SENSOR_PARAMETERS, parameters, params_from};
+    use braver::sensors::SensorModel;
+    let (a, base) = (Aircraft::default(), short());
+    assert!(matches!(base.sensors, Some(SensorModel::Realistic(_))));
+    let mut d = Dispersions::default();
+    for spec in [
+        "sensors=0.3",
+        "sensors.pitot.scale=uniform:0.9:1.1",
+        "turbulence_seed=1",
+    ] {
+        d.add_spec(spec).unwrap();
+    }
+    let runs = Campaign {
+        aircraft: &a,
+        base: &base,
+        dispersions: &d,
+        seed: 5,
+    }
+    .fly_range(0..3, Some(2), &Control::default())
+    .unwrap();
+    let pitot = SENSOR_PARAMETERS
+        .iter()
+        .position(|n| *n == "pitot.scale")
+        .unwrap();
+    for r in &runs {
+        let k = &r.params.sensor_scales;
+        // Each realistic parameter drew its own factor; the Pitot's scale from its own law;
+        // the white model's one factor is not drawn.
+        assert!(k.iter().all(|f| *f != 1.0), "{k:?}");
+        assert!((0.9..=1.1).contains(&k[pitot]));
+        assert_eq!(r.params.sensor_scale, 1.0);
+        let c = run_config(&base, &r.params);
+        let Some(SensorModel::Realistic(m)) = c.sensors else {
+            panic!("the realistic model")
+        };
+        assert_eq!(m.gps.horizontal_sigma_m, 1.8 * k[0]);
+        assert_eq!(m.pitot.scale, 0.95 * k[pitot]);
+        // The run's table row, read back by name, is the run: it flies again exactly.
+        let row = parameters(&r.params);
+        assert!(
+            row.iter()
+                .any(|(n, _)| n == "sensor_scale.ahrs.gyro_bias_sigma_radps")
+        );
+        let p = params_from(r.params.index, r.params.seed, |name| {
+            row.iter().find(|(n, _)| n == name).map(|(_, v)| *v)
+        })
+        .unwrap();
+        assert_eq!(p, r.params);
+        assert_eq!(fly(&a, &run_config(&base, &p)).unwrap(), r.metrics);
+    }
+    // The dispersed sensors reach the flight.
+    assert_ne!(runs[0].metrics, runs[1].metrics);
+    // A missing or hostile value is named.
+    let row = parameters(&runs[0].params);
+    let get = |skip: &str, bad: f64| {
+        let row = row.clone();
+        let skip = skip.to_string();
+        move |name: &str| {
+            if name == skip {
+                Some(bad)
+            } else {
+                row.iter().find(|(n, _)| n == name).map(|(_, v)| *v)
+            }
+        }
+    };
+    let e = params_from(0, 1, get("sensor_scale.pitot.noise_pa", f64::NAN)).unwrap_err();
+    assert!(
+        e.starts_with("sensor_scale.pitot.noise_pa out of range"),
+        "{e}"
+    );
+    let e = params_from(0, 1, get("sensor_scale.gps.vertical_sigma_m", 11.0)).unwrap_err();
+    assert!(
+        e.starts_with("sensor_scale.gps.vertical_sigma_m out of range"),
+        "{e}"
+    );
+    // One parameter of the realistic model needs it; `sensors` needs simulated sensors.
+    let mut white = base.clone();
+    white.sensors = Some(SensorModel::White(Default::default()));
+    let mut one = Dispersions::default();
+    one.add_spec("sensors.gps.horizontal_sigma_m=0.2").unwrap();
+    let e = Campaign {
+        aircraft: &a,
+        base: &white,
+        dispersions: &one,
+        seed: 1,
+    }
+    .fly_range(0..1, Some(1), &Control::default())
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("realistic sensor model"), "{e}");
+    let mut none = base.clone();
+    none.sensors = None;
+    let mut all = Dispersions::default();
+    all.add_spec("sensors=0.1").unwrap();
+    let e = Campaign {
+        aircraft: &a,
+        base: &none,
+        dispersions: &all,
+        seed: 1,
+    }
+    .fly_range(0..1, Some(1), &Control::default())
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("needs the simulated sensors"), "{e}");
 }

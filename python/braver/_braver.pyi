@@ -31,6 +31,7 @@ class Aircraft:
 class Simulator:
     def __init__(
         self,
+        scenario: Optional[str] = None,
         airspeed_mps: float = 7.0,
         bank_deg: float = 30.0,
         pitch_deg: float = 10.0,
@@ -39,16 +40,17 @@ class Simulator:
         heading_deg: float = 0.0,
         wind_ned_mps: tuple[float, float, float] = (0.0, 0.0, 0.0),
         turbulence_w20_mps: float = 3.0,
-        seed: int = 1,
+        seed: Optional[int] = None,
         physics_rate_hz: int = 1000,
         control_rate_hz: int = 100,
         sensors: bool = True,
+        sensor_model: str = "realistic",
         rotational_gusts: bool = False,
         airframe: Optional[_Path] = None,
     ) -> None: ...
     def reset(self) -> None: ...
     def step(self, n: int = 1, controls: Optional[Mapping[str, float]] = None) -> Optional[dict[str, Any]]: ...
-    def run(self, duration_s: float) -> _Arrays: ...
+    def run(self, duration_s: Optional[float] = None) -> _Arrays: ...
     @property
     def time_s(self) -> float: ...
     @property
@@ -71,13 +73,15 @@ def simulate(
     heading_deg: float = 0.0,
     wind_ned_mps: tuple[float, float, float] = (0.0, 0.0, 0.0),
     turbulence_w20_mps: float = 3.0,
-    seed: int = 1,
+    seed: Optional[int] = None,
     physics_rate_hz: int = 1000,
     control_rate_hz: int = 100,
     sensors: bool = True,
+    sensor_model: str = "realistic",
     log_path: Optional[_Path] = None,
     airframe: Optional[_Path] = None,
     rotational_gusts: bool = False,
+    mission: Optional[Any] = None,
     scenario: Optional[str] = None,
 ) -> _Arrays: ...
 def replay(

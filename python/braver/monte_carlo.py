@@ -20,8 +20,18 @@ uniformly):
 ``wind``            mean wind north and east added, m/s (absolute)
 ``turbulence``      factor on the Dryden intensity
 ``turbulence_seed`` each run its own turbulence and sensor-noise seed (value ignored)
-``sensors``         factor on every sensor noise
+``sensors``         the ``white`` sensor model: one factor on every noise (``sensor_scale``);
+                    the ``realistic`` model: each of its error parameters by its own factor
+                    (``sensor_scale.gps.horizontal_sigma_m``, ... ``sensor_scale.pitot.scale``:
+                    the GPS's Gauss-Markov and white sigma, the gyro and accelerometer bias
+                    sigma and noise, the magnetometer's offset and hard iron, the Pitot's scale,
+                    offset sigma and noise)
+``sensors.NAME``    one realistic-model parameter (``sensors.pitot.scale``), instead of
+                    ``sensors``' draw
 ==================  ===============================================================
+
+The realistic model's constant errors (the biases, the Pitot's offset) follow from the run's
+seed and its dispersed sigma, so a row's factors and seed fly it again exactly.
 
 >>> import braver
 >>> r = braver.monte_carlo("gust", n=2, dispersions={"mass": 0.05}, seed=3, progress=False)

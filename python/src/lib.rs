@@ -11,6 +11,7 @@ mod dynamics;
 mod io;
 mod mission;
 mod monte_carlo;
+mod options;
 mod sim;
 mod simulator;
 

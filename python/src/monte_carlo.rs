@@ -197,42 +197,22 @@ fn _fly_params<'py>(
     let base = load_scenario(scenario, is_toml)?
         .config()
         .map_err(|e| value_error(format!("scenario: {e}")))?;
-    let get = |k: &str| -> PyResult<f64> {
-        params
-            .get_item(k)
-            .map_err(|_| value_error(format!("params needs {k}")))?
-            .extract::<f64>()
-            .map_err(|_| value_error(format!("params[{k:?}] must be a number")))
-    };
     let seed: u64 = params
         .get_item("seed")
         .map_err(|_| value_error("params needs seed"))?
         .extract()
         .map_err(|_| value_error("params[\"seed\"] must be a non-negative integer"))?;
-    let mut p = braver::monte_carlo::draw(&base, &Dispersions::default(), 0, 0);
-    p.seed = seed;
-    p.dispersion.mass_scale = get("mass_scale")?;
-    p.dispersion.inertia_scale = get("inertia_scale")?;
-    p.dispersion.cg_shift_chord = get("cg_shift_chord")?;
-    for (i, (name, _)) in braver_dynamics::dispersion::COEFFICIENTS.iter().enumerate() {
-        p.dispersion.aero_scale[i] = get(&format!("aero_scale.{name}"))?;
-    }
-    p.wind_ne_mps = [get("wind_n_mps")?, get("wind_e_mps")?];
-    p.turbulence_scale = get("turbulence_scale")?;
-    p.sensor_scale = get("sensor_scale")?;
+    let value = |k: &str| {
+        params
+            .get_item(k)
+            .ok()
+            .and_then(|v| v.extract::<f64>().ok())
+    };
+    let p = braver::monte_carlo::params_from(0, seed, value)
+        .map_err(|e| value_error(format!("params: {e}")))?;
     let config = braver::monte_carlo::run_config(&base, &p);
     if let Some((field, message)) = config.world.dispersion.first_violation() {
         return Err(value_error(format!("params: {field}: {message}")));
-    }
-    for (name, v, hi) in [
-        ("wind_n_mps", p.wind_ne_mps[0], 60.0),
-        ("wind_e_mps", p.wind_ne_mps[1], 60.0),
-        ("turbulence_scale", p.turbulence_scale, 10.0),
-        ("sensor_scale", p.sensor_scale, 10.0),
-    ] {
-        if !(v.is_finite() && v.abs() <= hi && (name.starts_with("wind") || v >= 0.0)) {
-            return Err(value_error(format!("params: {name} out of range, got {v}")));
-        }
     }
     let airframe = match airframe {
         Some(p) => Airframe::from_file(&p).map_err(|e| value_error(format!("airframe: {e}")))?,

@@ -1,7 +1,6 @@
 //! Bindings of the closed-loop simulator (`braver::sim`): one call, numpy arrays out.
 
 use braver::sim::{SimError, run_interruptible};
-use braver::sim_options::SimOptions;
 use braver_dynamics::{Aircraft, Airframe};
 use braver_flight::log::FlightLog;
 use numpy::PyArray1;
@@ -10,7 +9,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 /// simulate(duration_s=30, airspeed_mps=7, bank_deg=30, pitch_deg=10, pilot="cruise",
-/// climb_m=0, heading_deg=0, wind_ned_mps=(0,0,0), turbulence_w20_mps=3, seed=1,
+/// climb_m=0, heading_deg=0, wind_ned_mps=(0,0,0), turbulence_w20_mps=3, seed=None,
 /// physics_rate_hz=1000, control_rate_hz=100, sensors=True, sensor_model="realistic", log_path=None, airframe=None,
 /// rotational_gusts=False, mission=None, scenario=None) -> dict of numpy arrays
 ///
@@ -27,10 +26,10 @@ use pyo3::types::PyDict;
 /// `mission_reached_t_s`, the time each item was reached.
 /// Hitting the ground raises RuntimeError too. `scenario` (a
 /// built-in name, see `braver.scenarios()`, or a scenario TOML file) gives the whole flight
-/// instead of the keywords, which must then stay at their defaults; `airframe` remains the
-/// flight controller's model.
+/// instead of the keywords, which must then stay at their defaults (but `seed`, which replaces
+/// the scenario's own; without either it is 1); `airframe` remains the flight controller's model.
 #[pyfunction]
-#[pyo3(signature = (duration_s=30.0, airspeed_mps=7.0, bank_deg=30.0, pitch_deg=10.0, pilot="cruise", climb_m=0.0, heading_deg=0.0, wind_ned_mps=(0.0, 0.0, 0.0), turbulence_w20_mps=3.0, seed=1, physics_rate_hz=1000, control_rate_hz=100, sensors=true, sensor_model="realistic", log_path=None, airframe=None, rotational_gusts=false, mission=None, scenario=None))]
+#[pyo3(signature = (duration_s=30.0, airspeed_mps=7.0, bank_deg=30.0, pitch_deg=10.0, pilot="cruise", climb_m=0.0, heading_deg=0.0, wind_ned_mps=(0.0, 0.0, 0.0), turbulence_w20_mps=3.0, seed=None, physics_rate_hz=1000, control_rate_hz=100, sensors=true, sensor_model="realistic", log_path=None, airframe=None, rotational_gusts=false, mission=None, scenario=None))]
 #[allow(clippy::too_many_arguments)]
 fn simulate<'py>(
     py: Python<'py>,
@@ -43,7 +42,7 @@ fn simulate<'py>(
     heading_deg: f64,
     wind_ned_mps: (f64, f64, f64),
     turbulence_w20_mps: f64,
-    seed: u64,
+    seed: Option<u64>,
     physics_rate_hz: u32,
     control_rate_hz: u32,
     sensors: bool,
@@ -62,40 +61,25 @@ fn simulate<'py>(
         Some(p) => Airframe::from_file(&p).map_err(|e| PyValueError::new_err(e.to_string()))?,
         None => Airframe::default(),
     };
-    let options = SimOptions {
+    let config = crate::options::FlightKeywords {
         duration_s,
         airspeed_mps,
         bank_deg,
         pitch_deg,
-        pilot: pilot.to_string(),
+        pilot,
         climb_m,
         heading_deg,
-        wind_ned_mps: [wind_ned_mps.0, wind_ned_mps.1, wind_ned_mps.2],
+        wind_ned_mps,
         turbulence_w20_mps,
         seed,
         physics_rate_hz,
         control_rate_hz,
         sensors,
-        sensor_model: sensor_model.to_string(),
+        sensor_model,
         rotational_gusts,
-        gains: braver_flight::Gains::default(),
         mission,
-    };
-    let config = match scenario {
-        None => options
-            .config()
-            .map_err(|e| PyValueError::new_err(e.to_string()))?,
-        Some(name) => {
-            if options != SimOptions::default() {
-                return Err(PyValueError::new_err(
-                    "scenario gives the whole flight: leave the flight keywords (duration_s, airspeed_mps, ...) at their defaults",
-                ));
-            }
-            crate::monte_carlo::load_scenario(&name, false)?
-                .config()
-                .map_err(|e| PyValueError::new_err(format!("scenario: {e}")))?
-        }
-    };
+    }
+    .config(scenario.as_deref())?;
     let aircraft = Aircraft::new(airframe);
     let mut log = match &log_path {
         Some(p) => Some(

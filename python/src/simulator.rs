@@ -12,11 +12,15 @@ use pyo3::types::PyDict;
 /// Most physics steps one `step` call takes (almost three hours at 1 kHz).
 const MAX_STEPS: u64 = 10_000_000;
 
-/// Simulator(airspeed_mps=7, bank_deg=30, pitch_deg=10, pilot="cruise", climb_m=0,
-/// heading_deg=0, wind_ned_mps=(0,0,0), turbulence_w20_mps=3, seed=1, physics_rate_hz=1000,
-/// control_rate_hz=100, sensors=True, sensor_model="realistic", rotational_gusts=False, airframe=None)
+/// Simulator(scenario=None, airspeed_mps=7, bank_deg=30, pitch_deg=10, pilot="cruise",
+/// climb_m=0, heading_deg=0, wind_ned_mps=(0,0,0), turbulence_w20_mps=3, seed=None,
+/// physics_rate_hz=1000, control_rate_hz=100, sensors=True, sensor_model="realistic",
+/// rotational_gusts=False, airframe=None)
 ///
-/// The flight of `simulate`, a physics step at a time. `step(n, controls=None)` advances n
+/// The flight of `simulate` with the same keywords, a physics step at a time. `scenario` (a
+/// built-in name, see `braver.scenarios()`, or a scenario TOML file) gives the whole flight,
+/// as in `simulate`: the other flight keywords then stay at their defaults, but `seed`
+/// replaces the scenario's own; `airframe` is the flight controller's model. `step(n, controls=None)` advances n
 /// steps, flown by the flight controller, or open loop on `controls` (a dict with
 /// aileron_rad, elevator_rad, rudder_rad, throttle); `state` and `set_state` give and take the
 /// true state as a dict; `run(duration_s)` steps with the controller and returns the same arrays
@@ -24,6 +28,8 @@ const MAX_STEPS: u64 = 10_000_000;
 #[pyclass(name = "Simulator", module = "braver")]
 pub struct PySimulator {
     inner: braver::simulator::Simulator,
+    /// The flight's length (the scenario's, or `simulate`'s default), s: `run()`'s default.
+    duration_s: f64,
 }
 
 fn value_error(e: impl std::fmt::Display) -> PyErr {
@@ -106,9 +112,10 @@ fn steps(
 #[pymethods]
 impl PySimulator {
     #[new]
-    #[pyo3(signature = (airspeed_mps=7.0, bank_deg=30.0, pitch_deg=10.0, pilot="cruise", climb_m=0.0, heading_deg=0.0, wind_ned_mps=(0.0, 0.0, 0.0), turbulence_w20_mps=3.0, seed=1, physics_rate_hz=1000, control_rate_hz=100, sensors=true, sensor_model="realistic", rotational_gusts=false, airframe=None))]
+    #[pyo3(signature = (scenario=None, airspeed_mps=7.0, bank_deg=30.0, pitch_deg=10.0, pilot="cruise", climb_m=0.0, heading_deg=0.0, wind_ned_mps=(0.0, 0.0, 0.0), turbulence_w20_mps=3.0, seed=None, physics_rate_hz=1000, control_rate_hz=100, sensors=true, sensor_model="realistic", rotational_gusts=false, airframe=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
+        scenario: Option<String>,
         airspeed_mps: f64,
         bank_deg: f64,
         pitch_deg: f64,
@@ -117,7 +124,7 @@ impl PySimulator {
         heading_deg: f64,
         wind_ned_mps: (f64, f64, f64),
         turbulence_w20_mps: f64,
-        seed: u64,
+        seed: Option<u64>,
         physics_rate_hz: u32,
         control_rate_hz: u32,
         sensors: bool,
@@ -129,28 +136,29 @@ impl PySimulator {
             Some(p) => Airframe::from_file(&p).map_err(value_error)?,
             None => Airframe::default(),
         };
-        let config = SimOptions {
+        let config = crate::options::FlightKeywords {
+            duration_s: SimOptions::default().duration_s,
             airspeed_mps,
             bank_deg,
             pitch_deg,
-            pilot: pilot.to_string(),
+            pilot,
             climb_m,
             heading_deg,
-            wind_ned_mps: [wind_ned_mps.0, wind_ned_mps.1, wind_ned_mps.2],
+            wind_ned_mps,
             turbulence_w20_mps,
             seed,
             physics_rate_hz,
             control_rate_hz,
             sensors,
-            sensor_model: sensor_model.to_string(),
+            sensor_model,
             rotational_gusts,
-            ..SimOptions::default()
+            mission: None,
         }
-        .config()
-        .map_err(value_error)?;
+        .config(scenario.as_deref())?;
+        let duration_s = config.duration_s;
         let inner = braver::simulator::Simulator::new(&Aircraft::new(airframe), &config)
             .map_err(value_error)?;
-        Ok(Self { inner })
+        Ok(Self { inner, duration_s })
     }
 
     /// Back to the start (the same trim, upset and seeds).
@@ -183,9 +191,15 @@ impl PySimulator {
         steps(py, &mut self.inner, n as u64, controls, |_| {})
     }
 
-    /// Flies `duration_s` more with the flight controller; the samples at the control rate as
-    /// `simulate` returns them.
-    fn run<'py>(&mut self, py: Python<'py>, duration_s: f64) -> PyResult<Bound<'py, PyDict>> {
+    /// Flies `duration_s` more (default: the flight's duration, the scenario's) with the flight
+    /// controller; the samples at the control rate as `simulate` returns them.
+    #[pyo3(signature = (duration_s=None))]
+    fn run<'py>(
+        &mut self,
+        py: Python<'py>,
+        duration_s: Option<f64>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let duration_s = duration_s.unwrap_or(self.duration_s);
         if !(duration_s.is_finite() && duration_s > 0.0 && duration_s <= MAX_DURATION_S) {
             return Err(PyValueError::new_err(format!(
                 "duration_s must be within (0, {MAX_DURATION_S}] s, got {duration_s}"

@@ -95,3 +95,41 @@ def test_ctrl_c_stops_a_long_run():
     finally:
         timer.cancel()
     assert 0.0 < sim.time_s < 3600.0
+
+
+@pytest.mark.parametrize("name", ["gust", "attitude-steps"])
+def test_a_scenario_stepped_is_the_flight_simulate_flies(name):
+    sim = braver.Simulator(scenario=name)
+    stepped = sim.run()
+    whole = braver.simulate(scenario=name)
+    duration = next(s["duration_s"] for s in braver.scenarios() if s["name"] == name)
+    assert sim.time_s == pytest.approx(duration, abs=1e-9)
+    for key, values in whole.items():
+        if isinstance(values, np.ndarray):
+            np.testing.assert_array_equal(stepped[key], values, err_msg=key)
+
+
+def test_a_scenario_file_and_its_seed():
+    text = next(s["toml"] for s in braver.scenarios() if s["name"] == "cruise")
+    import pathlib
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as d:
+        path = pathlib.Path(d) / "cruise.toml"
+        path.write_text(text)
+        from_file = braver.Simulator(scenario=str(path)).run(2.0)
+        by_name = braver.Simulator(scenario="cruise").run(2.0)
+        reseeded = braver.Simulator(scenario="cruise", seed=99).run(2.0)
+        # The seed replaces the scenario's own in both front ends alike.
+        np.testing.assert_array_equal(
+            reseeded["wind_n_mps"], braver.simulate(scenario="cruise", seed=99)["wind_n_mps"][:200]
+        )
+    np.testing.assert_array_equal(from_file["north_m"], by_name["north_m"])
+    assert not np.array_equal(reseeded["wind_n_mps"], by_name["wind_n_mps"])
+
+
+def test_a_scenario_with_other_keywords_or_a_bad_name_is_refused():
+    with pytest.raises(ValueError, match="leave the flight keywords"):
+        braver.Simulator(scenario="gust", bank_deg=5.0)
+    with pytest.raises(ValueError, match="scenario"):
+        braver.Simulator(scenario="no-such-scenario")

@@ -129,31 +129,50 @@ fn handling(args: &Args, aircraft: &braver_dynamics::Aircraft) -> anyhow::Result
         aircraft.airframe().name
     );
     println!(
-        "  {:>6} {:>5} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7} {:>8} {:>5}  limiting",
-        "V m/s", "phase", "z_sp", "z_ph", "z_dr", "zw_dr", "wn_dr", "tau_R", "T2_sp s", "level"
+        "  {:>6} {:>5} {:>7} {:>7} {:>6} {:>3} {:>7} {:>7} {:>7} {:>7} {:>7} {:>8} {:>5}  limiting",
+        "V m/s",
+        "phase",
+        "z_sp",
+        "wn_sp",
+        "CAP",
+        "L",
+        "z_ph",
+        "z_dr",
+        "zw_dr",
+        "wn_dr",
+        "tau_R",
+        "T2_sp s",
+        "level"
     );
+    let level = |l: Option<u8>| l.map_or_else(|| ">3".to_string(), |l| l.to_string());
     for hq in &rows {
         let v = |i: usize| hq.checks[i].value;
-        let t2 = if v(7).is_infinite() {
+        let t2 = if v(8).is_infinite() {
             "stable".to_string()
         } else {
-            format!("{:.1}", v(7))
+            format!("{:.1}", v(8))
         };
         println!(
-            "  {:>6.1} {:>5} {:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>8} {:>5}  {}",
+            "  {:>6.1} {:>5} {:>7.3} {:>7.2} {:>6.2} {:>3} {:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>8} {:>5}  {}",
             hq.airspeed_mps,
             hq.phase.letter(),
             v(0),
             v(1),
-            v(3),
+            hq.cap_per_g_s2,
+            level(hq.checks[1].level),
+            v(2),
             v(4),
             v(5),
             v(6),
+            v(7),
             t2,
-            hq.level.map_or_else(|| ">3".to_string(), |l| l.to_string()),
+            level(hq.level),
             hq.limiting
         );
     }
+    println!(
+        "  wn_sp: short-period frequency (rad/s) against MIL-F-8785C 3.2.2.1.1's CAP = wn_sp^2/(n/alpha) lines, L its level"
+    );
     for s in skipped {
         println!("  no trim at {s}");
     }

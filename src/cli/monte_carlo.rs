@@ -1,11 +1,12 @@
 //! `braver monte-carlo`: a campaign of dispersed flights of a scenario on every core, its
 //! success rate, its outcomes, the parameters that correlate most with failure, and each run
-//! to CSV.
+//! to CSV or Parquet; a progress bar on a terminal's stderr.
 
 use super::common::AirframeArg;
 use anyhow::Context;
 use braver::monte_carlo::{Campaign, Control, Dispersions, MAX_RUNS, summarize, to_csv};
 use braver::scenario::Scenario;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -31,12 +32,16 @@ pub struct Args {
     /// Worker threads (default: every core).
     #[arg(long)]
     pub workers: Option<usize>,
-    /// Write every run (metrics and drawn parameters) to this CSV file.
+    /// Write every run (metrics and drawn parameters) to this file: Parquet when its name ends
+    /// in `.parquet`, else CSV.
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
     /// Print the summary as JSON.
     #[arg(long)]
     pub json: bool,
+    /// No progress bar (it is drawn on stderr only when stderr is a terminal).
+    #[arg(long, short = 'q')]
+    pub quiet: bool,
     #[command(flatten)]
     pub airframe: AirframeArg,
 }
@@ -65,24 +70,30 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     let control = Control::default();
     let finished = AtomicBool::new(false);
     let started = std::time::Instant::now();
+    let bar = if args.quiet || !std::io::stderr().is_terminal() {
+        ProgressBar::hidden()
+    } else {
+        let bar = ProgressBar::with_draw_target(
+            Some(args.runs as u64),
+            ProgressDrawTarget::stderr_with_hz(10),
+        );
+        bar.set_style(
+            ProgressStyle::with_template(
+                "{bar:40} {pos}/{len} runs  {per_sec:.1}  {elapsed} elapsed, eta {eta}",
+            )
+            .expect("the template is valid"),
+        );
+        bar
+    };
     let runs = std::thread::scope(|s| {
-        if std::io::stderr().is_terminal() {
-            s.spawn(|| {
-                while !finished.load(Ordering::Relaxed) {
-                    eprint!(
-                        "\r{}/{} runs",
-                        control.done.load(Ordering::Relaxed),
-                        args.runs
-                    );
-                    std::thread::sleep(std::time::Duration::from_millis(200));
-                }
-                eprintln!(
-                    "\r{}/{} runs",
-                    control.done.load(Ordering::Relaxed),
-                    args.runs
-                );
-            });
-        }
+        s.spawn(|| {
+            while !finished.load(Ordering::Relaxed) {
+                bar.set_position(control.done.load(Ordering::Relaxed) as u64);
+                std::thread::sleep(std::time::Duration::from_millis(100));
+            }
+            bar.set_position(control.done.load(Ordering::Relaxed) as u64);
+            bar.finish();
+        });
         let campaign = Campaign {
             aircraft: &aircraft,
             base: &base,
@@ -95,8 +106,12 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     })?;
     let wall_s = started.elapsed().as_secs_f64();
     if let Some(path) = &args.out {
-        std::fs::write(path, to_csv(&runs))
-            .with_context(|| format!("writing {}", path.display()))?;
+        let written = if path.extension().is_some_and(|e| e == "parquet") {
+            super::runs_parquet::write(path, &runs)
+        } else {
+            std::fs::write(path, to_csv(&runs)).map_err(anyhow::Error::from)
+        };
+        written.with_context(|| format!("--out: writing {}", path.display()))?;
     }
     let summary = summarize(&runs);
     let workers = args.workers.unwrap_or_else(rayon::current_num_threads);

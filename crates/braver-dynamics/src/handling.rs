@@ -23,8 +23,17 @@
 //! - §3.3.1.3 Spiral stability, Table VIII, minimum time to double amplitude (s), Class I:
 //!   Categories B and C 20, 8, 4 (Levels 1, 2, 3). A stable spiral meets them all.
 //!
-//! The short-period frequency requirement (§3.2.2.1.1, ω_sp against n/α in Figures 1–3) is
-//! read off charts and is not checked here.
+//! - §3.2.2.1.1 Short-period frequency and acceleration sensitivity: "The short-period
+//!   undamped natural frequency, ω_nsp, shall be within the limits shown on figures 1, 2 and
+//!   3", which bound ω_nsp against n/α (the steady normal load factor per angle of attack, g/rad)
+//!   by straight lines of constant ω_nsp²/(n/α), the control anticipation parameter CAP
+//!   (1/(g s²)), and in Category C also by a least ω_nsp. Class I: Category B (Figure 2),
+//!   Level 1 0.085 ≤ CAP ≤ 3.6, Level 2 0.038 ≤ CAP ≤ 10; Category C (Figure 3), Level 1
+//!   0.16 ≤ CAP ≤ 3.6 and ω_nsp ≥ 0.87 rad/s (Classes I, II-C, IV), Level 2 0.096 ≤ CAP ≤ 10
+//!   and ω_nsp ≥ 0.6 rad/s. The figures draw Levels 1 and 2; the Level 3 region is the rest
+//!   above Level 2's lower line (no upper bound), which is how it is checked here.
+//!
+//! n/α is `q̄ S C_Lα / (m g)` at the trim (the lift slope of the whole airplane).
 
 use crate::TrimError;
 use crate::model::Aircraft;
@@ -102,8 +111,37 @@ pub struct Requirement {
     pub levels: [Bounds; 3],
 }
 
-/// The Class I requirements of a flight phase, as quoted in the module docs.
-pub fn requirements(phase: Phase) -> [Requirement; 8] {
+/// The CAP bounds (1/(g s²)) of Levels 1 and 2 and the least ω_nsp (rad/s) of Levels 1 and 2
+/// in a phase, as quoted in the module docs (§3.2.2.1.1, Figures 2 and 3, Class I).
+fn cap_bounds(phase: Phase) -> ([(f64, f64); 2], [f64; 2]) {
+    match phase {
+        Phase::B => ([(0.085, 3.6), (0.038, 10.0)], [0.0, 0.0]),
+        Phase::C => ([(0.16, 3.6), (0.096, 10.0)], [0.87, 0.6]),
+    }
+}
+
+/// The short-period frequency bounds (rad/s) of Levels 1–3 for `n_per_alpha_g_per_rad`:
+/// the CAP lines of §3.2.2.1.1 turned into frequencies, `ω = √(CAP · n/α)`.
+pub fn short_period_frequency_bounds(phase: Phase, n_per_alpha_g_per_rad: f64) -> [Bounds; 3] {
+    let ([(lo1, hi1), (lo2, hi2)], [w1, w2]) = cap_bounds(phase);
+    let na = n_per_alpha_g_per_rad.max(0.0);
+    let w = |cap: f64| (cap * na).sqrt();
+    [
+        between(w(lo1).max(w1), w(hi1)),
+        between(w(lo2).max(w2), w(hi2)),
+        at_least(w(lo2).max(w2)),
+    ]
+}
+
+/// n/α, the steady normal load factor per radian of angle of attack, g/rad: `q̄ S C_Lα / (m g)`.
+pub fn n_per_alpha_g_per_rad(aircraft: &Aircraft, dynamic_pressure_pa: f64) -> f64 {
+    dynamic_pressure_pa * aircraft.airframe().wing.area_m2 * aircraft.aero().c_lift_alpha
+        / (aircraft.mass_kg() * crate::atmosphere::G0_MPS2)
+}
+
+/// The Class I requirements of a flight phase, as quoted in the module docs; the short-period
+/// frequency's bounds follow from the airplane's `n_per_alpha_g_per_rad`.
+pub fn requirements(phase: Phase, n_per_alpha_g_per_rad: f64) -> [Requirement; 9] {
     let (sp1, sp2) = match phase {
         Phase::B => (between(0.30, 2.00), between(0.20, 2.00)),
         Phase::C => (between(0.35, 1.30), between(0.25, 2.00)),
@@ -118,6 +156,12 @@ pub fn requirements(phase: Phase) -> [Requirement; 8] {
             quantity: "damping ratio",
             clause: "3.2.2.1.2, Table IV",
             levels: [sp1, sp2, at_least(0.15)],
+        },
+        Requirement {
+            mode: "short period",
+            quantity: "natural frequency, rad/s",
+            clause: "3.2.2.1.1, CAP",
+            levels: short_period_frequency_bounds(phase, n_per_alpha_g_per_rad),
         },
         Requirement {
             mode: "phugoid",
@@ -183,6 +227,10 @@ pub struct HandlingQualities {
     pub airspeed_mps: f64,
     /// The flight phase.
     pub phase: Phase,
+    /// n/α at the trim, g/rad.
+    pub n_per_alpha_g_per_rad: f64,
+    /// The control anticipation parameter ω_nsp²/(n/α), 1/(g s²) (NaN without a short period).
+    pub cap_per_g_s2: f64,
     /// Every requirement.
     pub checks: Vec<Check>,
     /// The worst level (`None`: some requirement misses Level 3).
@@ -219,7 +267,11 @@ fn time_to_double(modes: &[&Mode]) -> f64 {
 }
 
 /// The value of each requirement for these modes.
-pub fn values(modes: &FlightModes, phase: Phase) -> Vec<(Requirement, f64)> {
+pub fn values(
+    modes: &FlightModes,
+    phase: Phase,
+    n_per_alpha_g_per_rad: f64,
+) -> Vec<(Requirement, f64)> {
     let all: Vec<&Mode> = modes.longitudinal.iter().chain(&modes.lateral).collect();
     let named = |name: &str| -> Vec<&Mode> {
         all.iter()
@@ -227,7 +279,7 @@ pub fn values(modes: &FlightModes, phase: Phase) -> Vec<(Requirement, f64)> {
             .filter(|m| m.name == name || m.name == format!("{name} (aperiodic)"))
             .collect()
     };
-    requirements(phase)
+    requirements(phase, n_per_alpha_g_per_rad)
         .into_iter()
         .map(|r| {
             let ms = named(r.mode);
@@ -253,9 +305,14 @@ pub fn values(modes: &FlightModes, phase: Phase) -> Vec<(Requirement, f64)> {
         .collect()
 }
 
-/// The flying qualities of `modes` in `phase`.
-pub fn assess(modes: &FlightModes, airspeed_mps: f64, phase: Phase) -> HandlingQualities {
-    let checks: Vec<Check> = values(modes, phase)
+/// The flying qualities of `modes` in `phase`, for an airplane of `n_per_alpha_g_per_rad`.
+pub fn assess(
+    modes: &FlightModes,
+    airspeed_mps: f64,
+    phase: Phase,
+    n_per_alpha_g_per_rad: f64,
+) -> HandlingQualities {
+    let checks: Vec<Check> = values(modes, phase, n_per_alpha_g_per_rad)
         .into_iter()
         .map(|(requirement, value)| {
             // A stable time to double is infinite and meets any minimum.
@@ -282,9 +339,15 @@ pub fn assess(modes: &FlightModes, airspeed_mps: f64, phase: Phase) -> HandlingQ
         ),
         _ => "none: Level 1 throughout".to_string(),
     };
+    let w_sp = checks
+        .iter()
+        .find(|c| c.requirement.clause.starts_with("3.2.2.1.1"))
+        .map_or(f64::NAN, |c| c.value);
     HandlingQualities {
         airspeed_mps,
         phase,
+        n_per_alpha_g_per_rad,
+        cap_per_g_s2: w_sp * w_sp / n_per_alpha_g_per_rad,
         checks,
         level,
         limiting,
@@ -298,7 +361,13 @@ pub fn handling_qualities(
     phase: Phase,
 ) -> Result<HandlingQualities, TrimError> {
     let t = trim(aircraft, &TrimRequest::level(airspeed_mps))?;
-    Ok(assess(&flight_modes(aircraft, &t), airspeed_mps, phase))
+    let n_alpha = n_per_alpha_g_per_rad(aircraft, t.dynamic_pressure_pa);
+    Ok(assess(
+        &flight_modes(aircraft, &t),
+        airspeed_mps,
+        phase,
+        n_alpha,
+    ))
 }
 
 #[cfg(test)]
@@ -318,6 +387,9 @@ mod tests {
             stable: re < 0.0,
         }
     }
+
+    /// n/α that puts the test modes' 10 rad/s short period at CAP 2: Level 1 in B and C.
+    const NA: f64 = 50.0;
 
     /// Modes of a given ζ and ω_n.
     fn osc(name: &str, zeta: f64, wn: f64) -> Mode {
@@ -341,13 +413,13 @@ mod tests {
         // Everything Level 1 in both phases.
         let good = modes(0.7, 0.1, (0.3, 2.0), 0.5, -0.05);
         for phase in [Phase::B, Phase::C] {
-            let hq = assess(&good, 10.0, phase);
+            let hq = assess(&good, 10.0, phase, NA);
             assert_eq!(hq.level, Some(1), "{phase:?}: {hq:?}");
             assert_eq!(hq.limiting, "none: Level 1 throughout");
         }
         // ζ_sp 1.5: Level 1 in B (≤ 2.00), Level 2 in C (> 1.30).
         let sp = modes(0.999, 0.1, (0.3, 2.0), 0.5, -0.05);
-        assert_eq!(assess(&sp, 10.0, Phase::B).level, Some(1));
+        assert_eq!(assess(&sp, 10.0, Phase::B, NA).level, Some(1));
         let stiff = FlightModes {
             longitudinal: vec![
                 mode("short period (aperiodic)", -5.0, 0.0),
@@ -357,18 +429,19 @@ mod tests {
             ..sp
         };
         // (s + 5)(s + 40): ω = √200, ζ = 45 / (2√200) = 1.591.
-        let c = assess(&stiff, 10.0, Phase::C);
+        // n/α 100 puts its √200 rad/s at CAP 2 (Level 1 frequency in both phases).
+        let c = assess(&stiff, 10.0, Phase::C, 100.0);
         assert_eq!(c.level, Some(2));
         assert!((c.checks[0].value - 1.5910).abs() < 1e-4);
         assert!(
             c.limiting
                 .starts_with("short period: damping ratio (3.2.2.1.2")
         );
-        assert_eq!(assess(&stiff, 10.0, Phase::B).level, Some(1));
+        assert_eq!(assess(&stiff, 10.0, Phase::B, 100.0).level, Some(1));
         // Dutch roll ω_n 0.8: Level 1 in B (≥ 0.4), Level 2 in C (< 1.0).
         let dr = modes(0.7, 0.1, (0.3, 0.8), 0.5, -0.05);
-        assert_eq!(assess(&dr, 10.0, Phase::B).level, Some(1));
-        let c = assess(&dr, 10.0, Phase::C);
+        assert_eq!(assess(&dr, 10.0, Phase::B, NA).level, Some(1));
+        let c = assess(&dr, 10.0, Phase::C, NA);
         assert_eq!(c.level, Some(2));
         assert_eq!(
             c.limiting,
@@ -376,21 +449,56 @@ mod tests {
         );
         // τ_R 1.2 s: Level 1 in B (≤ 1.4), Level 2 in C (> 1.0).
         let roll = modes(0.7, 0.1, (0.3, 2.0), 1.2, -0.05);
-        assert_eq!(assess(&roll, 10.0, Phase::B).level, Some(1));
-        assert_eq!(assess(&roll, 10.0, Phase::C).level, Some(2));
+        assert_eq!(assess(&roll, 10.0, Phase::B, NA).level, Some(1));
+        assert_eq!(assess(&roll, 10.0, Phase::C, NA).level, Some(2));
         // An unstable spiral doubling in 10 s: Level 2 (8 ≤ T2 < 20); in 3 s: beyond Level 3.
         let spiral = modes(0.7, 0.1, (0.3, 2.0), 0.5, std::f64::consts::LN_2 / 10.0);
-        let b = assess(&spiral, 10.0, Phase::B);
+        let b = assess(&spiral, 10.0, Phase::B, NA);
         assert_eq!(b.level, Some(2));
-        assert!((b.checks[7].value - 10.0).abs() < 1e-9);
+        assert!((b.checks[8].value - 10.0).abs() < 1e-9);
         let fast = modes(0.7, 0.1, (0.3, 2.0), 0.5, std::f64::consts::LN_2 / 3.0);
-        assert_eq!(assess(&fast, 10.0, Phase::B).level, None);
+        assert_eq!(assess(&fast, 10.0, Phase::B, NA).level, None);
         // A slightly unstable phugoid (ζ −0.01): Level 3 while it doubles in ≥ 55 s.
         let ph = modes(0.7, -0.01, (0.3, 2.0), 0.5, -0.05);
-        let b = assess(&ph, 10.0, Phase::B);
+        let b = assess(&ph, 10.0, Phase::B, NA);
         assert_eq!(b.level, Some(3));
         // ζω = 0.005 → T2 = ln 2 / 0.005 = 138.6 s.
-        assert!((b.checks[2].value - 138.63).abs() < 0.01);
+        assert!((b.checks[3].value - 138.63).abs() < 0.01);
+    }
+
+    #[test]
+    fn the_short_period_frequency_follows_the_cap_lines() {
+        let at = |wn: f64, na: f64, phase: Phase| {
+            let mut m = modes(0.7, 0.1, (0.3, 2.0), 0.5, -0.05);
+            m.longitudinal[0] = osc("short period", 0.7, wn);
+            let hq = assess(&m, 10.0, phase, na);
+            assert_eq!(hq.checks[1].requirement.clause, "3.2.2.1.1, CAP");
+            assert!((hq.cap_per_g_s2 - wn * wn / na).abs() < 1e-9);
+            (hq.checks[1].level, hq.level, hq.limiting)
+        };
+        // CAP 2: Level 1 in both phases.
+        assert_eq!(at(10.0, 50.0, Phase::B).0, Some(1));
+        // CAP 5 (above 3.6, below 10): Level 2, and the limiting requirement.
+        let (l, overall, limiting) = at(10.0, 20.0, Phase::C);
+        assert_eq!((l, overall), (Some(2), Some(2)));
+        assert_eq!(
+            limiting,
+            "short period: natural frequency, rad/s (3.2.2.1.1, CAP)"
+        );
+        // CAP 20: beyond Level 2's upper line, Level 3.
+        assert_eq!(at(10.0, 5.0, Phase::B).0, Some(3));
+        // CAP 0.05: below Level 1's 0.085 in B (Level 2), below Level 2's 0.096 in C and so
+        // beyond Level 3 there.
+        assert_eq!(at(0.5, 5.0, Phase::B).0, Some(2));
+        assert_eq!(at(0.5, 5.0, Phase::C).0, None);
+        // ω 0.8 rad/s at CAP 0.64: Level 1 in B, but below Category C's 0.87 rad/s: Level 2.
+        assert_eq!(at(0.8, 1.0, Phase::B).0, Some(1));
+        assert_eq!(at(0.8, 1.0, Phase::C).0, Some(2));
+        // The bounds themselves, at n/α = 10 g/rad in C: Level 1 √1.6 ..= 6 rad/s.
+        let b = short_period_frequency_bounds(Phase::C, 10.0);
+        assert!((b[0].min.unwrap() - 1.6f64.sqrt()).abs() < 1e-12);
+        assert!((b[0].max.unwrap() - 6.0).abs() < 1e-12);
+        assert!((b[1].max.unwrap() - 10.0).abs() < 1e-12 && b[2].max.is_none());
     }
 
     #[test]
@@ -398,7 +506,7 @@ mod tests {
         let a = Aircraft::default();
         for v in [7.0, 10.0, 14.0] {
             let hq = handling_qualities(&a, v, Phase::B).unwrap();
-            assert_eq!(hq.checks.len(), 8);
+            assert_eq!(hq.checks.len(), 9);
             assert!(hq.checks.iter().all(|c| !c.value.is_nan()), "{v}: {hq:?}");
             // The short period is well damped at every speed: Level 1 in both phases.
             assert_eq!(hq.checks[0].level, Some(1), "{v}: {hq:?}");
@@ -408,7 +516,19 @@ mod tests {
         let slow = handling_qualities(&a, 7.0, Phase::B).unwrap();
         assert_eq!(slow.level, None);
         assert!(slow.limiting.starts_with("spiral: time to double"));
-        assert!(slow.checks[7].value > 1.0 && slow.checks[7].value < 4.0);
+        assert!(slow.checks[8].value > 1.0 && slow.checks[8].value < 4.0);
+        // The short period is quick for its n/α: ω_sp 15.00 rad/s at 10 m/s against n/α 11.49
+        // g/rad is a CAP of 19.6, beyond Level 2's 10 (a small airplane's stiff pitch), so it
+        // limits the Braver to Level 3 where the spiral does not.
+        let hq = handling_qualities(&a, 10.0, Phase::B).unwrap();
+        assert!((hq.checks[1].value - 14.996).abs() < 1e-3, "{hq:?}");
+        assert!((hq.n_per_alpha_g_per_rad - 11.488).abs() < 1e-3);
+        assert!((hq.cap_per_g_s2 - 19.576).abs() < 1e-3);
+        assert_eq!((hq.checks[1].level, hq.level), (Some(3), Some(3)));
+        assert_eq!(
+            hq.limiting,
+            "short period: natural frequency, rad/s (3.2.2.1.1, CAP)"
+        );
         assert!(handling_qualities(&a, 3.0, Phase::B).is_err());
     }
 }

@@ -299,6 +299,8 @@ pub struct FlightController {
     thrust_max_n: f64,
     status: Status,
     last: Controls,
+    /// Thrust given from outside instead of the airspeed hold's, N (a range loop).
+    thrust_override_n: Option<f64>,
 }
 
 /// The outer loops of `gains` about `trim`, integrators empty.
@@ -338,7 +340,18 @@ impl FlightController {
             gains,
             status: Status::default(),
             last: trim.controls,
+            thrust_override_n: None,
         }
+    }
+
+    /// Flies `thrust_n` (clamped to `[0, T_max]`) instead of the airspeed hold's thrust from
+    /// the next cycle on, so that the throttle and the moment cancellation (the motor's torque)
+    /// follow an outer loop of the caller's, e.g. the paper's range loop; `None` gives the
+    /// thrust back to the airspeed hold.
+    pub fn set_thrust_override(&mut self, thrust_n: Option<f64>) {
+        self.thrust_override_n = thrust_n
+            .filter(|t| t.is_finite())
+            .map(|t| t.clamp(0.0, self.thrust_max_n));
     }
 
     /// Clears the holds' integrators and the last commands: on arming, and when a failsafe that
@@ -409,9 +422,10 @@ impl FlightController {
             }
             None => self.trim.theta_rad,
         };
-        let thrust = match targets.airspeed_mps {
-            Some(v) => self.airspeed.thrust(v, m.airspeed_mps, dt_s),
-            None => self.trim.thrust_n,
+        let thrust = match (self.thrust_override_n, targets.airspeed_mps) {
+            (Some(t), _) => t,
+            (None, Some(v)) => self.airspeed.thrust(v, m.airspeed_mps, dt_s),
+            (None, None) => self.trim.thrust_n,
         };
         let heading_ref = if targets.heading_rad.is_finite() {
             targets.heading_rad

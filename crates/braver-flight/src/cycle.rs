@@ -467,7 +467,12 @@ impl FlightCore {
         self.nav.counters()
     }
 
-    /// The controller.
+    /// The flight controller, to change what it flies between cycles (its thrust override).
+    pub fn controller_mut(&mut self) -> &mut FlightController {
+        &mut self.controller
+    }
+
+    /// The flight controller.
     pub fn controller(&self) -> &FlightController {
         &self.controller
     }
