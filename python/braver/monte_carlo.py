@@ -236,7 +236,7 @@ def refly(
     if not isinstance(run, Mapping) and not hasattr(run, "__getitem__"):
         raise TypeError(f"run must be a row of a monte_carlo result, got {type(run).__name__}")
     params = {k: (int(v) if k == "seed" else float(v)) for k, v in dict(run).items()
-              if k == "seed" or k.startswith("aero_scale.") or k in _PARAMS}
+              if k == "seed" or k.startswith(("aero_scale.", "sensor_scale.")) or k in _PARAMS}
     return _braver._fly_params(text, is_toml, params, None if airframe is None else os.fspath(airframe))
 
 

@@ -10,7 +10,10 @@ number the paper states beside ours with a verdict:
 - ``fig5.png``: the Fig. 5 experiment: error, perturbation and output of the linear loop as the
   paper simulated it (a 5 m reference step, a 0.1 Hz wave of 7 dB at the plant input, a 500 Hz
   wave of 2 dB on the sensor; integrated exactly at 5 kHz, which resolves the 500 Hz wave), and
-  the ``paper-fig5`` scenario on the 6-DOF airplane;
+  the ``paper-fig5`` scenario on the 6-DOF airplane: the same compensator closed on the range
+  to a point moving at the trim's ground speed (a fixed-wing airplane cannot hold a fixed x;
+  see ``src/range_pilot.rs``), its thrust within the motor's [0, T_max], the altitude and
+  heading holds giving law (15) its attitude;
 - ``claims.md`` and ``claims.json``: the claims table.
 
 Uses matplotlib with the non-interactive Agg backend.
@@ -105,6 +108,49 @@ def linear_fig5(mass_kg: float = MASS_KG, duration_s: float = 30.0, rate_hz: flo
         thrust[k] = c_t @ z
         z = ad @ z + u[k]
     return {"t_s": t, "error_m": r - x, "perturbation_n": d, "output_m": x, "thrust_n": thrust}
+
+
+def six_dof_fig5() -> dict:
+    """The ``paper-fig5`` scenario on the 6-DOF airplane, as Fig. 5's quantities: t_s,
+    reference_m and output_m (the step, and the range gained on the point moving at the trim's
+    ground speed), error_m (reference - output), perturbation_mps (the wind along the path),
+    thrust_n and altitude_m."""
+    sim = _braver.Simulator(scenario="paper-fig5")
+    r = sim.run()
+    t = r["t_s"]
+    x0 = sim.range_reference_m(0.0)
+    # Before the step the reference is the moving point itself.
+    speed = (sim.range_reference_m(0.5) - x0) / 0.5
+    point = x0 + speed * t
+    reference = np.array([sim.range_reference_m(float(x)) for x in t]) - point
+    output = r["north_m"] - point
+    return {
+        "t_s": t,
+        "reference_m": reference,
+        "output_m": output,
+        "error_m": reference - output,
+        "perturbation_mps": r["wind_n_mps"],
+        "thrust_n": r["thrust_n"],
+        "altitude_m": -r["down_m"],
+    }
+
+
+def step_metrics(t_s, output, step_t_s: float, step: float, band: float = 0.02) -> dict:
+    """Overshoot (% of the step, from the largest output after the step), 10-90 % rise time
+    and settling time (the last sample outside ``band`` of the step, from the step; None when
+    the response is still outside at its end) of a step response."""
+    t_s = np.asarray(t_s)
+    output = np.asarray(output)
+    after = t_s >= step_t_s
+    y, t = output[after], t_s[after]
+    peak = float(np.max(y))
+    outside = np.abs(y - step) > band * abs(step)
+    rise = float(t[np.argmax(y >= 0.9 * step)] - t[np.argmax(y >= 0.1 * step)])
+    if outside[-1]:
+        settling = None
+    else:
+        settling = float(t[outside][-1] - step_t_s) if outside.any() else 0.0
+    return {"overshoot_pct": (peak - step) / step * 100.0, "rise_s": rise, "settling_s": settling}
 
 
 def claims() -> list:
@@ -205,6 +251,30 @@ def claims() -> list:
     out[-1]["reason"] = ("the paper gives no thrust; this is the linear loop's peak in the Fig. 5 run, "
                          "beyond any motor of a 0.7 kg airplane: a real loop saturates (the controller's "
                          "anti-windup)")
+    lin = step_metrics(*(linear_fig5(MASS_KG)[k] for k in ("t_s", "output_m")), 0.0, 5.0)
+    six = six_dof_fig5()
+    dof = step_metrics(six["t_s"], six["output_m"], 1.0, 5.0)
+    why = {
+        "overshoot_pct": ("the 6-DOF loop's thrust saturates (the motor gives at most "
+                          f"{float(np.max(six['thrust_n'])):.2f} N and cannot pull back): the step is flown "
+                          "at full throttle and then with none, without the linear loop's overshoot; its "
+                          "peak is the 0.1 Hz wind's push"),
+        "rise_s": "the saturated thrust accelerates the 0.7 kg airplane at about 3 m/s^2, not 140",
+        "settling_s": "the saturated approach, then the 0.1 Hz wind moving the airplane within the 2 % band",
+    }
+    names = {"overshoot_pct": ("step overshoot", "%"), "rise_s": ("step 10-90 % rise time", "s"),
+             "settling_s": ("step 2 % settling time", "s")}
+    for key, (what, unit) in names.items():
+        claim(f"Fig. 5 {what}, linear loop", None, lin[key], unit, 0.0, "", "Fig. 5")
+        out[-1]["verdict"] = "not stated"
+        out[-1]["reason"] = "the paper shows Fig. 5 without the number; the linear loop as it simulated it"
+        if lin[key] is None:
+            out[-1]["reason"] = ("never within 2 % of the 5 m: the 0.1 Hz force of 7 dB keeps the linear loop's "
+                                 "error at +-0.66 m (the closed loop alone settles in 3.69 s, the row 'step "
+                                 "response time')")
+        claim(f"Fig. 5 {what}, 6-DOF airplane (paper-fig5)", None, dof[key], unit, 0.0, "", "Fig. 5")
+        out[-1]["verdict"] = "not stated"
+        out[-1]["reason"] = why[key]
     return out
 
 
@@ -242,17 +312,17 @@ def write(out_dir: str, scenario_seconds: Optional[float] = None) -> dict:
                           title="Fig. 4: loop K C(s) G(s), m = 0.7 kg, crossovers marked"),
     }
     lin = linear_fig5(MASS_KG)
-    six = _braver.simulate(scenario="paper-fig5")
+    six = six_dof_fig5()
     fig, ax = plt.subplots(3, 1, sharex=True, figsize=(8, 8))
     ax[0].plot(lin["t_s"], lin["output_m"], label="linear loop (paper's Simulink model)")
-    ax[0].plot(six["t_s"], -six["down_m"] - 50.0, label="6-DOF, paper-fig5 scenario (altitude - 50 m)")
+    ax[0].plot(six["t_s"], six["output_m"], label="6-DOF, paper-fig5: range gained on the moving point")
     ax[0].set_ylabel("output (m)")
     ax[0].legend(fontsize=8)
     ax[1].plot(lin["t_s"], lin["error_m"], label="linear loop")
-    ax[1].plot(six["t_s"], 55.0 - (-six["down_m"]), label="6-DOF")
+    ax[1].plot(six["t_s"], six["error_m"], label="6-DOF")
     ax[1].set_ylabel("error (m)")
     ax[2].plot(lin["t_s"], lin["perturbation_n"], label="linear: force at the plant input (N)")
-    ax[2].plot(six["t_s"], six["wind_n_mps"], label="6-DOF: wind along the path (m/s)")
+    ax[2].plot(six["t_s"], six["perturbation_mps"], label="6-DOF: wind along the path (m/s)")
     ax[2].set_ylabel("perturbation")
     ax[2].set_xlabel("time (s)")
     ax[2].legend(fontsize=8)

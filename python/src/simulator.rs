@@ -271,6 +271,18 @@ impl PySimulator {
         controls_dict(py, self.inner.controls())
     }
 
+    /// The range loop's reference at `t_s` (north, m: a point moving at the trim's ground
+    /// speed, plus the step), when the scenario flies the paper's range loop (`mode = "range"`);
+    /// None otherwise.
+    fn range_reference_m(&self, t_s: f64) -> PyResult<Option<f64>> {
+        if !(t_s.is_finite() && (0.0..=MAX_DURATION_S).contains(&t_s)) {
+            return Err(PyValueError::new_err(format!(
+                "t_s must be within 0..={MAX_DURATION_S} s, got {t_s}"
+            )));
+        }
+        Ok(self.inner.range_reference_m(t_s))
+    }
+
     /// The trim's controls, as a dict (a starting point for open-loop steps).
     #[getter]
     fn trim_controls<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {

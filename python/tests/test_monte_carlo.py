@@ -175,3 +175,54 @@ def test_handling_qualities_against_mil_f_8785c():
 def test_handling_qualities_bad_input_names_the_argument(args, error, match):
     with pytest.raises(error, match=match):
         braver.Aircraft().handling_qualities(*args)
+
+
+def test_the_realistic_sensors_are_dispersed_per_parameter_and_reflown_exactly(short):
+    laws = {"sensors": 0.3, "sensors.pitot.scale": ("uniform", 0.9, 1.1), "turbulence_seed": 1}
+    runs = braver.monte_carlo(short, n=3, dispersions=laws, seed=4, progress=False)
+    factors = [k for k in runs if k.startswith("sensor_scale.")]
+    assert len(factors) == 15 and "sensor_scale.ahrs.gyro_bias_sigma_radps" in factors
+    for k in factors:
+        assert np.all(runs[k] != 1.0), k
+    assert np.all((0.9 <= runs["sensor_scale.pitot.scale"]) & (runs["sensor_scale.pitot.scale"] <= 1.1))
+    # The white model's one factor is not drawn for the realistic model.
+    assert np.all(runs["sensor_scale"] == 1.0)
+    for i in range(3):
+        m = braver.refly(short, row(runs, i))["metrics"]
+        for key in ("hold_rms_altitude_error_m", "hold_rms_airspeed_error_mps", "max_bank_deg"):
+            assert m[key] == runs[key][i], key
+    # The dispersed sensors reach the flight.
+    assert len(set(runs["hold_rms_airspeed_error_mps"])) == 3
+    with pytest.raises(ValueError, match="sensor_scale.pitot.scale out of range"):
+        braver.refly(short, {**row(runs, 0), "sensor_scale.pitot.scale": 11.0})
+
+
+def test_the_cli_writes_the_same_runs_as_parquet_and_as_csv(tmp_path, short):
+    import subprocess
+
+    import pyarrow.parquet as pq
+    import pandas as pd
+
+    from test_mavlink import braver_binary
+
+    out = {}
+    for ext in ("csv", "parquet"):
+        path = tmp_path / f"runs.{ext}"
+        subprocess.run([braver_binary(), "monte-carlo", "--scenario", str(short), "-n", "3", "--seed", "2",
+                        "-d", "mass=0.1", "-d", "sensors=0.2", "--quiet", "--out", str(path)],
+                       check=True, capture_output=True)
+        out[ext] = path
+    table = pq.read_table(out["parquet"])
+    assert str(table.schema.field("seed").type) == "uint64"
+    assert str(table.schema.field("outcome").type) == "string"
+    from_parquet = table.to_pandas()
+    from_csv = pd.read_csv(out["csv"], keep_default_na=False)
+    assert list(from_parquet.columns) == list(from_csv.columns)
+    assert len(from_parquet) == 3
+    for col in from_csv.columns:
+        if from_parquet[col].dtype.kind in "fu":
+            # The CSV holds each number's shortest round-trip text (1.0 as "1"): the same numbers.
+            np.testing.assert_array_equal(from_parquet[col].to_numpy(),
+                                          from_csv[col].to_numpy().astype(from_parquet[col].dtype), err_msg=col)
+        else:
+            assert [str(v) for v in from_parquet[col]] == [str(v) for v in from_csv[col]], col

@@ -76,3 +76,32 @@ def test_the_linear_fig5_loop_matches_its_frequency_response():
 def test_the_command_line_needs_an_out_directory():
     r = subprocess.run([sys.executable, "-m", "braver.paper"], capture_output=True, text=True)
     assert r.returncode != 0 and "--out" in r.stderr
+
+
+def test_fig5_on_the_six_dof_airplane_is_the_papers_range_loop(written):
+    import numpy as np
+
+    six = paper.six_dof_fig5()
+    t = six["t_s"]
+    assert len(t) == 3000
+    # The reference is the paper's 5 m step at 1 s; the output starts on the moving point.
+    np.testing.assert_array_equal(six["reference_m"][t < 1.0], 0.0)
+    assert np.allclose(six["reference_m"][t >= 1.0], 5.0, atol=1e-9)
+    assert abs(six["output_m"][0]) < 1e-12
+    # The numbers tests/scenarios.rs asserts on the same flight: thrust within the motor's
+    # 2.97 N, 10-90 % in 2.35 s, 0.93 % over at most (the wind's push), within 2 % after 5.9 s;
+    # the altitude held within 0.5 m.
+    m = paper.step_metrics(t, six["output_m"], 1.0, 5.0)
+    assert m["rise_s"] == pytest.approx(2.35, abs=0.05)
+    assert m["overshoot_pct"] == pytest.approx(0.93, abs=0.1)
+    assert m["settling_s"] == pytest.approx(5.9, abs=0.1)
+    assert six["thrust_n"].max() == pytest.approx(2.97, abs=0.01) and six["thrust_n"].min() >= 0.0
+    assert np.all(np.abs(six["altitude_m"] - 50.0) < 0.5)
+    # The linear loop overshoots by 42 % and never settles within 2 % under its perturbation.
+    lin = paper.step_metrics(*(paper.linear_fig5()[k] for k in ("t_s", "output_m")), 0.0, 5.0)
+    assert lin["overshoot_pct"] == pytest.approx(42.4, abs=0.1)
+    assert lin["settling_s"] is None
+    rows = json.loads((written[0] / "claims.json").read_text())
+    by = {r["claim"]: r for r in rows}
+    assert by["Fig. 5 step overshoot, 6-DOF airplane (paper-fig5)"]["ours"] == pytest.approx(m["overshoot_pct"])
+    assert by["Fig. 5 step 2 % settling time, linear loop"]["ours"] is None
