@@ -1,12 +1,23 @@
 """A 60 s flight at 1 kHz in JSBSim (its bundled c172x, output disabled, trimmed in cruise) and
-in Braver (the `cruise` scenario, flown by its controller on its simulated sensors), in the
-same process, timed with the wall clock; prints both and the ratio. Not a test and not in CI:
+in Braver, in the same process, timed with the wall clock; prints each and the ratios. Not a
+test and not in CI:
 
     pip install jsbsim './python'
     python benches/python/vs_jsbsim.py
 
-JSBSim is stepped from Python (`run()` once per 1 ms step, as a user scripting it does);
-Braver flies the whole minute inside one `braver.simulate` call. The medians of 5 repeats.
+Like for like: JSBSim's `run()` is its flight dynamics with the c172x's flight control system
+(no autopilot engaged), stepped from Python once per 1 ms step as a user scripting it does.
+Braver's comparable job is its bare 6-DOF model flown open loop on fixed controls, which
+`braver.Simulator.step(controls=...)` does (no turbulence, the controller on the true state,
+whose commands are then ignored: a 100 Hz cycle rides along):
+
+- `Braver bare, stepped`: `Simulator.step(1, controls)` from Python 60 000 times (JSBSim's way);
+- `Braver bare, one call`: `Simulator.step(60000, controls)`: the same steps in one call;
+- `Braver closed loop`: `braver.simulate`, the whole closed loop of the `cruise` flight: the
+  6-DOF model with Dryden turbulence, the sensors' bytes, their parsers, the estimator and the
+  flight controller, which JSBSim's run does not do.
+
+The medians of 5 repeats.
 """
 
 import statistics
@@ -37,7 +48,32 @@ def jsbsim_minute() -> float:
     return elapsed
 
 
-def braver_minute() -> float:
+def _bare() -> "braver.Simulator":
+    return braver.Simulator(airspeed_mps=8.0, bank_deg=0.0, pitch_deg=0.0, turbulence_w20_mps=0.0, sensors=False)
+
+
+def braver_bare_stepped() -> float:
+    sim = _bare()
+    controls = sim.trim_controls
+    step = sim.step
+    start = time.perf_counter()
+    for _ in range(60_000):
+        step(1, controls)
+    elapsed = time.perf_counter() - start
+    assert sim.steps_taken == 60_000
+    return elapsed
+
+
+def braver_bare_one_call() -> float:
+    sim = _bare()
+    start = time.perf_counter()
+    sim.step(60_000, controls=sim.trim_controls)
+    elapsed = time.perf_counter() - start
+    assert sim.steps_taken == 60_000
+    return elapsed
+
+
+def braver_closed_loop() -> float:
     # `cruise` is 30 s long: fly the flight of its options for 60 s instead.
     start = time.perf_counter()
     r = braver.simulate(duration_s=60.0, airspeed_mps=8.0, bank_deg=0.0, pitch_deg=0.0, wind_ned_mps=(0.0, 2.0, 0.0))
@@ -48,10 +84,14 @@ def braver_minute() -> float:
 
 def main():
     j = statistics.median(jsbsim_minute() for _ in range(5))
-    b = statistics.median(braver_minute() for _ in range(5))
-    print(f"JSBSim c172x, 60 s at 1 kHz stepped from Python: {j * 1e3:.1f} ms")
-    print(f"Braver, 60 s at 1 kHz (100 Hz control, sensors): {b * 1e3:.1f} ms")
-    print(f"ratio (JSBSim / Braver): {j / b:.1f}x")
+    print(f"JSBSim c172x, 60 s at 1 kHz, run() stepped from Python:        {j * 1e3:7.1f} ms")
+    for name, job in (
+        ("Braver bare 6-DOF, Simulator.step(1) stepped from Python", braver_bare_stepped),
+        ("Braver bare 6-DOF, Simulator.step(60000) in one call     ", braver_bare_one_call),
+        ("Braver closed loop (sensors, estimator, controller)      ", braver_closed_loop),
+    ):
+        b = statistics.median(job() for _ in range(5))
+        print(f"{name}: {b * 1e3:7.1f} ms, JSBSim / Braver {j / b:5.1f}x")
 
 
 if __name__ == "__main__":
