@@ -111,62 +111,94 @@ pub fn stall_speed_mps(world: &Aircraft, altitude_m: f64) -> f64 {
     (2.0 * weight / (rho * world.airframe().wing.area_m2 * world.aero().c_lift_max)).sqrt()
 }
 
-impl Metrics {
-    /// The numbers of a flight of `config` by `world` that recorded `samples` and ended as
-    /// `ended` (`None`: it ran its whole duration).
-    pub fn of(
-        samples: &[Sample],
-        config: &SimConfig,
-        world: &Aircraft,
-        ended: Option<&SimError>,
-    ) -> Self {
-        let (target_alt, target_v) = final_targets(config);
-        let flown_s = samples.last().map_or(0.0, |s| s.t_s);
+/// The numbers of a flight gathered one sample at a time, so that a flight of any length is
+/// measured in fixed memory (`braver sim` streams long flights through it).
+#[derive(Debug, Clone)]
+pub struct MetricsAccumulator {
+    target_altitude_m: f64,
+    target_airspeed_mps: f64,
+    window_start_s: f64,
+    travel_rad: [f64; 3],
+    stall_speed_mps: f64,
+    dt_s: f64,
+    n_window: usize,
+    sum_sq_altitude: f64,
+    sum_sq_bank: f64,
+    sum_sq_airspeed: f64,
+    max_surface_rad: f64,
+    metrics: Metrics,
+}
+
+impl MetricsAccumulator {
+    /// Ready for the samples of a flight of `config` by `world`.
+    pub fn new(config: &SimConfig, world: &Aircraft) -> Self {
+        let (target_altitude_m, target_airspeed_mps) = final_targets(config);
         let window_s = config.duration_s.min(HOLD_WINDOW_S);
-        let tail = samples
+        Self {
+            target_altitude_m,
+            target_airspeed_mps,
+            window_start_s: config.duration_s - window_s,
+            travel_rad: world.surface_travel_rad().into(),
+            stall_speed_mps: stall_speed_mps(world, config.altitude_m),
+            dt_s: 1.0 / f64::from(config.control_rate_hz.max(1)),
+            n_window: 0,
+            sum_sq_altitude: 0.0,
+            sum_sq_bank: 0.0,
+            sum_sq_airspeed: 0.0,
+            max_surface_rad: 0.0,
+            metrics: Metrics {
+                outcome: Outcome::Success,
+                flown_s: 0.0,
+                hold_window_s: window_s,
+                hold_rms_altitude_error_m: f64::NAN,
+                hold_rms_bank_deg: f64::NAN,
+                hold_rms_airspeed_error_mps: f64::NAN,
+                max_bank_deg: 0.0,
+                max_alpha_deg: f64::NEG_INFINITY,
+                min_stall_margin_mps: f64::INFINITY,
+                saturated_s: 0.0,
+                max_surface_deflection_deg: 0.0,
+            },
+        }
+    }
+
+    /// Takes the next sample (in time order).
+    pub fn push(&mut self, s: &Sample) {
+        let m = &mut self.metrics;
+        m.flown_s = s.t_s;
+        if s.t_s >= self.window_start_s {
+            self.n_window += 1;
+            self.sum_sq_altitude += (-s.pos_ned_m[2] - self.target_altitude_m).powi(2);
+            self.sum_sq_bank += s.euler_rad[2].to_degrees().powi(2);
+            self.sum_sq_airspeed += (s.airspeed_mps - self.target_airspeed_mps).powi(2);
+        }
+        m.max_bank_deg = m.max_bank_deg.max(s.euler_rad[2].to_degrees().abs());
+        m.max_alpha_deg = m.max_alpha_deg.max(s.alpha_rad.to_degrees());
+        m.min_stall_margin_mps = m
+            .min_stall_margin_mps
+            .min(s.airspeed_mps - self.stall_speed_mps);
+        let surfaces_saturated = s
+            .surfaces_rad
             .iter()
-            .filter(|s| s.t_s >= config.duration_s - window_s);
-        let (mut n, mut alt, mut bank, mut v) = (0usize, 0.0, 0.0, 0.0);
-        for s in tail {
-            n += 1;
-            alt += (-s.pos_ned_m[2] - target_alt).powi(2);
-            bank += s.euler_rad[2].to_degrees().powi(2);
-            v += (s.airspeed_mps - target_v).powi(2);
+            .zip(self.travel_rad.iter())
+            .any(|(d, t)| d.abs() >= t - 1e-9);
+        if surfaces_saturated || s.throttle <= 0.0 || s.throttle >= 1.0 {
+            m.saturated_s += self.dt_s;
         }
-        let rms = |sum: f64| (sum / n.max(1) as f64).sqrt();
-        let travel = world.surface_travel_rad();
-        let v_stall = stall_speed_mps(world, config.altitude_m);
-        let dt = 1.0 / f64::from(config.control_rate_hz.max(1));
-        let mut m = Self {
-            outcome: Outcome::Success,
-            flown_s,
-            hold_window_s: window_s,
-            hold_rms_altitude_error_m: rms(alt),
-            hold_rms_bank_deg: rms(bank),
-            hold_rms_airspeed_error_mps: rms(v),
-            max_bank_deg: 0.0,
-            max_alpha_deg: f64::NEG_INFINITY,
-            min_stall_margin_mps: f64::INFINITY,
-            saturated_s: 0.0,
-            max_surface_deflection_deg: 0.0,
-        };
-        for s in samples {
-            m.max_bank_deg = m.max_bank_deg.max(s.euler_rad[2].to_degrees().abs());
-            m.max_alpha_deg = m.max_alpha_deg.max(s.alpha_rad.to_degrees());
-            m.min_stall_margin_mps = m.min_stall_margin_mps.min(s.airspeed_mps - v_stall);
-            let surfaces_saturated = s
-                .surfaces_rad
-                .iter()
-                .zip(travel.iter())
-                .any(|(d, t)| d.abs() >= t - 1e-9);
-            if surfaces_saturated || s.throttle <= 0.0 || s.throttle >= 1.0 {
-                m.saturated_s += dt;
-            }
-            for d in s.surfaces_rad {
-                m.max_surface_deflection_deg = m.max_surface_deflection_deg.max(d.abs());
-            }
+        for d in s.surfaces_rad {
+            self.max_surface_rad = self.max_surface_rad.max(d.abs());
         }
-        m.max_surface_deflection_deg = m.max_surface_deflection_deg.to_degrees();
+    }
+
+    /// The numbers of the samples so far, for a flight that ended as `ended` (`None`: it ran
+    /// its whole duration).
+    pub fn finish(&self, ended: Option<&SimError>) -> Metrics {
+        let rms = |sum: f64| (sum / self.n_window.max(1) as f64).sqrt();
+        let mut m = self.metrics;
+        m.hold_rms_altitude_error_m = rms(self.sum_sq_altitude);
+        m.hold_rms_bank_deg = rms(self.sum_sq_bank);
+        m.hold_rms_airspeed_error_mps = rms(self.sum_sq_airspeed);
+        m.max_surface_deflection_deg = self.max_surface_rad.to_degrees();
         m.outcome = match ended {
             Some(SimError::Ground { .. }) => Outcome::Ground,
             Some(_) => Outcome::Diverged,
@@ -180,6 +212,23 @@ impl Metrics {
             None => Outcome::Success,
         };
         m
+    }
+}
+
+impl Metrics {
+    /// The numbers of a flight of `config` by `world` that recorded `samples` and ended as
+    /// `ended` (`None`: it ran its whole duration).
+    pub fn of(
+        samples: &[Sample],
+        config: &SimConfig,
+        world: &Aircraft,
+        ended: Option<&SimError>,
+    ) -> Self {
+        let mut acc = MetricsAccumulator::new(config, world);
+        for s in samples {
+            acc.push(s);
+        }
+        acc.finish(ended)
     }
 
     /// Why it failed, in words (`None` for a success).

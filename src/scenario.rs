@@ -21,7 +21,7 @@ use crate::disturbance::{Disturbance, Gust, SineWind};
 use crate::schedule::{ControlStep, Schedule, SetPointStep};
 use crate::sensors::{SensorModel, SensorNoise};
 use crate::sim::{Pilot, SimConfig};
-use crate::sim_options::MAX_DURATION_S;
+use crate::sim_options::MAX_STREAMED_DURATION_S;
 use crate::world::World;
 use braver_dynamics::Airframe;
 use braver_dynamics::airframe::{field_at, line_col, locate_field};
@@ -320,7 +320,7 @@ pub struct Scenario {
     pub name: String,
     /// What it shows.
     pub description: String,
-    /// Length, s, within (0, 3600].
+    /// Length, s, within (0, 604 800] (a week; `braver sim` streams it; Python and Monte Carlo keep at most 3600 s in memory).
     pub duration_s: f64,
     /// Seed of the turbulence and the sensor noise.
     pub seed: u64,
@@ -516,7 +516,13 @@ impl Scenario {
 
     /// The simulation with the world's airframe given, or the first field out of bounds.
     pub fn config_with(&self, world_airframe: Option<Airframe>) -> Result<SimConfig, Violation> {
-        let duration_s = within("duration_s", self.duration_s, 0.0, MAX_DURATION_S, "s")?;
+        let duration_s = within(
+            "duration_s",
+            self.duration_s,
+            0.0,
+            MAX_STREAMED_DURATION_S,
+            "s",
+        )?;
         if duration_s == 0.0 {
             return Err(("duration_s".into(), "must be positive".into()));
         }
@@ -560,7 +566,13 @@ impl Scenario {
         let mut setpoints = Vec::with_capacity(p.setpoint.len());
         let mut last_t = 0.0;
         for sp in &p.setpoint {
-            let t_s = within("pilot.setpoint.t_s", sp.t_s, last_t, MAX_DURATION_S, "s")?;
+            let t_s = within(
+                "pilot.setpoint.t_s",
+                sp.t_s,
+                last_t,
+                MAX_STREAMED_DURATION_S,
+                "s",
+            )?;
             last_t = t_s;
             let opt = |field, v: Option<f64>, lo, hi, unit| {
                 v.map(|v| within(field, v, lo, hi, unit)).transpose()
@@ -594,7 +606,13 @@ impl Scenario {
         let mut controls = Vec::with_capacity(p.control.len());
         let mut last_t = 0.0;
         for c in &p.control {
-            let t_s = within("pilot.control.t_s", c.t_s, last_t, MAX_DURATION_S, "s")?;
+            let t_s = within(
+                "pilot.control.t_s",
+                c.t_s,
+                last_t,
+                MAX_STREAMED_DURATION_S,
+                "s",
+            )?;
             last_t = t_s;
             let deg = |field, v: Option<f64>| {
                 v.map(|v| within(field, v, -90.0, 90.0, "degrees").map(f64::to_radians))
@@ -652,7 +670,13 @@ impl Scenario {
             within("wind.sine.frequency_hz", s.frequency_hz, 0.0, 100.0, "Hz")?;
         }
         for g in &w.gust {
-            within("wind.gust.start_s", g.start_s, 0.0, MAX_DURATION_S, "s")?;
+            within(
+                "wind.gust.start_s",
+                g.start_s,
+                0.0,
+                MAX_STREAMED_DURATION_S,
+                "s",
+            )?;
             within("wind.gust.duration_s", g.duration_s, 0.01, 600.0, "s")?;
             for v in g.amplitude_ned_mps {
                 within(

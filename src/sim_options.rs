@@ -9,9 +9,15 @@ use braver_flight::config::GainsConfig;
 use braver_flight::mission::Mission;
 use braver_flight::{Gains, Mode};
 
-/// The longest simulation, s: its samples are kept in memory (about 200 bytes per control
-/// cycle, so an hour at 100 Hz is 72 MB).
+/// The longest simulation whose samples are kept in memory, s (about 200 bytes per control
+/// cycle, so an hour at 100 Hz is 72 MB): `braver.simulate`, `Simulator.run` per call, Monte
+/// Carlo runs.
 pub const MAX_DURATION_S: f64 = 3600.0;
+
+/// The longest simulation, s (a week): `braver sim` streams its samples to the log, the CSV
+/// file and the summary's accumulators ([`crate::sim::run_streamed`]), so its memory does not
+/// grow with the duration.
+pub const MAX_STREAMED_DURATION_S: f64 = 604_800.0;
 
 /// A simulation as asked for.
 #[derive(Debug, Clone, PartialEq)]

@@ -246,3 +246,46 @@ fn a_closed_stdout_ends_the_program_quietly() {
         assert_eq!(out.status.signal(), Some(13), "{args:?}: {:?}", out.status);
     }
 }
+
+#[test]
+fn a_flight_longer_than_memory_holds_streams_to_its_csv() {
+    // 3 700 s is past the 3 600 s whose samples can be kept in memory: `braver sim` streams
+    // each sample to the CSV file and the summary instead (a coarse 20 Hz physics step keeps
+    // this quick in a debug build).
+    let csv = std::env::temp_dir().join(format!("braver-long-{}.csv", std::process::id()));
+    let (ok, out, err) = braver(&[
+        "sim",
+        "--duration",
+        "3700",
+        "--physics-rate",
+        "20",
+        "--control-rate",
+        "10",
+        "--no-sensors",
+        "--turbulence",
+        "0",
+        "--csv",
+        csv.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(ok, "{err}");
+    let summary: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(summary["metrics"]["outcome"], "success");
+    assert!((summary["metrics"]["flown_s"].as_f64().unwrap() - 3699.9).abs() < 1e-6);
+    let text = std::fs::read_to_string(&csv).unwrap();
+    std::fs::remove_file(&csv).ok();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 1 + 37_000);
+    assert!(lines[0].starts_with("t_s,north_m"));
+    assert_eq!(
+        lines[0].split(',').count(),
+        lines[37_000].split(',').count()
+    );
+    assert!(lines[37_000].starts_with("3699.9"), "{}", lines[37_000]);
+    // The summary's final sample is the file's last row.
+    let north: f64 = lines[37_000].split(',').nth(1).unwrap().parse().unwrap();
+    assert_eq!(north, summary["final"]["pos_ned_m"][0].as_f64().unwrap());
+    // Past the week a streamed flight may last, the flag is named.
+    let (ok, _, err) = braver(&["sim", "--duration", "604801"]);
+    assert!(!ok && err.contains("--duration ("), "{err}");
+}

@@ -3,8 +3,8 @@
 //! ([`MavlinkConfig`], one check for both).
 
 use anyhow::Context;
-use braver::sim::{ControlTick, SimConfig, SimError, SimResult};
-use braver::sim_link::{GroundSide, run_linked};
+use braver::sim::{ControlTick, Sample, SimConfig, SimError, SimResult, run_streamed};
+use braver::sim_link::{GroundSide, LinkHooks};
 use braver_dynamics::Aircraft;
 use braver_flight::Home;
 use braver_flight::ground::{LinkLossAction, LinkWatchdog};
@@ -97,6 +97,7 @@ pub fn run(
     aircraft: &Aircraft,
     config: &SimConfig,
     observer: impl FnMut(&ControlTick<'_>),
+    on_sample: impl FnMut(&Sample),
 ) -> anyhow::Result<Result<SimResult, SimError>> {
     if !(args.link_loss_s.is_finite() && (1.0..=600.0).contains(&args.link_loss_s)) {
         anyhow::bail!(
@@ -105,8 +106,10 @@ pub fn run(
         );
     }
     let Some(_) = &args.mavlink else {
-        let outcome = run_linked(aircraft, config, None, args.realtime, observer, || false);
-        return Ok(outcome.map(|(r, _)| r));
+        let mut hooks = LinkHooks::new(None, args.realtime, || false);
+        return Ok(run_streamed(
+            aircraft, config, observer, &mut hooks, on_sample,
+        ));
     };
     let mc = args.config()?;
     let url: LinkUrl = mc.url.parse().context("--mavlink")?;
@@ -139,18 +142,12 @@ pub fn run(
         loop_end,
         LinkWatchdog::new(mc.link_loss_s, mc.link_loss_action),
     );
-    let outcome = run_linked(
-        aircraft,
-        config,
-        Some(&mut ground),
-        args.realtime,
-        observer,
-        || false,
-    );
+    let mut hooks = LinkHooks::new(Some(&mut ground), args.realtime, || false);
+    let outcome = run_streamed(aircraft, config, observer, &mut hooks, on_sample);
     // Let the last snapshots and events go out before the link stops.
     std::thread::sleep(std::time::Duration::from_millis(100));
     let stats = link.stop();
-    let counters = outcome.as_ref().map(|(_, c)| *c).unwrap_or_default();
+    let counters = hooks.counters;
     eprintln!(
         "ground link {}: {} messages sent, {} received ({} undecodable), {} commands applied ({} refused), {} snapshots or events not taken",
         mc.url,
@@ -161,7 +158,7 @@ pub fn run(
         counters.refused,
         counters.dropped
     );
-    Ok(outcome.map(|(r, _)| r))
+    Ok(outcome)
 }
 
 /// `braver fly` with a `[mavlink]` table: the link thread started and hooked into the loop.

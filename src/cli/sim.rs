@@ -2,9 +2,9 @@
 
 use super::common::{AirframeArg, GainsArg};
 use anyhow::Context;
-use braver::metrics::Metrics;
+use braver::metrics::MetricsAccumulator;
 use braver::scenario::Scenario;
-use braver::sim::{Pilot, SimConfig, SimError};
+use braver::sim::{Pilot, Sample, SimConfig, SimError};
 use braver::sim_options::SimOptions;
 use braver_dynamics::Aircraft;
 use braver_flight::Mode;
@@ -189,7 +189,9 @@ fn options_config(args: &Args) -> anyhow::Result<SimConfig> {
     .config()?)
 }
 
-/// Flies `config` and prints its summary.
+/// Flies `config` and prints its summary. The samples stream: each goes to the CSV file, the
+/// summary's accumulators and (one in every fifteenth) the printed table as it is made, so a
+/// flight of any length runs in fixed memory.
 fn fly(args: &Args, aircraft: &Aircraft, config: &SimConfig) -> anyhow::Result<()> {
     let mut log = match &args.log {
         Some(path) => Some(
@@ -199,11 +201,18 @@ fn fly(args: &Args, aircraft: &Aircraft, config: &SimConfig) -> anyhow::Result<(
         None => None,
     };
     let world = config.world.aircraft(aircraft);
-    let outcome = super::link::run(&args.link, aircraft, config, |tick| {
-        if let Some(log) = log.as_mut() {
-            log.record(&tick.record);
-        }
-    })?;
+    let mut stream = SampleStream::new(args.csv.as_deref(), config, &world)?;
+    let outcome = super::link::run(
+        &args.link,
+        aircraft,
+        config,
+        |tick| {
+            if let Some(log) = log.as_mut() {
+                log.record(&tick.record);
+            }
+        },
+        |s| stream.push(s),
+    )?;
     if let (Some(log), Some(path)) = (log, &args.log) {
         let stats = log
             .finish()
@@ -215,38 +224,23 @@ fn fly(args: &Args, aircraft: &Aircraft, config: &SimConfig) -> anyhow::Result<(
             stats.dropped
         );
     }
+    let written = stream.finish_csv()?;
     let result = match outcome {
         Ok(r) => r,
-        Err(SimError::Diverged { source, samples }) => {
-            if let Some(path) = &args.csv {
-                write_csv(path, &samples)?;
-                eprintln!(
-                    "the {} samples before the divergence are in {}",
-                    samples.len(),
-                    path.display()
-                );
+        Err(e) => {
+            if let (Some(path), SimError::Diverged { .. } | SimError::Ground { .. }) =
+                (&args.csv, &e)
+            {
+                eprintln!("the {written} samples before it are in {}", path.display());
             }
-            return Err(source).context("the simulation diverged");
+            return match e {
+                SimError::Diverged { source, .. } => Err(source).context("the simulation diverged"),
+                e => Err(e.into()),
+            };
         }
-        Err(e @ SimError::Ground { .. }) => {
-            if let (Some(path), SimError::Ground { samples, .. }) = (&args.csv, &e) {
-                write_csv(path, samples)?;
-                eprintln!(
-                    "the {} samples before the ground are in {}",
-                    samples.len(),
-                    path.display()
-                );
-            }
-            return Err(e.into());
-        }
-        Err(e) => return Err(e.into()),
     };
-    if let Some(path) = &args.csv {
-        write_csv(path, &result.samples)?;
-    }
-    let samples = &result.samples;
-    let last = samples.last().context("no samples")?;
-    let m = Metrics::of(samples, config, &world, None);
+    let last = &stream.last.context("no samples")?;
+    let m = stream.metrics.finish(None);
     let window_s = m.hold_window_s;
     let max_surface_deg = m.max_surface_deflection_deg;
     let summary = serde_json::json!({
@@ -316,8 +310,7 @@ fn fly(args: &Args, aircraft: &Aircraft, config: &SimConfig) -> anyhow::Result<(
         "{:>6} {:>9} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8}",
         "t s", "north m", "alt m", "V m/s", "roll", "pitch", "yaw", "elev", "thr"
     );
-    let every = (samples.len() / 15).max(1);
-    for s in samples.iter().step_by(every).chain(std::iter::once(last)) {
+    for s in stream.table.iter().chain(std::iter::once(last)) {
         println!(
             "{:>6.1} {:>9.1} {:>8.2} {:>8.2} {:>8.2} {:>8.2} {:>8.2} {:>8.2} {:>8.3}",
             s.t_s,
@@ -371,32 +364,124 @@ fn fly(args: &Args, aircraft: &Aircraft, config: &SimConfig) -> anyhow::Result<(
     Ok(())
 }
 
-fn write_csv(path: &std::path::Path, samples: &[braver::sim::Sample]) -> anyhow::Result<()> {
-    let file =
-        std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?;
-    let mut w = std::io::BufWriter::new(file);
-    writeln!(
-        w,
-        "t_s,north_m,east_m,down_m,yaw_rad,pitch_rad,roll_rad,p_radps,q_radps,r_radps,airspeed_mps,alpha_rad,beta_rad,aileron_rad,elevator_rad,rudder_rad,throttle,thrust_n,wind_n_mps,wind_e_mps,wind_d_mps,est_yaw_rad,est_pitch_rad,est_roll_rad,est_altitude_m,est_airspeed_mps,est_wind_n_mps,est_wind_e_mps"
-    )?;
-    for s in samples {
-        let row: Vec<String> = [s.t_s]
-            .iter()
-            .chain(&s.pos_ned_m)
-            .chain(&s.euler_rad)
-            .chain(&s.omega_body_radps)
-            .chain(&[s.airspeed_mps, s.alpha_rad, s.beta_rad])
-            .chain(&s.surfaces_rad)
-            .chain(&[s.throttle, s.thrust_n])
-            .chain(&s.wind_ned_mps)
-            .chain(&s.est_euler_rad)
-            .chain(&[s.est_altitude_m, s.est_airspeed_mps])
-            .chain(&s.est_wind_ne_mps)
-            .map(|v| format!("{v}"))
-            .collect();
-        writeln!(w, "{}", row.join(","))?;
+/// Where each sample goes as it is made.
+struct SampleStream {
+    csv: Option<(PathBuf, std::io::BufWriter<std::fs::File>)>,
+    /// The first write error (reported after the flight; the flight itself goes on).
+    csv_error: Option<std::io::Error>,
+    written: u64,
+    metrics: MetricsAccumulator,
+    /// One row in every `table_every` samples: at most 16.
+    table: Vec<Sample>,
+    table_every: u64,
+    count: u64,
+    last: Option<Sample>,
+}
+
+/// The CSV file's columns, one per number of a [`Sample`] in the order [`csv_row`] writes them.
+const CSV_HEADER: &str = "t_s,north_m,east_m,down_m,yaw_rad,pitch_rad,roll_rad,p_radps,q_radps,r_radps,airspeed_mps,alpha_rad,beta_rad,aileron_rad,elevator_rad,rudder_rad,throttle,thrust_n,wind_n_mps,wind_e_mps,wind_d_mps,est_yaw_rad,est_pitch_rad,est_roll_rad,est_altitude_m,est_airspeed_mps,est_wind_n_mps,est_wind_e_mps";
+
+impl SampleStream {
+    fn new(
+        csv: Option<&std::path::Path>,
+        config: &SimConfig,
+        world: &Aircraft,
+    ) -> anyhow::Result<Self> {
+        let csv = match csv {
+            Some(path) => {
+                let file = std::fs::File::create(path)
+                    .with_context(|| format!("creating {}", path.display()))?;
+                let mut w = std::io::BufWriter::new(file);
+                writeln!(w, "{CSV_HEADER}")
+                    .with_context(|| format!("writing {}", path.display()))?;
+                Some((path.to_path_buf(), w))
+            }
+            None => None,
+        };
+        let expected = (config.duration_s * f64::from(config.control_rate_hz)).round() as u64;
+        Ok(Self {
+            csv,
+            csv_error: None,
+            written: 0,
+            metrics: MetricsAccumulator::new(config, world),
+            table: Vec::with_capacity(16),
+            table_every: (expected / 15).max(1),
+            count: 0,
+            last: None,
+        })
     }
-    w.flush()
-        .with_context(|| format!("writing {}", path.display()))?;
-    Ok(())
+
+    fn push(&mut self, s: &Sample) {
+        self.metrics.push(s);
+        if self.count % self.table_every == 0 && self.table.len() < 16 {
+            self.table.push(*s);
+        }
+        self.count += 1;
+        self.last = Some(*s);
+        if let (Some((_, w)), None) = (self.csv.as_mut(), &self.csv_error) {
+            match csv_row(w, s) {
+                Ok(()) => self.written += 1,
+                Err(e) => self.csv_error = Some(e),
+            }
+        }
+    }
+
+    /// Flushes the CSV file; the number of rows written.
+    fn finish_csv(&mut self) -> anyhow::Result<u64> {
+        if let Some((path, mut w)) = self.csv.take() {
+            if let Some(e) = self.csv_error.take() {
+                return Err(e).with_context(|| format!("writing {}", path.display()));
+            }
+            w.flush()
+                .with_context(|| format!("writing {}", path.display()))?;
+        }
+        Ok(self.written)
+    }
+}
+
+fn csv_row(w: &mut impl Write, s: &Sample) -> std::io::Result<()> {
+    let [n, e, d] = s.pos_ned_m;
+    let [yaw, pitch, roll] = s.euler_rad;
+    let [p, q, r] = s.omega_body_radps;
+    let [da, de, dr] = s.surfaces_rad;
+    let [wn, we, wd] = s.wind_ned_mps;
+    let [eyaw, epitch, eroll] = s.est_euler_rad;
+    let [ewn, ewe] = s.est_wind_ne_mps;
+    let numbers = [
+        s.t_s,
+        n,
+        e,
+        d,
+        yaw,
+        pitch,
+        roll,
+        p,
+        q,
+        r,
+        s.airspeed_mps,
+        s.alpha_rad,
+        s.beta_rad,
+        da,
+        de,
+        dr,
+        s.throttle,
+        s.thrust_n,
+        wn,
+        we,
+        wd,
+        eyaw,
+        epitch,
+        eroll,
+        s.est_altitude_m,
+        s.est_airspeed_mps,
+        ewn,
+        ewe,
+    ];
+    for (i, v) in numbers.iter().enumerate() {
+        if i > 0 {
+            w.write_all(b",")?;
+        }
+        write!(w, "{v}")?;
+    }
+    w.write_all(b"\n")
 }
