@@ -276,15 +276,20 @@ impl Aircraft {
         env: &Environment,
         alpha_rate: Option<f64>,
     ) -> Loads {
-        let held = self.held_inputs(controls, env);
+        let held = self.held_inputs(state, controls, env);
         let rot = rotation_body_to_ned(&state.q_body_to_ned);
         self.loads_core(state, &held, &rot, alpha_rate)
     }
 
     /// What stays fixed over a step (and so over its four RK4 stages): the clamped surface
-    /// deflections, their moments per pascal of dynamic pressure, the throttle and the wind.
+    /// deflections, their moments per pascal of dynamic pressure, the throttle, the wind, and
+    /// the air density's tangent line at the step's start (`state`): within the centimetre
+    /// a millisecond's step climbs it is the ISA density to 4e-13 of it
+    /// ([`Atmosphere::density_and_slope`]), and it saves the power law in each stage.
     #[inline]
-    fn held_inputs(&self, controls: &Controls, env: &Environment) -> HeldInputs {
+    fn held_inputs(&self, state: &State, controls: &Controls, env: &Environment) -> HeldInputs {
+        let down_m = state.pos_ned_m.z;
+        let (density_kgpm3, density_slope) = self.atmosphere.density_and_slope(down_m);
         let t = &self.travel_rad;
         let da = controls.aileron_rad.clamp(-t.x, t.x);
         let de = controls.elevator_rad.clamp(-t.y, t.y);
@@ -297,6 +302,9 @@ impl Aircraft {
             surface_moment_per_pa: Vector3::new(per.x * da, per.y * de, per.z * dr),
             wind_ned_mps: env.wind_ned_mps,
             gust_rates_body_radps: env.gust_rates_body_radps,
+            down_m,
+            density_kgpm3,
+            density_slope,
         }
     }
 
@@ -352,7 +360,7 @@ impl Aircraft {
             };
             (air, w * inv_xz, u * inv_xz, vy * inv_v, v_xz * inv_v)
         };
-        let rho = self.atmosphere.density_kgpm3(state.pos_ned_m.z);
+        let rho = held.density_kgpm3 + held.density_slope * (state.pos_ned_m.z - held.down_m);
         let qbar = 0.5 * rho * v * v;
 
         let (b, c, s) = (af.wing.span_m, af.wing.chord_m, af.wing.area_m2);
@@ -440,7 +448,7 @@ impl Aircraft {
 
     /// The time derivative of the state (Newton–Euler form on the quaternion state).
     pub fn derivative(&self, state: &State, controls: &Controls, env: &Environment) -> State {
-        self.derivative_held(state, &self.held_inputs(controls, env))
+        self.derivative_held(state, &self.held_inputs(state, controls, env))
     }
 
     #[inline(always)]
@@ -525,7 +533,7 @@ impl Aircraft {
         }
         // The clamped surfaces, their moments per pascal and the wind are the same in all four
         // stages: work them out once.
-        let held = self.held_inputs(controls, env);
+        let held = self.held_inputs(state, controls, env);
         let next = rk4_step(
             |_t, x: &State| self.derivative_held(x, &held),
             t_s,
@@ -625,6 +633,11 @@ struct HeldInputs {
     surface_moment_per_pa: Vector3<f64>,
     wind_ned_mps: Vector3<f64>,
     gust_rates_body_radps: Vector3<f64>,
+    /// Where the density's line touches: the step's start, m down.
+    down_m: f64,
+    /// The density there, kg/m³, and its slope, kg/m³ per m down.
+    density_kgpm3: f64,
+    density_slope: f64,
 }
 
 #[cfg(test)]
