@@ -100,7 +100,9 @@ impl PyAircraft {
     /// against MIL-F-8785C for a Class I airplane in flight phase Category "B" or "C": per
     /// airspeed the worst `level` (1-3, None when a requirement misses Level 3), the
     /// `limiting` requirement, and every check (requirement, its Level 1-3 bounds, the value,
-    /// the level it meets; a stable mode's infinite time to double is None).
+    /// the level it meets; a stable mode's infinite time to double is None), among them the
+    /// short-period frequency against the CAP lines of §3.2.2.1.1, with `n_per_alpha_g_per_rad`
+    /// and `cap_per_g_s2` (ω_sp²/(n/α)) per airspeed.
     #[pyo3(signature = (airspeeds_mps, phase="B"))]
     fn handling_qualities<'py>(
         &self,

@@ -79,7 +79,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         );
         bar.set_style(
             ProgressStyle::with_template(
-                "{bar:40} {pos}/{len} runs  {per_sec:.1}  {elapsed} elapsed, eta {eta}",
+                "{bar:40} {pos}/{len} runs  {per_sec}  {elapsed} elapsed, eta {eta}",
             )
             .expect("the template is valid"),
         );
