@@ -192,3 +192,57 @@ def test_rmc_with_an_empty_variation_and_a_letter_matches_pynmeagps():
     ours_all = _braver.io_parse(stream, "nmea")
     assert ours_all["messages"] == [m, m]
     assert ours_all["counters"]["discarded_bytes"] == 0
+
+
+# Real u-blox output (NEO-6M and M8N captures published in driver test suites and the u-blox
+# protocol specification's examples), with several talker ids and empty fields. These were the
+# Rust `nmea` crate oracle's table; that crate left the dev-dependencies because its pinned
+# serde_with cannot share a lockfile with the Foxglove SDK.
+REAL_UBLOX = [
+    "$GPGGA,092725.00,4717.11399,N,00833.91590,E,1,08,1.01,499.6,M,48.0,M,,*5B",
+    "$GPRMC,083559.00,A,4717.11437,N,00833.91522,E,0.004,77.52,091202,,,A*57",
+    "$GPVTG,77.52,T,,M,0.004,N,0.008,K,A*06",
+    "$GPGSA,A,3,23,29,07,08,09,18,26,28,,,,,1.94,1.18,1.54*0D",
+    "$GNGGA,001043.00,4404.14036,N,12118.85961,W,1,12,0.98,1113.0,M,-21.3,M,,*47",
+    "$GNRMC,001031.00,A,4404.13993,N,12118.86023,W,0.146,,100117,,,A*7B",
+    "$GNVTG,,T,,M,0.146,N,0.271,K,A*31",
+]
+
+
+def _with_checksum(line):
+    # Recomputed, so that a typo in the table cannot hide a parser difference.
+    body = line[1:line.index("*")]
+    x = 0
+    for c in body.encode():
+        x ^= c
+    return f"${body}*{x:02X}\r\n".encode()
+
+
+def _opt(v, scale=1.0):
+    return None if v == "" else v * scale
+
+
+def test_real_ublox_sentences_decode_as_pynmeagps_reads_them():
+    raws = [_with_checksum(s) for s in REAL_UBLOX]
+    out = _braver.io_parse(b"".join(raws), "nmea")
+    assert out["counters"]["messages"] == len(raws)
+    assert out["counters"]["checksum_errors"] == 0
+    for ours, raw in zip(out["messages"], raws):
+        p = NMEAReader.parse(raw)
+        assert ours["talker"] == p.talker
+        if p.msgID == "GGA":
+            _assert_same(ours, raw)
+        elif p.msgID == "RMC":
+            assert ours["utc_time_ms"] == _time_ms(p.time)
+            assert ours["lat_deg"] == pytest.approx(p.lat, abs=1e-9)
+            assert ours["lon_deg"] == pytest.approx(p.lon, abs=1e-9)
+            assert ours["speed_mps"] == pytest.approx(p.spd * KNOT, abs=1e-9)
+            assert ours["course_deg"] == pytest.approx(_opt(p.cog))
+            d = ours["date"]
+            assert datetime.date(d["year"], d["month"], d["day"]) == p.date
+        elif p.msgID == "VTG":
+            assert ours["course_true_deg"] == pytest.approx(_opt(p.cogt))
+            assert ours["speed_mps"] == pytest.approx(p.sogn * KNOT, abs=1e-9)
+        else:
+            assert p.msgID == "GSA"
+            _assert_same(ours, raw)

@@ -120,12 +120,16 @@ pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
             .map_or(0, |d| d.as_secs());
         PathBuf::from(l.path.replace("{t}", &secs.to_string()))
     });
-    let log = match &log_path {
-        Some(p) => Some(
-            FlightLog::create(p, false)
-                .with_context(|| format!("creating the flight log {}", p.display()))?,
+    let live = super::live::start(config.foxglove.as_ref(), "[foxglove]")?;
+    let log = match (&log_path, &live) {
+        (None, None) => None,
+        (p, live) => Some(
+            FlightLog::open(p.as_deref(), super::live::publisher(live.as_ref()), false)
+                .with_context(|| match p {
+                    Some(p) => format!("creating the flight log {}", p.display()),
+                    None => "starting the live view".into(),
+                })?,
         ),
-        None => None,
     };
     let status = rt::set_up(&config.rt);
     for w in status.warnings() {
@@ -141,6 +145,9 @@ pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
         args.duration.map(|d| (d * 1e9) as u64),
     );
     let log_stats = onboard.finish_log();
+    if let Some(server) = live {
+        server.stop();
+    }
     if let Some(link) = link {
         let s = link.stop();
         eprintln!(
@@ -177,14 +184,20 @@ pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
             println!("{e}");
         }
     }
-    if let (Some(stats), Some(p)) = (log_stats, &log_path) {
-        let stats = stats.with_context(|| format!("writing the flight log {}", p.display()))?;
-        eprintln!(
-            "flight log: {} messages in {} ({} dropped)",
-            stats.written,
-            p.display(),
-            stats.dropped
-        );
+    match (log_stats, &log_path) {
+        (Some(stats), Some(p)) => {
+            let stats = stats.with_context(|| format!("writing the flight log {}", p.display()))?;
+            eprintln!(
+                "flight log: {} messages in {} ({} dropped)",
+                stats.written,
+                p.display(),
+                stats.dropped
+            );
+        }
+        (Some(stats), None) => {
+            stats.context("the live view's writer")?;
+        }
+        _ => {}
     }
     Ok(())
 }

@@ -7,6 +7,7 @@ pub mod decode;
 pub mod fly;
 pub mod hil;
 pub mod link;
+pub mod live;
 pub mod modes;
 pub mod monte_carlo;
 pub mod replay;

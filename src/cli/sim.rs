@@ -124,6 +124,8 @@ pub struct Args {
     pub gains: GainsArg,
     #[command(flatten)]
     pub link: super::link::LinkArgs,
+    #[command(flatten)]
+    pub live: super::live::LiveArgs,
 }
 
 impl Default for Args {
@@ -191,12 +193,20 @@ fn options_config(args: &Args) -> anyhow::Result<SimConfig> {
 
 /// Flies `config` and prints its summary.
 fn fly(args: &Args, aircraft: &Aircraft, config: &SimConfig) -> anyhow::Result<()> {
-    let mut log = match &args.log {
-        Some(path) => Some(
-            braver_flight::log::FlightLog::create(path, true)
-                .with_context(|| format!("creating the flight log {}", path.display()))?,
+    let live = super::live::start(args.live.config().as_ref(), "--foxglove")?;
+    let mut log = match (&args.log, &live) {
+        (None, None) => None,
+        (path, live) => Some(
+            braver_flight::log::FlightLog::open(
+                path.as_deref(),
+                super::live::publisher(live.as_ref()),
+                true,
+            )
+            .with_context(|| match path {
+                Some(p) => format!("creating the flight log {}", p.display()),
+                None => "starting the live view".into(),
+            })?,
         ),
-        None => None,
     };
     let world = config.world.aircraft(aircraft);
     let outcome = super::link::run(&args.link, aircraft, config, |tick| {
@@ -204,16 +214,25 @@ fn fly(args: &Args, aircraft: &Aircraft, config: &SimConfig) -> anyhow::Result<(
             log.record(&tick.record);
         }
     })?;
-    if let (Some(log), Some(path)) = (log, &args.log) {
-        let stats = log
-            .finish()
-            .with_context(|| format!("writing the flight log {}", path.display()))?;
-        eprintln!(
-            "flight log: {} messages in {} ({} dropped)",
-            stats.written,
-            path.display(),
-            stats.dropped
-        );
+    if let Some(log) = log {
+        let stats = log.finish().with_context(|| match &args.log {
+            Some(p) => format!("writing the flight log {}", p.display()),
+            None => "the live view's writer".into(),
+        })?;
+        if let Some(path) = &args.log {
+            eprintln!(
+                "flight log: {} messages in {} ({} dropped)",
+                stats.written,
+                path.display(),
+                stats.dropped
+            );
+        }
+        if live.is_some() {
+            eprintln!("foxglove: {} messages published", stats.published);
+        }
+    }
+    if let Some(server) = live {
+        server.stop();
     }
     let result = match outcome {
         Ok(r) => r,

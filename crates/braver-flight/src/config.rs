@@ -394,6 +394,9 @@ pub struct FlyConfig {
     /// The MAVLink ground link; absent: none.
     #[serde(default)]
     pub mavlink: Option<crate::link_config::MavlinkConfig>,
+    /// The live view's Foxglove server; absent: none.
+    #[serde(default)]
+    pub foxglove: Option<crate::link_config::FoxgloveConfig>,
 }
 
 /// A configuration that cannot be used.
@@ -492,6 +495,7 @@ impl Default for FlyConfig {
             }),
             rt: RtConfig::default(),
             mavlink: None,
+            foxglove: None,
         }
     }
 }
@@ -610,6 +614,9 @@ impl FlyConfig {
         }
         if let Some((field, message)) = self.mavlink.as_ref().and_then(|m| m.first_violation()) {
             return Some((format!("mavlink.{field}"), message));
+        }
+        if let Some(Err(message)) = self.foxglove.as_ref().map(|f| f.host_port()) {
+            return Some(("foxglove.address".into(), message));
         }
         let a = &self.actuators;
         if a.driver == OutputDriver::Maestro && a.path.is_none() {

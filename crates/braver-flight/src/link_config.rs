@@ -1,6 +1,7 @@
 //! The ground link's settings, as the fly configuration's `[mavlink]` table and the simulator's
 //! flags give them (one definition and one check for both): where the link goes, the telemetry
-//! rates, and what to do when the ground station's heartbeat stops.
+//! rates, and what to do when the ground station's heartbeat stops; and the live view's
+//! (`[foxglove]`, `braver sim --foxglove`): where the Foxglove WebSocket server listens.
 
 use crate::ground::LinkLossAction;
 use serde::{Deserialize, Serialize};
@@ -110,6 +111,50 @@ impl MavlinkConfig {
     }
 }
 
+/// The `[foxglove]` table: the live view's WebSocket server.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FoxgloveConfig {
+    /// `HOST:PORT` to listen on, or a bare `PORT` on 127.0.0.1 (port 0: any free one). On the
+    /// airplane `0.0.0.0:8765` lets a ground computer on its network connect.
+    pub address: String,
+}
+
+/// Foxglove's own default: the app's "Open connection" dialog offers it.
+pub const DEFAULT_FOXGLOVE_ADDRESS: &str = "127.0.0.1:8765";
+
+impl Default for FoxgloveConfig {
+    fn default() -> Self {
+        Self {
+            address: DEFAULT_FOXGLOVE_ADDRESS.into(),
+        }
+    }
+}
+
+impl FoxgloveConfig {
+    /// The host and port, or why the address is not one.
+    pub fn host_port(&self) -> Result<(String, u16), String> {
+        let a = self.address.trim();
+        let (host, port) = match a.rsplit_once(':') {
+            Some((h, p)) => (h, p),
+            None => ("127.0.0.1", a),
+        };
+        let port: u16 = port.parse().map_err(|_| {
+            format!(
+                "must be HOST:PORT or PORT with a port within 0..=65535, got {:?}",
+                a.chars().take(100).collect::<String>()
+            )
+        })?;
+        if host.is_empty() || host.len() > 253 || host.chars().any(char::is_whitespace) {
+            return Err(format!(
+                "not a host: {:?}",
+                host.chars().take(100).collect::<String>()
+            ));
+        }
+        Ok((host.into(), port))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -131,5 +176,16 @@ mod tests {
             set(&mut c);
             assert_eq!(c.first_violation().map(|v| v.0), Some(field));
         }
+    }
+
+    #[test]
+    fn foxglove_addresses_parse_or_are_refused() {
+        let at = |a: &str| FoxgloveConfig { address: a.into() }.host_port();
+        assert_eq!(at("127.0.0.1:8765"), Ok(("127.0.0.1".into(), 8765)));
+        assert_eq!(at("0"), Ok(("127.0.0.1".into(), 0)));
+        assert_eq!(at("0.0.0.0:9000"), Ok(("0.0.0.0".into(), 9000)));
+        assert!(at("127.0.0.1:65536").unwrap_err().contains("0..=65535"));
+        assert!(at(":80").unwrap_err().contains("not a host"));
+        assert!(at("here").is_err());
     }
 }

@@ -3,10 +3,14 @@
 //!
 //! Per cycle: the raw bytes of each sensor as received (`/raw/gps`, `/raw/ahrs`,
 //! `/raw/airspeed`), the estimate (`/state`), the true or estimated pose (`/attitude`,
-//! foxglove.PoseInFrame, of the estimate), the set-points (`/controller`), the commands (`/actuators`) and the
+//! foxglove.PoseInFrame, of the estimate, and the same pose as frame transforms for Foxglove's 3D
+//! panel, `/tf`), the set-points (`/controller`), the commands (`/actuators`) and the
 //! loop timing (`/timing`); a GPS fix (`/gps/fix`, foxglove.LocationFix) when one arrived, and
 //! the parser counters (`/counters`) once a second; every health, arming and failsafe event
 //! (`/events`).
+//!
+//! The same messages can go live to Foxglove ([`FlightLog::open`] with a
+//! [`Publish`] hook, e.g. braver-io's `live` server): the log's writer thread hands them on.
 //!
 //! In flight the loop never waits for the log (a full queue drops and counts). A simulation
 //! runs faster than real time, so there [`FlightLog::record`] can be told to wait for room in
@@ -14,17 +18,17 @@
 
 use crate::cycle::CycleRecord;
 use crate::health::Event;
-use braver_io::mcap_log::Logger;
 use braver_io::mcap_log::{
     ActuatorCommands, Attitude, ControllerOutput, CounterRecord, EstimatorState, EventRecord,
     GpsFix, LogConfig, LogError, LogRecord, LogStats, LoopTiming, SensorId, VehicleState,
 };
+use braver_io::mcap_log::{Logger, Publish};
 use std::path::Path;
 
 /// Queue capacity of a flight log, records (about ten cycles' worth per slot of headroom).
 const QUEUE_CAPACITY: usize = 16_384;
 /// Most records one control cycle enqueues.
-const RECORDS_PER_CYCLE: usize = 17;
+const RECORDS_PER_CYCLE: usize = 18;
 
 /// A flight log being written.
 pub struct FlightLog {
@@ -45,6 +49,15 @@ impl FlightLog {
     /// Creates the MCAP file. `wait_for_room`: block when the queue is full (simulation)
     /// instead of dropping (flight).
     pub fn create(path: impl AsRef<Path>, wait_for_room: bool) -> Result<Self, LogError> {
+        Self::open(Some(path.as_ref()), None, wait_for_room)
+    }
+
+    /// Creates the MCAP file if `path` is given, and hands every message to `live` if given.
+    pub fn open(
+        path: Option<&Path>,
+        live: Option<Box<dyn Publish>>,
+        wait_for_room: bool,
+    ) -> Result<Self, LogError> {
         let config = LogConfig {
             queue_capacity: QUEUE_CAPACITY,
             // A simulation writes minutes of flight in a fraction of a second: without a message
@@ -54,7 +67,7 @@ impl FlightLog {
             ..LogConfig::default()
         };
         Ok(Self {
-            logger: Logger::create(path, config)?,
+            logger: Logger::open(path, live, config)?,
             wait_for_room,
             next_counters_ns: 0,
         })
@@ -129,13 +142,9 @@ impl FlightLog {
             airspeed_mps: m.airspeed_mps,
         }));
         let e = m.euler_rad;
-        self.push(LogRecord::Attitude(Attitude::from_euler(
-            t,
-            m.pos_ned_m.into(),
-            e[2],
-            e[1],
-            e[0],
-        )));
+        let pose = Attitude::from_euler(t, m.pos_ned_m.into(), e[2], e[1], e[0]);
+        self.push(LogRecord::Attitude(pose));
+        self.push(LogRecord::Transform(pose));
         // The configured mode and its set-points (what replay flies again), beside the attitude
         // set-points the controller derived from them.
         let st = tick.status;

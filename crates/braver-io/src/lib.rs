@@ -7,6 +7,7 @@
 //! - [`serial`]: a non-blocking byte port trait and its serial-port implementation.
 //! - [`mcap_log`]: the flight logger (lock-free queue, writer thread) and a streaming,
 //!   crash-tolerant reader in bounded memory.
+//! - `live` (feature `foxglove`): the log's channels served live to Foxglove over WebSocket.
 //! - [`args`]: the argument checks every front end shares.
 //!
 //! Devices of the onboard program (`braver fly`), each never blocking the loop:
@@ -41,6 +42,8 @@ pub mod device;
 pub mod framer;
 pub mod gps;
 pub mod i2c;
+#[cfg(feature = "foxglove")]
+pub mod live;
 pub mod maestro;
 pub mod mcap_log;
 pub mod nmea;

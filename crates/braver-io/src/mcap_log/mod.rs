@@ -6,7 +6,7 @@
 //! at once; when the buffer is full it counts the drop instead of waiting. The writer thread
 //! pops records, serialises them to JSON and writes them to MCAP channels whose JSON Schemas
 //! Foxglove understands without configuration: GPS as `foxglove.LocationFix`, attitude as
-//! `foxglove.PoseInFrame`, Braver's own schemas for the vehicle state, controller outputs,
+//! `foxglove.PoseInFrame` and `foxglove.FrameTransforms` (the airplane in the 3D panel), Braver's own schemas for the vehicle state, controller outputs,
 //! actuator commands, loop timing and error counters, and the raw sensor bytes (base64) so a
 //! flight can be replayed bit for bit.
 //!
@@ -20,16 +20,20 @@
 //! messages one by one, so a consumer never holds the whole log. [`read_log`] and
 //! [`read_log_file`] collect every message into a [`LogContents`], for small logs and tests.
 //!
+//! - [`channels`]: the channel table (topic, schema, record) and the message encoder that the
+//!   MCAP writer and the live server ([`crate::live`], feature `foxglove`) share;
 //! - [`records`]: the records and their JSON messages;
 //! - [`schemas`](mod@schemas): the channels' JSON Schemas;
 //! - [`writer`]: [`Logger`] and its writer thread;
 //! - [`reader`]: [`LogReader`], [`read_log`].
 
+pub mod channels;
 pub mod reader;
 pub mod records;
 pub mod schemas;
 pub mod writer;
 
+pub use channels::{CHANNELS, Channel, Encoder, Publish};
 pub use reader::{
     LogContents, LogEnd, LogReader, LoggedMessage, MAX_CHUNK_BYTES, ReadLimits, ReadStop, read_log,
     read_log_file,

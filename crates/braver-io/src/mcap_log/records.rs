@@ -22,13 +22,6 @@ pub enum SensorId {
 }
 
 impl SensorId {
-    pub(crate) fn topic(self) -> &'static str {
-        match self {
-            SensorId::Gps => "/raw/gps",
-            SensorId::Ahrs => "/raw/ahrs",
-            SensorId::Airspeed => "/raw/airspeed",
-        }
-    }
     pub(crate) fn name(self) -> &'static str {
         match self {
             SensorId::Gps => "gps",
@@ -365,6 +358,8 @@ pub enum LogRecord {
     Gps(GpsFix),
     /// Attitude.
     Attitude(Attitude),
+    /// The airplane's pose as frame transforms for Foxglove's 3D panel (`/tf`).
+    Transform(Attitude),
     /// Vehicle state.
     State(VehicleState),
     /// Controller outputs.
@@ -388,7 +383,7 @@ impl LogRecord {
     pub fn t_ns(&self) -> u64 {
         match self {
             LogRecord::Gps(r) => r.t_ns,
-            LogRecord::Attitude(r) => r.t_ns,
+            LogRecord::Attitude(r) | LogRecord::Transform(r) => r.t_ns,
             LogRecord::State(r) => r.t_ns,
             LogRecord::Controller(r) => r.t_ns,
             LogRecord::Actuators(r) => r.t_ns,
@@ -397,37 +392,6 @@ impl LogRecord {
             LogRecord::Raw(r) => r.t_ns,
             LogRecord::Event(r) => r.t_ns,
             LogRecord::Estimator(r) => r.t_ns,
-        }
-    }
-
-    /// The MCAP topic the record is written to.
-    pub fn topic(&self) -> &'static str {
-        match self {
-            LogRecord::Gps(_) => "/gps/fix",
-            LogRecord::Attitude(_) => "/attitude",
-            LogRecord::State(_) => "/state",
-            LogRecord::Controller(_) => "/controller",
-            LogRecord::Actuators(_) => "/actuators",
-            LogRecord::Timing(_) => "/timing",
-            LogRecord::Counters(_) => "/counters",
-            LogRecord::Raw(r) => r.source.topic(),
-            LogRecord::Event(_) => "/events",
-            LogRecord::Estimator(_) => "/estimator",
-        }
-    }
-
-    pub(crate) fn schema(&self) -> usize {
-        match self {
-            LogRecord::Gps(_) => 0,
-            LogRecord::Attitude(_) => 1,
-            LogRecord::State(_) => 2,
-            LogRecord::Controller(_) => 3,
-            LogRecord::Actuators(_) => 4,
-            LogRecord::Timing(_) => 5,
-            LogRecord::Counters(_) => 6,
-            LogRecord::Raw(_) => 7,
-            LogRecord::Event(_) => 8,
-            LogRecord::Estimator(_) => 9,
         }
     }
 
@@ -458,6 +422,36 @@ impl LogRecord {
                         "position": { "x": pn, "y": pe, "z": pd },
                         "orientation": { "x": x, "y": y, "z": z, "w": w },
                     },
+                })
+            }
+            LogRecord::Transform(a) => {
+                let [w, x, y, z] = a.quaternion_wxyz;
+                let [pn, pe, pd] = a.position_ned_m;
+                let stamp = ts(a.t_ns);
+                json!({
+                    "transforms": [
+                        {
+                            "timestamp": stamp,
+                            "parent_frame_id": "world",
+                            "child_frame_id": "ned",
+                            "translation": { "x": 0.0, "y": 0.0, "z": 0.0 },
+                            // NED in ENU: north is y, east is x, down is -z; a half turn about
+                            // the (1, 1, 0) diagonal.
+                            "rotation": {
+                                "x": std::f64::consts::FRAC_1_SQRT_2,
+                                "y": std::f64::consts::FRAC_1_SQRT_2,
+                                "z": 0.0,
+                                "w": 0.0,
+                            },
+                        },
+                        {
+                            "timestamp": stamp,
+                            "parent_frame_id": "ned",
+                            "child_frame_id": "body",
+                            "translation": { "x": pn, "y": pe, "z": pd },
+                            "rotation": { "x": x, "y": y, "z": z, "w": w },
+                        },
+                    ],
                 })
             }
             LogRecord::Raw(r) => json!({

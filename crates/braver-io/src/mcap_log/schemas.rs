@@ -1,5 +1,5 @@
 //! The JSON Schemas of the log's channels: `foxglove.LocationFix` and `foxglove.PoseInFrame` as
-//! Foxglove defines them, and Braver's own for state, controller, actuators, timing, counters
+//! Foxglove defines them, `foxglove.FrameTransforms` for the 3D panel, and Braver's own for state, controller, actuators, timing, counters
 //! and raw bytes.
 
 const TIME_PROPS: &str = r#"{"type":"object","title":"time","properties":{"sec":{"type":"integer","minimum":0},"nsec":{"type":"integer","minimum":0,"maximum":999999999}}}"#;
@@ -26,8 +26,8 @@ fn object(title: &str, desc: &str, props: &[(&str, String)]) -> String {
     format!(r#"{{"title":"{title}","description":"{desc}","type":"object","properties":{{{p}}}}}"#)
 }
 
-/// The (name, JSON Schema) of each schema, in [`LogRecord`](super::LogRecord) variant order.
-pub fn schemas() -> [(&'static str, String); 10] {
+/// The (name, JSON Schema) of each schema.
+pub fn schemas() -> [(&'static str, String); 11] {
     let location_fix = object(
         "foxglove.LocationFix",
         "A navigation satellite fix for any Global Navigation Satellite System",
@@ -66,6 +66,19 @@ pub fn schemas() -> [(&'static str, String); 10] {
                 ),
             ),
         ],
+    );
+    let transform = object(
+        "foxglove.FrameTransform",
+        "A transform between two reference frames in 3D space",
+        &[
+            ("parent_frame_id", r#"{"type":"string"}"#.into()),
+            ("child_frame_id", r#"{"type":"string"}"#.into()),
+            ("translation", xyz("")),
+            ("rotation", xyz(r#","w":{"type":"number"}"#)),
+        ],
+    );
+    let transforms = format!(
+        r#"{{"title":"foxglove.FrameTransforms","description":"An array of FrameTransform messages","type":"object","properties":{{"transforms":{{"type":"array","items":{transform}}}}}}}"#
     );
     let state = object(
         "braver.VehicleState",
@@ -218,6 +231,7 @@ pub fn schemas() -> [(&'static str, String); 10] {
     [
         ("foxglove.LocationFix", location_fix),
         ("foxglove.PoseInFrame", pose_in_frame),
+        ("foxglove.FrameTransforms", transforms),
         ("braver.VehicleState", state),
         ("braver.ControllerOutput", controller),
         ("braver.ActuatorCommands", actuators),

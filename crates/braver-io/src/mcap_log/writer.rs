@@ -1,6 +1,6 @@
 //! The writing side: the control loop's [`Logger`] (a copy into a wait-free ring buffer) and
-//! the writer thread that serialises records to MCAP and closes a chunk at least every
-//! [`LogConfig::chunk_interval`].
+//! the writer thread that serialises records to MCAP, closes a chunk at least every
+//! [`LogConfig::chunk_interval`], and hands the same messages to a live server if there is one.
 
 use std::fs::File;
 use std::io::{BufWriter, Seek, Write};
@@ -11,8 +11,8 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use super::LogError;
+use super::channels::{CHANNELS, Encoder, MESSAGE_ENCODING, Publish, SCHEMA_ENCODING, schema_of};
 use super::records::{LogRecord, RAW_MAX, RawBytes, SensorId};
-use super::schemas::schemas;
 
 /// Logger settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -42,8 +42,10 @@ impl Default for LogConfig {
 /// What the writer thread did.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct LogStats {
-    /// Messages written.
+    /// Messages written to the file.
     pub written: u64,
+    /// Messages handed to the live server.
+    pub published: u64,
     /// Records dropped because the queue was full.
     pub dropped: u64,
     /// Chunks closed by the interval timer (plus the last one at finish).
@@ -77,6 +79,29 @@ impl Logger {
         w: W,
         config: LogConfig,
     ) -> Result<Logger, LogError> {
+        Self::start(Some(w), None, config)
+    }
+
+    /// Creates `path` if given, and starts the writer thread, which also hands every message
+    /// to `live` if given.
+    pub fn open(
+        path: Option<&Path>,
+        live: Option<Box<dyn Publish>>,
+        config: LogConfig,
+    ) -> Result<Logger, LogError> {
+        let file = match path {
+            Some(p) => Some(BufWriter::new(File::create(p)?)),
+            None => None,
+        };
+        Self::start(file, live, config)
+    }
+
+    /// Starts the writer thread writing to `w` (if any) and publishing to `live` (if any).
+    pub fn start<W: Write + Seek + Send + 'static>(
+        w: Option<W>,
+        live: Option<Box<dyn Publish>>,
+        config: LogConfig,
+    ) -> Result<Logger, LogError> {
         if config.queue_capacity == 0 {
             return Err(LogError::Config("queue_capacity must be at least 1"));
         }
@@ -85,11 +110,15 @@ impl Logger {
         }
         let (producer, consumer) = rtrb::RingBuffer::new(config.queue_capacity);
         let dropped = Arc::new(AtomicU64::new(0));
-        let mut sink = McapSink::new(w, config.compress)?;
+        let mut sinks = Sinks {
+            mcap: w.map(|w| McapSink::new(w, config.compress)).transpose()?,
+            live,
+            encoder: Encoder::default(),
+        };
         let d = dropped.clone();
         let writer = std::thread::Builder::new()
             .name("braver-log".into())
-            .spawn(move || writer_loop(consumer, &mut sink, &config, &d))?;
+            .spawn(move || writer_loop(consumer, &mut sinks, &config, &d))?;
         Ok(Logger {
             producer,
             dropped,
@@ -152,13 +181,12 @@ impl Drop for Logger {
     }
 }
 
-/// The MCAP writer with one channel per topic.
+/// The MCAP writer with one channel per topic, added at its first message.
 struct McapSink<W: Write + Seek> {
     writer: mcap::Writer<W>,
-    schema_ids: [u16; 10],
-    channels: Vec<(&'static str, u16)>,
+    schema_ids: [u16; CHANNELS.len()],
+    channel_ids: [Option<u16>; CHANNELS.len()],
     sequence: u32,
-    buf: Vec<u8>,
 }
 
 impl<W: Write + Seek> McapSink<W> {
@@ -172,54 +200,88 @@ impl<W: Write + Seek> McapSink<W> {
             .profile("")
             .library("braver-io");
         let mut writer = opts.create(w)?;
-        let mut schema_ids = [0u16; 10];
-        for (i, (name, schema)) in schemas().iter().enumerate() {
-            schema_ids[i] = writer.add_schema(name, "jsonschema", schema.as_bytes())?;
+        let mut schema_ids = [0u16; CHANNELS.len()];
+        for (i, c) in CHANNELS.iter().enumerate() {
+            // Channels sharing a schema share its record (the raw byte topics).
+            schema_ids[i] = match CHANNELS[..i]
+                .iter()
+                .position(|d| d.schema_name == c.schema_name)
+            {
+                Some(j) => schema_ids[j],
+                None => {
+                    writer.add_schema(c.schema_name, SCHEMA_ENCODING, schema_of(c).as_bytes())?
+                }
+            };
         }
         Ok(McapSink {
             writer,
             schema_ids,
-            channels: Vec::new(),
+            channel_ids: [None; CHANNELS.len()],
             sequence: 0,
-            buf: Vec::with_capacity(1024),
         })
     }
 
-    fn write(&mut self, rec: &LogRecord) -> Result<(), LogError> {
-        let topic = rec.topic();
-        let channel = match self.channels.iter().find(|(t, _)| *t == topic) {
-            Some((_, id)) => *id,
+    fn write(&mut self, channel: usize, t_ns: u64, message: &[u8]) -> Result<(), LogError> {
+        let id = match self.channel_ids[channel] {
+            Some(id) => id,
             None => {
                 let id = self.writer.add_channel(
-                    self.schema_ids[rec.schema()],
-                    topic,
-                    "json",
+                    self.schema_ids[channel],
+                    CHANNELS[channel].topic,
+                    MESSAGE_ENCODING,
                     &Default::default(),
                 )?;
-                self.channels.push((topic, id));
+                self.channel_ids[channel] = Some(id);
                 id
             }
         };
-        self.buf.clear();
-        serde_json::to_writer(&mut self.buf, &rec.to_json())?;
         self.sequence = self.sequence.wrapping_add(1);
-        let t = rec.t_ns();
         self.writer.write_to_known_channel(
             &mcap::records::MessageHeader {
-                channel_id: channel,
+                channel_id: id,
                 sequence: self.sequence,
-                log_time: t,
-                publish_time: t,
+                log_time: t_ns,
+                publish_time: t_ns,
             },
-            &self.buf,
+            message,
         )?;
         Ok(())
     }
 }
 
+/// Where the writer thread sends each record: the file, the live server, both or neither.
+struct Sinks<W: Write + Seek> {
+    mcap: Option<McapSink<W>>,
+    live: Option<Box<dyn Publish>>,
+    encoder: Encoder,
+}
+
+impl<W: Write + Seek> Sinks<W> {
+    fn write(&mut self, rec: &LogRecord, stats: &mut LogStats) -> Result<(), LogError> {
+        let (channel, t) = (rec.channel(), rec.t_ns());
+        let message = self.encoder.encode(rec)?;
+        if let Some(m) = self.mcap.as_mut() {
+            m.write(channel, t, message)?;
+            stats.written += 1;
+        }
+        if let Some(live) = self.live.as_mut() {
+            live.publish(channel, t, message);
+            stats.published += 1;
+        }
+        Ok(())
+    }
+
+    fn close_chunk(&mut self) -> Result<(), LogError> {
+        match self.mcap.as_mut() {
+            Some(m) => Ok(m.writer.flush()?),
+            None => Ok(()),
+        }
+    }
+}
+
 fn writer_loop<W: Write + Seek>(
     mut consumer: rtrb::Consumer<LogRecord>,
-    sink: &mut McapSink<W>,
+    sinks: &mut Sinks<W>,
     config: &LogConfig,
     dropped: &AtomicU64,
 ) -> Result<LogStats, LogError> {
@@ -236,8 +298,7 @@ fn writer_loop<W: Write + Seek>(
     loop {
         let mut popped = false;
         while let Ok(rec) = consumer.pop() {
-            sink.write(&rec)?;
-            stats.written += 1;
+            sinks.write(&rec, &mut stats)?;
             popped = true;
             unflushed = true;
             in_chunk += 1;
@@ -246,7 +307,7 @@ fn writer_loop<W: Write + Seek>(
             }
         }
         if unflushed && (in_chunk >= max_messages || last_close.elapsed() >= interval) {
-            sink.writer.flush()?;
+            sinks.close_chunk()?;
             stats.chunks_closed += 1;
             unflushed = false;
             in_chunk = 0;
@@ -264,7 +325,9 @@ fn writer_loop<W: Write + Seek>(
     if unflushed {
         stats.chunks_closed += 1;
     }
-    sink.writer.finish()?;
+    if let Some(m) = sinks.mcap.as_mut() {
+        m.writer.finish()?;
+    }
     stats.dropped = dropped.load(Ordering::Relaxed);
     Ok(stats)
 }

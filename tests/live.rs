@@ -1,0 +1,336 @@
+//! The live view, seen by a viewer speaking the Foxglove WebSocket protocol (the SDK's
+//! subprotocol `foxglove.sdk.v1`, the messages of ws-protocol v1: advertise, subscribe, binary
+//! message frames) over a plain tungstenite client: `braver sim --foxglove 0 --realtime --log` serves, message for message
+//! and byte for byte, what its MCAP log holds from the moment the viewer subscribed; `/tf`
+//! places the airplane at the simulated pose; and a viewer that never reads changes nothing in
+//! the flight or the log.
+
+use braver::sim_link::run_linked;
+use braver::sim_options::SimOptions;
+use braver_dynamics::Aircraft;
+use braver_flight::log::FlightLog;
+use braver_io::live::LiveServer;
+use braver_io::mcap_log::{CHANNELS, LogContents, read_log_file};
+use std::collections::BTreeMap;
+use std::io::{BufRead, BufReader};
+use std::net::TcpStream;
+use std::path::PathBuf;
+use std::process::{Command, Stdio};
+use std::time::Duration;
+use tungstenite::client::IntoClientRequest;
+use tungstenite::{Message, WebSocket};
+
+type Socket = WebSocket<TcpStream>;
+
+fn temp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("braver-live-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// Connects with Foxglove's subprotocol, waits for the advertisement of every log channel and
+/// subscribes to each; returns the socket and each subscription's topic.
+fn subscribe(port: u16) -> (Socket, BTreeMap<u32, String>) {
+    let stream = TcpStream::connect(("127.0.0.1", port)).unwrap();
+    stream
+        .set_read_timeout(Some(Duration::from_secs(30)))
+        .unwrap();
+    let mut request = format!("ws://127.0.0.1:{port}/")
+        .into_client_request()
+        .unwrap();
+    request
+        .headers_mut()
+        .insert("Sec-WebSocket-Protocol", "foxglove.sdk.v1".parse().unwrap());
+    let (mut socket, response) = tungstenite::client(request, stream).unwrap();
+    assert_eq!(
+        response.headers()["Sec-WebSocket-Protocol"],
+        "foxglove.sdk.v1"
+    );
+    let mut advertised: BTreeMap<u64, serde_json::Value> = BTreeMap::new();
+    while advertised.len() < CHANNELS.len() {
+        let Message::Text(text) = socket.read().unwrap() else {
+            continue;
+        };
+        let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+        if v["op"] == "advertise" {
+            for c in v["channels"].as_array().unwrap() {
+                advertised.insert(c["id"].as_u64().unwrap(), c.clone());
+            }
+        }
+    }
+    let mut topics = BTreeMap::new();
+    let mut subscriptions = Vec::new();
+    for (i, (id, c)) in advertised.iter().enumerate() {
+        let topic = c["topic"].as_str().unwrap();
+        let ours = CHANNELS.iter().find(|k| k.topic == topic).unwrap();
+        assert_eq!(c["schemaName"], ours.schema_name);
+        assert_eq!(
+            (&c["encoding"], &c["schemaEncoding"]),
+            (&"json".into(), &"jsonschema".into())
+        );
+        let schema: serde_json::Value =
+            serde_json::from_str(c["schema"].as_str().unwrap()).unwrap();
+        assert_eq!(schema["title"], ours.schema_name);
+        topics.insert(i as u32 + 1, topic.to_string());
+        subscriptions.push(serde_json::json!({ "id": i + 1, "channelId": id }));
+    }
+    let sub = serde_json::json!({ "op": "subscribe", "subscriptions": subscriptions });
+    socket.send(Message::text(sub.to_string())).unwrap();
+    (socket, topics)
+}
+
+/// One message frame: topic, log time, payload.
+type Frame = (String, u64, Vec<u8>);
+
+/// Reads message frames until the server closes the connection.
+fn read_until_closed(socket: &mut Socket, topics: &BTreeMap<u32, String>) -> Vec<Frame> {
+    let mut frames = Vec::new();
+    loop {
+        match socket.read() {
+            Ok(Message::Binary(b)) => {
+                // op 0x01 message data: u32 subscription, u64 log time, payload.
+                assert_eq!(b[0], 1, "binary op");
+                let sub = u32::from_le_bytes(b[1..5].try_into().unwrap());
+                let t = u64::from_le_bytes(b[5..13].try_into().unwrap());
+                frames.push((topics[&sub].clone(), t, b[13..].to_vec()));
+            }
+            Ok(Message::Close(_)) => break,
+            Ok(_) => {}
+            Err(tungstenite::Error::ConnectionClosed | tungstenite::Error::AlreadyClosed) => break,
+            Err(tungstenite::Error::Protocol(
+                tungstenite::error::ProtocolError::ResetWithoutClosingHandshake,
+            )) => break,
+            Err(e) => panic!("viewer: {e}"),
+        }
+    }
+    frames
+}
+
+/// Runs `braver sim ARGS --foxglove 0 --realtime --log FILE` with a viewer attached; returns
+/// what the viewer got and the log.
+fn watch(dir: &std::path::Path, args: &[&str]) -> (Vec<Frame>, LogContents) {
+    let log = dir.join("flight.mcap");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_braver"))
+        .args(["sim", "--foxglove", "0", "--realtime", "--log"])
+        .arg(&log)
+        .args(args)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut stderr = BufReader::new(child.stderr.take().unwrap());
+    let mut line = String::new();
+    let port: u16 = loop {
+        line.clear();
+        assert!(
+            stderr.read_line(&mut line).unwrap() > 0,
+            "no server address"
+        );
+        if let Some(rest) = line
+            .trim()
+            .strip_prefix("foxglove: serving the flight on ws://")
+        {
+            break rest.rsplit_once(':').unwrap().1.parse().unwrap();
+        }
+    };
+    let drain = std::thread::spawn(move || std::io::read_to_string(stderr).unwrap());
+    let (mut socket, topics) = subscribe(port);
+    let frames = read_until_closed(&mut socket, &topics);
+    assert!(child.wait().unwrap().success(), "{}", drain.join().unwrap());
+    (frames, read_log_file(&log).unwrap())
+}
+
+fn json(b: &[u8]) -> serde_json::Value {
+    serde_json::from_slice(b).unwrap()
+}
+
+#[test]
+fn a_viewer_gets_the_logs_messages_from_its_subscription_on() {
+    let dir = temp_dir("same");
+    let (frames, log) = watch(&dir, &["--duration", "3"]);
+    assert!(log.complete);
+    let cycles = 300;
+    for c in &CHANNELS {
+        let logged: Vec<(u64, &[u8])> = log
+            .messages
+            .iter()
+            .filter(|m| m.topic == c.topic)
+            .map(|m| (m.log_time_ns, &m.data[..]))
+            .collect();
+        let live: Vec<(u64, &[u8])> = frames
+            .iter()
+            .filter(|f| f.0 == c.topic)
+            .map(|f| (f.1, &f.2[..]))
+            .collect();
+        if c.topic == "/events" {
+            // The flight had no event after the viewer came.
+            assert!(live.is_empty());
+            continue;
+        }
+        let first = live
+            .first()
+            .unwrap_or_else(|| panic!("nothing on {}", c.topic))
+            .0;
+        let from = logged.iter().position(|m| m.0 == first).unwrap();
+        // Every message from the first the viewer saw, in order, byte for byte.
+        assert_eq!(live, logged[from..], "{}", c.topic);
+        if ["/state", "/attitude", "/tf", "/controller", "/timing"].contains(&c.topic) {
+            assert_eq!(logged.len(), cycles, "{}", c.topic);
+            // The viewer came within the first simulated second (real time, so within the
+            // first wall-clock second after the server started).
+            assert!(live.len() >= 200, "{}: {} of {cycles}", c.topic, live.len());
+        }
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// Roll, pitch, yaw of a body → NED quaternion (aerospace 3-2-1).
+fn euler(q: &serde_json::Value) -> [f64; 3] {
+    let (w, x, y, z) = (
+        q["w"].as_f64().unwrap(),
+        q["x"].as_f64().unwrap(),
+        q["y"].as_f64().unwrap(),
+        q["z"].as_f64().unwrap(),
+    );
+    [
+        (2.0 * (w * x + y * z)).atan2(1.0 - 2.0 * (x * x + y * y)),
+        (2.0 * (w * y - z * x)).clamp(-1.0, 1.0).asin(),
+        (2.0 * (w * z + x * y)).atan2(1.0 - 2.0 * (y * y + z * z)),
+    ]
+}
+
+#[test]
+fn the_transforms_place_the_airplane_at_its_simulated_pose() {
+    let dir = temp_dir("tf");
+    let csv = dir.join("truth.csv");
+    // Without sensors the controller flies on, and the log records, the true state.
+    let (frames, _) = watch(
+        &dir,
+        &[
+            "--duration",
+            "2",
+            "--no-sensors",
+            "--csv",
+            csv.to_str().unwrap(),
+        ],
+    );
+    let truth: BTreeMap<u64, Vec<f64>> = std::fs::read_to_string(&csv)
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+            ((v[0] * 1e9).round() as u64, v)
+        })
+        .collect();
+    let mut compared = 0;
+    let mut worst = [0.0f64; 2];
+    for (_, t, b) in frames.iter().filter(|f| f.0 == "/tf") {
+        let v = json(b);
+        let [world, body] = [&v["transforms"][0], &v["transforms"][1]];
+        assert_eq!(
+            (&world["parent_frame_id"], &world["child_frame_id"]),
+            (&"world".into(), &"ned".into())
+        );
+        let h = std::f64::consts::FRAC_1_SQRT_2;
+        let r = &world["rotation"];
+        let r: Vec<f64> = ["x", "y", "z", "w"]
+            .map(|k| r[k].as_f64().unwrap())
+            .to_vec();
+        assert_eq!(r, [h, h, 0.0, 0.0]);
+        assert_eq!(
+            (&body["parent_frame_id"], &body["child_frame_id"]),
+            (&"ned".into(), &"body".into())
+        );
+        let s = &truth[t];
+        let p = &body["translation"];
+        let pos = [
+            p["x"].as_f64().unwrap(),
+            p["y"].as_f64().unwrap(),
+            p["z"].as_f64().unwrap(),
+        ];
+        let rpy = euler(&body["rotation"]);
+        // CSV: t, north, east, down, yaw, pitch, roll.
+        for k in 0..3 {
+            worst[0] = worst[0].max((pos[k] - s[1 + k]).abs());
+            worst[1] = worst[1].max((rpy[k] - s[6 - k]).abs());
+        }
+        compared += 1;
+    }
+    assert!(compared >= 120, "{compared} transforms of 200");
+    // The same state, through a quaternion and back: rounding only.
+    assert!(worst[0] < 1e-9, "position off by {} m", worst[0]);
+    assert!(worst[1] < 1e-9, "attitude off by {} rad", worst[1]);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_viewer_that_never_reads_changes_nothing() {
+    let dir = temp_dir("stalled");
+    let aircraft = Aircraft::default();
+    let config = SimOptions {
+        duration_s: 5.0,
+        ..SimOptions::default()
+    }
+    .config()
+    .unwrap();
+    let fly = |log: Option<&mut FlightLog>| {
+        let mut log = log;
+        let (result, c) = run_linked(
+            &aircraft,
+            &config,
+            None,
+            false,
+            |tick| {
+                if let Some(l) = log.as_deref_mut() {
+                    l.record(&tick.record);
+                }
+            },
+            || false,
+        )
+        .unwrap();
+        assert_eq!(c.cycles, 500);
+        result
+    };
+    let alone = fly(None);
+
+    let plain_path = dir.join("plain.mcap");
+    let mut plain = FlightLog::create(&plain_path, true).unwrap();
+    assert_eq!(fly(Some(&mut plain)).samples, alone.samples);
+    let plain_stats = plain.finish().unwrap();
+
+    // A viewer that subscribes to everything and then never reads: its socket fills, the
+    // server drops its oldest messages, and the writer goes on.
+    let server = LiveServer::start("127.0.0.1", 0).unwrap();
+    let (stalled, _) = subscribe(server.port());
+    let live_path = dir.join("live.mcap");
+    let mut live =
+        FlightLog::open(Some(&live_path), Some(Box::new(server.publisher())), true).unwrap();
+    assert_eq!(fly(Some(&mut live)).samples, alone.samples);
+    let stats = live.finish().unwrap();
+    server.stop();
+    drop(stalled);
+
+    assert_eq!(stats.dropped, 0);
+    assert_eq!(stats.written, plain_stats.written);
+    assert_eq!(stats.published, stats.written);
+    // 500 cycles of state, attitude, transforms, controller, actuators, timing, estimator,
+    // raw AHRS, plus the GPS, Pitot and counter records.
+    assert!(stats.written > 500 * 8, "{stats:?}");
+    let (a, b) = (
+        read_log_file(&plain_path).unwrap(),
+        read_log_file(&live_path).unwrap(),
+    );
+    assert_eq!(a.messages.len(), b.messages.len());
+    // Message for message the same log, but for the measured compute time of each cycle.
+    let timeless = |data: &[u8]| {
+        let mut v = json(data);
+        v.as_object_mut().unwrap().remove("compute_ns");
+        v
+    };
+    for (x, y) in a.messages.iter().zip(&b.messages) {
+        assert_eq!((&x.topic, x.log_time_ns), (&y.topic, y.log_time_ns));
+        assert_eq!(timeless(&x.data), timeless(&y.data), "{}", x.topic);
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
