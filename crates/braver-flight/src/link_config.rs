@@ -179,6 +179,33 @@ mod tests {
     }
 
     #[test]
+    fn the_examples_foxglove_table_reads_and_a_bad_address_is_named() {
+        let example = include_str!("../../../configs/flight-example.toml");
+        let on = example
+            .replace("# [foxglove]", "[foxglove]")
+            .replace("# address = \"0.0.0.0:8765\"", "address = \"0.0.0.0:8765\"");
+        let path = std::path::Path::new("f.toml");
+        let c = crate::config::FlyConfig::from_toml_str(&on, path).unwrap();
+        assert_eq!(
+            c.foxglove.unwrap().host_port(),
+            Ok(("0.0.0.0".into(), 8765))
+        );
+        let bad = on.replace("address = \"0.0.0.0:8765\"", "address = \"0.0.0.0:http\"");
+        let line = bad
+            .lines()
+            .position(|l| l.starts_with("address = \"0.0.0.0:http"))
+            .unwrap()
+            + 1;
+        let e = crate::config::FlyConfig::from_toml_str(&bad, path)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with(&format!("f.toml:{line}:11: foxglove.address: must be HOST:PORT")),
+            "{e}"
+        );
+    }
+
+    #[test]
     fn foxglove_addresses_parse_or_are_refused() {
         let at = |a: &str| FoxgloveConfig { address: a.into() }.host_port();
         assert_eq!(at("127.0.0.1:8765"), Ok(("127.0.0.1".into(), 8765)));
