@@ -3,7 +3,9 @@
 //! gives compared with the logged ones.
 //!
 //! The replay runs the onboard library's one control cycle ([`FlightCore`]) on the logged bytes
-//! at their logged times, with the logged configured mode, arming and overrun flags; the
+//! at their logged times, with the logged configured mode, arming and overrun flags, and the
+//! mission, current item and gains changes the ground link made (`/ground`), each before the
+//! cycle it came before in flight; the
 //! navigator, the health monitor and the failsafes decide again. With the same controller it
 //! reproduces every logged command exactly (a test, for simulated and `braver fly` logs), so a
 //! difference is the effect of the change and nothing else. The log must hold `/raw/*`,
@@ -14,9 +16,10 @@ use braver_dynamics::Controls;
 use braver_dynamics::trim::{TrimRequest, trim};
 use braver_flight::cycle::static_pressure_pa;
 use braver_flight::health::FailsafeConfig;
+use braver_flight::log::GroundReplay;
 use braver_flight::{CoreConfig, CycleInput, FlightCore, Gains, Home, Mode, Start};
 use braver_io::airspeed::Ms4525;
-use braver_io::mcap_log::{LogContents, LoggedMessage, base64_decode};
+use braver_io::mcap_log::{GroundChange, LogContents, LoggedMessage, base64_decode};
 
 /// Why a log cannot be replayed.
 #[derive(Debug, thiserror::Error)]
@@ -91,11 +94,13 @@ struct Gathered {
     gps: Vec<u8>,
     ahrs: Vec<u8>,
     pitot: Vec<[u8; 4]>,
+    ground: GroundReplay,
 }
 
 /// A log's cycle, ready to replay.
 struct Cycle {
     t_ns: u64,
+    ground: GroundReplay,
     mode: Mode,
     armed: bool,
     overran: bool,
@@ -112,6 +117,7 @@ impl Gathered {
         let (mode, armed) = self.controller?;
         Some(Cycle {
             t_ns: self.t_ns,
+            ground: self.ground,
             mode,
             armed,
             overran: self.overran,
@@ -147,6 +153,11 @@ impl Gathered {
                 // Logs written before arming was logged were all of flights armed throughout.
                 let armed = v["armed"].as_bool().unwrap_or(true);
                 self.controller = Some((mode, armed));
+            }
+            "/ground" => {
+                let change: GroundChange = serde_json::from_value(v)
+                    .map_err(|e| bad(topic, t, &format!("not a ground change: {e}")))?;
+                self.ground.take(&change).map_err(|e| bad(topic, t, &e))?;
             }
             "/timing" => self.overran = v["overrun"].as_bool().unwrap_or(false),
             "/actuators" => {
@@ -390,6 +401,8 @@ impl Player<'_> {
             return;
         };
         let t_ns = cycle.t_ns;
+        // The ground's changes were made before the cycle, as the mode was.
+        cycle.ground.apply(core);
         core.set_mode(cycle.mode);
         // Arming is an input (a command, or the bench timer), decided between cycles on the
         // health of the cycle before: replay it where the log has it.

@@ -88,3 +88,95 @@ fn an_absent_stalled_or_unheard_link_changes_nothing_in_the_loop() {
     assert!(stats.sent > 0, "{stats:?}");
     assert_eq!(stats.received, 0);
 }
+
+/// A mission, a current item and gains sent by the ground mid-flight are in the log (`/ground`)
+/// and replay makes them again before the same cycle: every command comes back bit for bit.
+/// Without the `/ground` records the replay departs from the flight at the upload.
+#[test]
+fn ground_sent_missions_and_gains_replay_bit_for_bit() {
+    use braver::replay::{ReplaySetup, replay};
+    use braver_flight::ground::GroundCommand;
+    use braver_flight::log::FlightLog;
+    use braver_flight::mission::{Mission, MissionItem};
+    use braver_flight::{Gains, Home};
+    use braver_io::mcap_log::read_log_file;
+
+    let aircraft = Aircraft::default();
+    let config = SimOptions {
+        duration_s: 6.0,
+        ..SimOptions::default()
+    }
+    .config()
+    .unwrap();
+    let home = Home::default();
+    let corner = |n: f64, e: f64| {
+        let (lat, lon) = home.lat_lon_deg(n, e);
+        MissionItem::waypoint(lat, lon, 60.0)
+    };
+    let mission = Mission::from_items(&[
+        corner(100.0, 50.0),
+        corner(100.0, 150.0),
+        corner(0.0, 150.0),
+    ])
+    .unwrap();
+    let mut gains = Gains::default();
+    gains.attitude.ks1.z *= 1.5;
+    gains.guidance.period_s = 12.0;
+    let upload_ns = 2_000_000_000;
+
+    let path =
+        std::env::temp_dir().join(format!("braver-ground-replay-{}.mcap", std::process::id()));
+    let mut log = FlightLog::create(&path, true).unwrap();
+    let (loop_end, mut link_end) = queues();
+    let mut ground = GroundSide::new(loop_end, watchdog());
+    let (result, c) = run_linked(
+        &aircraft,
+        &config,
+        Some(&mut ground),
+        false,
+        |tick| {
+            log.record(&tick.record);
+            // After the cycle at 2 s: applied before the next one, as from the link thread.
+            if tick.record.t_ns == upload_ns {
+                for cmd in [
+                    GroundCommand::SetMission(mission),
+                    GroundCommand::SetCurrentItem(1),
+                    GroundCommand::SetGains(gains),
+                    GroundCommand::SetMode(2),
+                ] {
+                    link_end.commands.push((0, cmd)).unwrap();
+                }
+            }
+        },
+        || false,
+    )
+    .unwrap();
+    log.finish().unwrap();
+    assert_eq!((c.commands, c.refused), (4, 0));
+    let contents = read_log_file(&path).unwrap();
+    std::fs::remove_file(&path).ok();
+    let changed_at = upload_ns + 10_000_000;
+    let ground_records: Vec<_> = contents
+        .messages
+        .iter()
+        .filter(|m| m.topic == "/ground")
+        .map(|m| m.log_time_ns)
+        .collect();
+    // Gains, three mission items, the current item, all before the cycle after the upload.
+    assert_eq!(ground_records, [changed_at; 5]);
+
+    let setup = ReplaySetup::sim(Gains::default(), config.airspeed_mps);
+    let same = replay(&aircraft, &contents, &setup).unwrap();
+    assert_eq!(same.cycles.len(), result.samples.len());
+    assert_eq!(
+        same.first_difference_t_ns, None,
+        "{:?}",
+        same.max_abs_difference
+    );
+    assert_eq!(same.max_abs_difference, [0.0; 4]);
+
+    let mut without = contents.clone();
+    without.messages.retain(|m| m.topic != "/ground");
+    let departed = replay(&aircraft, &without, &setup).unwrap();
+    assert_eq!(departed.first_difference_t_ns, Some(changed_at));
+}

@@ -115,6 +115,33 @@ pub struct CycleRecord<'a> {
     pub compute_ns: u64,
     /// How late the cycle woke after its deadline, ns (0 in simulation).
     pub lateness_ns: u64,
+    /// What was changed from outside the cycle (the ground link) just before it, which no
+    /// other part of the record shows: the log keeps it so that replay changes it again.
+    pub changed: ExternalChanges,
+    /// The mission flown in auto.
+    pub mission: &'a Mission,
+    /// Its current item.
+    pub current_item: usize,
+    /// The controller's gains.
+    pub gains: &'a Gains,
+}
+
+/// What changed between two cycles besides the mode and arming (which the record shows).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct ExternalChanges {
+    /// A new mission ([`FlightCore::set_mission`]).
+    pub mission: bool,
+    /// A current item chosen ([`FlightCore::set_current_item`]).
+    pub current_item: bool,
+    /// New gains ([`FlightCore::set_gains`]).
+    pub gains: bool,
+}
+
+impl ExternalChanges {
+    /// Whether anything changed.
+    pub fn any(&self) -> bool {
+        self.mission || self.current_item || self.gains
+    }
 }
 
 /// Why arming was refused.
@@ -148,6 +175,8 @@ pub struct FlightCore {
     travel_rad: Vector3<f64>,
     nose_up_sign: f64,
     autopilot: Autopilot,
+    changes_pending: ExternalChanges,
+    changes: ExternalChanges,
 }
 
 impl FlightCore {
@@ -200,6 +229,8 @@ impl FlightCore {
             travel_rad,
             nose_up_sign,
             autopilot: Autopilot::default(),
+            changes_pending: ExternalChanges::default(),
+            changes: ExternalChanges::default(),
         }
     }
 
@@ -250,6 +281,8 @@ impl FlightCore {
     }
 
     fn advance_time(&mut self, t_ns: u64) -> f64 {
+        // What was changed before this cycle belongs to its record.
+        self.changes = std::mem::take(&mut self.changes_pending);
         self.period_ns = self.last_t_ns.map_or(0, |last| t_ns.saturating_sub(last));
         self.last_t_ns = Some(t_ns);
         let dt_ns = if self.period_ns == 0 {
@@ -433,11 +466,14 @@ impl FlightCore {
     /// Takes a new mission (between cycles), restarting it from its first item.
     pub fn set_mission(&mut self, mission: &Mission) {
         self.autopilot.set_mission(mission);
+        self.changes_pending.mission = true;
     }
 
     /// Makes `index` the current mission item; false beyond the mission.
     pub fn set_current_item(&mut self, index: usize) -> bool {
-        self.autopilot.set_current_item(index)
+        let done = self.autopilot.set_current_item(index);
+        self.changes_pending.current_item |= done;
+        done
     }
 
     /// Changes the controller's gains and guidance parameters (between cycles); the holds keep
@@ -445,6 +481,7 @@ impl FlightCore {
     pub fn set_gains(&mut self, gains: Gains) {
         self.config.gains = gains;
         self.controller.set_gains(gains);
+        self.changes_pending.gains = true;
     }
 
     /// Whether armed.
@@ -529,6 +566,10 @@ impl FlightCore {
             period_ns: self.period_ns,
             compute_ns,
             lateness_ns,
+            changed: self.changes,
+            mission: self.autopilot.mission(),
+            current_item: self.autopilot.current_item(),
+            gains: &self.config.gains,
         }
     }
 }

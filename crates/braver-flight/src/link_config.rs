@@ -200,7 +200,9 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(
-            e.starts_with(&format!("f.toml:{line}:11: foxglove.address: must be HOST:PORT")),
+            e.starts_with(&format!(
+                "f.toml:{line}:11: foxglove.address: must be HOST:PORT"
+            )),
             "{e}"
         );
     }

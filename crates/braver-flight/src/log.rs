@@ -12,15 +12,24 @@
 //! The same messages can go live to Foxglove ([`FlightLog::open`] with a
 //! [`Publish`] hook, e.g. braver-io's `live` server): the log's writer thread hands them on.
 //!
+//! What the ground link changed before a cycle that the other channels do not show (a
+//! mission, a current item, gains) goes to `/ground` ([`GroundChange`] records, their numbers
+//! as [`item_values`] and [`gains_values`] lay them out), and [`GroundReplay`] makes the same
+//! changes again in replay before the same cycle.
+//!
 //! In flight the loop never waits for the log (a full queue drops and counts). A simulation
 //! runs faster than real time, so there [`FlightLog::record`] can be told to wait for room in
 //! the queue instead: nothing is lost.
 
-use crate::cycle::CycleRecord;
+use crate::controller::Gains;
+use crate::cycle::{CycleRecord, FlightCore};
+use crate::guidance::L1Params;
 use crate::health::Event;
+use crate::mission::{MAX_MISSION_ITEMS, Mission, MissionItem, NavCommand};
 use braver_io::mcap_log::{
     ActuatorCommands, Attitude, ControllerOutput, CounterRecord, EstimatorState, EventRecord,
-    GpsFix, LogConfig, LogError, LogRecord, LogStats, LoopTiming, SensorId, VehicleState,
+    GROUND_VALUES, GpsFix, GroundChange, LogConfig, LogError, LogRecord, LogStats, LoopTiming,
+    SensorId, VehicleState,
 };
 use braver_io::mcap_log::{Logger, Publish};
 use std::path::Path;
@@ -80,11 +89,19 @@ impl FlightLog {
     /// Logs one control cycle.
     pub fn record(&mut self, tick: &CycleRecord<'_>) {
         if self.wait_for_room {
-            while self.logger.queued() + RECORDS_PER_CYCLE > QUEUE_CAPACITY {
+            let ground = if tick.changed.mission {
+                tick.mission.len().max(1)
+            } else {
+                0
+            } + 2;
+            while self.logger.queued() + RECORDS_PER_CYCLE + ground > QUEUE_CAPACITY {
                 std::thread::sleep(std::time::Duration::from_micros(200));
             }
         }
         let t = tick.t_ns;
+        if tick.changed.any() {
+            self.ground(tick);
+        }
         let input = &tick.input;
         if !input.gps.is_empty() {
             self.logger.log_raw(t, SensorId::Gps, input.gps);
@@ -195,6 +212,35 @@ impl FlightLog {
         }
     }
 
+    fn ground(&mut self, tick: &CycleRecord<'_>) {
+        let change = |change, index: usize, count: usize, values| {
+            LogRecord::Ground(GroundChange {
+                t_ns: tick.t_ns,
+                change,
+                index: index as u16,
+                count: count as u16,
+                values,
+            })
+        };
+        let c = tick.changed;
+        if c.gains {
+            self.push(change("gains", 0, 0, gains_values(tick.gains)));
+        }
+        if c.mission {
+            let items = tick.mission.items();
+            if items.is_empty() {
+                self.push(change("mission_item", 0, 0, [f64::NAN; GROUND_VALUES]));
+            }
+            for (i, item) in items.iter().enumerate() {
+                self.push(change("mission_item", i, items.len(), item_values(item)));
+            }
+        }
+        if c.current_item {
+            let i = tick.current_item;
+            self.push(change("current_item", i, 0, [f64::NAN; GROUND_VALUES]));
+        }
+    }
+
     /// Logs a flight event.
     pub fn event(&mut self, e: &Event) {
         self.push(LogRecord::Event(EventRecord {
@@ -213,5 +259,145 @@ impl FlightLog {
     /// Writes what is queued and closes the file.
     pub fn finish(self) -> Result<LogStats, LogError> {
         self.logger.finish()
+    }
+}
+
+/// A mission item's numbers in a [`GroundChange`]: MAV_CMD, latitude and longitude (degrees),
+/// altitude above home (m), airspeed (m/s), acceptance radius (m), loiter radius (m), loiter
+/// time (s); the rest NaN.
+pub fn item_values(item: &MissionItem) -> [f64; GROUND_VALUES] {
+    let mut v = [f64::NAN; GROUND_VALUES];
+    v[..8].copy_from_slice(&[
+        f64::from(item.command.mav_cmd()),
+        item.lat_deg,
+        item.lon_deg,
+        item.altitude_m,
+        item.airspeed_mps,
+        item.acceptance_radius_m,
+        item.loiter_radius_m,
+        item.loiter_time_s,
+    ]);
+    v
+}
+
+/// The item of [`item_values`]' numbers, checked.
+pub fn item_of_values(v: &[f64; GROUND_VALUES]) -> Result<MissionItem, String> {
+    let command = NavCommand::from_mav_cmd(v[0] as u16)
+        .filter(|_| v[0].fract() == 0.0 && (0.0..=65535.0).contains(&v[0]))
+        .ok_or_else(|| format!("no navigation command {}", v[0]))?;
+    let item = MissionItem {
+        command,
+        lat_deg: v[1],
+        lon_deg: v[2],
+        altitude_m: v[3],
+        airspeed_mps: v[4],
+        acceptance_radius_m: v[5],
+        loiter_radius_m: v[6],
+        loiter_time_s: v[7],
+    };
+    item.check()?;
+    Ok(item)
+}
+
+/// The gains' numbers in a [`GroundChange`]: the attitude law's k_s1 and k_s2 (each in the
+/// law's ψ, θ, φ order), the altitude PID, the pitch limit (rad), the heading gain (1/s), the
+/// bank limit (rad), the airspeed PI, and L1 guidance's period (s), damping, loiter and
+/// acceptance radii (m).
+pub fn gains_values(g: &Gains) -> [f64; GROUND_VALUES] {
+    let (a, s) = (g.attitude.ks1, g.attitude.ks2);
+    let l = g.guidance;
+    [
+        a.x,
+        a.y,
+        a.z,
+        s.x,
+        s.y,
+        s.z,
+        g.altitude_pid.0,
+        g.altitude_pid.1,
+        g.altitude_pid.2,
+        g.pitch_limit_rad,
+        g.heading_gain_per_s,
+        g.bank_limit_rad,
+        g.airspeed_pi.0,
+        g.airspeed_pi.1,
+        l.period_s,
+        l.damping,
+        l.loiter_radius_m,
+        l.acceptance_radius_m,
+    ]
+}
+
+/// The gains of [`gains_values`]' numbers, checked as the ground link checks them.
+pub fn gains_of_values(v: &[f64; GROUND_VALUES]) -> Result<Gains, String> {
+    if v.iter().any(|x| !x.is_finite()) {
+        return Err("gains must be finite".into());
+    }
+    let mut g = Gains::default();
+    g.attitude.ks1 = nalgebra::Vector3::new(v[0], v[1], v[2]);
+    g.attitude.ks2 = nalgebra::Vector3::new(v[3], v[4], v[5]);
+    g.altitude_pid = (v[6], v[7], v[8]);
+    g.pitch_limit_rad = v[9];
+    g.heading_gain_per_s = v[10];
+    g.bank_limit_rad = v[11];
+    g.airspeed_pi = (v[12], v[13]);
+    g.guidance = L1Params {
+        period_s: v[14],
+        damping: v[15],
+        loiter_radius_m: v[16],
+        acceptance_radius_m: v[17],
+    };
+    g.guidance.check().map_err(|e| e.to_string())?;
+    Ok(g)
+}
+
+/// The ground changes of one logged cycle, gathered from its `/ground` records and made again
+/// before the cycle in replay: gains, then the mission, then the current item.
+#[derive(Debug, Default)]
+pub struct GroundReplay {
+    gains: Option<Gains>,
+    items: Vec<MissionItem>,
+    mission: Option<Mission>,
+    current_item: Option<usize>,
+}
+
+impl GroundReplay {
+    /// Takes one record; an error says what is wrong with it.
+    pub fn take(&mut self, r: &GroundChange) -> Result<(), String> {
+        match r.change {
+            "gains" => self.gains = Some(gains_of_values(&r.values)?),
+            "mission_item" => {
+                let (i, n) = (usize::from(r.index), usize::from(r.count));
+                if n > MAX_MISSION_ITEMS || (n > 0 && i >= n) || i != self.items.len() {
+                    return Err(format!("mission item {i} of {n} out of order"));
+                }
+                if n == 0 {
+                    self.mission = Some(Mission::new());
+                } else {
+                    self.items.push(item_of_values(&r.values)?);
+                    if self.items.len() == n {
+                        let m = Mission::from_items(&self.items).map_err(|e| e.to_string())?;
+                        self.mission = Some(m);
+                        self.items.clear();
+                    }
+                }
+            }
+            "current_item" => self.current_item = Some(usize::from(r.index)),
+            other => return Err(format!("unknown change {other:?}")),
+        }
+        Ok(())
+    }
+
+    /// Makes the changes to `core`.
+    pub fn apply(self, core: &mut FlightCore) {
+        if let Some(g) = self.gains {
+            core.set_gains(g);
+        }
+        if let Some(m) = &self.mission {
+            core.set_mission(m);
+        }
+        if let Some(i) = self.current_item {
+            core.set_current_item(i);
+        }
     }
 }

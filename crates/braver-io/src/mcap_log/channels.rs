@@ -29,7 +29,7 @@ const fn ch(topic: &'static str, schema_name: &'static str) -> Channel {
 }
 
 /// Every channel a flight log may hold; a record's [`LogRecord::channel`] indexes it.
-pub const CHANNELS: [Channel; 13] = [
+pub const CHANNELS: [Channel; 14] = [
     ch("/gps/fix", "foxglove.LocationFix"),
     ch("/attitude", "foxglove.PoseInFrame"),
     ch("/tf", "foxglove.FrameTransforms"),
@@ -43,6 +43,7 @@ pub const CHANNELS: [Channel; 13] = [
     ch("/raw/airspeed", "braver.RawBytes"),
     ch("/events", "braver.Event"),
     ch("/estimator", "braver.EstimatorState"),
+    ch("/ground", "braver.GroundChange"),
 ];
 
 impl LogRecord {
@@ -64,6 +65,7 @@ impl LogRecord {
             },
             LogRecord::Event(_) => 11,
             LogRecord::Estimator(_) => 12,
+            LogRecord::Ground(_) => 13,
         }
     }
 

@@ -40,8 +40,8 @@ pub use reader::{
 };
 pub use records::{
     ActuatorCommands, Attitude, ControllerOutput, CounterRecord, EstimatorState, EventRecord,
-    GpsFix, LogRecord, LoopTiming, RAW_MAX, RawBytes, SensorId, VehicleState, base64,
-    base64_decode,
+    GROUND_VALUES, GpsFix, GroundChange, LogRecord, LoopTiming, RAW_MAX, RawBytes, SensorId,
+    VehicleState, base64, base64_decode,
 };
 pub use schemas::schemas;
 pub use writer::{LogConfig, LogStats, Logger};

@@ -229,6 +229,69 @@ impl<'de> Deserialize<'de> for EventRecord {
     }
 }
 
+/// Numbers one [`GroundChange`] carries.
+pub const GROUND_VALUES: usize = 18;
+
+/// A change of what the airplane flies made from outside the loop (a ground station's mission,
+/// current item or gains) that no other channel shows (`braver.GroundChange`), logged so that
+/// replay makes it again before the same cycle. Plain numbers under a static name: the flight
+/// crate defines each kind's `values` (its flight log documents them). A mission takes one
+/// record per item (`index` of `count`; an empty mission one record of count 0).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct GroundChange {
+    /// Time of the cycle it came before, ns.
+    pub t_ns: u64,
+    /// What changed: one of [`GroundChange::NAMES`].
+    pub change: &'static str,
+    /// Item index (missions and the current item), else 0.
+    pub index: u16,
+    /// Items in the mission, else 0.
+    pub count: u16,
+    /// The kind's numbers, unused ones NaN (written null).
+    pub values: [f64; GROUND_VALUES],
+}
+
+impl GroundChange {
+    /// Every kind of change.
+    pub const NAMES: &'static [&'static str] = &["mission_item", "current_item", "gains"];
+}
+
+impl<'de> Deserialize<'de> for GroundChange {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        #[derive(Deserialize)]
+        struct Owned {
+            t_ns: u64,
+            change: String,
+            index: u16,
+            count: u16,
+            values: Vec<Option<f64>>,
+        }
+        let o = Owned::deserialize(d)?;
+        let change = Self::NAMES
+            .iter()
+            .find(|k| **k == o.change)
+            .copied()
+            .ok_or_else(|| serde::de::Error::custom(format!("unknown change {:?}", o.change)))?;
+        if o.values.len() != GROUND_VALUES {
+            return Err(serde::de::Error::custom(format!(
+                "{GROUND_VALUES} values expected, got {}",
+                o.values.len()
+            )));
+        }
+        let mut values = [f64::NAN; GROUND_VALUES];
+        for (v, o) in values.iter_mut().zip(o.values) {
+            *v = o.unwrap_or(f64::NAN);
+        }
+        Ok(GroundChange {
+            t_ns: o.t_ns,
+            change,
+            index: o.index,
+            count: o.count,
+            values,
+        })
+    }
+}
+
 /// The actuator commands sent (`braver.ActuatorCommands`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ActuatorCommands {
@@ -376,6 +439,8 @@ pub enum LogRecord {
     Event(EventRecord),
     /// The navigation estimator.
     Estimator(EstimatorState),
+    /// A ground station's change.
+    Ground(GroundChange),
 }
 
 impl LogRecord {
@@ -392,6 +457,7 @@ impl LogRecord {
             LogRecord::Raw(r) => r.t_ns,
             LogRecord::Event(r) => r.t_ns,
             LogRecord::Estimator(r) => r.t_ns,
+            LogRecord::Ground(r) => r.t_ns,
         }
     }
 

@@ -27,7 +27,7 @@ fn object(title: &str, desc: &str, props: &[(&str, String)]) -> String {
 }
 
 /// The (name, JSON Schema) of each schema.
-pub fn schemas() -> [(&'static str, String); 11] {
+pub fn schemas() -> [(&'static str, String); 12] {
     let location_fix = object(
         "foxglove.LocationFix",
         "A navigation satellite fix for any Global Navigation Satellite System",
@@ -228,6 +228,23 @@ pub fn schemas() -> [(&'static str, String); 11] {
             ("resets", integer("re-initialisations so far")),
         ],
     );
+    let ground = object(
+        "braver.GroundChange",
+        "A ground station's change of the mission, its current item or the gains, replayed before the same cycle",
+        &[
+            ("t_ns", integer("time of the cycle it came before, ns")),
+            (
+                "change",
+                r#"{"type":"string","enum":["mission_item","current_item","gains"]}"#.into(),
+            ),
+            ("index", integer("item index")),
+            ("count", integer("items in the mission")),
+            (
+                "values",
+                r#"{"type":"array","items":{"type":["number","null"]},"minItems":18,"maxItems":18,"description":"the kind's numbers (see the flight log's documentation); null: unused or NaN"}"#.into(),
+            ),
+        ],
+    );
     [
         ("foxglove.LocationFix", location_fix),
         ("foxglove.PoseInFrame", pose_in_frame),
@@ -240,5 +257,6 @@ pub fn schemas() -> [(&'static str, String); 11] {
         ("braver.RawBytes", raw),
         ("braver.Event", event),
         ("braver.EstimatorState", estimator),
+        ("braver.GroundChange", ground),
     ]
 }
