@@ -16,6 +16,7 @@ use crate::sensors::{Home, SensorBytes, SensorModel, SensorSuite};
 use crate::sim::{SimConfig, start, truth};
 use braver_dynamics::{Aircraft, Controls};
 use braver_flight::config::{Channel, FlyConfig, Function, LogConfig, OutputDriver, PitotDriver};
+use braver_flight::link_config::{FoxgloveConfig, MavlinkConfig};
 use braver_flight::rt::{monotonic_ns, sleep_until};
 use braver_io::maestro::MaestroParser;
 use braver_io::serial::{BytePort, SerialPort};
@@ -121,6 +122,10 @@ pub struct HilConfig {
     pub work_dir: PathBuf,
     /// How the child is stopped.
     pub stop: Stop,
+    /// The child's ground link (its configuration's `[mavlink]` table), if any.
+    pub mavlink: Option<MavlinkConfig>,
+    /// The child's live view (its `[foxglove]` table), if any.
+    pub foxglove: Option<FoxgloveConfig>,
 }
 
 /// A failsafe transition the child reported.
@@ -265,7 +270,7 @@ pub fn run(aircraft: &Aircraft, config: &HilConfig) -> Result<HilReport, HilErro
     std::os::unix::fs::symlink(&gps_pts, &gps_link)
         .map_err(|e| HilError::Setup(format!("{}: {e}", gps_link.display())))?;
     let gps_name = gps_link.display().to_string();
-    let fly = fly_config(
+    let mut fly = fly_config(
         &gps_name,
         &ahrs_name,
         &pitot_name,
@@ -273,6 +278,8 @@ pub fn run(aircraft: &Aircraft, config: &HilConfig) -> Result<HilReport, HilErro
         &log_path,
         world,
     );
+    fly.mavlink = config.mavlink.clone();
+    fly.foxglove = config.foxglove.clone();
     let config_path = config.work_dir.join("hil-fly.toml");
     std::fs::write(&config_path, fly.to_toml())
         .map_err(|e| HilError::Setup(format!("{}: {e}", config_path.display())))?;

@@ -17,6 +17,8 @@ fn hil(name: &str, duration_s: f64, faults: Vec<Fault>, stop: Stop) -> HilReport
         work_dir: std::env::temp_dir()
             .join(format!("braver-hil-test-{name}-{}", std::process::id())),
         stop,
+        mavlink: None,
+        foxglove: None,
     };
     run(&Aircraft::default(), &config).unwrap_or_else(|e| panic!("{name}: {e}"))
 }

@@ -4,6 +4,7 @@ loopback UDP: it decodes every telemetry stream, uploads and downloads a mission
 disarms, changes mode and speed, sets a parameter and reads it back, and sees the link-loss
 action fire within its time-out once its heartbeats stop."""
 
+import json
 import math
 import os
 import pathlib
@@ -42,17 +43,19 @@ def free_udp_port():
 
 
 class Flight:
-    """A `braver sim --mavlink` child and a pymavlink ground station listening for it."""
+    """A `braver sim --mavlink` child (or, with `hil`, `braver hil --mavlink`: the world and a
+    `braver fly` child whose `[mavlink]` table it writes) and a pymavlink ground station
+    listening for it."""
 
-    def __init__(self, *args):
+    def __init__(self, *args, hil=False):
         port = free_udp_port()
         self.gcs = mavutil.mavlink_connection(
             f"udpin:127.0.0.1:{port}", source_system=255, source_component=190
         )
+        job = ["hil", "--json"] if hil else ["sim", "--realtime", "--bank-deg", "0", "--pitch-deg", "0"]
         self.proc = subprocess.Popen(
-            [braver_binary(), "sim", "--realtime", "--bank-deg", "0", "--pitch-deg", "0",
-             "--mavlink", f"udpout:127.0.0.1:{port}", *args],
-            stdout=subprocess.DEVNULL,
+            [braver_binary(), *job, "--mavlink", f"udpout:127.0.0.1:{port}", *args],
+            stdout=subprocess.PIPE if hil else subprocess.DEVNULL,
             stderr=subprocess.PIPE,
         )
         self.seen = {}
@@ -93,10 +96,9 @@ class Flight:
         return self.recv("COMMAND_ACK", timeout, where=lambda m: m.command == command)
 
     def close(self):
-        self.proc.wait(timeout=60)
-        err = self.proc.stderr.read().decode()
-        assert self.proc.returncode == 0, err
-        return err
+        out, err = self.proc.communicate(timeout=60)
+        assert self.proc.returncode == 0, err.decode()
+        return out.decode() if out else err.decode()
 
 
 @pytest.fixture
@@ -253,3 +255,101 @@ def test_link_loss_returns_home_within_its_time_out():
     f.text(lambda t: t == "link_regained")
     err = f.close()
     assert "commands applied" in err
+
+
+def test_braver_fly_in_the_loop_is_flown_from_pymavlink(tmp_path):
+    """`braver hil --mavlink`: the `braver fly` child's own link, on its real-time loop."""
+    from mcap.reader import make_reader
+
+    f = Flight("--duration", "14", "--work-dir", str(tmp_path), hil=True)
+    try:
+        # The child arms once its sensors (on the world's pseudo-terminals) are healthy.
+        hb = f.recv("HEARTBEAT", timeout=20, where=lambda m: m.base_mode & M.MAV_MODE_FLAG_SAFETY_ARMED)
+        assert hb.type == M.MAV_TYPE_FIXED_WING and hb.custom_mode == 1  # cruise
+        att = f.recv("ATTITUDE")
+        assert abs(att.roll) < math.radians(45) and abs(att.pitch) < math.radians(30), att
+        pos = f.recv("GLOBAL_POSITION_INT")
+        assert abs(pos.lat / 1e7 - HOME_LAT) < 0.01 and abs(pos.lon / 1e7 - HOME_LON) < 0.01, pos
+        g = f.gcs.mav
+        g.command_long_send(1, 1, M.MAV_CMD_DO_SET_MODE, 0, M.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, 3, 0, 0, 0, 0, 0)
+        assert f.ack(M.MAV_CMD_DO_SET_MODE).result == M.MAV_RESULT_ACCEPTED
+        f.recv("HEARTBEAT", where=lambda m: m.custom_mode == 3)
+        f.text(lambda t: t == "mode loiter")
+        g.param_set_send(1, 1, b"BANK_LIM_DEG", 28.0, M.MAV_PARAM_TYPE_REAL32)
+        v = f.recv("PARAM_VALUE", where=lambda m: m.param_id == "BANK_LIM_DEG")
+        assert v.param_value == pytest.approx(28.0)
+        g.param_request_read_send(1, 1, b"BANK_LIM_DEG", -1)
+        v = f.recv("PARAM_VALUE", where=lambda m: m.param_id == "BANK_LIM_DEG")
+        assert v.param_value == pytest.approx(28.0)
+        # Keep the link alive to the end, so that no link loss is in the report.
+        while f.proc.poll() is None:
+            f.beat()
+            f.gcs.recv_match(blocking=True, timeout=0.05)
+        report = json.loads(f.close())
+    finally:
+        f.proc.kill()
+    kinds = [t["kind"] for t in report["transitions"]]
+    assert "armed" in kinds and "mode_changed" in kinds, kinds
+    assert "link_lost" not in kinds, kinds
+    # The parameter change is in the child's log, for replay: one gains record with the bank
+    # limit (value 11 of the layout) at 28 degrees.
+    with open(tmp_path / "hil-fly.mcap", "rb") as fh:
+        ground = [json.loads(m.data) for _, ch, m in make_reader(fh).iter_messages(topics=["/ground"])]
+    gains = [r for r in ground if r["change"] == "gains"]
+    assert len(gains) == 1, ground
+    assert gains[0]["values"][11] == pytest.approx(math.radians(28.0), rel=1e-6)
+
+
+def test_the_serial_transport_over_a_pty_carries_mavlink_both_ways():
+    """`--mavlink serial:DEVICE:BAUD` on a pseudo-terminal (a telemetry radio's stand-in):
+    pymavlink's parser decodes what braver writes, and braver answers what pymavlink writes."""
+    import fcntl
+    import tty
+
+    master, slave = os.openpty()
+    tty.setraw(slave)
+    device = os.ttyname(slave)
+    fcntl.fcntl(master, fcntl.F_SETFL, fcntl.fcntl(master, fcntl.F_GETFL) | os.O_NONBLOCK)
+    proc = subprocess.Popen(
+        [braver_binary(), "sim", "--realtime", "--duration", "8", "--bank-deg", "0",
+         "--pitch-deg", "0", "--mavlink", f"serial:{device}:57600"],
+        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+    )
+    parser = M.MAVLink(None, srcSystem=255, srcComponent=190)
+    parser.robust_parsing = False
+    seen = {}
+
+    def pump(until, timeout=10.0):
+        end = time.monotonic() + timeout
+        while time.monotonic() < end:
+            try:
+                data = os.read(master, 4096)
+            except BlockingIOError:
+                time.sleep(0.01)
+                continue
+            for m in parser.parse_buffer(data) or []:
+                seen[m.get_type()] = seen.get(m.get_type(), 0) + 1
+                if until(m):
+                    return m
+        raise AssertionError(f"nothing fitting within {timeout} s; seen {seen}")
+
+    try:
+        hb = pump(lambda m: m.get_type() == "HEARTBEAT")
+        assert hb.type == M.MAV_TYPE_FIXED_WING and hb.get_srcSystem() == 1
+        os.write(master, parser.heartbeat_encode(M.MAV_TYPE_GCS, M.MAV_AUTOPILOT_INVALID, 0, 0, 0).pack(parser))
+        os.write(master, parser.param_request_read_encode(1, 1, b"L1_PERIOD", -1).pack(parser))
+        v = pump(lambda m: m.get_type() == "PARAM_VALUE" and m.param_id == "L1_PERIOD")
+        assert v.param_value == pytest.approx(15.0)
+        os.write(master, parser.command_long_encode(
+            1, 1, M.MAV_CMD_DO_SET_MODE, 0, M.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, 3, 0, 0, 0, 0, 0).pack(parser))
+        ack = pump(lambda m: m.get_type() == "COMMAND_ACK" and m.command == M.MAV_CMD_DO_SET_MODE)
+        assert ack.result == M.MAV_RESULT_ACCEPTED
+        pump(lambda m: m.get_type() == "HEARTBEAT" and m.custom_mode == 3)
+        # Every frame so far had a good CRC (robust parsing off: a bad one would have raised).
+        assert seen.get("BAD_DATA", 0) == 0 and seen["ATTITUDE"] >= 5, seen
+        _, err = proc.communicate(timeout=30)
+        assert proc.returncode == 0, err.decode()
+    finally:
+        proc.kill()
+        os.close(master)
+        os.close(slave)

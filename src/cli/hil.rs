@@ -25,6 +25,13 @@ pub struct Args {
     pub json: bool,
     #[command(flatten)]
     pub airframe: AirframeArg,
+    /// Give the child a ground link: its configuration's `[mavlink]` table with this URL
+    /// (e.g. udpout:127.0.0.1:14550 to QGroundControl) and the default rates.
+    #[arg(long, value_name = "URL", num_args = 0..=1, default_missing_value = braver_link::DEFAULT_URL)]
+    pub mavlink: Option<String>,
+    /// Give the child a live view: its `[foxglove]` table with this address.
+    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = braver_flight::link_config::DEFAULT_FOXGLOVE_ADDRESS)]
+    pub foxglove: Option<String>,
     /// Extra arguments for `braver fly` (after `--`).
     #[arg(last = true)]
     pub fly_args: Vec<String>,
@@ -51,6 +58,27 @@ pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
         fly_args: args.fly_args.clone(),
         work_dir,
         stop: Stop::Term,
+        mavlink: match &args.mavlink {
+            Some(url) => {
+                let c = braver_flight::link_config::MavlinkConfig {
+                    url: url.clone(),
+                    ..Default::default()
+                };
+                if let Some((_, m)) = c.first_violation() {
+                    anyhow::bail!("--mavlink: {m}");
+                }
+                Some(c)
+            }
+            None => None,
+        },
+        foxglove: match &args.foxglove {
+            Some(a) => {
+                let c = braver_flight::link_config::FoxgloveConfig { address: a.clone() };
+                c.host_port().map_err(|m| anyhow::anyhow!("--foxglove: {m}"))?;
+                Some(c)
+            }
+            None => None,
+        },
     };
     let r = run(&aircraft, &config)?;
     if args.json {
