@@ -162,9 +162,9 @@ fn a_viewer_gets_the_logs_messages_from_its_subscription_on() {
             .filter(|f| f.0 == c.topic)
             .map(|f| (f.1, &f.2[..]))
             .collect();
-        if c.topic == "/events" {
-            // The flight had no event after the viewer came.
-            assert!(live.is_empty());
+        if c.topic == "/events" || c.topic == "/ground" {
+            // The flight had no event after the viewer came, and no ground station.
+            assert!(live.is_empty(), "{}", c.topic);
             continue;
         }
         let first = live
