@@ -5,55 +5,23 @@
 
 use braver::sim_link::{GroundSide, run_linked};
 use braver::sim_options::SimOptions;
-use braver_dynamics::Aircraft;
-use braver_dynamics::trim::{TrimRequest, trim};
 use braver_flight::ground::{LinkLossAction, LinkWatchdog};
-use braver_flight::{CoreConfig, FlightCore, Gains, Home, Measurement, Mode, SourceTimes, Start};
+use braver_flight::{Gains, Home};
 use braver_link::link::encode;
 use braver_link::params::Params;
 use braver_link::snapshot::{Snapshot, queues};
 use braver_link::telemetry::{Rates, attitude, global_position};
 use braver_link::{Link, LinkConfig, LinkUrl};
 use criterion::{Criterion, criterion_group, criterion_main};
-use nalgebra::Vector3;
 use std::hint::black_box;
 
+#[path = "../tests/support/mod.rs"]
+mod support;
+
 fn bench_link(c: &mut Criterion) {
-    let aircraft = Aircraft::default();
-    let t = trim(&aircraft, &TrimRequest::level(7.0)).expect("the Braver trims at 7 m/s");
-    let mut core = FlightCore::new(
-        aircraft.clone(),
-        t,
-        CoreConfig {
-            mode: Mode::Cruise {
-                altitude_m: 50.0,
-                heading_rad: 0.0,
-                airspeed_mps: 7.0,
-            },
-            gains: Gains::default(),
-            home: Home::default(),
-            failsafe: Default::default(),
-            pitot: Default::default(),
-            static_pressure_pa: 97_000.0,
-            period_ns: 10_000_000,
-            start: Start::InFlight,
-        },
-    );
-    let mut m = Measurement {
-        t_ns: 0,
-        sources: SourceTimes {
-            last_good_ns: [Some(0); 3],
-        },
-        euler_rad: Vector3::new(0.05, t.theta_rad, 0.02),
-        omega_body_radps: Vector3::new(0.01, 0.0, 0.0),
-        altitude_m: 49.0,
-        climb_rate_mps: 0.1,
-        airspeed_mps: 7.1,
-        rotor_speed_radps: t.rotor_speed_radps,
-        specific_force_body_mps2: Vector3::new(0.1, 0.0, -9.8),
-        pos_ned_m: Vector3::new(60.0, 4.0, -49.0),
-        vel_ned_mps: Vector3::new(6.9, 0.4, 0.0),
-    };
+    let (aircraft, t) = support::trim_7();
+    let mut core = support::core_in_flight(&aircraft, t, support::CRUISE);
+    let mut m = support::off_track(&t);
     core.cycle_measured(&m, false);
     let snapshot = Snapshot::of(&core);
     let home = Home::default();

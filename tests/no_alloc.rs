@@ -13,6 +13,8 @@ use nalgebra::Vector3;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::hint::black_box;
 
+mod support;
+
 struct Counting;
 
 thread_local! {
@@ -293,36 +295,14 @@ fn control_loop_pieces_do_not_allocate() {
 /// between cycles, over 10 000 cycles of a point-mass airplane flying the banks asked.
 #[test]
 fn the_guided_modes_and_mission_changes_do_not_allocate() {
+    use braver_flight::Mode;
     use braver_flight::health::EventKind;
-    use braver_flight::mission::{Mission, MissionItem};
-    use braver_flight::{
-        CoreConfig, FlightCore, Gains, Home, Measurement, Mode, SourceTimes, Start,
-    };
-    let aircraft = Aircraft::default();
-    let t = trim(&aircraft, &TrimRequest::level(7.0)).unwrap();
-    let home = Home::default();
-    let items: Vec<MissionItem> = [(150.0, 0.0), (150.0, 150.0), (0.0, 150.0), (0.0, 0.0)]
-        .iter()
-        .map(|&(n, e)| {
-            let (lat, lon) = home.lat_lon_deg(n, e);
-            MissionItem::waypoint(lat, lon, 50.0)
-        })
-        .collect();
-    let mission = Mission::from_items(&items).unwrap();
-    let mut core = FlightCore::new(
-        aircraft,
-        t,
-        CoreConfig {
-            mode: Mode::Auto { airspeed_mps: 7.0 },
-            gains: Gains::default(),
-            home,
-            failsafe: Default::default(),
-            pitot: Default::default(),
-            static_pressure_pa: 97_000.0,
-            period_ns: 10_000_000,
-            start: Start::InFlight,
-        },
+    let (aircraft, t) = support::trim_7();
+    let mission = support::through(
+        &[(150.0, 0.0), (150.0, 150.0), (0.0, 150.0), (0.0, 0.0)],
+        50.0,
     );
+    let mut core = support::core_in_flight(&aircraft, t, Mode::Auto { airspeed_mps: 7.0 });
     core.set_mission(&mission);
     let (mut pos, mut course) = ([0.0f64, 0.0f64], 0.0f64);
     let (mut reached, mut changes) = (0, 0);
@@ -345,21 +325,7 @@ fn the_guided_modes_and_mission_changes_do_not_allocate() {
                 8000 => assert!(core.set_current_item(2)),
                 _ => {}
             }
-            let m = Measurement {
-                t_ns,
-                sources: SourceTimes {
-                    last_good_ns: [Some(t_ns); 3],
-                },
-                euler_rad: Vector3::new(course, t.theta_rad, 0.0),
-                omega_body_radps: Vector3::zeros(),
-                altitude_m: 50.0,
-                climb_rate_mps: 0.0,
-                airspeed_mps: 7.0,
-                rotor_speed_radps: t.rotor_speed_radps,
-                specific_force_body_mps2: Vector3::new(0.0, 0.0, -9.8),
-                pos_ned_m: Vector3::new(pos[0], pos[1], -50.0),
-                vel_ned_mps: Vector3::new(7.0 * course.cos(), 7.0 * course.sin(), 0.0),
-            };
+            let m = support::steady(&t, t_ns, Vector3::new(pos[0], pos[1], -50.0), course);
             black_box(core.cycle_measured(&m, false));
             // The point mass turns at the rate of the bank asked.
             let bank = core.controller().status().euler_setpoint_rad[2];
@@ -388,35 +354,12 @@ fn the_guided_modes_and_mission_changes_do_not_allocate() {
 /// busy (commands pushed, snapshots drained) outside the counted region.
 #[test]
 fn the_ground_links_loop_side_does_not_allocate() {
+    use braver_flight::Gains;
     use braver_flight::ground::{GroundCommand, LinkLossAction, LinkWatchdog, apply};
-    use braver_flight::mission::{Mission, MissionItem};
-    use braver_flight::{
-        CoreConfig, FlightCore, Gains, Home, Measurement, Mode, SourceTimes, Start,
-    };
     use braver_link::snapshot::{Snapshot, queues};
-    let aircraft = Aircraft::default();
-    let t = trim(&aircraft, &TrimRequest::level(7.0)).unwrap();
-    let home = Home::default();
-    let (lat, lon) = home.lat_lon_deg(100.0, 0.0);
-    let mission = Mission::from_items(&[MissionItem::waypoint(lat, lon, 50.0)]).unwrap();
-    let mut core = FlightCore::new(
-        aircraft,
-        t,
-        CoreConfig {
-            mode: Mode::Cruise {
-                altitude_m: 50.0,
-                heading_rad: 0.0,
-                airspeed_mps: 7.0,
-            },
-            gains: Gains::default(),
-            home,
-            failsafe: Default::default(),
-            pitot: Default::default(),
-            static_pressure_pa: 97_000.0,
-            period_ns: 10_000_000,
-            start: Start::InFlight,
-        },
-    );
+    let (aircraft, t) = support::trim_7();
+    let mission = support::through(&[(100.0, 0.0)], 50.0);
+    let mut core = support::core_in_flight(&aircraft, t, support::CRUISE);
     let (mut loop_end, mut link_end) = queues();
     let mut watchdog = LinkWatchdog::new(2.0, LinkLossAction::Return);
     let commands = [
@@ -443,21 +386,7 @@ fn the_ground_links_loop_side_does_not_allocate() {
         while link_end.outcomes.pop().is_ok() {}
         while link_end.events.pop().is_ok() {}
         let t_ns = k * 10_000_000;
-        let m = Measurement {
-            t_ns,
-            sources: SourceTimes {
-                last_good_ns: [Some(t_ns); 3],
-            },
-            euler_rad: Vector3::new(0.0, t.theta_rad, 0.0),
-            omega_body_radps: Vector3::zeros(),
-            altitude_m: 50.0,
-            climb_rate_mps: 0.0,
-            airspeed_mps: 7.0,
-            rotor_speed_radps: t.rotor_speed_radps,
-            specific_force_body_mps2: Vector3::new(0.0, 0.0, -9.8),
-            pos_ned_m: Vector3::new(0.07 * k as f64, 0.0, -50.0),
-            vel_ned_mps: Vector3::new(7.0, 0.0, 0.0),
-        };
+        let m = support::steady(&t, t_ns, Vector3::new(0.07 * k as f64, 0.0, -50.0), 0.0);
         total += allocations_during(|| {
             while let Some((token, c)) = loop_end.command() {
                 let outcome = apply(&mut core, &c, &mut watchdog, t_ns).err();

@@ -74,7 +74,8 @@ pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
         foxglove: match &args.foxglove {
             Some(a) => {
                 let c = braver_flight::link_config::FoxgloveConfig { address: a.clone() };
-                c.host_port().map_err(|m| anyhow::anyhow!("--foxglove: {m}"))?;
+                c.host_port()
+                    .map_err(|m| anyhow::anyhow!("--foxglove: {m}"))?;
                 Some(c)
             }
             None => None,

@@ -1,0 +1,91 @@
+//! Set-up shared by the allocation tests (`tests/no_alloc.rs`) and the guidance and link
+//! benches: the Braver's flight core in the air at its 7 m/s trim, a measurement of steady
+//! flight, a mission through points about home. Included with `#[path]` (not every user needs
+//! every function).
+#![allow(dead_code)]
+
+use braver_dynamics::Aircraft;
+use braver_dynamics::trim::{Trim, TrimRequest, trim};
+use braver_flight::mission::{Mission, MissionItem};
+use braver_flight::{CoreConfig, FlightCore, Gains, Home, Measurement, Mode, SourceTimes, Start};
+use nalgebra::Vector3;
+
+/// The cruise the benches and tests fly: 50 m, north, 7 m/s.
+pub const CRUISE: Mode = Mode::Cruise {
+    altitude_m: 50.0,
+    heading_rad: 0.0,
+    airspeed_mps: 7.0,
+};
+
+/// The default airframe's level trim at 7 m/s.
+pub fn trim_7() -> (Aircraft, Trim) {
+    let aircraft = Aircraft::default();
+    let t = trim(&aircraft, &TrimRequest::level(7.0)).expect("the Braver trims at 7 m/s");
+    (aircraft, t)
+}
+
+/// A flight core in the air (armed) about `t`, flying `mode` at 100 Hz with the default gains.
+pub fn core_in_flight(aircraft: &Aircraft, t: Trim, mode: Mode) -> FlightCore {
+    FlightCore::new(
+        aircraft.clone(),
+        t,
+        CoreConfig {
+            mode,
+            gains: Gains::default(),
+            home: Home::default(),
+            failsafe: Default::default(),
+            pitot: Default::default(),
+            static_pressure_pa: 97_000.0,
+            period_ns: 10_000_000,
+            start: Start::InFlight,
+        },
+    )
+}
+
+/// Steady flight at 7 m/s on `course_rad`, wings level at the trim pitch, at `pos_ned_m`,
+/// every source good at `t_ns`.
+pub fn steady(t: &Trim, t_ns: u64, pos_ned_m: Vector3<f64>, course_rad: f64) -> Measurement {
+    Measurement {
+        t_ns,
+        sources: SourceTimes {
+            last_good_ns: [Some(t_ns); 3],
+        },
+        euler_rad: Vector3::new(course_rad, t.theta_rad, 0.0),
+        omega_body_radps: Vector3::zeros(),
+        altitude_m: -pos_ned_m.z,
+        climb_rate_mps: 0.0,
+        airspeed_mps: 7.0,
+        rotor_speed_radps: t.rotor_speed_radps,
+        specific_force_body_mps2: Vector3::new(0.0, 0.0, -9.8),
+        pos_ned_m,
+        vel_ned_mps: Vector3::new(7.0 * course_rad.cos(), 7.0 * course_rad.sin(), 0.0),
+    }
+}
+
+/// The benches' measurement: near the first leg of a mission, a little off it, slightly
+/// banked, climbing and fast.
+pub fn off_track(t: &Trim) -> Measurement {
+    Measurement {
+        euler_rad: Vector3::new(0.05, t.theta_rad, 0.02),
+        omega_body_radps: Vector3::new(0.01, 0.0, 0.0),
+        altitude_m: 49.0,
+        climb_rate_mps: 0.1,
+        airspeed_mps: 7.1,
+        specific_force_body_mps2: Vector3::new(0.1, 0.0, -9.8),
+        vel_ned_mps: Vector3::new(6.9, 0.4, 0.0),
+        ..steady(t, 0, Vector3::new(60.0, 4.0, -49.0), 0.0)
+    }
+}
+
+/// Waypoints at `points` (north, east of home, m) and `altitude_m` above home.
+pub fn through(points: &[(f64, f64)], altitude_m: f64) -> Mission {
+    let home = Home::default();
+    let items: Vec<MissionItem> = points
+        .iter()
+        .map(|&(n, e)| {
+            let (lat, lon) = home.lat_lon_deg(n, e);
+            MissionItem::waypoint(lat, lon, altitude_m)
+        })
+        .collect();
+    Mission::from_items(&items).expect("a valid mission")
+}
