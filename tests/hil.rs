@@ -213,3 +213,75 @@ fn after_sigkill_the_log_reads_back_to_within_its_last_chunk_interval() {
     assert!(last_s >= 6.0 - 0.5 - SLACK_S, "the log ends at {last_s} s");
     assert!(contents.messages.iter().any(|m| m.topic == "/actuators"));
 }
+
+#[path = "support/viewer.rs"]
+mod viewer;
+
+/// `braver fly` with a `[foxglove]` table serves its log live: a viewer that subscribes gets,
+/// from then on, every message of the child's MCAP log byte for byte.
+#[test]
+fn fly_serves_its_log_live_to_a_foxglove_viewer() {
+    use braver_flight::link_config::FoxgloveConfig;
+    use std::net::{TcpListener, TcpStream};
+    let port = TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port();
+    let config = HilConfig {
+        world: default_world(8.0),
+        faults: vec![],
+        braver_exe: env!("CARGO_BIN_EXE_braver").into(),
+        fly_args: vec![],
+        work_dir: std::env::temp_dir().join(format!("braver-hil-test-live-{}", std::process::id())),
+        stop: Stop::Term,
+        mavlink: None,
+        foxglove: Some(FoxgloveConfig {
+            address: format!("127.0.0.1:{port}"),
+        }),
+    };
+    let world = std::thread::spawn(move || run(&Aircraft::default(), &config).unwrap());
+    // The child listens once it has started.
+    let mut tries = 0;
+    while TcpStream::connect(("127.0.0.1", port)).is_err() {
+        tries += 1;
+        assert!(tries < 500, "the child never listened on {port}");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let (mut socket, topics) = viewer::subscribe(port);
+    let frames = viewer::read_until_closed(&mut socket, &topics);
+    let r = world.join().unwrap();
+    let log = read_log_file(&r.log_path).unwrap();
+    for topic in [
+        "/state",
+        "/tf",
+        "/controller",
+        "/actuators",
+        "/timing",
+        "/raw/ahrs",
+    ] {
+        let logged: Vec<(u64, &[u8])> = log
+            .messages
+            .iter()
+            .filter(|m| m.topic == topic)
+            .map(|m| (m.log_time_ns, &m.data[..]))
+            .collect();
+        let live: Vec<(u64, &[u8])> = frames
+            .iter()
+            .filter(|f| f.0 == topic)
+            .map(|f| (f.1, &f.2[..]))
+            .collect();
+        let first = live
+            .first()
+            .unwrap_or_else(|| panic!("nothing on {topic}"))
+            .0;
+        let from = logged.iter().position(|m| m.0 == first).unwrap();
+        assert_eq!(live, logged[from..], "{topic}");
+        // The viewer subscribed before the loop's first second was over.
+        assert!(from <= 100, "{topic}: the first {from} cycles missed");
+        if topic != "/raw/ahrs" {
+            // One per cycle (the AHRS bytes come when the port has them).
+            assert_eq!(logged.len() as u64, r.cycles, "{topic}");
+        }
+    }
+}
