@@ -277,6 +277,9 @@ fn base64_round_trip() {
     }
     assert_eq!(mcap_log::base64(b"snp"), "c25w");
     assert_eq!(mcap_log::base64(b"sn"), "c24=");
+    // Padding optional on input; anything outside the alphabet refused.
+    assert_eq!(mcap_log::base64_decode("c24").unwrap(), b"sn");
+    assert_eq!(mcap_log::base64_decode("c2*w"), None);
 }
 
 /// Number of messages in the chunks that end at or before `cut`, from the full file's index.
