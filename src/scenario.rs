@@ -24,8 +24,8 @@ use crate::sim::{Pilot, SimConfig};
 use crate::sim_options::MAX_STREAMED_DURATION_S;
 use crate::world::World;
 use braver_dynamics::Airframe;
-use braver_dynamics::airframe::{field_at, line_col, locate_field};
 use braver_dynamics::dispersion::{COEFFICIENTS, Dispersion};
+use braver_dynamics::toml_location::TomlSpot;
 use braver_flight::Mode;
 use braver_flight::config::GainsConfig;
 use nalgebra::Vector3;
@@ -440,44 +440,24 @@ impl Scenario {
     /// Parses and checks TOML text; `origin` names it in errors (and a relative
     /// `world.airframe` is taken from its directory).
     pub fn from_toml_str(text: &str, origin: &Path) -> Result<Self, ScenarioError> {
-        let mut s: Scenario = toml::from_str(text).map_err(|err| {
-            let offset = err.span().map_or(0, |s| s.start);
-            let (line, column) = line_col(text, offset);
-            ScenarioError::Invalid {
-                path: origin.to_path_buf(),
-                line,
-                column,
-                field: field_at(text, offset, err.message()),
-                message: err.message().trim().to_string(),
-            }
-        })?;
+        let invalid = |at: TomlSpot| ScenarioError::Invalid {
+            path: origin.to_path_buf(),
+            line: at.line,
+            column: at.column,
+            field: at.field,
+            message: at.message,
+        };
+        let mut s: Scenario =
+            toml::from_str(text).map_err(|err| invalid(TomlSpot::of_parse_error(text, &err)))?;
         if let Some(p) = &s.world.airframe
             && p.is_relative()
             && let Some(dir) = origin.parent()
         {
             s.world.airframe = Some(dir.join(p));
         }
-        let invalid = |(field, message): Violation| {
-            let (line, column) = match locate_field(text, &field) {
-                // A table or an array of tables: its header.
-                (1, 1) => text
-                    .lines()
-                    .position(|l| {
-                        let h = l.trim().trim_start_matches('[').trim_end_matches(']');
-                        l.trim_start().starts_with('[') && h.trim() == field
-                    })
-                    .map_or((1, 1), |i| (i + 1, 1)),
-                at => at,
-            };
-            ScenarioError::Invalid {
-                path: origin.to_path_buf(),
-                line,
-                column,
-                field,
-                message,
-            }
-        };
-        s.check().map_err(invalid)?;
+        s.check().map_err(|(field, message): Violation| {
+            invalid(TomlSpot::of_field(text, field, message))
+        })?;
         Ok(s)
     }
 

@@ -10,6 +10,7 @@
 //! the line and the dotted field.
 
 use crate::error::AirframeError;
+use crate::toml_location::TomlSpot;
 use nalgebra::Matrix3;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -286,27 +287,17 @@ impl Airframe {
 
     /// Parses and validates an airframe from TOML text; `origin` names it in errors.
     pub fn from_toml_str(text: &str, origin: &Path) -> Result<Self, AirframeError> {
-        let airframe: Airframe = toml::from_str(text).map_err(|err| {
-            let offset = err.span().map(|s| s.start).unwrap_or(0);
-            let (line, column) = line_col(text, offset);
-            let field = field_at(text, offset, err.message());
-            AirframeError::Invalid {
-                path: origin.to_path_buf(),
-                line,
-                column,
-                field,
-                message: err.message().trim().to_string(),
-            }
-        })?;
+        let invalid = |at: TomlSpot| AirframeError::Invalid {
+            path: origin.to_path_buf(),
+            line: at.line,
+            column: at.column,
+            field: at.field,
+            message: at.message,
+        };
+        let airframe: Airframe =
+            toml::from_str(text).map_err(|err| invalid(TomlSpot::of_parse_error(text, &err)))?;
         if let Some((field, message)) = airframe.first_violation() {
-            let (line, column) = locate_field(text, &field);
-            return Err(AirframeError::Invalid {
-                path: origin.to_path_buf(),
-                line,
-                column,
-                field,
-                message,
-            });
+            return Err(invalid(TomlSpot::of_field(text, field, message)));
         }
         Ok(airframe)
     }
@@ -639,87 +630,6 @@ impl Rule {
             _ => None,
         }
     }
-}
-
-/// 1-based line and column of a byte offset.
-pub fn line_col(text: &str, offset: usize) -> (usize, usize) {
-    let offset = offset.min(text.len());
-    let before = &text.as_bytes()[..offset];
-    let line = before.iter().filter(|&&b| b == b'\n').count() + 1;
-    let line_start = before
-        .iter()
-        .rposition(|&b| b == b'\n')
-        .map_or(0, |i| i + 1);
-    (line, offset - line_start + 1)
-}
-
-/// The dotted field at a byte offset: the last `[table]` header above it and the key on its
-/// line, or the field named in a "missing field" message.
-pub fn field_at(text: &str, offset: usize, message: &str) -> String {
-    let offset = offset.min(text.len());
-    let mut table = String::new();
-    let mut key = String::new();
-    let mut pos = 0;
-    for line in text.split_inclusive('\n') {
-        let trimmed = line.trim();
-        if pos > offset {
-            break;
-        }
-        if trimmed.starts_with('[') {
-            table = trimmed
-                .trim_matches(|c| c == '[' || c == ']')
-                .trim()
-                .to_string();
-            key.clear();
-        } else if let Some((k, _)) = trimmed.split_once('=') {
-            key = k.trim().to_string();
-        }
-        if pos + line.len() > offset {
-            break;
-        }
-        pos += line.len();
-    }
-    if let Some(missing) = message
-        .split('`')
-        .nth(1)
-        .filter(|_| message.contains("missing field"))
-    {
-        key = missing.to_string();
-    }
-    match (table.is_empty(), key.is_empty()) {
-        (true, _) => key,
-        (false, true) => table,
-        (false, false) => format!("{table}.{key}"),
-    }
-}
-
-/// 1-based line and column of the value of a dotted field `table.key` in the text, or (1, 1).
-pub fn locate_field(text: &str, field: &str) -> (usize, usize) {
-    let (table, key) = field.rsplit_once('.').unwrap_or(("", field));
-    let mut current = String::new();
-    for (i, line) in text.lines().enumerate() {
-        let trimmed = line.trim_start();
-        if trimmed.starts_with('[') {
-            current = trimmed
-                .split(']')
-                .next()
-                .unwrap_or("")
-                .trim_matches('[')
-                .trim()
-                .to_string();
-            continue;
-        }
-        if current == table
-            && let Some((k, _)) = trimmed.split_once('=')
-            && k.trim() == key
-        {
-            let column = line.find('=').map_or(1, |c| {
-                c + 2 + line[c + 1..].len() - line[c + 1..].trim_start().len()
-            });
-            return (i + 1, column);
-        }
-    }
-    (1, 1)
 }
 
 /// Origin name used for airframes parsed from a string in tests and bindings.

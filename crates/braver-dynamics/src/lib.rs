@@ -28,6 +28,7 @@ pub mod modes;
 pub mod propulsion;
 pub mod rk4;
 pub mod state;
+pub mod toml_location;
 pub mod trim;
 pub mod wind;
 

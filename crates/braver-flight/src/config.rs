@@ -8,7 +8,7 @@ use crate::controller::{Gains, Mode};
 use crate::health::FailsafeConfig;
 use crate::home::Home;
 use crate::rt::RtConfig;
-use braver_dynamics::airframe::{field_at, line_col, locate_field};
+use braver_dynamics::toml_location::TomlSpot;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -508,26 +508,17 @@ impl FlyConfig {
 
     /// Parses and validates TOML text; `origin` names it in errors.
     pub fn from_toml_str(text: &str, origin: &Path) -> Result<Self, ConfigError> {
-        let config: FlyConfig = toml::from_str(text).map_err(|err| {
-            let offset = err.span().map_or(0, |s| s.start);
-            let (line, column) = line_col(text, offset);
-            ConfigError::Invalid {
-                path: origin.to_path_buf(),
-                line,
-                column,
-                field: field_at(text, offset, err.message()),
-                message: err.message().trim().to_string(),
-            }
-        })?;
+        let invalid = |at: TomlSpot| ConfigError::Invalid {
+            path: origin.to_path_buf(),
+            line: at.line,
+            column: at.column,
+            field: at.field,
+            message: at.message,
+        };
+        let config: FlyConfig =
+            toml::from_str(text).map_err(|err| invalid(TomlSpot::of_parse_error(text, &err)))?;
         if let Some((field, message)) = config.first_violation() {
-            let (line, column) = locate_field(text, &field);
-            return Err(ConfigError::Invalid {
-                path: origin.to_path_buf(),
-                line,
-                column,
-                field,
-                message,
-            });
+            return Err(invalid(TomlSpot::of_field(text, field, message)));
         }
         Ok(config)
     }

@@ -1,0 +1,154 @@
+//! Where in a TOML text a problem is: the 1-based line and column and the dotted field
+//! (`table.key`) of a parse error or of a value that fails a check, so that every file the
+//! project reads (airframes, scenarios, the `fly` configuration) reports
+//! `file:line:col: table.field: message` the same way.
+
+/// A place in a TOML text and what is wrong there.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct TomlSpot {
+    /// 1-based line.
+    pub line: usize,
+    /// 1-based column.
+    pub column: usize,
+    /// The dotted field, e.g. `mass.mass_kg`.
+    pub field: String,
+    /// What is wrong.
+    pub message: String,
+}
+
+impl TomlSpot {
+    /// Where the TOML parser (or serde, for a wrong type, a missing or an unknown field)
+    /// stopped.
+    pub fn of_parse_error(text: &str, err: &toml::de::Error) -> Self {
+        let offset = err.span().map_or(0, |s| s.start);
+        let (line, column) = line_col(text, offset);
+        Self {
+            line,
+            column,
+            field: field_at(text, offset, err.message()),
+            message: err.message().trim().to_string(),
+        }
+    }
+
+    /// Where `field` is given: its value, or the header of a table or array of tables of
+    /// that name; (1, 1) when the text does not give it (a default that fails a check).
+    pub fn of_field(text: &str, field: String, message: String) -> Self {
+        let (line, column) = match locate_field(text, &field) {
+            (1, 1) => text
+                .lines()
+                .position(|l| {
+                    let h = l.trim().trim_start_matches('[').trim_end_matches(']');
+                    l.trim_start().starts_with('[') && h.trim() == field
+                })
+                .map_or((1, 1), |i| (i + 1, 1)),
+            at => at,
+        };
+        Self {
+            line,
+            column,
+            field,
+            message,
+        }
+    }
+}
+
+/// 1-based line and column of a byte offset.
+pub fn line_col(text: &str, offset: usize) -> (usize, usize) {
+    let offset = offset.min(text.len());
+    let before = &text.as_bytes()[..offset];
+    let line = before.iter().filter(|&&b| b == b'\n').count() + 1;
+    let line_start = before
+        .iter()
+        .rposition(|&b| b == b'\n')
+        .map_or(0, |i| i + 1);
+    (line, offset - line_start + 1)
+}
+
+/// The dotted field at a byte offset: the last `[table]` header above it and the key on its
+/// line, or the field named in a "missing field" message.
+pub fn field_at(text: &str, offset: usize, message: &str) -> String {
+    let offset = offset.min(text.len());
+    let mut table = String::new();
+    let mut key = String::new();
+    let mut pos = 0;
+    for line in text.split_inclusive('\n') {
+        let trimmed = line.trim();
+        if pos > offset {
+            break;
+        }
+        if trimmed.starts_with('[') {
+            table = trimmed
+                .trim_matches(|c| c == '[' || c == ']')
+                .trim()
+                .to_string();
+            key.clear();
+        } else if let Some((k, _)) = trimmed.split_once('=') {
+            key = k.trim().to_string();
+        }
+        if pos + line.len() > offset {
+            break;
+        }
+        pos += line.len();
+    }
+    if let Some(missing) = message
+        .split('`')
+        .nth(1)
+        .filter(|_| message.contains("missing field"))
+    {
+        key = missing.to_string();
+    }
+    match (table.is_empty(), key.is_empty()) {
+        (true, _) => key,
+        (false, true) => table,
+        (false, false) => format!("{table}.{key}"),
+    }
+}
+
+/// 1-based line and column of the value of a dotted field `table.key` in the text, or (1, 1).
+pub fn locate_field(text: &str, field: &str) -> (usize, usize) {
+    let (table, key) = field.rsplit_once('.').unwrap_or(("", field));
+    let mut current = String::new();
+    for (i, line) in text.lines().enumerate() {
+        let trimmed = line.trim_start();
+        if trimmed.starts_with('[') {
+            current = trimmed
+                .split(']')
+                .next()
+                .unwrap_or("")
+                .trim_matches('[')
+                .trim()
+                .to_string();
+            continue;
+        }
+        if current == table
+            && let Some((k, _)) = trimmed.split_once('=')
+            && k.trim() == key
+        {
+            let column = line.find('=').map_or(1, |c| {
+                c + 2 + line[c + 1..].len() - line[c + 1..].trim_start().len()
+            });
+            return (i + 1, column);
+        }
+    }
+    (1, 1)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_parse_error_and_a_checked_field_are_placed() {
+        let text = "[mass]\nmass_kg = \"heavy\"\n\n[[gust]]\nstart_s = 1.0\n";
+        let err = toml::from_str::<toml::Table>("[mass]\nmass_kg = = 1\n").unwrap_err();
+        let at = TomlSpot::of_parse_error("[mass]\nmass_kg = = 1\n", &err);
+        assert_eq!((at.line, at.field.as_str()), (2, "mass.mass_kg"));
+        let at = TomlSpot::of_field(text, "mass.mass_kg".into(), "must be a number".into());
+        assert_eq!((at.line, at.column), (2, 11));
+        // A table of that name: its header.
+        let at = TomlSpot::of_field(text, "gust".into(), "too many".into());
+        assert_eq!((at.line, at.column), (4, 1));
+        let at = TomlSpot::of_field(text, "wind.mean".into(), "default fails".into());
+        assert_eq!((at.line, at.column), (1, 1));
+    }
+}
