@@ -254,3 +254,24 @@ fn a_viewer_that_never_reads_changes_nothing() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn a_bad_or_taken_address_is_a_clear_error() {
+    let sim = |addr: &str| {
+        let out = Command::new(env!("CARGO_BIN_EXE_braver"))
+            .args(["sim", "--duration", "1", "--foxglove", addr])
+            .output()
+            .unwrap();
+        assert!(!out.status.success());
+        String::from_utf8(out.stderr).unwrap()
+    };
+    let e = sim("127.0.0.1:99999");
+    assert!(e.contains("--foxglove: must be HOST:PORT or PORT with a port within 0..=65535, got \"127.0.0.1:99999\""), "{e}");
+    let taken = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let port = taken.local_addr().unwrap().port();
+    let e = sim(&port.to_string());
+    assert!(
+        e.contains(&format!("the Foxglove server on 127.0.0.1:{port}")),
+        "{e}"
+    );
+}
