@@ -1,5 +1,5 @@
 //! The JSON Schemas of the log's channels: `foxglove.LocationFix` and `foxglove.PoseInFrame` as
-//! Foxglove defines them, and Braver's own for state, controller, actuators, timing, counters
+//! Foxglove defines them, `foxglove.FrameTransforms` for the 3D panel, and Braver's own for state, controller, actuators, timing, counters
 //! and raw bytes.
 
 const TIME_PROPS: &str = r#"{"type":"object","title":"time","properties":{"sec":{"type":"integer","minimum":0},"nsec":{"type":"integer","minimum":0,"maximum":999999999}}}"#;
@@ -26,8 +26,8 @@ fn object(title: &str, desc: &str, props: &[(&str, String)]) -> String {
     format!(r#"{{"title":"{title}","description":"{desc}","type":"object","properties":{{{p}}}}}"#)
 }
 
-/// The (name, JSON Schema) of each schema, in [`LogRecord`](super::LogRecord) variant order.
-pub fn schemas() -> [(&'static str, String); 10] {
+/// The (name, JSON Schema) of each schema.
+pub fn schemas() -> [(&'static str, String); 12] {
     let location_fix = object(
         "foxglove.LocationFix",
         "A navigation satellite fix for any Global Navigation Satellite System",
@@ -66,6 +66,19 @@ pub fn schemas() -> [(&'static str, String); 10] {
                 ),
             ),
         ],
+    );
+    let transform = object(
+        "foxglove.FrameTransform",
+        "A transform between two reference frames in 3D space",
+        &[
+            ("parent_frame_id", r#"{"type":"string"}"#.into()),
+            ("child_frame_id", r#"{"type":"string"}"#.into()),
+            ("translation", xyz("")),
+            ("rotation", xyz(r#","w":{"type":"number"}"#)),
+        ],
+    );
+    let transforms = format!(
+        r#"{{"title":"foxglove.FrameTransforms","description":"An array of FrameTransform messages","type":"object","properties":{{"transforms":{{"type":"array","items":{transform}}}}}}}"#
     );
     let state = object(
         "braver.VehicleState",
@@ -215,9 +228,27 @@ pub fn schemas() -> [(&'static str, String); 10] {
             ("resets", integer("re-initialisations so far")),
         ],
     );
+    let ground = object(
+        "braver.GroundChange",
+        "A ground station's change of the mission, its current item or the gains, replayed before the same cycle",
+        &[
+            ("t_ns", integer("time of the cycle it came before, ns")),
+            (
+                "change",
+                r#"{"type":"string","enum":["mission_item","current_item","gains"]}"#.into(),
+            ),
+            ("index", integer("item index")),
+            ("count", integer("items in the mission")),
+            (
+                "values",
+                r#"{"type":"array","items":{"type":["number","null"]},"minItems":18,"maxItems":18,"description":"the kind's numbers (see the flight log's documentation); null: unused or NaN"}"#.into(),
+            ),
+        ],
+    );
     [
         ("foxglove.LocationFix", location_fix),
         ("foxglove.PoseInFrame", pose_in_frame),
+        ("foxglove.FrameTransforms", transforms),
         ("braver.VehicleState", state),
         ("braver.ControllerOutput", controller),
         ("braver.ActuatorCommands", actuators),
@@ -226,5 +257,6 @@ pub fn schemas() -> [(&'static str, String); 10] {
         ("braver.RawBytes", raw),
         ("braver.Event", event),
         ("braver.EstimatorState", estimator),
+        ("braver.GroundChange", ground),
     ]
 }
