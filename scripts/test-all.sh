@@ -25,6 +25,7 @@ venv="target/test-venv"
 rm -rf "$venv"
 python3 -m venv "$venv"
 "$venv/bin/python" -m pip install --quiet --upgrade pip
-"$venv/bin/python" -m pip install --quiet "./python[test]"
+# The wheel without debug info (the release profile keeps it for profiling benches).
+CARGO_PROFILE_RELEASE_DEBUG=0 "$venv/bin/python" -m pip install --quiet "./python[test]"
 (cd python/tests && ../../"$venv"/bin/python -m pytest -q .)
 stage "done"
