@@ -23,7 +23,10 @@ for target in $(cargo fuzz list); do
   [ -d "$seeds" ] || seeds=""
   echo "-- $target: ${seconds} s"
   status=0
-  RUSTC_BOOTSTRAP=1 cargo fuzz run "$target" "$work" $seeds -- \
+  # 16 codegen units instead of cargo-fuzz's 1: the builds use both cores (cargo-fuzz's own
+  # advice for faster builds, at the cost of somewhat slower runs, which seconds of fuzzing a
+  # committed corpus can spare).
+  RUSTC_BOOTSTRAP=1 cargo fuzz run --codegen-units 16 "$target" "$work" $seeds -- \
     -max_total_time="$seconds" -print_final_stats=1 > "$work.log" 2>&1 || status=$?
   grep -E "^(stat::number_of_executed_units|Done)" "$work.log" || true
   if [ "$status" -ne 0 ]; then
