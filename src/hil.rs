@@ -131,7 +131,7 @@ pub struct HilConfig {
 /// A failsafe transition the child reported.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Transition {
-    /// Child loop time, s.
+    /// World time, s: the child's loop time plus its loop's start after the world's.
     pub t_s: f64,
     /// What happened.
     pub kind: String,
@@ -458,13 +458,20 @@ pub fn run(aircraft: &Aircraft, config: &HilConfig) -> Result<HilReport, HilErro
         }
         Stop::Kill => serde_json::Value::Null,
     };
+    // The child's times count from its loop's start, which follows the world's by its start-up
+    // (loading the binary, opening the ports, the first frames: tens to hundreds of
+    // milliseconds); both clocks are this machine's CLOCK_MONOTONIC, so the child's start puts
+    // its transitions on the world's time, where the faults are.
+    let child_start_s = fly_report["report"]["start_monotonic_ns"]
+        .as_u64()
+        .map_or(0.0, |t| t.saturating_sub(started) as f64 / 1e9);
     let transitions = fly_report["events"]
         .as_array()
         .map(|events| {
             events
                 .iter()
                 .map(|e| Transition {
-                    t_s: e["t_ns"].as_f64().unwrap_or(f64::NAN) / 1e9,
+                    t_s: e["t_ns"].as_f64().unwrap_or(f64::NAN) / 1e9 + child_start_s,
                     kind: e["kind"].as_str().unwrap_or("").to_string(),
                     source: e["source"].as_str().map(str::to_string),
                 })

@@ -31,8 +31,9 @@ fn at(r: &HilReport, kind: &str, source: Option<&str>) -> Vec<f64> {
         .collect()
 }
 
-/// The child's loop starts within a few tens of milliseconds of the world; transitions are
-/// checked to ±0.3 s of when the world's bytes make them due.
+/// Transitions, on the world's clock (the child's start-up after the world's start, measured on
+/// the shared CLOCK_MONOTONIC, is added), are checked to ±0.3 s of when the world's bytes make
+/// them due.
 const SLACK_S: f64 = 0.3;
 
 fn near(times: &[f64], expected_s: f64, what: &str) {

@@ -324,6 +324,10 @@ pub struct RunReport {
     pub lateness: Summary,
     /// Compute time of a cycle.
     pub compute: Summary,
+    /// The loop's time zero (the events' and the log's `t_ns = 0`) on CLOCK_MONOTONIC, ns: a
+    /// process on the same machine (the hardware-in-the-loop world) puts the events on its own
+    /// clock with it.
+    pub start_monotonic_ns: u64,
 }
 
 /// Runs `onboard` every `period_ns` at absolute deadlines until `stop` is set (a signal) or
@@ -366,6 +370,7 @@ pub fn run(
         overruns: timing.overruns,
         lateness: timing.lateness.summary(),
         compute: timing.compute.summary(),
+        start_monotonic_ns: start,
     }
 }
 
