@@ -5,18 +5,37 @@
 //! the actuator [`Controls`], and allocates nothing, locks nothing and never blocks (a test
 //! with a counting allocator checks it).
 //!
-//! The paper's feedback linearisation (10) makes η̈ = Γ̄ only if Γ is the *whole* moment. The
-//! airframe's own moments (Γ_a, Γ_rot, Γ_gyro: a roll damping of ~30 1/s and a pitch damping of
-//! ~13 1/s on this light airplane, the trim moment) would otherwise swamp the law, so the
-//! controller evaluates them with the airframe model at the measured airspeed, rates and rotor
-//! speed, and has the ailerons and elevator cancel them in roll and pitch. The angle of attack
-//! and sideslip they need come from the accelerometers, not from vanes: the specific force is
-//! the aerodynamic force over the mass, so its z component gives the lift coefficient (hence
-//! α through the lift curve) and its y component the side force (hence β through C_Yβ). Two
+//! The paper's feedback linearisation (10) makes η̈ = Γ̄ only if Γ is the *whole* moment, so
+//! the airframe's own moments must be taken into account. The controller evaluates them with
+//! the airframe model at the measured airspeed, rates and rotor speed. The angle of attack and
+//! sideslip they need come from the accelerometers, not from vanes: the specific force is the
+//! aerodynamic force over the mass, so its z component gives the lift coefficient (hence α
+//! through the lift curve) and its y component the side force (hence β through C_Yβ). Two
 //! simpler choices were tried and failed in simulation: α = θ − γ from a 5 Hz GPS drove the
 //! airplane into a stall, and leaving α and β at trim let the uncancelled dihedral couple the
-//! law's roll loop into a Dutch-roll limit cycle. In yaw the airplane keeps its natural
-//! weathercock stability and damping; the rudder is held at trim unless the yaw gains are set. The thrust asked by the airspeed loop is turned into a
+//! roll loop into a Dutch-roll limit cycle.
+//!
+//! Two ways of using them ([`AttitudeLaw`]):
+//! - [`AttitudeLaw::Paper`], the paper's (10): the ailerons and elevator cancel *all* of them,
+//!   including the natural rate damping (~30 1/s in roll and ~13 1/s in pitch on this light
+//!   airplane) and the pitch stiffness, and law (15) alone shapes the loop. The cancellation is
+//!   only as good as the model and the Pitot: the damping moment it cancels scales with V while
+//!   the aileron power it divides by scales with V², so a Pitot reading low, or a real C_lp or
+//!   C_lδa 20 % off the model, leaves a roll damping of a few 1/s or a negative one. And the
+//!   airplane damps the rate *relative to the air*, p − p_gust, while the law cancels the
+//!   inertial one, so a rotational gust meets only the law's 4.8 1/s.
+//! - [`AttitudeLaw::NaturalDamping`] (the default) keeps the airplane's own roll and pitch rate
+//!   damping and its pitch stiffness about the trim angle of attack, and cancels only the rest
+//!   (the trim moment, dihedral, roll due to yaw rate, the motor's torque). The closed loop per
+//!   axis is then `η̈ = Γ̄ − d η̇ − s (α − α_trim)` with the airplane's d, s > 0, and the
+//!   Lyapunov function (12) still decreases: `V̇ = −k_s2 η̇ tanh η̇ − d η̇² − …`, whatever d is.
+//!   An error in q̄ or in the surface power scales Γ̄ (its gains) and leaves it of the same
+//!   form; the damping is the airplane's own, gusts included. The price is that k_s1 must be
+//!   larger to give the same bandwidth against the natural damping (its defaults are
+//!   [`Gains::default`]'s).
+//!
+//! In yaw the airplane keeps its natural weathercock stability and damping; the rudder is held
+//! at trim unless the yaw gains are set. The thrust asked by the airspeed loop is turned into a
 //! throttle through the propeller model.
 
 use crate::guidance::L1Params;
@@ -209,9 +228,68 @@ pub struct Targets {
     pub bank_rad: Option<f64>,
 }
 
+/// How the attitude law meets the airframe's own moments (module notes).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum AttitudeLaw {
+    /// The paper's (10): every airframe moment is cancelled, law (15) alone shapes the loop.
+    Paper,
+    /// The airplane keeps its roll and pitch rate damping and its pitch stiffness; the rest is
+    /// cancelled.
+    #[default]
+    NaturalDamping,
+}
+
+impl AttitudeLaw {
+    /// Every law with its name in configuration files and on the command line.
+    pub const NAMES: [(&'static str, AttitudeLaw); 2] = [
+        ("paper", AttitudeLaw::Paper),
+        ("natural-damping", AttitudeLaw::NaturalDamping),
+    ];
+
+    /// Its name (`paper` or `natural-damping`).
+    pub fn name(&self) -> &'static str {
+        match self {
+            AttitudeLaw::Paper => "paper",
+            AttitudeLaw::NaturalDamping => "natural-damping",
+        }
+    }
+
+    /// The law of a name, or an error listing the names.
+    pub fn from_name(name: &str) -> Result<Self, String> {
+        Self::NAMES
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|(_, l)| *l)
+            .ok_or_else(|| format!("unknown attitude law {name:?} (paper or natural-damping)"))
+    }
+
+    /// The law's default (k_s1, k_s2) of (ψ, θ, φ).
+    pub fn default_gains(&self) -> AttitudeGains {
+        match self {
+            // ωn = 3 rad/s, ζ = 0.8 as η̈ = Γ̄ after the cancellation.
+            AttitudeLaw::Paper => AttitudeGains {
+                ks1: Vector3::new(0.0, 9.0, 9.0),
+                ks2: Vector3::new(0.0, 4.8, 4.8),
+            },
+            AttitudeLaw::NaturalDamping => AttitudeGains {
+                ks1: Vector3::new(0.0, NATURAL_PITCH_KS1, NATURAL_ROLL_KS1),
+                ks2: Vector3::new(0.0, 4.8, 4.8),
+            },
+        }
+    }
+}
+
+/// Roll k_s1 of the natural-damping law: with the Braver's ~30 1/s of roll damping at 7 m/s
+/// (+ k_s2 = 4.8), s² + 34.8 s + k_s1 has its slow pole at ≈ 3 rad/s, as the paper law's.
+const NATURAL_ROLL_KS1: f64 = 100.0;
+/// Pitch k_s1 of the natural-damping law (on top of ~13 1/s of damping and the stiffness).
+const NATURAL_PITCH_KS1: f64 = 50.0;
+
 /// Tunable gains of the flight controller.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Gains {
+    /// How the attitude law meets the airframe's moments.
+    pub law: AttitudeLaw,
     /// The attitude law's k_s1, k_s2.
     pub attitude: AttitudeGains,
     /// Altitude hold: proportional (rad/m), integral (rad/(m s)), climb-rate damping (rad s/m).
@@ -231,12 +309,10 @@ pub struct Gains {
 impl Default for Gains {
     fn default() -> Self {
         Self {
-            // Pitch and roll as the law's defaults (ωn = 3 rad/s, ζ = 0.8); no yaw loop
-            // (heading is steered through bank; the airframe's own yaw stability remains).
-            attitude: AttitudeGains {
-                ks1: Vector3::new(0.0, 9.0, 9.0),
-                ks2: Vector3::new(0.0, 4.8, 4.8),
-            },
+            // No yaw loop (heading is steered through bank; the airframe's own yaw stability
+            // remains).
+            law: AttitudeLaw::default(),
+            attitude: AttitudeLaw::default().default_gains(),
             altitude_pid: (0.1, 0.02, 0.25),
             pitch_limit_rad: 15f64.to_radians(),
             heading_gain_per_s: 0.4,
@@ -459,8 +535,18 @@ impl FlightController {
                 propulsion::throttle_for_rotor_speed(prop, w, axial_mps, rho).clamp(0.0, 1.0)
             });
         // The airframe's own roll and pitch moments at this flight condition, with the surfaces
-        // neutral, to be cancelled by the ailerons and elevator.
-        let other = self.airframe_moments(m, alpha, beta, throttle);
+        // neutral, to be cancelled by the ailerons and elevator: all of them (the paper), or
+        // all but the roll and pitch rate damping and the pitch stiffness about trim.
+        let other = match self.gains.law {
+            AttitudeLaw::Paper => self.airframe_moments(m, alpha, beta, throttle, false),
+            AttitudeLaw::NaturalDamping => {
+                let mut moment = self.airframe_moments(m, alpha, beta, throttle, true);
+                let af = self.aircraft.airframe();
+                let qsc = qbar * af.wing.area_m2 * af.wing.chord_m;
+                moment.y -= qsc * self.aircraft.aero().c_pitch_alpha * (alpha - self.trim.alpha_rad);
+                moment
+            }
+        };
         let cancel = |i: usize| {
             if per_rad[i].abs() > 1e-9 {
                 -other[i] / per_rad[i]
@@ -531,22 +617,29 @@ impl FlightController {
 
     /// Γ_a + Γ_rot + Γ_gyro of the model at the measured airspeed, attitude, rates and rotor
     /// speed and the accelerometer-derived α and β, surfaces neutral, with the throttle about
-    /// to be commanded (Γ_rot follows the rotor's acceleration).
+    /// to be commanded (Γ_rot follows the rotor's acceleration). `without_pq` takes them at
+    /// p = q = 0 (the yaw rate kept): the roll and pitch moments less their own rate damping.
     fn airframe_moments(
         &self,
         m: &Measurement,
         alpha: f64,
         beta: f64,
         throttle: f64,
+        without_pq: bool,
     ) -> Vector3<f64> {
         let (sa, ca) = alpha.sin_cos();
         let (sb, cb) = beta.sin_cos();
         let v = m.airspeed_mps;
+        let omega = if without_pq {
+            Vector3::new(0.0, 0.0, m.omega_body_radps.z)
+        } else {
+            m.omega_body_radps
+        };
         let state = State::from_euler(
             Vector3::new(0.0, 0.0, -m.altitude_m),
             Vector3::new(v * ca * cb, v * sb, v * sa * cb),
             &m.euler_rad,
-            m.omega_body_radps,
+            omega,
             m.rotor_speed_radps,
         );
         let neutral = Controls {

@@ -69,7 +69,7 @@ pub mod reopen;
 pub mod rt;
 pub mod timing;
 
-pub use controller::{FlightController, Gains, Mode, Status, Targets};
+pub use controller::{AttitudeLaw, FlightController, Gains, Mode, Status, Targets};
 pub use cycle::{CoreConfig, CycleInput, CycleRecord, FlightCore, Start};
 pub use home::Home;
 pub use measurement::{Measurement, Source, SourceTimes};
