@@ -543,7 +543,8 @@ impl FlightController {
                 let mut moment = self.airframe_moments(m, alpha, beta, throttle, true);
                 let af = self.aircraft.airframe();
                 let qsc = qbar * af.wing.area_m2 * af.wing.chord_m;
-                moment.y -= qsc * self.aircraft.aero().c_pitch_alpha * (alpha - self.trim.alpha_rad);
+                moment.y -=
+                    qsc * self.aircraft.aero().c_pitch_alpha * (alpha - self.trim.alpha_rad);
                 moment
             }
         };

@@ -57,6 +57,10 @@ const HISTORY: usize = 64;
 /// χ² at 99.9 % for 2 and 3 degrees of freedom.
 const CHI2_2: f64 = 13.82;
 const CHI2_3: f64 = 16.27;
+/// Random walk of the accelerometer's z bias, m/s² per √s.
+const ACCEL_BIAS_WALK: f64 = 1e-4;
+/// Random walk of the Pitot scale, per √s.
+const PITOT_SCALE_WALK: f64 = 1e-4;
 
 /// Tuning and device assumptions of the estimator (defaults: the Braver's u-blox, CHR-6dm and
 /// MS4525DO, as modelled in the simulator's realistic sensors).
@@ -324,49 +328,10 @@ impl Estimator {
         let decay = (-dt_s / tau).exp();
         self.gps_bias_m *= decay;
 
-        // Φ = I + G for the error state (G = F dt, and the Gauss–Markov decay); G has 18
-        // entries, so Φ P Φᵀ is applied entry by entry instead of as two dense products.
-        let mut g = [(0usize, 0usize, 0.0f64); 18];
         let dv_datt = -skew(&f_ned) * dt_s;
-        let z_axis = r * Vector3::z();
-        for k in 0..3 {
-            g[k] = (idx::POS + k, idx::VEL + k, dt_s);
-            g[3 + k] = (idx::GPS_BIAS + k, idx::GPS_BIAS + k, decay - 1.0);
-            g[6 + k] = (idx::VEL + k, idx::ACCEL_BIAS_Z, -z_axis[k] * dt_s);
-            for j in 0..3 {
-                g[9 + 3 * k + j] = (idx::VEL + k, idx::ATT + j, dv_datt[(k, j)]);
-            }
-        }
-        // A = Φ P (rows), then P = A Φᵀ (columns), each from the unmodified copy.
-        let p0 = self.p;
-        for &(i, j, v) in &g {
-            for c in 0..N {
-                self.p[(i, c)] += v * p0[(j, c)];
-            }
-        }
-        let a = self.p;
-        for &(i, j, v) in &g {
-            for rr in 0..N {
-                self.p[(rr, i)] += v * a[(rr, j)];
-            }
-        }
-        let c = &self.config;
-        let m = self.markov_sigma();
-        for k in 0..3 {
-            self.p[(idx::VEL + k, idx::VEL + k)] += c.accel_noise.powi(2) * dt_s;
-            self.p[(idx::ATT + k, idx::ATT + k)] += c.attitude_walk.powi(2) * dt_s;
-            self.p[(idx::GPS_BIAS + k, idx::GPS_BIAS + k)] += m[k] * m[k] * (1.0 - decay * decay);
-        }
-        for k in 0..2 {
-            self.p[(idx::WIND + k, idx::WIND + k)] += c.wind_walk.powi(2) * dt_s;
-        }
-        self.p[(idx::ACCEL_BIAS_Z, idx::ACCEL_BIAS_Z)] += 1e-4f64.powi(2) * dt_s;
-        self.p[(idx::PITOT_SCALE, idx::PITOT_SCALE)] += 1e-4f64.powi(2) * dt_s;
-        self.p = 0.5 * (self.p + self.p.transpose());
-        // Without fixes the Gauss–Markov terms decay geometrically; flushed before they turn
-        // subnormal, whose arithmetic is tens of times slower (a real-time hazard after hours
-        // of dead reckoning, and what a long benchmark of predictions alone would time).
-        for v in self.p.iter_mut().chain(self.gps_bias_m.iter_mut()) {
+        let dv_dbias = -(r * Vector3::z()) * dt_s;
+        self.propagate_covariance(dt_s, decay, &dv_datt, &dv_dbias);
+        for v in self.gps_bias_m.iter_mut() {
             if v.abs() < 1e-150 {
                 *v = 0.0;
             }
@@ -375,6 +340,117 @@ impl Estimator {
         self.history[self.history_next] = (t_ns, self.pos_ned_m, self.vel_ned_mps);
         self.history_next = (self.history_next + 1) % HISTORY;
         self.history_len = (self.history_len + 1).min(HISTORY);
+    }
+
+    /// P ← Φ P Φᵀ + Q for Φ = I + G, where G (F dt and the Gauss–Markov decay) touches only
+    /// the position, velocity and GPS-error rows: position ← dt · velocity, velocity ←
+    /// `dv_datt` · attitude + `dv_dbias` · accel bias, GPS error ← (decay − 1) · itself.
+    ///
+    /// In place and by those rows and columns only (the dense 16×16 products did 8192
+    /// multiplications for ~600 that matter): first B = P Φᵀ column by column (the columns of
+    /// the column-major storage are contiguous), then Φ B row by row, each in the order that
+    /// reads only rows or columns not yet changed (position before velocity, whose sources,
+    /// the attitude and the bias, never change). Only the 9 changed rows are then symmetrised
+    /// and Q is diagonal. A test checks the result against the dense Φ P Φᵀ + Q.
+    fn propagate_covariance(
+        &mut self,
+        dt_s: f64,
+        decay: f64,
+        dv_datt: &SMatrix<f64, 3, 3>,
+        dv_dbias: &Vector3<f64>,
+    ) {
+        let c = self.config;
+        let m = self.markov_sigma();
+        let p = self.p.as_mut_slice();
+        let col = |c: usize| c * N;
+        // B = P Φᵀ: column j of B is Σ_k Φ[j, k] · column k of P.
+        for k in 0..3 {
+            let (pos, vel) = (idx::POS + k, idx::VEL + k);
+            for r in 0..N {
+                p[col(pos) + r] += dt_s * p[col(vel) + r];
+            }
+        }
+        for k in 0..3 {
+            let vel = idx::VEL + k;
+            let (a0, a1, a2, b) = (
+                dv_datt[(k, 0)],
+                dv_datt[(k, 1)],
+                dv_datt[(k, 2)],
+                dv_dbias[k],
+            );
+            for r in 0..N {
+                p[col(vel) + r] += a0 * p[col(idx::ATT) + r]
+                    + a1 * p[col(idx::ATT + 1) + r]
+                    + a2 * p[col(idx::ATT + 2) + r]
+                    + b * p[col(idx::ACCEL_BIAS_Z) + r];
+            }
+        }
+        for k in 0..3 {
+            let gb = idx::GPS_BIAS + k;
+            for r in 0..N {
+                p[col(gb) + r] *= decay;
+            }
+        }
+        // Φ B: row i of the result is Σ_k Φ[i, k] · row k of B.
+        for k in 0..3 {
+            let (pos, vel) = (idx::POS + k, idx::VEL + k);
+            for c in 0..N {
+                p[col(c) + pos] += dt_s * p[col(c) + vel];
+            }
+        }
+        for k in 0..3 {
+            let vel = idx::VEL + k;
+            let (a0, a1, a2, b) = (
+                dv_datt[(k, 0)],
+                dv_datt[(k, 1)],
+                dv_datt[(k, 2)],
+                dv_dbias[k],
+            );
+            for c in 0..N {
+                let base = col(c);
+                p[base + vel] += a0 * p[base + idx::ATT]
+                    + a1 * p[base + idx::ATT + 1]
+                    + a2 * p[base + idx::ATT + 2]
+                    + b * p[base + idx::ACCEL_BIAS_Z];
+            }
+        }
+        for k in 0..3 {
+            let gb = idx::GPS_BIAS + k;
+            for c in 0..N {
+                p[col(c) + gb] *= decay;
+            }
+        }
+        // The rows and columns that changed, made exactly symmetric; the others are untouched.
+        for i in (idx::POS..idx::WIND).chain(idx::GPS_BIAS..N) {
+            for j in 0..N {
+                let m = 0.5 * (p[col(j) + i] + p[col(i) + j]);
+                p[col(j) + i] = m;
+                p[col(i) + j] = m;
+            }
+        }
+        let q_markov = |k: usize| m[k] * m[k] * (1.0 - decay * decay);
+        for k in 0..3 {
+            p[col(idx::VEL + k) + idx::VEL + k] += c.accel_noise.powi(2) * dt_s;
+            p[col(idx::ATT + k) + idx::ATT + k] += c.attitude_walk.powi(2) * dt_s;
+            p[col(idx::GPS_BIAS + k) + idx::GPS_BIAS + k] += q_markov(k);
+        }
+        for k in 0..2 {
+            p[col(idx::WIND + k) + idx::WIND + k] += c.wind_walk.powi(2) * dt_s;
+        }
+        p[col(idx::ACCEL_BIAS_Z) + idx::ACCEL_BIAS_Z] += ACCEL_BIAS_WALK.powi(2) * dt_s;
+        p[col(idx::PITOT_SCALE) + idx::PITOT_SCALE] += PITOT_SCALE_WALK.powi(2) * dt_s;
+        // Without fixes the Gauss–Markov terms decay geometrically; flushed before they turn
+        // subnormal, whose arithmetic is tens of times slower (a real-time hazard after hours
+        // of dead reckoning, and what a long benchmark of predictions alone would time). Only
+        // the GPS-error rows and columns decay.
+        for k in idx::GPS_BIAS..N {
+            for j in 0..N {
+                if p[col(j) + k].abs() < 1e-150 {
+                    p[col(j) + k] = 0.0;
+                    p[col(k) + j] = 0.0;
+                }
+            }
+        }
     }
 
     /// The nominal position and velocity `latency` before `t_ns` (the present ones if the ring
@@ -678,5 +754,57 @@ mod tests {
         // After 5 s of rejected fixes (26 of them, at 20.2 … 25.2 s) it starts on the GPS.
         assert_eq!(e.counters().resets, 1);
         assert!((e.pos_ned_m().x - 260.0).abs() < 0.2, "{}", e.pos_ned_m());
+    }
+
+    #[test]
+    fn the_sparse_covariance_prediction_equals_the_dense_one() {
+        let mut e = Estimator::new(EstimatorConfig::default());
+        fly(&mut e, 0.0, 10.0, Vector3::zeros());
+        // A full, well-conditioned covariance (every correlation present), symmetric.
+        let mut x = 0.37f64;
+        let l = Mat::from_fn(|_, _| {
+            x = (x * 3.7 + 0.13).fract();
+            x - 0.5
+        });
+        e.p = l * l.transpose() + Mat::identity() * 0.1;
+        let p0 = e.p;
+        let euler = Vector3::new(0.4, 0.1, -0.5);
+        let f = Vector3::new(0.8, -1.5, -9.3);
+        let dt = 0.01;
+        e.predict(10_010_000_000, dt, &euler, &f);
+        // The dense reference, built from the model as written in the module notes.
+        let r = Rotation3::new(e.att_err_rad) * rotation(&euler);
+        let f_ned = r * (f - Vector3::new(0.0, 0.0, e.accel_bias_z_mps2));
+        let c = e.config;
+        let decay = (-dt / c.gps_markov_time_s).exp();
+        let mut phi = Mat::identity();
+        let mut q = Mat::zeros();
+        let dv_datt = -skew(&f_ned) * dt;
+        let z = r * Vector3::z();
+        let m = [
+            c.gps_markov_horizontal_m,
+            c.gps_markov_horizontal_m,
+            c.gps_markov_vertical_m,
+        ];
+        for k in 0..3 {
+            phi[(idx::POS + k, idx::VEL + k)] = dt;
+            phi[(idx::VEL + k, idx::ACCEL_BIAS_Z)] = -z[k] * dt;
+            phi[(idx::GPS_BIAS + k, idx::GPS_BIAS + k)] = decay;
+            for j in 0..3 {
+                phi[(idx::VEL + k, idx::ATT + j)] = dv_datt[(k, j)];
+            }
+            q[(idx::VEL + k, idx::VEL + k)] = c.accel_noise.powi(2) * dt;
+            q[(idx::ATT + k, idx::ATT + k)] = c.attitude_walk.powi(2) * dt;
+            q[(idx::GPS_BIAS + k, idx::GPS_BIAS + k)] = m[k] * m[k] * (1.0 - decay * decay);
+        }
+        for k in 0..2 {
+            q[(idx::WIND + k, idx::WIND + k)] = c.wind_walk.powi(2) * dt;
+        }
+        q[(idx::ACCEL_BIAS_Z, idx::ACCEL_BIAS_Z)] = ACCEL_BIAS_WALK.powi(2) * dt;
+        q[(idx::PITOT_SCALE, idx::PITOT_SCALE)] = PITOT_SCALE_WALK.powi(2) * dt;
+        let dense = phi * p0 * phi.transpose() + q;
+        let rel = (e.p - dense).abs().max() / dense.abs().max();
+        assert!(rel < 1e-12, "relative difference {rel:e}");
+        assert_eq!(e.p, e.p.transpose());
     }
 }
