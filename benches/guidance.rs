@@ -84,6 +84,7 @@ fn bench_guidance(c: &mut Criterion) {
                 static_pressure_pa: 97_000.0,
                 period_ns: 10_000_000,
                 start: Start::InFlight,
+                estimator: Default::default(),
             },
         );
         core.set_mission(&mission);

@@ -37,6 +37,7 @@ fn bench_link(c: &mut Criterion) {
             static_pressure_pa: 97_000.0,
             period_ns: 10_000_000,
             start: Start::InFlight,
+            estimator: Default::default(),
         },
     );
     let mut m = Measurement {

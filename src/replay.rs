@@ -207,6 +207,8 @@ pub struct ReplaySetup {
     pub failsafe: FailsafeConfig,
     /// The Pitot sensor's transfer function.
     pub pitot: Ms4525,
+    /// The flight's estimator configuration.
+    pub estimator: braver_flight::estimator::EstimatorConfig,
 }
 
 impl ReplaySetup {
@@ -222,6 +224,7 @@ impl ReplaySetup {
             home: config.home.unwrap_or(home),
             failsafe: config.failsafe,
             pitot: Ms4525::default(),
+            estimator: config.estimator,
         })
     }
 
@@ -233,6 +236,7 @@ impl ReplaySetup {
             home: Home::default(),
             failsafe: FailsafeConfig::default(),
             pitot: Ms4525::default(),
+            estimator: Default::default(),
         }
     }
 }
@@ -368,6 +372,7 @@ impl Player<'_> {
                 home: self.setup.home,
                 failsafe: self.setup.failsafe,
                 pitot: self.setup.pitot,
+                estimator: self.setup.estimator,
                 static_pressure_pa: static_pressure_pa(a.atmosphere().density_kgpm3(0.0)),
                 period_ns: if period_ns == 0 {
                     10_000_000

@@ -28,6 +28,7 @@ use braver_dynamics::airframe::{field_at, line_col, locate_field};
 use braver_dynamics::dispersion::{COEFFICIENTS, Dispersion};
 use braver_flight::Mode;
 use braver_flight::config::GainsConfig;
+use braver_flight::estimator::EstimatorConfig;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -338,6 +339,8 @@ pub struct Scenario {
     pub sensors: SensorsToml,
     /// The simulated airplane.
     pub world: WorldToml,
+    /// The navigation estimator (the names of `braver fly`'s `[estimator]`).
+    pub estimator: EstimatorConfig,
 }
 
 impl Default for Scenario {
@@ -355,6 +358,7 @@ impl Default for Scenario {
             wind: WindToml::default(),
             sensors: SensorsToml::default(),
             world: WorldToml::default(),
+            estimator: EstimatorConfig::default(),
         }
     }
 }
@@ -628,6 +632,9 @@ impl Scenario {
             PilotMode::OpenLoop => Pilot::OpenLoop,
         };
         let gains = self.gains.gains()?;
+        if let Some((field, message)) = self.estimator.first_violation() {
+            return Err((field.into(), message));
+        }
         let w = &self.wind;
         for v in w.mean_ned_mps {
             within("wind.mean_ned_mps", v, -30.0, 30.0, "m/s per axis")?;
@@ -715,6 +722,7 @@ impl Scenario {
                 gusts: w.gust.clone(),
             },
             ground_altitude_m: 0.0,
+            estimator: self.estimator,
         })
     }
 }

@@ -195,6 +195,7 @@ pub fn scripted_onboard(
             static_pressure_pa: braver_flight::cycle::static_pressure_pa(rho),
             period_ns: 10_000_000,
             start: Start::Disarmed,
+            estimator: Default::default(),
         },
     );
     let onboard = Onboard::new(

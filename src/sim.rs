@@ -81,6 +81,8 @@ pub struct SimConfig {
     /// The run ends when the airplane's altitude falls below this, m (`f64::NEG_INFINITY`:
     /// no ground).
     pub ground_altitude_m: f64,
+    /// The navigation estimator's tuning and what the controller flies of it.
+    pub estimator: braver_flight::estimator::EstimatorConfig,
 }
 
 impl Default for SimConfig {
@@ -111,6 +113,7 @@ impl Default for SimConfig {
             schedule: Schedule::default(),
             disturbance: Disturbance::default(),
             ground_altitude_m: 0.0,
+            estimator: Default::default(),
         }
     }
 }

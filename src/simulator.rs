@@ -90,6 +90,7 @@ impl Simulator {
                 static_pressure_pa: static_pressure_pa(aircraft.atmosphere().density_kgpm3(0.0)),
                 period_ns: NS_PER_S / u64::from(config.control_rate_hz),
                 start: Start::InFlight,
+                estimator: config.estimator,
             },
         );
         let mut core = core;

@@ -200,8 +200,8 @@ fn position_and_altitude_beat_the_raw_gps_and_the_wind_converges_in_turns() {
     println!(
         "turbulent wind: converged at {t:.2} s, error of the 10 s mean at the end {end:.3} m/s"
     );
-    // Measured 49.4 s: the turbulence's own slow part moves the wind away from its mean.
-    assert!(t < 60.0, "{t}");
+    // Measured 10.2 s, about the first full window (49.4 s with the paper's law flying).
+    assert!(t < 15.0, "{t}");
     // In the steady wind alone it converges at once (measured 10.0 s, the first full window).
     let (t, end) = wind_converged_s(&windy_cruise(None), [0.0, 3.0]);
     println!("steady wind: converged at {t:.2} s, error of the 10 s mean at the end {end:.3} m/s");
@@ -343,10 +343,45 @@ fn the_main_job_flies_on_the_realistic_sensors_and_the_estimator() {
         "main job, last 5 s: rms altitude error {alt:.3} m, bank {:.3}°, airspeed error {speed:.3} m/s",
         bank.to_degrees()
     );
-    // Measured 1.02 m, 0.44°, 0.47 m/s (seed 1); the altitude error is the GPS's slow vertical
-    // error (σ 3 m), which nothing on board can see without a barometer, and the airspeed error
-    // the Pitot's (scale 0.95 and a +4.8 Pa offset drawn for this seed).
-    assert!((alt - 1.02).abs() < 0.1, "{alt}");
-    assert!((bank.to_degrees() - 0.44).abs() < 0.1, "{bank}");
-    assert!((speed - 0.47).abs() < 0.05, "{speed}");
+    // Measured 1.16 m, 0.26°, 0.49 m/s (seed 1; with the paper's law 1.02 m, 0.44°,
+    // 0.47 m/s); the altitude error is the GPS's slow vertical error (σ 3 m), which nothing on
+    // board can see without a barometer, and the airspeed error the Pitot's (scale 0.95 and a
+    // +4.8 Pa offset drawn for this seed).
+    assert!((alt - 1.16).abs() < 0.1, "{alt}");
+    assert!((bank.to_degrees() - 0.26).abs() < 0.1, "{bank}");
+    assert!((speed - 0.49).abs() < 0.05, "{speed}");
+}
+
+#[test]
+fn a_30_s_outage_in_turns_dead_reckons_within_its_covariance() {
+    // The outage of the straight flight above, flown turning by 90° every 10 s (three turns
+    // without the GPS), in the main job's turbulence and a 2 m/s wind from the south.
+    let config = fast(SimConfig {
+        duration_s: 52.0,
+        wind_ned_mps: Vector3::new(-2.0, 0.0, 0.0),
+        sensors: Some(model(GpsModel {
+            outage_start_s: 20.0,
+            outage_duration_s: 30.0,
+            ..GpsModel::default()
+        })),
+        ..SimConfig::default()
+    });
+    let tr = fly(&config, 10.0);
+    let k = tr.t_s.iter().position(|&t| t >= 50.0).unwrap();
+    let err = tr.pos_err[k].xy().norm();
+    let sigma = tr.sigma_h[k];
+    let worst = (2000..=k)
+        .map(|i| tr.pos_err[i].xy().norm() / tr.sigma_h[i])
+        .fold(0.0, f64::max);
+    println!(
+        "after 30 s without GPS in turns: horizontal error {err:.2} m, predicted σ {sigma:.2} m; largest error/σ during the outage {worst:.2}"
+    );
+    // Measured 0.30 m against a predicted σ of 2.54 m (the largest error/σ over the outage
+    // 0.63); as flying straight (0.49 m against 2.52 m) the covariance, grown by the wind's
+    // random walk, is pessimistic: the wind the filter holds is what made airspeed and
+    // heading agree with the GPS through the turns before the outage.
+    assert!(err < 2.15 * sigma, "{err} vs {sigma}");
+    assert!((err - 0.30).abs() < 0.3, "{err}");
+    assert!((sigma - 2.54).abs() < 0.1, "{sigma}");
+    assert!(worst < 1.0, "{worst}");
 }

@@ -152,6 +152,7 @@ fn sensor_encoding_and_the_flight_core_cycle_do_not_allocate() {
             static_pressure_pa: 97_000.0,
             period_ns: 10_000_000,
             start: Start::InFlight,
+            estimator: Default::default(),
         },
     );
     let mut bytes = SensorBytes::default();
@@ -321,6 +322,7 @@ fn the_guided_modes_and_mission_changes_do_not_allocate() {
             static_pressure_pa: 97_000.0,
             period_ns: 10_000_000,
             start: Start::InFlight,
+            estimator: Default::default(),
         },
     );
     core.set_mission(&mission);
@@ -415,6 +417,7 @@ fn the_ground_links_loop_side_does_not_allocate() {
             static_pressure_pa: 97_000.0,
             period_ns: 10_000_000,
             start: Start::InFlight,
+            estimator: Default::default(),
         },
     );
     let (mut loop_end, mut link_end) = queues();

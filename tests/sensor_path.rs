@@ -55,6 +55,7 @@ fn noiseless_sensors_decode_to_the_truth() {
         &initial(),
         Airframe::default().propulsion,
         1.1549,
+        Default::default(),
     );
     let mut bytes = SensorBytes::default();
     suite.sample(&truth(), &mut bytes);
@@ -87,6 +88,7 @@ fn garbage_and_corrupt_frames_are_counted_and_skipped() {
         &initial(),
         Airframe::default().propulsion,
         1.1549,
+        Default::default(),
     );
     let mut bytes = SensorBytes::default();
     suite.sample(&truth(), &mut bytes);

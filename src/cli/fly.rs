@@ -112,6 +112,7 @@ pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
             static_pressure_pa: static_pressure_pa(aircraft.atmosphere().density_kgpm3(0.0)),
             period_ns,
             start: Start::Disarmed,
+            estimator: config.estimator,
         },
     );
     let log_path = config.log.as_ref().map(|l| {

@@ -4,7 +4,7 @@
 //! defaults. Unknown fields are errors; every error names `file:line:col: table.field: message`,
 //! as the airframe file's do.
 
-use crate::controller::{Gains, Mode};
+use crate::controller::{AttitudeLaw, Gains, Mode};
 use crate::health::FailsafeConfig;
 use crate::home::Home;
 use crate::rt::RtConfig;
@@ -240,6 +240,10 @@ pub enum ModeName {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct GainsConfig {
+    /// How the attitude law meets the airframe's moments: `natural-damping` (keeps the
+    /// airplane's roll and pitch rate damping; the default) or `paper` (cancels them all, as
+    /// the paper's (10); fly it with roll and pitch k_s1 = 9).
+    pub attitude_law: AttitudeLaw,
     /// Roll k_s1 of law (15), 1/s².
     pub roll_ks1: f64,
     /// Roll k_s2, 1/s.
@@ -276,6 +280,7 @@ impl GainsConfig {
     /// The gains by name (the inverse of [`GainsConfig::gains`], which checks them).
     pub fn from_gains(g: &Gains) -> Self {
         Self {
+            attitude_law: g.law,
             roll_ks1: g.attitude.ks1[2],
             roll_ks2: g.attitude.ks2[2],
             pitch_ks1: g.attitude.ks1[1],
@@ -293,7 +298,10 @@ impl GainsConfig {
 
     /// The controller's gains, or the first field out of range.
     pub fn gains(&self) -> Result<Gains, (String, String)> {
-        let mut g = Gains::default();
+        let mut g = Gains {
+            law: self.attitude_law,
+            ..Gains::default()
+        };
         g.set_attitude_axis("roll", self.roll_ks1, self.roll_ks2)
             .map_err(|e| ("gains.roll_ks1".to_string(), e))?;
         g.set_attitude_axis("pitch", self.pitch_ks1, self.pitch_ks2)
@@ -394,6 +402,9 @@ pub struct FlyConfig {
     /// The MAVLink ground link; absent: none.
     #[serde(default)]
     pub mavlink: Option<crate::link_config::MavlinkConfig>,
+    /// The navigation estimator's tuning and what the controller flies of it.
+    #[serde(default)]
+    pub estimator: crate::estimator::EstimatorConfig,
 }
 
 /// A configuration that cannot be used.
@@ -492,6 +503,7 @@ impl Default for FlyConfig {
             }),
             rt: RtConfig::default(),
             mavlink: None,
+            estimator: Default::default(),
         }
     }
 }
@@ -604,6 +616,9 @@ impl FlyConfig {
                     format!("not a usable home point: {h:?}"),
                 ));
             }
+        }
+        if let Some((field, message)) = self.estimator.first_violation() {
+            return Some((field.into(), message));
         }
         if let Some((field, message)) = self.failsafe.first_violation() {
             return Some((field.into(), message));

@@ -229,7 +229,8 @@ pub struct Targets {
 }
 
 /// How the attitude law meets the airframe's own moments (module notes).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum AttitudeLaw {
     /// The paper's (10): every airframe moment is cancelled, law (15) alone shapes the loop.
     Paper,

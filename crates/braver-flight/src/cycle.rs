@@ -11,7 +11,7 @@
 
 use crate::autopilot::Autopilot;
 use crate::controller::{FlightController, Gains, Mode, Status, Targets};
-use crate::estimator::{Estimator, GpsOutcome};
+use crate::estimator::{Estimator, EstimatorConfig, GpsOutcome};
 use crate::health::{
     Event, EventKind, EventQueue, FailsafeConfig, FenceAction, Health, TerminateAction,
 };
@@ -65,6 +65,8 @@ pub struct CoreConfig {
     pub period_ns: u64,
     /// How the flight starts.
     pub start: Start,
+    /// The navigation estimator's tuning and what the controller flies of it.
+    pub estimator: EstimatorConfig,
 }
 
 /// The bytes one cycle received, and when.
@@ -173,6 +175,7 @@ impl FlightCore {
             &initial,
             *prop,
             aircraft.atmosphere().density_kgpm3(0.0),
+            config.estimator,
         );
         let travel_rad = aircraft.surface_travel_rad();
         let qbar = 0.5 * aircraft.atmosphere().density_kgpm3(0.0) * trim.airspeed_mps.powi(2);
@@ -564,6 +567,7 @@ mod tests {
                 static_pressure_pa: 98_800.0,
                 period_ns: 10 * MS,
                 start,
+                estimator: Default::default(),
             },
         )
     }

@@ -23,12 +23,13 @@
 //!   NED, horizontal part), which carries the heading: this makes the wind observable in turns
 //!   and gives dead reckoning from airspeed, heading and wind when the GPS is lost.
 //!
-//! Every update is gated by its innovation's normalised square (χ² at 99.9 %); a gated GPS
+//! Every update is gated by its innovation's normalised square (χ² at 99.9 % by default); a gated GPS
 //! position is counted and not used, and after `reset_after_s` of nothing but gated positions
 //! the filter re-initialises its position on the GPS and says so ([`GpsOutcome::Reset`]).
 //! Fixed-size nalgebra matrices on the stack: nothing allocates.
 
 use nalgebra::{Rotation3, SMatrix, SVector, Vector2, Vector3};
+use serde::{Deserialize, Serialize};
 
 /// Number of error states.
 pub const N: usize = 16;
@@ -54,19 +55,20 @@ type Mat = SMatrix<f64, N, N>;
 type Vec16 = SVector<f64, N>;
 const GRAVITY_MPS2: f64 = 9.80665;
 const HISTORY: usize = 64;
-/// χ² at 99.9 % for 2 and 3 degrees of freedom.
-const CHI2_2: f64 = 13.82;
-const CHI2_3: f64 = 16.27;
 /// Random walk of the accelerometer's z bias, m/s² per √s.
 const ACCEL_BIAS_WALK: f64 = 1e-4;
 /// Random walk of the Pitot scale, per √s.
 const PITOT_SCALE_WALK: f64 = 1e-4;
 
-/// Tuning and device assumptions of the estimator (defaults: the Braver's u-blox, CHR-6dm and
-/// MS4525DO, as modelled in the simulator's realistic sensors).
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// Tuning and device assumptions of the estimator, and what the controller flies of it
+/// (defaults: the Braver's u-blox, CHR-6dm and MS4525DO, as modelled in the simulator's
+/// realistic sensors). The one definition of the `[estimator]` table of `braver fly`'s
+/// configuration and of a scenario; [`EstimatorConfig::first_violation`] is its one check.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
 pub struct EstimatorConfig {
-    /// Receiver latency to compensate, s (u-blox at 5 Hz: 100–200 ms).
+    /// Receiver latency to compensate, s (u-blox at 5 Hz: 100–200 ms), within 0..=0.6 (the
+    /// history ring holds 0.64 s at 100 Hz).
     pub gps_latency_s: f64,
     /// Stationary σ of the receiver's slow horizontal error per axis, m.
     pub gps_markov_horizontal_m: f64,
@@ -77,15 +79,32 @@ pub struct EstimatorConfig {
     /// Smallest white position σ used, m (whatever the receiver reports).
     pub gps_min_white_m: f64,
     /// Accelerometer and attitude noise driving the velocity, m/s² per √Hz.
-    pub accel_noise: f64,
+    pub accel_noise_mps2_per_rt_hz: f64,
     /// Random walk of the wind, m/s per √s.
-    pub wind_walk: f64,
+    pub wind_walk_mps_per_rt_s: f64,
     /// Random walk of the AHRS attitude error, rad per √s.
-    pub attitude_walk: f64,
+    pub attitude_walk_rad_per_rt_s: f64,
     /// σ of the air-velocity measurement besides the airspeed's (sideslip, gusts), m/s.
     pub air_velocity_sigma_mps: f64,
+    /// Gate of the GPS position and velocity updates: the largest normalised innovation
+    /// squared accepted (χ² of 3 degrees of freedom; 16.27 is 99.9 %).
+    pub gps_gate_chi2: f64,
+    /// Gate of the Pitot air-velocity update (χ² of 2 degrees of freedom; 13.82 is 99.9 %).
+    pub air_gate_chi2: f64,
     /// After this long of gated GPS positions, re-initialise on the GPS, s.
     pub reset_after_s: f64,
+    /// Initial σ of each wind component, m/s.
+    pub initial_wind_sigma_mps: f64,
+    /// Initial σ of the Pitot scale.
+    pub initial_pitot_scale_sigma: f64,
+    /// Initial σ of each axis of the AHRS attitude correction, rad.
+    pub initial_attitude_sigma_rad: f64,
+    /// The controller flies the Pitot airspeed times the estimated scale instead of the raw
+    /// one (off: the scale is observable only in turns, see the README's "Navigation").
+    pub fly_estimated_airspeed: bool,
+    /// The controller flies the AHRS attitude corrected by the estimated error instead of the
+    /// raw one (off: see the README's "Navigation").
+    pub fly_estimated_attitude: bool,
 }
 
 impl Default for EstimatorConfig {
@@ -96,12 +115,47 @@ impl Default for EstimatorConfig {
             gps_markov_vertical_m: 3.0,
             gps_markov_time_s: 30.0,
             gps_min_white_m: 0.3,
-            accel_noise: 0.15,
-            wind_walk: 0.05,
-            attitude_walk: 0.3f64.to_radians(),
+            accel_noise_mps2_per_rt_hz: 0.15,
+            wind_walk_mps_per_rt_s: 0.05,
+            attitude_walk_rad_per_rt_s: 0.3f64.to_radians(),
             air_velocity_sigma_mps: 1.0,
+            gps_gate_chi2: 16.27,
+            air_gate_chi2: 13.82,
             reset_after_s: 5.0,
+            initial_wind_sigma_mps: 4.0,
+            initial_pitot_scale_sigma: 0.1,
+            initial_attitude_sigma_rad: 3f64.to_radians(),
+            fly_estimated_airspeed: false,
+            fly_estimated_attitude: false,
         }
+    }
+}
+
+impl EstimatorConfig {
+    /// The first field out of range (named as in the `[estimator]` table), with why.
+    pub fn first_violation(&self) -> Option<(&'static str, String)> {
+        for (name, v, lo, hi) in [
+            ("estimator.gps_latency_s", self.gps_latency_s, 0.0, 0.6),
+            ("estimator.gps_markov_horizontal_m", self.gps_markov_horizontal_m, 0.0, 100.0),
+            ("estimator.gps_markov_vertical_m", self.gps_markov_vertical_m, 0.0, 100.0),
+            ("estimator.gps_markov_time_s", self.gps_markov_time_s, 0.1, 3600.0),
+            ("estimator.gps_min_white_m", self.gps_min_white_m, 0.01, 100.0),
+            ("estimator.accel_noise_mps2_per_rt_hz", self.accel_noise_mps2_per_rt_hz, 1e-4, 10.0),
+            ("estimator.wind_walk_mps_per_rt_s", self.wind_walk_mps_per_rt_s, 0.0, 10.0),
+            ("estimator.attitude_walk_rad_per_rt_s", self.attitude_walk_rad_per_rt_s, 0.0, 1.0),
+            ("estimator.air_velocity_sigma_mps", self.air_velocity_sigma_mps, 0.01, 20.0),
+            ("estimator.gps_gate_chi2", self.gps_gate_chi2, 1.0, 1e6),
+            ("estimator.air_gate_chi2", self.air_gate_chi2, 1.0, 1e6),
+            ("estimator.reset_after_s", self.reset_after_s, 0.2, 600.0),
+            ("estimator.initial_wind_sigma_mps", self.initial_wind_sigma_mps, 0.01, 50.0),
+            ("estimator.initial_pitot_scale_sigma", self.initial_pitot_scale_sigma, 1e-4, 1.0),
+            ("estimator.initial_attitude_sigma_rad", self.initial_attitude_sigma_rad, 1e-4, 0.5),
+        ] {
+            if !(v.is_finite() && (lo..=hi).contains(&v)) {
+                return Some((name, format!("must be within {lo}..={hi}, got {v}")));
+            }
+        }
+        None
     }
 }
 
@@ -277,14 +331,15 @@ impl Estimator {
             self.att_err_rad = Vector3::zeros();
             self.accel_bias_z_mps2 = 0.0;
             self.pitot_scale = 1.0;
+            let c = self.config;
             for k in 0..2 {
-                self.p[(idx::WIND + k, idx::WIND + k)] = 4.0f64.powi(2);
+                self.p[(idx::WIND + k, idx::WIND + k)] = c.initial_wind_sigma_mps.powi(2);
             }
             for k in 0..3 {
-                self.p[(idx::ATT + k, idx::ATT + k)] = 3f64.to_radians().powi(2);
+                self.p[(idx::ATT + k, idx::ATT + k)] = c.initial_attitude_sigma_rad.powi(2);
             }
             self.p[(idx::ACCEL_BIAS_Z, idx::ACCEL_BIAS_Z)] = 0.1f64.powi(2);
-            self.p[(idx::PITOT_SCALE, idx::PITOT_SCALE)] = 0.1f64.powi(2);
+            self.p[(idx::PITOT_SCALE, idx::PITOT_SCALE)] = c.initial_pitot_scale_sigma.powi(2);
         }
         self.history_len = 0;
         self.initialised = true;
@@ -430,12 +485,12 @@ impl Estimator {
         }
         let q_markov = |k: usize| m[k] * m[k] * (1.0 - decay * decay);
         for k in 0..3 {
-            p[col(idx::VEL + k) + idx::VEL + k] += c.accel_noise.powi(2) * dt_s;
-            p[col(idx::ATT + k) + idx::ATT + k] += c.attitude_walk.powi(2) * dt_s;
+            p[col(idx::VEL + k) + idx::VEL + k] += c.accel_noise_mps2_per_rt_hz.powi(2) * dt_s;
+            p[col(idx::ATT + k) + idx::ATT + k] += c.attitude_walk_rad_per_rt_s.powi(2) * dt_s;
             p[col(idx::GPS_BIAS + k) + idx::GPS_BIAS + k] += q_markov(k);
         }
         for k in 0..2 {
-            p[col(idx::WIND + k) + idx::WIND + k] += c.wind_walk.powi(2) * dt_s;
+            p[col(idx::WIND + k) + idx::WIND + k] += c.wind_walk_mps_per_rt_s.powi(2) * dt_s;
         }
         p[col(idx::ACCEL_BIAS_Z) + idx::ACCEL_BIAS_Z] += ACCEL_BIAS_WALK.powi(2) * dt_s;
         p[col(idx::PITOT_SCALE) + idx::PITOT_SCALE] += PITOT_SCALE_WALK.powi(2) * dt_s;
@@ -546,7 +601,7 @@ impl Estimator {
             h[(k, idx::GPS_BIAS + k)] = 1.0;
         }
         let r = white.component_mul(&white);
-        let (nis, used) = self.update(&nu_p, &h, &r, CHI2_3);
+        let (nis, used) = self.update(&nu_p, &h, &r, self.config.gps_gate_chi2);
         self.innovations.gps_pos_m = nu_p.into();
         self.innovations.gps_pos_nis = nis;
         if used {
@@ -572,7 +627,7 @@ impl Estimator {
             hv[(k, idx::VEL + k)] = 1.0;
         }
         let s2 = fix.s_acc_mps.max(0.05).powi(2);
-        let (_, vel_used) = self.update(&nu_v, &hv, &SVector::<f64, 3>::repeat(s2), CHI2_3);
+        let (_, vel_used) = self.update(&nu_v, &hv, &SVector::<f64, 3>::repeat(s2), self.config.gps_gate_chi2);
         self.innovations.gps_vel_mps = nu_v.into();
         if !vel_used {
             self.counters.gps_vel_rejected += 1;
@@ -609,7 +664,7 @@ impl Estimator {
             }
         }
         let sigma2 = self.config.air_velocity_sigma_mps.powi(2);
-        let (nis, used) = self.update(&nu, &h, &Vector2::repeat(sigma2), CHI2_2);
+        let (nis, used) = self.update(&nu, &h, &Vector2::repeat(sigma2), self.config.air_gate_chi2);
         self.innovations.air_vel_mps = nu.into();
         self.innovations.air_nis = nis;
         if used {
@@ -793,12 +848,12 @@ mod tests {
             for j in 0..3 {
                 phi[(idx::VEL + k, idx::ATT + j)] = dv_datt[(k, j)];
             }
-            q[(idx::VEL + k, idx::VEL + k)] = c.accel_noise.powi(2) * dt;
-            q[(idx::ATT + k, idx::ATT + k)] = c.attitude_walk.powi(2) * dt;
+            q[(idx::VEL + k, idx::VEL + k)] = c.accel_noise_mps2_per_rt_hz.powi(2) * dt;
+            q[(idx::ATT + k, idx::ATT + k)] = c.attitude_walk_rad_per_rt_s.powi(2) * dt;
             q[(idx::GPS_BIAS + k, idx::GPS_BIAS + k)] = m[k] * m[k] * (1.0 - decay * decay);
         }
         for k in 0..2 {
-            q[(idx::WIND + k, idx::WIND + k)] = c.wind_walk.powi(2) * dt;
+            q[(idx::WIND + k, idx::WIND + k)] = c.wind_walk_mps_per_rt_s.powi(2) * dt;
         }
         q[(idx::ACCEL_BIAS_Z, idx::ACCEL_BIAS_Z)] = ACCEL_BIAS_WALK.powi(2) * dt;
         q[(idx::PITOT_SCALE, idx::PITOT_SCALE)] = PITOT_SCALE_WALK.powi(2) * dt;

@@ -281,6 +281,7 @@ mod tests {
                 static_pressure_pa: 98_800.0,
                 period_ns: 10_000_000,
                 start: Start::Disarmed,
+                estimator: Default::default(),
             },
         )
     }

@@ -77,13 +77,15 @@ pub struct Navigator {
 impl Navigator {
     /// A navigator about `home`, for a Pitot sensor `pitot` and the power plant `propulsion`
     /// (whose rotor speed, not measured, it propagates from the throttle at the air density
-    /// `density_kgpm3`); `initial` seeds the estimate before the first samples.
+    /// `density_kgpm3`), with the estimator tuned by `estimator`; `initial` seeds the estimate
+    /// before the first samples.
     pub fn new(
         home: Home,
         pitot: Ms4525,
         initial: &Measurement,
         propulsion: Propulsion,
         density_kgpm3: f64,
+        estimator: EstimatorConfig,
     ) -> Self {
         Self {
             home,
@@ -105,7 +107,7 @@ impl Navigator {
             last_fix: None,
             propulsion,
             density_kgpm3,
-            estimator: Estimator::new(EstimatorConfig::default()),
+            estimator: Estimator::new(estimator),
             gps_outcome: None,
         }
     }
@@ -240,14 +242,25 @@ impl Navigator {
         if e.initialised() {
             let pos = e.pos_ned_m();
             let vel = e.vel_ned_mps();
+            let c = e.config();
+            let euler_rad = if c.fly_estimated_attitude {
+                e.corrected_euler_rad(&self.euler_rad)
+            } else {
+                self.euler_rad
+            };
+            let airspeed_mps = if c.fly_estimated_airspeed {
+                self.airspeed_mps * e.pitot_scale()
+            } else {
+                self.airspeed_mps
+            };
             return Measurement {
                 t_ns: self.t_ns,
                 sources: self.sources,
-                euler_rad: self.euler_rad,
+                euler_rad,
                 omega_body_radps: self.omega_body_radps,
                 altitude_m: -pos.z,
                 climb_rate_mps: -vel.z,
-                airspeed_mps: self.airspeed_mps,
+                airspeed_mps,
                 rotor_speed_radps: self.rotor_speed_radps,
                 specific_force_body_mps2: self.specific_force_mps2,
                 pos_ned_m: pos,

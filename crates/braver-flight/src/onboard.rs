@@ -470,6 +470,7 @@ mod tests {
                 static_pressure_pa: 98_800.0,
                 period_ns: 1_000_000,
                 start: Start::InFlight,
+                estimator: Default::default(),
             },
         );
         let writes = Arc::new(Mutex::new(Vec::new()));
