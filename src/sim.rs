@@ -57,10 +57,11 @@ pub struct SimConfig {
     pub turbulence_w20_mps: Option<f64>,
     /// Seed of the turbulence.
     pub seed: u64,
-    /// Fly the rotational gusts p_g, q_g, r_g of MIL-F-8785C too. Off by default: the
-    /// controller cancels the airframe's roll damping with the measured (inertial) rate, so the
-    /// gust's damping moment meets only the law's 4.8 1/s of damping instead of the airplane's
-    /// 30 1/s; with them the main job's rms bank over its last 5 s grows from 0.64° to 9.1°.
+    /// Fly the rotational gusts p_g, q_g, r_g of MIL-F-8785C too. Off by default. The paper's
+    /// law cancels the airframe's roll damping with the measured (inertial) rate, so the gust's
+    /// damping moment meets only the law's 4.8 1/s of damping: the main job's rms bank over its
+    /// last 5 s was 8.4° with them; the natural-damping law leaves the airplane its 30 1/s,
+    /// 0.93° (0.28° without them).
     pub rotational_gusts: bool,
     /// Initial altitude above the origin, m (also the Dryden altitude).
     pub altitude_m: f64,

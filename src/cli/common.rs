@@ -26,7 +26,8 @@ impl AirframeArg {
 /// The attitude law's gains on the command line.
 #[derive(clap::Args, Debug, Clone, Default)]
 pub struct GainsArg {
-    /// Roll gains k_s1,k_s2 of the attitude law (default 9,4.8: ωn 3 rad/s, ζ 0.8).
+    /// Roll gains k_s1,k_s2 of the attitude law (default 100,4.8 on top of the natural roll
+    /// damping; 9,4.8 for the paper's law: ωn 3 rad/s, ζ 0.8).
     #[arg(
         long,
         value_name = "KS1,KS2",
@@ -34,7 +35,7 @@ pub struct GainsArg {
         allow_hyphen_values = true
     )]
     pub roll_gains: Option<Vec<f64>>,
-    /// Pitch gains k_s1,k_s2 of the attitude law (default 9,4.8).
+    /// Pitch gains k_s1,k_s2 of the attitude law (default 20,4.8; 9,4.8 for the paper's law).
     #[arg(
         long,
         value_name = "KS1,KS2",

@@ -84,8 +84,8 @@ pub struct Args {
     /// Seed of the turbulence.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Also fly the rotational gusts of MIL-F-8785C (see the README: the moment cancellation
-    /// leaves the roll loop sensitive to them).
+    /// Also fly the rotational gusts of MIL-F-8785C (see the README: the paper's law, which
+    /// cancels the roll damping, is sensitive to them; the default law is not).
     #[arg(long)]
     pub rotational_gusts: bool,
     /// Who flies.

@@ -776,12 +776,22 @@ mod tests {
             e.contains("control.rate_hx") && e.contains("unknown field"),
             "{e}"
         );
-        let text = example().replace("roll_ks1 = 9.0", "roll_ks1 = -9.0");
+        let text = example().replace("roll_ks1 = 100.0", "roll_ks1 = -9.0");
         let e = FlyConfig::from_toml_str(&text, Path::new("f.toml"))
             .unwrap_err()
             .to_string();
         assert!(e.contains("gains.roll_ks1: roll gains must be"), "{e}");
         for (from, to, msg) in [
+            (
+                "reset_after_s = 5.0",
+                "reset_after_s = 0.0",
+                "estimator.reset_after_s: must be within 0.2..=600, got 0",
+            ),
+            (
+                "attitude_law = \"natural-damping\"",
+                "attitude_law = \"cancel\"",
+                "gains.attitude_law: unknown variant `cancel`",
+            ),
             (
                 "index = 3",
                 "index = 200",

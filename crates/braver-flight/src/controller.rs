@@ -283,8 +283,10 @@ impl AttitudeLaw {
 /// Roll k_s1 of the natural-damping law: with the Braver's ~30 1/s of roll damping at 7 m/s
 /// (+ k_s2 = 4.8), s² + 34.8 s + k_s1 has its slow pole at ≈ 3 rad/s, as the paper law's.
 const NATURAL_ROLL_KS1: f64 = 100.0;
-/// Pitch k_s1 of the natural-damping law (on top of ~13 1/s of damping and the stiffness).
-const NATURAL_PITCH_KS1: f64 = 50.0;
+/// Pitch k_s1 of the natural-damping law, on top of ~13 1/s of pitch damping and the airplane's
+/// own stiffness: the 5 m climb of `paper-fig5` keeps 1.2 m/s of stall margin (0.9 m/s at
+/// k_s1 = 50, 1.23 with the paper's law), the main job's holds as at 50.
+const NATURAL_PITCH_KS1: f64 = 20.0;
 
 /// Tunable gains of the flight controller.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -741,5 +743,42 @@ mod tests {
         }
         // A right bank asks for left aileron.
         assert!(before.aileron_rad < 0.0);
+    }
+
+    #[test]
+    fn the_paper_law_cancels_the_roll_damping_the_natural_law_keeps() {
+        // Wings level at trim rolling at 0.5 rad/s: law (15) asks the same of both (no angle
+        // error, the same k_s2); the paper's law adds the aileron that cancels the airplane's
+        // roll damping L_p p, the natural-damping law leaves it to the airplane.
+        let paper = {
+            let mut fc = controller();
+            fc.set_gains(Gains {
+                law: AttitudeLaw::Paper,
+                attitude: AttitudeLaw::Paper.default_gains(),
+                ..Gains::default()
+            });
+            fc
+        };
+        let mut natural = controller();
+        let mut m = at_trim(&natural);
+        m.omega_body_radps = Vector3::new(0.5, 0.0, 0.0);
+        let mode = Mode::Level { heading_rad: 0.0 };
+        let a_paper = paper.clone().update(&mode, &m, 0.01).aileron_rad;
+        let a_natural = natural.update(&mode, &m, 0.01).aileron_rad;
+        let d = natural.aircraft().derivatives_at(m.airspeed_mps);
+        let expected = -d.roll_damping_nm_per_radps * 0.5 / d.roll_moment_per_aileron_nm_per_rad;
+        assert!(
+            ((a_paper - a_natural) - expected).abs() < 1e-9 * expected.abs(),
+            "{a_paper} − {a_natural} vs {expected}"
+        );
+        // The cancellation is a positive aileron: it undoes the damping moment of a positive
+        // roll rate…
+        assert!(expected > 0.0);
+        // …and the names round-trip.
+        for (name, law) in AttitudeLaw::NAMES {
+            assert_eq!(AttitudeLaw::from_name(name), Ok(law));
+            assert_eq!(law.name(), name);
+        }
+        assert!(AttitudeLaw::from_name("cancel").is_err());
     }
 }

@@ -136,20 +136,75 @@ impl EstimatorConfig {
     pub fn first_violation(&self) -> Option<(&'static str, String)> {
         for (name, v, lo, hi) in [
             ("estimator.gps_latency_s", self.gps_latency_s, 0.0, 0.6),
-            ("estimator.gps_markov_horizontal_m", self.gps_markov_horizontal_m, 0.0, 100.0),
-            ("estimator.gps_markov_vertical_m", self.gps_markov_vertical_m, 0.0, 100.0),
-            ("estimator.gps_markov_time_s", self.gps_markov_time_s, 0.1, 3600.0),
-            ("estimator.gps_min_white_m", self.gps_min_white_m, 0.01, 100.0),
-            ("estimator.accel_noise_mps2_per_rt_hz", self.accel_noise_mps2_per_rt_hz, 1e-4, 10.0),
-            ("estimator.wind_walk_mps_per_rt_s", self.wind_walk_mps_per_rt_s, 0.0, 10.0),
-            ("estimator.attitude_walk_rad_per_rt_s", self.attitude_walk_rad_per_rt_s, 0.0, 1.0),
-            ("estimator.air_velocity_sigma_mps", self.air_velocity_sigma_mps, 0.01, 20.0),
+            (
+                "estimator.gps_markov_horizontal_m",
+                self.gps_markov_horizontal_m,
+                0.0,
+                100.0,
+            ),
+            (
+                "estimator.gps_markov_vertical_m",
+                self.gps_markov_vertical_m,
+                0.0,
+                100.0,
+            ),
+            (
+                "estimator.gps_markov_time_s",
+                self.gps_markov_time_s,
+                0.1,
+                3600.0,
+            ),
+            (
+                "estimator.gps_min_white_m",
+                self.gps_min_white_m,
+                0.01,
+                100.0,
+            ),
+            (
+                "estimator.accel_noise_mps2_per_rt_hz",
+                self.accel_noise_mps2_per_rt_hz,
+                1e-4,
+                10.0,
+            ),
+            (
+                "estimator.wind_walk_mps_per_rt_s",
+                self.wind_walk_mps_per_rt_s,
+                0.0,
+                10.0,
+            ),
+            (
+                "estimator.attitude_walk_rad_per_rt_s",
+                self.attitude_walk_rad_per_rt_s,
+                0.0,
+                1.0,
+            ),
+            (
+                "estimator.air_velocity_sigma_mps",
+                self.air_velocity_sigma_mps,
+                0.01,
+                20.0,
+            ),
             ("estimator.gps_gate_chi2", self.gps_gate_chi2, 1.0, 1e6),
             ("estimator.air_gate_chi2", self.air_gate_chi2, 1.0, 1e6),
             ("estimator.reset_after_s", self.reset_after_s, 0.2, 600.0),
-            ("estimator.initial_wind_sigma_mps", self.initial_wind_sigma_mps, 0.01, 50.0),
-            ("estimator.initial_pitot_scale_sigma", self.initial_pitot_scale_sigma, 1e-4, 1.0),
-            ("estimator.initial_attitude_sigma_rad", self.initial_attitude_sigma_rad, 1e-4, 0.5),
+            (
+                "estimator.initial_wind_sigma_mps",
+                self.initial_wind_sigma_mps,
+                0.01,
+                50.0,
+            ),
+            (
+                "estimator.initial_pitot_scale_sigma",
+                self.initial_pitot_scale_sigma,
+                1e-4,
+                1.0,
+            ),
+            (
+                "estimator.initial_attitude_sigma_rad",
+                self.initial_attitude_sigma_rad,
+                1e-4,
+                0.5,
+            ),
         ] {
             if !(v.is_finite() && (lo..=hi).contains(&v)) {
                 return Some((name, format!("must be within {lo}..={hi}, got {v}")));
@@ -627,7 +682,12 @@ impl Estimator {
             hv[(k, idx::VEL + k)] = 1.0;
         }
         let s2 = fix.s_acc_mps.max(0.05).powi(2);
-        let (_, vel_used) = self.update(&nu_v, &hv, &SVector::<f64, 3>::repeat(s2), self.config.gps_gate_chi2);
+        let (_, vel_used) = self.update(
+            &nu_v,
+            &hv,
+            &SVector::<f64, 3>::repeat(s2),
+            self.config.gps_gate_chi2,
+        );
         self.innovations.gps_vel_mps = nu_v.into();
         if !vel_used {
             self.counters.gps_vel_rejected += 1;

@@ -3,14 +3,16 @@
 //! It owns one streaming parser per port (braver-io) and the navigation estimator
 //! ([`crate::estimator`]): attitude, body rates and specific force come from the CHR-6dm;
 //! position, velocity and the wind come from the estimator, which predicts with the AHRS at
-//! every cycle and fuses each GPS fix and Pitot read. The controller flies on the AHRS's own
-//! attitude and the Pitot's own airspeed, not the estimator's corrected ones: on the main job
-//! the attitude correction changed the holds by less than their run-to-run spread (rms bank
-//! 0.48° raw, 0.56° corrected) while a mis-specified GPS (the white-noise model has no latency)
-//! turned velocity innovations into tilt corrections of several degrees after an upset; and
-//! the Pitot scale, observable only in turns, wandered with the along-track gusts early in a
-//! flight, and the airspeed hold flying on it diverged in 5 of 8 seeded main jobs. Both are
-//! estimated and logged. Before the first GPS fix the latest of
+//! every cycle and fuses each GPS fix and Pitot read. By default the controller flies on the
+//! AHRS's own attitude and the Pitot's own airspeed, not the estimator's corrected ones
+//! (`fly_estimated_attitude`, `fly_estimated_airspeed` of [`EstimatorConfig`] turn them on).
+//! Measured over the 8 seeded main jobs on the realistic sensors, with the natural-damping
+//! law: the attitude correction changed the rms bank by less than its run-to-run spread (mean
+//! 0.49° raw, 0.47° corrected; altitude and airspeed unchanged), and the estimated Pitot scale,
+//! observable only in turns, wandered with the along-track gusts in straight flight, so flying
+//! on it made the mean rms airspeed error 1.16 m/s against 0.32 m/s raw (no divergence; with
+//! the paper's law 5 of 8 diverged). Both are estimated and logged. Before the first GPS fix
+//! the latest of
 //! each quantity is given, the altitude propagated with the GPS climb rate. The rotor speed
 //! follows the commanded throttle through the motor lag of the airframe model. Everything is
 //! fixed-size: feeding bytes allocates nothing.
