@@ -289,7 +289,7 @@ fn a_50_m_glitch_is_rejected_and_a_30_s_outage_dead_reckons_within_its_covarianc
     println!(
         "after 30 s without GPS: horizontal error {err:.2} m, predicted σ {sigma:.2} m (from {sigma_start:.2} m)"
     );
-    // Measured 0.42 m against a predicted σ of 2.52 m (2.23 m when the GPS went): flying
+    // Measured 0.45 m against a predicted σ of 2.52 m (2.23 m when the GPS went): flying
     // straight, the dead-reckoned velocity keeps the wind that made airspeed and heading agree
     // with the GPS, so it errs little; the covariance grows with the wind's random walk. The
     // radial 99 % bound of a circular normal is 3.03 σ per axis = 2.15 √(σn² + σe²).
@@ -343,12 +343,12 @@ fn the_main_job_flies_on_the_realistic_sensors_and_the_estimator() {
         "main job, last 5 s: rms altitude error {alt:.3} m, bank {:.3}°, airspeed error {speed:.3} m/s",
         bank.to_degrees()
     );
-    // Measured 1.16 m, 0.26°, 0.49 m/s (seed 1; with the paper's law 1.02 m, 0.44°,
-    // 0.47 m/s); the altitude error is the GPS's slow vertical error (σ 3 m), which nothing on
+    // Measured 1.21 m, 0.36°, 0.49 m/s (seed 1; with the paper's law and the raw AHRS
+    // attitude 1.02 m, 0.44°, 0.47 m/s); the altitude error is the GPS's slow vertical error (σ 3 m), which nothing on
     // board can see without a barometer, and the airspeed error the Pitot's (scale 0.95 and a
     // +4.8 Pa offset drawn for this seed).
-    assert!((alt - 1.16).abs() < 0.1, "{alt}");
-    assert!((bank.to_degrees() - 0.26).abs() < 0.1, "{bank}");
+    assert!((alt - 1.21).abs() < 0.1, "{alt}");
+    assert!((bank.to_degrees() - 0.36).abs() < 0.1, "{bank}");
     assert!((speed - 0.49).abs() < 0.05, "{speed}");
 }
 
@@ -376,12 +376,98 @@ fn a_30_s_outage_in_turns_dead_reckons_within_its_covariance() {
     println!(
         "after 30 s without GPS in turns: horizontal error {err:.2} m, predicted σ {sigma:.2} m; largest error/σ during the outage {worst:.2}"
     );
-    // Measured 0.30 m against a predicted σ of 2.54 m (the largest error/σ over the outage
-    // 0.63); as flying straight (0.49 m against 2.52 m) the covariance, grown by the wind's
+    // Measured 0.29 m against a predicted σ of 2.54 m (the largest error/σ over the outage
+    // 0.64); as flying straight (0.45 m against 2.52 m) the covariance, grown by the wind's
     // random walk, is pessimistic: the wind the filter holds is what made airspeed and
     // heading agree with the GPS through the turns before the outage.
     assert!(err < 2.15 * sigma, "{err} vs {sigma}");
     assert!((err - 0.30).abs() < 0.3, "{err}");
     assert!((sigma - 2.54).abs() < 0.1, "{sigma}");
     assert!(worst < 1.0, "{worst}");
+}
+
+/// The least-squares circle (Kåsa) through horizontal points: centre north, east and radius, m.
+fn fit_circle(points: &[[f64; 2]]) -> (f64, f64, f64) {
+    // x² + y² = 2 a x + 2 b y + c, linear in (a, b, c); r² = c + a² + b².
+    let mut m = nalgebra::Matrix3::<f64>::zeros();
+    let mut v = nalgebra::Vector3::<f64>::zeros();
+    for p in points {
+        let row = nalgebra::Vector3::new(2.0 * p[0], 2.0 * p[1], 1.0);
+        m += row * row.transpose();
+        v += row * (p[0] * p[0] + p[1] * p[1]);
+    }
+    let s = m.lu().solve(&v).unwrap();
+    (s.x, s.y, (s.z + s.x * s.x + s.y * s.y).sqrt())
+}
+
+/// Loiters for 90 s (from straight and level at the start point, the main job's turbulence);
+/// the circles fitted to the true and the estimated track over 30..90 s, (radius, centre
+/// north, centre east) each, m.
+fn loiter(gains: braver_flight::Gains, fly_estimated_attitude: bool) -> ([f64; 3], [f64; 3]) {
+    let config = fast(SimConfig {
+        duration_s: 90.0,
+        initial_roll_rad: 0.0,
+        initial_pitch_offset_rad: 0.0,
+        pilot: braver::sim::Pilot::Controller(Mode::Loiter {
+            altitude_m: 50.0,
+            airspeed_mps: 7.0,
+        }),
+        gains,
+        estimator: braver_flight::estimator::EstimatorConfig {
+            fly_estimated_attitude,
+            ..Default::default()
+        },
+        ..SimConfig::default()
+    });
+    let aircraft = Aircraft::default();
+    let mut sim = Simulator::new(&aircraft, &config).unwrap();
+    let (mut truth, mut est) = (vec![], vec![]);
+    for k in 0..(90 * 200) {
+        sim.advance(None, &mut |_| {}).unwrap();
+        if k >= 30 * 200 && k % 20 == 0 {
+            let t = sim.state().pos_ned_m;
+            let e = sim.core().nav().estimator().pos_ned_m();
+            truth.push([t.x, t.y]);
+            est.push([e.x, e.y]);
+        }
+    }
+    let (tn, te, tr) = fit_circle(&truth);
+    let (en, ee, er) = fit_circle(&est);
+    ([tr, tn, te], [er, en, ee])
+}
+
+#[test]
+fn loiter_flies_its_radius_on_the_estimate() {
+    // The 30 m loiter. The estimated track's circle has the true one's radius to 0.1 m, its
+    // centre ~2 m away (the receiver's slow error): the position estimate does not lag in the
+    // turn. What makes the true circle smaller than 30 m is the bank tracking: measured
+    // 27.73 m (estimated 27.67 m) with the natural-damping law and the corrected attitude (28.32
+    // on the raw AHRS), 24.16 m (24.24 m) with the paper's law on the raw AHRS (22.95 m
+    // corrected), the 22–25 m first seen with the estimator in the loop.
+    let paper = braver_flight::Gains {
+        law: braver_flight::AttitudeLaw::Paper,
+        attitude: braver_flight::AttitudeLaw::Paper.default_gains(),
+        ..Default::default()
+    };
+    for (name, gains, corrected, want_m) in [
+        (
+            "natural-damping law",
+            braver_flight::Gains::default(),
+            true,
+            27.73,
+        ),
+        ("paper's law, raw AHRS", paper, false, 24.16),
+    ] {
+        let (t, e) = loiter(gains, corrected);
+        println!(
+            "loiter, {name}: true r {:.2} m about ({:.2}, {:.2}); estimated r {:.2} m about ({:.2}, {:.2})",
+            t[0], t[1], t[2], e[0], e[1], e[2]
+        );
+        assert!((t[0] - e[0]).abs() < 0.2, "{name}: {t:?} {e:?}");
+        assert!((t[0] - want_m).abs() < 0.5, "{name}: {t:?}");
+        assert!(
+            (t[1] - e[1]).hypot(t[2] - e[2]) < 4.0,
+            "{name}: {t:?} {e:?}"
+        );
+    }
 }

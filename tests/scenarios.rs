@@ -44,10 +44,10 @@ fn every_built_in_succeeds_and_its_schedule_reaches_the_flight() {
             // The one built-in the natural-damping law does worse: it keeps the airplane's
             // pitch stiffness, so the pitch droops from the altitude loop's set-point until the
             // loop's slow integrator makes up for it, and after the step back down at 41 s the
-            // airplane undershoots: 2.50 m of rms altitude error over the last 5 s (0.88 m of
+            // airplane undershoots: 2.45 m of rms altitude error over the last 5 s (~0.9 m of
             // it the GPS's slow error), over the 2 m bound; 1.68 m with the paper's law.
             assert_eq!(m.outcome, Outcome::HoldError, "{name}: {m:?}");
-            assert!((m.hold_rms_altitude_error_m - 2.50).abs() < 0.1, "{m:?}");
+            assert!((m.hold_rms_altitude_error_m - 2.45).abs() < 0.1, "{m:?}");
             assert!(m.hold_rms_bank_deg < 0.5, "{m:?}");
         } else {
             assert_eq!(m.outcome, Outcome::Success, "{name}: {:?}", m.reason());
@@ -62,9 +62,9 @@ fn every_built_in_succeeds_and_its_schedule_reaches_the_flight() {
                 assert_eq!(at(7.01).wind_ned_mps, [0.0; 3]);
             }
             "attitude-steps" => {
-                // Heading +30° from 5 s, -30° from 15 s (each overshot, to 47° and -45°, on
-                // the estimator's heading: within 8° ten seconds after the step); the altitude
-                // steps to 55 m at 32 s.
+                // Heading +30° from 5 s, -30° from 15 s (within 8° ten seconds after the step:
+                // 29.4° and -32.0° true; -39.1° on the raw AHRS attitude, whose lean after the
+                // turn the heading hold flew as a bank); the altitude steps to 55 m at 32 s.
                 assert!((at(14.9).euler_rad[0].to_degrees() - 30.0).abs() < 8.0);
                 assert!((at(24.9).euler_rad[0].to_degrees() + 30.0).abs() < 8.0);
                 let climbed = r

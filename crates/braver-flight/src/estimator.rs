@@ -103,7 +103,7 @@ pub struct EstimatorConfig {
     /// one (off: the scale is observable only in turns, see the README's "Navigation").
     pub fly_estimated_airspeed: bool,
     /// The controller flies the AHRS attitude corrected by the estimated error instead of the
-    /// raw one (off: see the README's "Navigation").
+    /// raw one (on: it takes out the CHR-6dm's lean after a turn, see `nav.rs`).
     pub fly_estimated_attitude: bool,
 }
 
@@ -126,7 +126,7 @@ impl Default for EstimatorConfig {
             initial_pitot_scale_sigma: 0.1,
             initial_attitude_sigma_rad: 3f64.to_radians(),
             fly_estimated_airspeed: false,
-            fly_estimated_attitude: false,
+            fly_estimated_attitude: true,
         }
     }
 }

@@ -3,16 +3,17 @@
 //! It owns one streaming parser per port (braver-io) and the navigation estimator
 //! ([`crate::estimator`]): attitude, body rates and specific force come from the CHR-6dm;
 //! position, velocity and the wind come from the estimator, which predicts with the AHRS at
-//! every cycle and fuses each GPS fix and Pitot read. By default the controller flies on the
-//! AHRS's own attitude and the Pitot's own airspeed, not the estimator's corrected ones
-//! (`fly_estimated_attitude`, `fly_estimated_airspeed` of [`EstimatorConfig`] turn them on).
-//! Measured over the 8 seeded main jobs on the realistic sensors, with the natural-damping
-//! law: the attitude correction changed the rms bank by less than its run-to-run spread (mean
-//! 0.49° raw, 0.47° corrected; altitude and airspeed unchanged), and the estimated Pitot scale,
-//! observable only in turns, wandered with the along-track gusts in straight flight, so flying
-//! on it made the mean rms airspeed error 1.16 m/s against 0.32 m/s raw (no divergence; with
-//! the paper's law 5 of 8 diverged). Both are estimated and logged. Before the first GPS fix
-//! the latest of
+//! every cycle and fuses each GPS fix and Pitot read. The controller flies the AHRS attitude
+//! corrected by the estimator's attitude error, and the Pitot's own airspeed
+//! (`fly_estimated_attitude`, `fly_estimated_airspeed` of [`EstimatorConfig`]). The CHR-6dm
+//! leans in turns and keeps ~3° of the lean after one; flying it raw, the heading hold took
+//! that lean for the bank it asked and flew straight 9° off the heading after the 60° turn of
+//! `attitude-steps` (2° corrected); on the 8 seeded main jobs the correction changed the rms
+//! bank by less than its spread (mean 0.50° raw, 0.48° corrected; altitude and airspeed
+//! unchanged). The estimated Pitot scale, observable only in turns, wanders with the
+//! along-track gusts in straight flight: flying on it made the mean rms airspeed error of the
+//! same 8 main jobs 1.16 m/s against 0.32 m/s raw (no divergence; with the paper's law 5 of 8
+//! diverged), so it is estimated and logged only. Before the first GPS fix the latest of
 //! each quantity is given, the altitude propagated with the GPS climb rate. The rotor speed
 //! follows the commanded throttle through the motor lag of the airframe model. Everything is
 //! fixed-size: feeding bytes allocates nothing.
