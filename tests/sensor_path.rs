@@ -49,13 +49,19 @@ fn noiseless_sensors_decode_to_the_truth() {
         pitot_pa: 0.0,
     };
     let mut suite = SensorSuite::new(home, quiet, 1);
+    // The AHRS's own attitude: the decoding is under test, and the first Pitot update already
+    // turns the estimated heading by 2.3 mrad towards this truth's air velocity.
+    let raw_attitude = braver_flight::estimator::EstimatorConfig {
+        fly_estimated_attitude: false,
+        ..Default::default()
+    };
     let mut nav = Navigator::new(
         home,
         *suite.pitot(),
         &initial(),
         Airframe::default().propulsion,
         1.1549,
-        Default::default(),
+        raw_attitude,
     );
     let mut bytes = SensorBytes::default();
     suite.sample(&truth(), &mut bytes);
