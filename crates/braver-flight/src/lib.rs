@@ -33,6 +33,7 @@
 //!     static_pressure_pa: 98_800.0,
 //!     period_ns: 10_000_000,
 //!     start: Start::Disarmed,
+//!     estimator: Default::default(),
 //! });
 //! let angles = [0.1, 0.05, 0.0, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., -9.8];
 //! let packet = Chr6dmMessage::SensorData(SensorData::from_si(
@@ -44,8 +45,8 @@
 //! assert_eq!(controls, core.safe_controls()); // motor at minimum, surfaces at trim
 //! ```
 //!
-//! The crate depends on braver-dynamics (the airframe model the controller cancels moments
-//! with), braver-control (the laws) and braver-io (wire formats); the simulator depends on it,
+//! The crate depends on braver-dynamics (the airframe model whose moments the controller
+//! evaluates), braver-control (the laws) and braver-io (wire formats); the simulator depends on it,
 //! never the reverse.
 
 pub mod autopilot;
