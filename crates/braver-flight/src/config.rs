@@ -405,6 +405,9 @@ pub struct FlyConfig {
     /// The navigation estimator's tuning and what the controller flies of it.
     #[serde(default)]
     pub estimator: crate::estimator::EstimatorConfig,
+    /// The live view's Foxglove server; absent: none.
+    #[serde(default)]
+    pub foxglove: Option<crate::link_config::FoxgloveConfig>,
 }
 
 /// A configuration that cannot be used.
@@ -504,6 +507,7 @@ impl Default for FlyConfig {
             rt: RtConfig::default(),
             mavlink: None,
             estimator: Default::default(),
+            foxglove: None,
         }
     }
 }
@@ -616,6 +620,9 @@ impl FlyConfig {
         }
         if let Some((field, message)) = self.mavlink.as_ref().and_then(|m| m.first_violation()) {
             return Some((format!("mavlink.{field}"), message));
+        }
+        if let Some(Err(message)) = self.foxglove.as_ref().map(|f| f.host_port()) {
+            return Some(("foxglove.address".into(), message));
         }
         let a = &self.actuators;
         if a.driver == OutputDriver::Maestro && a.path.is_none() {

@@ -1,5 +1,6 @@
 //! The records of a flight log: the plain-data [`LogRecord`] the control loop enqueues, the JSON
-//! message each becomes on its MCAP channel, and the base64 of raw sensor bytes.
+//! message each becomes on its MCAP channel, and the base64 of raw sensor bytes (the `base64`
+//! crate's).
 
 use serde::{Deserialize, Serialize};
 use serde_json::json;
@@ -22,13 +23,6 @@ pub enum SensorId {
 }
 
 impl SensorId {
-    pub(crate) fn topic(self) -> &'static str {
-        match self {
-            SensorId::Gps => "/raw/gps",
-            SensorId::Ahrs => "/raw/ahrs",
-            SensorId::Airspeed => "/raw/airspeed",
-        }
-    }
     pub(crate) fn name(self) -> &'static str {
         match self {
             SensorId::Gps => "gps",
@@ -236,6 +230,69 @@ impl<'de> Deserialize<'de> for EventRecord {
     }
 }
 
+/// Numbers one [`GroundChange`] carries.
+pub const GROUND_VALUES: usize = 18;
+
+/// A change of what the airplane flies made from outside the loop (a ground station's mission,
+/// current item or gains) that no other channel shows (`braver.GroundChange`), logged so that
+/// replay makes it again before the same cycle. Plain numbers under a static name: the flight
+/// crate defines each kind's `values` (its flight log documents them). A mission takes one
+/// record per item (`index` of `count`; an empty mission one record of count 0).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct GroundChange {
+    /// Time of the cycle it came before, ns.
+    pub t_ns: u64,
+    /// What changed: one of [`GroundChange::NAMES`].
+    pub change: &'static str,
+    /// Item index (missions and the current item), else 0.
+    pub index: u16,
+    /// Items in the mission, else 0.
+    pub count: u16,
+    /// The kind's numbers, unused ones NaN (written null).
+    pub values: [f64; GROUND_VALUES],
+}
+
+impl GroundChange {
+    /// Every kind of change.
+    pub const NAMES: &'static [&'static str] = &["mission_item", "current_item", "gains"];
+}
+
+impl<'de> Deserialize<'de> for GroundChange {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        #[derive(Deserialize)]
+        struct Owned {
+            t_ns: u64,
+            change: String,
+            index: u16,
+            count: u16,
+            values: Vec<Option<f64>>,
+        }
+        let o = Owned::deserialize(d)?;
+        let change = Self::NAMES
+            .iter()
+            .find(|k| **k == o.change)
+            .copied()
+            .ok_or_else(|| serde::de::Error::custom(format!("unknown change {:?}", o.change)))?;
+        if o.values.len() != GROUND_VALUES {
+            return Err(serde::de::Error::custom(format!(
+                "{GROUND_VALUES} values expected, got {}",
+                o.values.len()
+            )));
+        }
+        let mut values = [f64::NAN; GROUND_VALUES];
+        for (v, o) in values.iter_mut().zip(o.values) {
+            *v = o.unwrap_or(f64::NAN);
+        }
+        Ok(GroundChange {
+            t_ns: o.t_ns,
+            change,
+            index: o.index,
+            count: o.count,
+            values,
+        })
+    }
+}
+
 /// The actuator commands sent (`braver.ActuatorCommands`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ActuatorCommands {
@@ -365,6 +422,8 @@ pub enum LogRecord {
     Gps(GpsFix),
     /// Attitude.
     Attitude(Attitude),
+    /// The airplane's pose as frame transforms for Foxglove's 3D panel (`/tf`).
+    Transform(Attitude),
     /// Vehicle state.
     State(VehicleState),
     /// Controller outputs.
@@ -381,6 +440,8 @@ pub enum LogRecord {
     Event(EventRecord),
     /// The navigation estimator.
     Estimator(EstimatorState),
+    /// A ground station's change.
+    Ground(GroundChange),
 }
 
 impl LogRecord {
@@ -388,7 +449,7 @@ impl LogRecord {
     pub fn t_ns(&self) -> u64 {
         match self {
             LogRecord::Gps(r) => r.t_ns,
-            LogRecord::Attitude(r) => r.t_ns,
+            LogRecord::Attitude(r) | LogRecord::Transform(r) => r.t_ns,
             LogRecord::State(r) => r.t_ns,
             LogRecord::Controller(r) => r.t_ns,
             LogRecord::Actuators(r) => r.t_ns,
@@ -397,37 +458,7 @@ impl LogRecord {
             LogRecord::Raw(r) => r.t_ns,
             LogRecord::Event(r) => r.t_ns,
             LogRecord::Estimator(r) => r.t_ns,
-        }
-    }
-
-    /// The MCAP topic the record is written to.
-    pub fn topic(&self) -> &'static str {
-        match self {
-            LogRecord::Gps(_) => "/gps/fix",
-            LogRecord::Attitude(_) => "/attitude",
-            LogRecord::State(_) => "/state",
-            LogRecord::Controller(_) => "/controller",
-            LogRecord::Actuators(_) => "/actuators",
-            LogRecord::Timing(_) => "/timing",
-            LogRecord::Counters(_) => "/counters",
-            LogRecord::Raw(r) => r.source.topic(),
-            LogRecord::Event(_) => "/events",
-            LogRecord::Estimator(_) => "/estimator",
-        }
-    }
-
-    pub(crate) fn schema(&self) -> usize {
-        match self {
-            LogRecord::Gps(_) => 0,
-            LogRecord::Attitude(_) => 1,
-            LogRecord::State(_) => 2,
-            LogRecord::Controller(_) => 3,
-            LogRecord::Actuators(_) => 4,
-            LogRecord::Timing(_) => 5,
-            LogRecord::Counters(_) => 6,
-            LogRecord::Raw(_) => 7,
-            LogRecord::Event(_) => 8,
-            LogRecord::Estimator(_) => 9,
+            LogRecord::Ground(r) => r.t_ns,
         }
     }
 
@@ -460,6 +491,36 @@ impl LogRecord {
                     },
                 })
             }
+            LogRecord::Transform(a) => {
+                let [w, x, y, z] = a.quaternion_wxyz;
+                let [pn, pe, pd] = a.position_ned_m;
+                let stamp = ts(a.t_ns);
+                json!({
+                    "transforms": [
+                        {
+                            "timestamp": stamp,
+                            "parent_frame_id": "world",
+                            "child_frame_id": "ned",
+                            "translation": { "x": 0.0, "y": 0.0, "z": 0.0 },
+                            // NED in ENU: north is y, east is x, down is -z; a half turn about
+                            // the (1, 1, 0) diagonal.
+                            "rotation": {
+                                "x": std::f64::consts::FRAC_1_SQRT_2,
+                                "y": std::f64::consts::FRAC_1_SQRT_2,
+                                "z": 0.0,
+                                "w": 0.0,
+                            },
+                        },
+                        {
+                            "timestamp": stamp,
+                            "parent_frame_id": "ned",
+                            "child_frame_id": "body",
+                            "translation": { "x": pn, "y": pe, "z": pd },
+                            "rotation": { "x": x, "y": y, "z": z, "w": w },
+                        },
+                    ],
+                })
+            }
             LogRecord::Raw(r) => json!({
                 "timestamp": ts(r.t_ns),
                 "sensor": r.source.name(),
@@ -477,38 +538,19 @@ impl LogRecord {
     }
 }
 
-const B64: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+/// Standard base64 that reads input with or without padding.
+const B64: base64::engine::GeneralPurpose = base64::engine::GeneralPurpose::new(
+    &base64::alphabet::STANDARD,
+    base64::engine::GeneralPurposeConfig::new()
+        .with_decode_padding_mode(base64::engine::DecodePaddingMode::Indifferent),
+);
 
 /// Standard base64 with padding.
 pub fn base64(bytes: &[u8]) -> String {
-    let mut s = String::with_capacity(bytes.len().div_ceil(3) * 4);
-    for c in bytes.chunks(3) {
-        let n = (c[0] as u32) << 16
-            | (*c.get(1).unwrap_or(&0) as u32) << 8
-            | *c.get(2).unwrap_or(&0) as u32;
-        for i in 0..4 {
-            if i <= c.len() {
-                s.push(B64[(n >> (18 - 6 * i) & 63) as usize] as char);
-            } else {
-                s.push('=');
-            }
-        }
-    }
-    s
+    base64::Engine::encode(&B64, bytes)
 }
 
 /// Decodes standard base64 (padding optional); `None` on a bad character.
 pub fn base64_decode(s: &str) -> Option<Vec<u8>> {
-    let mut out = Vec::with_capacity(s.len() / 4 * 3);
-    let (mut acc, mut bits) = (0u32, 0);
-    for &c in s.as_bytes().iter().filter(|&&c| c != b'=') {
-        let v = B64.iter().position(|&b| b == c)? as u32;
-        acc = acc << 6 | v;
-        bits += 6;
-        if bits >= 8 {
-            bits -= 8;
-            out.push((acc >> bits) as u8);
-        }
-    }
-    Some(out)
+    base64::Engine::decode(&B64, s).ok()
 }
