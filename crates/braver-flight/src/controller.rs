@@ -26,13 +26,19 @@
 //!   inertial one, so a rotational gust meets only the law's 4.8 1/s.
 //! - [`AttitudeLaw::NaturalDamping`] (the default) keeps the airplane's own roll and pitch rate
 //!   damping and its pitch stiffness about the trim angle of attack, and cancels only the rest
-//!   (the trim moment, dihedral, roll due to yaw rate, the motor's torque). The closed loop per
-//!   axis is then `η̈ = Γ̄ − d η̇ − s (α − α_trim)` with the airplane's d, s > 0, and the
-//!   Lyapunov function (12) still decreases: `V̇ = −k_s2 η̇ tanh η̇ − d η̇² − …`, whatever d is.
-//!   An error in q̄ or in the surface power scales Γ̄ (its gains) and leaves it of the same
-//!   form; the damping is the airplane's own, gusts included. The price is that k_s1 must be
-//!   larger to give the same bandwidth against the natural damping (its defaults are
-//!   [`Gains::default`]'s).
+//!   (the trim moment, dihedral, roll due to yaw rate, the motor's torque). In roll (small
+//!   pitch, φ̇ ≈ p) the closed loop is `φ̈ = Γ̄ − d φ̇` with the airplane's d > 0, and the
+//!   Lyapunov function (12) of the axis still decreases, `V̇ = −k_s2 φ̇ tanh φ̇ − d φ̇² ≤ 0`,
+//!   whatever d is; an error in q̄ or in the aileron power scales Γ̄ (its gains) and leaves it
+//!   of the same form; the damping is the airplane's own, gusts included. In pitch the kept
+//!   stiffness `−s (α − α_trim)` couples θ to the flight path, which (12) does not cover; it is
+//!   kept because cancelling it needs α from the accelerometers through the model's lift curve,
+//!   and in the ±20 % Monte Carlo that cancellation made the success rate 69 % (pitch
+//!   k_s1 = 9) against 93.5 % keeping it (k_s1 = 20; 200 runs each; the failures altitude-hold
+//!   errors). The price is that k_s1 must be larger to give the same bandwidth against the
+//!   natural damping (the defaults are
+//!   [`Gains::default`]'s), and that the pitch droops from its set-point while α is away from
+//!   trim (`attitude-steps` holds its altitude worse, README).
 //!
 //! In yaw the airplane keeps its natural weathercock stability and damping; the rudder is held
 //! at trim unless the yaw gains are set. The thrust asked by the airspeed loop is turned into a
