@@ -20,8 +20,18 @@ uniformly):
 ``wind``            mean wind north and east added, m/s (absolute)
 ``turbulence``      factor on the Dryden intensity
 ``turbulence_seed`` each run its own turbulence and sensor-noise seed (value ignored)
-``sensors``         factor on every sensor noise
+``sensors``         the ``white`` sensor model: one factor on every noise (``sensor_scale``);
+                    the ``realistic`` model: each of its error parameters by its own factor
+                    (``sensor_scale.gps.horizontal_sigma_m``, ... ``sensor_scale.pitot.scale``:
+                    the GPS's Gauss-Markov and white sigma, the gyro and accelerometer bias
+                    sigma and noise, the magnetometer's offset and hard iron, the Pitot's scale,
+                    offset sigma and noise)
+``sensors.NAME``    one realistic-model parameter (``sensors.pitot.scale``), instead of
+                    ``sensors``' draw
 ==================  ===============================================================
+
+The realistic model's constant errors (the biases, the Pitot's offset) follow from the run's
+seed and its dispersed sigma, so a row's factors and seed fly it again exactly.
 
 >>> import braver
 >>> r = braver.monte_carlo("gust", n=2, dispersions={"mass": 0.05}, seed=3, progress=False)
@@ -226,7 +236,7 @@ def refly(
     if not isinstance(run, Mapping) and not hasattr(run, "__getitem__"):
         raise TypeError(f"run must be a row of a monte_carlo result, got {type(run).__name__}")
     params = {k: (int(v) if k == "seed" else float(v)) for k, v in dict(run).items()
-              if k == "seed" or k.startswith("aero_scale.") or k in _PARAMS}
+              if k == "seed" or k.startswith(("aero_scale.", "sensor_scale.")) or k in _PARAMS}
     return _braver._fly_params(text, is_toml, params, None if airframe is None else os.fspath(airframe))
 
 

@@ -11,6 +11,7 @@ pub mod live;
 pub mod modes;
 pub mod monte_carlo;
 pub mod replay;
+pub mod runs_parquet;
 pub mod scenarios;
 pub mod sim;
 pub mod trim;
