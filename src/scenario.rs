@@ -757,11 +757,8 @@ impl Scenario {
                 gusts: w.gust.clone(),
             },
             ground_altitude_m: 0.0,
-<<<<<<< HEAD
             estimator: self.estimator,
-=======
             range,
->>>>>>> main
         })
     }
 }

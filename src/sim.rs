@@ -82,14 +82,11 @@ pub struct SimConfig {
     /// The run ends when the airplane's altitude falls below this, m (`f64::NEG_INFINITY`:
     /// no ground).
     pub ground_altitude_m: f64,
-<<<<<<< HEAD
     /// The navigation estimator's tuning and what the controller flies of it.
     pub estimator: braver_flight::estimator::EstimatorConfig,
-=======
     /// The paper's range loop setting the throttle (a scenario's `mode = "range"`), with the
     /// controller holding the attitude.
     pub range: Option<crate::range_pilot::RangeLoop>,
->>>>>>> main
 }
 
 impl Default for SimConfig {
@@ -120,11 +117,8 @@ impl Default for SimConfig {
             schedule: Schedule::default(),
             disturbance: Disturbance::default(),
             ground_altitude_m: 0.0,
-<<<<<<< HEAD
             estimator: Default::default(),
-=======
             range: None,
->>>>>>> main
         }
     }
 }
