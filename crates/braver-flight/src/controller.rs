@@ -290,8 +290,8 @@ impl AttitudeLaw {
 /// (+ k_s2 = 4.8), s² + 34.8 s + k_s1 has its slow pole at ≈ 3 rad/s, as the paper law's.
 const NATURAL_ROLL_KS1: f64 = 100.0;
 /// Pitch k_s1 of the natural-damping law, on top of ~13 1/s of pitch damping and the airplane's
-/// own stiffness: the 5 m climb of `paper-fig5` keeps 1.2 m/s of stall margin (0.9 m/s at
-/// k_s1 = 50, 1.23 with the paper's law), the main job's holds as at 50.
+/// own stiffness: a 5 m altitude step under a 0.1 Hz, 1 m/s sine wind keeps 1.2 m/s of stall
+/// margin (0.9 m/s at k_s1 = 50, 1.23 with the paper's law), the main job's holds as at 50.
 const NATURAL_PITCH_KS1: f64 = 20.0;
 
 /// Tunable gains of the flight controller.
