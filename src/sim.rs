@@ -57,10 +57,11 @@ pub struct SimConfig {
     pub turbulence_w20_mps: Option<f64>,
     /// Seed of the turbulence.
     pub seed: u64,
-    /// Fly the rotational gusts p_g, q_g, r_g of MIL-F-8785C too. Off by default: the
-    /// controller cancels the airframe's roll damping with the measured (inertial) rate, so the
-    /// gust's damping moment meets only the law's 4.8 1/s of damping instead of the airplane's
-    /// 30 1/s; with them the main job's rms bank over its last 5 s grows from 0.64° to 9.1°.
+    /// Fly the rotational gusts p_g, q_g, r_g of MIL-F-8785C too. Off by default. The paper's
+    /// law cancels the airframe's roll damping with the measured (inertial) rate, so the gust's
+    /// damping moment meets only the law's 4.8 1/s of damping: the main job's rms bank over its
+    /// last 5 s was 8.4° with them; the natural-damping law leaves the airplane its 30 1/s,
+    /// 0.93° (0.36° without them).
     pub rotational_gusts: bool,
     /// Initial altitude above the origin, m (also the Dryden altitude).
     pub altitude_m: f64,
@@ -81,6 +82,8 @@ pub struct SimConfig {
     /// The run ends when the airplane's altitude falls below this, m (`f64::NEG_INFINITY`:
     /// no ground).
     pub ground_altitude_m: f64,
+    /// The navigation estimator's tuning and what the controller flies of it.
+    pub estimator: braver_flight::estimator::EstimatorConfig,
     /// The paper's range loop setting the throttle (a scenario's `mode = "range"`), with the
     /// controller holding the attitude.
     pub range: Option<crate::range_pilot::RangeLoop>,
@@ -114,6 +117,7 @@ impl Default for SimConfig {
             schedule: Schedule::default(),
             disturbance: Disturbance::default(),
             ground_altitude_m: 0.0,
+            estimator: Default::default(),
             range: None,
         }
     }

@@ -154,6 +154,7 @@ fn sensor_encoding_and_the_flight_core_cycle_do_not_allocate() {
             static_pressure_pa: 97_000.0,
             period_ns: 10_000_000,
             start: Start::InFlight,
+            estimator: Default::default(),
         },
     );
     let mut bytes = SensorBytes::default();

@@ -38,6 +38,7 @@ pub fn core_in_flight(aircraft: &Aircraft, t: Trim, mode: Mode) -> FlightCore {
             static_pressure_pa: 97_000.0,
             period_ns: 10_000_000,
             start: Start::InFlight,
+            estimator: Default::default(),
         },
     )
 }

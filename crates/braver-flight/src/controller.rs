@@ -5,18 +5,43 @@
 //! the actuator [`Controls`], and allocates nothing, locks nothing and never blocks (a test
 //! with a counting allocator checks it).
 //!
-//! The paper's feedback linearisation (10) makes η̈ = Γ̄ only if Γ is the *whole* moment. The
-//! airframe's own moments (Γ_a, Γ_rot, Γ_gyro: a roll damping of ~30 1/s and a pitch damping of
-//! ~13 1/s on this light airplane, the trim moment) would otherwise swamp the law, so the
-//! controller evaluates them with the airframe model at the measured airspeed, rates and rotor
-//! speed, and has the ailerons and elevator cancel them in roll and pitch. The angle of attack
-//! and sideslip they need come from the accelerometers, not from vanes: the specific force is
-//! the aerodynamic force over the mass, so its z component gives the lift coefficient (hence
-//! α through the lift curve) and its y component the side force (hence β through C_Yβ). Two
+//! The paper's feedback linearisation (10) makes η̈ = Γ̄ only if Γ is the *whole* moment, so
+//! the airframe's own moments must be taken into account. The controller evaluates them with
+//! the airframe model at the measured airspeed, rates and rotor speed. The angle of attack and
+//! sideslip they need come from the accelerometers, not from vanes: the specific force is the
+//! aerodynamic force over the mass, so its z component gives the lift coefficient (hence α
+//! through the lift curve) and its y component the side force (hence β through C_Yβ). Two
 //! simpler choices were tried and failed in simulation: α = θ − γ from a 5 Hz GPS drove the
 //! airplane into a stall, and leaving α and β at trim let the uncancelled dihedral couple the
-//! law's roll loop into a Dutch-roll limit cycle. In yaw the airplane keeps its natural
-//! weathercock stability and damping; the rudder is held at trim unless the yaw gains are set. The thrust asked by the airspeed loop is turned into a
+//! roll loop into a Dutch-roll limit cycle.
+//!
+//! Two ways of using them ([`AttitudeLaw`]):
+//! - [`AttitudeLaw::Paper`], the paper's (10): the ailerons and elevator cancel *all* of them,
+//!   including the natural rate damping (~30 1/s in roll and ~13 1/s in pitch on this light
+//!   airplane) and the pitch stiffness, and law (15) alone shapes the loop. The cancellation is
+//!   only as good as the model and the Pitot: the damping moment it cancels scales with V while
+//!   the aileron power it divides by scales with V², so a Pitot reading low, or a real C_lp or
+//!   C_lδa 20 % off the model, leaves a roll damping of a few 1/s or a negative one. And the
+//!   airplane damps the rate *relative to the air*, p − p_gust, while the law cancels the
+//!   inertial one, so a rotational gust meets only the law's 4.8 1/s.
+//! - [`AttitudeLaw::NaturalDamping`] (the default) keeps the airplane's own roll and pitch rate
+//!   damping and its pitch stiffness about the trim angle of attack, and cancels only the rest
+//!   (the trim moment, dihedral, roll due to yaw rate, the motor's torque). In roll (small
+//!   pitch, φ̇ ≈ p) the closed loop is `φ̈ = Γ̄ − d φ̇` with the airplane's d > 0, and the
+//!   Lyapunov function (12) of the axis still decreases, `V̇ = −k_s2 φ̇ tanh φ̇ − d φ̇² ≤ 0`,
+//!   whatever d is; an error in q̄ or in the aileron power scales Γ̄ (its gains) and leaves it
+//!   of the same form; the damping is the airplane's own, gusts included. In pitch the kept
+//!   stiffness `−s (α − α_trim)` couples θ to the flight path, which (12) does not cover; it is
+//!   kept because cancelling it needs α from the accelerometers through the model's lift curve,
+//!   and in the ±20 % Monte Carlo that cancellation made the success rate 69 % (pitch
+//!   k_s1 = 9) against 93.5 % keeping it (k_s1 = 20; 200 runs each; the failures altitude-hold
+//!   errors). The price is that k_s1 must be larger to give the same bandwidth against the
+//!   natural damping (the defaults are
+//!   [`Gains::default`]'s), and that the pitch droops from its set-point while α is away from
+//!   trim (`attitude-steps` holds its altitude worse, README).
+//!
+//! In yaw the airplane keeps its natural weathercock stability and damping; the rudder is held
+//! at trim unless the yaw gains are set. The thrust asked by the airspeed loop is turned into a
 //! throttle through the propeller model.
 
 use crate::guidance::L1Params;
@@ -209,9 +234,71 @@ pub struct Targets {
     pub bank_rad: Option<f64>,
 }
 
+/// How the attitude law meets the airframe's own moments (module notes).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum AttitudeLaw {
+    /// The paper's (10): every airframe moment is cancelled, law (15) alone shapes the loop.
+    Paper,
+    /// The airplane keeps its roll and pitch rate damping and its pitch stiffness; the rest is
+    /// cancelled.
+    #[default]
+    NaturalDamping,
+}
+
+impl AttitudeLaw {
+    /// Every law with its name in configuration files and on the command line.
+    pub const NAMES: [(&'static str, AttitudeLaw); 2] = [
+        ("paper", AttitudeLaw::Paper),
+        ("natural-damping", AttitudeLaw::NaturalDamping),
+    ];
+
+    /// Its name (`paper` or `natural-damping`).
+    pub fn name(&self) -> &'static str {
+        match self {
+            AttitudeLaw::Paper => "paper",
+            AttitudeLaw::NaturalDamping => "natural-damping",
+        }
+    }
+
+    /// The law of a name, or an error listing the names.
+    pub fn from_name(name: &str) -> Result<Self, String> {
+        Self::NAMES
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|(_, l)| *l)
+            .ok_or_else(|| format!("unknown attitude law {name:?} (paper or natural-damping)"))
+    }
+
+    /// The law's default (k_s1, k_s2) of (ψ, θ, φ).
+    pub fn default_gains(&self) -> AttitudeGains {
+        match self {
+            // ωn = 3 rad/s, ζ = 0.8 as η̈ = Γ̄ after the cancellation.
+            AttitudeLaw::Paper => AttitudeGains {
+                ks1: Vector3::new(0.0, 9.0, 9.0),
+                ks2: Vector3::new(0.0, 4.8, 4.8),
+            },
+            AttitudeLaw::NaturalDamping => AttitudeGains {
+                ks1: Vector3::new(0.0, NATURAL_PITCH_KS1, NATURAL_ROLL_KS1),
+                ks2: Vector3::new(0.0, 4.8, 4.8),
+            },
+        }
+    }
+}
+
+/// Roll k_s1 of the natural-damping law: with the Braver's ~30 1/s of roll damping at 7 m/s
+/// (+ k_s2 = 4.8), s² + 34.8 s + k_s1 has its slow pole at ≈ 3 rad/s, as the paper law's.
+const NATURAL_ROLL_KS1: f64 = 100.0;
+/// Pitch k_s1 of the natural-damping law, on top of ~13 1/s of pitch damping and the airplane's
+/// own stiffness: a 5 m altitude step under a 0.1 Hz, 1 m/s sine wind keeps 1.2 m/s of stall
+/// margin (0.9 m/s at k_s1 = 50, 1.23 with the paper's law), the main job's holds as at 50.
+const NATURAL_PITCH_KS1: f64 = 20.0;
+
 /// Tunable gains of the flight controller.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Gains {
+    /// How the attitude law meets the airframe's moments.
+    pub law: AttitudeLaw,
     /// The attitude law's k_s1, k_s2.
     pub attitude: AttitudeGains,
     /// Altitude hold: proportional (rad/m), integral (rad/(m s)), climb-rate damping (rad s/m).
@@ -231,12 +318,10 @@ pub struct Gains {
 impl Default for Gains {
     fn default() -> Self {
         Self {
-            // Pitch and roll as the law's defaults (ωn = 3 rad/s, ζ = 0.8); no yaw loop
-            // (heading is steered through bank; the airframe's own yaw stability remains).
-            attitude: AttitudeGains {
-                ks1: Vector3::new(0.0, 9.0, 9.0),
-                ks2: Vector3::new(0.0, 4.8, 4.8),
-            },
+            // No yaw loop (heading is steered through bank; the airframe's own yaw stability
+            // remains).
+            law: AttitudeLaw::default(),
+            attitude: AttitudeLaw::default().default_gains(),
             altitude_pid: (0.1, 0.02, 0.25),
             pitch_limit_rad: 15f64.to_radians(),
             heading_gain_per_s: 0.4,
@@ -473,8 +558,19 @@ impl FlightController {
                 propulsion::throttle_for_rotor_speed(prop, w, axial_mps, rho).clamp(0.0, 1.0)
             });
         // The airframe's own roll and pitch moments at this flight condition, with the surfaces
-        // neutral, to be cancelled by the ailerons and elevator.
-        let other = self.airframe_moments(m, alpha, beta, throttle);
+        // neutral, to be cancelled by the ailerons and elevator: all of them (the paper), or
+        // all but the roll and pitch rate damping and the pitch stiffness about trim.
+        let other = match self.gains.law {
+            AttitudeLaw::Paper => self.airframe_moments(m, alpha, beta, throttle, false),
+            AttitudeLaw::NaturalDamping => {
+                let mut moment = self.airframe_moments(m, alpha, beta, throttle, true);
+                let af = self.aircraft.airframe();
+                let qsc = qbar * af.wing.area_m2 * af.wing.chord_m;
+                moment.y -=
+                    qsc * self.aircraft.aero().c_pitch_alpha * (alpha - self.trim.alpha_rad);
+                moment
+            }
+        };
         let cancel = |i: usize| {
             if per_rad[i].abs() > 1e-9 {
                 -other[i] / per_rad[i]
@@ -545,22 +641,29 @@ impl FlightController {
 
     /// Γ_a + Γ_rot + Γ_gyro of the model at the measured airspeed, attitude, rates and rotor
     /// speed and the accelerometer-derived α and β, surfaces neutral, with the throttle about
-    /// to be commanded (Γ_rot follows the rotor's acceleration).
+    /// to be commanded (Γ_rot follows the rotor's acceleration). `without_pq` takes them at
+    /// p = q = 0 (the yaw rate kept): the roll and pitch moments less their own rate damping.
     fn airframe_moments(
         &self,
         m: &Measurement,
         alpha: f64,
         beta: f64,
         throttle: f64,
+        without_pq: bool,
     ) -> Vector3<f64> {
         let (sa, ca) = alpha.sin_cos();
         let (sb, cb) = beta.sin_cos();
         let v = m.airspeed_mps;
+        let omega = if without_pq {
+            Vector3::new(0.0, 0.0, m.omega_body_radps.z)
+        } else {
+            m.omega_body_radps
+        };
         let state = State::from_euler(
             Vector3::new(0.0, 0.0, -m.altitude_m),
             Vector3::new(v * ca * cb, v * sb, v * sa * cb),
             &m.euler_rad,
-            m.omega_body_radps,
+            omega,
             m.rotor_speed_radps,
         );
         let neutral = Controls {
@@ -660,5 +763,42 @@ mod tests {
         }
         // A right bank asks for left aileron.
         assert!(before.aileron_rad < 0.0);
+    }
+
+    #[test]
+    fn the_paper_law_cancels_the_roll_damping_the_natural_law_keeps() {
+        // Wings level at trim rolling at 0.5 rad/s: law (15) asks the same of both (no angle
+        // error, the same k_s2); the paper's law adds the aileron that cancels the airplane's
+        // roll damping L_p p, the natural-damping law leaves it to the airplane.
+        let paper = {
+            let mut fc = controller();
+            fc.set_gains(Gains {
+                law: AttitudeLaw::Paper,
+                attitude: AttitudeLaw::Paper.default_gains(),
+                ..Gains::default()
+            });
+            fc
+        };
+        let mut natural = controller();
+        let mut m = at_trim(&natural);
+        m.omega_body_radps = Vector3::new(0.5, 0.0, 0.0);
+        let mode = Mode::Level { heading_rad: 0.0 };
+        let a_paper = paper.clone().update(&mode, &m, 0.01).aileron_rad;
+        let a_natural = natural.update(&mode, &m, 0.01).aileron_rad;
+        let d = natural.aircraft().derivatives_at(m.airspeed_mps);
+        let expected = -d.roll_damping_nm_per_radps * 0.5 / d.roll_moment_per_aileron_nm_per_rad;
+        assert!(
+            ((a_paper - a_natural) - expected).abs() < 1e-9 * expected.abs(),
+            "{a_paper} − {a_natural} vs {expected}"
+        );
+        // The cancellation is a positive aileron: it undoes the damping moment of a positive
+        // roll rate…
+        assert!(expected > 0.0);
+        // …and the names round-trip.
+        for (name, law) in AttitudeLaw::NAMES {
+            assert_eq!(AttitudeLaw::from_name(name), Ok(law));
+            assert_eq!(law.name(), name);
+        }
+        assert!(AttitudeLaw::from_name("cancel").is_err());
     }
 }

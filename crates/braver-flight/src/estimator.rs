@@ -23,12 +23,13 @@
 //!   NED, horizontal part), which carries the heading: this makes the wind observable in turns
 //!   and gives dead reckoning from airspeed, heading and wind when the GPS is lost.
 //!
-//! Every update is gated by its innovation's normalised square (χ² at 99.9 %); a gated GPS
+//! Every update is gated by its innovation's normalised square (χ² at 99.9 % by default); a gated GPS
 //! position is counted and not used, and after `reset_after_s` of nothing but gated positions
 //! the filter re-initialises its position on the GPS and says so ([`GpsOutcome::Reset`]).
 //! Fixed-size nalgebra matrices on the stack: nothing allocates.
 
 use nalgebra::{Rotation3, SMatrix, SVector, Vector2, Vector3};
+use serde::{Deserialize, Serialize};
 
 /// Number of error states.
 pub const N: usize = 16;
@@ -54,15 +55,20 @@ type Mat = SMatrix<f64, N, N>;
 type Vec16 = SVector<f64, N>;
 const GRAVITY_MPS2: f64 = 9.80665;
 const HISTORY: usize = 64;
-/// χ² at 99.9 % for 2 and 3 degrees of freedom.
-const CHI2_2: f64 = 13.82;
-const CHI2_3: f64 = 16.27;
+/// Random walk of the accelerometer's z bias, m/s² per √s.
+const ACCEL_BIAS_WALK: f64 = 1e-4;
+/// Random walk of the Pitot scale, per √s.
+const PITOT_SCALE_WALK: f64 = 1e-4;
 
-/// Tuning and device assumptions of the estimator (defaults: the Braver's u-blox, CHR-6dm and
-/// MS4525DO, as modelled in the simulator's realistic sensors).
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// Tuning and device assumptions of the estimator, and what the controller flies of it
+/// (defaults: the Braver's u-blox, CHR-6dm and MS4525DO, as modelled in the simulator's
+/// realistic sensors). The one definition of the `[estimator]` table of `braver fly`'s
+/// configuration and of a scenario; [`EstimatorConfig::first_violation`] is its one check.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
 pub struct EstimatorConfig {
-    /// Receiver latency to compensate, s (u-blox at 5 Hz: 100–200 ms).
+    /// Receiver latency to compensate, s (u-blox at 5 Hz: 100–200 ms), within 0..=0.6 (the
+    /// history ring holds 0.64 s at 100 Hz).
     pub gps_latency_s: f64,
     /// Stationary σ of the receiver's slow horizontal error per axis, m.
     pub gps_markov_horizontal_m: f64,
@@ -73,15 +79,32 @@ pub struct EstimatorConfig {
     /// Smallest white position σ used, m (whatever the receiver reports).
     pub gps_min_white_m: f64,
     /// Accelerometer and attitude noise driving the velocity, m/s² per √Hz.
-    pub accel_noise: f64,
+    pub accel_noise_mps2_per_rt_hz: f64,
     /// Random walk of the wind, m/s per √s.
-    pub wind_walk: f64,
+    pub wind_walk_mps_per_rt_s: f64,
     /// Random walk of the AHRS attitude error, rad per √s.
-    pub attitude_walk: f64,
+    pub attitude_walk_rad_per_rt_s: f64,
     /// σ of the air-velocity measurement besides the airspeed's (sideslip, gusts), m/s.
     pub air_velocity_sigma_mps: f64,
+    /// Gate of the GPS position and velocity updates: the largest normalised innovation
+    /// squared accepted (χ² of 3 degrees of freedom; 16.27 is 99.9 %).
+    pub gps_gate_chi2: f64,
+    /// Gate of the Pitot air-velocity update (χ² of 2 degrees of freedom; 13.82 is 99.9 %).
+    pub air_gate_chi2: f64,
     /// After this long of gated GPS positions, re-initialise on the GPS, s.
     pub reset_after_s: f64,
+    /// Initial σ of each wind component, m/s.
+    pub initial_wind_sigma_mps: f64,
+    /// Initial σ of the Pitot scale.
+    pub initial_pitot_scale_sigma: f64,
+    /// Initial σ of each axis of the AHRS attitude correction, rad.
+    pub initial_attitude_sigma_rad: f64,
+    /// The controller flies the Pitot airspeed times the estimated scale instead of the raw
+    /// one (off: the scale is observable only in turns, see the README's "Navigation").
+    pub fly_estimated_airspeed: bool,
+    /// The controller flies the AHRS attitude corrected by the estimated error instead of the
+    /// raw one (on: it takes out the CHR-6dm's lean after a turn, see `nav.rs`).
+    pub fly_estimated_attitude: bool,
 }
 
 impl Default for EstimatorConfig {
@@ -92,12 +115,102 @@ impl Default for EstimatorConfig {
             gps_markov_vertical_m: 3.0,
             gps_markov_time_s: 30.0,
             gps_min_white_m: 0.3,
-            accel_noise: 0.15,
-            wind_walk: 0.05,
-            attitude_walk: 0.3f64.to_radians(),
+            accel_noise_mps2_per_rt_hz: 0.15,
+            wind_walk_mps_per_rt_s: 0.05,
+            attitude_walk_rad_per_rt_s: 0.3f64.to_radians(),
             air_velocity_sigma_mps: 1.0,
+            gps_gate_chi2: 16.27,
+            air_gate_chi2: 13.82,
             reset_after_s: 5.0,
+            initial_wind_sigma_mps: 4.0,
+            initial_pitot_scale_sigma: 0.1,
+            initial_attitude_sigma_rad: 3f64.to_radians(),
+            fly_estimated_airspeed: false,
+            fly_estimated_attitude: true,
         }
+    }
+}
+
+impl EstimatorConfig {
+    /// The first field out of range (named as in the `[estimator]` table), with why.
+    pub fn first_violation(&self) -> Option<(&'static str, String)> {
+        for (name, v, lo, hi) in [
+            ("estimator.gps_latency_s", self.gps_latency_s, 0.0, 0.6),
+            (
+                "estimator.gps_markov_horizontal_m",
+                self.gps_markov_horizontal_m,
+                0.0,
+                100.0,
+            ),
+            (
+                "estimator.gps_markov_vertical_m",
+                self.gps_markov_vertical_m,
+                0.0,
+                100.0,
+            ),
+            (
+                "estimator.gps_markov_time_s",
+                self.gps_markov_time_s,
+                0.1,
+                3600.0,
+            ),
+            (
+                "estimator.gps_min_white_m",
+                self.gps_min_white_m,
+                0.01,
+                100.0,
+            ),
+            (
+                "estimator.accel_noise_mps2_per_rt_hz",
+                self.accel_noise_mps2_per_rt_hz,
+                1e-4,
+                10.0,
+            ),
+            (
+                "estimator.wind_walk_mps_per_rt_s",
+                self.wind_walk_mps_per_rt_s,
+                0.0,
+                10.0,
+            ),
+            (
+                "estimator.attitude_walk_rad_per_rt_s",
+                self.attitude_walk_rad_per_rt_s,
+                0.0,
+                1.0,
+            ),
+            (
+                "estimator.air_velocity_sigma_mps",
+                self.air_velocity_sigma_mps,
+                0.01,
+                20.0,
+            ),
+            ("estimator.gps_gate_chi2", self.gps_gate_chi2, 1.0, 1e6),
+            ("estimator.air_gate_chi2", self.air_gate_chi2, 1.0, 1e6),
+            ("estimator.reset_after_s", self.reset_after_s, 0.2, 600.0),
+            (
+                "estimator.initial_wind_sigma_mps",
+                self.initial_wind_sigma_mps,
+                0.01,
+                50.0,
+            ),
+            (
+                "estimator.initial_pitot_scale_sigma",
+                self.initial_pitot_scale_sigma,
+                1e-4,
+                1.0,
+            ),
+            (
+                "estimator.initial_attitude_sigma_rad",
+                self.initial_attitude_sigma_rad,
+                1e-4,
+                0.5,
+            ),
+        ] {
+            if !(v.is_finite() && (lo..=hi).contains(&v)) {
+                return Some((name, format!("must be within {lo}..={hi}, got {v}")));
+            }
+        }
+        None
     }
 }
 
@@ -273,14 +386,15 @@ impl Estimator {
             self.att_err_rad = Vector3::zeros();
             self.accel_bias_z_mps2 = 0.0;
             self.pitot_scale = 1.0;
+            let c = self.config;
             for k in 0..2 {
-                self.p[(idx::WIND + k, idx::WIND + k)] = 4.0f64.powi(2);
+                self.p[(idx::WIND + k, idx::WIND + k)] = c.initial_wind_sigma_mps.powi(2);
             }
             for k in 0..3 {
-                self.p[(idx::ATT + k, idx::ATT + k)] = 3f64.to_radians().powi(2);
+                self.p[(idx::ATT + k, idx::ATT + k)] = c.initial_attitude_sigma_rad.powi(2);
             }
             self.p[(idx::ACCEL_BIAS_Z, idx::ACCEL_BIAS_Z)] = 0.1f64.powi(2);
-            self.p[(idx::PITOT_SCALE, idx::PITOT_SCALE)] = 0.1f64.powi(2);
+            self.p[(idx::PITOT_SCALE, idx::PITOT_SCALE)] = c.initial_pitot_scale_sigma.powi(2);
         }
         self.history_len = 0;
         self.initialised = true;
@@ -324,49 +438,10 @@ impl Estimator {
         let decay = (-dt_s / tau).exp();
         self.gps_bias_m *= decay;
 
-        // Φ = I + G for the error state (G = F dt, and the Gauss–Markov decay); G has 18
-        // entries, so Φ P Φᵀ is applied entry by entry instead of as two dense products.
-        let mut g = [(0usize, 0usize, 0.0f64); 18];
         let dv_datt = -skew(&f_ned) * dt_s;
-        let z_axis = r * Vector3::z();
-        for k in 0..3 {
-            g[k] = (idx::POS + k, idx::VEL + k, dt_s);
-            g[3 + k] = (idx::GPS_BIAS + k, idx::GPS_BIAS + k, decay - 1.0);
-            g[6 + k] = (idx::VEL + k, idx::ACCEL_BIAS_Z, -z_axis[k] * dt_s);
-            for j in 0..3 {
-                g[9 + 3 * k + j] = (idx::VEL + k, idx::ATT + j, dv_datt[(k, j)]);
-            }
-        }
-        // A = Φ P (rows), then P = A Φᵀ (columns), each from the unmodified copy.
-        let p0 = self.p;
-        for &(i, j, v) in &g {
-            for c in 0..N {
-                self.p[(i, c)] += v * p0[(j, c)];
-            }
-        }
-        let a = self.p;
-        for &(i, j, v) in &g {
-            for rr in 0..N {
-                self.p[(rr, i)] += v * a[(rr, j)];
-            }
-        }
-        let c = &self.config;
-        let m = self.markov_sigma();
-        for k in 0..3 {
-            self.p[(idx::VEL + k, idx::VEL + k)] += c.accel_noise.powi(2) * dt_s;
-            self.p[(idx::ATT + k, idx::ATT + k)] += c.attitude_walk.powi(2) * dt_s;
-            self.p[(idx::GPS_BIAS + k, idx::GPS_BIAS + k)] += m[k] * m[k] * (1.0 - decay * decay);
-        }
-        for k in 0..2 {
-            self.p[(idx::WIND + k, idx::WIND + k)] += c.wind_walk.powi(2) * dt_s;
-        }
-        self.p[(idx::ACCEL_BIAS_Z, idx::ACCEL_BIAS_Z)] += 1e-4f64.powi(2) * dt_s;
-        self.p[(idx::PITOT_SCALE, idx::PITOT_SCALE)] += 1e-4f64.powi(2) * dt_s;
-        self.p = 0.5 * (self.p + self.p.transpose());
-        // Without fixes the Gauss–Markov terms decay geometrically; flushed before they turn
-        // subnormal, whose arithmetic is tens of times slower (a real-time hazard after hours
-        // of dead reckoning, and what a long benchmark of predictions alone would time).
-        for v in self.p.iter_mut().chain(self.gps_bias_m.iter_mut()) {
+        let dv_dbias = -(r * Vector3::z()) * dt_s;
+        self.propagate_covariance(dt_s, decay, &dv_datt, &dv_dbias);
+        for v in self.gps_bias_m.iter_mut() {
             if v.abs() < 1e-150 {
                 *v = 0.0;
             }
@@ -375,6 +450,117 @@ impl Estimator {
         self.history[self.history_next] = (t_ns, self.pos_ned_m, self.vel_ned_mps);
         self.history_next = (self.history_next + 1) % HISTORY;
         self.history_len = (self.history_len + 1).min(HISTORY);
+    }
+
+    /// P ← Φ P Φᵀ + Q for Φ = I + G, where G (F dt and the Gauss–Markov decay) touches only
+    /// the position, velocity and GPS-error rows: position ← dt · velocity, velocity ←
+    /// `dv_datt` · attitude + `dv_dbias` · accel bias, GPS error ← (decay − 1) · itself.
+    ///
+    /// In place and by those rows and columns only (the dense 16×16 products did 8192
+    /// multiplications for ~600 that matter): first B = P Φᵀ column by column (the columns of
+    /// the column-major storage are contiguous), then Φ B row by row, each in the order that
+    /// reads only rows or columns not yet changed (position before velocity, whose sources,
+    /// the attitude and the bias, never change). Only the 9 changed rows are then symmetrised
+    /// and Q is diagonal. A test checks the result against the dense Φ P Φᵀ + Q.
+    fn propagate_covariance(
+        &mut self,
+        dt_s: f64,
+        decay: f64,
+        dv_datt: &SMatrix<f64, 3, 3>,
+        dv_dbias: &Vector3<f64>,
+    ) {
+        let c = self.config;
+        let m = self.markov_sigma();
+        let p = self.p.as_mut_slice();
+        let col = |c: usize| c * N;
+        // B = P Φᵀ: column j of B is Σ_k Φ[j, k] · column k of P.
+        for k in 0..3 {
+            let (pos, vel) = (idx::POS + k, idx::VEL + k);
+            for r in 0..N {
+                p[col(pos) + r] += dt_s * p[col(vel) + r];
+            }
+        }
+        for k in 0..3 {
+            let vel = idx::VEL + k;
+            let (a0, a1, a2, b) = (
+                dv_datt[(k, 0)],
+                dv_datt[(k, 1)],
+                dv_datt[(k, 2)],
+                dv_dbias[k],
+            );
+            for r in 0..N {
+                p[col(vel) + r] += a0 * p[col(idx::ATT) + r]
+                    + a1 * p[col(idx::ATT + 1) + r]
+                    + a2 * p[col(idx::ATT + 2) + r]
+                    + b * p[col(idx::ACCEL_BIAS_Z) + r];
+            }
+        }
+        for k in 0..3 {
+            let gb = idx::GPS_BIAS + k;
+            for r in 0..N {
+                p[col(gb) + r] *= decay;
+            }
+        }
+        // Φ B: row i of the result is Σ_k Φ[i, k] · row k of B.
+        for k in 0..3 {
+            let (pos, vel) = (idx::POS + k, idx::VEL + k);
+            for c in 0..N {
+                p[col(c) + pos] += dt_s * p[col(c) + vel];
+            }
+        }
+        for k in 0..3 {
+            let vel = idx::VEL + k;
+            let (a0, a1, a2, b) = (
+                dv_datt[(k, 0)],
+                dv_datt[(k, 1)],
+                dv_datt[(k, 2)],
+                dv_dbias[k],
+            );
+            for c in 0..N {
+                let base = col(c);
+                p[base + vel] += a0 * p[base + idx::ATT]
+                    + a1 * p[base + idx::ATT + 1]
+                    + a2 * p[base + idx::ATT + 2]
+                    + b * p[base + idx::ACCEL_BIAS_Z];
+            }
+        }
+        for k in 0..3 {
+            let gb = idx::GPS_BIAS + k;
+            for c in 0..N {
+                p[col(c) + gb] *= decay;
+            }
+        }
+        // The rows and columns that changed, made exactly symmetric; the others are untouched.
+        for i in (idx::POS..idx::WIND).chain(idx::GPS_BIAS..N) {
+            for j in 0..N {
+                let m = 0.5 * (p[col(j) + i] + p[col(i) + j]);
+                p[col(j) + i] = m;
+                p[col(i) + j] = m;
+            }
+        }
+        let q_markov = |k: usize| m[k] * m[k] * (1.0 - decay * decay);
+        for k in 0..3 {
+            p[col(idx::VEL + k) + idx::VEL + k] += c.accel_noise_mps2_per_rt_hz.powi(2) * dt_s;
+            p[col(idx::ATT + k) + idx::ATT + k] += c.attitude_walk_rad_per_rt_s.powi(2) * dt_s;
+            p[col(idx::GPS_BIAS + k) + idx::GPS_BIAS + k] += q_markov(k);
+        }
+        for k in 0..2 {
+            p[col(idx::WIND + k) + idx::WIND + k] += c.wind_walk_mps_per_rt_s.powi(2) * dt_s;
+        }
+        p[col(idx::ACCEL_BIAS_Z) + idx::ACCEL_BIAS_Z] += ACCEL_BIAS_WALK.powi(2) * dt_s;
+        p[col(idx::PITOT_SCALE) + idx::PITOT_SCALE] += PITOT_SCALE_WALK.powi(2) * dt_s;
+        // Without fixes the Gauss–Markov terms decay geometrically; flushed before they turn
+        // subnormal, whose arithmetic is tens of times slower (a real-time hazard after hours
+        // of dead reckoning, and what a long benchmark of predictions alone would time). Only
+        // the GPS-error rows and columns decay.
+        for k in idx::GPS_BIAS..N {
+            for j in 0..N {
+                if p[col(j) + k].abs() < 1e-150 {
+                    p[col(j) + k] = 0.0;
+                    p[col(k) + j] = 0.0;
+                }
+            }
+        }
     }
 
     /// The nominal position and velocity `latency` before `t_ns` (the present ones if the ring
@@ -470,7 +656,7 @@ impl Estimator {
             h[(k, idx::GPS_BIAS + k)] = 1.0;
         }
         let r = white.component_mul(&white);
-        let (nis, used) = self.update(&nu_p, &h, &r, CHI2_3);
+        let (nis, used) = self.update(&nu_p, &h, &r, self.config.gps_gate_chi2);
         self.innovations.gps_pos_m = nu_p.into();
         self.innovations.gps_pos_nis = nis;
         if used {
@@ -496,7 +682,12 @@ impl Estimator {
             hv[(k, idx::VEL + k)] = 1.0;
         }
         let s2 = fix.s_acc_mps.max(0.05).powi(2);
-        let (_, vel_used) = self.update(&nu_v, &hv, &SVector::<f64, 3>::repeat(s2), CHI2_3);
+        let (_, vel_used) = self.update(
+            &nu_v,
+            &hv,
+            &SVector::<f64, 3>::repeat(s2),
+            self.config.gps_gate_chi2,
+        );
         self.innovations.gps_vel_mps = nu_v.into();
         if !vel_used {
             self.counters.gps_vel_rejected += 1;
@@ -533,7 +724,7 @@ impl Estimator {
             }
         }
         let sigma2 = self.config.air_velocity_sigma_mps.powi(2);
-        let (nis, used) = self.update(&nu, &h, &Vector2::repeat(sigma2), CHI2_2);
+        let (nis, used) = self.update(&nu, &h, &Vector2::repeat(sigma2), self.config.air_gate_chi2);
         self.innovations.air_vel_mps = nu.into();
         self.innovations.air_nis = nis;
         if used {
@@ -678,5 +869,57 @@ mod tests {
         // After 5 s of rejected fixes (26 of them, at 20.2 … 25.2 s) it starts on the GPS.
         assert_eq!(e.counters().resets, 1);
         assert!((e.pos_ned_m().x - 260.0).abs() < 0.2, "{}", e.pos_ned_m());
+    }
+
+    #[test]
+    fn the_sparse_covariance_prediction_equals_the_dense_one() {
+        let mut e = Estimator::new(EstimatorConfig::default());
+        fly(&mut e, 0.0, 10.0, Vector3::zeros());
+        // A full, well-conditioned covariance (every correlation present), symmetric.
+        let mut x = 0.37f64;
+        let l = Mat::from_fn(|_, _| {
+            x = (x * 3.7 + 0.13).fract();
+            x - 0.5
+        });
+        e.p = l * l.transpose() + Mat::identity() * 0.1;
+        let p0 = e.p;
+        let euler = Vector3::new(0.4, 0.1, -0.5);
+        let f = Vector3::new(0.8, -1.5, -9.3);
+        let dt = 0.01;
+        e.predict(10_010_000_000, dt, &euler, &f);
+        // The dense reference, built from the model as written in the module notes.
+        let r = Rotation3::new(e.att_err_rad) * rotation(&euler);
+        let f_ned = r * (f - Vector3::new(0.0, 0.0, e.accel_bias_z_mps2));
+        let c = e.config;
+        let decay = (-dt / c.gps_markov_time_s).exp();
+        let mut phi = Mat::identity();
+        let mut q = Mat::zeros();
+        let dv_datt = -skew(&f_ned) * dt;
+        let z = r * Vector3::z();
+        let m = [
+            c.gps_markov_horizontal_m,
+            c.gps_markov_horizontal_m,
+            c.gps_markov_vertical_m,
+        ];
+        for k in 0..3 {
+            phi[(idx::POS + k, idx::VEL + k)] = dt;
+            phi[(idx::VEL + k, idx::ACCEL_BIAS_Z)] = -z[k] * dt;
+            phi[(idx::GPS_BIAS + k, idx::GPS_BIAS + k)] = decay;
+            for j in 0..3 {
+                phi[(idx::VEL + k, idx::ATT + j)] = dv_datt[(k, j)];
+            }
+            q[(idx::VEL + k, idx::VEL + k)] = c.accel_noise_mps2_per_rt_hz.powi(2) * dt;
+            q[(idx::ATT + k, idx::ATT + k)] = c.attitude_walk_rad_per_rt_s.powi(2) * dt;
+            q[(idx::GPS_BIAS + k, idx::GPS_BIAS + k)] = m[k] * m[k] * (1.0 - decay * decay);
+        }
+        for k in 0..2 {
+            q[(idx::WIND + k, idx::WIND + k)] = c.wind_walk_mps_per_rt_s.powi(2) * dt;
+        }
+        q[(idx::ACCEL_BIAS_Z, idx::ACCEL_BIAS_Z)] = ACCEL_BIAS_WALK.powi(2) * dt;
+        q[(idx::PITOT_SCALE, idx::PITOT_SCALE)] = PITOT_SCALE_WALK.powi(2) * dt;
+        let dense = phi * p0 * phi.transpose() + q;
+        let rel = (e.p - dense).abs().max() / dense.abs().max();
+        assert!(rel < 1e-12, "relative difference {rel:e}");
+        assert_eq!(e.p, e.p.transpose());
     }
 }

@@ -3,14 +3,17 @@
 //! It owns one streaming parser per port (braver-io) and the navigation estimator
 //! ([`crate::estimator`]): attitude, body rates and specific force come from the CHR-6dm;
 //! position, velocity and the wind come from the estimator, which predicts with the AHRS at
-//! every cycle and fuses each GPS fix and Pitot read. The controller flies on the AHRS's own
-//! attitude and the Pitot's own airspeed, not the estimator's corrected ones: on the main job
-//! the attitude correction changed the holds by less than their run-to-run spread (rms bank
-//! 0.48° raw, 0.56° corrected) while a mis-specified GPS (the white-noise model has no latency)
-//! turned velocity innovations into tilt corrections of several degrees after an upset; and
-//! the Pitot scale, observable only in turns, wandered with the along-track gusts early in a
-//! flight, and the airspeed hold flying on it diverged in 5 of 8 seeded main jobs. Both are
-//! estimated and logged. Before the first GPS fix the latest of
+//! every cycle and fuses each GPS fix and Pitot read. The controller flies the AHRS attitude
+//! corrected by the estimator's attitude error, and the Pitot's own airspeed
+//! (`fly_estimated_attitude`, `fly_estimated_airspeed` of [`EstimatorConfig`]). The CHR-6dm
+//! leans in turns and keeps ~3° of the lean after one; flying it raw, the heading hold took
+//! that lean for the bank it asked and flew straight 9° off the heading after the 60° turn of
+//! `attitude-steps` (2° corrected); on the 8 seeded main jobs the correction changed the rms
+//! bank by less than its spread (mean 0.50° raw, 0.48° corrected; altitude and airspeed
+//! unchanged). The estimated Pitot scale, observable only in turns, wanders with the
+//! along-track gusts in straight flight: flying on it made the mean rms airspeed error of the
+//! same 8 main jobs 1.16 m/s against 0.32 m/s raw (no divergence; with the paper's law 5 of 8
+//! diverged), so it is estimated and logged only. Before the first GPS fix the latest of
 //! each quantity is given, the altitude propagated with the GPS climb rate. The rotor speed
 //! follows the commanded throttle through the motor lag of the airframe model. Everything is
 //! fixed-size: feeding bytes allocates nothing.
@@ -77,13 +80,15 @@ pub struct Navigator {
 impl Navigator {
     /// A navigator about `home`, for a Pitot sensor `pitot` and the power plant `propulsion`
     /// (whose rotor speed, not measured, it propagates from the throttle at the air density
-    /// `density_kgpm3`); `initial` seeds the estimate before the first samples.
+    /// `density_kgpm3`), with the estimator tuned by `estimator`; `initial` seeds the estimate
+    /// before the first samples.
     pub fn new(
         home: Home,
         pitot: Ms4525,
         initial: &Measurement,
         propulsion: Propulsion,
         density_kgpm3: f64,
+        estimator: EstimatorConfig,
     ) -> Self {
         Self {
             home,
@@ -105,7 +110,7 @@ impl Navigator {
             last_fix: None,
             propulsion,
             density_kgpm3,
-            estimator: Estimator::new(EstimatorConfig::default()),
+            estimator: Estimator::new(estimator),
             gps_outcome: None,
         }
     }
@@ -240,14 +245,25 @@ impl Navigator {
         if e.initialised() {
             let pos = e.pos_ned_m();
             let vel = e.vel_ned_mps();
+            let c = e.config();
+            let euler_rad = if c.fly_estimated_attitude {
+                e.corrected_euler_rad(&self.euler_rad)
+            } else {
+                self.euler_rad
+            };
+            let airspeed_mps = if c.fly_estimated_airspeed {
+                self.airspeed_mps * e.pitot_scale()
+            } else {
+                self.airspeed_mps
+            };
             return Measurement {
                 t_ns: self.t_ns,
                 sources: self.sources,
-                euler_rad: self.euler_rad,
+                euler_rad,
                 omega_body_radps: self.omega_body_radps,
                 altitude_m: -pos.z,
                 climb_rate_mps: -vel.z,
-                airspeed_mps: self.airspeed_mps,
+                airspeed_mps,
                 rotor_speed_radps: self.rotor_speed_radps,
                 specific_force_body_mps2: self.specific_force_mps2,
                 pos_ned_m: pos,
