@@ -11,7 +11,10 @@ cargo fmt --all -- --check
 stage "cargo clippy"
 cargo clippy --workspace --all-targets -- -D warnings
 stage "cargo test"
-cargo test --workspace
+# The Python module's crate has no Rust tests (pytest tests it below, and clippy checks it above):
+# building it here would compile pyo3, numpy and a second feature set of the braver library in
+# debug only to run nothing.
+cargo test --workspace --exclude braver-python
 stage "cargo doc (warnings are errors: broken links, private items)"
 RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --quiet
 # The benches are type-checked by clippy --all-targets above; building them in release as well
