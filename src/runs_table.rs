@@ -26,24 +26,30 @@ impl Column {
     }
 }
 
+/// How a metric column reads its number from a run's metrics.
+pub type Metric = fn(&crate::metrics::Metrics) -> f64;
+
+/// The metric columns, by name, in the table's order (shared with the Python module's
+/// `monte_carlo` result).
+pub const METRICS: [(&str, Metric); 9] = [
+    ("flown_s", |m| m.flown_s),
+    ("hold_rms_altitude_error_m", |m| m.hold_rms_altitude_error_m),
+    ("hold_rms_bank_deg", |m| m.hold_rms_bank_deg),
+    ("hold_rms_airspeed_error_mps", |m| {
+        m.hold_rms_airspeed_error_mps
+    }),
+    ("max_bank_deg", |m| m.max_bank_deg),
+    ("max_alpha_deg", |m| m.max_alpha_deg),
+    ("min_stall_margin_mps", |m| m.min_stall_margin_mps),
+    ("saturated_s", |m| m.saturated_s),
+    ("max_surface_deflection_deg", |m| {
+        m.max_surface_deflection_deg
+    }),
+];
+
 /// The runs as named columns, in the table's order.
 pub fn table(runs: &[RunResult]) -> Vec<(String, Column)> {
-    type Metric = fn(&crate::metrics::Metrics) -> f64;
-    let metrics: [(&str, Metric); 9] = [
-        ("flown_s", |m| m.flown_s),
-        ("hold_rms_altitude_error_m", |m| m.hold_rms_altitude_error_m),
-        ("hold_rms_bank_deg", |m| m.hold_rms_bank_deg),
-        ("hold_rms_airspeed_error_mps", |m| {
-            m.hold_rms_airspeed_error_mps
-        }),
-        ("max_bank_deg", |m| m.max_bank_deg),
-        ("max_alpha_deg", |m| m.max_alpha_deg),
-        ("min_stall_margin_mps", |m| m.min_stall_margin_mps),
-        ("saturated_s", |m| m.saturated_s),
-        ("max_surface_deflection_deg", |m| {
-            m.max_surface_deflection_deg
-        }),
-    ];
+    let metrics = METRICS;
     let mut out = vec![
         (
             "index".to_string(),

@@ -1,19 +1,9 @@
 //! The `braver` binary as a user runs it: the main job, sim → log → replay, and the errors a
 //! user sees for bad input.
 
+mod support;
 use std::process::Command;
-
-fn braver(args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_braver"))
-        .args(args)
-        .output()
-        .expect("the binary runs");
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).into(),
-        String::from_utf8_lossy(&out.stderr).into(),
-    )
-}
+use support::braver;
 
 #[test]
 fn the_main_job_needs_no_flags() {

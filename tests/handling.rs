@@ -1,18 +1,7 @@
 //! `braver modes --handling`: the sweep's table and JSON, and its bad input named.
 
-use std::process::Command;
-
-fn braver(args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_braver"))
-        .args(args)
-        .output()
-        .expect("the binary runs");
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).into(),
-        String::from_utf8_lossy(&out.stderr).into(),
-    )
-}
+mod support;
+use support::braver;
 
 #[test]
 fn the_sweep_gives_both_phases_at_every_airspeed() {

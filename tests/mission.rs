@@ -7,7 +7,8 @@ use braver::sim_options::SimOptions;
 use braver_flight::Home;
 use braver_flight::health::EventKind;
 use braver_flight::mission_file;
-use std::process::Command;
+mod support;
+use support::braver;
 
 const SIDE_M: f64 = 150.0;
 const ACCEPT_M: f64 = 15.0;
@@ -125,18 +126,6 @@ fn cross_track(a: [f64; 2], b: [f64; 2], p: [f64; 2]) -> f64 {
 
 fn worst(samples: &[Sample], f: impl Fn(&Sample) -> f64) -> f64 {
     samples.iter().map(f).fold(0.0, f64::max)
-}
-
-fn braver(args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_braver"))
-        .args(args)
-        .output()
-        .expect("the binary runs");
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).into(),
-        String::from_utf8_lossy(&out.stderr).into(),
-    )
 }
 
 #[test]

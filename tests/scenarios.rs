@@ -7,19 +7,8 @@ use braver::sim::{SimConfig, SimError, run};
 use braver_dynamics::Aircraft;
 use braver_flight::AttitudeLaw;
 use braver_flight::config::GainsConfig;
-use std::process::Command;
-
-fn braver(args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_braver"))
-        .args(args)
-        .output()
-        .expect("the binary runs");
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).into(),
-        String::from_utf8_lossy(&out.stderr).into(),
-    )
-}
+mod support;
+use support::braver;
 
 #[test]
 fn upset_recovery_flies_bit_for_bit_as_the_main_job() {

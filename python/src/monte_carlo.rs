@@ -145,25 +145,10 @@ fn _monte_carlo_range<'py>(
         .map(|r| r.metrics.reason().unwrap_or_default())
         .collect();
     out.set_item("reason", reason)?;
-    type Metric = fn(&braver::metrics::Metrics) -> f64;
-    let metrics: [(&str, Metric); 10] = [
-        ("flown_s", |m| m.flown_s),
-        ("hold_rms_altitude_error_m", |m| m.hold_rms_altitude_error_m),
-        ("hold_rms_bank_deg", |m| m.hold_rms_bank_deg),
-        ("hold_rms_airspeed_error_mps", |m| {
-            m.hold_rms_airspeed_error_mps
-        }),
-        ("max_bank_deg", |m| m.max_bank_deg),
-        ("max_alpha_deg", |m| m.max_alpha_deg),
-        ("min_stall_margin_mps", |m| m.min_stall_margin_mps),
-        ("saturated_s", |m| m.saturated_s),
-        ("max_surface_deflection_deg", |m| {
-            m.max_surface_deflection_deg
-        }),
-        ("success", |m| {
-            f64::from(u8::from(m.outcome == braver::metrics::Outcome::Success))
-        }),
-    ];
+    let success: (&str, braver::runs_table::Metric) = ("success", |m| {
+        f64::from(u8::from(m.outcome == braver::metrics::Outcome::Success))
+    });
+    let metrics = braver::runs_table::METRICS.into_iter().chain([success]);
     for (name, get) in metrics {
         let v: Vec<f64> = runs.iter().map(|r| get(&r.metrics)).collect();
         out.set_item(name, PyArray1::from_vec(py, v))?;

@@ -1,6 +1,6 @@
-//! Set-up shared by the allocation tests (`tests/no_alloc.rs`) and the guidance and link
-//! benches: the Braver's flight core in the air at its 7 m/s trim, a measurement of steady
-//! flight, a mission through points about home. Included with `#[path]` (not every user needs
+//! Set-up shared by the integration tests and the guidance and link benches: the Braver's
+//! flight core in the air at its 7 m/s trim, a measurement of steady flight, a mission through
+//! points about home, and the `braver` binary run as a user runs it. Included with `#[path]` (not every user needs
 //! every function).
 #![allow(dead_code)]
 
@@ -89,4 +89,17 @@ pub fn through(points: &[(f64, f64)], altitude_m: f64) -> Mission {
         })
         .collect();
     Mission::from_items(&items).expect("a valid mission")
+}
+
+/// Runs the `braver` binary with `args`: whether it succeeded, its stdout and its stderr.
+pub fn braver(args: &[&str]) -> (bool, String, String) {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_braver"))
+        .args(args)
+        .output()
+        .expect("the binary runs");
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into(),
+        String::from_utf8_lossy(&out.stderr).into(),
+    )
 }
