@@ -476,22 +476,30 @@ impl AeroDerivatives {
         let (sa, ca) = (sin_alpha, cos_alpha);
         let w = self.attached_fraction(x.alpha_rad);
         let cl_attached = self.c_lift_0 + self.c_lift_alpha * x.alpha_rad;
-        let cl_plate = 2.0 * sa * ca;
-        let cl_static = w * cl_attached + (1.0 - w) * cl_plate;
-        let cl = cl_static + self.c_lift_q * x.q_hat + self.c_lift_delta_e * x.elevator_rad;
         let cd_attached = self.c_drag_0 + self.c_drag_k * cl_attached * cl_attached;
-        let cd = w * cd_attached + (1.0 - w) * (self.c_drag_0 + 2.0 * sa * sa);
+        // Below the blend's start (all of normal flight) the weight is exactly 1: a branch the
+        // processor predicts, instead of the blend's arithmetic on every stage.
+        let (cl_static, cd) = if w == 1.0 {
+            (cl_attached, cd_attached)
+        } else {
+            (
+                w * cl_attached + (1.0 - w) * (2.0 * sa * ca),
+                w * cd_attached + (1.0 - w) * (self.c_drag_0 + 2.0 * sa * sa),
+            )
+        };
+        let cl = cl_static + self.c_lift_q * x.q_hat + self.c_lift_delta_e * x.elevator_rad;
         let cy = self.c_side_beta * x.beta_rad
             + self.c_side_p * x.p_hat
             + self.c_side_r * x.r_hat
             + self.c_side_delta_r * x.rudder_rad;
-        let c_roll = self.c_roll_beta * x.beta_rad
-            + self.c_roll_p * x.p_hat
-            + (self.c_roll_r_fin + cl_static / 4.0) * x.r_hat;
+        // The wing's C_L/4 and C_L/8 rate terms last: C_L waits on α, the rest does not.
+        let c_roll =
+            (self.c_roll_beta * x.beta_rad + self.c_roll_p * x.p_hat + self.c_roll_r_fin * x.r_hat)
+                + cl_static * (0.25 * x.r_hat);
         let c_pitch = self.c_pitch_0 + self.c_pitch_alpha * x.alpha_rad + self.c_pitch_q * x.q_hat;
-        let c_yaw = self.c_yaw_beta * x.beta_rad
-            + (self.c_yaw_p_fin - cl_static / 8.0) * x.p_hat
-            + self.c_yaw_r * x.r_hat;
+        let c_yaw =
+            (self.c_yaw_beta * x.beta_rad + self.c_yaw_p_fin * x.p_hat + self.c_yaw_r * x.r_hat)
+                - cl_static * (0.125 * x.p_hat);
         Coefficients {
             c_lift: cl,
             c_drag: cd,

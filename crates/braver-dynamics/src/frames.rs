@@ -160,11 +160,16 @@ fn atan_unit(t: f64) -> f64 {
         f64::from_bits(0xBFA2B4442C6A6C2F),
         f64::from_bits(0x3F90AD3AE322DA11),
     ];
+    // fdlibm's two polynomials in w = x⁴, by Estrin's scheme rather than Horner's: the pairs
+    // and the powers of w evaluate side by side, which shortens the chain of dependent
+    // multiply-adds from six to three (the model waits for α on every stage).
     let poly = |x: f64| {
         let z = x * x;
         let w = z * z;
-        let s1 = z * (AT[0] + w * (AT[2] + w * (AT[4] + w * (AT[6] + w * (AT[8] + w * AT[10])))));
-        let s2 = w * (AT[1] + w * (AT[3] + w * (AT[5] + w * (AT[7] + w * AT[9]))));
+        let w2 = w * w;
+        let w4 = w2 * w2;
+        let s1 = z * ((AT[0] + w * AT[2]) + w2 * (AT[4] + w * AT[6]) + w4 * (AT[8] + w * AT[10]));
+        let s2 = w * ((AT[1] + w * AT[3]) + w2 * (AT[5] + w * AT[7]) + w4 * AT[9]);
         x * (s1 + s2)
     };
     if t < 0.4375 {

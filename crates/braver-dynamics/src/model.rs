@@ -112,7 +112,8 @@ pub struct Aircraft {
     aero: AeroDerivatives,
     atmosphere: Atmosphere,
     inertia: Matrix3<f64>,
-    inertia_inv: Matrix3<f64>,
+    /// The same tensor by its four entries, for the step (see [`XzInertia`]).
+    inertia_xz: XzInertia,
     travel_rad: Vector3<f64>,
     /// Γ_act per radian of (aileron, elevator, rudder) per pascal of dynamic pressure.
     surface_moment_per_rad_pa: Vector3<f64>,
@@ -134,8 +135,6 @@ impl Aircraft {
     pub fn new(airframe: Airframe) -> Self {
         let aero = AeroDerivatives::from_airframe(&airframe);
         let inertia = airframe.inertia_body();
-        // A validated airframe has a positive-definite inertia tensor.
-        let inertia_inv = inertia.try_inverse().unwrap_or_else(Matrix3::identity);
         let travel_rad = Vector3::new(
             airframe.ailerons.travel_deg,
             airframe.elevator.travel_deg,
@@ -149,12 +148,13 @@ impl Aircraft {
             -airframe.vertical_tail.arm_m * aero.rudder_force_m2_per_rad,
         );
         let power = PowerPlant::new(&airframe.propulsion);
+        let inertia_xz = XzInertia::new(&airframe);
         Self {
             atmosphere: Atmosphere::from_config(&airframe.atmosphere),
             airframe,
             aero,
             inertia,
-            inertia_inv,
+            inertia_xz,
             travel_rad,
             surface_moment_per_rad_pa,
             inv_mass_per_kg: 1.0 / airframe_mass,
@@ -325,11 +325,14 @@ impl Aircraft {
         let v_rel = state.vel_body_mps - rot.tr_mul(&held.wind_ned_mps);
         let (u, vy, w) = (v_rel.x, v_rel.y, v_rel.z);
         let v_xz2 = u * u + w * w;
+        let v2 = v_xz2 + vy * vy;
         let v_xz = v_xz2.sqrt();
-        let v = (v_xz2 + vy * vy).sqrt();
-        // cos/sin of α and β from the components: α = atan2(w, u), β = asin(v / V).
-        let inv_v = 1.0 / v;
-        let inv_xz = 1.0 / v_xz;
+        let v = v2.sqrt();
+        // cos/sin of α and β from the components: α = atan2(w, u), β = asin(v / V). 1/V is
+        // √(V²)·(1/V²): the root and the division run side by side, not one after the other
+        // (this stage is a chain of dependent operations, and its length is the step's time).
+        let inv_v = v * (1.0 / v2);
+        let inv_xz = v_xz * (1.0 / v_xz2);
         let (air, sa, ca, sb, cb) = if v < 1e-9 {
             (AirData::at_rest(v), 0.0, 1.0, 0.0, 1.0)
         } else if v_xz2 == 0.0 {
@@ -361,7 +364,8 @@ impl Aircraft {
             (air, w * inv_xz, u * inv_xz, vy * inv_v, v_xz * inv_v)
         };
         let rho = held.density_kgpm3 + held.density_slope * (state.pos_ned_m.z - held.down_m);
-        let qbar = 0.5 * rho * v * v;
+        // From V², not V: the dynamic pressure need not wait for the square root.
+        let qbar = 0.5 * rho * v2;
 
         let (b, c, s) = (af.wing.span_m, af.wing.chord_m, af.wing.area_m2);
         let inv_2v = if v > 1e-6 { 0.5 * inv_v } else { 0.0 };
@@ -405,18 +409,28 @@ impl Aircraft {
             Some(rate) => rate,
             None if v_xz > 1e-6 => {
                 // Only the x and z components of ν̇_r enter α̇.
+                // α̇ = α̇₀ / (1 + k / (m V_xz)), α̇₀ = (u a_z − w a_x) / V_xz². Drag and side
+                // force have no share in u a_z − w a_x (u = V_xz cos α, w = V_xz sin α: both
+                // are along (cos α cos β, ·, sin α cos β)), and the lift's is −V_xz L / m. So
+                // α̇ waits only on C_L, not on the whole force, and the rest is formed early:
+                // the stage's time is the length of the chain through α.
                 let (gx, gz) = (rot[(2, 0)] * G0_MPS2, rot[(2, 2)] * G0_MPS2);
-                let ax =
-                    (force_aero.x + thrust) * self.inv_mass_per_kg + gx - (om.y * w - om.z * vy);
-                let az = force_aero.z * self.inv_mass_per_kg + gz - (om.x * vy - om.y * u);
-                // α̇ = α̇₀ / (1 + k / (m V_xz)), α̇₀ = (u a_z − w a_x) / V_xz² (the factor was
-                // formed early, off the critical path).
-                (u * az - w * ax) * inv_xz * inv_xz * alpha_rate_factor
+                let inv_m = self.inv_mass_per_kg;
+                let ax_rest = thrust * inv_m + gx - (om.y * w - om.z * vy);
+                let az_rest = gz - (om.x * vy - om.y * u);
+                let per_lift = qs * inv_m * inv_xz * alpha_rate_factor;
+                (u * az_rest - w * ax_rest) * (inv_xz * inv_xz * alpha_rate_factor)
+                    - coeffs.c_lift * per_lift
             }
             None => 0.0,
         };
         let lift_rate = k_lift * alpha_rate;
-        let force_aero = force_aero + Vector3::new(sa, 0.0, -ca) * lift_rate;
+        // Written out: adding zeros is not free in floating point (−0 + 0 = +0).
+        let force_aero = Vector3::new(
+            force_aero.x + sa * lift_rate,
+            force_aero.y,
+            force_aero.z - ca * lift_rate,
+        );
         let c_pitch = coeffs.c_pitch + self.aero.c_pitch_alpha_dot * alpha_rate * c * inv_2v;
 
         let moment_aero = Vector3::new(b * coeffs.c_roll, c * c_pitch, b * coeffs.c_yaw) * qs;
@@ -431,7 +445,7 @@ impl Aircraft {
         let moment_rotor = Vector3::new(-sense * motor_torque, -om.z * ir * wr, om.y * ir * wr);
 
         Loads {
-            force_body_n: force_aero + Vector3::new(thrust, 0.0, 0.0),
+            force_body_n: Vector3::new(force_aero.x + thrust, force_aero.y, force_aero.z),
             moment_body_nm: moment_surfaces + moment_aero + moment_rotor,
             moment_surfaces_nm: moment_surfaces,
             moment_aero_nm: moment_aero,
@@ -455,17 +469,22 @@ impl Aircraft {
     fn derivative_held(&self, state: &State, held: &HeldInputs) -> State {
         let rot = rotation_body_to_ned(&state.q_body_to_ned);
         let loads = self.loads_core(state, held, &rot, None);
-        let mut dot = rigid_body_derivative_rot(
-            self.inv_mass_per_kg,
-            &self.inertia,
-            &self.inertia_inv,
-            state,
-            &rot,
-            &loads.force_body_n,
-            &loads.moment_body_nm,
-        );
-        dot.rotor_speed_radps = loads.rotor_accel_radps2;
-        dot
+        let q = state.q_body_to_ned;
+        let nu = state.vel_body_mps;
+        let om = state.omega_body_radps;
+        // Rᵀ (0, 0, g): the third row of R.
+        let gravity_body = Vector3::new(rot[(2, 0)], rot[(2, 1)], rot[(2, 2)]) * G0_MPS2;
+        State {
+            pos_ned_m: rot * nu,
+            vel_body_mps: loads.force_body_n * self.inv_mass_per_kg + gravity_body - om.cross(&nu),
+            // nalgebra's general product measured faster here than one written out without the
+            // zero real part.
+            q_body_to_ned: q * Quaternion::from_imag(om) * 0.5,
+            omega_body_radps: self
+                .inertia_xz
+                .angular_acceleration(&om, &loads.moment_body_nm),
+            rotor_speed_radps: loads.rotor_accel_radps2,
+        }
     }
 
     /// The paper's Euler–Lagrange accelerations (ξ̈ in NED, η̈) at a state given in generalised
@@ -560,9 +579,10 @@ pub fn rotation_body_to_ned(q: &Quaternion<f64>) -> Matrix3<f64> {
     let (w, x, y, z) = (q.w, q.i, q.j, q.k);
     let n2 = w * w + x * x + y * y + z * z;
     let s = if n2 > 0.0 { 2.0 / n2 } else { 0.0 };
-    let (xx, yy, zz) = (s * x * x, s * y * y, s * z * z);
-    let (xy, xz, yz) = (s * x * y, s * x * z, s * y * z);
-    let (wx, wy, wz) = (s * w * x, s * w * y, s * w * z);
+    // s (x x), not (s x) x: the products form while the division runs.
+    let (xx, yy, zz) = (s * (x * x), s * (y * y), s * (z * z));
+    let (xy, xz, yz) = (s * (x * y), s * (x * z), s * (y * z));
+    let (wx, wy, wz) = (s * (w * x), s * (w * y), s * (w * z));
     Matrix3::new(
         1.0 - yy - zz,
         xy - wz,
@@ -587,28 +607,6 @@ pub fn rigid_body_derivative(
     moment_body_nm: &Vector3<f64>,
 ) -> State {
     let rot = rotation_body_to_ned(&state.q_body_to_ned);
-    rigid_body_derivative_rot(
-        1.0 / mass_kg,
-        inertia,
-        inertia_inv,
-        state,
-        &rot,
-        force_body_n,
-        moment_body_nm,
-    )
-}
-
-/// [`rigid_body_derivative`] with the state's rotation matrix already at hand.
-#[inline(always)]
-fn rigid_body_derivative_rot(
-    inv_mass_per_kg: f64,
-    inertia: &Matrix3<f64>,
-    inertia_inv: &Matrix3<f64>,
-    state: &State,
-    rot: &Matrix3<f64>,
-    force_body_n: &Vector3<f64>,
-    moment_body_nm: &Vector3<f64>,
-) -> State {
     let q = state.q_body_to_ned;
     let nu = state.vel_body_mps;
     let om = state.omega_body_radps;
@@ -617,10 +615,61 @@ fn rigid_body_derivative_rot(
     let q_dot = q * Quaternion::from_imag(om) * 0.5;
     State {
         pos_ned_m: rot * nu,
-        vel_body_mps: force_body_n * inv_mass_per_kg + gravity_body - om.cross(&nu),
+        vel_body_mps: force_body_n / mass_kg + gravity_body - om.cross(&nu),
         q_body_to_ned: q_dot,
         omega_body_radps: inertia_inv * (moment_body_nm - om.cross(&(inertia * om))),
         rotor_speed_radps: 0.0,
+    }
+}
+
+/// The inertia tensor of an airplane symmetric about its x–z plane, I = [[A, 0, −E], [0, B, 0],
+/// [−E, 0, C]] (the only kind an airframe file describes), and its inverse in closed form:
+/// Euler's equation I Ω̇ = Γ − Ω × I Ω then costs a third of the general 3 × 3 products.
+#[derive(Debug, Clone, Copy)]
+struct XzInertia {
+    ixx: f64,
+    iyy: f64,
+    izz: f64,
+    ixz: f64,
+    /// I⁻¹ = [[C/Δ, 0, E/Δ], [0, 1/B, 0], [E/Δ, 0, A/Δ]], Δ = AC − E².
+    inv_xx: f64,
+    inv_yy: f64,
+    inv_zz: f64,
+    inv_xz: f64,
+}
+
+impl XzInertia {
+    fn new(airframe: &Airframe) -> Self {
+        let m = &airframe.mass;
+        let (a, b, c, e) = (m.ixx_kgm2, m.iyy_kgm2, m.izz_kgm2, m.ixz_kgm2);
+        // A validated airframe has a positive-definite tensor, so Δ > 0 and B > 0.
+        let det = a * c - e * e;
+        Self {
+            ixx: a,
+            iyy: b,
+            izz: c,
+            ixz: e,
+            inv_xx: c / det,
+            inv_yy: 1.0 / b,
+            inv_zz: a / det,
+            inv_xz: e / det,
+        }
+    }
+
+    /// Ω̇ = I⁻¹ (Γ − Ω × I Ω), rad/s².
+    #[inline(always)]
+    fn angular_acceleration(&self, om: &Vector3<f64>, moment_nm: &Vector3<f64>) -> Vector3<f64> {
+        let h = Vector3::new(
+            self.ixx * om.x - self.ixz * om.z,
+            self.iyy * om.y,
+            self.izz * om.z - self.ixz * om.x,
+        );
+        let m = moment_nm - om.cross(&h);
+        Vector3::new(
+            self.inv_xx * m.x + self.inv_xz * m.z,
+            self.inv_yy * m.y,
+            self.inv_xz * m.x + self.inv_zz * m.z,
+        )
     }
 }
 
@@ -661,6 +710,27 @@ mod tests {
                 self.uniform(lo, hi),
                 self.uniform(lo, hi),
             )
+        }
+    }
+
+    #[test]
+    fn the_plane_symmetric_inertia_solves_eulers_equation_as_the_full_tensor_does() {
+        // A large product of inertia, so that a sign or a swapped entry shows.
+        let mut af = Airframe::default();
+        af.mass.ixz_kgm2 = 0.4 * af.mass.ixx_kgm2.min(af.mass.izz_kgm2);
+        let inertia = af.inertia_body();
+        let inverse = inertia.try_inverse().expect("positive definite");
+        let xz = XzInertia::new(&af);
+        let mut rng = Rng(7);
+        for _ in 0..100 {
+            let om = rng.vec(-5.0, 5.0);
+            let moment = rng.vec(-2.0, 2.0);
+            let full = inverse * (moment - om.cross(&(inertia * om)));
+            let fast = xz.angular_acceleration(&om, &moment);
+            assert!(
+                (fast - full).norm() <= 1e-12 * full.norm(),
+                "{fast} vs {full}"
+            );
         }
     }
 
