@@ -6,8 +6,9 @@ use braver::sim_options::{MAX_DURATION_S, SimOptions};
 use braver_dynamics::{Aircraft, Airframe, Controls, State};
 use nalgebra::{Quaternion, Vector3};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::intern;
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyString};
 
 /// Most physics steps one `step` call takes (almost three hours at 1 kHz).
 const MAX_STEPS: u64 = 10_000_000;
@@ -46,17 +47,21 @@ fn vec3(d: &Bound<'_, PyDict>, key: &str) -> PyResult<Vector3<f64>> {
 }
 
 fn controls_from(d: &Bound<'_, PyDict>) -> PyResult<Controls> {
-    let get = |k: &str| -> PyResult<f64> {
-        d.get_item(k)?
-            .ok_or_else(|| PyValueError::new_err(format!("controls needs {k}")))?
+    // The keys are interned Python strings, made once: `step(1, controls)` in a Python loop
+    // would otherwise build four strings per step.
+    let py = d.py();
+    let get = |key: &Bound<'_, PyString>| -> PyResult<f64> {
+        let missing = || PyValueError::new_err(format!("controls needs {key}"));
+        d.get_item(key)?
+            .ok_or_else(missing)?
             .extract::<f64>()
-            .map_err(|_| PyValueError::new_err(format!("controls {k} must be a number")))
+            .map_err(|_| PyValueError::new_err(format!("controls {key} must be a number")))
     };
     let c = Controls {
-        aileron_rad: get("aileron_rad")?,
-        elevator_rad: get("elevator_rad")?,
-        rudder_rad: get("rudder_rad")?,
-        throttle: get("throttle")?,
+        aileron_rad: get(intern!(py, "aileron_rad"))?,
+        elevator_rad: get(intern!(py, "elevator_rad"))?,
+        rudder_rad: get(intern!(py, "rudder_rad"))?,
+        throttle: get(intern!(py, "throttle"))?,
     };
     let surfaces_ok = [c.aileron_rad, c.elevator_rad, c.rudder_rad]
         .iter()
