@@ -16,9 +16,10 @@ use crate::schedule::Schedule;
 use crate::sensors::{SensorModel, Truth};
 use crate::simulator::Simulator;
 use crate::world::World;
+use braver_dynamics::frames::Euler;
 use braver_dynamics::trim::{TrimRequest, trim};
 use braver_dynamics::wind::{Dryden, DrydenParams, WindModel};
-use braver_dynamics::{Aircraft, Controls, DynamicsError, Environment, State, TrimError};
+use braver_dynamics::{Aircraft, Controls, DynamicsError, Environment, Loads, State, TrimError};
 use braver_flight::cycle::{AIR_TEMPERATURE_K, CycleRecord};
 use braver_flight::health::Event;
 use braver_flight::mission::Mission;
@@ -290,16 +291,39 @@ pub fn truth(
     env: &Environment,
     time_ns: u64,
 ) -> Truth {
-    let loads = aircraft.loads(state, controls, env);
-    Truth {
-        time_ns,
-        pos_ned_m: state.pos_ned_m,
-        vel_ned_mps: state.vel_ned_mps(),
-        euler_rad: state.euler(),
-        omega_body_radps: state.omega_body_radps,
-        specific_force_body_mps2: loads.force_body_n / aircraft.mass_kg(),
-        dynamic_pressure_pa: loads.dynamic_pressure_pa,
-        temperature_k: AIR_TEMPERATURE_K,
+    InstantTruth::of(aircraft, state, controls, env).truth(aircraft, state, time_ns)
+}
+
+/// What a control instant derives from the true state once, for the sensors (or the truth
+/// measurement), the controller and the sample alike: the loads and the two attitude forms
+/// each need.
+pub(crate) struct InstantTruth {
+    pub loads: Loads,
+    pub euler_rad: Euler,
+    pub vel_ned_mps: Vector3<f64>,
+}
+
+impl InstantTruth {
+    pub fn of(aircraft: &Aircraft, state: &State, controls: &Controls, env: &Environment) -> Self {
+        Self {
+            loads: aircraft.loads(state, controls, env),
+            euler_rad: state.euler(),
+            vel_ned_mps: state.vel_ned_mps(),
+        }
+    }
+
+    /// What the sensors measure.
+    pub fn truth(&self, aircraft: &Aircraft, state: &State, time_ns: u64) -> Truth {
+        Truth {
+            time_ns,
+            pos_ned_m: state.pos_ned_m,
+            vel_ned_mps: self.vel_ned_mps,
+            euler_rad: self.euler_rad,
+            omega_body_radps: state.omega_body_radps,
+            specific_force_body_mps2: self.loads.force_body_n / aircraft.mass_kg(),
+            dynamic_pressure_pa: self.loads.dynamic_pressure_pa,
+            temperature_k: AIR_TEMPERATURE_K,
+        }
     }
 }
 
@@ -475,20 +499,21 @@ impl SimError {
     }
 }
 
-pub fn sample(
+/// The sample of a control instant. The air data and thrust of `instant` do not depend on the
+/// commands, so the loads at the instant's start serve after the controller has moved them.
+pub(crate) fn sample(
     t_s: f64,
     s: &State,
     c: &Controls,
-    aircraft: &Aircraft,
+    instant: &InstantTruth,
     env: &Environment,
     m: &Measurement,
 ) -> Sample {
-    let loads = aircraft.loads(s, c, env);
-    let eta = s.euler();
+    let loads = &instant.loads;
     Sample {
         t_s,
         pos_ned_m: s.pos_ned_m.into(),
-        euler_rad: eta.into(),
+        euler_rad: instant.euler_rad.into(),
         omega_body_radps: s.omega_body_radps.into(),
         airspeed_mps: loads.air.airspeed_mps,
         alpha_rad: loads.air.alpha_rad,

@@ -8,11 +8,12 @@ use crate::range_pilot::RangePilot;
 use crate::schedule::Cursor;
 use crate::sensors::{Home, SensorBytes, SensorSuite};
 use crate::sim::{
-    ControlTick, Pilot, Sample, SimConfig, SimError, environment, sample, start, truth, upset,
+    ControlTick, InstantTruth, Pilot, Sample, SimConfig, SimError, environment, sample, start,
+    upset,
 };
 use braver_dynamics::trim::{Trim, TrimRequest};
 use braver_dynamics::wind::WindModel;
-use braver_dynamics::{Aircraft, Controls, DynamicsError, Environment, State};
+use braver_dynamics::{Aircraft, Controls, DynamicsError, State};
 use braver_flight::cycle::{CycleInput, static_pressure_pa};
 use braver_flight::health::Event;
 use braver_flight::{CoreConfig, FlightCore, Measurement, Mode, SourceTimes, Start};
@@ -174,10 +175,10 @@ impl Simulator {
             let started = std::time::Instant::now();
             let mut pitot = [[0u8; 4]; 1];
             let on_sensors = self.sensors.is_some();
+            let instant = InstantTruth::of(&self.world, &self.state, &self.controls, &env);
             let input = match self.sensors.as_mut() {
                 None => {
-                    let m =
-                        truth_measurement(&self.world, time_ns, &self.state, &env, &self.controls);
+                    let m = truth_measurement(&self.world, time_ns, &self.state, &instant);
                     self.core.cycle_measured(&m, false);
                     CycleInput {
                         t_ns: time_ns,
@@ -185,10 +186,7 @@ impl Simulator {
                     }
                 }
                 Some((suite, bytes)) => {
-                    suite.sample(
-                        &truth(&self.world, &self.state, &self.controls, &env, time_ns),
-                        bytes,
-                    );
+                    suite.sample(&instant.truth(&self.world, &self.state, time_ns), bytes);
                     let n_pitot = match bytes.pitot {
                         Some(read) => {
                             pitot[0] = read;
@@ -242,7 +240,7 @@ impl Simulator {
                 t_s,
                 &self.state,
                 &self.controls,
-                &self.world,
+                &instant,
                 &env,
                 self.core.measurement(),
             );
@@ -404,23 +402,22 @@ fn truth_measurement(
     aircraft: &Aircraft,
     time_ns: u64,
     state: &State,
-    env: &Environment,
-    controls: &Controls,
+    instant: &InstantTruth,
 ) -> Measurement {
-    let loads = aircraft.loads(state, controls, env);
+    let loads = &instant.loads;
     Measurement {
         t_ns: time_ns,
         sources: SourceTimes {
             last_good_ns: [Some(time_ns); 3],
         },
-        euler_rad: state.euler(),
+        euler_rad: instant.euler_rad,
         omega_body_radps: state.omega_body_radps,
         altitude_m: state.altitude_m(),
-        climb_rate_mps: -state.vel_ned_mps().z,
+        climb_rate_mps: -instant.vel_ned_mps.z,
         airspeed_mps: loads.air.airspeed_mps,
         rotor_speed_radps: state.rotor_speed_radps,
         specific_force_body_mps2: loads.force_body_n / aircraft.mass_kg(),
         pos_ned_m: state.pos_ned_m,
-        vel_ned_mps: state.vel_ned_mps(),
+        vel_ned_mps: instant.vel_ned_mps,
     }
 }

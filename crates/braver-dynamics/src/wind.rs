@@ -278,7 +278,6 @@ impl WindModel {
 
     /// Advances one step: the wind in NED and the rotational gusts, as the loads take them.
     pub fn step(&mut self) -> Environment {
-        let rot = self.wind_axes_to_ned();
         match self.turbulence.as_mut() {
             None => Environment {
                 wind_ned_mps: self.mean_ned_mps,
@@ -286,6 +285,7 @@ impl WindModel {
             },
             Some(t) => {
                 let g = t.step();
+                let rot = self.wind_axes_to_ned();
                 Environment {
                     wind_ned_mps: self.mean_ned_mps + rot * g.linear_wind_axes_mps,
                     gust_rates_body_radps: g.rates_body_radps,
