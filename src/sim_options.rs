@@ -5,6 +5,7 @@
 
 use crate::scenario::{Initial, PilotMode, PilotToml, Rates, Scenario, SensorsToml, WindToml};
 use crate::sim::{Pilot, SimConfig};
+use braver_dynamics::multistep::Integrator;
 use braver_flight::config::GainsConfig;
 use braver_flight::mission::Mission;
 use braver_flight::{Gains, Mode};
@@ -46,6 +47,8 @@ pub struct SimOptions {
     pub physics_rate_hz: u32,
     /// Control rate, Hz.
     pub control_rate_hz: u32,
+    /// How the physics steps (`--integrator`, `integrator=`).
+    pub integrator: Integrator,
     /// Fly on the simulated sensors (else the true state).
     pub sensors: bool,
     /// Their error model: `realistic` or `white`.
@@ -75,6 +78,7 @@ impl Default for SimOptions {
             seed: 1,
             physics_rate_hz: 1000,
             control_rate_hz: 100,
+            integrator: Integrator::Rk4,
             sensors: true,
             sensor_model: "realistic".into(),
             rotational_gusts: false,
@@ -138,6 +142,7 @@ impl SimOptions {
             rates: Rates {
                 physics_hz: self.physics_rate_hz,
                 control_hz: self.control_rate_hz,
+                integrator: self.integrator,
             },
             initial: Initial {
                 airspeed_mps: self.airspeed_mps,

@@ -11,6 +11,7 @@ use crate::sim::{
     ControlTick, InstantTruth, Pilot, Sample, SimConfig, SimError, environment, sample, start,
     upset,
 };
+use braver_dynamics::multistep::Stepper;
 use braver_dynamics::trim::{Trim, TrimRequest};
 use braver_dynamics::wind::WindModel;
 use braver_dynamics::{Aircraft, Controls, DynamicsError, State};
@@ -42,6 +43,8 @@ pub struct Simulator {
     dt_ns: u64,
     per_control: u64,
     events: Vec<Event>,
+    /// Advances the true state: RK4, or a multistep method and its history.
+    stepper: Stepper,
     /// The paper's range loop on the throttle, when the configuration flies it.
     range: Option<RangePilot>,
 }
@@ -141,6 +144,7 @@ impl Simulator {
             step: 0,
             dt_ns: NS_PER_S / u64::from(config.physics_rate_hz),
             per_control: u64::from(config.physics_rate_hz / config.control_rate_hz),
+            stepper: Stepper::new(config.integrator),
             events: Vec::new(),
         })
     }
@@ -276,7 +280,8 @@ impl Simulator {
                 .controller_mut()
                 .set_thrust_override(Some(thrust_n));
         }
-        self.state = self.world.step(
+        self.state = self.stepper.step(
+            &self.world,
             t_s,
             &self.state,
             &self.controls,
@@ -310,6 +315,8 @@ impl Simulator {
             ));
         }
         self.state = state.normalized();
+        // A multistep integrator's history belongs to the old trajectory.
+        self.stepper.forget();
         Ok(())
     }
 

@@ -13,6 +13,9 @@ whose commands are then ignored: a 100 Hz cycle rides along):
 
 - `Braver bare, stepped`: `Simulator.step(1, controls)` from Python 60 000 times (JSBSim's way);
 - `Braver bare, one call`: `Simulator.step(60000, controls)`: the same steps in one call;
+- the same two with `integrator="adams-bashforth-3"`: like JSBSim's own integrators (by default
+  Adams–Bashforth 2 and 3 and rectangular Euler, FGPropagate), one evaluation of the loads a
+  step where RK4 takes four;
 - `Braver closed loop`: `braver.simulate`, the whole closed loop of the `cruise` flight: the
   6-DOF model with Dryden turbulence, the sensors' bytes, their parsers, the estimator and the
   flight controller, which JSBSim's run does not do.
@@ -48,12 +51,14 @@ def jsbsim_minute() -> float:
     return elapsed
 
 
-def _bare() -> "braver.Simulator":
-    return braver.Simulator(airspeed_mps=8.0, bank_deg=0.0, pitch_deg=0.0, turbulence_w20_mps=0.0, sensors=False)
+def _bare(integrator: str = "rk4") -> "braver.Simulator":
+    return braver.Simulator(
+        airspeed_mps=8.0, bank_deg=0.0, pitch_deg=0.0, turbulence_w20_mps=0.0, sensors=False, integrator=integrator
+    )
 
 
-def braver_bare_stepped() -> float:
-    sim = _bare()
+def braver_bare_stepped(integrator: str = "rk4") -> float:
+    sim = _bare(integrator)
     controls = sim.trim_controls
     step = sim.step
     start = time.perf_counter()
@@ -64,8 +69,8 @@ def braver_bare_stepped() -> float:
     return elapsed
 
 
-def braver_bare_one_call() -> float:
-    sim = _bare()
+def braver_bare_one_call(integrator: str = "rk4") -> float:
+    sim = _bare(integrator)
     start = time.perf_counter()
     sim.step(60_000, controls=sim.trim_controls)
     elapsed = time.perf_counter() - start
@@ -89,6 +94,8 @@ def main():
         ("Braver bare 6-DOF, Simulator.step(1) stepped from Python", braver_bare_stepped),
         ("Braver bare 6-DOF, Simulator.step(60000) in one call     ", braver_bare_one_call),
         ("Braver closed loop (sensors, estimator, controller)      ", braver_closed_loop),
+        ("Braver bare, Adams-Bashforth 3, step(1) from Python      ", lambda: braver_bare_stepped("adams-bashforth-3")),
+        ("Braver bare, Adams-Bashforth 3, step(60000) in one call  ", lambda: braver_bare_one_call("adams-bashforth-3")),
     ):
         b = statistics.median(job() for _ in range(5))
         print(f"{name}: {b * 1e3:7.1f} ms, JSBSim / Braver {j / b:5.1f}x")

@@ -4,6 +4,7 @@
 
 use braver::sim::SimConfig;
 use braver::sim_options::SimOptions;
+use braver_dynamics::multistep::Integrator;
 use braver_flight::mission::Mission;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -24,10 +25,17 @@ pub struct FlightKeywords<'a> {
     pub seed: Option<u64>,
     pub physics_rate_hz: u32,
     pub control_rate_hz: u32,
+    pub integrator: Integrator,
     pub sensors: bool,
     pub sensor_model: &'a str,
     pub rotational_gusts: bool,
     pub mission: Option<Mission>,
+}
+
+/// The `integrator` keyword: "rk4" or "adams-bashforth-3".
+pub fn integrator_arg(name: &str) -> PyResult<Integrator> {
+    name.parse()
+        .map_err(|e: String| PyValueError::new_err(format!("integrator {e}")))
 }
 
 impl FlightKeywords<'_> {
@@ -47,6 +55,7 @@ impl FlightKeywords<'_> {
             seed: self.seed.unwrap_or(SimOptions::default().seed),
             physics_rate_hz: self.physics_rate_hz,
             control_rate_hz: self.control_rate_hz,
+            integrator: self.integrator,
             sensors: self.sensors,
             sensor_model: self.sensor_model.to_string(),
             rotational_gusts: self.rotational_gusts,

@@ -10,7 +10,7 @@ use pyo3::types::PyDict;
 
 /// simulate(duration_s=30, airspeed_mps=7, bank_deg=30, pitch_deg=10, pilot="cruise",
 /// climb_m=0, heading_deg=0, wind_ned_mps=(0,0,0), turbulence_w20_mps=3, seed=None,
-/// physics_rate_hz=1000, control_rate_hz=100, sensors=True, sensor_model="realistic", log_path=None, airframe=None,
+/// physics_rate_hz=1000, control_rate_hz=100, integrator="rk4", sensors=True, sensor_model="realistic", log_path=None, airframe=None,
 /// rotational_gusts=False, mission=None, scenario=None) -> dict of numpy arrays
 ///
 /// The same flight as `braver sim`: a trim at `airspeed_mps`, an upset, then the pilot
@@ -24,12 +24,14 @@ use pyo3::types::PyDict;
 /// `altitude_m`, `airspeed_mps`, `acceptance_radius_m`, `loiter_radius_m` (negative:
 /// counter-clockwise), `loiter_time_s`) is flown in auto; the result then has
 /// `mission_reached_t_s`, the time each item was reached.
-/// Hitting the ground raises RuntimeError too. `scenario` (a
+/// Hitting the ground raises RuntimeError too. `integrator` steps the physics: "rk4" (four
+/// evaluations of the loads a step) or "adams-bashforth-3" (one a step, third order, the family
+/// JSBSim integrates with). `scenario` (a
 /// built-in name, see `braver.scenarios()`, or a scenario TOML file) gives the whole flight
 /// instead of the keywords, which must then stay at their defaults (but `seed`, which replaces
 /// the scenario's own; without either it is 1); `airframe` remains the flight controller's model.
 #[pyfunction]
-#[pyo3(signature = (duration_s=30.0, airspeed_mps=7.0, bank_deg=30.0, pitch_deg=10.0, pilot="cruise", climb_m=0.0, heading_deg=0.0, wind_ned_mps=(0.0, 0.0, 0.0), turbulence_w20_mps=3.0, seed=None, physics_rate_hz=1000, control_rate_hz=100, sensors=true, sensor_model="realistic", log_path=None, airframe=None, rotational_gusts=false, mission=None, scenario=None))]
+#[pyo3(signature = (duration_s=30.0, airspeed_mps=7.0, bank_deg=30.0, pitch_deg=10.0, pilot="cruise", climb_m=0.0, heading_deg=0.0, wind_ned_mps=(0.0, 0.0, 0.0), turbulence_w20_mps=3.0, seed=None, physics_rate_hz=1000, control_rate_hz=100, integrator="rk4", sensors=true, sensor_model="realistic", log_path=None, airframe=None, rotational_gusts=false, mission=None, scenario=None))]
 #[allow(clippy::too_many_arguments)]
 fn simulate<'py>(
     py: Python<'py>,
@@ -45,6 +47,7 @@ fn simulate<'py>(
     seed: Option<u64>,
     physics_rate_hz: u32,
     control_rate_hz: u32,
+    integrator: &str,
     sensors: bool,
     sensor_model: &str,
     log_path: Option<std::path::PathBuf>,
@@ -74,6 +77,7 @@ fn simulate<'py>(
         seed,
         physics_rate_hz,
         control_rate_hz,
+        integrator: crate::options::integrator_arg(integrator)?,
         sensors,
         sensor_model,
         rotational_gusts,

@@ -15,7 +15,7 @@ const MAX_STEPS: u64 = 10_000_000;
 
 /// Simulator(scenario=None, airspeed_mps=7, bank_deg=30, pitch_deg=10, pilot="cruise",
 /// climb_m=0, heading_deg=0, wind_ned_mps=(0,0,0), turbulence_w20_mps=3, seed=None,
-/// physics_rate_hz=1000, control_rate_hz=100, sensors=True, sensor_model="realistic",
+/// physics_rate_hz=1000, control_rate_hz=100, integrator="rk4", sensors=True, sensor_model="realistic",
 /// rotational_gusts=False, airframe=None)
 ///
 /// The flight of `simulate` with the same keywords, a physics step at a time. `scenario` (a
@@ -25,7 +25,9 @@ const MAX_STEPS: u64 = 10_000_000;
 /// steps, flown by the flight controller, or open loop on `controls` (a dict with
 /// aileron_rad, elevator_rad, rudder_rad, throttle); `state` and `set_state` give and take the
 /// true state as a dict; `run(duration_s)` steps with the controller and returns the same arrays
-/// as `simulate`; `reset()` goes back to the start. Ctrl-C interrupts long calls.
+/// as `simulate`; `reset()` goes back to the start. Ctrl-C interrupts long calls. `integrator`
+/// is "rk4" or "adams-bashforth-3" (one evaluation of the loads a step; `set_state` and `reset`
+/// restart its history), as in `simulate`.
 #[pyclass(name = "Simulator", module = "braver")]
 pub struct PySimulator {
     inner: braver::simulator::Simulator,
@@ -117,7 +119,7 @@ fn steps(
 #[pymethods]
 impl PySimulator {
     #[new]
-    #[pyo3(signature = (scenario=None, airspeed_mps=7.0, bank_deg=30.0, pitch_deg=10.0, pilot="cruise", climb_m=0.0, heading_deg=0.0, wind_ned_mps=(0.0, 0.0, 0.0), turbulence_w20_mps=3.0, seed=None, physics_rate_hz=1000, control_rate_hz=100, sensors=true, sensor_model="realistic", rotational_gusts=false, airframe=None))]
+    #[pyo3(signature = (scenario=None, airspeed_mps=7.0, bank_deg=30.0, pitch_deg=10.0, pilot="cruise", climb_m=0.0, heading_deg=0.0, wind_ned_mps=(0.0, 0.0, 0.0), turbulence_w20_mps=3.0, seed=None, physics_rate_hz=1000, control_rate_hz=100, integrator="rk4", sensors=true, sensor_model="realistic", rotational_gusts=false, airframe=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         scenario: Option<String>,
@@ -132,6 +134,7 @@ impl PySimulator {
         seed: Option<u64>,
         physics_rate_hz: u32,
         control_rate_hz: u32,
+        integrator: &str,
         sensors: bool,
         sensor_model: &str,
         rotational_gusts: bool,
@@ -154,6 +157,7 @@ impl PySimulator {
             seed,
             physics_rate_hz,
             control_rate_hz,
+            integrator: crate::options::integrator_arg(integrator)?,
             sensors,
             sensor_model,
             rotational_gusts,

@@ -134,3 +134,20 @@ def test_a_scenario_with_other_keywords_or_a_bad_name_is_refused():
         braver.Simulator(scenario="gust", bank_deg=5.0)
     with pytest.raises(ValueError, match="scenario"):
         braver.Simulator(scenario="no-such-scenario")
+
+
+def test_the_integrator_keyword_steps_with_adams_bashforth_3():
+    # One evaluation of the loads a step instead of RK4's four: the main job's flight is the
+    # RK4 one to within 0.06 m over its 30 s (0.040 m measured, tests/integrator.rs).
+    rk4 = braver.simulate()
+    ab3 = braver.simulate(integrator="adams-bashforth-3")
+    pos = lambda r: np.column_stack([r["north_m"], r["east_m"], r["down_m"]])  # noqa: E731
+    gap_m = np.max(np.linalg.norm(pos(rk4) - pos(ab3), axis=1))
+    assert 0.02 < gap_m < 0.06, gap_m
+    stepped = braver.Simulator(integrator="adams-bashforth-3").run(30.0)
+    np.testing.assert_array_equal(pos(stepped), pos(ab3))
+    for bad in ("euler", ""):
+        with pytest.raises(ValueError, match="^integrator must be rk4 or adams-bashforth-3, got"):
+            braver.simulate(integrator=bad)
+        with pytest.raises(ValueError, match="^integrator must be rk4 or adams-bashforth-3, got"):
+            braver.Simulator(integrator=bad)

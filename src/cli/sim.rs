@@ -7,6 +7,7 @@ use braver::scenario::Scenario;
 use braver::sim::{Pilot, Sample, SimConfig, SimError};
 use braver::sim_options::SimOptions;
 use braver_dynamics::Aircraft;
+use braver_dynamics::multistep::Integrator;
 use braver_flight::Mode;
 use std::io::Write;
 use std::path::PathBuf;
@@ -30,7 +31,7 @@ pub enum PilotArg {
 }
 
 /// The flags that shape the flight, which a scenario gives instead.
-const FLIGHT_FLAGS: [&str; 17] = [
+const FLIGHT_FLAGS: [&str; 18] = [
     "duration",
     "airspeed",
     "bank_deg",
@@ -44,6 +45,7 @@ const FLIGHT_FLAGS: [&str; 17] = [
     "pilot",
     "physics_rate",
     "control_rate",
+    "integrator",
     "no_sensors",
     "roll_gains",
     "pitch_gains",
@@ -101,6 +103,10 @@ pub struct Args {
     /// Control rate, Hz.
     #[arg(long, default_value_t = 100)]
     pub control_rate: u32,
+    /// How the physics steps: `rk4` (four evaluations of the loads a step) or
+    /// `adams-bashforth-3` (one a step, the family JSBSim integrates with; third order).
+    #[arg(long, value_name = "NAME", default_value = "rk4")]
+    pub integrator: Integrator,
     /// Give the controller the true state instead of the simulated sensors' bytes.
     #[arg(long)]
     pub no_sensors: bool,
@@ -175,6 +181,7 @@ fn options_config(args: &Args) -> anyhow::Result<SimConfig> {
         turbulence_w20_mps: args.turbulence,
         seed: args.seed,
         physics_rate_hz: args.physics_rate,
+        integrator: args.integrator,
         control_rate_hz: args.control_rate,
         sensors: !args.no_sensors,
         sensor_model: args.sensors.clone(),
@@ -300,7 +307,7 @@ fn fly(args: &Args, aircraft: &Aircraft, config: &SimConfig) -> anyhow::Result<(
         println!("scenario: {name}");
     }
     println!(
-        "Braver simulation: {} on the 6-DOF model, {:.0} s at {} Hz physics / {} Hz control",
+        "Braver simulation: {} on the 6-DOF model, {:.0} s at {} Hz physics ({}) / {} Hz control",
         match config.pilot {
             Pilot::Controller(Mode::Cruise { .. }) => "cruise hold",
             Pilot::Controller(Mode::Level { .. }) => "wings-level hold",
@@ -311,6 +318,7 @@ fn fly(args: &Args, aircraft: &Aircraft, config: &SimConfig) -> anyhow::Result<(
         },
         config.duration_s,
         config.physics_rate_hz,
+        config.integrator.name(),
         config.control_rate_hz
     );
     println!(

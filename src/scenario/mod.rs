@@ -474,6 +474,7 @@ impl Scenario {
             duration_s,
             physics_rate_hz: r.physics_hz,
             control_rate_hz: r.control_hz,
+            integrator: r.integrator,
             airspeed_mps: airspeed,
             initial_roll_rad: bank.to_radians(),
             initial_pitch_offset_rad: pitch.to_radians(),

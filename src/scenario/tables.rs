@@ -4,6 +4,7 @@
 use crate::disturbance::{Gust, SineWind};
 use crate::sensors::SensorNoise;
 use braver_dynamics::dispersion::{COEFFICIENTS, Dispersion};
+use braver_dynamics::multistep::Integrator;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -16,6 +17,9 @@ pub struct Rates {
     pub physics_hz: u32,
     /// Control rate, Hz, 1..=1000, dividing the physics rate.
     pub control_hz: u32,
+    /// How the physics steps: `rk4` (four evaluations a step) or `adams-bashforth-3` (one,
+    /// as JSBSim's integrators; see [`braver_dynamics::multistep`]).
+    pub integrator: Integrator,
 }
 
 impl Default for Rates {
@@ -23,6 +27,7 @@ impl Default for Rates {
         Self {
             physics_hz: 1000,
             control_hz: 100,
+            integrator: Integrator::Rk4,
         }
     }
 }

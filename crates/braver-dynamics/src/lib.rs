@@ -5,7 +5,8 @@
 //! - [`airframe`]: the airframe file, the Braver embedded as [`Airframe::default`];
 //! - [`aero`]: coefficients derived from the geometry; [`propulsion`]: motor and propeller;
 //! - [`model`]: forces, moments and both forms of the equations of motion — eqs. (4), (9);
-//! - [`rk4`]: the integrator; [`trim`]: steady flight; [`modes`]: linearisation and modes;
+//! - [`rk4`]: the integrator; [`multistep`]: the choice of it, and Adams–Bashforth;
+//! - [`trim`]: steady flight; [`modes`]: linearisation and modes;
 //! - [`handling`]: the modes against MIL-F-8785C; [`dispersion`]: a world unlike its model;
 //! - [`atmosphere`]: air density; [`wind`]: mean wind and Dryden turbulence.
 //!
@@ -25,6 +26,7 @@ pub mod frames;
 pub mod handling;
 pub mod model;
 pub mod modes;
+pub mod multistep;
 pub mod propulsion;
 pub mod rk4;
 pub mod state;

@@ -79,9 +79,15 @@ impl State {
 
     /// The same state with a unit quaternion (done after each integration step).
     pub fn normalized(mut self) -> Self {
-        let n = self.q_body_to_ned.norm();
-        if n > 0.0 {
-            self.q_body_to_ned /= n;
+        let n2 = self.q_body_to_ned.norm_squared();
+        let excess = n2 - 1.0;
+        if excess.abs() < 1e-8 {
+            // Within 1e-8 of unit, as after any integration step from a unit quaternion: one
+            // Newton step for 1/√n², (3 − n²)/2, leaves |q|² − 1 = −¾ excess² + O(excess³),
+            // under 1e-16, without the square root and the division the next step waits for.
+            self.q_body_to_ned *= 1.5 - 0.5 * n2;
+        } else if n2 > 0.0 {
+            self.q_body_to_ned /= n2.sqrt();
         }
         self
     }
@@ -155,5 +161,35 @@ impl Controls {
             && self.elevator_rad.is_finite()
             && self.rudder_rad.is_finite()
             && self.throttle.is_finite()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn with_quaternion(q: Quaternion<f64>) -> State {
+        State {
+            q_body_to_ned: q,
+            ..State::zero()
+        }
+    }
+
+    #[test]
+    fn normalising_a_nearly_unit_quaternion_leaves_it_unit_to_the_last_bits() {
+        // Within the Newton step's reach (|q|² − 1 < 1e-8) and far outside it.
+        let unit = Quaternion::new(0.7, -0.1, 0.5, 0.5).normalize();
+        for stretch in [1.0 + 4e-9, 1.0 - 4e-9, 1.0 + 3e-5, 0.5, 40.0] {
+            let q = with_quaternion(unit * stretch).normalized().q_body_to_ned;
+            assert!(
+                (q.norm_squared() - 1.0).abs() < 4.5e-16,
+                "{stretch}: {}",
+                q.norm()
+            );
+            assert!((q - unit).norm() < 1e-15, "{stretch}: {q:?}");
+        }
+        // The zero quaternion is left alone rather than divided by zero.
+        let zero = with_quaternion(Quaternion::new(0.0, 0.0, 0.0, 0.0)).normalized();
+        assert_eq!(zero.q_body_to_ned, Quaternion::new(0.0, 0.0, 0.0, 0.0));
     }
 }
