@@ -2,14 +2,11 @@
 machine and on a Dask cluster, a run flies again exactly, Ctrl-C stops a campaign, and bad
 input names the argument."""
 
-import os
-import signal
-import threading
-
 import numpy as np
 import pytest
 
 import braver
+from conftest import ctrl_c_stops_it
 from braver.monte_carlo import row
 
 SHORT = 'name = "short"\ndescription = "upset recovery cut to 3 s"\nduration_s = 3\n'
@@ -86,13 +83,8 @@ def test_a_run_flies_again_exactly(short):
 
 
 def test_ctrl_c_stops_a_campaign_with_keyboard_interrupt():
-    timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
-    timer.start()
-    try:
-        with pytest.raises(KeyboardInterrupt):
-            braver.monte_carlo("upset-recovery", n=100000, progress=False)
-    finally:
-        timer.cancel()
+    with ctrl_c_stops_it(after_s=0.5):
+        braver.monte_carlo("upset-recovery", n=100000, progress=False)
     assert len(braver.monte_carlo("gust", n=1, progress=False)["success"]) == 1
 
 

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 import braver
+from conftest import ctrl_c_stops_it
 import braver.plot
 
 
@@ -185,18 +186,9 @@ def test_replay_gains_are_checked_as_on_the_command_line(tmp_path):
 
 
 def test_ctrl_c_stops_a_long_simulation_with_keyboard_interrupt():
-    import os
-    import signal
-    import threading
-
     # SIGINT to this process while an hour-long flight runs with the GIL released.
-    timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
-    timer.start()
-    try:
-        with pytest.raises(KeyboardInterrupt):
-            braver.simulate(duration_s=3600.0)
-    finally:
-        timer.cancel()
+    with ctrl_c_stops_it():
+        braver.simulate(duration_s=3600.0)
     # The module still works afterwards.
     assert len(braver.simulate(duration_s=0.5)["t_s"]) == 50
 
