@@ -7,6 +7,7 @@ use crate::scenario::{Initial, PilotMode, PilotToml, Rates, Scenario, SensorsTom
 use crate::sim::{Pilot, SimConfig};
 use braver_dynamics::multistep::Integrator;
 use braver_flight::config::GainsConfig;
+use braver_flight::estimator::EstimatorConfig;
 use braver_flight::mission::Mission;
 use braver_flight::{Gains, Mode};
 
@@ -55,8 +56,11 @@ pub struct SimOptions {
     pub sensor_model: String,
     /// Also fly the rotational gusts.
     pub rotational_gusts: bool,
-    /// The controller's gains.
+    /// The controller's gains (`--config`'s `[gains]`, `--attitude-law`, `--roll-gains`,
+    /// `--pitch-gains`; `gains=`).
     pub gains: Gains,
+    /// The navigation estimator (`--config`'s `[estimator]`; `estimator=`).
+    pub estimator: EstimatorConfig,
     /// The mission (`--mission FILE`, `mission=`): flown in auto, the pilot a mission implies
     /// (`cruise`, the default, is taken as `auto` when there is one).
     pub mission: Option<Mission>,
@@ -83,6 +87,7 @@ impl Default for SimOptions {
             sensor_model: "realistic".into(),
             rotational_gusts: false,
             gains: Gains::default(),
+            estimator: EstimatorConfig::default(),
             mission: None,
         }
     }
@@ -101,7 +106,7 @@ pub struct OptionError {
 }
 
 /// The option each scenario field is given by: (scenario field prefix, flag, keyword).
-const FIELDS: [(&str, &str, &str); 16] = [
+const FIELDS: [(&str, &str, &str); 17] = [
     ("duration_s", "--duration", "duration_s"),
     ("rates.physics_hz", "--physics-rate", "physics_rate_hz"),
     ("rates.control_hz", "--control-rate", "control_rate_hz"),
@@ -119,7 +124,8 @@ const FIELDS: [(&str, &str, &str); 16] = [
     ),
     ("gains.roll", "--roll-gains", "roll_gains"),
     ("gains.pitch", "--pitch-gains", "pitch_gains"),
-    ("gains.", "--gains", "gains"),
+    ("gains.", "--config", "gains"),
+    ("estimator.", "--config", "estimator"),
     ("sensors.model", "--sensors", "sensor_model"),
     ("", "--scenario", "scenario"),
 ];
@@ -158,6 +164,7 @@ impl SimOptions {
                 ..base.pilot
             },
             gains: GainsConfig::from_gains(&self.gains),
+            estimator: self.estimator,
             wind: WindToml {
                 mean_ned_mps: self.wind_ned_mps,
                 turbulence_w20_mps: self.turbulence_w20_mps,
@@ -244,7 +251,7 @@ pub fn named(field: &str, message: String) -> OptionError {
         .find(|(prefix, _, _)| field.starts_with(prefix))
         .copied()
         .unwrap_or(("", "--scenario", "scenario"));
-    let message = if flag == "--scenario" || flag == "--gains" {
+    let message = if flag == "--scenario" || flag == "--config" {
         format!("{field}: {message}")
     } else {
         message

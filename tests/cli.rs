@@ -279,3 +279,73 @@ fn a_flight_longer_than_memory_holds_streams_to_its_csv() {
     let (ok, _, err) = braver(&["sim", "--duration", "604801"]);
     assert!(!ok && err.contains("--duration ("), "{err}");
 }
+
+/// The JSON summary of `braver sim --json` with `args`.
+fn summary(args: &[&str]) -> serde_json::Value {
+    let all: Vec<&str> = ["sim", "--json"].iter().chain(args).copied().collect();
+    let (ok, out, err) = braver(&all);
+    assert!(ok, "{args:?}: {err}");
+    serde_json::from_str(&out).unwrap()
+}
+
+#[test]
+fn the_simulator_flies_a_fly_configurations_gains_and_an_attitude_law() {
+    let example = concat!(env!("CARGO_MANIFEST_DIR"), "/configs/flight-example.toml");
+    let text = std::fs::read_to_string(example).unwrap();
+    let bank = |s: &serde_json::Value| s["hold_rms_bank_deg"].as_f64().unwrap();
+    // The example's gains and estimator are the defaults (within the degrees' round trip).
+    let plain = summary(&["--duration", "3"]);
+    let example_flown = summary(&["--duration", "3", "--config", example]);
+    assert!((bank(&plain) - bank(&example_flown)).abs() < 1e-9 * bank(&plain));
+    // Its bank limit is flown: a 90° heading change banks to 23.2° under the default 25° and
+    // to 10.3° under 10°.
+    let dir = std::env::temp_dir();
+    let limited = dir.join(format!("braver-cli-bank10-{}.toml", std::process::id()));
+    std::fs::write(
+        &limited,
+        text.replace("bank_limit_deg = 25.0", "bank_limit_deg = 10.0"),
+    )
+    .unwrap();
+    let max_bank = |extra: &[&str]| {
+        let turn = "--duration 8 --bank-deg 0 --pitch-deg 0 --heading-deg 90 --turbulence 0";
+        let args: Vec<&str> = turn.split(' ').chain(["--no-sensors"]).collect();
+        let args: Vec<&str> = args.iter().chain(extra).copied().collect();
+        summary(&args)["metrics"]["max_bank_deg"].as_f64().unwrap()
+    };
+    let (wide, narrow) = (
+        max_bank(&[]),
+        max_bank(&["--config", limited.to_str().unwrap()]),
+    );
+    assert!((wide - 23.18).abs() < 0.05, "{wide}");
+    assert!((narrow - 10.28).abs() < 0.05, "{narrow}");
+    // The paper's law flies its own gains (9, 4.8 on both axes) unless others are given.
+    let paper = summary(&["--duration", "3", "--attitude-law", "paper"]);
+    let own = ["--roll-gains", "9,4.8", "--pitch-gains", "9,4.8"];
+    let paper_gains =
+        summary(&[&["--duration", "3", "--attitude-law", "paper"], &own[..]].concat());
+    assert_eq!(paper, paper_gains);
+    assert!((bank(&paper) - 13.67).abs() < 0.01, "{}", bank(&paper));
+    assert!((bank(&plain) - 8.48).abs() < 0.01, "{}", bank(&plain));
+    // Bad input is named: the law, the file's line and field, a scenario beside them.
+    let (ok, _, err) = braver(&["sim", "--attitude-law", "cancel"]);
+    assert!(
+        !ok && err.contains("unknown attitude law \"cancel\" (paper or natural-damping)"),
+        "{err}"
+    );
+    let bad = dir.join(format!("braver-cli-badgain-{}.toml", std::process::id()));
+    std::fs::write(&bad, text.replace("roll_ks1 = 100.0", "roll_ks1 = -9.0")).unwrap();
+    let line = text
+        .lines()
+        .position(|l| l.starts_with("roll_ks1 = 100.0"))
+        .unwrap()
+        + 1;
+    let (ok, _, err) = braver(&["sim", "--config", bad.to_str().unwrap()]);
+    assert!(
+        !ok && err.contains(&format!(":{line}:12: gains.roll_ks1: roll gains must be")),
+        "{err}"
+    );
+    let (ok, _, err) = braver(&["sim", "--scenario", "gust", "--attitude-law", "paper"]);
+    assert!(!ok && err.contains("cannot be used with"), "{err}");
+    std::fs::remove_file(&limited).ok();
+    std::fs::remove_file(&bad).ok();
+}

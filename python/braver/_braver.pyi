@@ -48,6 +48,8 @@ class Simulator:
         sensor_model: str = "realistic",
         rotational_gusts: bool = False,
         airframe: Optional[_Path] = None,
+        gains: Optional[Mapping[str, Union[float, str]]] = None,
+        estimator: Optional[Mapping[str, Union[float, bool]]] = None,
     ) -> None: ...
     def reset(self) -> None: ...
     def step(self, n: int = 1, controls: Optional[Mapping[str, float]] = None) -> Optional[dict[str, Any]]: ...
@@ -86,6 +88,8 @@ def simulate(
     rotational_gusts: bool = False,
     mission: Optional[Any] = None,
     scenario: Optional[str] = None,
+    gains: Optional[Mapping[str, Union[float, str]]] = None,
+    estimator: Optional[Mapping[str, Union[float, bool]]] = None,
 ) -> _Arrays: ...
 def replay(
     log_path: _Path,

@@ -11,7 +11,8 @@ use pyo3::types::PyDict;
 /// simulate(duration_s=30, airspeed_mps=7, bank_deg=30, pitch_deg=10, pilot="cruise",
 /// climb_m=0, heading_deg=0, wind_ned_mps=(0,0,0), turbulence_w20_mps=3, seed=None,
 /// physics_rate_hz=1000, control_rate_hz=100, integrator="rk4", sensors=True, sensor_model="realistic", log_path=None, airframe=None,
-/// rotational_gusts=False, mission=None, scenario=None) -> dict of numpy arrays
+/// rotational_gusts=False, mission=None, scenario=None, gains=None, estimator=None) -> dict of
+/// numpy arrays
 ///
 /// The same flight as `braver sim`: a trim at `airspeed_mps`, an upset, then the pilot
 /// ("cruise", "level" or "open-loop"). With `sensors` the controller flies on the simulated
@@ -30,8 +31,11 @@ use pyo3::types::PyDict;
 /// built-in name, see `braver.scenarios()`, or a scenario TOML file) gives the whole flight
 /// instead of the keywords, which must then stay at their defaults (but `seed`, which replaces
 /// the scenario's own; without either it is 1); `airframe` remains the flight controller's model.
+/// `gains` and `estimator` are dicts by the names and units of the `[gains]` and
+/// `[estimator]` tables of `braver fly`'s configuration (`{"attitude_law": "paper"}`,
+/// `{"gps_latency_s": 0.1}`); what they leave out keeps its default.
 #[pyfunction]
-#[pyo3(signature = (duration_s=30.0, airspeed_mps=7.0, bank_deg=30.0, pitch_deg=10.0, pilot="cruise", climb_m=0.0, heading_deg=0.0, wind_ned_mps=(0.0, 0.0, 0.0), turbulence_w20_mps=3.0, seed=None, physics_rate_hz=1000, control_rate_hz=100, integrator="rk4", sensors=true, sensor_model="realistic", log_path=None, airframe=None, rotational_gusts=false, mission=None, scenario=None))]
+#[pyo3(signature = (duration_s=30.0, airspeed_mps=7.0, bank_deg=30.0, pitch_deg=10.0, pilot="cruise", climb_m=0.0, heading_deg=0.0, wind_ned_mps=(0.0, 0.0, 0.0), turbulence_w20_mps=3.0, seed=None, physics_rate_hz=1000, control_rate_hz=100, integrator="rk4", sensors=true, sensor_model="realistic", log_path=None, airframe=None, rotational_gusts=false, mission=None, scenario=None, gains=None, estimator=None))]
 #[allow(clippy::too_many_arguments)]
 fn simulate<'py>(
     py: Python<'py>,
@@ -55,6 +59,8 @@ fn simulate<'py>(
     rotational_gusts: bool,
     mission: Option<Bound<'py, PyAny>>,
     scenario: Option<String>,
+    gains: Option<Bound<'py, PyAny>>,
+    estimator: Option<Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let mission = mission
         .as_ref()
@@ -82,6 +88,8 @@ fn simulate<'py>(
         sensor_model,
         rotational_gusts,
         mission,
+        gains: crate::options::gains_arg(gains.as_ref())?,
+        estimator: crate::options::estimator_arg(estimator.as_ref())?,
     }
     .config(scenario.as_deref())?;
     let aircraft = Aircraft::new(airframe);

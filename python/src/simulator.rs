@@ -16,7 +16,7 @@ const MAX_STEPS: u64 = 10_000_000;
 /// Simulator(scenario=None, airspeed_mps=7, bank_deg=30, pitch_deg=10, pilot="cruise",
 /// climb_m=0, heading_deg=0, wind_ned_mps=(0,0,0), turbulence_w20_mps=3, seed=None,
 /// physics_rate_hz=1000, control_rate_hz=100, integrator="rk4", sensors=True, sensor_model="realistic",
-/// rotational_gusts=False, airframe=None)
+/// rotational_gusts=False, airframe=None, gains=None, estimator=None)
 ///
 /// The flight of `simulate` with the same keywords, a physics step at a time. `scenario` (a
 /// built-in name, see `braver.scenarios()`, or a scenario TOML file) gives the whole flight,
@@ -27,7 +27,8 @@ const MAX_STEPS: u64 = 10_000_000;
 /// true state as a dict; `run(duration_s)` steps with the controller and returns the same arrays
 /// as `simulate`; `reset()` goes back to the start. Ctrl-C interrupts long calls. `integrator`
 /// is "rk4" or "adams-bashforth-3" (one evaluation of the loads a step; `set_state` and `reset`
-/// restart its history), as in `simulate`.
+/// restart its history), as in `simulate`; `gains` and `estimator` too (dicts by the names of
+/// the `[gains]` and `[estimator]` tables).
 #[pyclass(name = "Simulator", module = "braver")]
 pub struct PySimulator {
     inner: braver::simulator::Simulator,
@@ -119,7 +120,7 @@ fn steps(
 #[pymethods]
 impl PySimulator {
     #[new]
-    #[pyo3(signature = (scenario=None, airspeed_mps=7.0, bank_deg=30.0, pitch_deg=10.0, pilot="cruise", climb_m=0.0, heading_deg=0.0, wind_ned_mps=(0.0, 0.0, 0.0), turbulence_w20_mps=3.0, seed=None, physics_rate_hz=1000, control_rate_hz=100, integrator="rk4", sensors=true, sensor_model="realistic", rotational_gusts=false, airframe=None))]
+    #[pyo3(signature = (scenario=None, airspeed_mps=7.0, bank_deg=30.0, pitch_deg=10.0, pilot="cruise", climb_m=0.0, heading_deg=0.0, wind_ned_mps=(0.0, 0.0, 0.0), turbulence_w20_mps=3.0, seed=None, physics_rate_hz=1000, control_rate_hz=100, integrator="rk4", sensors=true, sensor_model="realistic", rotational_gusts=false, airframe=None, gains=None, estimator=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         scenario: Option<String>,
@@ -139,6 +140,8 @@ impl PySimulator {
         sensor_model: &str,
         rotational_gusts: bool,
         airframe: Option<std::path::PathBuf>,
+        gains: Option<Bound<'_, PyAny>>,
+        estimator: Option<Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let airframe = match airframe {
             Some(p) => Airframe::from_file(&p).map_err(value_error)?,
@@ -162,6 +165,8 @@ impl PySimulator {
             sensor_model,
             rotational_gusts,
             mission: None,
+            gains: crate::options::gains_arg(gains.as_ref())?,
+            estimator: crate::options::estimator_arg(estimator.as_ref())?,
         }
         .config(scenario.as_deref())?;
         let duration_s = config.duration_s;

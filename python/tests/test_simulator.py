@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import braver
+from conftest import ctrl_c_stops_it
 
 
 def test_run_is_the_flight_simulate_flies():
@@ -83,18 +84,9 @@ def test_bad_construction_is_named_as_simulate_names_it():
 
 
 def test_ctrl_c_stops_a_long_run():
-    import os
-    import signal
-    import threading
-
     sim = braver.Simulator()
-    timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
-    timer.start()
-    try:
-        with pytest.raises(KeyboardInterrupt):
-            sim.run(3600.0)
-    finally:
-        timer.cancel()
+    with ctrl_c_stops_it():
+        sim.run(3600.0)
     assert 0.0 < sim.time_s < 3600.0
 
 
@@ -151,3 +143,60 @@ def test_the_integrator_keyword_steps_with_adams_bashforth_3():
             braver.simulate(integrator=bad)
         with pytest.raises(ValueError, match="^integrator must be rk4 or adams-bashforth-3, got"):
             braver.Simulator(integrator=bad)
+
+
+def test_gains_and_estimator_by_their_tables_names():
+    # The keywords take the [gains] and [estimator] tables of braver fly's configuration, by
+    # the same names and units; what they leave out keeps its default.
+    turn = dict(duration_s=8.0, bank_deg=0.0, pitch_deg=0.0, heading_deg=90.0, turbulence_w20_mps=0.0,
+                sensors=False)
+    max_bank_deg = lambda r: np.degrees(np.max(np.abs(r["roll_rad"])))  # noqa: E731
+    # The bank limit is flown: 23.2° under the default 25°, 10.3° under 10° (as tests/cli.rs).
+    assert abs(max_bank_deg(braver.simulate(**turn)) - 23.18) < 0.05
+    limited = braver.simulate(**turn, gains={"bank_limit_deg": 10.0})
+    assert abs(max_bank_deg(limited) - 10.28) < 0.05
+    np.testing.assert_array_equal(
+        braver.Simulator(**{k: v for k, v in turn.items() if k != "duration_s"},
+                         gains={"bank_limit_deg": 10.0}).run(8.0)["roll_rad"],
+        limited["roll_rad"])
+    # The paper's law flies its own attitude gains (9, 4.8) unless others are given.
+    paper = braver.simulate(duration_s=3.0, gains={"attitude_law": "paper"})
+    explicit = braver.simulate(duration_s=3.0, gains={"attitude_law": "paper", "roll_ks1": 9, "pitch_ks1": 9.0})
+    np.testing.assert_array_equal(paper["roll_rad"], explicit["roll_rad"])
+    assert not np.array_equal(paper["roll_rad"], braver.simulate(duration_s=3.0)["roll_rad"])
+    # The estimator's switches: flying the raw AHRS attitude changes the flight.
+    raw = braver.simulate(duration_s=3.0, estimator={"fly_estimated_attitude": False})
+    assert not np.array_equal(raw["roll_rad"], braver.simulate(duration_s=3.0)["roll_rad"])
+    np.testing.assert_array_equal(
+        braver.simulate(duration_s=3.0, estimator={})["roll_rad"], braver.simulate(duration_s=3.0)["roll_rad"])
+
+
+@pytest.mark.parametrize(
+    "keyword, value, error, message",
+    [
+        ("gains", {"roll_ks": 1.0}, ValueError, "^gains.roll_ks: unknown field `roll_ks`"),
+        ("gains", {"roll_ks1": "x"}, ValueError, "^gains.roll_ks1: invalid type: string"),
+        ("gains", {"roll_ks1": float("nan")}, ValueError, "^gains.roll_ks1 must be finite, got NaN"),
+        ("gains", {"roll_ks1": -9.0}, ValueError, r"^gains.roll_ks1: roll gains must be two numbers"),
+        ("gains", {"bank_limit_deg": 1e9}, ValueError, r"^gains.bank_limit_deg: must be within 1..=60"),
+        ("gains", {"attitude_law": "cancel"}, ValueError, "^gains.attitude_law: unknown variant `cancel`"),
+        ("gains", {"roll_ks1": [1.0]}, TypeError, "^gains.roll_ks1 must be a number, a bool or a str"),
+        ("gains", {1: 2.0}, TypeError, "^gains: the names must be str"),
+        ("gains", [("roll_ks1", 9.0)], TypeError, r"^gains must be a dict of the \[gains\] table's names, got list"),
+        ("estimator", {"gps_latency_s": 0.7}, ValueError, r"^estimator.gps_latency_s: must be within"),
+        ("estimator", {"fly_estimated_attitude": 1.0}, ValueError, "^estimator.fly_estimated_attitude: invalid type"),
+        ("estimator", "gps_latency_s=0.1", TypeError, r"^estimator must be a dict"),
+    ],
+)
+def test_bad_gains_and_estimator_are_named(keyword, value, error, message):
+    with pytest.raises(error, match=message):
+        braver.simulate(duration_s=1.0, **{keyword: value})
+    with pytest.raises(error, match=message):
+        braver.Simulator(**{keyword: value})
+
+
+def test_a_scenario_with_gains_is_refused():
+    with pytest.raises(ValueError, match="leave the flight keywords"):
+        braver.simulate(scenario="gust", gains={"roll_ks1": 50.0})
+    with pytest.raises(ValueError, match="leave the flight keywords"):
+        braver.Simulator(scenario="gust", estimator={"gps_latency_s": 0.1})

@@ -23,9 +23,14 @@ impl AirframeArg {
     }
 }
 
-/// The attitude law's gains on the command line.
+/// The attitude law and its gains on the command line.
 #[derive(clap::Args, Debug, Clone, Default)]
 pub struct GainsArg {
+    /// The attitude law: `natural-damping` (keeps the airplane's roll and pitch rate damping;
+    /// the default) or `paper` (cancels every airframe moment, the paper's (10)); each with its
+    /// own default gains, which --roll-gains and --pitch-gains replace.
+    #[arg(long, value_name = "LAW", value_parser = attitude_law_arg)]
+    pub attitude_law: Option<braver_flight::AttitudeLaw>,
     /// Roll gains k_s1,k_s2 of the attitude law (default 100,4.8 on top of the natural roll
     /// damping; 9,4.8 for the paper's law: ωn 3 rad/s, ζ 0.8).
     #[arg(
@@ -53,8 +58,12 @@ impl GainsArg {
         Ok(g)
     }
 
-    /// Sets the given gains on `g`, leaving the others.
+    /// Sets the given law and gains on `g`, leaving the others.
     pub fn apply(&self, g: &mut braver_flight::Gains) -> anyhow::Result<()> {
+        if let Some(law) = self.attitude_law {
+            g.law = law;
+            g.attitude = law.default_gains();
+        }
         for (given, axis, name) in [
             (&self.roll_gains, "roll", "--roll-gains"),
             (&self.pitch_gains, "pitch", "--pitch-gains"),
@@ -70,4 +79,9 @@ impl GainsArg {
         }
         Ok(())
     }
+}
+
+/// `--attitude-law`: a law by its configuration name.
+fn attitude_law_arg(name: &str) -> Result<braver_flight::AttitudeLaw, String> {
+    braver_flight::AttitudeLaw::from_name(name)
 }

@@ -31,7 +31,7 @@ pub enum PilotArg {
 }
 
 /// The flags that shape the flight, which a scenario gives instead.
-const FLIGHT_FLAGS: [&str; 18] = [
+const FLIGHT_FLAGS: [&str; 20] = [
     "duration",
     "airspeed",
     "bank_deg",
@@ -47,6 +47,8 @@ const FLIGHT_FLAGS: [&str; 18] = [
     "control_rate",
     "integrator",
     "no_sensors",
+    "config",
+    "attitude_law",
     "roll_gains",
     "pitch_gains",
     "airframe",
@@ -107,6 +109,11 @@ pub struct Args {
     /// `adams-bashforth-3` (one a step, the family JSBSim integrates with; third order).
     #[arg(long, value_name = "NAME", default_value = "rk4")]
     pub integrator: Integrator,
+    /// Fly the gains (`[gains]`) and the estimator (`[estimator]`) of this `braver fly`
+    /// configuration, as the airplane will; --attitude-law, --roll-gains and --pitch-gains
+    /// then replace what they name.
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<PathBuf>,
     /// Give the controller the true state instead of the simulated sensors' bytes.
     #[arg(long)]
     pub no_sensors: bool,
@@ -161,6 +168,17 @@ pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
 
 /// The flight of the flags.
 fn options_config(args: &Args) -> anyhow::Result<SimConfig> {
+    let (mut gains, estimator) = match &args.config {
+        Some(path) => {
+            let fly = braver_flight::config::FlyConfig::from_file(path)?;
+            let gains = fly.gains.gains().map_err(|(field, message)| {
+                anyhow::anyhow!("{}: {field}: {message}", path.display())
+            })?;
+            (gains, fly.estimator)
+        }
+        None => Default::default(),
+    };
+    args.gains.apply(&mut gains)?;
     Ok(SimOptions {
         duration_s: args.duration,
         airspeed_mps: args.airspeed,
@@ -186,7 +204,8 @@ fn options_config(args: &Args) -> anyhow::Result<SimConfig> {
         sensors: !args.no_sensors,
         sensor_model: args.sensors.clone(),
         rotational_gusts: args.rotational_gusts,
-        gains: args.gains.gains()?,
+        gains,
+        estimator,
         mission: match &args.mission {
             Some(path) => Some(
                 braver_flight::mission_file::load(path, &braver_flight::Home::default())

@@ -236,9 +236,13 @@ pub enum ModeName {
     Level,
 }
 
-/// The controller's gains by name, with units.
+/// The controller's gains by name, with units: the one definition of the `[gains]` table of
+/// the `fly` configuration and of a scenario, of `braver sim --config` and of Python's
+/// `gains=`. An attitude gain left out is the chosen law's own default (roll 100, 4.8 and pitch
+/// 20, 4.8 for `natural-damping`; 9, 4.8 on both axes for `paper`); any other gain left out is
+/// the controller's default.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+#[serde(from = "GainsTable")]
 pub struct GainsConfig {
     /// How the attitude law meets the airframe's moments: `natural-damping` (keeps the
     /// airplane's roll and pitch rate damping; the default) or `paper` (cancels them all, as
@@ -273,6 +277,53 @@ pub struct GainsConfig {
 impl Default for GainsConfig {
     fn default() -> Self {
         Self::from_gains(&Gains::default())
+    }
+}
+
+/// The `[gains]` table as written: the attitude gains optional, so that one left out can take
+/// the law's default ([`GainsConfig`]).
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct GainsTable {
+    #[serde(default)]
+    attitude_law: AttitudeLaw,
+    roll_ks1: Option<f64>,
+    roll_ks2: Option<f64>,
+    pitch_ks1: Option<f64>,
+    pitch_ks2: Option<f64>,
+    altitude_kp_rad_per_m: Option<f64>,
+    altitude_ki_rad_per_m_s: Option<f64>,
+    altitude_kd_rad_s_per_m: Option<f64>,
+    pitch_limit_deg: Option<f64>,
+    heading_gain_per_s: Option<f64>,
+    bank_limit_deg: Option<f64>,
+    airspeed_kp_n_s_per_m: Option<f64>,
+    airspeed_ki_n_per_m: Option<f64>,
+}
+
+impl From<GainsTable> for GainsConfig {
+    fn from(t: GainsTable) -> Self {
+        let law = t.attitude_law.default_gains();
+        let d = GainsConfig::default();
+        Self {
+            attitude_law: t.attitude_law,
+            roll_ks1: t.roll_ks1.unwrap_or(law.ks1[2]),
+            roll_ks2: t.roll_ks2.unwrap_or(law.ks2[2]),
+            pitch_ks1: t.pitch_ks1.unwrap_or(law.ks1[1]),
+            pitch_ks2: t.pitch_ks2.unwrap_or(law.ks2[1]),
+            altitude_kp_rad_per_m: t.altitude_kp_rad_per_m.unwrap_or(d.altitude_kp_rad_per_m),
+            altitude_ki_rad_per_m_s: t
+                .altitude_ki_rad_per_m_s
+                .unwrap_or(d.altitude_ki_rad_per_m_s),
+            altitude_kd_rad_s_per_m: t
+                .altitude_kd_rad_s_per_m
+                .unwrap_or(d.altitude_kd_rad_s_per_m),
+            pitch_limit_deg: t.pitch_limit_deg.unwrap_or(d.pitch_limit_deg),
+            heading_gain_per_s: t.heading_gain_per_s.unwrap_or(d.heading_gain_per_s),
+            bank_limit_deg: t.bank_limit_deg.unwrap_or(d.bank_limit_deg),
+            airspeed_kp_n_s_per_m: t.airspeed_kp_n_s_per_m.unwrap_or(d.airspeed_kp_n_s_per_m),
+            airspeed_ki_n_per_m: t.airspeed_ki_n_per_m.unwrap_or(d.airspeed_ki_n_per_m),
+        }
     }
 }
 
@@ -747,6 +798,33 @@ mod tests {
         let d =
             FlyConfig::from_toml_str(&FlyConfig::defaults_toml(), Path::new("defaults")).unwrap();
         assert_eq!(d, FlyConfig::default());
+    }
+
+    #[test]
+    fn an_attitude_gain_left_out_is_the_laws_own() {
+        let table = |t: &str| toml::from_str::<GainsConfig>(t).unwrap();
+        let paper = table("attitude_law = \"paper\"\nroll_ks2 = 5.0\n");
+        assert_eq!(
+            (
+                paper.roll_ks1,
+                paper.roll_ks2,
+                paper.pitch_ks1,
+                paper.pitch_ks2
+            ),
+            (9.0, 5.0, 9.0, 4.8)
+        );
+        assert_eq!(paper.gains().unwrap().attitude.ks1[2], 9.0);
+        let natural = table("bank_limit_deg = 20.0\n");
+        assert_eq!(
+            (natural.roll_ks1, natural.pitch_ks1, natural.bank_limit_deg),
+            (100.0, 20.0, 20.0)
+        );
+        assert_eq!(table(""), GainsConfig::default());
+        // Written out and read back, a table is itself.
+        let text = toml::to_string(&paper).unwrap();
+        assert_eq!(table(&text), paper);
+        let e = toml::from_str::<GainsConfig>("roll_ks3 = 1.0\n").unwrap_err();
+        assert!(e.message().contains("unknown field `roll_ks3`"), "{e}");
     }
 
     #[test]
