@@ -9,7 +9,9 @@ use std::io::{Seek, SeekFrom, Write};
 use braver_io::chr6dm::{Chr6dmConfig, Chr6dmMessage, Chr6dmParser, SensorData};
 use braver_io::gps::GpsParser;
 use braver_io::maestro::{self, MaestroModel, MaestroParser};
-use braver_io::mcap_log::{LogConfig, LogRecord, Logger, VehicleState};
+use braver_io::mcap_log::{
+    Attitude, Encoder, LogConfig, LogRecord, Logger, RawBytes, SensorId, VehicleState,
+};
 use braver_io::nmea::NmeaParser;
 use braver_io::ubx::{self, UbxParser};
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
@@ -171,6 +173,50 @@ fn logger(c: &mut Criterion) {
                 }
                 total += start.elapsed();
                 left -= k;
+            }
+            total
+        })
+    });
+    // The writer thread's side, per record: serialise to the channel's JSON (once, for the
+    // file and any live viewer), then into an MCAP chunk. A control cycle's mix: the state,
+    // the pose and one sensor read of raw bytes (a UBX NAV-PVT frame, base64 in the JSON).
+    let nav_pvt = ubx_stream()[..100].to_vec();
+    let mix = [
+        rec,
+        LogRecord::Attitude(Attitude::from_euler(2, [1.0, 2.0, -100.0], 0.1, 0.05, 1.0)),
+        LogRecord::Raw(RawBytes::new(3, SensorId::Gps, &nav_pvt)),
+    ];
+    let mut encoder = Encoder::default();
+    for (name, r) in ["encode_state", "encode_pose", "encode_raw_ubx_100_bytes"]
+        .iter()
+        .zip(&mix)
+    {
+        g.bench_function(*name, |b| {
+            b.iter(|| black_box(encoder.encode(black_box(r)).unwrap().len()))
+        });
+    }
+    // The whole writer: 30 000 records queued (a queue that holds them all), drained into
+    // zstd-compressed chunks and finished; timed from the first enqueue to `finish` returning,
+    // which includes the writer's start (a thread) and its idle polls (2 ms at most).
+    const BATCH: usize = 30_000;
+    g.throughput(Throughput::Elements(BATCH as u64))
+        .measurement_time(std::time::Duration::from_secs(2));
+    g.bench_function("writer_30000_records", |b| {
+        b.iter_custom(|iters| {
+            let mut total = std::time::Duration::ZERO;
+            for _ in 0..iters {
+                let config = LogConfig {
+                    queue_capacity: BATCH,
+                    ..LogConfig::default()
+                };
+                let mut w = Logger::with_writer(Discard { pos: 0, len: 0 }, config).unwrap();
+                let start = std::time::Instant::now();
+                for r in mix.iter().cycle().take(BATCH) {
+                    assert!(w.log(*r), "the queue holds the batch");
+                }
+                let stats = w.finish().unwrap();
+                total += start.elapsed();
+                assert_eq!(stats.written, BATCH as u64);
             }
             total
         })
