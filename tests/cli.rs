@@ -318,6 +318,14 @@ fn the_simulator_flies_a_fly_configurations_gains_and_an_attitude_law() {
     );
     assert!((wide - 23.18).abs() < 0.05, "{wide}");
     assert!((narrow - 10.28).abs() < 0.05, "{narrow}");
+    // A flight flown with a configuration replays identically with it.
+    let log = dir.join(format!("braver-cli-bank10-{}.mcap", std::process::id()));
+    let (log_s, limited_s) = (log.to_str().unwrap(), limited.to_str().unwrap());
+    summary(&["--duration", "3", "--config", limited_s, "--log", log_s]);
+    let (ok, out, err) = braver(&["replay", log_s, "--config", limited_s, "--json"]);
+    let report: serde_json::Value = serde_json::from_str(&out).unwrap_or_default();
+    assert!(ok && report["first_difference_s"].is_null(), "{err} {out}");
+    std::fs::remove_file(&log).ok();
     // The paper's law flies its own gains (9, 4.8 on both axes) unless others are given.
     let paper = summary(&["--duration", "3", "--attitude-law", "paper"]);
     let own = ["--roll-gains", "9,4.8", "--pitch-gains", "9,4.8"];

@@ -97,6 +97,8 @@ def replay(
     roll_gains: Optional[tuple[float, float]] = None,
     pitch_gains: Optional[tuple[float, float]] = None,
     airframe: Optional[_Path] = None,
+    gains: Optional[Mapping[str, Union[float, str]]] = None,
+    estimator: Optional[Mapping[str, Union[float, bool]]] = None,
 ) -> _Arrays: ...
 def scenarios() -> list[dict[str, Any]]: ...
 def _monte_carlo_range(

@@ -152,15 +152,19 @@ fn simulate<'py>(
     Ok(out)
 }
 
-/// replay(log_path, airspeed_mps=7, roll_gains=None, pitch_gains=None, airframe=None) -> dict
+/// replay(log_path, airspeed_mps=7, roll_gains=None, pitch_gains=None, airframe=None,
+/// gains=None, estimator=None) -> dict
 ///
 /// Feeds the flight log's raw sensor bytes through the navigator and a flight controller with
-/// the given attitude gains ((k_s1, k_s2) per axis; default the simulator's) and returns the
+/// the given gains and estimator (`gains` and `estimator` as in `simulate`: a flight flown
+/// with them replays identically; then the attitude gains `roll_gains` and `pitch_gains`,
+/// (k_s1, k_s2) per axis, replace what they name; default the simulator's) and returns the
 /// logged and replayed commands per cycle as numpy arrays, with `first_difference_s` (None when
 /// every command is identical) and `stopped_by` (None, or why a cut or damaged log ends early:
 /// its complete chunks are replayed).
 #[pyfunction]
-#[pyo3(signature = (log_path, airspeed_mps=7.0, roll_gains=None, pitch_gains=None, airframe=None))]
+#[pyo3(signature = (log_path, airspeed_mps=7.0, roll_gains=None, pitch_gains=None, airframe=None, gains=None, estimator=None))]
+#[allow(clippy::too_many_arguments)]
 fn replay<'py>(
     py: Python<'py>,
     log_path: std::path::PathBuf,
@@ -168,12 +172,15 @@ fn replay<'py>(
     roll_gains: Option<(f64, f64)>,
     pitch_gains: Option<(f64, f64)>,
     airframe: Option<std::path::PathBuf>,
+    gains: Option<Bound<'py, PyAny>>,
+    estimator: Option<Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let airframe = match airframe {
         Some(p) => Airframe::from_file(&p).map_err(|e| PyValueError::new_err(e.to_string()))?,
         None => Airframe::default(),
     };
-    let mut gains = braver_flight::Gains::default();
+    let estimator = crate::options::estimator_arg(estimator.as_ref())?;
+    let mut gains = crate::options::gains_arg(gains.as_ref())?;
     for (given, axis, name) in [
         (roll_gains, "roll", "roll_gains"),
         (pitch_gains, "pitch", "pitch_gains"),
@@ -194,7 +201,10 @@ fn replay<'py>(
     }
     // The log streams a chunk at a time; only the per-cycle results are kept.
     let mut cycles = Vec::new();
-    let setup = braver::replay::ReplaySetup::sim(gains, airspeed_mps);
+    let setup = braver::replay::ReplaySetup {
+        estimator,
+        ..braver::replay::ReplaySetup::sim(gains, airspeed_mps)
+    };
     let outcome =
         braver::replay::replay_stream(&aircraft, reader.by_ref(), &setup, |c| cycles.push(*c));
     let stopped_by = reader

@@ -177,6 +177,19 @@ def test_simulate_wrong_types_name_the_argument():
         braver.simulate(sensor_model=3)
 
 
+def test_a_flight_with_other_gains_and_estimator_replays_with_them(tmp_path):
+    path = str(tmp_path / "flight.mcap")
+    gains = {"attitude_law": "paper", "bank_limit_deg": 10.0}
+    estimator = {"fly_estimated_attitude": False, "gps_latency_s": 0.1}
+    braver.simulate(duration_s=3.0, log_path=path, gains=gains, estimator=estimator)
+    assert braver.replay(path, gains=gains, estimator=estimator)["first_difference_s"] is None
+    # Either table left at its defaults, the commands differ from the first cycle on.
+    assert braver.replay(path, gains=gains)["first_difference_s"] is not None
+    assert braver.replay(path, estimator=estimator)["first_difference_s"] == 0.0
+    with pytest.raises(ValueError, match="^gains.roll_ks9: unknown field"):
+        braver.replay(path, gains={"roll_ks9": 1.0})
+
+
 def test_replay_gains_are_checked_as_on_the_command_line(tmp_path):
     path = str(tmp_path / "flight.mcap")
     braver.simulate(duration_s=1.0, log_path=path)
