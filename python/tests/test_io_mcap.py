@@ -5,6 +5,7 @@ complete chunk."""
 import json
 import random
 
+import pytest
 from mcap.reader import make_reader
 
 from braver import _braver
@@ -118,3 +119,48 @@ def test_truncated_log_reads_to_last_complete_chunk(tmp_path):
         complete = [c for c in idx if c.chunk_start_offset + c.chunk_length <= cut]
         last_t = max((c.message_end_time for c in complete), default=-1)
         assert n == sum(1 for rec in recs if rec["t_ns"] <= last_t)
+
+
+@pytest.mark.parametrize(
+    "pilot",
+    [
+        {},
+        {"pilot": "level"},
+        {"pilot": "loiter"},
+        {"pilot": "return"},
+        {"pilot": "open-loop"},
+        {"mission": [{"north_m": 50.0, "east_m": 0.0}]},
+    ],
+)
+def test_every_message_of_a_flight_meets_its_channels_schema(tmp_path, pilot):
+    # The schemas are written by hand (braver-io schemas.rs): jsonschema, which no one here
+    # wrote, checks each of a simulated flight's messages against its channel's schema, in
+    # every pilot mode (a mode that commands no heading, altitude or airspeed logs null there),
+    # and each field a message has is declared, so Foxglove's panels can name it.
+    import jsonschema
+
+    import braver
+
+    path = tmp_path / "flight.mcap"
+    braver.simulate(duration_s=2.0, log_path=str(path), **pilot)
+    topics = {}
+    validators = {}
+    with open(path, "rb") as f:
+        for schema, channel, message in make_reader(f).iter_messages():
+            if schema.id not in validators:
+                declared = json.loads(schema.data)
+                kind = jsonschema.validators.validator_for(declared)
+                kind.check_schema(declared)
+                validators[schema.id] = (declared, kind(declared))
+            declared, validator = validators[schema.id]
+            body = json.loads(message.data)
+            errors = [f"{list(e.path)}: {e.message}" for e in validator.iter_errors(body)]
+            assert not errors, (channel.topic, errors[:3])
+            assert set(body) <= set(declared["properties"]), (channel.topic, set(body) - set(declared["properties"]))
+            topics[channel.topic] = topics.get(channel.topic, 0) + 1
+    # Every channel a simulated flight writes, at its rate over 2 s (100 Hz control, 5 Hz GPS);
+    # /ground holds the mission the flight was given.
+    every = {"/raw/gps", "/raw/ahrs", "/raw/airspeed", "/gps/fix", "/estimator", "/state", "/attitude", "/tf",
+             "/controller", "/actuators", "/timing", "/counters"}
+    assert set(topics) == every | ({"/ground"} if "mission" in pilot else set()), topics
+    assert topics["/state"] == topics["/controller"] == 200 and topics["/gps/fix"] == 10

@@ -153,11 +153,11 @@ pub struct ControllerOutput {
     pub roll_cmd_rad: f64,
     /// Commanded pitch, rad.
     pub pitch_cmd_rad: f64,
-    /// Commanded heading, rad.
+    /// Commanded heading, rad (NaN, `null` in the JSON: the mode holds none, e.g. loiter).
     pub heading_cmd_rad: f64,
-    /// Commanded airspeed, m/s.
+    /// Commanded airspeed, m/s (NaN / `null`: none, e.g. level and open loop).
     pub airspeed_cmd_mps: f64,
-    /// Commanded altitude, m.
+    /// Commanded altitude, m (NaN / `null`: none).
     pub altitude_cmd_m: f64,
     /// Whether the airplane is armed.
     pub armed: bool,

@@ -14,6 +14,13 @@ fn number(desc: &str) -> String {
     format!(r#"{{"type":"number","description":"{desc}"}}"#)
 }
 
+/// A command a mode may not give: `null` then (the record's NaN, which JSON cannot write).
+fn number_or_none(desc: &str) -> String {
+    format!(
+        r#"{{"type":["number","null"],"description":"{desc}; null when the mode commands none"}}"#
+    )
+}
+
 fn integer(desc: &str) -> String {
     format!(r#"{{"type":"integer","minimum":0,"description":"{desc}"}}"#)
 }
@@ -100,9 +107,12 @@ pub fn schemas() -> [(&'static str, String); 12] {
             ("mode", integer("flight mode")),
             ("roll_cmd_rad", number("commanded roll, rad")),
             ("pitch_cmd_rad", number("commanded pitch, rad")),
-            ("heading_cmd_rad", number("commanded heading, rad")),
-            ("airspeed_cmd_mps", number("commanded airspeed, m/s")),
-            ("altitude_cmd_m", number("commanded altitude, m")),
+            ("heading_cmd_rad", number_or_none("commanded heading, rad")),
+            (
+                "airspeed_cmd_mps",
+                number_or_none("commanded airspeed, m/s"),
+            ),
+            ("altitude_cmd_m", number_or_none("commanded altitude, m")),
             ("armed", r#"{"type":"boolean"}"#.into()),
             (
                 "failsafe",
