@@ -7,7 +7,11 @@ use numpy::{PyArray2, ToPyArray};
 use pyo3::exceptions::{PyIOError, PyValueError};
 use pyo3::prelude::*;
 
-fn json_to_py<'py>(py: Python<'py>, value: &impl serde::Serialize) -> PyResult<Bound<'py, PyAny>> {
+/// A Rust value as the Python value of its JSON (dicts, lists, numbers, str, bool, None).
+pub(crate) fn json_to_py<'py>(
+    py: Python<'py>,
+    value: &impl serde::Serialize,
+) -> PyResult<Bound<'py, PyAny>> {
     let text = serde_json::to_string(value).map_err(|e| PyValueError::new_err(e.to_string()))?;
     py.import("json")?.call_method1("loads", (text,))
 }

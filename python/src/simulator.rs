@@ -297,6 +297,20 @@ impl PySimulator {
         Ok(self.inner.range_reference_m(t_s))
     }
 
+    /// The gains flown, by the `[gains]` table's names (what `gains=` takes).
+    #[getter]
+    fn gains<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let table = braver_flight::config::GainsConfig::from_gains(&self.inner.config().gains);
+        crate::dynamics::json_to_py(py, &table)
+    }
+
+    /// The navigation estimator flown, by the `[estimator]` table's names (what `estimator=`
+    /// takes).
+    #[getter]
+    fn estimator<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        crate::dynamics::json_to_py(py, &self.inner.config().estimator)
+    }
+
     /// The trim's controls, as a dict (a starting point for open-loop steps).
     #[getter]
     fn trim_controls<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {

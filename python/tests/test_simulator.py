@@ -164,6 +164,16 @@ def test_gains_and_estimator_by_their_tables_names():
     explicit = braver.simulate(duration_s=3.0, gains={"attitude_law": "paper", "roll_ks1": 9, "pitch_ks1": 9.0})
     np.testing.assert_array_equal(paper["roll_rad"], explicit["roll_rad"])
     assert not np.array_equal(paper["roll_rad"], braver.simulate(duration_s=3.0)["roll_rad"])
+    # A simulator says what it flies, by the same names: the law's own gains filled in.
+    flown = braver.Simulator(gains={"attitude_law": "paper"}).gains
+    assert flown["attitude_law"] == "paper"
+    assert (flown["roll_ks1"], flown["roll_ks2"], flown["pitch_ks1"], flown["pitch_ks2"]) == (9.0, 4.8, 9.0, 4.8)
+    assert flown["bank_limit_deg"] == pytest.approx(25.0, rel=1e-12)
+    # Given back, they fly the same flight (to the degrees' round trip in the limits).
+    again = braver.simulate(duration_s=3.0, gains=flown)
+    np.testing.assert_allclose(again["roll_rad"], paper["roll_rad"], rtol=0, atol=1e-9)
+    assert braver.Simulator(estimator={"gps_latency_s": 0.1}).estimator["gps_latency_s"] == 0.1
+    assert braver.Simulator().estimator["fly_estimated_attitude"] is True
     # The estimator's switches: flying the raw AHRS attitude changes the flight.
     raw = braver.simulate(duration_s=3.0, estimator={"fly_estimated_attitude": False})
     assert not np.array_equal(raw["roll_rad"], braver.simulate(duration_s=3.0)["roll_rad"])
