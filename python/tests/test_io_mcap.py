@@ -164,3 +164,6 @@ def test_every_message_of_a_flight_meets_its_channels_schema(tmp_path, pilot):
              "/controller", "/actuators", "/timing", "/counters"}
     assert set(topics) == every | ({"/ground"} if "mission" in pilot else set()), topics
     assert topics["/state"] == topics["/controller"] == 200 and topics["/gps/fix"] == 10
+    if not pilot:
+        # What the log writer carries (README's bench row): 827 messages a simulated second.
+        assert sum(topics.values()) == 2 * 827, topics

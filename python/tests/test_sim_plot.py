@@ -184,7 +184,7 @@ def test_a_flight_with_other_gains_and_estimator_replays_with_them(tmp_path):
     braver.simulate(duration_s=3.0, log_path=path, gains=gains, estimator=estimator)
     assert braver.replay(path, gains=gains, estimator=estimator)["first_difference_s"] is None
     # Either table left at its defaults, the commands differ from the first cycle on.
-    assert braver.replay(path, gains=gains)["first_difference_s"] is not None
+    assert braver.replay(path, gains=gains)["first_difference_s"] == 0.0
     assert braver.replay(path, estimator=estimator)["first_difference_s"] == 0.0
     with pytest.raises(ValueError, match="^gains.roll_ks9: unknown field"):
         braver.replay(path, gains={"roll_ks9": 1.0})
