@@ -2,10 +2,10 @@
 //! moment cancellation and allocation), of one whole `braver fly` cycle with in-memory ports,
 //! and of one simulated second (1000 physics steps, 100 control cycles).
 
-use braver::sim::{Pilot, SimConfig, run};
 use braver_dynamics::Aircraft;
 use braver_dynamics::trim::{TrimRequest, trim};
 use braver_flight::{FlightController, Gains, Measurement, Mode};
+use braver_sim::{Pilot, SimConfig, run};
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::Vector3;
 use std::hint::black_box;
@@ -40,7 +40,8 @@ fn bench_flight(c: &mut Criterion) {
     // 10th), parse, navigate, failsafes, control, pulses, log enqueue; armed.
     let path = std::env::temp_dir().join(format!("braver-bench-{}.mcap", std::process::id()));
     let log = braver_flight::log::FlightLog::create(&path, false).expect("a log in the temp dir");
-    let (mut onboard, _) = braver::scripted::scripted_onboard(2000, Some(log), Some(1.0));
+    let (mut onboard, _) =
+        braver_sim::world::scripted::scripted_onboard(2000, Some(log), Some(1.0));
     let mut t_ns = 0u64;
     for _ in 0..200 {
         onboard.step(t_ns, 0, false);

@@ -3,8 +3,6 @@
 //! published, commands polled); and one simulated second (100 cycles) with no link and with a
 //! live link thread sending its telemetry over UDP.
 
-use braver::sim_link::{GroundSide, run_linked};
-use braver::sim_options::SimOptions;
 use braver_flight::ground::{LinkLossAction, LinkWatchdog};
 use braver_flight::{Gains, Home};
 use braver_link::link::encode;
@@ -12,6 +10,8 @@ use braver_link::params::Params;
 use braver_link::snapshot::{Snapshot, queues};
 use braver_link::telemetry::{Rates, attitude, global_position};
 use braver_link::{Link, LinkConfig, LinkUrl};
+use braver_sim::link::{GroundSide, run_linked};
+use braver_sim::scenario::options::SimOptions;
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 

@@ -2,9 +2,9 @@
 //! aerodynamic coefficient of the world dispersed ±20 %, each run its own turbulence seed) on
 //! 1 and 2 worker threads. Flights per second = 100 / the time per iteration.
 
-use braver::monte_carlo::{Campaign, Control, Dispersions};
-use braver::scenario::Scenario;
 use braver_dynamics::Aircraft;
+use braver_sim::monte_carlo::{Campaign, Control, Dispersions};
+use braver_sim::scenario::Scenario;
 use criterion::{Criterion, criterion_group, criterion_main};
 
 fn bench_campaign(c: &mut Criterion) {

@@ -1,8 +1,8 @@
 //! The flight controller flying the 6-DOF model: recovery from an upset, cruise hold in
 //! turbulence, and the simulator's errors.
 
-use braver::sensors::{SensorModel, SensorNoise};
-use braver::sim::{Pilot, SimConfig, SimError, run};
+use braver_sim::world::sensors::{SensorModel, SensorNoise};
+use braver_sim::{Pilot, SimConfig, SimError, run};
 
 /// The main job on the white-noise sensors: these tests are of the controller (the realistic
 /// sensors and the estimator are tested in `tests/estimator.rs`).
@@ -78,7 +78,7 @@ fn cruise_holds_altitude_heading_and_airspeed_in_turbulence() {
     };
     let r = run(&aircraft, &config).unwrap();
     let tail: Vec<_> = r.samples.iter().filter(|s| s.t_s > 20.0).collect();
-    let rms = |f: &dyn Fn(&braver::sim::Sample) -> f64| {
+    let rms = |f: &dyn Fn(&braver_sim::Sample) -> f64| {
         (tail.iter().map(|s| f(s).powi(2)).sum::<f64>() / tail.len() as f64).sqrt()
     };
     assert!(rms(&|s| -s.pos_ned_m[2] - 50.0) < 2.0);
@@ -179,7 +179,7 @@ fn the_sensor_path_tracks_the_truth_and_loses_nothing() {
     assert_eq!(r.nav.pitot_rejected + r.nav.gps_no_fix, 0);
     assert_eq!(r.parsers.0.errors() + r.parsers.1.errors(), 0);
     let n = r.samples.len() as f64;
-    let rms = |f: &dyn Fn(&braver::sim::Sample) -> f64| {
+    let rms = |f: &dyn Fn(&braver_sim::Sample) -> f64| {
         (r.samples.iter().map(|s| f(s).powi(2)).sum::<f64>() / n).sqrt()
     };
     // The estimate is the truth plus the sensors' noise and quantisation, and GPS lag.

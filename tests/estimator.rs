@@ -2,13 +2,13 @@
 //! (issue 10): accuracy against the raw GPS, wind convergence, consistency (NEES) over seeded
 //! runs, a GPS glitch, a GPS outage, and the main job flown on it.
 
-use braver::sensor_models::{GpsModel, RealisticModel};
-use braver::sensors::{Home, SensorModel};
-use braver::sim::SimConfig;
-use braver::simulator::Simulator;
 use braver_dynamics::Aircraft;
 use braver_flight::Mode;
 use braver_flight::estimator::idx;
+use braver_sim::SimConfig;
+use braver_sim::simulator::Simulator;
+use braver_sim::world::sensor_models::{GpsModel, RealisticModel};
+use braver_sim::world::sensors::{Home, SensorModel};
 use nalgebra::Vector3;
 
 /// What one run gives, at the control rate.
@@ -408,7 +408,7 @@ fn loiter(gains: braver_flight::Gains, fly_estimated_attitude: bool) -> ([f64; 3
         duration_s: 90.0,
         initial_roll_rad: 0.0,
         initial_pitch_offset_rad: 0.0,
-        pilot: braver::sim::Pilot::Controller(Mode::Loiter {
+        pilot: braver_sim::Pilot::Controller(Mode::Loiter {
             altitude_m: 50.0,
             airspeed_mps: 7.0,
         }),

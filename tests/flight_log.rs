@@ -2,12 +2,12 @@
 //! bytes read back from the file, fed through a fresh flight core, give exactly the estimate
 //! and the commands that were logged.
 
-use braver::replay::{ReplaySetup, replay};
-use braver::sim::{SimConfig, run_observed};
 use braver_dynamics::Aircraft;
 use braver_flight::Gains;
 use braver_flight::log::FlightLog;
 use braver_io::mcap_log::read_log_file;
+use braver_sim::replay::{ReplaySetup, replay};
+use braver_sim::{SimConfig, run_observed};
 
 fn json(data: &[u8]) -> serde_json::Value {
     serde_json::from_slice(data).expect("every logged message is JSON")

@@ -2,11 +2,11 @@
 //! at real-time pace and `braver fly` runs as a child on pseudo-terminals. Behaviour only:
 //! transitions, counts and bytes, never wall-clock durations.
 
-use braver::hil::{Fault, FaultKind, HilConfig, HilReport, Stop, default_world, run};
-use braver::replay::{ReplaySetup, replay};
 use braver_dynamics::Aircraft;
 use braver_flight::config::FlyConfig;
 use braver_io::mcap_log::read_log_file;
+use braver_sim::hil::{Fault, FaultKind, HilConfig, HilReport, Stop, default_world, run};
+use braver_sim::replay::{ReplaySetup, replay};
 
 fn hil(name: &str, duration_s: f64, faults: Vec<Fault>, stop: Stop) -> HilReport {
     let config = HilConfig {

@@ -2,9 +2,9 @@
 //! `integrator=`): the main job flown with Adams–Bashforth 3, one evaluation of the loads a step,
 //! is the RK4 flight to within what a third-order method at 1 kHz leaves.
 
-use braver::sim::{SimConfig, run};
 use braver_dynamics::Aircraft;
 use braver_dynamics::multistep::Integrator;
+use braver_sim::{SimConfig, run};
 
 #[test]
 fn the_main_job_with_adams_bashforth_3_is_the_rk4_flight() {

@@ -4,8 +4,6 @@
 //! bit for bit the same trajectory. Measured by counting cycles and comparing samples, not by
 //! wall time.
 
-use braver::sim_link::{GroundSide, run_linked};
-use braver::sim_options::SimOptions;
 use braver_dynamics::Aircraft;
 use braver_flight::Gains;
 use braver_flight::ground::{LinkLossAction, LinkWatchdog};
@@ -13,6 +11,8 @@ use braver_link::params::Params;
 use braver_link::snapshot::{SNAPSHOT_SLOTS, queues};
 use braver_link::telemetry::Rates;
 use braver_link::{Link, LinkConfig, LinkUrl};
+use braver_sim::link::{GroundSide, run_linked};
+use braver_sim::scenario::options::SimOptions;
 
 fn watchdog() -> LinkWatchdog {
     LinkWatchdog::new(2.0, LinkLossAction::Return)
@@ -94,12 +94,12 @@ fn an_absent_stalled_or_unheard_link_changes_nothing_in_the_loop() {
 /// Without the `/ground` records the replay departs from the flight at the upload.
 #[test]
 fn ground_sent_missions_and_gains_replay_bit_for_bit() {
-    use braver::replay::{ReplaySetup, replay};
     use braver_flight::ground::GroundCommand;
     use braver_flight::log::FlightLog;
     use braver_flight::mission::{Mission, MissionItem};
     use braver_flight::{Gains, Home};
     use braver_io::mcap_log::read_log_file;
+    use braver_sim::replay::{ReplaySetup, replay};
 
     let aircraft = Aircraft::default();
     let config = SimOptions {

@@ -5,12 +5,12 @@
 //! places the airplane at the simulated pose; and a viewer that never reads changes nothing in
 //! the flight or the log.
 
-use braver::sim_link::run_linked;
-use braver::sim_options::SimOptions;
 use braver_dynamics::Aircraft;
 use braver_flight::log::FlightLog;
 use braver_io::live::LiveServer;
 use braver_io::mcap_log::{CHANNELS, LogContents, read_log_file};
+use braver_sim::link::run_linked;
+use braver_sim::scenario::options::SimOptions;
 use std::collections::BTreeMap;
 use std::io::{BufRead, BufReader};
 use std::path::PathBuf;

@@ -2,11 +2,11 @@
 //! sensors (L1 guidance, the sequencer, the item altitudes), from a QGroundControl `.plan` file
 //! through the library and the `braver sim --mission` command, and the errors of bad files.
 
-use braver::sim::{Sample, run};
-use braver::sim_options::SimOptions;
 use braver_flight::Home;
 use braver_flight::health::EventKind;
 use braver_flight::mission_file;
+use braver_sim::scenario::options::SimOptions;
+use braver_sim::{Sample, run};
 mod support;
 use support::braver;
 

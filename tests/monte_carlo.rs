@@ -1,11 +1,13 @@
 //! Monte Carlo campaigns: the same seed gives the same runs whatever the workers and the
 //! chunking, any run flies again exactly from its recorded parameters, and the CLI's errors.
 
-use braver::metrics::Outcome;
-use braver::monte_carlo::{Campaign, Control, Dispersions, RunResult, fly, run_config, summarize};
-use braver::scenario::Scenario;
-use braver::sim::SimConfig;
 use braver_dynamics::Aircraft;
+use braver_sim::SimConfig;
+use braver_sim::metrics::Outcome;
+use braver_sim::monte_carlo::{
+    Campaign, Control, Dispersions, RunResult, fly, run_config, summarize,
+};
+use braver_sim::scenario::Scenario;
 use std::sync::atomic::Ordering;
 
 /// Upset recovery, cut to 4 s so a campaign is quick in a debug build.
@@ -98,7 +100,7 @@ fn a_cancelled_campaign_stops() {
     .fly_range(0..100, Some(2), &control);
     assert!(matches!(
         r,
-        Err(braver::monte_carlo::CampaignError::Interrupted { .. })
+        Err(braver_sim::monte_carlo::CampaignError::Interrupted { .. })
     ));
     assert_eq!(control.done.load(Ordering::Relaxed), 0);
 }
@@ -171,8 +173,8 @@ fn the_cli_runs_a_campaign_and_refuses_bad_input_by_name() {
 
 #[test]
 fn the_realistic_sensors_are_dispersed_and_each_run_flies_again_exactly() {
-    use braver::monte_carlo::{SENSOR_PARAMETERS, parameters, params_from};
-    use braver::sensors::SensorModel;
+    use braver_sim::monte_carlo::{SENSOR_PARAMETERS, parameters, params_from};
+    use braver_sim::world::sensors::SensorModel;
     let (a, base) = (Aircraft::default(), short());
     assert!(matches!(base.sensors, Some(SensorModel::Realistic(_))));
     let mut d = Dispersions::default();

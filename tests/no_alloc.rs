@@ -121,9 +121,9 @@ fn flight_controller_cycle_does_not_allocate() {
 /// controller) over 10 000 cycles.
 #[test]
 fn sensor_encoding_and_the_flight_core_cycle_do_not_allocate() {
-    use braver::sensor_models::{GpsModel, RealisticModel};
-    use braver::sensors::{Home, SensorBytes, SensorModel, SensorSuite, Truth};
     use braver_flight::{CoreConfig, CycleInput, FlightCore, Gains, Mode, Start};
+    use braver_sim::world::sensor_models::{GpsModel, RealisticModel};
+    use braver_sim::world::sensors::{Home, SensorBytes, SensorModel, SensorSuite, Truth};
     use nalgebra::Vector3;
     let home = Home::default();
     let model = SensorModel::Realistic(RealisticModel {
@@ -207,7 +207,8 @@ fn the_fly_cycle_with_in_memory_ports_does_not_allocate() {
     use braver_flight::log::FlightLog;
     let path = std::env::temp_dir().join(format!("braver-noalloc-{}.mcap", std::process::id()));
     let log = FlightLog::create(&path, false).unwrap();
-    let (mut onboard, writes) = braver::scripted::scripted_onboard(10_000, Some(log), Some(1.0));
+    let (mut onboard, writes) =
+        braver_sim::world::scripted::scripted_onboard(10_000, Some(log), Some(1.0));
     let n = allocations_during(|| {
         for k in 0..10_000u64 {
             black_box(onboard.step(k * 10_000_000, 0, false));

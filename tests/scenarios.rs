@@ -1,12 +1,12 @@
 //! Scenarios as users fly them: the built-ins, the world apart from the controller's model,
 //! the schedules and gusts reaching the flight, the ground ending a run, and the CLI's errors.
 
-use braver::metrics::{Metrics, Outcome};
-use braver::scenario::{BUILT_IN, Scenario};
-use braver::sim::{SimConfig, SimError, run};
 use braver_dynamics::Aircraft;
 use braver_flight::AttitudeLaw;
 use braver_flight::config::GainsConfig;
+use braver_sim::metrics::{Metrics, Outcome};
+use braver_sim::scenario::{BUILT_IN, Scenario};
+use braver_sim::{SimConfig, SimError, run};
 mod support;
 use support::braver;
 
@@ -80,12 +80,12 @@ fn the_world_can_differ_from_the_controllers_model() {
     s.world.mass_scale = 1.1;
     s.world.inertia_scale = 1.3;
     let config = s.config().unwrap();
-    let (nominal_trim, _, _) = braver::sim::start(&a, &SimConfig::default()).unwrap();
+    let (nominal_trim, _, _) = braver_sim::start(&a, &SimConfig::default()).unwrap();
     let r = run(&a, &config).unwrap();
     // The controller keeps its model's trim; the world starts in its own (10 % heavier, so
     // more throttle).
     assert_eq!(r.trim, nominal_trim);
-    let sim = braver::simulator::Simulator::new(&a, &config).unwrap();
+    let sim = braver_sim::simulator::Simulator::new(&a, &config).unwrap();
     assert!(sim.controls().throttle > nominal_trim.throttle + 0.01);
     let world = config.world.aircraft(&a);
     assert!((world.mass_kg() - 1.1 * a.mass_kg()).abs() < 1e-12);
@@ -358,7 +358,7 @@ fn paper_fig5_flies_the_papers_range_loop_on_the_six_dof_airplane() {
     // The paper's 500 Hz wave of 1.26 m on the measured range, sampled at 1 kHz, is what
     // Tustin's double zero at z = -1 removes: without it the flight differs by under 1 mm.
     let mut quiet = config.clone();
-    quiet.range = Some(braver::range_pilot::RangeLoop {
+    quiet.range = Some(braver_sim::pilot::range::RangeLoop {
         noise_amplitude_m: 0.0,
         ..range
     });

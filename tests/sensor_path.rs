@@ -2,10 +2,10 @@
 //! onboard navigator (braver-flight) to the truth within the wire formats' resolution, and
 //! garbage or corrupt frames counted and skipped.
 
-use braver::sensors::{Home, SensorBytes, SensorNoise, SensorSuite, Truth};
 use braver_dynamics::Airframe;
 use braver_flight::Measurement;
 use braver_flight::nav::Navigator;
+use braver_sim::world::sensors::{Home, SensorBytes, SensorNoise, SensorSuite, Truth};
 use nalgebra::Vector3;
 
 fn initial() -> Measurement {

@@ -1,12 +1,12 @@
-//! A long simulation runs in fixed memory: [`braver::sim::run_streamed`] hands each sample to
+//! A long simulation runs in fixed memory: [`braver_sim::run_streamed`] hands each sample to
 //! its sink and keeps none, so the heap it holds at its peak does not grow with the flight's
-//! length; the samples it streams are those [`braver::sim::run`] keeps; keeping them is refused
+//! length; the samples it streams are those [`braver_sim::run`] keeps; keeping them is refused
 //! past the in-memory limit, with an error naming `duration_s`.
 
-use braver::sim::{Pilot, Sample, SimConfig, SimError, run, run_streamed};
-use braver::sim_options::MAX_DURATION_S;
 use braver_dynamics::Aircraft;
 use braver_flight::Mode;
+use braver_sim::scenario::options::MAX_DURATION_S;
+use braver_sim::{Pilot, Sample, SimConfig, SimError, run, run_streamed};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
@@ -162,7 +162,7 @@ fn keeping_the_samples_of_a_flight_past_the_limit_is_refused_by_name() {
 /// Stops a run at its first once-a-second check.
 struct StopAfterOneSecond;
 
-impl braver::sim::RunHooks for StopAfterOneSecond {
+impl braver_sim::RunHooks for StopAfterOneSecond {
     fn interrupted(&mut self) -> bool {
         true
     }

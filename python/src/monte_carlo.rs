@@ -1,11 +1,13 @@
-//! Bindings of scenarios and Monte Carlo campaigns (`braver::scenario`, `braver::monte_carlo`):
+//! Bindings of scenarios and Monte Carlo campaigns (`braver_sim::scenario`, `braver_sim::monte_carlo`):
 //! one chunk of a campaign's runs flown in Rust on every core with the GIL released, its
 //! columns as numpy arrays. `braver.monte_carlo` (python/braver/monte_carlo.py) cuts a
 //! campaign into chunks, for this process or a Dask cluster.
 
-use braver::monte_carlo::{Campaign, CampaignError, Control, Dispersions, MAX_RUNS, parameters};
-use braver::scenario::{BUILT_IN, Scenario};
 use braver_dynamics::{Aircraft, Airframe};
+use braver_sim::monte_carlo::{
+    Campaign, CampaignError, Control, Dispersions, MAX_RUNS, parameters,
+};
+use braver_sim::scenario::{BUILT_IN, Scenario};
 use numpy::PyArray1;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -130,7 +132,7 @@ fn _monte_carlo_range<'py>(
         Err(_) => return Err(PyRuntimeError::new_err("a campaign worker panicked")),
     };
     let out = PyDict::new(py);
-    let ints = |f: &dyn Fn(&braver::monte_carlo::RunResult) -> u64| -> Vec<u64> {
+    let ints = |f: &dyn Fn(&braver_sim::monte_carlo::RunResult) -> u64| -> Vec<u64> {
         runs.iter().map(f).collect()
     };
     out.set_item(
@@ -145,18 +147,21 @@ fn _monte_carlo_range<'py>(
         .map(|r| r.metrics.reason().unwrap_or_default())
         .collect();
     out.set_item("reason", reason)?;
-    let success: (&str, braver::runs_table::Metric) = ("success", |m| {
-        f64::from(u8::from(m.outcome == braver::metrics::Outcome::Success))
+    let success: (&str, braver_sim::monte_carlo::runs_table::Metric) = ("success", |m| {
+        f64::from(u8::from(m.outcome == braver_sim::metrics::Outcome::Success))
     });
-    let metrics = braver::runs_table::METRICS.into_iter().chain([success]);
+    let metrics = braver_sim::monte_carlo::runs_table::METRICS
+        .into_iter()
+        .chain([success]);
     for (name, get) in metrics {
         let v: Vec<f64> = runs.iter().map(|r| get(&r.metrics)).collect();
         out.set_item(name, PyArray1::from_vec(py, v))?;
     }
-    let names: Vec<String> = parameters(&braver::monte_carlo::draw(&base, &dispersions, seed, 0))
-        .into_iter()
-        .map(|(n, _)| n)
-        .collect();
+    let names: Vec<String> =
+        parameters(&braver_sim::monte_carlo::draw(&base, &dispersions, seed, 0))
+            .into_iter()
+            .map(|(n, _)| n)
+            .collect();
     let params: Vec<Vec<(String, f64)>> = runs.iter().map(|r| parameters(&r.params)).collect();
     for (j, name) in names.iter().enumerate() {
         let v: Vec<f64> = params.iter().map(|p| p[j].1).collect();
@@ -193,9 +198,9 @@ fn _fly_params<'py>(
             .ok()
             .and_then(|v| v.extract::<f64>().ok())
     };
-    let p = braver::monte_carlo::params_from(0, seed, value)
+    let p = braver_sim::monte_carlo::params_from(0, seed, value)
         .map_err(|e| value_error(format!("params: {e}")))?;
-    let config = braver::monte_carlo::run_config(&base, &p);
+    let config = braver_sim::monte_carlo::run_config(&base, &p);
     if let Some((field, message)) = config.world.dispersion.first_violation() {
         return Err(value_error(format!("params: {field}: {message}")));
     }
@@ -206,20 +211,20 @@ fn _fly_params<'py>(
     let aircraft = Aircraft::new(airframe);
     let world = config.world.aircraft(&aircraft);
     let (samples, metrics) = py
-        .detach(|| match braver::sim::run(&aircraft, &config) {
+        .detach(|| match braver_sim::run(&aircraft, &config) {
             Ok(r) => {
-                let m = braver::metrics::Metrics::of(&r.samples, &config, &world, None);
+                let m = braver_sim::metrics::Metrics::of(&r.samples, &config, &world, None);
                 Ok((r.samples, m))
             }
             Err(
-                e @ (braver::sim::SimError::Ground { .. } | braver::sim::SimError::Diverged { .. }),
+                e @ (braver_sim::SimError::Ground { .. } | braver_sim::SimError::Diverged { .. }),
             ) => {
                 let samples = match &e {
-                    braver::sim::SimError::Ground { samples, .. }
-                    | braver::sim::SimError::Diverged { samples, .. } => samples.clone(),
+                    braver_sim::SimError::Ground { samples, .. }
+                    | braver_sim::SimError::Diverged { samples, .. } => samples.clone(),
                     _ => Vec::new(),
                 };
-                let m = braver::metrics::Metrics::of(&samples, &config, &world, Some(&e));
+                let m = braver_sim::metrics::Metrics::of(&samples, &config, &world, Some(&e));
                 Ok((samples, m))
             }
             Err(e) => Err(e),

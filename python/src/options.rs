@@ -2,12 +2,12 @@
 //! scenario (a built-in name or a file) or the keywords as [`SimOptions`], which bounds them.
 //! The one place Python's flight keywords become a [`SimConfig`].
 
-use braver::sim::SimConfig;
-use braver::sim_options::SimOptions;
 use braver_dynamics::multistep::Integrator;
 use braver_flight::config::GainsConfig;
 use braver_flight::estimator::EstimatorConfig;
 use braver_flight::mission::Mission;
+use braver_sim::SimConfig;
+use braver_sim::scenario::options::SimOptions;
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyString};

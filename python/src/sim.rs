@@ -1,8 +1,8 @@
-//! Bindings of the closed-loop simulator (`braver::sim`): one call, numpy arrays out.
+//! Bindings of the closed-loop simulator (`braver_sim::run`): one call, numpy arrays out.
 
-use braver::sim::{SimError, run_interruptible};
 use braver_dynamics::{Aircraft, Airframe};
 use braver_flight::log::FlightLog;
+use braver_sim::{SimError, run_interruptible};
 use numpy::PyArray1;
 use pyo3::exceptions::{PyIOError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -201,12 +201,12 @@ fn replay<'py>(
     }
     // The log streams a chunk at a time; only the per-cycle results are kept.
     let mut cycles = Vec::new();
-    let setup = braver::replay::ReplaySetup {
+    let setup = braver_sim::replay::ReplaySetup {
         estimator,
-        ..braver::replay::ReplaySetup::sim(gains, airspeed_mps)
+        ..braver_sim::replay::ReplaySetup::sim(gains, airspeed_mps)
     };
     let outcome =
-        braver::replay::replay_stream(&aircraft, reader.by_ref(), &setup, |c| cycles.push(*c));
+        braver_sim::replay::replay_stream(&aircraft, reader.by_ref(), &setup, |c| cycles.push(*c));
     let stopped_by = reader
         .end()
         .and_then(|e| e.stopped_by.as_ref())
@@ -217,7 +217,7 @@ fn replay<'py>(
             .map_or(String::new(), |w| format!(" (the log is cut short: {w})"));
         PyValueError::new_err(format!("{}: {e}{cut}", log_path.display()))
     })?;
-    let report = braver::replay::ReplayReport {
+    let report = braver_sim::replay::ReplayReport {
         cycles,
         max_abs_difference: summary.max_abs_difference,
         first_difference_t_ns: summary.first_difference_t_ns,
@@ -257,11 +257,10 @@ fn replay<'py>(
 /// The samples as a dict of numpy arrays, one column per quantity (`simulate`, `Simulator.run`).
 pub fn samples_dict<'py>(
     py: Python<'py>,
-    s: &[braver::sim::Sample],
+    s: &[braver_sim::Sample],
 ) -> PyResult<Bound<'py, PyDict>> {
     let out = PyDict::new(py);
-    let column =
-        |f: &dyn Fn(&braver::sim::Sample) -> f64| -> Vec<f64> { s.iter().map(f).collect() };
+    let column = |f: &dyn Fn(&braver_sim::Sample) -> f64| -> Vec<f64> { s.iter().map(f).collect() };
     let columns: [(&str, Vec<f64>); 28] = [
         ("t_s", column(&|x| x.t_s)),
         ("north_m", column(&|x| x.pos_ned_m[0])),

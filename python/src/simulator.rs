@@ -1,9 +1,9 @@
-//! Bindings of the step-wise simulator (`braver::simulator::Simulator`): converts Python's
+//! Bindings of the step-wise simulator (`braver_sim::simulator::Simulator`): converts Python's
 //! arguments and dicts, and calls the core.
 
-use braver::sim::SimError;
-use braver::sim_options::{MAX_DURATION_S, SimOptions};
 use braver_dynamics::{Aircraft, Airframe, Controls, State};
+use braver_sim::SimError;
+use braver_sim::scenario::options::{MAX_DURATION_S, SimOptions};
 use nalgebra::{Quaternion, Vector3};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::intern;
@@ -31,7 +31,7 @@ const MAX_STEPS: u64 = 10_000_000;
 /// the `[gains]` and `[estimator]` tables).
 #[pyclass(name = "Simulator", module = "braver")]
 pub struct PySimulator {
-    inner: braver::simulator::Simulator,
+    inner: braver_sim::simulator::Simulator,
     /// The flight's length (the scenario's, or `simulate`'s default), s: `run()`'s default.
     duration_s: f64,
 }
@@ -89,10 +89,10 @@ fn controls_dict<'py>(py: Python<'py>, c: &Controls) -> PyResult<Bound<'py, PyDi
 /// Steps `n` times in a detached thread state, checking for Ctrl-C once a simulated second.
 fn steps(
     py: Python<'_>,
-    sim: &mut braver::simulator::Simulator,
+    sim: &mut braver_sim::simulator::Simulator,
     n: u64,
     controls: Option<Controls>,
-    mut keep: impl FnMut(braver::sim::Sample) + Send,
+    mut keep: impl FnMut(braver_sim::Sample) + Send,
 ) -> PyResult<()> {
     let mut signal: Option<PyErr> = None;
     let rate = u64::from(sim.physics_rate_hz());
@@ -170,7 +170,7 @@ impl PySimulator {
         }
         .config(scenario.as_deref())?;
         let duration_s = config.duration_s;
-        let inner = braver::simulator::Simulator::new(&Aircraft::new(airframe), &config)
+        let inner = braver_sim::simulator::Simulator::new(&Aircraft::new(airframe), &config)
             .map_err(value_error)?;
         Ok(Self { inner, duration_s })
     }

@@ -3,7 +3,7 @@
 
 use super::common::AirframeArg;
 use anyhow::Context;
-use braver::hil::{Fault, HilConfig, Stop, default_world, run};
+use braver_sim::hil::{Fault, HilConfig, Stop, default_world, run};
 
 /// Arguments of `braver hil`.
 #[derive(clap::Args, Debug, Clone)]

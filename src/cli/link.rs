@@ -3,8 +3,6 @@
 //! ([`MavlinkConfig`], one check for both).
 
 use anyhow::Context;
-use braver::sim::{ControlTick, Sample, SimConfig, SimError, SimResult, run_streamed};
-use braver::sim_link::{GroundSide, LinkHooks};
 use braver_dynamics::Aircraft;
 use braver_flight::Home;
 use braver_flight::ground::{LinkLossAction, LinkWatchdog};
@@ -12,6 +10,8 @@ use braver_flight::link_config::MavlinkConfig;
 use braver_link::params::Params;
 use braver_link::telemetry::Rates;
 use braver_link::{Link, LinkConfig, LinkUrl};
+use braver_sim::link::{GroundSide, LinkHooks};
+use braver_sim::{ControlTick, Sample, SimConfig, SimError, SimResult, run_streamed};
 
 /// Who to fly for when the ground station falls silent.
 #[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
@@ -114,14 +114,14 @@ pub fn run(
     let mc = args.config()?;
     let url: LinkUrl = mc.url.parse().context("--mavlink")?;
     let (airspeed, altitude) = match config.pilot {
-        braver::sim::Pilot::Controller(m) => {
+        braver_sim::Pilot::Controller(m) => {
             let t = m.targets();
             (
                 t.airspeed_mps.unwrap_or(config.airspeed_mps),
                 t.altitude_m.unwrap_or(config.altitude_m),
             )
         }
-        braver::sim::Pilot::OpenLoop => (config.airspeed_mps, config.altitude_m),
+        braver_sim::Pilot::OpenLoop => (config.airspeed_mps, config.altitude_m),
     };
     let (loop_end, link_end) = braver_link::snapshot::queues();
     let link = Link::spawn(

@@ -4,8 +4,8 @@
 
 use super::common::AirframeArg;
 use anyhow::Context;
-use braver::monte_carlo::{Campaign, Control, Dispersions, MAX_RUNS, summarize, to_csv};
-use braver::scenario::Scenario;
+use braver_sim::monte_carlo::{Campaign, Control, Dispersions, MAX_RUNS, summarize, to_csv};
+use braver_sim::scenario::Scenario;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::PathBuf;

@@ -3,8 +3,8 @@
 
 use super::common::{AirframeArg, GainsArg};
 use anyhow::Context;
-use braver::replay::{ReplaySetup, replay_stream};
 use braver_io::mcap_log::LogReader;
+use braver_sim::replay::{ReplaySetup, replay_stream};
 use std::io::Write;
 use std::path::PathBuf;
 

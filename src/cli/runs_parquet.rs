@@ -1,9 +1,9 @@
-//! `braver monte-carlo --out runs.parquet`: the runs table ([`braver::runs_table`]) as one
+//! `braver monte-carlo --out runs.parquet`: the runs table ([`braver_sim::monte_carlo::runs_table`]) as one
 //! Parquet row group, written with the `parquet` crate's column writers (no Arrow, no
 //! compression codecs: the default features are off to keep its build small).
 
-use braver::monte_carlo::RunResult;
-use braver::runs_table::{Column, table};
+use braver_sim::monte_carlo::RunResult;
+use braver_sim::monte_carlo::runs_table::{Column, table};
 use parquet::basic::{LogicalType, Repetition, Type as PhysicalType};
 use parquet::data_type::{ByteArray, ByteArrayType, DoubleType, Int64Type};
 use parquet::file::properties::WriterProperties;

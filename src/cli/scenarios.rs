@@ -1,7 +1,7 @@
 //! `braver scenarios`: the built-in scenarios, or one of them as TOML.
 
 use anyhow::Context;
-use braver::scenario::{BUILT_IN, Scenario};
+use braver_sim::scenario::{BUILT_IN, Scenario};
 
 /// Arguments of `braver scenarios`.
 #[derive(clap::Args, Debug, Clone)]

@@ -2,13 +2,13 @@
 
 use super::common::{AirframeArg, GainsArg};
 use anyhow::Context;
-use braver::metrics::MetricsAccumulator;
-use braver::scenario::Scenario;
-use braver::sim::{Pilot, Sample, SimConfig, SimError};
-use braver::sim_options::SimOptions;
 use braver_dynamics::Aircraft;
 use braver_dynamics::multistep::Integrator;
 use braver_flight::Mode;
+use braver_sim::metrics::MetricsAccumulator;
+use braver_sim::scenario::Scenario;
+use braver_sim::scenario::options::SimOptions;
+use braver_sim::{Pilot, Sample, SimConfig, SimError};
 use std::io::Write;
 use std::path::PathBuf;
 

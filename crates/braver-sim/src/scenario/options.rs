@@ -3,23 +3,15 @@
 //! `braver.simulate` accept and refuse exactly the same flights as a scenario file does, and
 //! their errors name the flag and the keyword.
 
+use crate::config::{Pilot, SimConfig};
 use crate::scenario::{Initial, PilotMode, PilotToml, Rates, Scenario, SensorsToml, WindToml};
-use crate::sim::{Pilot, SimConfig};
 use braver_dynamics::multistep::Integrator;
 use braver_flight::config::GainsConfig;
 use braver_flight::estimator::EstimatorConfig;
 use braver_flight::mission::Mission;
 use braver_flight::{Gains, Mode};
 
-/// The longest simulation whose samples are kept in memory, s (about 200 bytes per control
-/// cycle, so an hour at 100 Hz is 72 MB): `braver.simulate`, `Simulator.run` per call, Monte
-/// Carlo runs.
-pub const MAX_DURATION_S: f64 = 3600.0;
-
-/// The longest simulation, s (a week): `braver sim` streams its samples to the log, the CSV
-/// file and the summary's accumulators ([`crate::sim::run_streamed`]), so its memory does not
-/// grow with the duration.
-pub const MAX_STREAMED_DURATION_S: f64 = 604_800.0;
+pub use crate::config::{MAX_DURATION_S, MAX_STREAMED_DURATION_S};
 
 /// A simulation as asked for.
 #[derive(Debug, Clone, PartialEq)]

@@ -1,5 +1,5 @@
 //! Sensor error models as imperfect as the Braver's real devices (issue 10), behind the
-//! simulated sensors of [`crate::sensors`]:
+//! simulated sensors of [`crate::world::sensors`]:
 //!
 //! - **GPS** (u-blox NEO-6 class): a first-order Gauss–Markov position error per axis, the
 //!   error model of Beard & McLain, *Small Unmanned Aircraft* (2012), §7.5 (and of Rankin,

@@ -17,12 +17,12 @@
 //! flags and `braver.simulate`'s keywords are converted into a scenario
 //! ([`crate::sim_options`]).
 
-use crate::disturbance::Disturbance;
-use crate::schedule::{ControlStep, Schedule, SetPointStep};
-use crate::sensors::SensorModel;
-use crate::sim::{Pilot, SimConfig};
-use crate::sim_options::MAX_STREAMED_DURATION_S;
-use crate::world::World;
+use crate::config::MAX_STREAMED_DURATION_S;
+use crate::config::{Pilot, SimConfig};
+use crate::pilot::schedule::{ControlStep, Schedule, SetPointStep};
+use crate::world::WorldAirframe;
+use crate::world::disturbance::Disturbance;
+use crate::world::sensors::SensorModel;
 use braver_dynamics::Airframe;
 use braver_dynamics::toml_location::TomlSpot;
 use braver_flight::Mode;
@@ -32,6 +32,7 @@ use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
+pub mod options;
 mod tables;
 
 pub use tables::{
@@ -487,7 +488,7 @@ impl Scenario {
             sensors: s.simulated.then_some(model),
             gains,
             mission: None,
-            world: World {
+            world: WorldAirframe {
                 airframe: world_airframe,
                 dispersion,
             },
@@ -509,7 +510,7 @@ impl Scenario {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::disturbance::{Gust, SineWind};
+    use crate::world::disturbance::{Gust, SineWind};
 
     #[test]
     fn upset_recovery_is_the_main_job() {

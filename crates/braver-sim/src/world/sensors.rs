@@ -9,13 +9,13 @@
 //!   differential pressure ½ ρ V² plus noise.
 //!
 //! Two error models ([`SensorModel`]): `white`, the white noise above, and `realistic`, the
-//! devices' own error sources ([`crate::sensor_models`]: Gauss–Markov GPS error and latency, a
+//! devices' own error sources ([`crate::world::sensor_models`]: Gauss–Markov GPS error and latency, a
 //! leaning AHRS filter, Pitot offset and lag), the default.
 //!
 //! The bytes come from braver-io's encoders, so the simulated flight controller reads them
 //! through the same parsers as in flight. Encoding writes into fixed buffers: no allocation.
 
-use crate::sensor_models::{RealisticModel, RealisticState};
+use crate::world::sensor_models::{RealisticModel, RealisticState};
 pub use braver_flight::Home;
 use braver_io::airspeed::Ms4525;
 use braver_io::chr6dm::{Chr6dmConfig, Chr6dmMessage, SensorData, channel_bit};

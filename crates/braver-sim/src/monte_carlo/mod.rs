@@ -26,10 +26,11 @@
 //! offset, the heading offset) are drawn by the sensor suite from the run's seed with the
 //! dispersed σ: a run's factors and seed give them again exactly.
 
+use crate::config::{SimConfig, SimError};
 use crate::metrics::{Metrics, Outcome};
-use crate::sensor_models::RealisticModel;
-use crate::sensors::SensorModel;
-use crate::sim::{SimConfig, SimError, run};
+use crate::run::run;
+use crate::world::sensor_models::RealisticModel;
+use crate::world::sensors::SensorModel;
 use braver_dynamics::Aircraft;
 use braver_dynamics::dispersion::{COEFFICIENTS, Dispersion};
 use rand::rngs::SmallRng;
@@ -616,7 +617,8 @@ fn correlation(x: &[f64], y: &[f64]) -> Option<f64> {
     (sxx > 0.0 && syy > 0.0).then(|| sxy / (sxx * syy).sqrt())
 }
 
-pub use crate::runs_table::{Column, table, to_csv};
+pub mod runs_table;
+pub use runs_table::{Column, table, to_csv};
 
 #[cfg(test)]
 mod tests {

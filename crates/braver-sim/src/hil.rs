@@ -12,8 +12,9 @@
 //! disappears and returns: the child sees the GPS through a symbolic link in the work
 //! directory, which the world removes and points at a new pseudo-terminal).
 
-use crate::sensors::{Home, SensorBytes, SensorModel, SensorSuite};
-use crate::sim::{SimConfig, start, truth};
+use crate::config::SimConfig;
+use crate::world::sensors::{Home, SensorBytes, SensorModel, SensorSuite};
+use crate::world::truth::{start, truth};
 use braver_dynamics::{Aircraft, Controls};
 use braver_flight::config::{Channel, FlyConfig, Function, LogConfig, OutputDriver, PitotDriver};
 use braver_flight::link_config::{FoxgloveConfig, MavlinkConfig};
@@ -183,7 +184,7 @@ pub enum HilError {
     Setup(String),
     /// The world could not start.
     #[error(transparent)]
-    Sim(#[from] crate::sim::SimError),
+    Sim(#[from] crate::config::SimError),
     /// The child failed.
     #[error("braver fly exited with {status}: {stderr}")]
     Child {
@@ -352,7 +353,7 @@ pub fn run(aircraft: &Aircraft, config: &HilConfig) -> Result<HilReport, HilErro
     for k in 0..steps {
         let t_ns = k * 1_000_000;
         let t_s = t_ns as f64 / 1e9;
-        let env = crate::sim::environment(&mut wind, world, t_s);
+        let env = crate::world::truth::environment(&mut wind, world, t_s);
         if k % 10 == 0 {
             // Real-time pace: the child's clock is the wall clock.
             sleep_until(started + t_ns);

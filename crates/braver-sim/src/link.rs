@@ -1,4 +1,4 @@
-//! A simulation with a ground link: the loop of [`crate::sim::run`] with, at every control
+//! A simulation with a ground link: the loop of [`crate::run::run`] with, at every control
 //! instant, the ground commands that arrived applied to the flight core first
 //! ([`braver_flight::ground::apply`]), the heartbeat watchdog checked on simulated time, and a
 //! snapshot and the new events handed to the link after the cycle, all through the link's
@@ -7,7 +7,8 @@
 //! (a person is watching); without, it runs as fast as it can, and the watchdog's time-out
 //! counts simulated seconds.
 
-use crate::sim::{ControlTick, RunHooks, SimConfig, SimError, SimResult, run_kept};
+use crate::config::{ControlTick, SimConfig, SimError, SimResult};
+use crate::run::{RunHooks, run_kept};
 use crate::simulator::Simulator;
 use braver_dynamics::Aircraft;
 use braver_flight::ground::GroundHook;
@@ -29,7 +30,7 @@ pub struct LinkedCounters {
 
 /// Runs `config` with `ground` (none: no link at all), pacing to the wall clock if `realtime`.
 /// `interrupted` is asked every simulated second. The samples are kept (see
-/// [`crate::sim::run_kept`]); [`LinkHooks`] with [`crate::sim::run_streamed`] streams them.
+/// [`crate::run::run_kept`]); [`LinkHooks`] with [`crate::run::run_streamed`] streams them.
 pub fn run_linked(
     aircraft: &Aircraft,
     config: &SimConfig,

@@ -8,14 +8,14 @@ use braver_dynamics::{Aircraft, Airframe};
 
 /// What the world flies.
 #[derive(Debug, Clone, PartialEq, Default)]
-pub struct World {
+pub struct WorldAirframe {
     /// Another airframe for the world (`None`: the controller's).
     pub airframe: Option<Airframe>,
     /// Scale factors and C.G. shift on the world's airframe.
     pub dispersion: Dispersion,
 }
 
-impl World {
+impl WorldAirframe {
     /// Whether the world is the controller's model.
     pub fn is_model(&self) -> bool {
         self.airframe.is_none() && self.dispersion.is_nominal()

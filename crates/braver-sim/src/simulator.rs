@@ -1,50 +1,36 @@
 //! The simulator a step at a time: the 6-DOF world and the onboard flight core, advanced one
 //! physics step per call, either flown by the flight controller (at its control rate, on the
 //! simulated sensors or the true state) or open loop on surfaces and throttle the caller sets.
-//! [`crate::sim::run`] is a loop over [`Simulator::advance`]; Python's `braver.Simulator` is a
+//! [`crate::run`] is a loop over [`Simulator::advance`]; Python's `braver.Simulator` is a
 //! thin wrapper of this type.
 
-use crate::range_pilot::RangePilot;
-use crate::schedule::Cursor;
-use crate::sensors::{Home, SensorBytes, SensorSuite};
-use crate::sim::{
-    ControlTick, InstantTruth, Pilot, Sample, SimConfig, SimError, environment, sample, start,
-    upset,
-};
-use braver_dynamics::multistep::Stepper;
-use braver_dynamics::trim::{Trim, TrimRequest};
-use braver_dynamics::wind::WindModel;
-use braver_dynamics::{Aircraft, Controls, DynamicsError, State};
+use crate::config::{ControlTick, Pilot, Sample, SimConfig, SimError};
+use crate::pilot::range::RangePilot;
+use crate::pilot::schedule::Cursor;
+use crate::world::World;
+use crate::world::sensors::Home;
+use crate::world::truth::InstantTruth;
+use braver_dynamics::trim::Trim;
+use braver_dynamics::{Aircraft, Controls, DynamicsError, Environment, State};
 use braver_flight::cycle::{CycleInput, static_pressure_pa};
 use braver_flight::health::Event;
 use braver_flight::{CoreConfig, FlightCore, Measurement, Mode, SourceTimes, Start};
 
 const NS_PER_S: u64 = 1_000_000_000;
 
-/// A simulation that the caller steps.
+/// A simulation that the caller steps: the [`World`] and the onboard flight core.
 #[derive(Debug, Clone)]
 pub struct Simulator {
     /// The controller's model (and the world's, unless the configuration gives another).
     aircraft: Aircraft,
-    /// The simulated airplane.
-    world: Aircraft,
+    world: World,
     schedule: Cursor,
     config: SimConfig,
     trim: Trim,
-    initial: (State, WindModel),
-    state: State,
-    wind: WindModel,
     core: FlightCore,
-    sensors: Option<(SensorSuite, SensorBytes)>,
     controls: Controls,
-    /// The controls the open-loop schedule's offsets are taken from (the world's trim).
-    open_loop_trim: Controls,
-    step: u64,
-    dt_ns: u64,
     per_control: u64,
     events: Vec<Event>,
-    /// Advances the true state: RK4, or a multistep method and its history.
-    stepper: Stepper,
     /// The paper's range loop on the throttle, when the configuration flies it.
     range: Option<RangePilot>,
 }
@@ -61,22 +47,8 @@ impl Simulator {
                 config.control_rate_hz, config.physics_rate_hz
             )));
         }
-        let (trim, mut state, wind) = start(aircraft, config)?;
-        let world = config.world.aircraft(aircraft);
-        // A world that differs from the model starts in its own trim (when it has one at that
-        // airspeed); the controller keeps the model's trim as its reference.
-        let mut controls = trim.controls;
-        if !config.world.is_model() {
-            let request = TrimRequest {
-                airspeed_mps: config.airspeed_mps,
-                flight_path_rad: 0.0,
-                altitude_m: config.altitude_m,
-            };
-            if let Ok(t) = braver_dynamics::trim::trim(&world, &request) {
-                state = upset(t.state, config);
-                controls = t.controls;
-            }
-        }
+        let (world, trim) = World::new(aircraft, config)?;
+        let controls = *world.trim_controls();
         let mode = match config.pilot {
             Pilot::Controller(mode) => mode,
             // Flown by nobody: the core still reads the sensors (for the log); its commands
@@ -85,7 +57,7 @@ impl Simulator {
                 heading_rad: trim.state.euler()[0],
             },
         };
-        let core = FlightCore::new(
+        let mut core = FlightCore::new(
             aircraft.clone(),
             trim,
             CoreConfig {
@@ -100,18 +72,9 @@ impl Simulator {
                 estimator: config.estimator,
             },
         );
-        let mut core = core;
         if let Some(mission) = &config.mission {
             core.set_mission(mission);
         }
-        let sensors = config.sensors.map(|noise| {
-            let suite = SensorSuite::new(
-                Home::default(),
-                noise,
-                config.seed.wrapping_add(0x5E45_0125),
-            );
-            (suite, SensorBytes::default())
-        });
         let range = config
             .range
             .map(|r| {
@@ -120,7 +83,7 @@ impl Simulator {
                     r,
                     aircraft,
                     f64::from(config.physics_rate_hz),
-                    state.pos_ned_m.x,
+                    world.state().pos_ned_m.x,
                     config.airspeed_mps + config.wind_ned_mps.x,
                     trim.thrust_n,
                 )
@@ -134,17 +97,9 @@ impl Simulator {
             schedule: Cursor::default(),
             config: config.clone(),
             trim,
-            initial: (state, wind.clone()),
-            state,
-            wind,
             core,
-            sensors,
             controls,
-            open_loop_trim: controls,
-            step: 0,
-            dt_ns: NS_PER_S / u64::from(config.physics_rate_hz),
             per_control: u64::from(config.physics_rate_hz / config.control_rate_hz),
-            stepper: Stepper::new(config.integrator),
             events: Vec::new(),
         })
     }
@@ -164,11 +119,11 @@ impl Simulator {
         controls: Option<Controls>,
         observer: &mut impl FnMut(&ControlTick<'_>),
     ) -> Result<Option<Sample>, DynamicsError> {
-        let time_ns = self.step * self.dt_ns;
-        let t_s = time_ns as f64 / NS_PER_S as f64;
-        let env = environment(&mut self.wind, &self.config, t_s);
+        let time_ns = self.world.time_ns();
+        let t_s = self.world.time_s();
+        let env = self.world.air();
         let mut out = None;
-        if self.step % self.per_control == 0 {
+        if self.world.steps() % self.per_control == 0 {
             if let Pilot::Controller(_) = self.config.pilot
                 && let Some(mode) =
                     self.schedule
@@ -178,19 +133,20 @@ impl Simulator {
             }
             let started = std::time::Instant::now();
             let mut pitot = [[0u8; 4]; 1];
-            let on_sensors = self.sensors.is_some();
-            let instant = InstantTruth::of(&self.world, &self.state, &self.controls, &env);
-            let input = match self.sensors.as_mut() {
+            let on_sensors = self.world.has_sensors();
+            let instant = self.world.instant(&self.controls, &env);
+            self.world.sense(&instant);
+            let input = match self.world.sensor_bytes() {
                 None => {
-                    let m = truth_measurement(&self.world, time_ns, &self.state, &instant);
+                    let world = &self.world;
+                    let m = truth_measurement(world.aircraft(), time_ns, world.state(), &instant);
                     self.core.cycle_measured(&m, false);
                     CycleInput {
                         t_ns: time_ns,
                         ..CycleInput::default()
                     }
                 }
-                Some((suite, bytes)) => {
-                    suite.sample(&instant.truth(&self.world, &self.state, time_ns), bytes);
+                Some(bytes) => {
                     let n_pitot = match bytes.pitot {
                         Some(read) => {
                             pitot[0] = read;
@@ -212,11 +168,11 @@ impl Simulator {
             match (controls, self.config.pilot) {
                 (None, Pilot::Controller(_)) => self.controls = *self.core.controls(),
                 (None, Pilot::OpenLoop) if !self.config.schedule.controls.is_empty() => {
-                    let travel = self.world.surface_travel_rad();
+                    let travel = self.world.aircraft().surface_travel_rad();
                     self.controls = self.schedule.controls_at(
                         &self.config.schedule,
                         t_s,
-                        &self.open_loop_trim,
+                        self.world.trim_controls(),
                         travel.into(),
                     );
                 }
@@ -229,7 +185,7 @@ impl Simulator {
                     range,
                     &self.aircraft,
                     &self.core,
-                    &self.state,
+                    self.world.state(),
                     on_sensors,
                     self.config.airspeed_mps,
                     t_s,
@@ -242,7 +198,7 @@ impl Simulator {
             let compute_ns = started.elapsed().as_nanos() as u64;
             let mut s = sample(
                 t_s,
-                &self.state,
+                self.world.state(),
                 &self.controls,
                 &instant,
                 &env,
@@ -255,7 +211,7 @@ impl Simulator {
             out = Some(s);
             observer(&ControlTick {
                 record: self.core.record(input, compute_ns, 0),
-                state: &self.state,
+                state: self.world.state(),
             });
             while let Some(e) = self.core.pop_event() {
                 self.events.push(e);
@@ -270,8 +226,8 @@ impl Simulator {
                 range,
                 &self.aircraft,
                 &self.core,
-                &self.state,
-                self.sensors.is_some(),
+                self.world.state(),
+                self.world.has_sensors(),
                 self.config.airspeed_mps,
                 t_s,
             );
@@ -280,15 +236,7 @@ impl Simulator {
                 .controller_mut()
                 .set_thrust_override(Some(thrust_n));
         }
-        self.state = self.stepper.step(
-            &self.world,
-            t_s,
-            &self.state,
-            &self.controls,
-            &env,
-            self.dt_ns as f64 / NS_PER_S as f64,
-        )?;
-        self.step += 1;
+        self.world.step(&self.controls, &env)?;
         Ok(out)
     }
 
@@ -304,30 +252,22 @@ impl Simulator {
 
     /// The true state.
     pub fn state(&self) -> &State {
-        &self.state
+        self.world.state()
     }
 
     /// Replaces the true state (a non-finite one is refused; the quaternion is normalised).
     pub fn set_state(&mut self, state: State) -> Result<(), SimError> {
-        if !state.is_finite() || state.q_body_to_ned.norm() < 1e-9 {
-            return Err(SimError::Config(
-                "the state must be finite with a non-zero quaternion".into(),
-            ));
-        }
-        self.state = state.normalized();
-        // A multistep integrator's history belongs to the old trajectory.
-        self.stepper.forget();
-        Ok(())
+        self.world.set_state(state)
     }
 
     /// Simulated time, s.
     pub fn time_s(&self) -> f64 {
-        (self.step * self.dt_ns) as f64 / NS_PER_S as f64
+        self.world.time_s()
     }
 
     /// Physics steps taken.
     pub fn steps(&self) -> u64 {
-        self.step
+        self.world.steps()
     }
 
     /// Physics steps per second.
@@ -369,12 +309,12 @@ impl Simulator {
     /// The simulated airplane (the controller's model unless the configuration's world
     /// differs).
     pub fn world(&self) -> &Aircraft {
-        &self.world
+        self.world.aircraft()
     }
 
     /// The state at the start.
     pub fn initial_state(&self) -> &State {
-        &self.initial.0
+        self.world.initial_state()
     }
 }
 
@@ -426,5 +366,35 @@ fn truth_measurement(
         specific_force_body_mps2: loads.force_body_n / aircraft.mass_kg(),
         pos_ned_m: state.pos_ned_m,
         vel_ned_mps: instant.vel_ned_mps,
+    }
+}
+
+/// The sample of a control instant. The air data and thrust of `instant` do not depend on the
+/// commands, so the loads at the instant's start serve after the controller has moved them.
+fn sample(
+    t_s: f64,
+    s: &State,
+    c: &Controls,
+    instant: &InstantTruth,
+    env: &Environment,
+    m: &Measurement,
+) -> Sample {
+    let loads = &instant.loads;
+    Sample {
+        t_s,
+        pos_ned_m: s.pos_ned_m.into(),
+        euler_rad: instant.euler_rad.into(),
+        omega_body_radps: s.omega_body_radps.into(),
+        airspeed_mps: loads.air.airspeed_mps,
+        alpha_rad: loads.air.alpha_rad,
+        beta_rad: loads.air.beta_rad,
+        surfaces_rad: [c.aileron_rad, c.elevator_rad, c.rudder_rad],
+        throttle: c.throttle,
+        thrust_n: loads.thrust_n,
+        wind_ned_mps: env.wind_ned_mps.into(),
+        est_euler_rad: m.euler_rad.into(),
+        est_altitude_m: m.altitude_m,
+        est_airspeed_mps: m.airspeed_mps,
+        est_wind_ne_mps: [f64::NAN; 2],
     }
 }

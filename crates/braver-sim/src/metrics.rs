@@ -4,7 +4,7 @@
 //! `braver sim` prints these; Monte Carlo campaigns ([`crate::monte_carlo`]) collect them per
 //! run.
 
-use crate::sim::{Pilot, Sample, SimConfig, SimError};
+use crate::config::{Pilot, Sample, SimConfig, SimError};
 use braver_dynamics::Aircraft;
 use braver_flight::Mode;
 use serde::Serialize;

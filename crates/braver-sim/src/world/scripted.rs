@@ -5,7 +5,7 @@
 //! The counting-allocator test and the `fly` cycle bench drive the real cycle function through
 //! these.
 
-use crate::sensors::{Home, SensorBytes, SensorNoise, SensorSuite, Truth};
+use crate::world::sensors::{Home, SensorBytes, SensorNoise, SensorSuite, Truth};
 use braver_dynamics::Aircraft;
 use braver_dynamics::trim::{TrimRequest, trim};
 use braver_flight::config::FlyConfig;

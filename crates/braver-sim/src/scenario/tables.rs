@@ -1,8 +1,8 @@
 //! The tables of a scenario file: the rates, the start, the pilot and its steps, the wind, the
 //! sensors and the simulated airplane, with their defaults (checked by [`super::Scenario`]).
 
-use crate::disturbance::{Gust, SineWind};
-use crate::sensors::SensorNoise;
+use crate::world::disturbance::{Gust, SineWind};
+use crate::world::sensors::SensorNoise;
 use braver_dynamics::dispersion::{COEFFICIENTS, Dispersion};
 use braver_dynamics::multistep::Integrator;
 use serde::{Deserialize, Serialize};
@@ -67,7 +67,7 @@ pub enum PilotMode {
     Level,
     /// Surfaces and throttle at trim plus the `[[pilot.control]]` steps.
     OpenLoop,
-    /// The paper's range loop on the throttle (`[pilot.range]`, [`crate::range_pilot`]), the
+    /// The paper's range loop on the throttle (`[pilot.range]`, [`crate::pilot::range`]), the
     /// attitude set by the altitude and heading holds and held by law (15).
     Range,
 }
@@ -126,7 +126,7 @@ pub struct PilotToml {
     /// Open-loop steps, in time order.
     pub control: Vec<ControlToml>,
     /// The range loop (`mode = "range"` only; absent: the paper's Fig. 5 defaults).
-    pub range: Option<crate::range_pilot::RangeLoop>,
+    pub range: Option<crate::pilot::range::RangeLoop>,
 }
 
 impl Default for PilotToml {
@@ -172,7 +172,7 @@ impl Default for WindToml {
 }
 
 /// The sensors: whether the controller flies on the simulated devices' bytes, their error
-/// model (`realistic`: the devices' error sources, `crate::sensor_models`; `white`: white noise
+/// model (`realistic`: the devices' error sources, `crate::world::sensor_models`; `white`: white noise
 /// of the standard deviations below, which only this model uses).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
