@@ -4,19 +4,25 @@
 use super::common::AirframeArg;
 use anyhow::Context;
 use braver_sim::hil::{Fault, HilConfig, Stop, default_world, run};
+use braver_sim::scenario::Scenario;
 
 /// Arguments of `braver hil`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct Args {
-    /// Length of the run, s.
-    #[arg(long, default_value_t = 20.0, allow_negative_numbers = true)]
-    pub duration: f64,
+    /// A scenario to fly (a built-in name or a TOML file, as `braver sim --scenario`): its
+    /// rates, integrator, wind, world airframe, gains, estimator, pilot and set-point schedule.
+    /// Without it: the main job's upset in light turbulence, 20 s.
+    #[arg(long, value_name = "NAME|FILE")]
+    pub scenario: Option<String>,
+    /// Length of the run, s (default: the scenario's, or 20 s).
+    #[arg(long, allow_negative_numbers = true)]
+    pub duration: Option<f64>,
     /// A fault KIND:START_S:DURATION_S (kinds: gps, ahrs, pitot, garbage, close); repeatable.
     #[arg(long, value_name = "KIND:START_S:DURATION_S")]
     pub fault: Vec<Fault>,
-    /// Seed of the turbulence and the sensor noise.
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
+    /// Seed of the turbulence and the sensor noise (default: the scenario's, or 1).
+    #[arg(long)]
+    pub seed: Option<u64>,
     /// Directory for the child's configuration and flight log.
     #[arg(long, value_name = "DIR")]
     pub work_dir: Option<std::path::PathBuf>,
@@ -39,14 +45,36 @@ pub struct Args {
 
 /// Runs `braver hil`.
 pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
-    anyhow::ensure!(
-        args.duration.is_finite() && args.duration > 0.0 && args.duration <= 3600.0,
-        "--duration must be within (0, 3600] s, got {}",
-        args.duration
-    );
+    if let Some(d) = args.duration {
+        anyhow::ensure!(
+            d.is_finite() && d > 0.0 && d <= braver_sim::MAX_DURATION_S,
+            "--duration must be within (0, {}] s, got {d}",
+            braver_sim::MAX_DURATION_S
+        );
+    }
     let aircraft = args.airframe.aircraft()?;
-    let mut world = default_world(args.duration);
-    world.seed = args.seed;
+    let mut world = match &args.scenario {
+        Some(name) => {
+            let scenario = Scenario::load(name)?;
+            let world = scenario.config()?;
+            // Kept in memory nowhere, but the child's log and the world run in real time.
+            if args.duration.is_none() && world.duration_s > braver_sim::MAX_DURATION_S {
+                anyhow::bail!(
+                    "--scenario {name}: hil runs at most {} s in real time, the scenario lasts {} s (give --duration)",
+                    braver_sim::MAX_DURATION_S,
+                    world.duration_s
+                );
+            }
+            world
+        }
+        None => default_world(20.0),
+    };
+    if let Some(d) = args.duration {
+        world.duration_s = d;
+    }
+    if let Some(seed) = args.seed {
+        world.seed = seed;
+    }
     let work_dir = args
         .work_dir
         .clone()
@@ -80,6 +108,7 @@ pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
             }
             None => None,
         },
+        airframe_path: args.airframe.airframe.clone(),
     };
     let r = run(&aircraft, &config)?;
     if args.json {

@@ -459,6 +459,10 @@ pub struct FlyConfig {
     /// The live view's Foxglove server; absent: none.
     #[serde(default)]
     pub foxglove: Option<crate::link_config::FoxgloveConfig>,
+    /// Set-point steps after the loop starts (`[[setpoint]]`: `t_s` and any of `altitude_m`,
+    /// `heading_deg`, `airspeed_mps`), for bench and hardware-in-the-loop tests.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub setpoint: Vec<crate::schedule::SetPointToml>,
 }
 
 /// A configuration that cannot be used.
@@ -559,6 +563,7 @@ impl Default for FlyConfig {
             mavlink: None,
             estimator: Default::default(),
             foxglove: None,
+            setpoint: Vec::new(),
         }
     }
 }
@@ -601,8 +606,16 @@ impl FlyConfig {
         toml::to_string_pretty(self).unwrap_or_default()
     }
 
+    /// The `[[setpoint]]` steps, checked (times within a month of flight, in order).
+    pub fn setpoints(&self) -> Result<Vec<crate::schedule::SetPointStep>, (String, String)> {
+        crate::schedule::check("setpoint", &self.setpoint, 30.0 * 86_400.0)
+    }
+
     /// The first field out of range, with why.
     pub fn first_violation(&self) -> Option<(String, String)> {
+        if let Err(v) = self.setpoints() {
+            return Some(v);
+        }
         let c = &self.control;
         if !(1..=1000).contains(&c.rate_hz) {
             return Some((

@@ -68,6 +68,7 @@ pub mod nav;
 pub mod onboard;
 pub mod reopen;
 pub mod rt;
+pub mod schedule;
 pub mod timing;
 
 pub use controller::{AttitudeLaw, FlightController, Gains, Mode, Status, Targets};

@@ -76,6 +76,9 @@ pub struct Onboard {
     last_controls: Controls,
     port_seen: [(u64, u64); 2],
     ground: Option<Box<dyn crate::ground::GroundHook>>,
+    /// The configuration's set-point steps, and the next one due.
+    setpoints: Vec<crate::schedule::SetPointStep>,
+    next_setpoint: usize,
 }
 
 impl Onboard {
@@ -137,6 +140,9 @@ impl Onboard {
             cycles: 0,
             port_seen: [(0, 0); 2],
             ground: None,
+            // A validated configuration's steps are valid; none if it was not validated.
+            setpoints: config.setpoints().unwrap_or_default(),
+            next_setpoint: 0,
         }
     }
 
@@ -174,6 +180,14 @@ impl Onboard {
             pitot: &self.pitot_buf[..n_pitot],
             overran,
         };
+        if let Some(mode) = crate::schedule::setpoints_due(
+            &self.setpoints,
+            &mut self.next_setpoint,
+            t_ns as f64 * 1e-9,
+            self.core.config().mode,
+        ) {
+            self.core.set_mode(mode);
+        }
         if let Some(g) = self.ground.as_mut() {
             g.before_cycle(&mut self.core, t_ns);
         }

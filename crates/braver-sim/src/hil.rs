@@ -12,13 +12,19 @@
 //! disappears and returns: the child sees the GPS through a symbolic link in the work
 //! directory, which the world removes and points at a new pseudo-terminal).
 
-use crate::config::SimConfig;
-use crate::world::sensors::{Home, SensorBytes, SensorModel, SensorSuite};
-use crate::world::truth::{start, truth};
+use crate::config::{MAX_DURATION_S, Pilot, SimConfig};
+use crate::pilot::range::RangePilot;
+use crate::pilot::schedule::Cursor;
+use crate::world::World;
+use crate::world::sensors::{Home, SensorModel, SensorNoise};
 use braver_dynamics::{Aircraft, Controls};
-use braver_flight::config::{Channel, FlyConfig, Function, LogConfig, OutputDriver, PitotDriver};
+use braver_flight::Mode;
+use braver_flight::config::{
+    Channel, FlyConfig, Function, GainsConfig, LogConfig, ModeName, OutputDriver, PitotDriver,
+};
 use braver_flight::link_config::{FoxgloveConfig, MavlinkConfig};
 use braver_flight::rt::{monotonic_ns, sleep_until};
+use braver_flight::schedule::SetPointToml;
 use braver_io::maestro::MaestroParser;
 use braver_io::serial::{BytePort, SerialPort};
 use rand::rngs::SmallRng;
@@ -127,6 +133,9 @@ pub struct HilConfig {
     pub mavlink: Option<MavlinkConfig>,
     /// The child's live view (its `[foxglove]` table), if any.
     pub foxglove: Option<FoxgloveConfig>,
+    /// The controller's airframe file, given to the child as `--airframe` (`None`: the
+    /// embedded Braver, as the model passed to [`run`]).
+    pub airframe_path: Option<PathBuf>,
 }
 
 /// A failsafe transition the child reported.
@@ -170,10 +179,26 @@ pub struct HilReport {
     pub hold_rms_bank_deg: f64,
     /// See above.
     pub hold_rms_airspeed_error_mps: f64,
+    /// The world's true flight at 10 Hz (left out of the JSON report).
+    #[serde(skip)]
+    pub trace: Vec<TracePoint>,
     /// The child's flight log.
     pub log_path: PathBuf,
     /// The child's standard error.
     pub fly_stderr: String,
+}
+
+/// The world's true state at an instant of a hardware-in-the-loop run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TracePoint {
+    /// World time, s.
+    pub t_s: f64,
+    /// Altitude above home, m.
+    pub altitude_m: f64,
+    /// Euler angles (ψ, θ, φ), rad.
+    pub euler_rad: [f64; 3],
+    /// True airspeed, m/s.
+    pub airspeed_mps: f64,
 }
 
 /// Why a run failed.
@@ -214,7 +239,8 @@ fn pty() -> Result<(SerialPort, serialport::TTYPort, String), HilError> {
     Ok((SerialPort::from_port(Box::new(master)), slave, name))
 }
 
-/// The child's configuration on the ptys.
+/// The child's configuration on the ptys: the flight's rate, gains, estimator, mode and
+/// set-point schedule, as the simulator's flight core would fly them.
 fn fly_config(
     gps: &str,
     ahrs: &str,
@@ -222,7 +248,7 @@ fn fly_config(
     act: &str,
     log: &Path,
     world: &SimConfig,
-) -> FlyConfig {
+) -> Result<FlyConfig, HilError> {
     let mut c = FlyConfig::default();
     c.devices.gps.path = gps.into();
     c.devices.ahrs.path = ahrs.into();
@@ -232,32 +258,91 @@ fn fly_config(
     c.actuators.driver = OutputDriver::Maestro;
     c.actuators.path = Some(act.into());
     c.home = Some(Home::default());
+    c.control.rate_hz = world.control_rate_hz;
     c.control.trim_airspeed_mps = world.airspeed_mps;
     c.control.airspeed_mps = world.airspeed_mps;
     c.control.altitude_m = world.altitude_m;
+    match world.pilot {
+        Pilot::Controller(Mode::Cruise {
+            altitude_m,
+            heading_rad,
+            airspeed_mps,
+        }) => {
+            c.control.mode = ModeName::Cruise;
+            c.control.altitude_m = altitude_m;
+            c.control.heading_deg = heading_rad.to_degrees();
+            c.control.airspeed_mps = airspeed_mps;
+        }
+        Pilot::Controller(Mode::Level { heading_rad }) => {
+            c.control.mode = ModeName::Level;
+            c.control.heading_deg = heading_rad.to_degrees();
+        }
+        // The world flies the open-loop schedule itself and ignores the child's commands.
+        Pilot::OpenLoop => c.control.mode = ModeName::Level,
+        Pilot::Controller(other) => {
+            return Err(HilError::Setup(format!(
+                "hil flies cruise, level, range and open-loop pilots; the child has no {} mode",
+                other.name()
+            )));
+        }
+    }
+    c.gains = GainsConfig::from_gains(&world.gains);
+    c.estimator = world.estimator;
+    c.setpoint = world
+        .schedule
+        .setpoints
+        .iter()
+        .map(|s| SetPointToml {
+            t_s: s.t_s,
+            altitude_m: s.altitude_m,
+            heading_deg: s.heading_rad.map(f64::to_degrees),
+            airspeed_mps: s.airspeed_mps,
+        })
+        .collect();
     // In the air from the start: arm as soon as the sensors have been good for 0.3 s.
     c.failsafe.release_s = 0.3;
     c.log = Some(LogConfig {
         path: log.display().to_string(),
     });
-    c
+    Ok(c)
 }
 
-/// Runs the world and a `braver fly` child for `config.world.duration_s`.
+/// Runs the world of `config.world` (any flight a scenario describes: its rates, integrator,
+/// wind, disturbances and world airframe) and a `braver fly` child for its duration. The world
+/// is the simulator's own [`World`]; the child flies the controller's side of the flight (its
+/// rate, gains, estimator, mode and set-point schedule). The world flies two pilots itself, as
+/// the simulator does: the open-loop schedule (the child's commands ignored) and the paper's
+/// range loop on the throttle (the child's throttle ignored). A flight without simulated
+/// sensors gets noise-free ones: the child can only fly on bytes.
 pub fn run(aircraft: &Aircraft, config: &HilConfig) -> Result<HilReport, HilError> {
-    let world = &config.world;
-    if world.physics_rate_hz != 1000 || world.control_rate_hz != 100 {
-        return Err(HilError::Setup(
-            "hil runs the world at 1000 Hz and the sensors at 100 Hz".into(),
-        ));
-    }
-    if !(world.duration_s.is_finite() && world.duration_s > 0.0 && world.duration_s <= 3600.0) {
+    let mut world_config = config.world.clone();
+    if !(world_config.duration_s.is_finite()
+        && world_config.duration_s > 0.0
+        && world_config.duration_s <= MAX_DURATION_S)
+    {
         return Err(HilError::Setup(format!(
-            "--duration must be within (0, 3600] s, got {}",
-            world.duration_s
+            "--duration must be within (0, {MAX_DURATION_S}] s, got {}",
+            world_config.duration_s
         )));
     }
-    let (t, mut state, mut wind) = start(aircraft, world)?;
+    if world_config.control_rate_hz == 0
+        || world_config.physics_rate_hz % world_config.control_rate_hz.max(1) != 0
+    {
+        return Err(HilError::Setup(format!(
+            "the control rate {} Hz must divide the physics rate {} Hz",
+            world_config.control_rate_hz, world_config.physics_rate_hz
+        )));
+    }
+    if world_config.mission.is_some() {
+        return Err(HilError::Setup(
+            "hil flies no mission: the child's configuration has none".into(),
+        ));
+    }
+    world_config
+        .sensors
+        .get_or_insert(SensorModel::White(SensorNoise::NONE));
+    let world_config = world_config;
+    let (mut world, t) = World::new(aircraft, &world_config)?;
     let (gps_m, gps_s, gps_pts) = pty()?;
     let mut gps_dev = Some((gps_m, gps_s));
     let (mut ahrs_m, _ahrs_s, ahrs_name) = pty()?;
@@ -277,18 +362,37 @@ pub fn run(aircraft: &Aircraft, config: &HilConfig) -> Result<HilReport, HilErro
         &pitot_name,
         &act_name,
         &log_path,
-        world,
-    );
+        &world_config,
+    )?;
     fly.mavlink = config.mavlink.clone();
     fly.foxglove = config.foxglove.clone();
     let config_path = config.work_dir.join("hil-fly.toml");
     std::fs::write(&config_path, fly.to_toml())
         .map_err(|e| HilError::Setup(format!("{}: {e}", config_path.display())))?;
-    let mut child: Child = Command::new(&config.braver_exe)
+    let mut range = world_config
+        .range
+        .map(|r| {
+            RangePilot::new(
+                r,
+                aircraft,
+                f64::from(world_config.physics_rate_hz),
+                world.state().pos_ned_m.x,
+                world_config.airspeed_mps + world_config.wind_ned_mps.x,
+                t.thrust_n,
+            )
+        })
+        .transpose()
+        .map_err(HilError::Setup)?;
+    let mut fly_command = Command::new(&config.braver_exe);
+    fly_command
         .arg("fly")
         .arg("--config")
         .arg(&config_path)
-        .args(["--arm-after", "0", "--json"])
+        .args(["--arm-after", "0", "--json"]);
+    if let Some(path) = &config.airframe_path {
+        fly_command.arg("--airframe").arg(path);
+    }
+    let mut child: Child = fly_command
         .args(&config.fly_args)
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
@@ -318,21 +422,28 @@ pub fn run(aircraft: &Aircraft, config: &HilConfig) -> Result<HilReport, HilErro
         ])
         .map(|(c, x)| c.pulse_us(x))
         .collect();
-    let mut suite = SensorSuite::new(
-        Home::default(),
-        world.sensors.unwrap_or_default(),
-        world.seed ^ 0x4811,
-    );
-    let mut bytes = SensorBytes::default();
-    let mut rng = SmallRng::seed_from_u64(world.seed ^ 0x6A5B);
+    let mut rng = SmallRng::seed_from_u64(world_config.seed ^ 0x6A5B);
     let mut parser = MaestroParser::default();
     let mut pulses = vec![f64::NAN; 24];
-    let mut controls = t.controls;
+    let mut controls = *world.trim_controls();
+    let mut commanded = controls;
     let mut commands = 0u64;
     let mut rx = [0u8; 512];
     let mut tail = Vec::new();
-    let target_alt = world.altitude_m;
-    let steps = (world.duration_s * 1000.0).round() as u64;
+    // The set-points in force, followed on the world's side as the child follows them, so
+    // that the hold errors are measured against what the child holds.
+    let mut mode = match world_config.pilot {
+        Pilot::Controller(m) => Some(m),
+        Pilot::OpenLoop => None,
+    };
+    let mut cursor = Cursor::default();
+    let rate_hz = f64::from(world_config.physics_rate_hz);
+    let steps = (world_config.duration_s * rate_hz).round() as u64;
+    let per_control = u64::from(world_config.physics_rate_hz / world_config.control_rate_hz);
+    let duration_s = world_config.duration_s;
+    // 10 Hz, or every control instant if the control rate is lower.
+    let trace_every = (per_control * u64::from(world_config.control_rate_hz / 10).max(1)).max(1);
+    let mut trace = Vec::with_capacity((steps / trace_every + 1) as usize);
     let started = monotonic_ns();
     let apply = |pulses: &[f64], controls: &mut Controls| {
         let get = |i: usize| {
@@ -351,13 +462,14 @@ pub fn run(aircraft: &Aircraft, config: &HilConfig) -> Result<HilReport, HilErro
         }
     };
     for k in 0..steps {
-        let t_ns = k * 1_000_000;
-        let t_s = t_ns as f64 / 1e9;
-        let env = crate::world::truth::environment(&mut wind, world, t_s);
-        if k % 10 == 0 {
+        let t_ns = world.time_ns();
+        let t_s = world.time_s();
+        let env = world.air();
+        if k % per_control == 0 {
             // Real-time pace: the child's clock is the wall clock.
             sleep_until(started + t_ns);
-            suite.sample(&truth(aircraft, &state, &controls, &env, t_ns), &mut bytes);
+            let instant = world.instant(&controls, &env);
+            world.sense(&instant);
             let active = |kind| {
                 config
                     .faults
@@ -388,41 +500,81 @@ pub fn run(aircraft: &Aircraft, config: &HilConfig) -> Result<HilReport, HilErro
                 Some((m, _)) => m,
                 None => &mut no_gps,
             };
-            if active(FaultKind::Garbage) {
-                let n = 40;
-                let junk: Vec<u8> = (0..n).map(|_| rng.random()).collect();
-                let _ = gps_m.write_all(&junk);
-            } else if !active(FaultKind::Gps) && bytes.gps_len > 0 {
-                let _ = gps_m.write_all(&bytes.gps[..bytes.gps_len]);
-            }
-            if !active(FaultKind::Ahrs) && bytes.ahrs_len > 0 {
-                let _ = ahrs_m.write_all(&bytes.ahrs[..bytes.ahrs_len]);
-            }
-            if let Some(read) = bytes.pitot.filter(|_| !active(FaultKind::Pitot)) {
-                let _ = pitot_m.write_all(&braver_io::pitot_link::encode(read));
+            if let Some(bytes) = world.sensor_bytes() {
+                if active(FaultKind::Garbage) {
+                    let n = 40;
+                    let junk: Vec<u8> = (0..n).map(|_| rng.random()).collect();
+                    let _ = gps_m.write_all(&junk);
+                } else if !active(FaultKind::Gps) && bytes.gps_len > 0 {
+                    let _ = gps_m.write_all(&bytes.gps[..bytes.gps_len]);
+                }
+                if !active(FaultKind::Ahrs) && bytes.ahrs_len > 0 {
+                    let _ = ahrs_m.write_all(&bytes.ahrs[..bytes.ahrs_len]);
+                }
+                if let Some(read) = bytes.pitot.filter(|_| !active(FaultKind::Pitot)) {
+                    let _ = pitot_m.write_all(&braver_io::pitot_link::encode(read));
+                }
             }
             // What the child wrote to its GPS and AHRS (start-up commands) is read and dropped.
             let _ = gps_m.poll_read(&mut rx);
             let _ = ahrs_m.poll_read(&mut rx);
             commands += read_actuators(&mut act_m, &mut parser, &mut rx, &mut pulses);
-            apply(&pulses, &mut controls);
-            if t_s >= world.duration_s - world.duration_s.min(5.0) {
-                let air = aircraft.loads(&state, &controls, &env).air;
+            apply(&pulses, &mut commanded);
+            controls = match world_config.pilot {
+                Pilot::OpenLoop if !world_config.schedule.controls.is_empty() => {
+                    let travel = world.aircraft().surface_travel_rad();
+                    cursor.controls_at(
+                        &world_config.schedule,
+                        t_s,
+                        world.trim_controls(),
+                        travel.into(),
+                    )
+                }
+                Pilot::OpenLoop => *world.trim_controls(),
+                Pilot::Controller(_) => commanded,
+            };
+            if let Some(m) = mode
+                && let Some(next) = cursor.setpoints_due(&world_config.schedule, t_s, m)
+            {
+                mode = Some(next);
+            }
+            let air = world.instant(&controls, &env).loads.air;
+            let state = world.state();
+            if k % trace_every == 0 {
+                trace.push(TracePoint {
+                    t_s,
+                    altitude_m: state.altitude_m(),
+                    euler_rad: state.euler().into(),
+                    airspeed_mps: air.airspeed_mps,
+                });
+            }
+            if t_s >= duration_s - duration_s.min(5.0) {
+                let (alt_sp, v_sp) = match mode {
+                    Some(Mode::Cruise {
+                        altitude_m,
+                        airspeed_mps,
+                        ..
+                    }) => (altitude_m, airspeed_mps),
+                    _ => (world_config.altitude_m, world_config.airspeed_mps),
+                };
                 tail.push((
-                    state.altitude_m() - target_alt,
+                    state.altitude_m() - alt_sp,
                     state.euler()[2].to_degrees(),
-                    air.airspeed_mps - world.airspeed_mps,
+                    air.airspeed_mps - v_sp,
                 ));
             }
         }
-        state = match aircraft.step(t_s, &state, &controls, &env, 1e-3) {
-            Ok(s) => s,
-            Err(e) => {
-                let _ = child.kill();
-                let _ = child.wait();
-                return Err(HilError::Setup(format!("the world diverged: {e}")));
-            }
-        };
+        if let Some(range) = range.as_mut() {
+            // The range loop on the true state: the world's pilot, not the child's.
+            let state = world.state();
+            let airspeed_mps = world.instant(&controls, &env).loads.air.airspeed_mps;
+            controls.throttle = range.step(aircraft, t_s, state.pos_ned_m.x, airspeed_mps).1;
+        }
+        if let Err(e) = world.step(&controls, &env) {
+            let _ = child.kill();
+            let _ = child.wait();
+            return Err(HilError::Setup(format!("the world diverged: {e}")));
+        }
     }
     let pid = nix::unistd::Pid::from_raw(child.id() as i32);
     let sig = match config.stop {
@@ -493,7 +645,7 @@ pub fn run(aircraft: &Aircraft, config: &HilConfig) -> Result<HilReport, HilErro
         .collect();
     let loop_report = &fly_report["report"];
     Ok(HilReport {
-        duration_s: world.duration_s,
+        duration_s,
         cycles: loop_report["cycles"].as_u64().unwrap_or(0),
         rate_hz: loop_report["rate_hz"].as_f64().unwrap_or(0.0),
         overruns: loop_report["overruns"].as_u64().unwrap_or(0),
@@ -508,6 +660,7 @@ pub fn run(aircraft: &Aircraft, config: &HilConfig) -> Result<HilReport, HilErro
         hold_rms_altitude_error_m: rms(&|s| s.0),
         hold_rms_bank_deg: rms(&|s| s.1),
         hold_rms_airspeed_error_mps: rms(&|s| s.2),
+        trace,
         log_path,
         fly_stderr: stderr,
     })

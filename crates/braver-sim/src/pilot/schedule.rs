@@ -5,56 +5,7 @@
 
 use braver_dynamics::Controls;
 use braver_flight::Mode;
-
-/// A change of set-points at a time; fields left `None` keep their value.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SetPointStep {
-    /// When, s.
-    pub t_s: f64,
-    /// Altitude to hold, m (cruise).
-    pub altitude_m: Option<f64>,
-    /// Heading to hold, rad.
-    pub heading_rad: Option<f64>,
-    /// Airspeed to hold, m/s (cruise).
-    pub airspeed_mps: Option<f64>,
-}
-
-impl SetPointStep {
-    /// `mode` with this step's set-points.
-    pub fn apply(&self, mode: Mode) -> Mode {
-        match mode {
-            Mode::Level { heading_rad } => Mode::Level {
-                heading_rad: self.heading_rad.unwrap_or(heading_rad),
-            },
-            Mode::Cruise {
-                altitude_m,
-                heading_rad,
-                airspeed_mps,
-            } => Mode::Cruise {
-                altitude_m: self.altitude_m.unwrap_or(altitude_m),
-                heading_rad: self.heading_rad.unwrap_or(heading_rad),
-                airspeed_mps: self.airspeed_mps.unwrap_or(airspeed_mps),
-            },
-            Mode::Auto { airspeed_mps } => Mode::Auto {
-                airspeed_mps: self.airspeed_mps.unwrap_or(airspeed_mps),
-            },
-            Mode::Loiter {
-                altitude_m,
-                airspeed_mps,
-            } => Mode::Loiter {
-                altitude_m: self.altitude_m.unwrap_or(altitude_m),
-                airspeed_mps: self.airspeed_mps.unwrap_or(airspeed_mps),
-            },
-            Mode::Return {
-                altitude_m,
-                airspeed_mps,
-            } => Mode::Return {
-                altitude_m: self.altitude_m.unwrap_or(altitude_m),
-                airspeed_mps: self.airspeed_mps.unwrap_or(airspeed_mps),
-            },
-        }
-    }
-}
+pub use braver_flight::schedule::SetPointStep;
 
 /// A change of the open-loop controls away from trim at a time; fields left `None` keep their
 /// value.
@@ -93,15 +44,12 @@ impl Cursor {
     /// The set-point steps due by `t_s` that were not yet applied, folded into `mode`; `None`
     /// when none is due.
     pub fn setpoints_due(&mut self, schedule: &Schedule, t_s: f64, mode: Mode) -> Option<Mode> {
-        let mut out = None;
-        while let Some(step) = schedule.setpoints.get(self.next_setpoint) {
-            if step.t_s > t_s {
-                break;
-            }
-            out = Some(step.apply(out.unwrap_or(mode)));
-            self.next_setpoint += 1;
-        }
-        out
+        braver_flight::schedule::setpoints_due(
+            &schedule.setpoints,
+            &mut self.next_setpoint,
+            t_s,
+            mode,
+        )
     }
 
     /// The open-loop controls at `t_s`: `trim` plus the offsets of every step due by then,

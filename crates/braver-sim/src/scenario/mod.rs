@@ -19,7 +19,7 @@
 
 use crate::config::MAX_STREAMED_DURATION_S;
 use crate::config::{Pilot, SimConfig};
-use crate::pilot::schedule::{ControlStep, Schedule, SetPointStep};
+use crate::pilot::schedule::{ControlStep, Schedule};
 use crate::world::WorldAirframe;
 use crate::world::disturbance::Disturbance;
 use crate::world::sensors::SensorModel;
@@ -296,46 +296,8 @@ impl Scenario {
             60.0,
             "m/s",
         )?;
-        let mut setpoints = Vec::with_capacity(p.setpoint.len());
-        let mut last_t = 0.0;
-        for sp in &p.setpoint {
-            let t_s = within(
-                "pilot.setpoint.t_s",
-                sp.t_s,
-                last_t,
-                MAX_STREAMED_DURATION_S,
-                "s",
-            )?;
-            last_t = t_s;
-            let opt = |field, v: Option<f64>, lo, hi, unit| {
-                v.map(|v| within(field, v, lo, hi, unit)).transpose()
-            };
-            setpoints.push(SetPointStep {
-                t_s,
-                altitude_m: opt(
-                    "pilot.setpoint.altitude_m",
-                    sp.altitude_m,
-                    -100.0,
-                    3000.0,
-                    "m",
-                )?,
-                heading_rad: opt(
-                    "pilot.setpoint.heading_deg",
-                    sp.heading_deg,
-                    -360.0,
-                    360.0,
-                    "degrees",
-                )?
-                .map(f64::to_radians),
-                airspeed_mps: opt(
-                    "pilot.setpoint.airspeed_mps",
-                    sp.airspeed_mps,
-                    1.0,
-                    60.0,
-                    "m/s",
-                )?,
-            });
-        }
+        let setpoints =
+            braver_flight::schedule::check("pilot.setpoint", &p.setpoint, MAX_STREAMED_DURATION_S)?;
         let mut controls = Vec::with_capacity(p.control.len());
         let mut last_t = 0.0;
         for c in &p.control {

@@ -73,21 +73,7 @@ pub enum PilotMode {
 }
 
 /// A set-point step (`[[pilot.setpoint]]`); absent fields keep their value.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SetPointToml {
-    /// When, s.
-    pub t_s: f64,
-    /// Altitude above home, m.
-    #[serde(default)]
-    pub altitude_m: Option<f64>,
-    /// Heading, degrees.
-    #[serde(default)]
-    pub heading_deg: Option<f64>,
-    /// Airspeed, m/s.
-    #[serde(default)]
-    pub airspeed_mps: Option<f64>,
-}
+pub use braver_flight::schedule::SetPointToml;
 
 /// An open-loop step (`[[pilot.control]]`) away from trim; absent fields keep their value.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

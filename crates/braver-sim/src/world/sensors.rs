@@ -43,6 +43,18 @@ pub struct SensorNoise {
     pub pitot_pa: f64,
 }
 
+impl SensorNoise {
+    /// No noise at all: the true state, quantised only by the wire formats.
+    pub const NONE: SensorNoise = SensorNoise {
+        gps_position_m: 0.0,
+        gps_velocity_mps: 0.0,
+        ahrs_angle_rad: 0.0,
+        ahrs_rate_radps: 0.0,
+        ahrs_accel_mps2: 0.0,
+        pitot_pa: 0.0,
+    };
+}
+
 impl Default for SensorNoise {
     /// Typical figures: a u-blox 6 (about 1 m, 0.1 m/s), the CHR-6dm's EKF output (0.5°,
     /// 0.5°/s), an MS4525DO at low speed (0.5 Pa).
