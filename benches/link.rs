@@ -11,7 +11,6 @@ use braver_link::snapshot::{Snapshot, queues};
 use braver_link::telemetry::{Rates, attitude, global_position};
 use braver_link::{Link, LinkConfig, LinkUrl};
 use braver_sim::link::{GroundSide, run_linked};
-use braver_sim::scenario::options::SimOptions;
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 
@@ -52,12 +51,10 @@ fn bench_link(c: &mut Criterion) {
             out
         })
     });
-    let config = SimOptions {
+    let config = braver_sim::SimConfig {
         duration_s: 1.0,
-        ..SimOptions::default()
-    }
-    .config()
-    .expect("the main job's options");
+        ..braver_sim::SimConfig::default()
+    };
     c.bench_function("link/simulated_second_without_link", |b| {
         b.iter(|| run_linked(&aircraft, &config, None, false, |_| {}, || false).map(|r| r.1))
     });

@@ -352,8 +352,17 @@ fn the_simulator_flies_a_fly_configurations_gains_and_an_attitude_law() {
         !ok && err.contains(&format!(":{line}:12: gains.roll_ks1: roll gains must be")),
         "{err}"
     );
-    let (ok, _, err) = braver(&["sim", "--scenario", "gust", "--attitude-law", "paper"]);
-    assert!(!ok && err.contains("cannot be used with"), "{err}");
+    // The gain flags replace a scenario's gains as they replace the default ones.
+    let (ok, _, err) = braver(&[
+        "sim",
+        "--scenario",
+        "gust",
+        "--attitude-law",
+        "paper",
+        "--duration",
+        "1",
+    ]);
+    assert!(ok, "{err}");
     std::fs::remove_file(&limited).ok();
     std::fs::remove_file(&bad).ok();
 }

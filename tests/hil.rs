@@ -69,8 +69,11 @@ fn fly_recovers_from_the_upset_holds_cruise_leaves_safe_outputs_and_replays_bit_
     // 100 Hz for the 20 s less the child's start-up.
     assert!((1900..=2001).contains(&cycles), "{cycles} cycles");
     assert_eq!(r.fly["armed"], true);
-    // Over the last 5 s. Measured 0.45 m, 0.65°, 0.15 m/s (and 1.20 m, 1.03°, 0.17 m/s in an
-    // earlier run: the phase between the two processes varies from run to run).
+    // Over the last 5 s. The world's sensors are the simulator's (the same seed streams), so
+    // seed 1's Pitot scale and offset error is the one `braver sim` flies: the airspeed hold
+    // error measured 0.41 m/s here (0.49 m/s over the main job's last 5 s in `sim`). Altitude
+    // and bank measured 0.45 m, 0.65° (and 1.20 m, 1.03° in another run: the phase between the
+    // two processes varies from run to run).
     assert!(
         r.hold_rms_altitude_error_m < 1.5,
         "{}",
@@ -78,7 +81,7 @@ fn fly_recovers_from_the_upset_holds_cruise_leaves_safe_outputs_and_replays_bit_
     );
     assert!(r.hold_rms_bank_deg < 2.0, "{}", r.hold_rms_bank_deg);
     assert!(
-        r.hold_rms_airspeed_error_mps < 0.4,
+        r.hold_rms_airspeed_error_mps < 0.6,
         "{}",
         r.hold_rms_airspeed_error_mps
     );
@@ -359,7 +362,7 @@ fn a_scenario_flown_by_sim_and_by_hil_agrees() {
         let s = &sim.samples[(p.t_s * 100.0).round() as usize];
         assert!((s.t_s - p.t_s).abs() < 1e-9);
         let d = [
-            (s.pos_ned_m[2] * -1.0 - p.altitude_m).abs(),
+            (-s.pos_ned_m[2] - p.altitude_m).abs(),
             wrap(s.euler_rad[0] - p.euler_rad[0]).abs().to_degrees(),
             wrap(s.euler_rad[2] - p.euler_rad[2]).abs().to_degrees(),
             (s.airspeed_mps - p.airspeed_mps).abs(),

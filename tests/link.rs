@@ -12,7 +12,6 @@ use braver_link::snapshot::{SNAPSHOT_SLOTS, queues};
 use braver_link::telemetry::Rates;
 use braver_link::{Link, LinkConfig, LinkUrl};
 use braver_sim::link::{GroundSide, run_linked};
-use braver_sim::scenario::options::SimOptions;
 
 fn watchdog() -> LinkWatchdog {
     LinkWatchdog::new(2.0, LinkLossAction::Return)
@@ -21,12 +20,10 @@ fn watchdog() -> LinkWatchdog {
 #[test]
 fn an_absent_stalled_or_unheard_link_changes_nothing_in_the_loop() {
     let aircraft = Aircraft::default();
-    let config = SimOptions {
+    let config = braver_sim::SimConfig {
         duration_s: 5.0,
-        ..SimOptions::default()
-    }
-    .config()
-    .unwrap();
+        ..braver_sim::SimConfig::default()
+    };
     let (alone, none) = run_linked(&aircraft, &config, None, false, |_| {}, || false).unwrap();
     assert_eq!(none.cycles, 500);
     assert_eq!(alone.samples.len(), 500);
@@ -102,12 +99,10 @@ fn ground_sent_missions_and_gains_replay_bit_for_bit() {
     use braver_sim::replay::{ReplaySetup, replay};
 
     let aircraft = Aircraft::default();
-    let config = SimOptions {
+    let config = braver_sim::SimConfig {
         duration_s: 6.0,
-        ..SimOptions::default()
-    }
-    .config()
-    .unwrap();
+        ..braver_sim::SimConfig::default()
+    };
     let home = Home::default();
     let corner = |n: f64, e: f64| {
         let (lat, lon) = home.lat_lon_deg(n, e);

@@ -10,7 +10,6 @@ use braver_flight::log::FlightLog;
 use braver_io::live::LiveServer;
 use braver_io::mcap_log::{CHANNELS, LogContents, read_log_file};
 use braver_sim::link::run_linked;
-use braver_sim::scenario::options::SimOptions;
 use std::collections::BTreeMap;
 use std::io::{BufRead, BufReader};
 use std::path::PathBuf;
@@ -188,12 +187,10 @@ fn the_transforms_place_the_airplane_at_its_simulated_pose() {
 fn a_viewer_that_never_reads_changes_nothing() {
     let dir = temp_dir("stalled");
     let aircraft = Aircraft::default();
-    let config = SimOptions {
+    let config = braver_sim::SimConfig {
         duration_s: 5.0,
-        ..SimOptions::default()
-    }
-    .config()
-    .unwrap();
+        ..braver_sim::SimConfig::default()
+    };
     let fly = |log: Option<&mut FlightLog>| {
         let mut log = log;
         let (result, c) = run_linked(

@@ -5,7 +5,6 @@
 use braver_flight::Home;
 use braver_flight::health::EventKind;
 use braver_flight::mission_file;
-use braver_sim::scenario::options::SimOptions;
 use braver_sim::{Sample, run};
 mod support;
 use support::braver;
@@ -53,16 +52,19 @@ fn corners() -> [[f64; 2]; 4] {
 fn a_150_m_square_is_flown_within_its_acceptance_radii_in_light_turbulence() {
     let mission = mission_file::parse(&square_plan(), "square.plan", &Home::default()).unwrap();
     assert_eq!(mission.len(), 4);
-    let config = SimOptions {
+    let mut scenario = braver_sim::scenario::Scenario {
         duration_s: 90.0,
-        bank_deg: 0.0,
-        pitch_deg: 0.0,
-        turbulence_w20_mps: 3.0,
-        mission: Some(mission),
-        ..SimOptions::default()
-    }
-    .config()
-    .unwrap();
+        ..Default::default()
+    };
+    scenario.initial.bank_deg = 0.0;
+    scenario.initial.pitch_deg = 0.0;
+    scenario.wind.turbulence_w20_mps = 3.0;
+    let config = scenario
+        .config_with(braver_sim::scenario::Loaded {
+            mission: Some(mission),
+            ..Default::default()
+        })
+        .unwrap();
     let r = run(&braver_dynamics::Aircraft::default(), &config).unwrap();
     let reached: Vec<(usize, f64)> = r
         .events

@@ -168,9 +168,29 @@ fn the_cli_lists_flies_and_refuses_scenarios() {
     let summary: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert_eq!(summary["duration_s"], 20.0);
     assert_eq!(summary["metrics"]["outcome"], "success");
-    // A scenario gives the whole flight: a flag that shapes one is refused beside it.
-    let (ok, _, err) = braver(&["sim", "--scenario", "gust", "--airspeed", "9"]);
-    assert!(!ok && err.contains("cannot be used with"), "{err}");
+    // A flag changes one value of the scenario and keeps the rest (the gust at 5 s).
+    let (ok, out, err) = braver(&[
+        "sim",
+        "--scenario",
+        "gust",
+        "--airspeed",
+        "9",
+        "--duration",
+        "6",
+        "--json",
+    ]);
+    assert!(ok, "{err}");
+    let summary: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(summary["duration_s"], 6.0);
+    assert_eq!(summary["trim"]["airspeed_mps"], 9.0);
+    // At 6 s the 1 - cos gust is at its 2 m/s peak.
+    let w_d = summary["final"]["wind_ned_mps"][2].as_f64().unwrap();
+    assert!((w_d + 2.0).abs() < 0.01, "{w_d}");
+    let (ok, _, err) = braver(&["sim", "--scenario", "gust", "--bank-deg", "500"]);
+    assert!(
+        !ok && err.contains("--bank-deg (bank_deg) must be a number within -180..=180"),
+        "{err}"
+    );
     let (ok, _, err) = braver(&["sim", "--scenario", "no-such"]);
     assert!(!ok && err.contains("upset-recovery, paper-fig5"), "{err}");
     // Hostile scenario files name file:line:col and the field.
@@ -394,4 +414,49 @@ fn the_range_loop_is_refused_where_it_cannot_fly() {
     );
     let e = bad("[pilot]\nmode = \"range\"\n[pilot.range]\nnoise_frequency_hz = nan\n");
     assert!(e.contains("pilot.range.noise_frequency_hz"), "{e}");
+}
+
+/// `braver scenarios --show NAME --json` gives every field of the scenario with the values its
+/// TOML file gives, and the defaults filled in where the file says nothing: the same as the
+/// scenario's own TOML, read back.
+#[test]
+fn a_scenario_shows_the_same_as_json_as_its_toml() {
+    fn without_nulls(v: serde_json::Value) -> serde_json::Value {
+        match v {
+            serde_json::Value::Object(m) => m
+                .into_iter()
+                .filter(|(_, v)| !v.is_null())
+                .map(|(k, v)| (k, without_nulls(v)))
+                .collect(),
+            serde_json::Value::Array(a) => a.into_iter().map(without_nulls).collect(),
+            other => other,
+        }
+    }
+    for (name, text) in BUILT_IN {
+        let (ok, out, err) = braver(&["scenarios", "--show", name, "--json"]);
+        assert!(ok, "{err}");
+        let shown: serde_json::Value = serde_json::from_str(&out).unwrap();
+        let loaded = Scenario::from_toml_str(text, name.as_ref()).unwrap();
+        assert_eq!(shown, serde_json::to_value(&loaded).unwrap(), "{name}");
+        // The whole scenario as TOML reads back as the same fields and values.
+        let whole: toml::Value = toml::from_str(&loaded.to_toml()).unwrap();
+        assert_eq!(
+            without_nulls(shown.clone()),
+            serde_json::to_value(&whole).unwrap(),
+            "{name}"
+        );
+        // Every value the file writes is there.
+        let written: toml::Value = toml::from_str(text).unwrap();
+        fn within(written: &serde_json::Value, whole: &serde_json::Value, at: &str) {
+            match (written, whole) {
+                (serde_json::Value::Object(w), serde_json::Value::Object(h)) => {
+                    for (k, v) in w {
+                        within(v, &h[k], &format!("{at}.{k}"));
+                    }
+                }
+                (w, h) => assert_eq!(w, h, "{at}"),
+            }
+        }
+        within(&serde_json::to_value(&written).unwrap(), &shown, name);
+    }
 }

@@ -5,7 +5,7 @@
 
 use braver_dynamics::Aircraft;
 use braver_flight::Mode;
-use braver_sim::scenario::options::MAX_DURATION_S;
+use braver_sim::MAX_DURATION_S;
 use braver_sim::{Pilot, Sample, SimConfig, SimError, run, run_streamed};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;

@@ -22,7 +22,18 @@ True
 """
 
 from . import _braver, control, io, plot
-from ._braver import BRAVER_TOML, INPUT_NAMES, STATE_NAMES, Aircraft, Simulator, replay, scenarios, simulate
+from ._braver import (
+    BRAVER_TOML,
+    INPUT_NAMES,
+    STATE_NAMES,
+    Aircraft,
+    Simulator,
+    flight_options,
+    replay,
+    scenario,
+    scenarios,
+    simulate,
+)
 from .monte_carlo import monte_carlo, refly
 
 __all__ = [
@@ -32,11 +43,13 @@ __all__ = [
     "STATE_NAMES",
     "Simulator",
     "control",
+    "flight_options",
     "io",
     "monte_carlo",
     "plot",
     "refly",
     "replay",
+    "scenario",
     "scenarios",
     "simulate",
 ]

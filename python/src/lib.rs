@@ -21,6 +21,7 @@ fn _braver(m: &Bound<'_, PyModule>) -> PyResult<()> {
     control::register(m)?;
     io::register(m)?;
     monte_carlo::register(m)?;
+    options::register(m)?;
     sim::register(m)?;
     simulator::register(m)?;
     Ok(())

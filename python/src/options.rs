@@ -1,41 +1,17 @@
-//! The flight keywords that `simulate` and `Simulator` share, turned into one flight: either a
-//! scenario (a built-in name or a file) or the keywords as [`SimOptions`], which bounds them.
-//! The one place Python's flight keywords become a [`SimConfig`].
+//! The flight that `simulate` and `Simulator` share: a scenario (a built-in name, a file, or
+//! the default one) with the keyword options applied onto it, through the one table of options
+//! that `braver sim`'s flags use too ([`OVERRIDES`]). The one place Python's flight keywords
+//! become a [`SimConfig`].
 
-use braver_dynamics::multistep::Integrator;
 use braver_flight::config::GainsConfig;
 use braver_flight::estimator::EstimatorConfig;
 use braver_flight::mission::Mission;
 use braver_sim::SimConfig;
-use braver_sim::scenario::options::SimOptions;
+use braver_sim::scenario::Scenario;
+use braver_sim::scenario::overrides::{Kind, OVERRIDES, Value, by_keyword, name_violation};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyBool, PyDict, PyString};
-
-/// The flight keywords of `simulate` and `Simulator`, as Python gives them.
-#[derive(Debug, Clone)]
-pub struct FlightKeywords<'a> {
-    pub duration_s: f64,
-    pub airspeed_mps: f64,
-    pub bank_deg: f64,
-    pub pitch_deg: f64,
-    pub pilot: &'a str,
-    pub climb_m: f64,
-    pub heading_deg: f64,
-    pub wind_ned_mps: (f64, f64, f64),
-    pub turbulence_w20_mps: f64,
-    /// `None`: the default seed, or the scenario's own.
-    pub seed: Option<u64>,
-    pub physics_rate_hz: u32,
-    pub control_rate_hz: u32,
-    pub integrator: Integrator,
-    pub sensors: bool,
-    pub sensor_model: &'a str,
-    pub rotational_gusts: bool,
-    pub mission: Option<Mission>,
-    pub gains: braver_flight::Gains,
-    pub estimator: EstimatorConfig,
-}
+use pyo3::types::{PyBool, PyDict, PyList, PyString};
 
 /// A dict of one of the configuration's tables (`[gains]`, `[estimator]`) by the table's own
 /// names and units, as the TOML files write it: each entry is read alone first so that a wrong
@@ -100,64 +76,143 @@ pub fn estimator_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<EstimatorConfig
     }
 }
 
-/// The `integrator` keyword: "rk4" or "adams-bashforth-3".
-pub fn integrator_arg(name: &str) -> PyResult<Integrator> {
-    name.parse()
-        .map_err(|e: String| PyValueError::new_err(format!("integrator {e}")))
+/// A keyword's value as the table's kind wants it, or a type error naming the keyword.
+fn value_of(keyword: &str, kind: Kind, obj: &Bound<'_, PyAny>) -> PyResult<Value> {
+    let type_name = || obj.get_type().name().map_or("?".into(), |n| n.to_string());
+    let wrong =
+        |what: &str| PyTypeError::new_err(format!("{keyword} must be {what}, got {}", type_name()));
+    let is_bool = obj.is_instance_of::<PyBool>();
+    Ok(match kind {
+        Kind::Number if !is_bool => Value::Number(obj.extract().map_err(|_| wrong("a number"))?),
+        Kind::Number => return Err(wrong("a number")),
+        Kind::Integer if !is_bool => {
+            let n: i128 = obj.extract().map_err(|_| wrong("an int"))?;
+            Value::Integer(u64::try_from(n).map_err(|_| {
+                PyValueError::new_err(format!(
+                    "{keyword} must be within 0..={}, got {n}",
+                    u64::MAX
+                ))
+            })?)
+        }
+        Kind::Integer => return Err(wrong("an int")),
+        Kind::Switch(_) if is_bool => Value::Bool(obj.extract()?),
+        Kind::Switch(_) => return Err(wrong("a bool")),
+        Kind::Choice(_) => Value::Name(
+            obj.cast::<PyString>()
+                .map_err(|_| wrong("a str"))?
+                .to_string(),
+        ),
+        Kind::Triple => {
+            if obj.is_instance_of::<PyString>() {
+                return Err(wrong("a sequence of three numbers north, east, down"));
+            }
+            let v: Vec<f64> = obj
+                .extract()
+                .map_err(|_| wrong("a sequence of three numbers north, east, down"))?;
+            let [n, e, d] = v[..] else {
+                return Err(PyValueError::new_err(format!(
+                    "{keyword} must be three numbers north, east, down, got {}",
+                    v.len()
+                )));
+            };
+            Value::Triple([n, e, d])
+        }
+    })
 }
 
-impl FlightKeywords<'_> {
-    /// The keywords as the simulator's options (not yet checked).
-    pub fn options(&self) -> SimOptions {
-        let (n, e, d) = self.wind_ned_mps;
-        SimOptions {
-            duration_s: self.duration_s,
-            airspeed_mps: self.airspeed_mps,
-            bank_deg: self.bank_deg,
-            pitch_deg: self.pitch_deg,
-            pilot: self.pilot.to_string(),
-            climb_m: self.climb_m,
-            heading_deg: self.heading_deg,
-            wind_ned_mps: [n, e, d],
-            turbulence_w20_mps: self.turbulence_w20_mps,
-            seed: self.seed.unwrap_or(SimOptions::default().seed),
-            physics_rate_hz: self.physics_rate_hz,
-            control_rate_hz: self.control_rate_hz,
-            integrator: self.integrator,
-            sensors: self.sensors,
-            sensor_model: self.sensor_model.to_string(),
-            rotational_gusts: self.rotational_gusts,
-            gains: self.gains,
-            estimator: self.estimator,
-            mission: self.mission,
+/// The flight: `scenario` (a built-in name or a file; the default scenario, the main job, if
+/// `None`) with each keyword of `options` that is not `None` applied (a keyword not in the
+/// table is a type error, as Python's own), then the mission, the gains and the estimator.
+/// Errors name the keyword, or the scenario's file, line and field.
+pub fn flight(
+    scenario: Option<&str>,
+    options: Option<&Bound<'_, PyDict>>,
+    mission: Option<Mission>,
+    gains: Option<&Bound<'_, PyAny>>,
+    estimator: Option<&Bound<'_, PyAny>>,
+    function: &str,
+) -> PyResult<SimConfig> {
+    let mut s = match scenario {
+        Some(name) => crate::monte_carlo::load_scenario(name, false)?,
+        None => Scenario::default(),
+    };
+    if let Some(options) = options {
+        for (key, value) in options.iter() {
+            let key: String = key.extract()?;
+            let Some(o) = by_keyword(&key) else {
+                return Err(PyTypeError::new_err(format!(
+                    "{function}() got an unexpected keyword argument '{key}' (its flight options: {})",
+                    OVERRIDES.map(|o| o.keyword).join(", ")
+                )));
+            };
+            if value.is_none() {
+                continue;
+            }
+            o.set(&mut s, value_of(&key, o.kind, &value)?)
+                .map_err(|e| PyValueError::new_err(e.to_string()))?;
         }
     }
+    if let Some(g) = gains {
+        s.gains = table_arg::<GainsConfig>("gains", g)?;
+    }
+    if let Some(e) = estimator {
+        s.estimator = estimator_arg(Some(e))?;
+    }
+    let mut loaded = s
+        .load_files()
+        .map_err(|e| PyValueError::new_err(format!("scenario: {e}")))?;
+    if mission.is_some() {
+        s.mission.file = None;
+        loaded.mission = mission;
+    }
+    s.config_with(loaded).map_err(|v| {
+        let named = name_violation(v);
+        match (scenario, named.keyword) {
+            (Some(name), "scenario") => {
+                PyValueError::new_err(format!("scenario {name}: {}", named.message))
+            }
+            _ => PyValueError::new_err(named.to_string()),
+        }
+    })
+}
 
-    /// The flight: `scenario`'s (whose seed `seed` replaces when given; every other keyword
-    /// must then stay at its default), or the keywords'. Errors name the keyword or the
-    /// scenario's file, line and field.
-    pub fn config(&self, scenario: Option<&str>) -> PyResult<SimConfig> {
-        let Some(name) = scenario else {
-            return self
-                .options()
-                .config()
-                .map_err(|e| PyValueError::new_err(e.to_string()));
-        };
-        let seedless = SimOptions {
-            seed: SimOptions::default().seed,
-            ..self.options()
-        };
-        if seedless != SimOptions::default() {
-            return Err(PyValueError::new_err(
-                "scenario gives the whole flight: leave the flight keywords (duration_s, airspeed_mps, ...) at their defaults (seed may be given)",
-            ));
+/// flight_options() -> list of dicts (keyword, flag, field, unit, doc, default): the flight
+/// options of `simulate` and `Simulator` (and `braver sim`'s flags), with the default
+/// scenario's values.
+#[pyfunction]
+fn flight_options(py: Python<'_>) -> PyResult<Bound<'_, PyList>> {
+    let defaults = Scenario::default();
+    let out = PyList::empty(py);
+    for o in &OVERRIDES {
+        let d = PyDict::new(py);
+        d.set_item("keyword", o.keyword)?;
+        d.set_item("flag", o.flag)?;
+        d.set_item("field", o.field)?;
+        d.set_item("unit", o.unit)?;
+        d.set_item("doc", o.doc)?;
+        match o.get(&defaults) {
+            Value::Number(x) => d.set_item("default", x)?,
+            Value::Integer(n) => d.set_item("default", n)?,
+            Value::Bool(b) => d.set_item("default", b)?,
+            Value::Name(n) => d.set_item("default", n)?,
+            Value::Triple(t) => d.set_item("default", t.to_vec())?,
         }
-        let mut config = crate::monte_carlo::load_scenario(name, false)?
-            .config()
-            .map_err(|e| PyValueError::new_err(format!("scenario: {e}")))?;
-        if let Some(seed) = self.seed {
-            config.seed = seed;
-        }
-        Ok(config)
+        out.append(d)?;
     }
+    Ok(out)
+}
+
+/// scenario(name) -> dict: a scenario (a built-in name or a TOML file) whole, every field with
+/// the defaults filled in, by the names of its TOML tables (`braver scenarios --show NAME
+/// --json` prints the same).
+#[pyfunction]
+fn scenario<'py>(py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyAny>> {
+    let s = crate::monte_carlo::load_scenario(name, false)?;
+    crate::dynamics::json_to_py(py, &s)
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(flight_options, m)?)?;
+    m.add_function(wrap_pyfunction!(scenario, m)?)?;
+    Ok(())
 }

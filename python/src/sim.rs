@@ -8,59 +8,42 @@ use pyo3::exceptions::{PyIOError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-/// simulate(duration_s=30, airspeed_mps=7, bank_deg=30, pitch_deg=10, pilot="cruise",
-/// climb_m=0, heading_deg=0, wind_ned_mps=(0,0,0), turbulence_w20_mps=3, seed=None,
-/// physics_rate_hz=1000, control_rate_hz=100, integrator="rk4", sensors=True, sensor_model="realistic", log_path=None, airframe=None,
-/// rotational_gusts=False, mission=None, scenario=None, gains=None, estimator=None) -> dict of
-/// numpy arrays
+/// simulate(scenario=None, *, log_path=None, airframe=None, mission=None, gains=None,
+/// estimator=None, **options) -> dict of numpy arrays
 ///
-/// The same flight as `braver sim`: a trim at `airspeed_mps`, an upset, then the pilot
-/// ("cruise", "level" or "open-loop"). With `sensors` the controller flies on the simulated
-/// GPS, AHRS and Pitot bytes read back through the flight parsers (the `est_*` columns are what
-/// it saw); without, on the true state. With `log_path` the flight is also written to that MCAP
-/// file (raw sensor bytes, estimate, set-points, commands, timing). Samples at the control rate. A diverging run raises
-/// RuntimeError naming the last finite state. `mission` (a `.plan` or `QGC WPL 110` path, or a
-/// list of item dicts: `command` "waypoint" (default), "loiter_unlim", "loiter_time" or
-/// "return_to_launch"; `lat_deg`/`lon_deg` or `north_m`/`east_m` of the simulator's home;
-/// `altitude_m`, `airspeed_mps`, `acceptance_radius_m`, `loiter_radius_m` (negative:
-/// counter-clockwise), `loiter_time_s`) is flown in auto; the result then has
-/// `mission_reached_t_s`, the time each item was reached.
-/// Hitting the ground raises RuntimeError too. `integrator` steps the physics: "rk4" (four
-/// evaluations of the loads a step) or "adams-bashforth-3" (one a step, third order, the family
-/// JSBSim integrates with). `scenario` (a
-/// built-in name, see `braver.scenarios()`, or a scenario TOML file) gives the whole flight
-/// instead of the keywords, which must then stay at their defaults (but `seed`, which replaces
-/// the scenario's own; without either it is 1); `airframe` remains the flight controller's model.
-/// `gains` and `estimator` are dicts by the names and units of the `[gains]` and
-/// `[estimator]` tables of `braver fly`'s configuration (`{"attitude_law": "paper"}`,
-/// `{"gps_latency_s": 0.1}`); what they leave out keeps its default.
+/// The same flight as `braver sim`: the scenario (a built-in name, see `braver.scenarios()`,
+/// or a scenario TOML file; without one, upset-recovery, the main job) with the flight options
+/// given as keywords applied onto it (`duration_s`, `airspeed_mps`, `bank_deg`, `pitch_deg`,
+/// `pilot`, `climb_m`, `heading_deg`, `wind_ned_mps`, `turbulence_w20_mps`, `seed`,
+/// `rotational_gusts`, `physics_rate_hz`, `control_rate_hz`, `integrator`, `sensors`,
+/// `sensor_model`: `braver.flight_options()` lists them with their flags, units, docs and
+/// defaults; `None` leaves one as the scenario has it). With `sensors` the controller flies on
+/// the simulated GPS, AHRS and Pitot bytes read back through the flight parsers (the `est_*`
+/// columns are what it saw); without, on the true state. With `log_path` the flight is also
+/// written to that MCAP file (raw sensor bytes, estimate, set-points, commands, timing).
+/// Samples at the control rate. A diverging run raises RuntimeError naming the last finite
+/// state; hitting the ground raises RuntimeError too. `mission` (a `.plan` or `QGC WPL 110`
+/// path, or a list of item dicts: `command` "waypoint" (default), "loiter_unlim",
+/// "loiter_time" or "return_to_launch"; `lat_deg`/`lon_deg` or `north_m`/`east_m` of the
+/// simulator's home; `altitude_m`, `airspeed_mps`, `acceptance_radius_m`, `loiter_radius_m`
+/// (negative: counter-clockwise), `loiter_time_s`) is flown in auto; the result then has
+/// `mission_reached_t_s`, the time each item was reached. `airframe` is the flight
+/// controller's model. `gains` and `estimator` are dicts by the names and units of the
+/// `[gains]` and `[estimator]` tables of `braver fly`'s configuration
+/// (`{"attitude_law": "paper"}`, `{"gps_latency_s": 0.1}`); what they leave out keeps its
+/// default.
 #[pyfunction]
-#[pyo3(signature = (duration_s=30.0, airspeed_mps=7.0, bank_deg=30.0, pitch_deg=10.0, pilot="cruise", climb_m=0.0, heading_deg=0.0, wind_ned_mps=(0.0, 0.0, 0.0), turbulence_w20_mps=3.0, seed=None, physics_rate_hz=1000, control_rate_hz=100, integrator="rk4", sensors=true, sensor_model="realistic", log_path=None, airframe=None, rotational_gusts=false, mission=None, scenario=None, gains=None, estimator=None))]
+#[pyo3(signature = (scenario=None, *, log_path=None, airframe=None, mission=None, gains=None, estimator=None, **options))]
 #[allow(clippy::too_many_arguments)]
 fn simulate<'py>(
     py: Python<'py>,
-    duration_s: f64,
-    airspeed_mps: f64,
-    bank_deg: f64,
-    pitch_deg: f64,
-    pilot: &str,
-    climb_m: f64,
-    heading_deg: f64,
-    wind_ned_mps: (f64, f64, f64),
-    turbulence_w20_mps: f64,
-    seed: Option<u64>,
-    physics_rate_hz: u32,
-    control_rate_hz: u32,
-    integrator: &str,
-    sensors: bool,
-    sensor_model: &str,
+    scenario: Option<String>,
     log_path: Option<std::path::PathBuf>,
     airframe: Option<std::path::PathBuf>,
-    rotational_gusts: bool,
     mission: Option<Bound<'py, PyAny>>,
-    scenario: Option<String>,
     gains: Option<Bound<'py, PyAny>>,
     estimator: Option<Bound<'py, PyAny>>,
+    options: Option<Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let mission = mission
         .as_ref()
@@ -70,28 +53,14 @@ fn simulate<'py>(
         Some(p) => Airframe::from_file(&p).map_err(|e| PyValueError::new_err(e.to_string()))?,
         None => Airframe::default(),
     };
-    let config = crate::options::FlightKeywords {
-        duration_s,
-        airspeed_mps,
-        bank_deg,
-        pitch_deg,
-        pilot,
-        climb_m,
-        heading_deg,
-        wind_ned_mps,
-        turbulence_w20_mps,
-        seed,
-        physics_rate_hz,
-        control_rate_hz,
-        integrator: crate::options::integrator_arg(integrator)?,
-        sensors,
-        sensor_model,
-        rotational_gusts,
+    let config = crate::options::flight(
+        scenario.as_deref(),
+        options.as_ref(),
         mission,
-        gains: crate::options::gains_arg(gains.as_ref())?,
-        estimator: crate::options::estimator_arg(estimator.as_ref())?,
-    }
-    .config(scenario.as_deref())?;
+        gains.as_ref(),
+        estimator.as_ref(),
+        "simulate",
+    )?;
     let aircraft = Aircraft::new(airframe);
     let mut log = match &log_path {
         Some(p) => Some(

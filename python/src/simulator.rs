@@ -2,8 +2,8 @@
 //! arguments and dicts, and calls the core.
 
 use braver_dynamics::{Aircraft, Airframe, Controls, State};
+use braver_sim::MAX_DURATION_S;
 use braver_sim::SimError;
-use braver_sim::scenario::options::{MAX_DURATION_S, SimOptions};
 use nalgebra::{Quaternion, Vector3};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::intern;
@@ -13,22 +13,17 @@ use pyo3::types::{PyDict, PyString};
 /// Most physics steps one `step` call takes (almost three hours at 1 kHz).
 const MAX_STEPS: u64 = 10_000_000;
 
-/// Simulator(scenario=None, airspeed_mps=7, bank_deg=30, pitch_deg=10, pilot="cruise",
-/// climb_m=0, heading_deg=0, wind_ned_mps=(0,0,0), turbulence_w20_mps=3, seed=None,
-/// physics_rate_hz=1000, control_rate_hz=100, integrator="rk4", sensors=True, sensor_model="realistic",
-/// rotational_gusts=False, airframe=None, gains=None, estimator=None)
+/// Simulator(scenario=None, *, airframe=None, gains=None, estimator=None, **options)
 ///
-/// The flight of `simulate` with the same keywords, a physics step at a time. `scenario` (a
-/// built-in name, see `braver.scenarios()`, or a scenario TOML file) gives the whole flight,
-/// as in `simulate`: the other flight keywords then stay at their defaults, but `seed`
-/// replaces the scenario's own; `airframe` is the flight controller's model. `step(n, controls=None)` advances n
+/// The flight of `simulate` with the same scenario and keyword options, a physics step at a
+/// time; `airframe` is the flight controller's model. `step(n, controls=None)` advances n
 /// steps, flown by the flight controller, or open loop on `controls` (a dict with
 /// aileron_rad, elevator_rad, rudder_rad, throttle); `state` and `set_state` give and take the
 /// true state as a dict; `run(duration_s)` steps with the controller and returns the same arrays
-/// as `simulate`; `reset()` goes back to the start. Ctrl-C interrupts long calls. `integrator`
-/// is "rk4" or "adams-bashforth-3" (one evaluation of the loads a step; `set_state` and `reset`
-/// restart its history), as in `simulate`; `gains` and `estimator` too (dicts by the names of
-/// the `[gains]` and `[estimator]` tables).
+/// as `simulate` (for the flight's `duration_s` by default); `reset()` goes back to the start.
+/// Ctrl-C interrupts long calls. `set_state` and `reset` restart a multistep integrator's
+/// history. `gains` and `estimator` are dicts by the names of the `[gains]` and `[estimator]`
+/// tables, as in `simulate`.
 #[pyclass(name = "Simulator", module = "braver")]
 pub struct PySimulator {
     inner: braver_sim::simulator::Simulator,
@@ -120,55 +115,26 @@ fn steps(
 #[pymethods]
 impl PySimulator {
     #[new]
-    #[pyo3(signature = (scenario=None, airspeed_mps=7.0, bank_deg=30.0, pitch_deg=10.0, pilot="cruise", climb_m=0.0, heading_deg=0.0, wind_ned_mps=(0.0, 0.0, 0.0), turbulence_w20_mps=3.0, seed=None, physics_rate_hz=1000, control_rate_hz=100, integrator="rk4", sensors=true, sensor_model="realistic", rotational_gusts=false, airframe=None, gains=None, estimator=None))]
-    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (scenario=None, *, airframe=None, gains=None, estimator=None, **options))]
     fn new(
         scenario: Option<String>,
-        airspeed_mps: f64,
-        bank_deg: f64,
-        pitch_deg: f64,
-        pilot: &str,
-        climb_m: f64,
-        heading_deg: f64,
-        wind_ned_mps: (f64, f64, f64),
-        turbulence_w20_mps: f64,
-        seed: Option<u64>,
-        physics_rate_hz: u32,
-        control_rate_hz: u32,
-        integrator: &str,
-        sensors: bool,
-        sensor_model: &str,
-        rotational_gusts: bool,
         airframe: Option<std::path::PathBuf>,
         gains: Option<Bound<'_, PyAny>>,
         estimator: Option<Bound<'_, PyAny>>,
+        options: Option<Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
         let airframe = match airframe {
             Some(p) => Airframe::from_file(&p).map_err(value_error)?,
             None => Airframe::default(),
         };
-        let config = crate::options::FlightKeywords {
-            duration_s: SimOptions::default().duration_s,
-            airspeed_mps,
-            bank_deg,
-            pitch_deg,
-            pilot,
-            climb_m,
-            heading_deg,
-            wind_ned_mps,
-            turbulence_w20_mps,
-            seed,
-            physics_rate_hz,
-            control_rate_hz,
-            integrator: crate::options::integrator_arg(integrator)?,
-            sensors,
-            sensor_model,
-            rotational_gusts,
-            mission: None,
-            gains: crate::options::gains_arg(gains.as_ref())?,
-            estimator: crate::options::estimator_arg(estimator.as_ref())?,
-        }
-        .config(scenario.as_deref())?;
+        let config = crate::options::flight(
+            scenario.as_deref(),
+            options.as_ref(),
+            None,
+            gains.as_ref(),
+            estimator.as_ref(),
+            "Simulator",
+        )?;
         let duration_s = config.duration_s;
         let inner = braver_sim::simulator::Simulator::new(&Aircraft::new(airframe), &config)
             .map_err(value_error)?;

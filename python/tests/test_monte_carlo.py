@@ -34,8 +34,11 @@ def test_scenarios_are_listed_and_flown():
     i = int(np.argmin(np.abs(gust["t_s"] - 6.0)))
     # The 1 - cos gust's 2 m/s updraft at its peak (still air otherwise).
     assert gust["wind_d_mps"][i] == pytest.approx(-2.0, abs=1e-9)
-    with pytest.raises(ValueError, match="scenario gives the whole flight"):
-        braver.simulate(scenario="gust", airspeed_mps=9.0)
+    # A keyword changes one value of the scenario and keeps the rest: the gust still blows.
+    fast = braver.simulate(scenario="gust", airspeed_mps=9.0)
+    assert fast["airspeed_mps"][0] == pytest.approx(9.0, abs=0.05)
+    assert fast["wind_d_mps"][i] == pytest.approx(-2.0, abs=1e-9)
+    assert fast["t_s"][-1] == pytest.approx(19.99)
     with pytest.raises(ValueError, match="no scenario"):
         braver.simulate(scenario="no-such")
 

@@ -121,9 +121,18 @@ def test_a_scenario_file_and_its_seed():
     assert not np.array_equal(reseeded["wind_n_mps"], by_name["wind_n_mps"])
 
 
-def test_a_scenario_with_other_keywords_or_a_bad_name_is_refused():
-    with pytest.raises(ValueError, match="leave the flight keywords"):
-        braver.Simulator(scenario="gust", bank_deg=5.0)
+def test_keywords_change_a_scenario_and_a_bad_name_or_keyword_is_refused():
+    # The bank keyword replaces the scenario's initial bank and nothing else.
+    banked = braver.Simulator(scenario="gust", bank_deg=5.0)
+    assert banked.state["euler_rad"][2] == pytest.approx(np.radians(5.0), abs=1e-12)
+    assert banked.run()["t_s"][-1] == pytest.approx(19.99)
+    assert braver.Simulator(scenario="gust", bank_deg=None).state["euler_rad"][2] == pytest.approx(0.0, abs=1e-12)
+    with pytest.raises(TypeError, match=r"^Simulator\(\) got an unexpected keyword argument 'bank'"):
+        braver.Simulator(bank=5.0)
+    with pytest.raises(TypeError, match=r"^bank_deg must be a number, got str"):
+        braver.simulate(bank_deg="5")
+    with pytest.raises(TypeError, match=r"^seed must be an int, got bool"):
+        braver.simulate(seed=True)
     with pytest.raises(ValueError, match="scenario"):
         braver.Simulator(scenario="no-such-scenario")
 
@@ -205,8 +214,10 @@ def test_bad_gains_and_estimator_are_named(keyword, value, error, message):
         braver.Simulator(**{keyword: value})
 
 
-def test_a_scenario_with_gains_is_refused():
-    with pytest.raises(ValueError, match="leave the flight keywords"):
-        braver.simulate(scenario="gust", gains={"roll_ks1": 50.0})
-    with pytest.raises(ValueError, match="leave the flight keywords"):
-        braver.Simulator(scenario="gust", estimator={"gps_latency_s": 0.1})
+def test_gains_and_estimator_replace_a_scenarios_own():
+    s = braver.Simulator(scenario="gust", gains={"roll_ks1": 50.0}, estimator={"gps_latency_s": 0.1})
+    assert s.gains["roll_ks1"] == 50.0
+    assert s.estimator["gps_latency_s"] == 0.1
+    # paper-fig5 flies the paper's law: gains without attitude_law take the default law.
+    assert braver.Simulator(scenario="paper-fig5").gains["attitude_law"] == "paper"
+    assert braver.Simulator(scenario="paper-fig5", gains={}).gains["attitude_law"] == "natural-damping"

@@ -10,6 +10,7 @@ pub mod link;
 pub mod live;
 pub mod modes;
 pub mod monte_carlo;
+pub mod overrides;
 pub mod replay;
 pub mod runs_parquet;
 pub mod scenarios;

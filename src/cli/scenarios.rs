@@ -6,10 +6,11 @@ use braver_sim::scenario::{BUILT_IN, Scenario};
 /// Arguments of `braver scenarios`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct Args {
-    /// Print this built-in scenario's TOML (a starting point for your own file).
+    /// Print this built-in scenario's TOML as written (a starting point for your own file);
+    /// with --json, every field of it with the defaults filled in.
     #[arg(long, value_name = "NAME")]
     pub show: Option<String>,
-    /// Print the list as JSON.
+    /// Print the list (or the scenario of --show, whole) as JSON.
     #[arg(long)]
     pub json: bool,
 }
@@ -23,7 +24,12 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
                 BUILT_IN.map(|(n, _)| n).join(", ")
             )
         })?;
-        print!("{text}");
+        if args.json {
+            let s = Scenario::load(name)?;
+            println!("{}", serde_json::to_string_pretty(&s)?);
+        } else {
+            print!("{text}");
+        }
         return Ok(());
     }
     let mut list = Vec::new();

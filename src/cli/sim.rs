@@ -3,124 +3,33 @@
 use super::common::{AirframeArg, GainsArg};
 use anyhow::Context;
 use braver_dynamics::Aircraft;
-use braver_dynamics::multistep::Integrator;
 use braver_flight::Mode;
 use braver_sim::metrics::MetricsAccumulator;
 use braver_sim::scenario::Scenario;
-use braver_sim::scenario::options::SimOptions;
+use braver_sim::scenario::overrides::name_violation;
 use braver_sim::{Pilot, Sample, SimConfig, SimError};
 use std::io::Write;
 use std::path::PathBuf;
-
-/// Who flies the simulated airplane.
-#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum PilotArg {
-    /// Altitude, heading and airspeed hold (the paper's attitude law inside).
-    #[default]
-    Cruise,
-    /// Wings level at the trim pitch, trim throttle.
-    Level,
-    /// Fly the mission (`--mission`, which implies it) with L1 guidance.
-    Auto,
-    /// Circle the starting point.
-    Loiter,
-    /// Fly home and circle over it.
-    Return,
-    /// Controls frozen at trim.
-    OpenLoop,
-}
-
-/// The flags that shape the flight, which a scenario gives instead.
-const FLIGHT_FLAGS: [&str; 20] = [
-    "duration",
-    "airspeed",
-    "bank_deg",
-    "pitch_deg",
-    "heading_deg",
-    "climb_m",
-    "wind",
-    "turbulence",
-    "seed",
-    "rotational_gusts",
-    "pilot",
-    "physics_rate",
-    "control_rate",
-    "integrator",
-    "no_sensors",
-    "config",
-    "attitude_law",
-    "roll_gains",
-    "pitch_gains",
-    "airframe",
-];
 
 /// Arguments of `braver sim`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct Args {
     /// Fly a scenario: a built-in by name (`braver scenarios` lists them) or a scenario TOML
-    /// file; it gives the whole flight, so the flags that shape one are refused beside it.
-    #[arg(long, value_name = "NAME|FILE", conflicts_with_all = FLIGHT_FLAGS)]
+    /// file (default: upset-recovery, the main job); the flight options below change its
+    /// values.
+    #[arg(long, value_name = "NAME|FILE")]
     pub scenario: Option<String>,
-    /// Length of the flight, s.
-    #[arg(long, default_value_t = 30.0, allow_negative_numbers = true)]
-    pub duration: f64,
-    /// Trim (and held) airspeed, m/s.
-    #[arg(long, default_value_t = 7.0, allow_negative_numbers = true)]
-    pub airspeed: f64,
-    /// Initial bank, degrees.
-    #[arg(long, default_value_t = 30.0, allow_negative_numbers = true)]
-    pub bank_deg: f64,
-    /// Initial pitch away from trim, degrees.
-    #[arg(long, default_value_t = 10.0, allow_negative_numbers = true)]
-    pub pitch_deg: f64,
-    /// Heading to hold, degrees.
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
-    pub heading_deg: f64,
-    /// Altitude change to fly to, m (cruise).
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
-    pub climb_m: f64,
-    /// Mean wind north,east,down, m/s.
-    #[arg(long, value_name = "N,E,D", value_delimiter = ',', default_values_t = [0.0, 0.0, 0.0], allow_hyphen_values = true)]
-    pub wind: Vec<f64>,
-    /// Dryden turbulence: wind speed at 20 ft, m/s (0 for none).
-    #[arg(long, default_value_t = 3.0, allow_negative_numbers = true)]
-    pub turbulence: f64,
-    /// Seed of the turbulence.
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
-    /// Also fly the rotational gusts of MIL-F-8785C (see the README: the paper's law, which
-    /// cancels the roll damping, is sensitive to them; the default law is not).
-    #[arg(long)]
-    pub rotational_gusts: bool,
-    /// Who flies.
-    #[arg(long, value_enum, default_value_t = PilotArg::Cruise)]
-    pub pilot: PilotArg,
-    /// Fly this mission in auto: a QGroundControl `.plan` file or a `QGC WPL 110` waypoint file,
-    /// about the simulator's home (25.7250° N, 100.3130° W, 540 m).
+    #[command(flatten)]
+    pub options: super::overrides::OverrideArgs,
+    /// Fly this mission in auto (which it implies): a QGroundControl `.plan` file or a
+    /// `QGC WPL 110` waypoint file, about the simulator's home (25.7250° N, 100.3130° W, 540 m).
     #[arg(long, value_name = "FILE")]
     pub mission: Option<PathBuf>,
-    /// Physics rate, Hz.
-    #[arg(long, default_value_t = 1000)]
-    pub physics_rate: u32,
-    /// Control rate, Hz.
-    #[arg(long, default_value_t = 100)]
-    pub control_rate: u32,
-    /// How the physics steps: `rk4` (four evaluations of the loads a step) or
-    /// `adams-bashforth-3` (one a step, the family JSBSim integrates with; third order).
-    #[arg(long, value_name = "NAME", default_value = "rk4")]
-    pub integrator: Integrator,
     /// Fly the gains (`[gains]`) and the estimator (`[estimator]`) of this `braver fly`
     /// configuration, as the airplane will; --attitude-law, --roll-gains and --pitch-gains
     /// then replace what they name.
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
-    /// Give the controller the true state instead of the simulated sensors' bytes.
-    #[arg(long)]
-    pub no_sensors: bool,
-    /// The simulated sensors' error model: `realistic` (Gauss–Markov GPS error and latency,
-    /// the AHRS filter's lean, Pitot offset and lag) or `white` (white noise only).
-    #[arg(long, value_name = "MODEL", default_value = "realistic")]
-    pub sensors: String,
     /// Write the flight (raw sensor bytes, estimate, set-points, commands, timing, counters) to
     /// this MCAP file, for Foxglove and replay.
     #[arg(long, value_name = "FILE")]
@@ -153,68 +62,59 @@ impl Default for Args {
 
 /// Runs `braver sim`.
 pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
-    anyhow::ensure!(
-        args.wind.len() == 3,
-        "--wind takes three numbers north,east,down in m/s, got {:?}",
-        args.wind
-    );
     let aircraft = args.airframe.aircraft()?;
-    let config = match &args.scenario {
-        Some(name) => Scenario::load(name)?.config()?,
-        None => options_config(args)?,
-    };
+    let config = flight(args)?;
     fly(args, &aircraft, &config)
 }
 
-/// The flight of the flags.
-fn options_config(args: &Args) -> anyhow::Result<SimConfig> {
-    let (mut gains, estimator) = match &args.config {
-        Some(path) => {
-            let fly = braver_flight::config::FlyConfig::from_file(path)?;
-            let gains = fly.gains.gains().map_err(|(field, message)| {
-                anyhow::anyhow!("{}: {field}: {message}", path.display())
-            })?;
-            (gains, fly.estimator)
-        }
-        None => Default::default(),
+/// The flight: the scenario (the default one without `--scenario`) with the options, the
+/// mission, the configuration's gains and estimator and the gain flags applied onto it,
+/// checked as one scenario. Errors name the flag (or the scenario's file, line and field).
+fn flight(args: &Args) -> anyhow::Result<SimConfig> {
+    let mut scenario = match &args.scenario {
+        Some(name) => Scenario::load(name)?,
+        None => Scenario::default(),
     };
-    args.gains.apply(&mut gains)?;
-    Ok(SimOptions {
-        duration_s: args.duration,
-        airspeed_mps: args.airspeed,
-        bank_deg: args.bank_deg,
-        pitch_deg: args.pitch_deg,
-        pilot: match args.pilot {
-            PilotArg::Cruise => "cruise",
-            PilotArg::Level => "level",
-            PilotArg::Auto => "auto",
-            PilotArg::Loiter => "loiter",
-            PilotArg::Return => "return",
-            PilotArg::OpenLoop => "open-loop",
-        }
-        .into(),
-        climb_m: args.climb_m,
-        heading_deg: args.heading_deg,
-        wind_ned_mps: [args.wind[0], args.wind[1], args.wind[2]],
-        turbulence_w20_mps: args.turbulence,
-        seed: args.seed,
-        physics_rate_hz: args.physics_rate,
-        integrator: args.integrator,
-        control_rate_hz: args.control_rate,
-        sensors: !args.no_sensors,
-        sensor_model: args.sensors.clone(),
-        rotational_gusts: args.rotational_gusts,
-        gains,
-        estimator,
-        mission: match &args.mission {
-            Some(path) => Some(
-                braver_flight::mission_file::load(path, &braver_flight::Home::default())
-                    .context("--mission")?,
-            ),
-            None => None,
-        },
+    args.options.apply(&mut scenario)?;
+    if let Some(path) = &args.config {
+        let fly = braver_flight::config::FlyConfig::from_file(path)?;
+        scenario.gains = fly.gains;
+        scenario.estimator = fly.estimator;
     }
-    .config()?)
+    let mut gains = scenario
+        .gains
+        .gains()
+        .map_err(|(field, message)| match &args.config {
+            Some(path) => anyhow::anyhow!("{}: {field}: {message}", path.display()),
+            None => name_violation((field, message)).into(),
+        })?;
+    args.gains.apply(&mut gains)?;
+    scenario.gains = braver_flight::config::GainsConfig::from_gains(&gains);
+    let mut loaded = scenario.load_files()?;
+    if let Some(path) = &args.mission {
+        scenario.mission.file = None;
+        loaded.mission = Some(
+            braver_flight::mission_file::load(path, &braver_flight::Home::default())
+                .context("--mission")?,
+        );
+    }
+    let config = scenario
+        .config_with(loaded)
+        .map_err(|v| match &args.scenario {
+            // A scenario's own field names its origin; an option's names the flag.
+            Some(name) if !is_option_field(&v.0) => anyhow::anyhow!("{name}: {}: {}", v.0, v.1),
+            _ => name_violation(v).into(),
+        })?;
+    Ok(config)
+}
+
+/// Whether an option of the command line sets this scenario field.
+fn is_option_field(field: &str) -> bool {
+    field.starts_with("gains.")
+        || field == "pilot.airspeed_mps"
+        || braver_sim::scenario::overrides::OVERRIDES
+            .iter()
+            .any(|o| o.field == field)
 }
 
 /// Flies `config` and prints its summary. The samples stream: each goes to the CSV file, the
@@ -389,11 +289,11 @@ fn fly(args: &Args, aircraft: &Aircraft, config: &SimConfig) -> anyhow::Result<(
             result.parsers.1.errors()
         );
     }
-    if !args.no_sensors {
+    if config.sensors.is_some() {
         let w = last.est_wind_ne_mps;
         println!(
             "wind estimate at the end: {:.2} m/s north, {:.2} m/s east (mean wind {:.2}, {:.2}; the estimate includes the turbulence)",
-            w[0], w[1], args.wind[0], args.wind[1]
+            w[0], w[1], config.wind_ned_mps.x, config.wind_ned_mps.y
         );
     }
     println!(

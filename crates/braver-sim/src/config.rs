@@ -90,41 +90,6 @@ pub struct SimConfig {
     pub range: Option<RangeLoop>,
 }
 
-impl Default for SimConfig {
-    /// The main job: the Braver at 7 m/s, upset by 30° of bank and 10° of pitch, in light
-    /// turbulence, recovered and held in cruise by the flight controller for 30 s.
-    fn default() -> Self {
-        Self {
-            duration_s: 30.0,
-            physics_rate_hz: 1000,
-            control_rate_hz: 100,
-            integrator: Integrator::Rk4,
-            airspeed_mps: 7.0,
-            initial_roll_rad: 30f64.to_radians(),
-            initial_pitch_offset_rad: 10f64.to_radians(),
-            wind_ned_mps: Vector3::zeros(),
-            turbulence_w20_mps: Some(3.0),
-            seed: 1,
-            rotational_gusts: false,
-            altitude_m: 50.0,
-            pilot: Pilot::Controller(Mode::Cruise {
-                altitude_m: 50.0,
-                heading_rad: 0.0,
-                airspeed_mps: 7.0,
-            }),
-            sensors: Some(SensorModel::default()),
-            gains: Gains::default(),
-            mission: None,
-            world: WorldAirframe::default(),
-            schedule: Schedule::default(),
-            disturbance: Disturbance::default(),
-            ground_altitude_m: 0.0,
-            estimator: Default::default(),
-            range: None,
-        }
-    }
-}
-
 /// One recorded instant (at the control rate).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Sample {

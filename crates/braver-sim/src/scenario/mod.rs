@@ -28,16 +28,17 @@ use braver_dynamics::toml_location::TomlSpot;
 use braver_flight::Mode;
 use braver_flight::config::GainsConfig;
 use braver_flight::estimator::EstimatorConfig;
+use braver_flight::mission::Mission;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
-pub mod options;
+pub mod overrides;
 mod tables;
 
 pub use tables::{
-    ControlToml, Initial, PilotMode, PilotToml, Rates, SensorsToml, SetPointToml, WindToml,
-    WorldToml,
+    ControlToml, Initial, MissionToml, PilotMode, PilotToml, Rates, SensorsToml, SetPointToml,
+    WindToml, WorldToml,
 };
 
 /// The built-in scenarios: name, TOML text.
@@ -90,6 +91,8 @@ pub struct Scenario {
     pub world: WorldToml,
     /// The navigation estimator (the names of `braver fly`'s `[estimator]`).
     pub estimator: EstimatorConfig,
+    /// The mission flown in `auto`.
+    pub mission: MissionToml,
 }
 
 impl Default for Scenario {
@@ -108,7 +111,28 @@ impl Default for Scenario {
             sensors: SensorsToml::default(),
             world: WorldToml::default(),
             estimator: EstimatorConfig::default(),
+            mission: MissionToml::default(),
         }
+    }
+}
+
+/// What a scenario's files hold, loaded: the world's airframe and the mission (or, from
+/// Python, a mission given as items).
+#[derive(Debug, Clone, Default)]
+pub struct Loaded {
+    /// The world's airframe (`[world] airframe`).
+    pub airframe: Option<Airframe>,
+    /// The mission (`[mission] file`).
+    pub mission: Option<Mission>,
+}
+
+impl Default for SimConfig {
+    /// The main job: the default scenario (`upset-recovery`), whose every value is written
+    /// once, in the scenario tables' defaults.
+    fn default() -> Self {
+        Scenario::default()
+            .config_with(Loaded::default())
+            .expect("the default scenario is within every bound")
     }
 }
 
@@ -202,11 +226,15 @@ impl Scenario {
         };
         let mut s: Scenario =
             toml::from_str(text).map_err(|err| invalid(TomlSpot::of_parse_error(text, &err)))?;
-        if let Some(p) = &s.world.airframe
-            && p.is_relative()
-            && let Some(dir) = origin.parent()
-        {
-            s.world.airframe = Some(dir.join(p));
+        if let Some(dir) = origin.parent() {
+            for p in [s.world.airframe.as_mut(), s.mission.file.as_mut()]
+                .into_iter()
+                .flatten()
+            {
+                if p.is_relative() {
+                    *p = dir.join(&*p);
+                }
+            }
         }
         s.check().map_err(|(field, message): Violation| {
             invalid(TomlSpot::of_field(text, field, message))
@@ -220,24 +248,40 @@ impl Scenario {
         toml::to_string_pretty(self).unwrap_or_default()
     }
 
-    /// Every bound, without loading the world's airframe file.
+    /// Every bound, without loading the world's airframe or the mission file.
     pub fn check(&self) -> Result<(), Violation> {
-        self.config_with(None).map(|_| ())
+        self.config_with(Loaded::default()).map(|_| ())
     }
 
-    /// The simulation, loading the world's airframe file if one is given.
-    pub fn config(&self) -> Result<SimConfig, ScenarioError> {
+    /// The world's airframe and the mission, loaded from their files.
+    pub fn load_files(&self) -> Result<Loaded, ScenarioError> {
+        let invalid = |p: &Path, field: &str, message: String| ScenarioError::Invalid {
+            path: p.to_path_buf(),
+            line: 1,
+            column: 1,
+            field: field.into(),
+            message,
+        };
         let airframe = match &self.world.airframe {
-            Some(p) => Some(Airframe::from_file(p).map_err(|e| ScenarioError::Invalid {
-                path: p.clone(),
-                line: 1,
-                column: 1,
-                field: "world.airframe".into(),
-                message: e.to_string(),
-            })?),
+            Some(p) => Some(
+                Airframe::from_file(p).map_err(|e| invalid(p, "world.airframe", e.to_string()))?,
+            ),
             None => None,
         };
-        self.config_with(airframe)
+        let mission = match &self.mission.file {
+            Some(p) => Some(
+                braver_flight::mission_file::load(p, &braver_flight::Home::default())
+                    .map_err(|e| invalid(p, "mission.file", e.to_string()))?,
+            ),
+            None => None,
+        };
+        Ok(Loaded { airframe, mission })
+    }
+
+    /// The simulation, loading the world's airframe and the mission file if given.
+    pub fn config(&self) -> Result<SimConfig, ScenarioError> {
+        let loaded = self.load_files()?;
+        self.config_with(loaded)
             .map_err(|(field, message)| ScenarioError::Invalid {
                 path: PathBuf::from(format!("<scenario {}>", self.name)),
                 line: 1,
@@ -247,8 +291,8 @@ impl Scenario {
             })
     }
 
-    /// The simulation with the world's airframe given, or the first field out of bounds.
-    pub fn config_with(&self, world_airframe: Option<Airframe>) -> Result<SimConfig, Violation> {
+    /// The simulation with the files' contents given, or the first field out of bounds.
+    pub fn config_with(&self, loaded: Loaded) -> Result<SimConfig, Violation> {
         let duration_s = within(
             "duration_s",
             self.duration_s,
@@ -354,7 +398,13 @@ impl Scenario {
             _ => None,
         };
         let heading_rad = heading.to_radians();
-        let pilot = match p.mode {
+        let has_mission = loaded.mission.is_some() || self.mission.file.is_some();
+        // A mission implies its pilot: cruise (the default) is taken as auto when there is one.
+        let mode = match p.mode {
+            PilotMode::Cruise if has_mission => PilotMode::Auto,
+            m => m,
+        };
+        let pilot = match mode {
             // In range the controller's airspeed hold is not flown: the range loop sets the
             // throttle, the holds of altitude and heading give law (15) its attitude.
             PilotMode::Cruise | PilotMode::Range => Pilot::Controller(Mode::Cruise {
@@ -364,7 +414,22 @@ impl Scenario {
             }),
             PilotMode::Level => Pilot::Controller(Mode::Level { heading_rad }),
             PilotMode::OpenLoop => Pilot::OpenLoop,
+            PilotMode::Auto => Pilot::Controller(Mode::Auto { airspeed_mps: v_sp }),
+            PilotMode::Loiter => Pilot::Controller(Mode::Loiter {
+                altitude_m: alt_sp,
+                airspeed_mps: v_sp,
+            }),
+            PilotMode::Return => Pilot::Controller(Mode::Return {
+                altitude_m: alt_sp,
+                airspeed_mps: v_sp,
+            }),
         };
+        if mode == PilotMode::Auto && !has_mission {
+            return Err((
+                "pilot.mode".into(),
+                "auto needs a mission ([mission] file, --mission FILE, mission=...)".into(),
+            ));
+        }
         let gains = self.gains.gains()?;
         if let Some((field, message)) = self.estimator.first_violation() {
             return Err((field.into(), message));
@@ -449,9 +514,9 @@ impl Scenario {
             pilot,
             sensors: s.simulated.then_some(model),
             gains,
-            mission: None,
+            mission: loaded.mission,
             world: WorldAirframe {
-                airframe: world_airframe,
+                airframe: loaded.airframe,
                 dispersion,
             },
             schedule: Schedule {

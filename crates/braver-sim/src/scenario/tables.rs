@@ -70,6 +70,43 @@ pub enum PilotMode {
     /// The paper's range loop on the throttle (`[pilot.range]`, [`crate::pilot::range`]), the
     /// attitude set by the altitude and heading holds and held by law (15).
     Range,
+    /// The mission (`[mission]`) with L1 guidance, at the pilot's airspeed.
+    Auto,
+    /// Circle the starting point at the pilot's altitude and airspeed.
+    Loiter,
+    /// Fly home and circle over it at the pilot's altitude and airspeed.
+    Return,
+}
+
+impl PilotMode {
+    /// Every mode by the name files, flags and keywords give it.
+    pub const NAMES: [(&'static str, PilotMode); 7] = [
+        ("cruise", PilotMode::Cruise),
+        ("level", PilotMode::Level),
+        ("auto", PilotMode::Auto),
+        ("loiter", PilotMode::Loiter),
+        ("return", PilotMode::Return),
+        ("open-loop", PilotMode::OpenLoop),
+        ("range", PilotMode::Range),
+    ];
+
+    /// The mode's name.
+    pub fn name(self) -> &'static str {
+        Self::NAMES
+            .iter()
+            .find(|(_, m)| *m == self)
+            .map_or("cruise", |(n, _)| n)
+    }
+}
+
+/// The mission flown in `auto` (`[mission]`).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MissionToml {
+    /// A QGroundControl `.plan` or `QGC WPL 110` file, about the simulator's home (relative to
+    /// the scenario file's directory).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub file: Option<PathBuf>,
 }
 
 /// A set-point step (`[[pilot.setpoint]]`); absent fields keep their value.

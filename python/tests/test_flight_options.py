@@ -1,0 +1,75 @@
+"""One table of flight options: the keywords of ``simulate`` and ``Simulator`` are the table's
+(``braver.flight_options()``, which ``braver sim``'s flags come from too), the stubs list
+exactly them, and a scenario reads the same from Python as from its TOML file."""
+
+import ast
+import pathlib
+import pytest
+
+try:
+    import tomllib
+except ModuleNotFoundError:  # Python < 3.11
+    import tomli as tomllib
+
+import braver
+
+NAMED = {"scenario", "log_path", "airframe", "mission", "gains", "estimator", "self"}
+
+
+def _stub_keywords(name, method=None):
+    tree = ast.parse(pathlib.Path(braver.__file__).with_name("_braver.pyi").read_text())
+    for node in tree.body:
+        if method is None and isinstance(node, ast.FunctionDef) and node.name == name:
+            fn = node
+        elif method and isinstance(node, ast.ClassDef) and node.name == name:
+            fn = next(n for n in node.body if isinstance(n, ast.FunctionDef) and n.name == method)
+        else:
+            continue
+        return [a.arg for a in fn.args.args + fn.args.kwonlyargs if a.arg not in NAMED]
+    raise AssertionError(name)
+
+
+def test_the_stubs_list_the_tables_options_in_its_order():
+    table = [o["keyword"] for o in braver.flight_options()]
+    assert len(table) == 16
+    assert _stub_keywords("simulate") == table
+    assert _stub_keywords("Simulator", "__init__") == table
+
+
+def test_every_option_has_a_flag_a_doc_and_the_default_scenarios_value():
+    for o in braver.flight_options():
+        assert o["flag"].startswith("--") and o["doc"], o
+    defaults = {o["keyword"]: o["default"] for o in braver.flight_options()}
+    assert defaults["bank_deg"] == 30.0
+    assert defaults["duration_s"] == 30.0
+    assert defaults["pilot"] == "cruise"
+    assert defaults["wind_ned_mps"] == [0.0, 0.0, 0.0]
+    # Every default given back flies the main job, sample for sample.
+    main = braver.simulate(duration_s=2.0)
+    again = braver.simulate(**{**defaults, "duration_s": 2.0})
+    assert (main["altitude_m"] == again["altitude_m"]).all()
+
+
+def _within(written, whole, at=""):
+    """Every value the file writes is the value the whole scenario has."""
+    for key, value in written.items():
+        assert key in whole, f"{at}{key}"
+        if isinstance(value, dict):
+            _within(value, whole[key], f"{at}{key}.")
+        elif isinstance(value, list) and value and isinstance(value[0], dict):
+            assert len(value) == len(whole[key]), f"{at}{key}"
+            for i, (w, h) in enumerate(zip(value, whole[key])):
+                _within(w, h, f"{at}{key}[{i}].")
+        else:
+            assert whole[key] == pytest.approx(value) if isinstance(value, float) else whole[key] == value, f"{at}{key}"
+
+
+@pytest.mark.parametrize("name", [s["name"] for s in braver.scenarios()])
+def test_a_scenario_reads_the_same_from_python_as_from_its_toml(name):
+    whole = braver.scenario(name)
+    text = next(s["toml"] for s in braver.scenarios() if s["name"] == name)
+    _within(tomllib.loads(text), whole)
+    # And the defaults it leaves out are the default scenario's.
+    default = braver.scenario("upset-recovery")
+    assert set(whole) == set(default)
+    assert whole["name"] == name
