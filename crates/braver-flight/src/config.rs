@@ -336,14 +336,14 @@ impl GainsConfig {
             roll_ks2: g.attitude.ks2[2],
             pitch_ks1: g.attitude.ks1[1],
             pitch_ks2: g.attitude.ks2[1],
-            altitude_kp_rad_per_m: g.altitude_pid.0,
-            altitude_ki_rad_per_m_s: g.altitude_pid.1,
-            altitude_kd_rad_s_per_m: g.altitude_pid.2,
+            altitude_kp_rad_per_m: g.altitude.kp_rad_per_m,
+            altitude_ki_rad_per_m_s: g.altitude.ki_rad_per_m_s,
+            altitude_kd_rad_s_per_m: g.altitude.kd_rad_s_per_m,
             pitch_limit_deg: g.pitch_limit_rad.to_degrees(),
             heading_gain_per_s: g.heading_gain_per_s,
             bank_limit_deg: g.bank_limit_rad.to_degrees(),
-            airspeed_kp_n_s_per_m: g.airspeed_pi.0,
-            airspeed_ki_n_per_m: g.airspeed_pi.1,
+            airspeed_kp_n_s_per_m: g.airspeed.kp_n_s_per_m,
+            airspeed_ki_n_per_m: g.airspeed.ki_n_per_m,
         }
     }
 
@@ -404,15 +404,18 @@ impl GainsConfig {
                 ));
             }
         }
-        g.altitude_pid = (
-            self.altitude_kp_rad_per_m,
-            self.altitude_ki_rad_per_m_s,
-            self.altitude_kd_rad_s_per_m,
-        );
+        g.altitude = crate::controller::AltitudeGains {
+            kp_rad_per_m: self.altitude_kp_rad_per_m,
+            ki_rad_per_m_s: self.altitude_ki_rad_per_m_s,
+            kd_rad_s_per_m: self.altitude_kd_rad_s_per_m,
+        };
         g.pitch_limit_rad = self.pitch_limit_deg.to_radians();
         g.heading_gain_per_s = self.heading_gain_per_s;
         g.bank_limit_rad = self.bank_limit_deg.to_radians();
-        g.airspeed_pi = (self.airspeed_kp_n_s_per_m, self.airspeed_ki_n_per_m);
+        g.airspeed = crate::controller::AirspeedGains {
+            kp_n_s_per_m: self.airspeed_kp_n_s_per_m,
+            ki_n_per_m: self.airspeed_ki_n_per_m,
+        };
         Ok(g)
     }
 }

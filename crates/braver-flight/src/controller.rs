@@ -294,6 +294,26 @@ const NATURAL_ROLL_KS1: f64 = 100.0;
 /// margin (0.9 m/s at k_s1 = 50, 1.23 with the paper's law), the main job's holds as at 50.
 const NATURAL_PITCH_KS1: f64 = 20.0;
 
+/// The altitude hold's PID: pitch set-point from the altitude error.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AltitudeGains {
+    /// Proportional, rad/m.
+    pub kp_rad_per_m: f64,
+    /// Integral, rad/(m s).
+    pub ki_rad_per_m_s: f64,
+    /// Climb-rate damping, rad s/m.
+    pub kd_rad_s_per_m: f64,
+}
+
+/// The airspeed hold's PI: thrust from the airspeed error.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AirspeedGains {
+    /// Proportional, N s/m.
+    pub kp_n_s_per_m: f64,
+    /// Integral, N/m.
+    pub ki_n_per_m: f64,
+}
+
 /// Tunable gains of the flight controller.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Gains {
@@ -301,16 +321,16 @@ pub struct Gains {
     pub law: AttitudeLaw,
     /// The attitude law's k_s1, k_s2.
     pub attitude: AttitudeGains,
-    /// Altitude hold: proportional (rad/m), integral (rad/(m s)), climb-rate damping (rad s/m).
-    pub altitude_pid: (f64, f64, f64),
+    /// Altitude hold.
+    pub altitude: AltitudeGains,
     /// Largest pitch change from trim the altitude loop may ask, rad.
     pub pitch_limit_rad: f64,
     /// Heading error to turn rate, 1/s.
     pub heading_gain_per_s: f64,
     /// Bank limit, rad.
     pub bank_limit_rad: f64,
-    /// Airspeed hold: proportional (N s/m), integral (N/m).
-    pub airspeed_pi: (f64, f64),
+    /// Airspeed hold.
+    pub airspeed: AirspeedGains,
     /// L1 guidance of the auto, loiter and return modes.
     pub guidance: L1Params,
 }
@@ -322,11 +342,18 @@ impl Default for Gains {
             // remains).
             law: AttitudeLaw::default(),
             attitude: AttitudeLaw::default().default_gains(),
-            altitude_pid: (0.1, 0.02, 0.25),
+            altitude: AltitudeGains {
+                kp_rad_per_m: 0.1,
+                ki_rad_per_m_s: 0.02,
+                kd_rad_s_per_m: 0.25,
+            },
             pitch_limit_rad: 15f64.to_radians(),
             heading_gain_per_s: 0.4,
             bank_limit_rad: 25f64.to_radians(),
-            airspeed_pi: (2.0, 1.0),
+            airspeed: AirspeedGains {
+                kp_n_s_per_m: 2.0,
+                ki_n_per_m: 1.0,
+            },
             guidance: L1Params::default(),
         }
     }
@@ -394,16 +421,17 @@ fn holds(
     trim: &Trim,
     thrust_max_n: f64,
 ) -> (AltitudeHold, HeadingHold, AirspeedHold) {
-    let (kp, ki, kd) = gains.altitude_pid;
+    let (a, s) = (&gains.altitude, &gains.airspeed);
     (
-        AltitudeHold::new(kp, ki, kd, trim.theta_rad, gains.pitch_limit_rad),
-        HeadingHold::new(gains.heading_gain_per_s, gains.bank_limit_rad),
-        AirspeedHold::new(
-            gains.airspeed_pi.0,
-            gains.airspeed_pi.1,
-            trim.thrust_n,
-            thrust_max_n,
+        AltitudeHold::new(
+            a.kp_rad_per_m,
+            a.ki_rad_per_m_s,
+            a.kd_rad_s_per_m,
+            trim.theta_rad,
+            gains.pitch_limit_rad,
         ),
+        HeadingHold::new(gains.heading_gain_per_s, gains.bank_limit_rad),
+        AirspeedHold::new(s.kp_n_s_per_m, s.ki_n_per_m, trim.thrust_n, thrust_max_n),
     )
 }
 
@@ -451,14 +479,14 @@ impl FlightController {
     /// integrators.
     pub fn set_gains(&mut self, gains: Gains) {
         self.gains = gains;
-        let (kp, ki, kd) = gains.altitude_pid;
-        self.altitude.kp_rad_per_m = kp;
-        self.altitude.ki_rad_per_m_s = ki;
-        self.altitude.kd_rad_per_mps = kd;
+        self.altitude.kp_rad_per_m = gains.altitude.kp_rad_per_m;
+        self.altitude.ki_rad_per_m_s = gains.altitude.ki_rad_per_m_s;
+        self.altitude.kd_rad_per_mps = gains.altitude.kd_rad_s_per_m;
         self.altitude.theta_limit_rad = gains.pitch_limit_rad.abs();
         self.heading.k_psi_per_s = gains.heading_gain_per_s;
         self.heading.max_bank_rad = gains.bank_limit_rad.abs();
-        (self.airspeed.kp_n_per_mps, self.airspeed.ki_n_per_m) = gains.airspeed_pi;
+        self.airspeed.kp_n_per_mps = gains.airspeed.kp_n_s_per_m;
+        self.airspeed.ki_n_per_m = gains.airspeed.ki_n_per_m;
     }
 
     /// The gains it flies with.

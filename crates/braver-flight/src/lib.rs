@@ -70,7 +70,9 @@ pub mod reopen;
 pub mod rt;
 pub mod timing;
 
-pub use controller::{AttitudeLaw, FlightController, Gains, Mode, Status, Targets};
+pub use controller::{
+    AirspeedGains, AltitudeGains, AttitudeLaw, FlightController, Gains, Mode, Status, Targets,
+};
 pub use cycle::{CoreConfig, CycleInput, CycleRecord, FlightCore, Start};
 pub use home::Home;
 pub use measurement::{Measurement, Source, SourceTimes};

@@ -313,14 +313,14 @@ pub fn gains_values(g: &Gains) -> [f64; GROUND_VALUES] {
         s.x,
         s.y,
         s.z,
-        g.altitude_pid.0,
-        g.altitude_pid.1,
-        g.altitude_pid.2,
+        g.altitude.kp_rad_per_m,
+        g.altitude.ki_rad_per_m_s,
+        g.altitude.kd_rad_s_per_m,
         g.pitch_limit_rad,
         g.heading_gain_per_s,
         g.bank_limit_rad,
-        g.airspeed_pi.0,
-        g.airspeed_pi.1,
+        g.airspeed.kp_n_s_per_m,
+        g.airspeed.ki_n_per_m,
         l.period_s,
         l.damping,
         l.loiter_radius_m,
@@ -336,11 +336,18 @@ pub fn gains_of_values(v: &[f64; GROUND_VALUES]) -> Result<Gains, String> {
     let mut g = Gains::default();
     g.attitude.ks1 = nalgebra::Vector3::new(v[0], v[1], v[2]);
     g.attitude.ks2 = nalgebra::Vector3::new(v[3], v[4], v[5]);
-    g.altitude_pid = (v[6], v[7], v[8]);
+    g.altitude = crate::controller::AltitudeGains {
+        kp_rad_per_m: v[6],
+        ki_rad_per_m_s: v[7],
+        kd_rad_s_per_m: v[8],
+    };
     g.pitch_limit_rad = v[9];
     g.heading_gain_per_s = v[10];
     g.bank_limit_rad = v[11];
-    g.airspeed_pi = (v[12], v[13]);
+    g.airspeed = crate::controller::AirspeedGains {
+        kp_n_s_per_m: v[12],
+        ki_n_per_m: v[13],
+    };
     g.guidance = L1Params {
         period_s: v[14],
         damping: v[15],
