@@ -110,13 +110,11 @@ fn the_world_can_differ_from_the_controllers_model() {
 }
 
 /// The paper's law (10) with its own gains (ωn = 3 rad/s, ζ = 0.8 after the cancellation).
-fn paper_law(g: GainsConfig) -> GainsConfig {
-    GainsConfig {
-        attitude_law: AttitudeLaw::Paper,
-        roll_ks1: 9.0,
-        pitch_ks1: 9.0,
-        ..g
-    }
+fn paper_law(mut g: GainsConfig) -> GainsConfig {
+    g.attitude_law = AttitudeLaw::Paper;
+    g.set("roll_ks1", 9.0).unwrap();
+    g.set("pitch_ks1", 9.0).unwrap();
+    g
 }
 
 #[test]

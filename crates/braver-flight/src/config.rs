@@ -7,6 +7,7 @@
 use crate::controller::{AttitudeLaw, Gains, Mode};
 use crate::health::FailsafeConfig;
 use crate::home::Home;
+use crate::params::{self, GAINS_TABLE_LEN, PARAMS, Param, Place};
 use crate::rt::RtConfig;
 use braver_dynamics::toml_location::TomlSpot;
 use serde::{Deserialize, Serialize};
@@ -236,42 +237,20 @@ pub enum ModeName {
     Level,
 }
 
-/// The controller's gains by name, with units: the one definition of the `[gains]` table of
-/// the `fly` configuration and of a scenario, of `braver sim --config` and of Python's
-/// `gains=`. An attitude gain left out is the chosen law's own default (roll 100, 4.8 and pitch
-/// 20, 4.8 for `natural-damping`; 9, 4.8 on both axes for `paper`); any other gain left out is
-/// the controller's default.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(from = "GainsTable")]
+/// The `[gains]` table of the fly configuration, of a scenario, of `braver sim --config` and of
+/// Python's `gains=`: the law, and every parameter of [`crate::params::PARAMS`] that is one of
+/// the gains ([`Param::in_gains_table`]) by its name and in its unit, as written and not yet
+/// checked ([`GainsConfig::gains`] checks them). An attitude gain left out is the chosen law's
+/// own default (roll 100, 4.8 and pitch 20, 4.8 for `natural-damping`; 9, 4.8 on both axes for
+/// `paper`); any other gain left out is the controller's default.
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GainsConfig {
     /// How the attitude law meets the airframe's moments: `natural-damping` (keeps the
     /// airplane's roll and pitch rate damping; the default) or `paper` (cancels them all, as
     /// the paper's (10); fly it with roll and pitch k_s1 = 9).
     pub attitude_law: AttitudeLaw,
-    /// Roll k_s1 of law (15), 1/s².
-    pub roll_ks1: f64,
-    /// Roll k_s2, 1/s.
-    pub roll_ks2: f64,
-    /// Pitch k_s1, 1/s².
-    pub pitch_ks1: f64,
-    /// Pitch k_s2, 1/s.
-    pub pitch_ks2: f64,
-    /// Altitude hold proportional gain, rad/m.
-    pub altitude_kp_rad_per_m: f64,
-    /// Altitude hold integral gain, rad/(m s).
-    pub altitude_ki_rad_per_m_s: f64,
-    /// Altitude hold climb-rate damping, rad s/m.
-    pub altitude_kd_rad_s_per_m: f64,
-    /// Largest pitch change from trim, degrees.
-    pub pitch_limit_deg: f64,
-    /// Heading error to turn rate, 1/s.
-    pub heading_gain_per_s: f64,
-    /// Bank limit, degrees.
-    pub bank_limit_deg: f64,
-    /// Airspeed hold proportional gain, N s/m.
-    pub airspeed_kp_n_s_per_m: f64,
-    /// Airspeed hold integral gain, N/m.
-    pub airspeed_ki_n_per_m: f64,
+    /// The parameters' values in [`params::gains_table`] order.
+    values: [f64; GAINS_TABLE_LEN],
 }
 
 impl Default for GainsConfig {
@@ -280,143 +259,166 @@ impl Default for GainsConfig {
     }
 }
 
-/// The `[gains]` table as written: the attitude gains optional, so that one left out can take
-/// the law's default ([`GainsConfig`]).
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct GainsTable {
-    #[serde(default)]
-    attitude_law: AttitudeLaw,
-    roll_ks1: Option<f64>,
-    roll_ks2: Option<f64>,
-    pitch_ks1: Option<f64>,
-    pitch_ks2: Option<f64>,
-    altitude_kp_rad_per_m: Option<f64>,
-    altitude_ki_rad_per_m_s: Option<f64>,
-    altitude_kd_rad_s_per_m: Option<f64>,
-    pitch_limit_deg: Option<f64>,
-    heading_gain_per_s: Option<f64>,
-    bank_limit_deg: Option<f64>,
-    airspeed_kp_n_s_per_m: Option<f64>,
-    airspeed_ki_n_per_m: Option<f64>,
-}
-
-impl From<GainsTable> for GainsConfig {
-    fn from(t: GainsTable) -> Self {
-        let law = t.attitude_law.default_gains();
-        let d = GainsConfig::default();
-        Self {
-            attitude_law: t.attitude_law,
-            roll_ks1: t.roll_ks1.unwrap_or(law.ks1[2]),
-            roll_ks2: t.roll_ks2.unwrap_or(law.ks2[2]),
-            pitch_ks1: t.pitch_ks1.unwrap_or(law.ks1[1]),
-            pitch_ks2: t.pitch_ks2.unwrap_or(law.ks2[1]),
-            altitude_kp_rad_per_m: t.altitude_kp_rad_per_m.unwrap_or(d.altitude_kp_rad_per_m),
-            altitude_ki_rad_per_m_s: t
-                .altitude_ki_rad_per_m_s
-                .unwrap_or(d.altitude_ki_rad_per_m_s),
-            altitude_kd_rad_s_per_m: t
-                .altitude_kd_rad_s_per_m
-                .unwrap_or(d.altitude_kd_rad_s_per_m),
-            pitch_limit_deg: t.pitch_limit_deg.unwrap_or(d.pitch_limit_deg),
-            heading_gain_per_s: t.heading_gain_per_s.unwrap_or(d.heading_gain_per_s),
-            bank_limit_deg: t.bank_limit_deg.unwrap_or(d.bank_limit_deg),
-            airspeed_kp_n_s_per_m: t.airspeed_kp_n_s_per_m.unwrap_or(d.airspeed_kp_n_s_per_m),
-            airspeed_ki_n_per_m: t.airspeed_ki_n_per_m.unwrap_or(d.airspeed_ki_n_per_m),
-        }
-    }
-}
-
 impl GainsConfig {
     /// The gains by name (the inverse of [`GainsConfig::gains`], which checks them).
     pub fn from_gains(g: &Gains) -> Self {
+        let mut values = [f64::NAN; GAINS_TABLE_LEN];
+        for (v, p) in values.iter_mut().zip(params::gains_table()) {
+            *v = p.get(g).unwrap_or(f64::NAN);
+        }
         Self {
             attitude_law: g.law,
-            roll_ks1: g.attitude.ks1[2],
-            roll_ks2: g.attitude.ks2[2],
-            pitch_ks1: g.attitude.ks1[1],
-            pitch_ks2: g.attitude.ks2[1],
-            altitude_kp_rad_per_m: g.altitude.kp_rad_per_m,
-            altitude_ki_rad_per_m_s: g.altitude.ki_rad_per_m_s,
-            altitude_kd_rad_s_per_m: g.altitude.kd_rad_s_per_m,
-            pitch_limit_deg: g.pitch_limit_rad.to_degrees(),
-            heading_gain_per_s: g.heading_gain_per_s,
-            bank_limit_deg: g.bank_limit_rad.to_degrees(),
-            airspeed_kp_n_s_per_m: g.airspeed.kp_n_s_per_m,
-            airspeed_ki_n_per_m: g.airspeed.ki_n_per_m,
+            values,
         }
+    }
+
+    /// The table of `law` with the values given, the others the law's or the controller's
+    /// defaults.
+    fn given(law: AttitudeLaw, given: [Option<f64>; GAINS_TABLE_LEN]) -> Self {
+        let defaults = Self::from_gains(&law_defaults(law));
+        let mut values = defaults.values;
+        for (v, g) in values.iter_mut().zip(given) {
+            *v = g.unwrap_or(*v);
+        }
+        Self {
+            attitude_law: law,
+            values,
+        }
+    }
+
+    /// Every parameter of the table with its value.
+    pub fn entries(&self) -> impl Iterator<Item = (&'static Param, f64)> + '_ {
+        params::gains_table().zip(self.values.iter().copied())
+    }
+
+    /// The value of the parameter `name`, in its unit.
+    pub fn get(&self, name: &str) -> Option<f64> {
+        self.entries().find(|(p, _)| p.name == name).map(|(_, v)| v)
+    }
+
+    /// Sets the parameter `name` to `v`, in its unit, unchecked.
+    pub fn set(&mut self, name: &str, v: f64) -> Result<(), String> {
+        let i = params::gains_table()
+            .position(|p| p.name == name)
+            .ok_or_else(|| format!("no gain {name:?} in the [gains] table"))?;
+        self.values[i] = v;
+        Ok(())
     }
 
     /// The controller's gains, or the first field out of range.
     pub fn gains(&self) -> Result<Gains, (String, String)> {
-        let mut g = Gains {
-            law: self.attitude_law,
-            ..Gains::default()
-        };
-        g.set_attitude_axis("roll", self.roll_ks1, self.roll_ks2)
-            .map_err(|e| ("gains.roll_ks1".to_string(), e))?;
-        g.set_attitude_axis("pitch", self.pitch_ks1, self.pitch_ks2)
-            .map_err(|e| ("gains.pitch_ks1".to_string(), e))?;
-        for (name, v, lo, hi) in [
-            (
-                "gains.altitude_kp_rad_per_m",
-                self.altitude_kp_rad_per_m,
-                0.0,
-                10.0,
-            ),
-            (
-                "gains.altitude_ki_rad_per_m_s",
-                self.altitude_ki_rad_per_m_s,
-                0.0,
-                10.0,
-            ),
-            (
-                "gains.altitude_kd_rad_s_per_m",
-                self.altitude_kd_rad_s_per_m,
-                0.0,
-                10.0,
-            ),
-            ("gains.pitch_limit_deg", self.pitch_limit_deg, 1.0, 45.0),
-            (
-                "gains.heading_gain_per_s",
-                self.heading_gain_per_s,
-                0.0,
-                10.0,
-            ),
-            ("gains.bank_limit_deg", self.bank_limit_deg, 1.0, 60.0),
-            (
-                "gains.airspeed_kp_n_s_per_m",
-                self.airspeed_kp_n_s_per_m,
-                0.0,
-                100.0,
-            ),
-            (
-                "gains.airspeed_ki_n_per_m",
-                self.airspeed_ki_n_per_m,
-                0.0,
-                100.0,
-            ),
-        ] {
-            if !(v.is_finite() && (lo..=hi).contains(&v)) {
-                return Err((
-                    name.to_string(),
-                    format!("must be within {lo}..={hi}, got {v}"),
-                ));
+        let mut g = law_defaults(self.attitude_law);
+        for (p, v) in self.entries() {
+            p.set(&mut g, v);
+        }
+        // Checked once all are set, so that the refusal of an attitude gain gives its pair as
+        // written.
+        for (p, v) in self.entries() {
+            p.check(v, &g)
+                .map_err(|e| (format!("gains.{}", p.name), e))?;
+        }
+        Ok(g)
+    }
+}
+
+/// The controller's default gains flying `law`, with the law's own attitude gains.
+fn law_defaults(law: AttitudeLaw) -> Gains {
+    Gains {
+        law,
+        attitude: law.default_gains(),
+        ..Gains::default()
+    }
+}
+
+/// The law's key in the `[gains]` table.
+const LAW_KEY: &str = "attitude_law";
+
+/// Every key of the `[gains]` table, the law's first, as an unknown key's error lists them.
+static GAINS_TABLE_KEYS: [&str; GAINS_TABLE_LEN + 1] = {
+    let mut keys = [LAW_KEY; GAINS_TABLE_LEN + 1];
+    let (mut i, mut k) = (0, 1);
+    while i < PARAMS.len() {
+        if matches!(PARAMS[i].place, Place::Gains { .. }) {
+            keys[k] = PARAMS[i].name;
+            k += 1;
+        }
+        i += 1;
+    }
+    keys
+};
+
+impl Serialize for GainsConfig {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        let mut table = s.serialize_struct("GainsConfig", GAINS_TABLE_KEYS.len())?;
+        table.serialize_field(LAW_KEY, &self.attitude_law)?;
+        for (p, v) in self.entries() {
+            table.serialize_field(p.name, &v)?;
+        }
+        table.end()
+    }
+}
+
+/// A key of the `[gains]` table: the law, or a parameter by its place in the table.
+enum GainsKey {
+    Law,
+    Gain(usize),
+}
+
+impl<'de> Deserialize<'de> for GainsKey {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct KeyVisitor;
+        impl serde::de::Visitor<'_> for KeyVisitor {
+            type Value = GainsKey;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("a key of the [gains] table")
+            }
+            fn visit_str<E: serde::de::Error>(self, key: &str) -> Result<GainsKey, E> {
+                if key == LAW_KEY {
+                    return Ok(GainsKey::Law);
+                }
+                params::gains_table()
+                    .position(|p| p.name == key)
+                    .map(GainsKey::Gain)
+                    .ok_or_else(|| E::unknown_field(key, &GAINS_TABLE_KEYS))
             }
         }
-        g.altitude = crate::controller::AltitudeGains {
-            kp_rad_per_m: self.altitude_kp_rad_per_m,
-            ki_rad_per_m_s: self.altitude_ki_rad_per_m_s,
-            kd_rad_s_per_m: self.altitude_kd_rad_s_per_m,
-        };
-        g.pitch_limit_rad = self.pitch_limit_deg.to_radians();
-        g.heading_gain_per_s = self.heading_gain_per_s;
-        g.bank_limit_rad = self.bank_limit_deg.to_radians();
-        g.airspeed = crate::controller::AirspeedGains {
-            kp_n_s_per_m: self.airspeed_kp_n_s_per_m,
-            ki_n_per_m: self.airspeed_ki_n_per_m,
-        };
-        Ok(g)
+        // The key is read through its own visitor so that the error of an unknown one is
+        // placed at the key, as a derived table's is.
+        d.deserialize_identifier(KeyVisitor)
+    }
+}
+
+impl<'de> Deserialize<'de> for GainsConfig {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct TableVisitor;
+        impl<'de> serde::de::Visitor<'de> for TableVisitor {
+            type Value = GainsConfig;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("the [gains] table")
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(
+                self,
+                mut map: A,
+            ) -> Result<GainsConfig, A::Error> {
+                let mut law = None;
+                let mut given = [None; GAINS_TABLE_LEN];
+                while let Some(key) = map.next_key::<GainsKey>()? {
+                    let (name, duplicate) = match key {
+                        GainsKey::Law => (LAW_KEY, law.replace(map.next_value()?).is_some()),
+                        GainsKey::Gain(i) => (
+                            GAINS_TABLE_KEYS[i + 1],
+                            given[i].replace(map.next_value()?).is_some(),
+                        ),
+                    };
+                    if duplicate {
+                        return Err(serde::de::Error::duplicate_field(name));
+                    }
+                }
+                Ok(GainsConfig::given(law.unwrap_or_default(), given))
+            }
+        }
+        d.deserialize_map(TableVisitor)
     }
 }
 
@@ -806,20 +808,25 @@ mod tests {
     #[test]
     fn an_attitude_gain_left_out_is_the_laws_own() {
         let table = |t: &str| toml::from_str::<GainsConfig>(t).unwrap();
+        let value = |c: &GainsConfig, name| c.get(name).unwrap();
         let paper = table("attitude_law = \"paper\"\nroll_ks2 = 5.0\n");
         assert_eq!(
             (
-                paper.roll_ks1,
-                paper.roll_ks2,
-                paper.pitch_ks1,
-                paper.pitch_ks2
+                value(&paper, "roll_ks1"),
+                value(&paper, "roll_ks2"),
+                value(&paper, "pitch_ks1"),
+                value(&paper, "pitch_ks2")
             ),
             (9.0, 5.0, 9.0, 4.8)
         );
         assert_eq!(paper.gains().unwrap().attitude.ks1[2], 9.0);
         let natural = table("bank_limit_deg = 20.0\n");
         assert_eq!(
-            (natural.roll_ks1, natural.pitch_ks1, natural.bank_limit_deg),
+            (
+                value(&natural, "roll_ks1"),
+                value(&natural, "pitch_ks1"),
+                value(&natural, "bank_limit_deg")
+            ),
             (100.0, 20.0, 20.0)
         );
         assert_eq!(table(""), GainsConfig::default());

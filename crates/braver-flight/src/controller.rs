@@ -46,6 +46,7 @@
 
 use crate::guidance::L1Params;
 use crate::measurement::Measurement;
+use crate::params::{Axis, PARAMS, Range};
 use braver_control::attitude::{AttitudeGains, AttitudeStatus, Surfaces, attitude_law};
 use braver_control::outer::{AirspeedHold, AltitudeHold, HeadingHold};
 use braver_dynamics::frames::euler_rates_to_body;
@@ -273,26 +274,28 @@ impl AttitudeLaw {
     /// The law's default (k_s1, k_s2) of (ψ, θ, φ).
     pub fn default_gains(&self) -> AttitudeGains {
         match self {
-            // ωn = 3 rad/s, ζ = 0.8 as η̈ = Γ̄ after the cancellation.
             AttitudeLaw::Paper => AttitudeGains {
                 ks1: Vector3::new(0.0, 9.0, 9.0),
-                ks2: Vector3::new(0.0, 4.8, 4.8),
+                ks2: Vector3::new(0.0, ATTITUDE_KS2, ATTITUDE_KS2),
             },
             AttitudeLaw::NaturalDamping => AttitudeGains {
                 ks1: Vector3::new(0.0, NATURAL_PITCH_KS1, NATURAL_ROLL_KS1),
-                ks2: Vector3::new(0.0, 4.8, 4.8),
+                ks2: Vector3::new(0.0, ATTITUDE_KS2, ATTITUDE_KS2),
             },
         }
     }
 }
 
+/// k_s2 of both laws on both axes: with the paper's k_s1 = 9, ωn = 3 rad/s and ζ = 0.8 as
+/// η̈ = Γ̄ after the cancellation.
+pub(crate) const ATTITUDE_KS2: f64 = 4.8;
 /// Roll k_s1 of the natural-damping law: with the Braver's ~30 1/s of roll damping at 7 m/s
 /// (+ k_s2 = 4.8), s² + 34.8 s + k_s1 has its slow pole at ≈ 3 rad/s, as the paper law's.
-const NATURAL_ROLL_KS1: f64 = 100.0;
+pub(crate) const NATURAL_ROLL_KS1: f64 = 100.0;
 /// Pitch k_s1 of the natural-damping law, on top of ~13 1/s of pitch damping and the airplane's
 /// own stiffness: a 5 m altitude step under a 0.1 Hz, 1 m/s sine wind keeps 1.2 m/s of stall
 /// margin (0.9 m/s at k_s1 = 50, 1.23 with the paper's law), the main job's holds as at 50.
-const NATURAL_PITCH_KS1: f64 = 20.0;
+pub(crate) const NATURAL_PITCH_KS1: f64 = 20.0;
 
 /// The altitude hold's PID: pitch set-point from the altitude error.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -336,47 +339,58 @@ pub struct Gains {
 }
 
 impl Default for Gains {
+    /// The natural-damping law with every parameter at its default in [`PARAMS`] (which the
+    /// law's own attitude gains are).
     fn default() -> Self {
-        Self {
+        // Every one of these is a parameter's, given by the table below (a field no parameter
+        // set would stay NaN, which the table's tests would show).
+        let unset = f64::NAN;
+        let mut g = Self {
+            law: AttitudeLaw::default(),
             // No yaw loop (heading is steered through bank; the airframe's own yaw stability
             // remains).
-            law: AttitudeLaw::default(),
-            attitude: AttitudeLaw::default().default_gains(),
+            attitude: AttitudeGains {
+                ks1: Vector3::zeros(),
+                ks2: Vector3::zeros(),
+            },
             altitude: AltitudeGains {
-                kp_rad_per_m: 0.1,
-                ki_rad_per_m_s: 0.02,
-                kd_rad_s_per_m: 0.25,
+                kp_rad_per_m: unset,
+                ki_rad_per_m_s: unset,
+                kd_rad_s_per_m: unset,
             },
-            pitch_limit_rad: 15f64.to_radians(),
-            heading_gain_per_s: 0.4,
-            bank_limit_rad: 25f64.to_radians(),
+            pitch_limit_rad: unset,
+            heading_gain_per_s: unset,
+            bank_limit_rad: unset,
             airspeed: AirspeedGains {
-                kp_n_s_per_m: 2.0,
-                ki_n_per_m: 1.0,
+                kp_n_s_per_m: unset,
+                ki_n_per_m: unset,
             },
-            guidance: L1Params::default(),
+            guidance: L1Params {
+                period_s: unset,
+                damping: unset,
+                loiter_radius_m: unset,
+                acceptance_radius_m: unset,
+            },
+        };
+        for p in &PARAMS {
+            p.set(&mut g, p.default);
         }
+        g
     }
 }
 
 impl Gains {
     /// Sets the attitude law's (k_s1, k_s2) of one axis, `"roll"` or `"pitch"`: the one check of
-    /// these gains, shared by the command line, configuration files and Python. Both must be
-    /// positive and finite (a zero or negative gain makes law (15) unstable) and at most 1000.
+    /// these gains ([`Range::AttitudeGain`]), shared by the command line, configuration files,
+    /// the ground link and Python.
     pub fn set_attitude_axis(&mut self, axis: &str, ks1: f64, ks2: f64) -> Result<(), String> {
-        let index = match axis {
-            "roll" => 2,
-            "pitch" => 1,
-            _ => return Err(format!("unknown attitude axis {axis:?} (roll or pitch)")),
-        };
-        let ok = |k: f64| k.is_finite() && k > 0.0 && k <= 1000.0;
-        if !(ok(ks1) && ok(ks2)) {
-            return Err(format!(
-                "{axis} gains must be two numbers k_s1,k_s2 in (0, 1000], got ({ks1}, {ks2})"
-            ));
+        let axis = Axis::from_name(axis)?;
+        let range = Range::AttitudeGain(axis);
+        if !(range.contains(ks1) && range.contains(ks2)) {
+            return Err(axis.refusal(ks1, ks2));
         }
-        self.attitude.ks1[index] = ks1;
-        self.attitude.ks2[index] = ks2;
+        self.attitude.ks1[axis.index()] = ks1;
+        self.attitude.ks2[axis.index()] = ks2;
         Ok(())
     }
 }

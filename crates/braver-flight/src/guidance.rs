@@ -30,37 +30,24 @@ pub struct L1Params {
 }
 
 impl Default for L1Params {
-    /// T = 15 s, ζ = 0.75: L1 = 25 m at 7 m/s, about 2.4 turn radii of the Braver at its 25°
-    /// bank limit (10.7 m); a 30 m loiter and a 15 m acceptance radius.
+    /// The defaults of the guidance's parameters ([`crate::params::PARAMS`]).
     fn default() -> Self {
-        Self {
-            period_s: 15.0,
-            damping: 0.75,
-            loiter_radius_m: 30.0,
-            acceptance_radius_m: 15.0,
-        }
+        crate::controller::Gains::default().guidance
     }
 }
 
 impl L1Params {
-    /// Checks the parameters, naming the first one out of bounds.
+    /// Checks the parameters against their ranges ([`crate::params::PARAMS`]), naming the
+    /// first one out of bounds.
     pub fn check(&self) -> Result<(), String> {
-        let within = |name: &str, v: f64, lo: f64, hi: f64| {
-            if v.is_finite() && (lo..=hi).contains(&v) {
-                Ok(())
-            } else {
-                Err(format!("{name} must be within {lo}..={hi}, got {v}"))
+        for p in &crate::params::PARAMS {
+            if let crate::params::Place::Guidance { get, .. } = p.place {
+                p.range
+                    .check(get(self))
+                    .map_err(|e| format!("{} {e}", p.name))?;
             }
-        };
-        within("l1_period_s", self.period_s, 1.0, 100.0)?;
-        within("l1_damping", self.damping, 0.3, 1.5)?;
-        within("loiter_radius_m", self.loiter_radius_m, 1.0, 10_000.0)?;
-        within(
-            "acceptance_radius_m",
-            self.acceptance_radius_m,
-            0.5,
-            10_000.0,
-        )
+        }
+        Ok(())
     }
 
     /// The L1 distance at ground speed `speed_mps`, m (at least 1 m).

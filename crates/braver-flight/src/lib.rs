@@ -66,6 +66,7 @@ pub mod mission;
 pub mod mission_file;
 pub mod nav;
 pub mod onboard;
+pub mod params;
 pub mod reopen;
 pub mod rt;
 pub mod timing;

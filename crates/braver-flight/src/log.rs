@@ -23,9 +23,9 @@
 
 use crate::controller::Gains;
 use crate::cycle::{CycleRecord, FlightCore};
-use crate::guidance::L1Params;
 use crate::health::Event;
 use crate::mission::{MAX_MISSION_ITEMS, Mission, MissionItem, NavCommand};
+use crate::params::PARAMS;
 use braver_io::mcap_log::{
     ActuatorCommands, Attitude, ControllerOutput, CounterRecord, EstimatorState, EventRecord,
     GROUND_VALUES, GpsFix, GroundChange, LogConfig, LogError, LogRecord, LogStats, LoopTiming,
@@ -299,62 +299,42 @@ pub fn item_of_values(v: &[f64; GROUND_VALUES]) -> Result<MissionItem, String> {
     Ok(item)
 }
 
-/// The gains' numbers in a [`GroundChange`]: the attitude law's k_s1 and k_s2 (each in the
-/// law's ψ, θ, φ order), the altitude PID, the pitch limit (rad), the heading gain (1/s), the
-/// bank limit (rad), the airspeed PI, and L1 guidance's period (s), damping, loiter and
-/// acceptance radii (m).
+/// The slots of the gains record that hold the yaw axis's k_s1 and k_s2 of law (15), which no
+/// parameter sets (zero: no yaw loop) but a controller built in code may fly.
+pub const YAW_SLOTS: [usize; 2] = [0, 3];
+
+/// The gains' numbers in a [`GroundChange`]: each parameter's stored value (radians for one
+/// given in degrees) in its slot ([`crate::params::Param::log_slot`]; the attitude law's k_s1
+/// and k_s2, each in the law's ψ, θ, φ order, the altitude PID, the pitch limit, the heading
+/// gain, the bank limit, the airspeed PI, and L1 guidance's period, damping, loiter and
+/// acceptance radii), the yaw gains in [`YAW_SLOTS`].
 pub fn gains_values(g: &Gains) -> [f64; GROUND_VALUES] {
-    let (a, s) = (g.attitude.ks1, g.attitude.ks2);
-    let l = g.guidance;
-    [
-        a.x,
-        a.y,
-        a.z,
-        s.x,
-        s.y,
-        s.z,
-        g.altitude.kp_rad_per_m,
-        g.altitude.ki_rad_per_m_s,
-        g.altitude.kd_rad_s_per_m,
-        g.pitch_limit_rad,
-        g.heading_gain_per_s,
-        g.bank_limit_rad,
-        g.airspeed.kp_n_s_per_m,
-        g.airspeed.ki_n_per_m,
-        l.period_s,
-        l.damping,
-        l.loiter_radius_m,
-        l.acceptance_radius_m,
-    ]
+    let mut v = [f64::NAN; GROUND_VALUES];
+    let [ks1, ks2] = YAW_SLOTS;
+    (v[ks1], v[ks2]) = (g.attitude.ks1.x, g.attitude.ks2.x);
+    for p in &PARAMS {
+        if let (Some(slot), Some(x)) = (p.log_slot, p.stored(g)) {
+            v[slot] = x;
+        }
+    }
+    v
 }
 
-/// The gains of [`gains_values`]' numbers, checked as the ground link checks them.
+/// The gains of [`gains_values`]' numbers, checked as the loop checks the gains a ground
+/// station sends (finite numbers, the guidance's within their ranges).
 pub fn gains_of_values(v: &[f64; GROUND_VALUES]) -> Result<Gains, String> {
     if v.iter().any(|x| !x.is_finite()) {
         return Err("gains must be finite".into());
     }
     let mut g = Gains::default();
-    g.attitude.ks1 = nalgebra::Vector3::new(v[0], v[1], v[2]);
-    g.attitude.ks2 = nalgebra::Vector3::new(v[3], v[4], v[5]);
-    g.altitude = crate::controller::AltitudeGains {
-        kp_rad_per_m: v[6],
-        ki_rad_per_m_s: v[7],
-        kd_rad_s_per_m: v[8],
-    };
-    g.pitch_limit_rad = v[9];
-    g.heading_gain_per_s = v[10];
-    g.bank_limit_rad = v[11];
-    g.airspeed = crate::controller::AirspeedGains {
-        kp_n_s_per_m: v[12],
-        ki_n_per_m: v[13],
-    };
-    g.guidance = L1Params {
-        period_s: v[14],
-        damping: v[15],
-        loiter_radius_m: v[16],
-        acceptance_radius_m: v[17],
-    };
-    g.guidance.check().map_err(|e| e.to_string())?;
+    let [ks1, ks2] = YAW_SLOTS;
+    (g.attitude.ks1.x, g.attitude.ks2.x) = (v[ks1], v[ks2]);
+    for p in &PARAMS {
+        if let Some(slot) = p.log_slot {
+            p.set_stored(&mut g, v[slot]);
+        }
+    }
+    g.guidance.check()?;
     Ok(g)
 }
 

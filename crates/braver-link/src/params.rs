@@ -1,34 +1,12 @@
-//! The parameters a ground station reads and sets: the controller's gains (by the same names
-//! and bounds as the `[gains]` table of the fly configuration, [`GainsConfig`]), the L1
-//! guidance's ([`braver_flight::guidance::L1Params`]), and the airspeed and altitude set-points of the mode flown.
-//! A set value is checked here with the configuration's own check, then handed to the loop,
-//! which applies it between cycles.
+//! The parameters a ground station reads and sets: every entry of braver-flight's parameter
+//! table ([`PARAMS`]: the controller's gains by the bounds of the fly configuration's `[gains]`
+//! table, the L1 guidance's, and the airspeed and altitude set-points of the mode flown), each
+//! by its MAVLink id at its index in the table. A set value is checked here with the table's
+//! own check, then handed to the loop, which applies it between cycles.
 
 use braver_flight::Gains;
-use braver_flight::config::GainsConfig;
 use braver_flight::ground::GroundCommand;
-
-/// Every parameter's id (at most 16 characters, MAVLink's limit), in index order.
-pub const NAMES: [&str; 18] = [
-    "ROLL_KS1",
-    "ROLL_KS2",
-    "PITCH_KS1",
-    "PITCH_KS2",
-    "ALT_KP",
-    "ALT_KI",
-    "ALT_KD",
-    "PITCH_LIM_DEG",
-    "HDG_GAIN",
-    "BANK_LIM_DEG",
-    "ASPD_KP",
-    "ASPD_KI",
-    "L1_PERIOD",
-    "L1_DAMPING",
-    "LOITER_RAD_M",
-    "WP_RADIUS_M",
-    "SP_AIRSPEED",
-    "SP_ALTITUDE",
-];
+use braver_flight::params::{self, PARAMS, Place, Setpoint};
 
 /// The values the link knows, as last set.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -42,84 +20,45 @@ pub struct Params {
 }
 
 impl Params {
-    /// The value of parameter `index`.
+    /// How many parameters there are.
+    pub const COUNT: usize = PARAMS.len();
+
+    /// The value of parameter `index`, in its unit.
     pub fn value(&self, index: usize) -> Option<f64> {
-        let c = GainsConfig::from_gains(&self.gains);
-        let g = &self.gains.guidance;
-        Some(match index {
-            0 => c.roll_ks1,
-            1 => c.roll_ks2,
-            2 => c.pitch_ks1,
-            3 => c.pitch_ks2,
-            4 => c.altitude_kp_rad_per_m,
-            5 => c.altitude_ki_rad_per_m_s,
-            6 => c.altitude_kd_rad_s_per_m,
-            7 => c.pitch_limit_deg,
-            8 => c.heading_gain_per_s,
-            9 => c.bank_limit_deg,
-            10 => c.airspeed_kp_n_s_per_m,
-            11 => c.airspeed_ki_n_per_m,
-            12 => g.period_s,
-            13 => g.damping,
-            14 => g.loiter_radius_m,
-            15 => g.acceptance_radius_m,
-            16 => self.airspeed_mps,
-            17 => self.altitude_m,
-            _ => return None,
-        })
+        let p = PARAMS.get(index)?;
+        match p.place {
+            Place::Setpoint(Setpoint::Airspeed) => Some(self.airspeed_mps),
+            Place::Setpoint(Setpoint::Altitude) => Some(self.altitude_m),
+            Place::Gains { .. } | Place::Guidance { .. } => p.get(&self.gains),
+        }
     }
 
     /// The index of a parameter id.
     pub fn index(name: &str) -> Option<usize> {
-        NAMES.iter().position(|n| *n == name)
+        params::index_of_id(name)
     }
 
-    /// Sets parameter `index` to `v` after checking it; the command that applies it in the
-    /// loop, or why not.
+    /// Sets parameter `index` to `v`, in its unit, after checking it; the command that applies
+    /// it in the loop, or why not.
     pub fn set(&mut self, index: usize, v: f64) -> Result<GroundCommand, String> {
-        let name = NAMES.get(index).ok_or("no such parameter")?;
-        if index >= 16 {
-            let (lo, hi) = if index == 16 {
-                (1.0, 60.0)
-            } else {
-                (-500.0, 10_000.0)
-            };
-            if !(v.is_finite() && (lo..=hi).contains(&v)) {
-                return Err(format!("{name}: must be within {lo}..={hi}, got {v}"));
-            }
-            return Ok(if index == 16 {
+        let p = PARAMS.get(index).ok_or("no such parameter")?;
+        let mut gains = self.gains;
+        p.set(&mut gains, v);
+        p.check(v, &gains).map_err(|e| format!("{}: {e}", p.id))?;
+        Ok(match p.place {
+            Place::Setpoint(Setpoint::Airspeed) => {
                 self.airspeed_mps = v;
                 GroundCommand::ChangeAirspeed(v)
-            } else {
+            }
+            Place::Setpoint(Setpoint::Altitude) => {
                 self.altitude_m = v;
                 GroundCommand::ChangeAltitude(v)
-            });
-        }
-        let mut c = GainsConfig::from_gains(&self.gains);
-        let mut guidance = self.gains.guidance;
-        match index {
-            0 => c.roll_ks1 = v,
-            1 => c.roll_ks2 = v,
-            2 => c.pitch_ks1 = v,
-            3 => c.pitch_ks2 = v,
-            4 => c.altitude_kp_rad_per_m = v,
-            5 => c.altitude_ki_rad_per_m_s = v,
-            6 => c.altitude_kd_rad_s_per_m = v,
-            7 => c.pitch_limit_deg = v,
-            8 => c.heading_gain_per_s = v,
-            9 => c.bank_limit_deg = v,
-            10 => c.airspeed_kp_n_s_per_m = v,
-            11 => c.airspeed_ki_n_per_m = v,
-            12 => guidance.period_s = v,
-            13 => guidance.damping = v,
-            14 => guidance.loiter_radius_m = v,
-            _ => guidance.acceptance_radius_m = v,
-        }
-        let mut gains = c.gains().map_err(|(_, e)| format!("{name}: {e}"))?;
-        guidance.check().map_err(|e| format!("{name}: {e}"))?;
-        gains.guidance = guidance;
-        self.gains = gains;
-        Ok(GroundCommand::SetGains(gains))
+            }
+            Place::Gains { .. } | Place::Guidance { .. } => {
+                self.gains = gains;
+                GroundCommand::SetGains(gains)
+            }
+        })
     }
 }
 
@@ -138,8 +77,8 @@ mod tests {
     #[test]
     fn every_parameter_reads_and_sets_within_its_bounds() {
         let mut p = params();
-        assert!(NAMES.iter().all(|n| n.len() <= 16));
-        for (i, name) in NAMES.iter().enumerate() {
+        assert!(PARAMS.iter().all(|p| p.id.len() <= 16));
+        for (i, name) in PARAMS.iter().map(|p| p.id).enumerate() {
             assert_eq!(Params::index(name), Some(i));
             let v = p.value(i).unwrap();
             assert!(v.is_finite(), "{name}");

@@ -13,7 +13,7 @@
 //! and QGroundControl still use. Both are taken, hence the `allow(deprecated)`.
 #![allow(deprecated)]
 
-use crate::params::{NAMES, Params};
+use crate::params::Params;
 use crate::telemetry::statustext;
 use braver_flight::Home;
 use braver_flight::ground::{CommandRefusal, GroundCommand};
@@ -22,6 +22,7 @@ use braver_flight::mission::{
     MAV_FRAME_GLOBAL, MAV_FRAME_GLOBAL_INT, MAV_FRAME_GLOBAL_RELATIVE_ALT_INT, MAV_FRAME_MISSION,
     MAX_MISSION_ITEMS, Mission, MissionBuilder, WireItem,
 };
+use braver_flight::params::PARAMS;
 use mavlink::common::*;
 
 /// Braver's system id.
@@ -287,13 +288,13 @@ impl Ground {
                 }
             }
             MavMessage::PARAM_REQUEST_LIST(r) if for_us(r.target_system) => {
-                for i in 0..NAMES.len() {
+                for i in 0..Params::COUNT {
                     out.messages.push(self.param_value(i));
                 }
             }
             MavMessage::PARAM_REQUEST_READ(r) if for_us(r.target_system) => {
                 let index = if r.param_index >= 0 {
-                    Some(r.param_index as usize).filter(|&i| i < NAMES.len())
+                    Some(r.param_index as usize).filter(|&i| i < Params::COUNT)
                 } else {
                     r.param_id.to_str().ok().and_then(Params::index)
                 };
@@ -326,9 +327,9 @@ impl Ground {
     fn param_value(&self, i: usize) -> MavMessage {
         MavMessage::PARAM_VALUE(PARAM_VALUE_DATA {
             param_value: self.params.value(i).unwrap_or(f64::NAN) as f32,
-            param_count: NAMES.len() as u16,
+            param_count: Params::COUNT as u16,
             param_index: i as u16,
-            param_id: param_id(NAMES[i]),
+            param_id: param_id(PARAMS[i].id),
             param_type: MavParamType::MAV_PARAM_TYPE_REAL32,
         })
     }
