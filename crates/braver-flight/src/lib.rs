@@ -10,6 +10,8 @@
 //!   items and their sequencer, and the guided modes (auto, loiter, return) they make.
 //! - [`cycle`]: the one control cycle that the simulator, replay, the hardware-in-the-loop child
 //!   and `braver fly` all call.
+//! - [`params`]: the controller's tunable parameters, each declared once (name, MAVLink id,
+//!   unit, range, default), which the configuration, the ground link and the log read.
 //! - [`log`]: every cycle to an MCAP flight log.
 //! - [`config`], [`timing`], [`rt`], [`onboard`]: the onboard program's configuration file,
 //!   its timing histogram, the real-time set-up and clock, and the loop itself.
