@@ -339,11 +339,11 @@ pub struct Gains {
 }
 
 impl Default for Gains {
-    /// The natural-damping law with every parameter at its default in [`PARAMS`] (which the
-    /// law's own attitude gains are).
+    /// The natural-damping law, every parameter at its default in [`PARAMS`] (the attitude
+    /// gains' are that law's own).
     fn default() -> Self {
-        // Every one of these is a parameter's, given by the table below (a field no parameter
-        // set would stay NaN, which the table's tests would show).
+        // NaN until the table below sets it: a field that no parameter covers would stay NaN,
+        // which the defaults' test would show.
         let unset = f64::NAN;
         let mut g = Self {
             law: AttitudeLaw::default(),
