@@ -10,6 +10,8 @@
 //!   items and their sequencer, and the guided modes (auto, loiter, return) they make.
 //! - [`cycle`]: the one control cycle that the simulator, replay, the hardware-in-the-loop child
 //!   and `braver fly` all call.
+//! - [`params`]: the controller's tunable parameters, each declared once (name, MAVLink id,
+//!   unit, range, default), which the configuration, the ground link and the log read.
 //! - [`log`]: every cycle to an MCAP flight log.
 //! - [`config`], [`timing`], [`rt`], [`onboard`]: the onboard program's configuration file,
 //!   its timing histogram, the real-time set-up and clock, and the loop itself.
@@ -66,12 +68,15 @@ pub mod mission;
 pub mod mission_file;
 pub mod nav;
 pub mod onboard;
+pub mod params;
 pub mod reopen;
 pub mod rt;
 pub mod schedule;
 pub mod timing;
 
-pub use controller::{AttitudeLaw, FlightController, Gains, Mode, Status, Targets};
+pub use controller::{
+    AirspeedGains, AltitudeGains, AttitudeLaw, FlightController, Gains, Mode, Status, Targets,
+};
 pub use cycle::{CoreConfig, CycleInput, CycleRecord, FlightCore, Start};
 pub use home::Home;
 pub use measurement::{Measurement, Source, SourceTimes};
