@@ -1,5 +1,5 @@
-//! The navigation estimator against the simulation's truth, on the realistic sensor models
-//! (issue 10): accuracy against the raw GPS, wind convergence, consistency (NEES) over seeded
+//! The navigation estimator against the simulation's truth, on the realistic sensor models:
+//! accuracy against the raw GPS, wind convergence, consistency (NEES) over seeded
 //! runs, a GPS glitch, a GPS outage, and the main job flown on it.
 
 use braver_dynamics::Aircraft;

@@ -1,20 +1,11 @@
 //! Bindings of braver-dynamics: the airframe, its derivatives, trim, linearisation and modes.
 
+use braver_dynamics::Aircraft as CoreAircraft;
 use braver_dynamics::modes::{flight_modes, linearize};
 use braver_dynamics::trim::{TrimRequest, trim};
-use braver_dynamics::{Aircraft as CoreAircraft, Airframe};
 use numpy::{PyArray2, ToPyArray};
-use pyo3::exceptions::{PyIOError, PyValueError};
+use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-
-/// A Rust value as the Python value of its JSON (dicts, lists, numbers, str, bool, None).
-pub(crate) fn json_to_py<'py>(
-    py: Python<'py>,
-    value: &impl serde::Serialize,
-) -> PyResult<Bound<'py, PyAny>> {
-    let text = serde_json::to_string(value).map_err(|e| PyValueError::new_err(e.to_string()))?;
-    py.import("json")?.call_method1("loads", (text,))
-}
 
 /// The airplane model: an airframe file (default: the embedded Braver) and its derived model.
 #[pyclass(name = "Aircraft", module = "braver", frozen)]
@@ -28,26 +19,19 @@ impl PyAircraft {
     #[new]
     #[pyo3(signature = (path=None))]
     fn new(path: Option<std::path::PathBuf>) -> PyResult<Self> {
-        let airframe = match path {
-            Some(p) => Airframe::from_file(&p).map_err(|e| match e {
-                braver_dynamics::AirframeError::Io { .. } => PyIOError::new_err(e.to_string()),
-                _ => PyValueError::new_err(e.to_string()),
-            })?,
-            None => Airframe::default(),
-        };
         Ok(Self {
-            inner: CoreAircraft::new(airframe),
+            inner: crate::convert::aircraft_arg(path.as_deref())?,
         })
     }
 
     /// The airframe description as a dict (SI units; angles in degrees as in the file).
     fn airframe<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        json_to_py(py, self.inner.airframe())
+        crate::convert::json_to_py(py, self.inner.airframe())
     }
 
     /// Every aerodynamic derivative derived from the geometry, by name.
     fn derivatives<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        json_to_py(py, self.inner.aero())
+        crate::convert::json_to_py(py, self.inner.aero())
     }
 
     /// Every derivative at an airspeed: the coefficients and their dimensional values.
@@ -57,7 +41,7 @@ impl PyAircraft {
         airspeed_mps: f64,
     ) -> PyResult<Bound<'py, PyAny>> {
         let airspeed_mps = checked_airspeed(airspeed_mps)?;
-        json_to_py(py, &self.inner.derivatives_at(airspeed_mps))
+        crate::convert::json_to_py(py, &self.inner.derivatives_at(airspeed_mps))
     }
 
     /// Body moment per radian of (aileron, elevator, rudder) at a dynamic pressure, N·m/rad.
@@ -85,7 +69,7 @@ impl PyAircraft {
             altitude_m: 0.0,
         };
         let t = trim(&self.inner, &request).map_err(|e| PyValueError::new_err(e.to_string()))?;
-        json_to_py(py, &t)
+        crate::convert::json_to_py(py, &t)
     }
 
     /// Flight modes about a level trim at an airspeed; returns a dict.
@@ -95,7 +79,7 @@ impl PyAircraft {
             &TrimRequest::level(checked_airspeed(airspeed_mps)?),
         )
         .map_err(|e| PyValueError::new_err(e.to_string()))?;
-        json_to_py(py, &flight_modes(&self.inner, &t))
+        crate::convert::json_to_py(py, &flight_modes(&self.inner, &t))
     }
 
     /// handling_qualities(airspeeds_mps, phase="B") -> list of dicts
@@ -150,7 +134,7 @@ impl PyAircraft {
                     .map_err(|e| PyValueError::new_err(format!("airspeeds_mps {v}: {e}")))?,
             );
         }
-        json_to_py(py, &out)
+        crate::convert::json_to_py(py, &out)
     }
 
     /// (A, B) of the linearisation about a level trim, in the error state of

@@ -7,6 +7,7 @@
 use pyo3::prelude::*;
 
 mod control;
+mod convert;
 mod dynamics;
 mod io;
 mod mission;

@@ -3,11 +3,11 @@
 //! columns as numpy arrays. `braver.monte_carlo` (python/braver/monte_carlo.py) cuts a
 //! campaign into chunks, for this process or a Dask cluster.
 
-use braver_dynamics::{Aircraft, Airframe};
+use crate::convert::load_scenario;
 use braver_sim::monte_carlo::{
     Campaign, CampaignError, Control, Dispersions, MAX_RUNS, parameters,
 };
-use braver_sim::scenario::{BUILT_IN, Scenario};
+use braver_sim::scenario::BUILT_IN;
 use numpy::PyArray1;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -16,16 +16,6 @@ use std::sync::atomic::Ordering;
 
 fn value_error(e: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(e.to_string())
-}
-
-/// The scenario of a built-in name, a file, or (with `is_toml`) TOML text.
-pub fn load_scenario(scenario: &str, is_toml: bool) -> PyResult<Scenario> {
-    if is_toml {
-        Scenario::from_toml_str(scenario, std::path::Path::new("<scenario text>"))
-    } else {
-        Scenario::load(scenario)
-    }
-    .map_err(|e| value_error(format!("scenario: {e}")))
 }
 
 /// scenarios() -> list of dicts (name, duration_s, description, toml): the built-in scenarios.
@@ -86,11 +76,7 @@ fn _monte_carlo_range<'py>(
     let base = load_scenario(scenario, is_toml)?
         .config()
         .map_err(|e| value_error(format!("scenario: {e}")))?;
-    let airframe = match airframe {
-        Some(p) => Airframe::from_file(&p).map_err(|e| value_error(format!("airframe: {e}")))?,
-        None => Airframe::default(),
-    };
-    let aircraft = Aircraft::new(airframe);
+    let aircraft = crate::convert::aircraft_arg(airframe.as_deref())?;
     let control = Control::default();
     let campaign = Campaign {
         aircraft: &aircraft,
@@ -204,11 +190,7 @@ fn _fly_params<'py>(
     if let Some((field, message)) = config.world.dispersion.first_violation() {
         return Err(value_error(format!("params: {field}: {message}")));
     }
-    let airframe = match airframe {
-        Some(p) => Airframe::from_file(&p).map_err(|e| value_error(format!("airframe: {e}")))?,
-        None => Airframe::default(),
-    };
-    let aircraft = Aircraft::new(airframe);
+    let aircraft = crate::convert::aircraft_arg(airframe.as_deref())?;
     let world = config.world.aircraft(&aircraft);
     let (samples, metrics) = py
         .detach(|| match braver_sim::run(&aircraft, &config) {
@@ -230,7 +212,7 @@ fn _fly_params<'py>(
             Err(e) => Err(e),
         })
         .map_err(value_error)?;
-    let out = crate::sim::samples_dict(py, &samples)?;
+    let out = crate::convert::samples_dict(py, &samples)?;
     let m = PyDict::new(py);
     m.set_item("outcome", metrics.outcome.name())?;
     m.set_item("reason", metrics.reason())?;

@@ -133,7 +133,7 @@ pub fn flight(
     function: &str,
 ) -> PyResult<SimConfig> {
     let mut s = match scenario {
-        Some(name) => crate::monte_carlo::load_scenario(name, false)?,
+        Some(name) => crate::convert::load_scenario(name, false)?,
         None => Scenario::default(),
     };
     if let Some(options) = options {
@@ -207,8 +207,8 @@ fn flight_options(py: Python<'_>) -> PyResult<Bound<'_, PyList>> {
 /// --json` prints the same).
 #[pyfunction]
 fn scenario<'py>(py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyAny>> {
-    let s = crate::monte_carlo::load_scenario(name, false)?;
-    crate::dynamics::json_to_py(py, &s)
+    let s = crate::convert::load_scenario(name, false)?;
+    crate::convert::json_to_py(py, &s)
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

@@ -1,6 +1,5 @@
 //! Bindings of the closed-loop simulator (`braver_sim::run`): one call, numpy arrays out.
 
-use braver_dynamics::{Aircraft, Airframe};
 use braver_flight::log::FlightLog;
 use braver_sim::{SimError, run_interruptible};
 use numpy::PyArray1;
@@ -49,10 +48,7 @@ fn simulate<'py>(
         .as_ref()
         .map(crate::mission::mission_arg)
         .transpose()?;
-    let airframe = match airframe {
-        Some(p) => Airframe::from_file(&p).map_err(|e| PyValueError::new_err(e.to_string()))?,
-        None => Airframe::default(),
-    };
+    let aircraft = crate::convert::aircraft_arg(airframe.as_deref())?;
     let config = crate::options::flight(
         scenario.as_deref(),
         options.as_ref(),
@@ -61,7 +57,6 @@ fn simulate<'py>(
         estimator.as_ref(),
         "simulate",
     )?;
-    let aircraft = Aircraft::new(airframe);
     let mut log = match &log_path {
         Some(p) => Some(
             FlightLog::create(p, true)
@@ -105,7 +100,7 @@ fn simulate<'py>(
         }
         _ => PyValueError::new_err(e.to_string()),
     })?;
-    let out = samples_dict(py, &result.samples)?;
+    let out = crate::convert::samples_dict(py, &result.samples)?;
     out.set_item("trim_theta_rad", result.trim.theta_rad)?;
     out.set_item("trim_alpha_rad", result.trim.alpha_rad)?;
     out.set_item("trim_throttle", result.trim.throttle)?;
@@ -144,10 +139,7 @@ fn replay<'py>(
     gains: Option<Bound<'py, PyAny>>,
     estimator: Option<Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let airframe = match airframe {
-        Some(p) => Airframe::from_file(&p).map_err(|e| PyValueError::new_err(e.to_string()))?,
-        None => Airframe::default(),
-    };
+    let aircraft = crate::convert::aircraft_arg(airframe.as_deref())?;
     let estimator = crate::options::estimator_arg(estimator.as_ref())?;
     let mut gains = crate::options::gains_arg(gains.as_ref())?;
     for (given, axis, name) in [
@@ -162,7 +154,6 @@ fn replay<'py>(
     }
     let mut reader = braver_io::mcap_log::LogReader::open(&log_path)
         .map_err(|e| PyIOError::new_err(format!("{}: {e}", log_path.display())))?;
-    let aircraft = Aircraft::new(airframe);
     if !(airspeed_mps.is_finite() && airspeed_mps > 0.0 && airspeed_mps < 100.0) {
         return Err(PyValueError::new_err(format!(
             "airspeed_mps must be within (0, 100) m/s, got {airspeed_mps}"
@@ -220,49 +211,6 @@ fn replay<'py>(
     )?;
     // None for a whole log; why it ends early for a cut or damaged one.
     out.set_item("stopped_by", stopped_by)?;
-    Ok(out)
-}
-
-/// The samples as a dict of numpy arrays, one column per quantity (`simulate`, `Simulator.run`).
-pub fn samples_dict<'py>(
-    py: Python<'py>,
-    s: &[braver_sim::Sample],
-) -> PyResult<Bound<'py, PyDict>> {
-    let out = PyDict::new(py);
-    let column = |f: &dyn Fn(&braver_sim::Sample) -> f64| -> Vec<f64> { s.iter().map(f).collect() };
-    let columns: [(&str, Vec<f64>); 28] = [
-        ("t_s", column(&|x| x.t_s)),
-        ("north_m", column(&|x| x.pos_ned_m[0])),
-        ("east_m", column(&|x| x.pos_ned_m[1])),
-        ("down_m", column(&|x| x.pos_ned_m[2])),
-        ("yaw_rad", column(&|x| x.euler_rad[0])),
-        ("pitch_rad", column(&|x| x.euler_rad[1])),
-        ("roll_rad", column(&|x| x.euler_rad[2])),
-        ("p_radps", column(&|x| x.omega_body_radps[0])),
-        ("q_radps", column(&|x| x.omega_body_radps[1])),
-        ("r_radps", column(&|x| x.omega_body_radps[2])),
-        ("airspeed_mps", column(&|x| x.airspeed_mps)),
-        ("alpha_rad", column(&|x| x.alpha_rad)),
-        ("beta_rad", column(&|x| x.beta_rad)),
-        ("aileron_rad", column(&|x| x.surfaces_rad[0])),
-        ("elevator_rad", column(&|x| x.surfaces_rad[1])),
-        ("rudder_rad", column(&|x| x.surfaces_rad[2])),
-        ("throttle", column(&|x| x.throttle)),
-        ("thrust_n", column(&|x| x.thrust_n)),
-        ("wind_n_mps", column(&|x| x.wind_ned_mps[0])),
-        ("wind_e_mps", column(&|x| x.wind_ned_mps[1])),
-        ("wind_d_mps", column(&|x| x.wind_ned_mps[2])),
-        ("est_yaw_rad", column(&|x| x.est_euler_rad[0])),
-        ("est_pitch_rad", column(&|x| x.est_euler_rad[1])),
-        ("est_roll_rad", column(&|x| x.est_euler_rad[2])),
-        ("est_altitude_m", column(&|x| x.est_altitude_m)),
-        ("est_airspeed_mps", column(&|x| x.est_airspeed_mps)),
-        ("est_wind_n_mps", column(&|x| x.est_wind_ne_mps[0])),
-        ("est_wind_e_mps", column(&|x| x.est_wind_ne_mps[1])),
-    ];
-    for (name, values) in columns {
-        out.set_item(name, PyArray1::from_vec(py, values))?;
-    }
     Ok(out)
 }
 

@@ -1,7 +1,7 @@
 //! Bindings of the step-wise simulator (`braver_sim::simulator::Simulator`): converts Python's
 //! arguments and dicts, and calls the core.
 
-use braver_dynamics::{Aircraft, Airframe, Controls, State};
+use braver_dynamics::{Controls, State};
 use braver_sim::MAX_DURATION_S;
 use braver_sim::SimError;
 use nalgebra::{Quaternion, Vector3};
@@ -123,10 +123,7 @@ impl PySimulator {
         estimator: Option<Bound<'_, PyAny>>,
         options: Option<Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
-        let airframe = match airframe {
-            Some(p) => Airframe::from_file(&p).map_err(value_error)?,
-            None => Airframe::default(),
-        };
+        let aircraft = crate::convert::aircraft_arg(airframe.as_deref())?;
         let config = crate::options::flight(
             scenario.as_deref(),
             options.as_ref(),
@@ -136,8 +133,8 @@ impl PySimulator {
             "Simulator",
         )?;
         let duration_s = config.duration_s;
-        let inner = braver_sim::simulator::Simulator::new(&Aircraft::new(airframe), &config)
-            .map_err(value_error)?;
+        let inner =
+            braver_sim::simulator::Simulator::new(&aircraft, &config).map_err(value_error)?;
         Ok(Self { inner, duration_s })
     }
 
@@ -188,7 +185,7 @@ impl PySimulator {
         let n = (duration_s * f64::from(self.inner.physics_rate_hz())).round() as u64;
         let mut samples = Vec::new();
         steps(py, &mut self.inner, n, None, |s| samples.push(s))?;
-        crate::sim::samples_dict(py, &samples)
+        crate::convert::samples_dict(py, &samples)
     }
 
     /// Simulated time, s.
@@ -267,14 +264,14 @@ impl PySimulator {
     #[getter]
     fn gains<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let table = braver_flight::config::GainsConfig::from_gains(&self.inner.config().gains);
-        crate::dynamics::json_to_py(py, &table)
+        crate::convert::json_to_py(py, &table)
     }
 
     /// The navigation estimator flown, by the `[estimator]` table's names (what `estimator=`
     /// takes).
     #[getter]
     fn estimator<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        crate::dynamics::json_to_py(py, &self.inner.config().estimator)
+        crate::convert::json_to_py(py, &self.inner.config().estimator)
     }
 
     /// The trim's controls, as a dict (a starting point for open-loop steps).

@@ -25,8 +25,8 @@ pub struct Args {
     pub seed: u64,
     /// A dispersion of the simulated airplane, the wind or the sensors: NAME=SIGMA (relative
     /// standard deviation), NAME=normal:SIGMA or NAME=uniform:LO:HI; names: mass, inertia, cg,
-    /// aero, aero.COEFFICIENT, wind, turbulence, turbulence_seed, sensors (README:
-    /// "Monte Carlo"). Repeat for several.
+    /// aero, aero.COEFFICIENT, wind, turbulence, turbulence_seed, sensors
+    /// (docs/scenarios.md, "Monte Carlo"). Repeat for several.
     #[arg(long = "dispersion", short = 'd', value_name = "SPEC")]
     pub dispersions: Vec<String>,
     /// Worker threads (default: every core).

@@ -1,5 +1,5 @@
 //! Aerodynamic coefficients derived from the airframe's geometry (paper Section III-B, F_a and
-//! Γ_a; MODEL.md "Forces and moments").
+//! Γ_a; docs/model.md lists every coefficient and its source).
 //!
 //! Method (all standard build-ups, e.g. Etkin & Reid ch. 3, Nelson ch. 2–3, Raymer ch. 12):
 //! - finite-wing lift slope from the aspect ratio (Helmbold's formula), for the wing, the tail

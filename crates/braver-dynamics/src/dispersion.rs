@@ -3,8 +3,8 @@
 //!
 //! The flight controller keeps its nominal model (the one derived from the airframe file);
 //! the simulated world flies the dispersed one, so a simulation shows how the controller's
-//! model-based moment cancellation copes with an airplane it does not know exactly (issue 12,
-//! Monte Carlo). Mass, inertia and C.G. change the airframe before the coefficients are derived
+//! model-based moment cancellation copes with an airplane it does not know exactly (the
+//! dispersions of Monte Carlo campaigns, docs/scenarios.md). Mass, inertia and C.G. change the airframe before the coefficients are derived
 //! (the C.G. moves the static margin through `C_mα`); the coefficient factors then multiply the
 //! derived values. The control-surface factors scale the surfaces' moment per radian as well.
 

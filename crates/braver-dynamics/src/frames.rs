@@ -1,6 +1,6 @@
 //! Reference frames and attitude kinematics of the paper (Section III-A, eqs. (2)–(9)).
 //!
-//! Conventions (see `shared/docs/MODEL.md`): inertial frame NED, body frame FRD, Euler angles
+//! Conventions (docs/model.md, "Frames and conventions"): inertial frame NED, body frame FRD, Euler angles
 //! η = (ψ, θ, φ) = (yaw, pitch, roll) in the yaw–pitch–roll order, so that
 //! `R(η) = Rz(ψ)·Ry(θ)·Rx(φ)` maps body vectors to NED and `Ṙ = R Ω̂`.
 //! The body rates Ω = (p, q, r) relate to the Euler rates by `Ω = X(η) η̇`; the rotational

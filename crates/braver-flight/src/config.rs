@@ -498,7 +498,7 @@ pub enum ConfigError {
 }
 
 impl Default for FlyConfig {
-    /// The Braver as wired in the README: GPS on the Pi's UART, AHRS on a USB adapter, the
+    /// The Braver as wired in docs/onboard.md: GPS on the Pi's UART, AHRS on a USB adapter, the
     /// Pitot sensor on I²C bus 1, a Maestro on a second USB adapter.
     fn default() -> Self {
         let surface = |function, index| Channel {

@@ -38,7 +38,7 @@
 //!   errors). The price is that k_s1 must be larger to give the same bandwidth against the
 //!   natural damping (the defaults are
 //!   [`Gains::default`]'s), and that the pitch droops from its set-point while α is away from
-//!   trim (`attitude-steps` holds its altitude worse, README).
+//!   trim (`attitude-steps` holds its altitude worse, docs/model.md).
 //!
 //! In yaw the airplane keeps its natural weathercock stability and damping; the rudder is held
 //! at trim unless the yaw gains are set. The thrust asked by the airspeed loop is turned into a

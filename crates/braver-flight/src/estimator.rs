@@ -1,5 +1,5 @@
 //! The navigation estimator: an error-state extended Kalman filter at the control rate that
-//! fuses the GPS, the AHRS and the Pitot sensor and estimates the wind (issue 10).
+//! fuses the GPS, the AHRS and the Pitot sensor and estimates the wind.
 //!
 //! The nominal state is propagated with the AHRS attitude and accelerometers (strapdown in
 //! NED: v̇ = R (f − b) + g, ṗ = v); the filter estimates the error of 16 states
@@ -100,7 +100,7 @@ pub struct EstimatorConfig {
     /// Initial σ of each axis of the AHRS attitude correction, rad.
     pub initial_attitude_sigma_rad: f64,
     /// The controller flies the Pitot airspeed times the estimated scale instead of the raw
-    /// one (off: the scale is observable only in turns, see the README's "Navigation").
+    /// one (off: the scale is observable only in turns, see docs/onboard.md, "The navigation estimator").
     pub fly_estimated_airspeed: bool,
     /// The controller flies the AHRS attitude corrected by the estimated error instead of the
     /// raw one (on: it takes out the CHR-6dm's lean after a turn, see `nav.rs`).

@@ -4,7 +4,7 @@
 
 use crate::pilot::range::RangeLoop;
 use crate::pilot::schedule::Schedule;
-use crate::world::WorldAirframe;
+use crate::world::airframe::WorldAirframe;
 use crate::world::disturbance::Disturbance;
 use crate::world::sensors::SensorModel;
 use braver_dynamics::multistep::Integrator;

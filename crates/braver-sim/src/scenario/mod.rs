@@ -20,7 +20,7 @@
 use crate::config::MAX_STREAMED_DURATION_S;
 use crate::config::{Pilot, SimConfig};
 use crate::pilot::schedule::{ControlStep, Schedule};
-use crate::world::WorldAirframe;
+use crate::world::airframe::WorldAirframe;
 use crate::world::disturbance::Disturbance;
 use crate::world::sensors::SensorModel;
 use braver_dynamics::Airframe;

@@ -1,4 +1,4 @@
-//! Sensor error models as imperfect as the Braver's real devices (issue 10), behind the
+//! Sensor error models as imperfect as the Braver's real devices, behind the
 //! simulated sensors of [`crate::world::sensors`]:
 //!
 //! - **GPS** (u-blox NEO-6 class): a first-order Gauss–Markov position error per axis, the

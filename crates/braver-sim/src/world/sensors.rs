@@ -1,5 +1,5 @@
 //! Simulated sensors: the true state of the 6-DOF model turned into the exact bytes the
-//! Braver's three devices send (Section V-B of the paper; wire formats in SENSORS.md):
+//! Braver's three devices send (Section V-B of the paper; wire formats in docs/sensors.md):
 //!
 //! - the u-blox GPS: UBX NAV-PVT at 5 Hz (position from a flat-earth offset about a home point,
 //!   NED velocity), with white position and velocity noise;
@@ -74,7 +74,7 @@ impl Default for SensorNoise {
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(tag = "preset", rename_all = "snake_case", deny_unknown_fields)]
 pub enum SensorModel {
-    /// White noise on every quantity, nothing else (the model before issue 10).
+    /// White noise on every quantity, nothing else.
     White(SensorNoise),
     /// The devices' error sources (the default).
     Realistic(RealisticModel),
