@@ -47,38 +47,8 @@ pub fn samples_dict<'py>(
     s: &[braver_sim::Sample],
 ) -> PyResult<Bound<'py, PyDict>> {
     let out = PyDict::new(py);
-    let column = |f: &dyn Fn(&braver_sim::Sample) -> f64| -> Vec<f64> { s.iter().map(f).collect() };
-    let columns: [(&str, Vec<f64>); 28] = [
-        ("t_s", column(&|x| x.t_s)),
-        ("north_m", column(&|x| x.pos_ned_m[0])),
-        ("east_m", column(&|x| x.pos_ned_m[1])),
-        ("down_m", column(&|x| x.pos_ned_m[2])),
-        ("yaw_rad", column(&|x| x.euler_rad[0])),
-        ("pitch_rad", column(&|x| x.euler_rad[1])),
-        ("roll_rad", column(&|x| x.euler_rad[2])),
-        ("p_radps", column(&|x| x.omega_body_radps[0])),
-        ("q_radps", column(&|x| x.omega_body_radps[1])),
-        ("r_radps", column(&|x| x.omega_body_radps[2])),
-        ("airspeed_mps", column(&|x| x.airspeed_mps)),
-        ("alpha_rad", column(&|x| x.alpha_rad)),
-        ("beta_rad", column(&|x| x.beta_rad)),
-        ("aileron_rad", column(&|x| x.surfaces_rad[0])),
-        ("elevator_rad", column(&|x| x.surfaces_rad[1])),
-        ("rudder_rad", column(&|x| x.surfaces_rad[2])),
-        ("throttle", column(&|x| x.throttle)),
-        ("thrust_n", column(&|x| x.thrust_n)),
-        ("wind_n_mps", column(&|x| x.wind_ned_mps[0])),
-        ("wind_e_mps", column(&|x| x.wind_ned_mps[1])),
-        ("wind_d_mps", column(&|x| x.wind_ned_mps[2])),
-        ("est_yaw_rad", column(&|x| x.est_euler_rad[0])),
-        ("est_pitch_rad", column(&|x| x.est_euler_rad[1])),
-        ("est_roll_rad", column(&|x| x.est_euler_rad[2])),
-        ("est_altitude_m", column(&|x| x.est_altitude_m)),
-        ("est_airspeed_mps", column(&|x| x.est_airspeed_mps)),
-        ("est_wind_n_mps", column(&|x| x.est_wind_ne_mps[0])),
-        ("est_wind_e_mps", column(&|x| x.est_wind_ne_mps[1])),
-    ];
-    for (name, values) in columns {
+    for (name, get) in braver_sim::SAMPLE_COLUMNS {
+        let values: Vec<f64> = s.iter().map(get).collect();
         out.set_item(name, PyArray1::from_vec(py, values))?;
     }
     Ok(out)

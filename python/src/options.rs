@@ -9,7 +9,7 @@ use braver_flight::mission::Mission;
 use braver_sim::SimConfig;
 use braver_sim::scenario::Scenario;
 use braver_sim::scenario::overrides::{Kind, OVERRIDES, Value, by_keyword, name_violation};
-use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::exceptions::{PyOverflowError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyList, PyString};
 
@@ -88,7 +88,7 @@ fn value_of(keyword: &str, kind: Kind, obj: &Bound<'_, PyAny>) -> PyResult<Value
         Kind::Integer if !is_bool => {
             let n: i128 = obj.extract().map_err(|_| wrong("an int"))?;
             Value::Integer(u64::try_from(n).map_err(|_| {
-                PyValueError::new_err(format!(
+                PyOverflowError::new_err(format!(
                     "{keyword} must be within 0..={}, got {n}",
                     u64::MAX
                 ))
@@ -166,6 +166,10 @@ pub fn flight(
         loaded.mission = mission;
     }
     s.config_with(loaded).map_err(|v| {
+        // The gains and the estimator are keywords of their own, named by their tables' fields.
+        if v.0.starts_with("gains.") || v.0.starts_with("estimator.") {
+            return PyValueError::new_err(format!("{}: {}", v.0, v.1));
+        }
         let named = name_violation(v);
         match (scenario, named.keyword) {
             (Some(name), "scenario") => {

@@ -261,7 +261,11 @@ def test_discrete_loop_margins_match_python_control():
     ours = b.range_discrete_margins(mass, rate, "tustin", 1)
     (w, p, _), = ours["gain_crossovers"]
     assert rel(w, wgc[0]) < 1e-5 and abs(p - pm[0]) < 1e-4
-    keep = np.isfinite(gm) & (np.asarray(wpc) > 0)
+    # Below 1e-3 rad/s the loop's phase sits on -180° to rounding (a double integrator under a
+    # gain of 1e8): python-control 0.10.2's frequency-grid fallback reports "crossings" there
+    # with gain margins of 1e-8, which are rounding, not crossings; the margins compared are
+    # the loop's own, above.
+    keep = np.isfinite(gm) & (np.asarray(wpc) > 1e-3)
     pcs = [pc for pc in ours["phase_crossovers"] if pc[0] < np.pi * rate]
     ref = sorted(zip(np.asarray(wpc)[keep], np.asarray(gm)[keep]))
     assert len(pcs) == len(ref), (pcs, ref)

@@ -47,7 +47,7 @@ def test_every_option_has_a_flag_a_doc_and_the_default_scenarios_value():
     # Every default given back flies the main job, sample for sample.
     main = braver.simulate(duration_s=2.0)
     again = braver.simulate(**{**defaults, "duration_s": 2.0})
-    assert (main["altitude_m"] == again["altitude_m"]).all()
+    assert (main["down_m"] == again["down_m"]).all()
 
 
 def _within(written, whole, at=""):

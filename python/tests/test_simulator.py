@@ -148,9 +148,9 @@ def test_the_integrator_keyword_steps_with_adams_bashforth_3():
     stepped = braver.Simulator(integrator="adams-bashforth-3").run(30.0)
     np.testing.assert_array_equal(pos(stepped), pos(ab3))
     for bad in ("euler", ""):
-        with pytest.raises(ValueError, match="^integrator must be rk4 or adams-bashforth-3, got"):
+        with pytest.raises(ValueError, match=r"^--integrator \(integrator\) must be rk4 or adams-bashforth-3, got"):
             braver.simulate(integrator=bad)
-        with pytest.raises(ValueError, match="^integrator must be rk4 or adams-bashforth-3, got"):
+        with pytest.raises(ValueError, match=r"^--integrator \(integrator\) must be rk4 or adams-bashforth-3, got"):
             braver.Simulator(integrator=bad)
 
 

@@ -7,7 +7,7 @@ use braver_flight::Mode;
 use braver_sim::metrics::MetricsAccumulator;
 use braver_sim::scenario::Scenario;
 use braver_sim::scenario::overrides::name_violation;
-use braver_sim::{Pilot, Sample, SimConfig, SimError};
+use braver_sim::{Pilot, SAMPLE_COLUMNS, Sample, SimConfig, SimError};
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -324,9 +324,6 @@ struct SampleStream {
     last: Option<Sample>,
 }
 
-/// The CSV file's columns, one per number of a [`Sample`] in the order [`csv_row`] writes them.
-const CSV_HEADER: &str = "t_s,north_m,east_m,down_m,yaw_rad,pitch_rad,roll_rad,p_radps,q_radps,r_radps,airspeed_mps,alpha_rad,beta_rad,aileron_rad,elevator_rad,rudder_rad,throttle,thrust_n,wind_n_mps,wind_e_mps,wind_d_mps,est_yaw_rad,est_pitch_rad,est_roll_rad,est_altitude_m,est_airspeed_mps,est_wind_n_mps,est_wind_e_mps";
-
 impl SampleStream {
     fn new(
         csv: Option<&std::path::Path>,
@@ -338,7 +335,8 @@ impl SampleStream {
                 let file = std::fs::File::create(path)
                     .with_context(|| format!("creating {}", path.display()))?;
                 let mut w = std::io::BufWriter::new(file);
-                writeln!(w, "{CSV_HEADER}")
+                let header: Vec<&str> = SAMPLE_COLUMNS.iter().map(|(name, _)| *name).collect();
+                writeln!(w, "{}", header.join(","))
                     .with_context(|| format!("writing {}", path.display()))?;
                 Some((path.to_path_buf(), w))
             }
@@ -386,48 +384,11 @@ impl SampleStream {
 }
 
 fn csv_row(w: &mut impl Write, s: &Sample) -> std::io::Result<()> {
-    let [n, e, d] = s.pos_ned_m;
-    let [yaw, pitch, roll] = s.euler_rad;
-    let [p, q, r] = s.omega_body_radps;
-    let [da, de, dr] = s.surfaces_rad;
-    let [wn, we, wd] = s.wind_ned_mps;
-    let [eyaw, epitch, eroll] = s.est_euler_rad;
-    let [ewn, ewe] = s.est_wind_ne_mps;
-    let numbers = [
-        s.t_s,
-        n,
-        e,
-        d,
-        yaw,
-        pitch,
-        roll,
-        p,
-        q,
-        r,
-        s.airspeed_mps,
-        s.alpha_rad,
-        s.beta_rad,
-        da,
-        de,
-        dr,
-        s.throttle,
-        s.thrust_n,
-        wn,
-        we,
-        wd,
-        eyaw,
-        epitch,
-        eroll,
-        s.est_altitude_m,
-        s.est_airspeed_mps,
-        ewn,
-        ewe,
-    ];
-    for (i, v) in numbers.iter().enumerate() {
+    for (i, (_, get)) in SAMPLE_COLUMNS.iter().enumerate() {
         if i > 0 {
             w.write_all(b",")?;
         }
-        write!(w, "{v}")?;
+        write!(w, "{}", get(s))?;
     }
     w.write_all(b"\n")
 }

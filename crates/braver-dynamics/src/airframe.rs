@@ -278,10 +278,7 @@ impl Airframe {
     /// Loads and validates an airframe file.
     pub fn from_file(path: impl AsRef<Path>) -> Result<Self, AirframeError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| AirframeError::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let text = crate::toml_location::read_text(path)?;
         Self::from_toml_str(&text, path)
     }
 

@@ -1,34 +1,9 @@
 //! Errors of the dynamics crate: configuration, trim and integration.
 
 use crate::state::State;
-use std::path::PathBuf;
 
-/// An airframe file that could not be read or is not physically valid.
-#[derive(Debug, thiserror::Error)]
-pub enum AirframeError {
-    /// The file could not be read.
-    #[error("cannot read airframe file {path}: {source}")]
-    Io {
-        /// The file.
-        path: PathBuf,
-        /// The cause.
-        source: std::io::Error,
-    },
-    /// The TOML is malformed, has an unknown or missing field, or a value out of range.
-    #[error("{path}:{line}:{column}: {field}: {message}")]
-    Invalid {
-        /// The file (`<embedded>` for the built-in airframe, `<string>` for text).
-        path: PathBuf,
-        /// 1-based line of the offending value.
-        line: usize,
-        /// 1-based column of the offending value.
-        column: usize,
-        /// Dotted path of the offending field, e.g. `mass.mass_kg`.
-        field: String,
-        /// What is wrong with it.
-        message: String,
-    },
-}
+/// Why an airframe file cannot be used: the file error of every configuration file.
+pub type AirframeError = crate::toml_location::FileError;
 
 /// Why a trim could not be found.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

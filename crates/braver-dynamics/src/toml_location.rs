@@ -3,6 +3,84 @@
 //! project reads (airframes, scenarios, the `fly` configuration) reports
 //! `file:line:col: table.field: message` the same way.
 
+use std::io::Read;
+use std::path::{Path, PathBuf};
+
+/// The most bytes a configuration file (airframe, scenario, `fly` configuration) may hold: far
+/// more than any real one, and a bound on what a device or a FIFO given as one can make the
+/// reader hold.
+pub const MAX_FILE_BYTES: u64 = 1 << 20;
+
+/// Why a configuration file cannot be used: the one file error of every TOML file the project
+/// reads, so that each names its file (and line, column and field) the same way.
+#[derive(Debug, thiserror::Error)]
+pub enum FileError {
+    /// The file could not be read.
+    #[error("cannot read {path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// A field is malformed, unknown or out of range.
+    #[error("{path}:{line}:{column}: {field}: {message}")]
+    Invalid {
+        /// The file (or `<built-in NAME>`, `<options>`).
+        path: PathBuf,
+        /// 1-based line.
+        line: usize,
+        /// 1-based column.
+        column: usize,
+        /// Dotted field.
+        field: String,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+impl FileError {
+    /// The error of `spot` in the file at `path`.
+    pub fn at(path: &Path, spot: TomlSpot) -> Self {
+        FileError::Invalid {
+            path: path.to_path_buf(),
+            line: spot.line,
+            column: spot.column,
+            field: spot.field,
+            message: spot.message,
+        }
+    }
+}
+
+/// The text of a configuration file, read to at most [`MAX_FILE_BYTES`]: a longer one (or a
+/// device that never ends, `/dev/zero`) is refused without being held.
+pub fn read_text(path: &Path) -> Result<String, FileError> {
+    let io = |source| FileError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let file = std::fs::File::open(path).map_err(io)?;
+    let mut bytes = Vec::new();
+    file.take(MAX_FILE_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(io)?;
+    if bytes.len() as u64 > MAX_FILE_BYTES {
+        return Err(FileError::Invalid {
+            path: path.to_path_buf(),
+            line: 1,
+            column: 1,
+            field: "file".into(),
+            message: format!("more than the {MAX_FILE_BYTES} bytes a configuration file may hold"),
+        });
+    }
+    String::from_utf8(bytes).map_err(|e| {
+        io(std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            format!("not UTF-8 text ({e})"),
+        ))
+    })
+}
+
 /// A place in a TOML text and what is wrong there.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct TomlSpot {
@@ -150,5 +228,21 @@ mod tests {
         assert_eq!((at.line, at.column), (4, 1));
         let at = TomlSpot::of_field(text, "wind.mean".into(), "default fails".into());
         assert_eq!((at.line, at.column), (1, 1));
+    }
+}
+
+#[cfg(test)]
+mod file_tests {
+    use super::*;
+
+    #[test]
+    fn an_endless_device_is_refused_without_being_held() {
+        let e = read_text(Path::new("/dev/zero")).unwrap_err().to_string();
+        assert!(
+            e.contains("/dev/zero:1:1: file: more than the 1048576 bytes"),
+            "{e}"
+        );
+        let e = read_text(Path::new("/nonexistent/x.toml")).unwrap_err();
+        assert!(matches!(e, FileError::Io { .. }), "{e}");
     }
 }

@@ -126,6 +126,43 @@ pub struct Sample {
     pub est_wind_ne_mps: [f64; 2],
 }
 
+/// A number of a [`Sample`] by the name every table of samples gives it (the CSV file of
+/// `braver sim --csv`, Python's arrays).
+pub type SampleColumn = (&'static str, fn(&Sample) -> f64);
+
+/// Every number of a [`Sample`], in the order the tables of samples give them: the one list of
+/// sample columns.
+pub const SAMPLE_COLUMNS: [SampleColumn; 28] = [
+    ("t_s", |s| s.t_s),
+    ("north_m", |s| s.pos_ned_m[0]),
+    ("east_m", |s| s.pos_ned_m[1]),
+    ("down_m", |s| s.pos_ned_m[2]),
+    ("yaw_rad", |s| s.euler_rad[0]),
+    ("pitch_rad", |s| s.euler_rad[1]),
+    ("roll_rad", |s| s.euler_rad[2]),
+    ("p_radps", |s| s.omega_body_radps[0]),
+    ("q_radps", |s| s.omega_body_radps[1]),
+    ("r_radps", |s| s.omega_body_radps[2]),
+    ("airspeed_mps", |s| s.airspeed_mps),
+    ("alpha_rad", |s| s.alpha_rad),
+    ("beta_rad", |s| s.beta_rad),
+    ("aileron_rad", |s| s.surfaces_rad[0]),
+    ("elevator_rad", |s| s.surfaces_rad[1]),
+    ("rudder_rad", |s| s.surfaces_rad[2]),
+    ("throttle", |s| s.throttle),
+    ("thrust_n", |s| s.thrust_n),
+    ("wind_n_mps", |s| s.wind_ned_mps[0]),
+    ("wind_e_mps", |s| s.wind_ned_mps[1]),
+    ("wind_d_mps", |s| s.wind_ned_mps[2]),
+    ("est_yaw_rad", |s| s.est_euler_rad[0]),
+    ("est_pitch_rad", |s| s.est_euler_rad[1]),
+    ("est_roll_rad", |s| s.est_euler_rad[2]),
+    ("est_altitude_m", |s| s.est_altitude_m),
+    ("est_airspeed_mps", |s| s.est_airspeed_mps),
+    ("est_wind_n_mps", |s| s.est_wind_ne_mps[0]),
+    ("est_wind_e_mps", |s| s.est_wind_ne_mps[1]),
+];
+
 /// Why a run failed.
 #[derive(Debug, thiserror::Error)]
 pub enum SimError {

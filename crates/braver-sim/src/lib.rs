@@ -38,8 +38,8 @@ pub mod simulator;
 pub mod world;
 
 pub use config::{
-    ControlTick, MAX_DURATION_S, MAX_STREAMED_DURATION_S, Pilot, Sample, SimConfig, SimError,
-    SimResult,
+    ControlTick, MAX_DURATION_S, MAX_STREAMED_DURATION_S, Pilot, SAMPLE_COLUMNS, Sample, SimConfig,
+    SimError, SimResult,
 };
 pub use run::{RunHooks, run, run_interruptible, run_kept, run_observed, run_streamed};
 pub use simulator::Simulator;

@@ -24,7 +24,7 @@ use crate::world::airframe::WorldAirframe;
 use crate::world::disturbance::Disturbance;
 use crate::world::sensors::SensorModel;
 use braver_dynamics::Airframe;
-use braver_dynamics::toml_location::TomlSpot;
+use braver_dynamics::toml_location::{FileError, TomlSpot, read_text};
 use braver_flight::Mode;
 use braver_flight::config::GainsConfig;
 use braver_flight::estimator::EstimatorConfig;
@@ -148,28 +148,10 @@ pub enum ScenarioError {
         /// What was asked for.
         name: String,
     },
-    /// The file could not be read.
-    #[error("cannot read {path}: {source}")]
-    Io {
-        /// The file.
-        path: PathBuf,
-        /// The cause.
-        source: std::io::Error,
-    },
-    /// A field is malformed, unknown or out of range.
-    #[error("{path}:{line}:{column}: {field}: {message}")]
-    Invalid {
-        /// The file (or `<built-in NAME>`, `<options>`).
-        path: PathBuf,
-        /// 1-based line.
-        line: usize,
-        /// 1-based column.
-        column: usize,
-        /// Dotted field.
-        field: String,
-        /// What is wrong.
-        message: String,
-    },
+    /// The file cannot be read, or a field of it is malformed, unknown or out of range (the
+    /// file is `<built-in NAME>` for a built-in, `<scenario NAME>` for a checked one).
+    #[error(transparent)]
+    File(#[from] FileError),
 }
 
 fn built_in_names() -> String {
@@ -207,23 +189,14 @@ impl Scenario {
 
     /// Reads a scenario file.
     pub fn from_file(path: &Path) -> Result<Self, ScenarioError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let text = read_text(path)?;
         Self::from_toml_str(&text, path)
     }
 
     /// Parses and checks TOML text; `origin` names it in errors (and a relative
     /// `world.airframe` is taken from its directory).
     pub fn from_toml_str(text: &str, origin: &Path) -> Result<Self, ScenarioError> {
-        let invalid = |at: TomlSpot| ScenarioError::Invalid {
-            path: origin.to_path_buf(),
-            line: at.line,
-            column: at.column,
-            field: at.field,
-            message: at.message,
-        };
+        let invalid = |at: TomlSpot| ScenarioError::File(FileError::at(origin, at));
         let mut s: Scenario =
             toml::from_str(text).map_err(|err| invalid(TomlSpot::of_parse_error(text, &err)))?;
         if let Some(dir) = origin.parent() {
@@ -255,12 +228,14 @@ impl Scenario {
 
     /// The world's airframe and the mission, loaded from their files.
     pub fn load_files(&self) -> Result<Loaded, ScenarioError> {
-        let invalid = |p: &Path, field: &str, message: String| ScenarioError::Invalid {
-            path: p.to_path_buf(),
-            line: 1,
-            column: 1,
-            field: field.into(),
-            message,
+        let invalid = |p: &Path, field: &str, message: String| {
+            ScenarioError::File(FileError::Invalid {
+                path: p.to_path_buf(),
+                line: 1,
+                column: 1,
+                field: field.into(),
+                message,
+            })
         };
         let airframe = match &self.world.airframe {
             Some(p) => Some(
@@ -281,14 +256,15 @@ impl Scenario {
     /// The simulation, loading the world's airframe and the mission file if given.
     pub fn config(&self) -> Result<SimConfig, ScenarioError> {
         let loaded = self.load_files()?;
-        self.config_with(loaded)
-            .map_err(|(field, message)| ScenarioError::Invalid {
+        self.config_with(loaded).map_err(|(field, message)| {
+            ScenarioError::File(FileError::Invalid {
                 path: PathBuf::from(format!("<scenario {}>", self.name)),
                 line: 1,
                 column: 1,
                 field,
                 message,
             })
+        })
     }
 
     /// The simulation with the files' contents given, or the first field out of bounds.
