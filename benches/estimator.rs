@@ -2,7 +2,7 @@
 //! step and the 16-state covariance propagation), one GPS update (latency-compensated position
 //! and velocity, two 3-D updates) and one Pitot air-velocity update.
 
-use braver_flight::estimator::{Estimator, EstimatorConfig, GpsFix};
+use braver_flight::core::estimator::{Estimator, EstimatorConfig, GpsFix};
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::Vector3;
 use std::hint::black_box;

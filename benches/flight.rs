@@ -39,7 +39,8 @@ fn bench_flight(c: &mut Criterion) {
     // 100-byte NAV-PVT every 20th cycle, a 43-byte SENSOR_DATA every cycle, a Pitot read every
     // 10th), parse, navigate, failsafes, control, pulses, log enqueue; armed.
     let path = std::env::temp_dir().join(format!("braver-bench-{}.mcap", std::process::id()));
-    let log = braver_flight::log::FlightLog::create(&path, false).expect("a log in the temp dir");
+    let log =
+        braver_flight::core::log::FlightLog::create(&path, false).expect("a log in the temp dir");
     let (mut onboard, _) =
         braver_sim::world::scripted::scripted_onboard(2000, Some(log), Some(1.0));
     let mut t_ns = 0u64;

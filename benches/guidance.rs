@@ -2,7 +2,7 @@
 //! auto (sequencer, guidance, controller) against the same cycle in cruise.
 
 use braver_flight::Mode;
-use braver_flight::guidance::{L1Params, circle, track};
+use braver_flight::core::guidance::{L1Params, circle, track};
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 

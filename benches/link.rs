@@ -3,7 +3,7 @@
 //! published, commands polled); and one simulated second (100 cycles) with no link and with a
 //! live link thread sending its telemetry over UDP.
 
-use braver_flight::ground::{LinkLossAction, LinkWatchdog};
+use braver_flight::host::ground::{LinkLossAction, LinkWatchdog};
 use braver_flight::{Gains, Home};
 use braver_link::link::encode;
 use braver_link::params::Params;

@@ -175,8 +175,8 @@ fn fly_and_hil_reject_bad_input_with_the_field_or_flag_named() {
     let dir = std::env::temp_dir();
     let good = dir.join(format!("braver-fly-defaults-{}.toml", std::process::id()));
     std::fs::write(&good, &defaults).unwrap();
-    let parsed = braver_flight::config::FlyConfig::from_file(&good).unwrap();
-    assert_eq!(parsed, braver_flight::config::FlyConfig::default());
+    let parsed = braver_flight::host::config::FlyConfig::from_file(&good).unwrap();
+    assert_eq!(parsed, braver_flight::host::config::FlyConfig::default());
     // A configuration error names file, line, column and field.
     let bad = dir.join(format!("braver-fly-bad-{}.toml", std::process::id()));
     std::fs::write(&bad, defaults.replace("rate_hz = 100", "rate_hz = 0")).unwrap();

@@ -4,7 +4,7 @@
 
 use braver_dynamics::Aircraft;
 use braver_flight::Mode;
-use braver_flight::estimator::idx;
+use braver_flight::core::estimator::idx;
 use braver_sim::SimConfig;
 use braver_sim::simulator::Simulator;
 use braver_sim::world::sensor_models::{GpsModel, RealisticModel};
@@ -320,7 +320,7 @@ fn a_sustained_50_m_disagreement_re_initialises_on_the_gps() {
     let resets: Vec<_> = sim
         .events()
         .iter()
-        .filter(|e| e.kind == braver_flight::health::EventKind::NavReset)
+        .filter(|e| e.kind == braver_flight::core::health::EventKind::NavReset)
         .collect();
     assert_eq!(resets.len(), 1);
     // Rejected from the first jumped fix (10.0 s) for 5 s: reset at the fix of 15.0 s, which
@@ -413,7 +413,7 @@ fn loiter(gains: braver_flight::Gains, fly_estimated_attitude: bool) -> ([f64; 3
             airspeed_mps: 7.0,
         }),
         gains,
-        estimator: braver_flight::estimator::EstimatorConfig {
+        estimator: braver_flight::core::estimator::EstimatorConfig {
             fly_estimated_attitude,
             ..Default::default()
         },

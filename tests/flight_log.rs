@@ -4,7 +4,7 @@
 
 use braver_dynamics::Aircraft;
 use braver_flight::Gains;
-use braver_flight::log::FlightLog;
+use braver_flight::core::log::FlightLog;
 use braver_io::mcap_log::read_log_file;
 use braver_sim::replay::{ReplaySetup, replay};
 use braver_sim::{SimConfig, run_observed};

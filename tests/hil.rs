@@ -3,7 +3,7 @@
 //! transitions, counts and bytes, never wall-clock durations.
 
 use braver_dynamics::Aircraft;
-use braver_flight::config::FlyConfig;
+use braver_flight::host::config::FlyConfig;
 use braver_io::mcap_log::read_log_file;
 use braver_sim::hil::{Fault, FaultKind, HilConfig, HilReport, Stop, default_world, run};
 use braver_sim::replay::{ReplaySetup, replay};
@@ -226,7 +226,7 @@ mod viewer;
 /// from then on, every message of the child's MCAP log byte for byte.
 #[test]
 fn fly_serves_its_log_live_to_a_foxglove_viewer() {
-    use braver_flight::link_config::FoxgloveConfig;
+    use braver_flight::host::link_config::FoxgloveConfig;
     use std::net::{TcpListener, TcpStream};
     let port = TcpListener::bind("127.0.0.1:0")
         .unwrap()

@@ -6,7 +6,7 @@
 
 use braver_dynamics::Aircraft;
 use braver_flight::Gains;
-use braver_flight::ground::{LinkLossAction, LinkWatchdog};
+use braver_flight::host::ground::{LinkLossAction, LinkWatchdog};
 use braver_link::params::Params;
 use braver_link::snapshot::{SNAPSHOT_SLOTS, queues};
 use braver_link::telemetry::Rates;
@@ -91,9 +91,9 @@ fn an_absent_stalled_or_unheard_link_changes_nothing_in_the_loop() {
 /// Without the `/ground` records the replay departs from the flight at the upload.
 #[test]
 fn ground_sent_missions_and_gains_replay_bit_for_bit() {
-    use braver_flight::ground::GroundCommand;
-    use braver_flight::log::FlightLog;
-    use braver_flight::mission::{Mission, MissionItem};
+    use braver_flight::core::log::FlightLog;
+    use braver_flight::core::mission::{Mission, MissionItem};
+    use braver_flight::host::ground::GroundCommand;
     use braver_flight::{Gains, Home};
     use braver_io::mcap_log::read_log_file;
     use braver_sim::replay::{ReplaySetup, replay};

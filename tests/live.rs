@@ -6,7 +6,7 @@
 //! the flight or the log.
 
 use braver_dynamics::Aircraft;
-use braver_flight::log::FlightLog;
+use braver_flight::core::log::FlightLog;
 use braver_io::live::LiveServer;
 use braver_io::mcap_log::{CHANNELS, LogContents, read_log_file};
 use braver_sim::link::run_linked;

@@ -3,8 +3,8 @@
 //! through the library and the `braver sim --mission` command, and the errors of bad files.
 
 use braver_flight::Home;
-use braver_flight::health::EventKind;
-use braver_flight::mission_file;
+use braver_flight::core::health::EventKind;
+use braver_flight::host::mission_file;
 use braver_sim::{Sample, run};
 mod support;
 use support::braver;

@@ -204,7 +204,7 @@ fn sensor_encoding_and_the_flight_core_cycle_do_not_allocate() {
 /// MCAP writer runs on its own thread), arming after one second, over 10 000 cycles.
 #[test]
 fn the_fly_cycle_with_in_memory_ports_does_not_allocate() {
-    use braver_flight::log::FlightLog;
+    use braver_flight::core::log::FlightLog;
     let path = std::env::temp_dir().join(format!("braver-noalloc-{}.mcap", std::process::id()));
     let log = FlightLog::create(&path, false).unwrap();
     let (mut onboard, writes) =
@@ -224,7 +224,7 @@ fn the_fly_cycle_with_in_memory_ports_does_not_allocate() {
     // Healthy after the 1 s release time; armed at the first cycle past --arm-after 1 s.
     assert!(onboard.core().armed());
     let kinds: Vec<_> = onboard.events().map(|e| e.kind).collect();
-    use braver_flight::health::EventKind;
+    use braver_flight::core::health::EventKind;
     assert_eq!(
         kinds,
         [
@@ -298,7 +298,7 @@ fn control_loop_pieces_do_not_allocate() {
 #[test]
 fn the_guided_modes_and_mission_changes_do_not_allocate() {
     use braver_flight::Mode;
-    use braver_flight::health::EventKind;
+    use braver_flight::core::health::EventKind;
     let (aircraft, t) = support::trim_7();
     let mission = support::through(
         &[(150.0, 0.0), (150.0, 150.0), (0.0, 150.0), (0.0, 0.0)],
@@ -357,7 +357,7 @@ fn the_guided_modes_and_mission_changes_do_not_allocate() {
 #[test]
 fn the_ground_links_loop_side_does_not_allocate() {
     use braver_flight::Gains;
-    use braver_flight::ground::{GroundCommand, LinkLossAction, LinkWatchdog, apply};
+    use braver_flight::host::ground::{GroundCommand, LinkLossAction, LinkWatchdog, apply};
     use braver_link::snapshot::{Snapshot, queues};
     let (aircraft, t) = support::trim_7();
     let mission = support::through(&[(100.0, 0.0)], 50.0);

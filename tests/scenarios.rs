@@ -3,7 +3,7 @@
 
 use braver_dynamics::Aircraft;
 use braver_flight::AttitudeLaw;
-use braver_flight::config::GainsConfig;
+use braver_flight::host::config::GainsConfig;
 use braver_sim::metrics::{Metrics, Outcome};
 use braver_sim::scenario::{BUILT_IN, Scenario};
 use braver_sim::{SimConfig, SimError, run};

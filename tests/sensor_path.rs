@@ -4,7 +4,7 @@
 
 use braver_dynamics::Airframe;
 use braver_flight::Measurement;
-use braver_flight::nav::Navigator;
+use braver_flight::core::nav::Navigator;
 use braver_sim::world::sensors::{Home, SensorBytes, SensorNoise, SensorSuite, Truth};
 use nalgebra::Vector3;
 
@@ -51,7 +51,7 @@ fn noiseless_sensors_decode_to_the_truth() {
     let mut suite = SensorSuite::new(home, quiet, 1);
     // The AHRS's own attitude: the decoding is under test, and the first Pitot update already
     // turns the estimated heading by 2.3 mrad towards this truth's air velocity.
-    let raw_attitude = braver_flight::estimator::EstimatorConfig {
+    let raw_attitude = braver_flight::core::estimator::EstimatorConfig {
         fly_estimated_attitude: false,
         ..Default::default()
     };

@@ -3,7 +3,7 @@
 //! checked as a mission file's item is and named by its index and key (`mission[2].lat_deg`).
 
 use braver_flight::Home;
-use braver_flight::mission::{MAX_MISSION_ITEMS, Mission, MissionItem, NavCommand};
+use braver_flight::core::mission::{MAX_MISSION_ITEMS, Mission, MissionItem, NavCommand};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyString};
@@ -29,7 +29,7 @@ pub fn mission_arg(obj: &Bound<'_, PyAny>) -> PyResult<Mission> {
         let path: std::path::PathBuf = obj
             .extract()
             .map_err(|_| PyTypeError::new_err("mission: a path must be a str or os.PathLike"))?;
-        return braver_flight::mission_file::load(&path, &home)
+        return braver_flight::host::mission_file::load(&path, &home)
             .map_err(|e| PyValueError::new_err(format!("mission: {e}")));
     }
     let list = obj

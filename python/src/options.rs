@@ -3,9 +3,9 @@
 //! that `braver sim`'s flags use too ([`OVERRIDES`]). The one place Python's flight keywords
 //! become a [`SimConfig`].
 
-use braver_flight::config::GainsConfig;
-use braver_flight::estimator::EstimatorConfig;
-use braver_flight::mission::Mission;
+use braver_flight::core::estimator::EstimatorConfig;
+use braver_flight::core::mission::Mission;
+use braver_flight::host::config::GainsConfig;
 use braver_sim::SimConfig;
 use braver_sim::scenario::Scenario;
 use braver_sim::scenario::overrides::{Kind, OVERRIDES, Value, by_keyword, name_violation};

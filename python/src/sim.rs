@@ -1,7 +1,7 @@
 //! Bindings of the closed-loop simulator (`braver_sim::run`): one call, numpy arrays out.
 
 use braver_dynamics::{Aircraft, Airframe};
-use braver_flight::log::FlightLog;
+use braver_flight::core::log::FlightLog;
 use braver_sim::{SimError, run_interruptible};
 use numpy::PyArray1;
 use pyo3::exceptions::{PyIOError, PyRuntimeError, PyValueError};
@@ -113,7 +113,7 @@ fn simulate<'py>(
         let reached: Vec<f64> = result
             .events
             .iter()
-            .filter(|e| e.kind == braver_flight::health::EventKind::WaypointReached)
+            .filter(|e| e.kind == braver_flight::core::health::EventKind::WaypointReached)
             .map(|e| e.t_ns as f64 / 1e9)
             .collect();
         out.set_item("mission_reached_t_s", PyArray1::from_vec(py, reached))?;

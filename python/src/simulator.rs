@@ -266,7 +266,8 @@ impl PySimulator {
     /// The gains flown, by the `[gains]` table's names (what `gains=` takes).
     #[getter]
     fn gains<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let table = braver_flight::config::GainsConfig::from_gains(&self.inner.config().gains);
+        let table =
+            braver_flight::host::config::GainsConfig::from_gains(&self.inner.config().gains);
         crate::dynamics::json_to_py(py, &table)
     }
 

@@ -2,11 +2,11 @@
 
 use anyhow::Context;
 use braver_dynamics::trim::{TrimRequest, trim};
-use braver_flight::config::FlyConfig;
-use braver_flight::cycle::{CoreConfig, FlightCore, Start, static_pressure_pa};
-use braver_flight::log::FlightLog;
-use braver_flight::onboard::{Onboard, run_safely, timing_test};
-use braver_flight::rt;
+use braver_flight::core::cycle::{CoreConfig, FlightCore, Start, static_pressure_pa};
+use braver_flight::core::log::FlightLog;
+use braver_flight::host::config::FlyConfig;
+use braver_flight::host::onboard::{Onboard, run_safely, timing_test};
+use braver_flight::host::rt;
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
@@ -94,7 +94,7 @@ pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
             default(info);
         }));
     }
-    let (devices, home) = braver_flight::devices::open(&config, args.dry_run)?;
+    let (devices, home) = braver_flight::host::devices::open(&config, args.dry_run)?;
     let period_ns = 1_000_000_000 / u64::from(config.control.rate_hz);
     let gains = config
         .gains

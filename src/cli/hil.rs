@@ -36,7 +36,7 @@ pub struct Args {
     #[arg(long, value_name = "URL", num_args = 0..=1, default_missing_value = braver_link::DEFAULT_URL)]
     pub mavlink: Option<String>,
     /// Give the child a live view: its `[foxglove]` table with this address.
-    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = braver_flight::link_config::DEFAULT_FOXGLOVE_ADDRESS)]
+    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = braver_flight::host::link_config::DEFAULT_FOXGLOVE_ADDRESS)]
     pub foxglove: Option<String>,
     /// Extra arguments for `braver fly` (after `--`).
     #[arg(last = true)]
@@ -88,7 +88,7 @@ pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
         stop: Stop::Term,
         mavlink: match &args.mavlink {
             Some(url) => {
-                let c = braver_flight::link_config::MavlinkConfig {
+                let c = braver_flight::host::link_config::MavlinkConfig {
                     url: url.clone(),
                     ..Default::default()
                 };
@@ -101,7 +101,7 @@ pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
         },
         foxglove: match &args.foxglove {
             Some(a) => {
-                let c = braver_flight::link_config::FoxgloveConfig { address: a.clone() };
+                let c = braver_flight::host::link_config::FoxgloveConfig { address: a.clone() };
                 c.host_port()
                     .map_err(|m| anyhow::anyhow!("--foxglove: {m}"))?;
                 Some(c)

@@ -5,8 +5,8 @@
 use anyhow::Context;
 use braver_dynamics::Aircraft;
 use braver_flight::Home;
-use braver_flight::ground::{LinkLossAction, LinkWatchdog};
-use braver_flight::link_config::MavlinkConfig;
+use braver_flight::host::ground::{LinkLossAction, LinkWatchdog};
+use braver_flight::host::link_config::MavlinkConfig;
 use braver_link::params::Params;
 use braver_link::telemetry::Rates;
 use braver_link::{Link, LinkConfig, LinkUrl};
@@ -163,8 +163,8 @@ pub fn run(
 
 /// `braver fly` with a `[mavlink]` table: the link thread started and hooked into the loop.
 pub fn attach_to_fly(
-    onboard: &mut braver_flight::onboard::Onboard,
-    config: &braver_flight::config::FlyConfig,
+    onboard: &mut braver_flight::host::onboard::Onboard,
+    config: &braver_flight::host::config::FlyConfig,
     config_path: &std::path::Path,
     gains: braver_flight::Gains,
     home: Home,

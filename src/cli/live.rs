@@ -3,7 +3,7 @@
 //! log's writer thread (never the control loop's).
 
 use anyhow::Context;
-use braver_flight::link_config::{DEFAULT_FOXGLOVE_ADDRESS, FoxgloveConfig};
+use braver_flight::host::link_config::{DEFAULT_FOXGLOVE_ADDRESS, FoxgloveConfig};
 use braver_io::live::LiveServer;
 use braver_io::mcap_log::Publish;
 

@@ -77,7 +77,7 @@ fn flight(args: &Args) -> anyhow::Result<SimConfig> {
     };
     args.options.apply(&mut scenario)?;
     if let Some(path) = &args.config {
-        let fly = braver_flight::config::FlyConfig::from_file(path)?;
+        let fly = braver_flight::host::config::FlyConfig::from_file(path)?;
         scenario.gains = fly.gains;
         scenario.estimator = fly.estimator;
     }
@@ -89,12 +89,12 @@ fn flight(args: &Args) -> anyhow::Result<SimConfig> {
             None => name_violation((field, message)).into(),
         })?;
     args.gains.apply(&mut gains)?;
-    scenario.gains = braver_flight::config::GainsConfig::from_gains(&gains);
+    scenario.gains = braver_flight::host::config::GainsConfig::from_gains(&gains);
     let mut loaded = scenario.load_files()?;
     if let Some(path) = &args.mission {
         scenario.mission.file = None;
         loaded.mission = Some(
-            braver_flight::mission_file::load(path, &braver_flight::Home::default())
+            braver_flight::host::mission_file::load(path, &braver_flight::Home::default())
                 .context("--mission")?,
         );
     }
@@ -125,7 +125,7 @@ fn fly(args: &Args, aircraft: &Aircraft, config: &SimConfig) -> anyhow::Result<(
     let mut log = match (&args.log, &live) {
         (None, None) => None,
         (path, live) => Some(
-            braver_flight::log::FlightLog::open(
+            braver_flight::core::log::FlightLog::open(
                 path.as_deref(),
                 super::live::publisher(live.as_ref()),
                 true,
@@ -202,7 +202,7 @@ fn fly(args: &Args, aircraft: &Aircraft, config: &SimConfig) -> anyhow::Result<(
         "mission_items_reached": result
             .events
             .iter()
-            .filter(|e| e.kind == braver_flight::health::EventKind::WaypointReached)
+            .filter(|e| e.kind == braver_flight::core::health::EventKind::WaypointReached)
             .map(|e| serde_json::json!({"item": e.value, "t_s": e.t_ns as f64 / 1e9}))
             .collect::<Vec<_>>(),
         "metrics": m,
@@ -272,7 +272,7 @@ fn fly(args: &Args, aircraft: &Aircraft, config: &SimConfig) -> anyhow::Result<(
     }
     println!("(angles in degrees)");
     for e in &result.events {
-        if e.kind == braver_flight::health::EventKind::WaypointReached {
+        if e.kind == braver_flight::core::health::EventKind::WaypointReached {
             println!("{e}");
         }
     }

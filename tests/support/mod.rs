@@ -6,7 +6,7 @@
 
 use braver_dynamics::Aircraft;
 use braver_dynamics::trim::{Trim, TrimRequest, trim};
-use braver_flight::mission::{Mission, MissionItem};
+use braver_flight::core::mission::{Mission, MissionItem};
 use braver_flight::{CoreConfig, FlightCore, Gains, Home, Measurement, Mode, SourceTimes, Start};
 use nalgebra::Vector3;
 

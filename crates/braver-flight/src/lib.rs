@@ -1,20 +1,53 @@
 //! Braver's onboard library: everything that flies the airplane, and nothing of the world the
 //! simulator builds around it.
 //!
-//! - [`nav`]: the navigator, sensor bytes in (braver-io's parsers), a timestamped
-//!   [`measurement::Measurement`] out.
-//! - [`health`]: per-sensor health with time-outs and hysteresis, and the failsafes.
-//! - [`controller`]: the paper's saturated attitude law (15) with the feedback linearisation
-//!   (10), inside altitude, heading and airspeed holds.
-//! - [`guidance`], [`mission`], [`autopilot`]: L1 waypoint and loiter guidance, the mission
-//!   items and their sequencer, and the guided modes (auto, loiter, return) they make.
-//! - [`cycle`]: the one control cycle that the simulator, replay, the hardware-in-the-loop child
-//!   and `braver fly` all call.
-//! - [`params`]: the controller's tunable parameters, each declared once (name, MAVLink id,
-//!   unit, range, default), which the configuration, the ground link and the log read.
-//! - [`log`]: every cycle to an MCAP flight log.
-//! - [`config`], [`timing`], [`rt`], [`onboard`]: the onboard program's configuration file,
-//!   its timing histogram, the real-time set-up and clock, and the loop itself.
+//! Two folders, as PX4 keeps its libraries apart from its modules: [`core`] is the
+//! one control cycle and everything it calls, which reads no clock and opens no port, so that
+//! every host runs it the same way; [`host`] is the onboard program around it, with its
+//! configuration, devices, clock and ground link. The host uses the core; nothing in the core
+//! uses the host.
+//!
+//! [`core`]:
+//! - [`cycle`](crate::core::cycle): the one control cycle that the simulator, replay, the
+//!   hardware-in-the-loop child and `braver fly` all call.
+//! - [`nav`](crate::core::nav): the navigator, sensor bytes in (braver-io's parsers), a
+//!   timestamped [`Measurement`] out.
+//! - [`estimator`](crate::core::estimator): the error-state Kalman filter of position,
+//!   velocity, wind and sensor errors behind the navigator.
+//! - [`measurement`](crate::core::measurement): what the controller knows of the airplane in one
+//!   cycle, with the time of each source's last good sample.
+//! - [`health`](crate::core::health): per-sensor health with time-outs and hysteresis, and the
+//!   failsafes.
+//! - [`controller`](crate::core::controller): the paper's saturated attitude law (15) with the
+//!   feedback linearisation (10), inside altitude, heading and airspeed holds.
+//! - [`guidance`](crate::core::guidance): L1 waypoint and loiter guidance.
+//! - [`mission`](crate::core::mission): the mission items, their store and their sequencer.
+//! - [`autopilot`](crate::core::autopilot): the guided modes (auto, loiter, return) that fly
+//!   the mission.
+//! - [`home`](crate::core::home): the home point, origin of the local NED frame.
+//! - [`params`](crate::core::params): the controller's tunable parameters, each declared once
+//!   (name, MAVLink id, unit, range, default), which the configuration, the ground link and the
+//!   log read.
+//! - [`schedule`](crate::core::schedule): set-point steps over time, flown alike by the
+//!   simulator's scenarios and `braver fly`.
+//! - [`log`](crate::core::log): every cycle to an MCAP flight log, and the ground's changes
+//!   read back from one.
+//!
+//! [`host`]:
+//! - [`onboard`](crate::host::onboard): the loop of `braver fly`, one step per control period.
+//! - [`devices`](crate::host::devices): opening and starting the GPS, the AHRS, the Pitot sensor
+//!   and the actuator outputs.
+//! - [`reopen`](crate::host::reopen): a serial port that a background thread reopens when it
+//!   fails.
+//! - [`rt`](crate::host::rt): the real-time set-up and the loop's clock.
+//! - [`timing`](crate::host::timing): the loop's timing histograms and overruns.
+//! - [`config`](crate::host::config): the onboard program's configuration file.
+//! - [`link_config`](crate::host::link_config): the ground link's settings, shared with the
+//!   simulator's flags.
+//! - [`ground`](crate::host::ground): a ground station's commands as the core takes them, and
+//!   the heartbeat watchdog.
+//! - [`mission_file`](crate::host::mission_file): mission files (QGroundControl `.plan` and
+//!   `QGC WPL 110`) read into a mission.
 //!
 //! One cycle, as every host runs it (here on an AHRS packet and nothing else, so the health
 //! monitor of a flight that starts on the ground keeps it disarmed):
@@ -39,7 +72,7 @@
 //! });
 //! let angles = [0.1, 0.05, 0.0, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., -9.8];
 //! let packet = Chr6dmMessage::SensorData(SensorData::from_si(
-//!     braver_flight::devices::AHRS_MASK, &angles, &Chr6dmConfig::default()));
+//!     braver_flight::host::devices::AHRS_MASK, &angles, &Chr6dmConfig::default()));
 //! let bytes = packet.to_bytes();
 //! let controls = core.cycle(&CycleInput { t_ns: 0, ahrs: &bytes, ..CycleInput::default() });
 //! assert_eq!(core.nav_counters().ahrs_samples, 1);
@@ -51,32 +84,12 @@
 //! evaluates), braver-control (the laws) and braver-io (wire formats); the simulator depends on it,
 //! never the reverse.
 
-pub mod autopilot;
-pub mod config;
-pub mod controller;
-pub mod cycle;
-pub mod devices;
-pub mod estimator;
-pub mod ground;
-pub mod guidance;
-pub mod health;
-pub mod home;
-pub mod link_config;
-pub mod log;
-pub mod measurement;
-pub mod mission;
-pub mod mission_file;
-pub mod nav;
-pub mod onboard;
-pub mod params;
-pub mod reopen;
-pub mod rt;
-pub mod schedule;
-pub mod timing;
+pub mod core;
+pub mod host;
 
-pub use controller::{
+pub use self::core::controller::{
     AirspeedGains, AltitudeGains, AttitudeLaw, FlightController, Gains, Mode, Status, Targets,
 };
-pub use cycle::{CoreConfig, CycleInput, CycleRecord, FlightCore, Start};
-pub use home::Home;
-pub use measurement::{Measurement, Source, SourceTimes};
+pub use self::core::cycle::{CoreConfig, CycleInput, CycleRecord, FlightCore, Start};
+pub use self::core::home::Home;
+pub use self::core::measurement::{Measurement, Source, SourceTimes};

@@ -1,12 +1,12 @@
-//! The link's side in the control loop ([`braver_flight::ground::GroundHook`]): before a cycle
-//! the ground commands that arrived are applied to the core and the heartbeat watchdog is
+//! The link's side in the control loop ([`braver_flight::host::ground::GroundHook`]): before a
+//! cycle the ground commands that arrived are applied to the core and the heartbeat watchdog is
 //! checked on the loop's clock; after it a snapshot goes to the link thread. The simulator and
 //! `braver fly` both use this one type.
 
 use crate::snapshot::{LoopEnd, Snapshot};
 use braver_flight::FlightCore;
-use braver_flight::ground::{GroundHook, LinkWatchdog, apply};
-use braver_flight::health::Event;
+use braver_flight::core::health::Event;
+use braver_flight::host::ground::{GroundHook, LinkWatchdog, apply};
 
 /// The loop's side of a ground link.
 #[derive(Debug)]

@@ -11,7 +11,7 @@
 //! - [`link`]: the transport and the thread; [`url`]: `udpout:`, `udpin:` and `serial:`.
 //!
 //! The crate boundaries: braver-flight knows nothing of MAVLink (it takes
-//! [`braver_flight::ground::GroundCommand`]s and decides link loss itself on its own clock);
+//! [`braver_flight::host::ground::GroundCommand`]s and decides link loss itself on its own clock);
 //! braver-io knows nothing of flight. The host (the simulator, `braver fly`) drains the
 //! commands between cycles and publishes a snapshot after each:
 //!

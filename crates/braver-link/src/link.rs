@@ -9,7 +9,7 @@ use crate::snapshot::{LinkEnd, Snapshot};
 use crate::telemetry::{Rates, STREAMS, stream};
 use crate::url::LinkUrl;
 use braver_flight::Home;
-use braver_flight::mission::Mission;
+use braver_flight::core::mission::Mission;
 use mavlink::common::MavMessage;
 use mavlink::peek_reader::PeekReader;
 use mavlink::{MavHeader, read_any_msg, write_v2_msg};

@@ -5,8 +5,8 @@
 //! own check, then handed to the loop, which applies it between cycles.
 
 use braver_flight::Gains;
-use braver_flight::ground::GroundCommand;
-use braver_flight::params::{self, PARAMS, Place, Setpoint};
+use braver_flight::core::params::{self, PARAMS, Place, Setpoint};
+use braver_flight::host::ground::GroundCommand;
 
 /// The values the link knows, as last set.
 #[derive(Debug, Clone, Copy, PartialEq)]

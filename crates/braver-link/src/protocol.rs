@@ -16,13 +16,13 @@
 use crate::params::Params;
 use crate::telemetry::statustext;
 use braver_flight::Home;
-use braver_flight::ground::{CommandRefusal, GroundCommand};
-use braver_flight::health::{Event, EventKind};
-use braver_flight::mission::{
+use braver_flight::core::health::{Event, EventKind};
+use braver_flight::core::mission::{
     MAV_FRAME_GLOBAL, MAV_FRAME_GLOBAL_INT, MAV_FRAME_GLOBAL_RELATIVE_ALT_INT, MAV_FRAME_MISSION,
     MAX_MISSION_ITEMS, Mission, MissionBuilder, WireItem,
 };
-use braver_flight::params::PARAMS;
+use braver_flight::core::params::PARAMS;
+use braver_flight::host::ground::{CommandRefusal, GroundCommand};
 use mavlink::common::*;
 
 /// Braver's system id.
@@ -628,7 +628,7 @@ mod tests {
         assert!(out.messages.is_empty());
         let (token, cmd) = out.commands[0];
         assert_eq!(cmd, GroundCommand::Arm);
-        let refusal = CommandRefusal::Arm(braver_flight::cycle::ArmRefusal::Unhealthy(
+        let refusal = CommandRefusal::Arm(braver_flight::core::cycle::ArmRefusal::Unhealthy(
             braver_flight::Source::Gps,
         ));
         g.outcome(token, Some(refusal), &mut out);

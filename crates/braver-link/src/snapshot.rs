@@ -8,10 +8,10 @@
 //! slow, blocked or gone costs the loop nothing.
 
 use braver_flight::FlightCore;
-use braver_flight::ground::GroundCommand;
-use braver_flight::guidance::GuidanceOutput;
-use braver_flight::health::Event;
-use braver_flight::measurement::Source;
+use braver_flight::core::guidance::GuidanceOutput;
+use braver_flight::core::health::Event;
+use braver_flight::core::measurement::Source;
+use braver_flight::host::ground::GroundCommand;
 
 /// The GPS solution last decoded.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -138,7 +138,7 @@ pub struct LoopEnd {
     snapshots: rtrb::Producer<Snapshot>,
     events: rtrb::Producer<Event>,
     commands: rtrb::Consumer<(u32, GroundCommand)>,
-    outcomes: rtrb::Producer<(u32, Option<braver_flight::ground::CommandRefusal>)>,
+    outcomes: rtrb::Producer<(u32, Option<braver_flight::host::ground::CommandRefusal>)>,
     dropped: u64,
 }
 
@@ -152,7 +152,7 @@ pub struct LinkEnd {
     /// Commands to the loop, each with a token its outcome comes back with.
     pub commands: rtrb::Producer<(u32, GroundCommand)>,
     /// Outcomes of the commands (`None`: done).
-    pub outcomes: rtrb::Consumer<(u32, Option<braver_flight::ground::CommandRefusal>)>,
+    pub outcomes: rtrb::Consumer<(u32, Option<braver_flight::host::ground::CommandRefusal>)>,
 }
 
 /// The two ends of a new link's queues.
@@ -199,7 +199,11 @@ impl LoopEnd {
     }
 
     /// Tells the link how command `token` went (dropped if the ring is full).
-    pub fn outcome(&mut self, token: u32, refusal: Option<braver_flight::ground::CommandRefusal>) {
+    pub fn outcome(
+        &mut self,
+        token: u32,
+        refusal: Option<braver_flight::host::ground::CommandRefusal>,
+    ) {
         if self.outcomes.push((token, refusal)).is_err() {
             self.dropped += 1;
         }

@@ -7,12 +7,12 @@
 
 use crate::snapshot::Snapshot;
 use braver_flight::Home;
-use braver_flight::link_config::MavlinkConfig;
+use braver_flight::host::link_config::MavlinkConfig;
 use mavlink::common::*;
 
 /// Custom modes in HEARTBEAT.custom_mode and SET_MODE / MAV_CMD_DO_SET_MODE: Braver's mode
 /// numbers ([`braver_flight::Mode::number`]): 0 level, 1 cruise, 2 auto, 3 loiter, 4 return.
-pub const CUSTOM_MODES: [&str; 5] = braver_flight::controller::MODE_NAMES;
+pub const CUSTOM_MODES: [&str; 5] = braver_flight::core::controller::MODE_NAMES;
 
 /// The telemetry messages, in the order of [`Rates::hz`].
 pub const STREAMS: [&str; 9] = [

@@ -5,12 +5,12 @@
 //! them with an error naming the parameter.
 
 use braver_flight::Gains;
-use braver_flight::config::FlyConfig;
-use braver_flight::ground::GroundCommand;
-use braver_flight::log::{gains_of_values, gains_values};
-use braver_flight::mission::Mission;
-use braver_flight::params::{PARAMS, Param, Place, Setpoint};
-use braver_flight::{Home, config::GainsConfig};
+use braver_flight::core::log::{gains_of_values, gains_values};
+use braver_flight::core::mission::Mission;
+use braver_flight::core::params::{PARAMS, Param, Place, Setpoint};
+use braver_flight::host::config::FlyConfig;
+use braver_flight::host::ground::GroundCommand;
+use braver_flight::{Home, host::config::GainsConfig};
 use braver_io::mcap_log::{Encoder, GroundChange, LogRecord};
 use braver_link::params::Params;
 use braver_link::protocol::{Ground, Out};

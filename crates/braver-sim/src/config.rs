@@ -9,10 +9,10 @@ use crate::world::disturbance::Disturbance;
 use crate::world::sensors::SensorModel;
 use braver_dynamics::multistep::Integrator;
 use braver_dynamics::{DynamicsError, State, TrimError};
-use braver_flight::cycle::CycleRecord;
-use braver_flight::health::Event;
-use braver_flight::mission::Mission;
-use braver_flight::nav::NavCounters;
+use braver_flight::core::cycle::CycleRecord;
+use braver_flight::core::health::Event;
+use braver_flight::core::mission::Mission;
+use braver_flight::core::nav::NavCounters;
 use braver_flight::{Gains, Mode};
 use braver_io::Counters;
 use nalgebra::Vector3;
@@ -84,7 +84,7 @@ pub struct SimConfig {
     /// no ground).
     pub ground_altitude_m: f64,
     /// The navigation estimator's tuning and what the controller flies of it.
-    pub estimator: braver_flight::estimator::EstimatorConfig,
+    pub estimator: braver_flight::core::estimator::EstimatorConfig,
     /// The paper's range loop setting the throttle (a scenario's `mode = "range"`), with the
     /// controller holding the attitude.
     pub range: Option<RangeLoop>,

@@ -19,12 +19,12 @@ use crate::world::World;
 use crate::world::sensors::{Home, SensorModel, SensorNoise};
 use braver_dynamics::{Aircraft, Controls};
 use braver_flight::Mode;
-use braver_flight::config::{
+use braver_flight::core::schedule::SetPointToml;
+use braver_flight::host::config::{
     Channel, FlyConfig, Function, GainsConfig, LogConfig, ModeName, OutputDriver, PitotDriver,
 };
-use braver_flight::link_config::{FoxgloveConfig, MavlinkConfig};
-use braver_flight::rt::{monotonic_ns, sleep_until};
-use braver_flight::schedule::SetPointToml;
+use braver_flight::host::link_config::{FoxgloveConfig, MavlinkConfig};
+use braver_flight::host::rt::{monotonic_ns, sleep_until};
 use braver_io::maestro::MaestroParser;
 use braver_io::serial::{BytePort, SerialPort};
 use rand::rngs::SmallRng;

@@ -1,7 +1,7 @@
 //! A simulation with a ground link: the loop of [`crate::run::run`] with, at every control
 //! instant, the ground commands that arrived applied to the flight core first
-//! ([`braver_flight::ground::apply`]), the heartbeat watchdog checked on simulated time, and a
-//! snapshot and the new events handed to the link after the cycle, all through the link's
+//! ([`braver_flight::host::ground::apply`]), the heartbeat watchdog checked on simulated time, and
+//! a snapshot and the new events handed to the link after the cycle, all through the link's
 //! wait-free queues ([`braver_link::snapshot::LoopEnd`]). The link thread may be slow, blocked
 //! or gone: the loop never waits on it. With `realtime` the loop is paced to the wall clock
 //! (a person is watching); without, it runs as fast as it can, and the watchdog's time-out
@@ -11,7 +11,7 @@ use crate::config::{ControlTick, SimConfig, SimError, SimResult};
 use crate::run::{RunHooks, run_kept};
 use crate::simulator::Simulator;
 use braver_dynamics::Aircraft;
-use braver_flight::ground::GroundHook;
+use braver_flight::host::ground::GroundHook;
 pub use braver_link::hook::LoopSide as GroundSide;
 use std::time::{Duration, Instant};
 

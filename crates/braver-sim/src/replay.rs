@@ -14,9 +14,9 @@
 use braver_dynamics::Aircraft;
 use braver_dynamics::Controls;
 use braver_dynamics::trim::{TrimRequest, trim};
-use braver_flight::cycle::static_pressure_pa;
-use braver_flight::health::FailsafeConfig;
-use braver_flight::log::GroundReplay;
+use braver_flight::core::cycle::static_pressure_pa;
+use braver_flight::core::health::FailsafeConfig;
+use braver_flight::core::log::GroundReplay;
 use braver_flight::{CoreConfig, CycleInput, FlightCore, Gains, Home, Mode, Start};
 use braver_io::airspeed::Ms4525;
 use braver_io::mcap_log::{GroundChange, LogContents, LoggedMessage, base64_decode};
@@ -219,13 +219,16 @@ pub struct ReplaySetup {
     /// The Pitot sensor's transfer function.
     pub pitot: Ms4525,
     /// The flight's estimator configuration.
-    pub estimator: braver_flight::estimator::EstimatorConfig,
+    pub estimator: braver_flight::core::estimator::EstimatorConfig,
 }
 
 impl ReplaySetup {
     /// The setup of a `braver fly` flight from its configuration (the home point it flew
     /// about: the configured one, else `home`, the first fix it took).
-    pub fn fly(config: &braver_flight::config::FlyConfig, home: Home) -> Result<Self, String> {
+    pub fn fly(
+        config: &braver_flight::host::config::FlyConfig,
+        home: Home,
+    ) -> Result<Self, String> {
         Ok(Self {
             gains: config
                 .gains

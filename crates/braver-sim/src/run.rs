@@ -5,7 +5,7 @@
 //! which must divide the physics rate; time is an integer count of nanoseconds, never an
 //! accumulated float. With sensors on (the default), the true state is turned into the bytes of
 //! the GPS, the AHRS and the Pitot sensor by braver-io's encoders ([`crate::world::sensors`])
-//! and read back through the flight parsers by the [`braver_flight::nav::Navigator`]; the
+//! and read back through the flight parsers by the [`braver_flight::core::nav::Navigator`]; the
 //! controller flies on that estimate. With sensors off it sees the true state. Either way the
 //! controller runs inside the onboard library's one control cycle
 //! ([`braver_flight::FlightCore`]), the same as in `braver fly` and replay. A state that
@@ -17,7 +17,7 @@ use crate::config::{
 };
 use crate::simulator::Simulator;
 use braver_dynamics::Aircraft;
-use braver_flight::nav::NavCounters;
+use braver_flight::core::nav::NavCounters;
 use braver_io::Counters;
 
 /// Runs a simulation of `aircraft`, keeping its samples (at most

@@ -12,8 +12,8 @@ use crate::world::sensors::Home;
 use crate::world::truth::InstantTruth;
 use braver_dynamics::trim::Trim;
 use braver_dynamics::{Aircraft, Controls, DynamicsError, Environment, State};
-use braver_flight::cycle::{CycleInput, static_pressure_pa};
-use braver_flight::health::Event;
+use braver_flight::core::cycle::{CycleInput, static_pressure_pa};
+use braver_flight::core::health::Event;
 use braver_flight::{CoreConfig, FlightCore, Measurement, Mode, SourceTimes, Start};
 
 const NS_PER_S: u64 = 1_000_000_000;

@@ -5,7 +5,7 @@
 
 use braver_dynamics::Controls;
 use braver_flight::Mode;
-pub use braver_flight::schedule::SetPointStep;
+pub use braver_flight::core::schedule::SetPointStep;
 
 /// A change of the open-loop controls away from trim at a time; fields left `None` keep their
 /// value.
@@ -44,7 +44,7 @@ impl Cursor {
     /// The set-point steps due by `t_s` that were not yet applied, folded into `mode`; `None`
     /// when none is due.
     pub fn setpoints_due(&mut self, schedule: &Schedule, t_s: f64, mode: Mode) -> Option<Mode> {
-        braver_flight::schedule::setpoints_due(
+        braver_flight::core::schedule::setpoints_due(
             &schedule.setpoints,
             &mut self.next_setpoint,
             t_s,

@@ -26,9 +26,9 @@ use crate::world::sensors::SensorModel;
 use braver_dynamics::Airframe;
 use braver_dynamics::toml_location::TomlSpot;
 use braver_flight::Mode;
-use braver_flight::config::GainsConfig;
-use braver_flight::estimator::EstimatorConfig;
-use braver_flight::mission::Mission;
+use braver_flight::core::estimator::EstimatorConfig;
+use braver_flight::core::mission::Mission;
+use braver_flight::host::config::GainsConfig;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -270,7 +270,7 @@ impl Scenario {
         };
         let mission = match &self.mission.file {
             Some(p) => Some(
-                braver_flight::mission_file::load(p, &braver_flight::Home::default())
+                braver_flight::host::mission_file::load(p, &braver_flight::Home::default())
                     .map_err(|e| invalid(p, "mission.file", e.to_string()))?,
             ),
             None => None,
@@ -340,8 +340,11 @@ impl Scenario {
             60.0,
             "m/s",
         )?;
-        let setpoints =
-            braver_flight::schedule::check("pilot.setpoint", &p.setpoint, MAX_STREAMED_DURATION_S)?;
+        let setpoints = braver_flight::core::schedule::check(
+            "pilot.setpoint",
+            &p.setpoint,
+            MAX_STREAMED_DURATION_S,
+        )?;
         let mut controls = Vec::with_capacity(p.control.len());
         let mut last_t = 0.0;
         for c in &p.control {

@@ -110,7 +110,7 @@ pub struct MissionToml {
 }
 
 /// A set-point step (`[[pilot.setpoint]]`); absent fields keep their value.
-pub use braver_flight::schedule::SetPointToml;
+pub use braver_flight::core::schedule::SetPointToml;
 
 /// An open-loop step (`[[pilot.control]]`) away from trim; absent fields keep their value.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

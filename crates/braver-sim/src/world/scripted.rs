@@ -1,4 +1,4 @@
-//! In-memory devices for running the onboard loop ([`braver_flight::onboard::Onboard`])
+//! In-memory devices for running the onboard loop ([`braver_flight::host::onboard::Onboard`])
 //! without hardware and without allocating: per-cycle byte scripts recorded from the simulated
 //! sensors, replayed one cycle per poll, and an output that keeps only the last pulses.
 //!
@@ -8,9 +8,9 @@
 use crate::world::sensors::{Home, SensorBytes, SensorNoise, SensorSuite, Truth};
 use braver_dynamics::Aircraft;
 use braver_dynamics::trim::{TrimRequest, trim};
-use braver_flight::config::FlyConfig;
-use braver_flight::log::FlightLog;
-use braver_flight::onboard::{Devices, Onboard};
+use braver_flight::core::log::FlightLog;
+use braver_flight::host::config::FlyConfig;
+use braver_flight::host::onboard::{Devices, Onboard};
 use braver_flight::{CoreConfig, FlightCore, Start};
 use braver_io::pitot::{PitotSample, PitotSource};
 use braver_io::serial::{BytePort, PortError};
@@ -192,7 +192,7 @@ pub fn scripted_onboard(
             home: Home::default(),
             failsafe: config.failsafe,
             pitot: Default::default(),
-            static_pressure_pa: braver_flight::cycle::static_pressure_pa(rho),
+            static_pressure_pa: braver_flight::core::cycle::static_pressure_pa(rho),
             period_ns: 10_000_000,
             start: Start::Disarmed,
             estimator: Default::default(),

@@ -8,7 +8,7 @@ use braver_dynamics::frames::Euler;
 use braver_dynamics::trim::{TrimRequest, trim};
 use braver_dynamics::wind::{Dryden, DrydenParams, WindModel};
 use braver_dynamics::{Aircraft, Controls, Environment, Loads, State};
-use braver_flight::cycle::AIR_TEMPERATURE_K;
+use braver_flight::core::cycle::AIR_TEMPERATURE_K;
 use nalgebra::{UnitQuaternion, Vector3};
 
 /// The start of a flight: the trim, the upset state, and the wind (mean and Dryden, seeded)

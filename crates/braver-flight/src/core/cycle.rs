@@ -9,16 +9,16 @@
 //! test runs it for 10 000 cycles); it is deterministic in its inputs (the bytes and their loop
 //! times), which is what makes a log replay bit for bit.
 
-use crate::autopilot::Autopilot;
-use crate::controller::{FlightController, Gains, Mode, Status, Targets};
-use crate::estimator::{Estimator, EstimatorConfig, GpsOutcome};
-use crate::health::{
+use crate::core::autopilot::Autopilot;
+use crate::core::controller::{FlightController, Gains, Mode, Status, Targets};
+use crate::core::estimator::{Estimator, EstimatorConfig, GpsOutcome};
+use crate::core::health::{
     Event, EventKind, EventQueue, FailsafeConfig, FenceAction, Health, TerminateAction,
 };
-use crate::home::Home;
-use crate::measurement::{Measurement, Source};
-use crate::mission::Mission;
-use crate::nav::{NavCounters, Navigator};
+use crate::core::home::Home;
+use crate::core::measurement::{Measurement, Source};
+use crate::core::mission::Mission;
+use crate::core::nav::{NavCounters, Navigator};
 use braver_dynamics::trim::Trim;
 use braver_dynamics::{Aircraft, Controls};
 use braver_io::Counters;
@@ -103,7 +103,7 @@ pub struct CycleRecord<'a> {
     pub mode: &'a Mode,
     /// Whether armed.
     pub armed: bool,
-    /// The failsafe flags ([`crate::health::flags`]).
+    /// The failsafe flags ([`crate::core::health::flags`]).
     pub failsafe: u8,
     /// The GPS solution decoded this cycle, if one arrived.
     pub gps_fix: Option<&'a NavPvt>,
@@ -585,8 +585,8 @@ impl FlightCore {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::health::TerminateAction;
-    use crate::measurement::SourceTimes;
+    use crate::core::health::TerminateAction;
+    use crate::core::measurement::SourceTimes;
     use braver_dynamics::trim::{TrimRequest, trim};
 
     const MS: u64 = 1_000_000;

@@ -8,7 +8,7 @@
 //! of [`Home`]. The store is an array, never a heap vector, so taking a new mission between
 //! cycles and flying it allocate nothing.
 
-use crate::home::Home;
+use crate::core::home::Home;
 
 /// The most items a mission holds.
 pub const MAX_MISSION_ITEMS: usize = 64;

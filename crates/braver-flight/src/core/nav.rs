@@ -1,7 +1,7 @@
 //! The navigator: sensor bytes in, the flight controller's [`Measurement`] out.
 //!
 //! It owns one streaming parser per port (braver-io) and the navigation estimator
-//! ([`crate::estimator`]): attitude, body rates and specific force come from the CHR-6dm;
+//! ([`crate::core::estimator`]): attitude, body rates and specific force come from the CHR-6dm;
 //! position, velocity and the wind come from the estimator, which predicts with the AHRS at
 //! every cycle and fuses each GPS fix and Pitot read. The controller flies the AHRS attitude
 //! corrected by the estimator's attitude error, and the Pitot's own airspeed
@@ -22,9 +22,9 @@
 //! ([`Measurement::sources`]); a sample with a non-finite value is rejected and counted, so an
 //! AHRS sending garbage ages out like a silent one.
 
-use crate::estimator::{Estimator, EstimatorConfig, GpsFix, GpsOutcome};
-use crate::home::Home;
-use crate::measurement::{Measurement, Source, SourceTimes};
+use crate::core::estimator::{Estimator, EstimatorConfig, GpsFix, GpsOutcome};
+use crate::core::home::Home;
+use crate::core::measurement::{Measurement, Source, SourceTimes};
 use braver_dynamics::airframe::Propulsion;
 use braver_dynamics::propulsion;
 use braver_io::Counters;

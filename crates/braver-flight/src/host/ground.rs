@@ -5,10 +5,10 @@
 //! [`LinkWatchdog::check`] with the loop's clock, so that a link loss is decided, acted on and
 //! logged on the control thread, deterministically, whatever the link thread is doing.
 
-use crate::controller::{Gains, Mode};
-use crate::cycle::{ArmRefusal, FlightCore};
-use crate::health::{Event, EventKind};
-use crate::mission::Mission;
+use crate::core::controller::{Gains, Mode};
+use crate::core::cycle::{ArmRefusal, FlightCore};
+use crate::core::health::{Event, EventKind};
+use crate::core::mission::Mission;
 
 /// What a ground station asks.
 ///
@@ -164,9 +164,9 @@ pub fn apply(
     Ok(())
 }
 
-/// A ground link as the onboard loop sees it ([`crate::onboard::Onboard::set_ground`]): called
-/// on the control thread, so an implementation must neither wait, lock nor allocate (the link
-/// crate's is a pair of wait-free queues).
+/// A ground link as the onboard loop sees it ([`crate::host::onboard::Onboard::set_ground`]):
+/// called on the control thread, so an implementation must neither wait, lock nor allocate (the
+/// link crate's is a pair of wait-free queues).
 pub trait GroundHook: Send {
     /// Before the cycle at `t_ns`: apply the commands that arrived, check the watchdog.
     fn before_cycle(&mut self, core: &mut FlightCore, t_ns: u64);
@@ -257,8 +257,8 @@ impl LinkWatchdog {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::cycle::{CoreConfig, Start};
-    use crate::measurement::Source;
+    use crate::core::cycle::{CoreConfig, Start};
+    use crate::core::measurement::Source;
     use braver_dynamics::Aircraft;
     use braver_dynamics::trim::{TrimRequest, trim};
 

@@ -5,7 +5,7 @@
 //! step takes effect at the first control instant at or after its time and holds until the
 //! next changes it.
 
-use crate::Mode;
+use crate::core::controller::Mode;
 use serde::{Deserialize, Serialize};
 
 /// The most steps a schedule may hold (a configuration's `[[setpoint]]` tables).

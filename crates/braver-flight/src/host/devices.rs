@@ -2,14 +2,14 @@
 //! are configured (UBX NAV-PVT at 5 Hz with NMEA off; angles, gyros and accelerometers
 //! broadcast at 100 Hz), then each must send a good frame within the start-up time-out; the
 //! error names the port and what arrived instead (nothing, garbage, another protocol). The
-//! serial ports reopen themselves in the background after a failure ([`crate::reopen`]), with
+//! serial ports reopen themselves in the background after a failure ([`crate::host::reopen`]), with
 //! the start-up commands sent again.
 
-use crate::config::{FlyConfig, OutputDriver, PitotDriver};
-use crate::home::Home;
-use crate::onboard::Devices;
-use crate::reopen::ReopeningPort;
-use crate::rt::monotonic_ns;
+use crate::core::home::Home;
+use crate::host::config::{FlyConfig, OutputDriver, PitotDriver};
+use crate::host::onboard::Devices;
+use crate::host::reopen::ReopeningPort;
+use crate::host::rt::monotonic_ns;
 use braver_io::chr6dm::{Chr6dmMessage, Chr6dmParser, channel_bit, startup_commands};
 use braver_io::gps::{GpsMessage, GpsParser};
 use braver_io::pitot::{I2cPitotReader, PitotReaderConfig};
@@ -270,7 +270,7 @@ pub fn open(config: &FlyConfig, dry_run: bool) -> Result<(Devices, Home), Device
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::home::Home;
+    use crate::core::home::Home;
     use braver_io::serial::ReplayPort;
 
     const GGA: &[u8] = b"$GPGGA,123519,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,*47\r\n";

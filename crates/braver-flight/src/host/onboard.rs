@@ -7,14 +7,14 @@
 //! On SIGINT/SIGTERM (or a panic in any thread) the outputs go to the safe values (motor at
 //! minimum, surfaces at trim), the log is flushed, and the run ends with its report.
 
-use crate::config::{Channel, FlyConfig, Function};
-use crate::cycle::{CycleInput, FlightCore};
-use crate::health::{Event, EventKind};
-use crate::log::FlightLog;
-use crate::measurement::Source;
-use crate::reopen::PortHealth;
-use crate::rt::{Periodic, monotonic_ns};
-use crate::timing::{LoopTimingReport, Summary};
+use crate::core::cycle::{CycleInput, FlightCore};
+use crate::core::health::{Event, EventKind};
+use crate::core::log::FlightLog;
+use crate::core::measurement::Source;
+use crate::host::config::{Channel, FlyConfig, Function};
+use crate::host::reopen::PortHealth;
+use crate::host::rt::{Periodic, monotonic_ns};
+use crate::host::timing::{LoopTimingReport, Summary};
 use braver_dynamics::Controls;
 use braver_io::pitot::PitotSource;
 use braver_io::pwm::PwmOutput;
@@ -75,16 +75,16 @@ pub struct Onboard {
     cycles: u64,
     last_controls: Controls,
     port_seen: [(u64, u64); 2],
-    ground: Option<Box<dyn crate::ground::GroundHook>>,
+    ground: Option<Box<dyn crate::host::ground::GroundHook>>,
     /// The configuration's set-point steps, and the next one due.
-    setpoints: Vec<crate::schedule::SetPointStep>,
+    setpoints: Vec<crate::core::schedule::SetPointStep>,
     next_setpoint: usize,
 }
 
 impl Onboard {
     /// Connects a ground link (its commands applied before each cycle, the flight handed to it
     /// after).
-    pub fn set_ground(&mut self, ground: Box<dyn crate::ground::GroundHook>) {
+    pub fn set_ground(&mut self, ground: Box<dyn crate::host::ground::GroundHook>) {
         self.ground = Some(ground);
     }
 
@@ -180,7 +180,7 @@ impl Onboard {
             pitot: &self.pitot_buf[..n_pitot],
             overran,
         };
-        if let Some(mode) = crate::schedule::setpoints_due(
+        if let Some(mode) = crate::core::schedule::setpoints_due(
             &self.setpoints,
             &mut self.next_setpoint,
             t_ns as f64 * 1e-9,
@@ -439,9 +439,9 @@ pub fn timing_test(period_ns: u64, seconds: f64) -> LoopTimingReport {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::config::FlyConfig;
-    use crate::cycle::{CoreConfig, Start};
-    use crate::home::Home;
+    use crate::core::cycle::{CoreConfig, Start};
+    use crate::core::home::Home;
+    use crate::host::config::FlyConfig;
     use braver_dynamics::Aircraft;
     use braver_dynamics::trim::{TrimRequest, trim};
     use braver_io::pitot::PitotSample;

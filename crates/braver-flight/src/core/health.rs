@@ -15,7 +15,7 @@
 //! Staleness is decided here and only here: the controller sees a [`Measurement`] and the
 //! targets this module leaves it.
 
-use crate::measurement::{Measurement, Source};
+use crate::core::measurement::{Measurement, Source};
 
 /// What the terminate action does.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize, Default)]
@@ -247,7 +247,7 @@ impl std::fmt::Display for Event {
             EventKind::ModeChanged => write!(
                 f,
                 "t = {t:.3} s: mode {}",
-                crate::controller::MODE_NAMES
+                crate::core::controller::MODE_NAMES
                     .get(self.value as usize)
                     .copied()
                     .unwrap_or("?")
@@ -521,7 +521,7 @@ impl Health {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::measurement::SourceTimes;
+    use crate::core::measurement::SourceTimes;
     use nalgebra::Vector3;
 
     const MS: u64 = 1_000_000;

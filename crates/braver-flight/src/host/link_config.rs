@@ -3,7 +3,7 @@
 //! rates, and what to do when the ground station's heartbeat stops; and the live view's
 //! (`[foxglove]`, `braver sim --foxglove`): where the Foxglove WebSocket server listens.
 
-use crate::ground::LinkLossAction;
+use crate::host::ground::LinkLossAction;
 use serde::{Deserialize, Serialize};
 
 /// The `[mavlink]` table.
@@ -180,12 +180,12 @@ mod tests {
 
     #[test]
     fn the_examples_foxglove_table_reads_and_a_bad_address_is_named() {
-        let example = include_str!("../../../configs/flight-example.toml");
+        let example = include_str!("../../../../configs/flight-example.toml");
         let on = example
             .replace("# [foxglove]", "[foxglove]")
             .replace("# address = \"0.0.0.0:8765\"", "address = \"0.0.0.0:8765\"");
         let path = std::path::Path::new("f.toml");
-        let c = crate::config::FlyConfig::from_toml_str(&on, path).unwrap();
+        let c = crate::host::config::FlyConfig::from_toml_str(&on, path).unwrap();
         assert_eq!(
             c.foxglove.unwrap().host_port(),
             Ok(("0.0.0.0".into(), 8765))
@@ -196,7 +196,7 @@ mod tests {
             .position(|l| l.starts_with("address = \"0.0.0.0:http"))
             .unwrap()
             + 1;
-        let e = crate::config::FlyConfig::from_toml_str(&bad, path)
+        let e = crate::host::config::FlyConfig::from_toml_str(&bad, path)
             .unwrap_err()
             .to_string();
         assert!(

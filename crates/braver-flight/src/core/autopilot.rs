@@ -1,18 +1,19 @@
 //! The guided modes: what auto, loiter and return fly each cycle. Auto walks the mission
-//! ([`crate::mission::Sequencer`]) and flies each leg with L1 guidance ([`crate::guidance`]) at
-//! the item's altitude and airspeed; loiter circles the point where it was entered; return
-//! circles home (the L1 capture flies it there first). The guidance's lateral acceleration
-//! becomes the bank the flight controller flies ([`crate::controller::Targets::bank_rad`]).
+//! ([`crate::core::mission::Sequencer`]) and flies each leg with L1 guidance
+//! ([`crate::core::guidance`]) at the item's altitude and airspeed; loiter circles the point where
+//! it was entered; return circles home (the L1 capture flies it there first). The guidance's
+//! lateral acceleration becomes the bank the flight controller flies
+//! ([`crate::core::controller::Targets::bank_rad`]).
 //!
 //! Loiter circles are never tighter than 1.5 turn radii of the airplane at the airspeed flown
-//! and the bank limit ([`crate::guidance::turn_radius_m`]): the circle needs bank to spare to
+//! and the bank limit ([`crate::core::guidance::turn_radius_m`]): the circle needs bank to spare to
 //! correct its radial error.
 
-use crate::controller::{Gains, Mode, Targets};
-use crate::guidance::{self, GuidanceOutput};
-use crate::home::Home;
-use crate::measurement::Measurement;
-use crate::mission::{Leg, Mission, MissionItem, Reached, Sequencer};
+use crate::core::controller::{Gains, Mode, Targets};
+use crate::core::guidance::{self, GuidanceOutput};
+use crate::core::home::Home;
+use crate::core::measurement::Measurement;
+use crate::core::mission::{Leg, Mission, MissionItem, Reached, Sequencer};
 
 /// The share of the bank limit's turn radius below which no circle is flown.
 pub const MIN_RADIUS_TURN_RADII: f64 = 1.5;

@@ -4,8 +4,8 @@
 //! index, its unit, its range, its default, what it does, where its value lives and how to read
 //! and write it there, and its slot in the flight log's gains record.
 //!
-//! The `[gains]` table ([`crate::config::GainsConfig`]), the ground link's parameter service
-//! (braver-link's `params`), the flight log's gains record ([`crate::log::gains_values`]),
+//! The `[gains]` table (the host's `config::GainsConfig`), the ground link's parameter service
+//! (braver-link's `params`), the flight log's gains record ([`crate::core::log::gains_values`]),
 //! [`Gains::default`] and the checks of the L1 guidance ([`L1Params::check`]) and of the
 //! attitude gains ([`Gains::set_attitude_axis`]) all go through this table, so that a gain added
 //! here is everywhere at once.
@@ -15,8 +15,8 @@
 //! of the mode flown, which the ground station changes through the loop's own commands for
 //! them.
 
-use crate::controller::{ATTITUDE_KS2, Gains, NATURAL_PITCH_KS1, NATURAL_ROLL_KS1};
-use crate::guidance::L1Params;
+use crate::core::controller::{ATTITUDE_KS2, Gains, NATURAL_PITCH_KS1, NATURAL_ROLL_KS1};
+use crate::core::guidance::L1Params;
 use braver_control::attitude::AttitudeGains;
 
 /// The largest gain of law (15).
@@ -525,7 +525,7 @@ pub fn gains_table() -> impl Iterator<Item = &'static Param> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::controller::{AirspeedGains, AltitudeGains, AttitudeLaw};
+    use crate::core::controller::{AirspeedGains, AltitudeGains, AttitudeLaw};
     use braver_io::mcap_log::GROUND_VALUES;
     use nalgebra::Vector3;
 
@@ -571,7 +571,7 @@ mod tests {
     #[test]
     fn every_entry_is_well_formed_and_named_once() {
         let mut slots = vec![false; GROUND_VALUES];
-        for &yaw in &crate::log::YAW_SLOTS {
+        for &yaw in &crate::core::log::YAW_SLOTS {
             slots[yaw] = true;
         }
         for (i, p) in PARAMS.iter().enumerate() {

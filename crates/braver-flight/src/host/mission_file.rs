@@ -5,13 +5,13 @@
 //! altitude, autocontinue; the line of index 0 is the home position, written by QGroundControl
 //! and Mission Planner and not flown).
 //!
-//! Both become wire items ([`crate::mission::WireItem`]) folded into a [`Mission`] by the
+//! Both become wire items ([`crate::core::mission::WireItem`]) folded into a [`Mission`] by the
 //! [`MissionBuilder`]. Errors name the file, the line and the field, e.g.
 //! `square.plan:14: mission.items[2].params[4] (latitude): must be within ±89°, got 91`. Files
-//! are bounded: at most 1 MiB and [`crate::mission::MAX_MISSION_ITEMS`] items.
+//! are bounded: at most 1 MiB and [`crate::core::mission::MAX_MISSION_ITEMS`] items.
 
-use crate::home::Home;
-use crate::mission::{MAX_MISSION_ITEMS, Mission, MissionBuilder, WireItem};
+use crate::core::home::Home;
+use crate::core::mission::{MAX_MISSION_ITEMS, Mission, MissionBuilder, WireItem};
 use std::path::Path;
 
 /// The largest mission file read, bytes.
@@ -355,7 +355,7 @@ fn element_starts(text: &str, n: usize) -> Vec<usize> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mission::NavCommand;
+    use crate::core::mission::NavCommand;
 
     const PLAN: &str = r#"{
     "fileType": "Plan",

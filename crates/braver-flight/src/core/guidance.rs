@@ -30,18 +30,18 @@ pub struct L1Params {
 }
 
 impl Default for L1Params {
-    /// The defaults of the guidance's parameters ([`crate::params::PARAMS`]).
+    /// The defaults of the guidance's parameters ([`crate::core::params::PARAMS`]).
     fn default() -> Self {
-        crate::controller::Gains::default().guidance
+        crate::core::controller::Gains::default().guidance
     }
 }
 
 impl L1Params {
-    /// Checks the parameters against their ranges ([`crate::params::PARAMS`]), naming the
+    /// Checks the parameters against their ranges ([`crate::core::params::PARAMS`]), naming the
     /// first one out of bounds.
     pub fn check(&self) -> Result<(), String> {
-        for p in &crate::params::PARAMS {
-            if let crate::params::Place::Guidance { get, .. } = p.place {
+        for p in &crate::core::params::PARAMS {
+            if let crate::core::params::Place::Guidance { get, .. } = p.place {
                 p.range
                     .check(get(self))
                     .map_err(|e| format!("{} {e}", p.name))?;

@@ -4,11 +4,11 @@
 //! defaults. Unknown fields are errors; every error names `file:line:col: table.field: message`,
 //! as the airframe file's do.
 
-use crate::controller::{AttitudeLaw, Gains, Mode};
-use crate::health::FailsafeConfig;
-use crate::home::Home;
-use crate::params::{self, GAINS_TABLE_LEN, PARAMS, Param, Place};
-use crate::rt::RtConfig;
+use crate::core::controller::{AttitudeLaw, Gains, Mode};
+use crate::core::health::FailsafeConfig;
+use crate::core::home::Home;
+use crate::core::params::{self, GAINS_TABLE_LEN, PARAMS, Param, Place};
+use crate::host::rt::RtConfig;
 use braver_dynamics::toml_location::TomlSpot;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -238,8 +238,8 @@ pub enum ModeName {
 }
 
 /// The `[gains]` table of the fly configuration, of a scenario, of `braver sim --config` and of
-/// Python's `gains=`: the law, and every parameter of [`crate::params::PARAMS`] that is one of
-/// the gains ([`Param::in_gains_table`]) by its name and in its unit, as written and not yet
+/// Python's `gains=`: the law, and every parameter of [`crate::core::params::PARAMS`] that is one
+/// of the gains ([`Param::in_gains_table`]) by its name and in its unit, as written and not yet
 /// checked ([`GainsConfig::gains`] checks them). An attitude gain left out is the chosen law's
 /// own default (roll 100, 4.8 and pitch 20, 4.8 for `natural-damping`; 9, 4.8 on both axes for
 /// `paper`); any other gain left out is the controller's default.
@@ -457,17 +457,17 @@ pub struct FlyConfig {
     pub rt: RtConfig,
     /// The MAVLink ground link; absent: none.
     #[serde(default)]
-    pub mavlink: Option<crate::link_config::MavlinkConfig>,
+    pub mavlink: Option<crate::host::link_config::MavlinkConfig>,
     /// The navigation estimator's tuning and what the controller flies of it.
     #[serde(default)]
-    pub estimator: crate::estimator::EstimatorConfig,
+    pub estimator: crate::core::estimator::EstimatorConfig,
     /// The live view's Foxglove server; absent: none.
     #[serde(default)]
-    pub foxglove: Option<crate::link_config::FoxgloveConfig>,
+    pub foxglove: Option<crate::host::link_config::FoxgloveConfig>,
     /// Set-point steps after the loop starts (`[[setpoint]]`: `t_s` and any of `altitude_m`,
     /// `heading_deg`, `airspeed_mps`), for bench and hardware-in-the-loop tests.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub setpoint: Vec<crate::schedule::SetPointToml>,
+    pub setpoint: Vec<crate::core::schedule::SetPointToml>,
 }
 
 /// A configuration that cannot be used.
@@ -612,8 +612,8 @@ impl FlyConfig {
     }
 
     /// The `[[setpoint]]` steps, checked (times within a month of flight, in order).
-    pub fn setpoints(&self) -> Result<Vec<crate::schedule::SetPointStep>, (String, String)> {
-        crate::schedule::check("setpoint", &self.setpoint, 30.0 * 86_400.0)
+    pub fn setpoints(&self) -> Result<Vec<crate::core::schedule::SetPointStep>, (String, String)> {
+        crate::core::schedule::check("setpoint", &self.setpoint, 30.0 * 86_400.0)
     }
 
     /// The first field out of range, with why.
@@ -928,7 +928,7 @@ mod tests {
         let c = FlyConfig::from_toml_str(&with_link, Path::new("f.toml")).unwrap();
         assert_eq!(
             c.mavlink,
-            Some(crate::link_config::MavlinkConfig::default())
+            Some(crate::host::link_config::MavlinkConfig::default())
         );
         let bad = with_link.replace("attitude_hz = 10.0", "attitude_hz = 1e308");
         let line = bad

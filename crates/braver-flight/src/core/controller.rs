@@ -44,9 +44,9 @@
 //! at trim unless the yaw gains are set. The thrust asked by the airspeed loop is turned into a
 //! throttle through the propeller model.
 
-use crate::guidance::L1Params;
-use crate::measurement::Measurement;
-use crate::params::{Axis, PARAMS, Range};
+use crate::core::guidance::L1Params;
+use crate::core::measurement::Measurement;
+use crate::core::params::{Axis, PARAMS, Range};
 use braver_control::attitude::{AttitudeGains, AttitudeStatus, Surfaces, attitude_law};
 use braver_control::outer::{AirspeedHold, AltitudeHold, HeadingHold};
 use braver_dynamics::frames::euler_rates_to_body;
@@ -71,7 +71,7 @@ pub enum Mode {
         /// True airspeed, m/s.
         airspeed_mps: f64,
     },
-    /// Fly the mission ([`crate::mission`]) with L1 guidance, each item's altitude and
+    /// Fly the mission ([`crate::core::mission`]) with L1 guidance, each item's altitude and
     /// airspeed (or this airspeed where an item gives none).
     Auto {
         /// Airspeed where an item gives none, m/s.
@@ -168,7 +168,7 @@ impl Mode {
 
     /// The targets the mode sets. The guided modes (auto, loiter, return) set their altitude
     /// and airspeed here (auto: none, its items give them) and steer by the bank the guidance
-    /// asks ([`crate::autopilot`]); until then wings level.
+    /// asks ([`crate::core::autopilot`]); until then wings level.
     pub fn targets(&self) -> Targets {
         match *self {
             Mode::Level { heading_rad } => Targets {

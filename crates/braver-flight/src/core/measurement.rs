@@ -1,6 +1,6 @@
 //! What the flight controller knows of the airplane in one cycle, with the time of each
 //! source's last good sample, so that staleness is decided in one place (the health monitor,
-//! [`crate::health`]) and not wherever a value is used.
+//! [`crate::core::health`]) and not wherever a value is used.
 //!
 //! Quantities follow the paper's frames: η = (ψ, θ, φ) the Euler angles of eq. (1), Ω the body
 //! rates, NED position and velocity of the inertial frame; SI units throughout.

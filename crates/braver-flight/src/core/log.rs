@@ -21,11 +21,11 @@
 //! runs faster than real time, so there [`FlightLog::record`] can be told to wait for room in
 //! the queue instead: nothing is lost.
 
-use crate::controller::Gains;
-use crate::cycle::{CycleRecord, FlightCore};
-use crate::health::Event;
-use crate::mission::{MAX_MISSION_ITEMS, Mission, MissionItem, NavCommand};
-use crate::params::PARAMS;
+use crate::core::controller::Gains;
+use crate::core::cycle::{CycleRecord, FlightCore};
+use crate::core::health::Event;
+use crate::core::mission::{MAX_MISSION_ITEMS, Mission, MissionItem, NavCommand};
+use crate::core::params::PARAMS;
 use braver_io::mcap_log::{
     ActuatorCommands, Attitude, ControllerOutput, CounterRecord, EstimatorState, EventRecord,
     GROUND_VALUES, GpsFix, GroundChange, LogConfig, LogError, LogRecord, LogStats, LoopTiming,
@@ -304,7 +304,7 @@ pub fn item_of_values(v: &[f64; GROUND_VALUES]) -> Result<MissionItem, String> {
 pub const YAW_SLOTS: [usize; 2] = [0, 3];
 
 /// The gains' numbers in a [`GroundChange`]: each parameter's stored value (radians for one
-/// given in degrees) in its slot ([`crate::params::Param::log_slot`]; the attitude law's k_s1
+/// given in degrees) in its slot ([`crate::core::params::Param::log_slot`]; the attitude law's k_s1
 /// and k_s2, each in the law's ψ, θ, φ order, the altitude PID, the pitch limit, the heading
 /// gain, the bank limit, the airspeed PI, and L1 guidance's period, damping, loiter and
 /// acceptance radii), the yaw gains in [`YAW_SLOTS`].
