@@ -32,6 +32,8 @@
 //!   simulator's scenarios and `braver fly`.
 //! - [`log`](crate::core::log): every cycle to an MCAP flight log, and the ground's changes
 //!   read back from one.
+//! - [`replay`](crate::core::replay): a flight log's sensor bytes through the control cycle
+//!   again, and its commands compared with the logged ones.
 //!
 //! [`host`]:
 //! - [`onboard`](crate::host::onboard): the loop of `braver fly`, one step per control period.

@@ -14,14 +14,15 @@
 //! - [`pilot`]: what flies besides the flight controller: set-point and control schedules, the
 //!   paper's range loop.
 //! - [`simulator`]: the world and the onboard flight core, stepped together.
-//! - [`run`]: a whole flight, kept in memory or streamed.
+//! - [`run`](mod@run): a whole flight, kept in memory or streamed.
 //! - [`metrics`]: what a flight is judged by.
 //! - [`scenario`]: a flight as a TOML file or a built-in name, and the CLI's and Python's
 //!   options applied onto it.
 //! - [`monte_carlo`]: dispersed flights of a scenario on every core.
 //! - [`hil`]: the world at real-time pace with `braver fly` as a child process on
 //!   pseudo-terminals.
-//! - [`replay`]: a flight log's sensor bytes through the control cycle again.
+//! - [`replay`]: a flight log's sensor bytes through the control cycle again (the onboard
+//!   library's, here for the world side's users).
 //! - `link` (feature `mavlink`): a simulation with a MAVLink ground link.
 
 pub mod config;
@@ -31,11 +32,12 @@ pub mod link;
 pub mod metrics;
 pub mod monte_carlo;
 pub mod pilot;
-pub mod replay;
 pub mod run;
 pub mod scenario;
 pub mod simulator;
 pub mod world;
+
+pub use braver_flight::core::replay;
 
 pub use config::{
     ControlTick, MAX_DURATION_S, MAX_STREAMED_DURATION_S, Pilot, Sample, SimConfig, SimError,

@@ -16,4 +16,5 @@ pub mod measurement;
 pub mod mission;
 pub mod nav;
 pub mod params;
+pub mod replay;
 pub mod schedule;

@@ -8,8 +8,10 @@ use crate::core::controller::{AttitudeLaw, Gains, Mode};
 use crate::core::health::FailsafeConfig;
 use crate::core::home::Home;
 use crate::core::params::{self, GAINS_TABLE_LEN, PARAMS, Param, Place};
+use crate::core::replay::ReplaySetup;
 use crate::host::rt::RtConfig;
 use braver_dynamics::toml_location::TomlSpot;
+use braver_io::airspeed::Ms4525;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -794,6 +796,26 @@ impl FlyConfig {
     /// The channel of a function.
     pub fn channel(&self, f: Function) -> Option<&Channel> {
         self.actuators.channel.iter().find(|c| c.function == f)
+    }
+}
+
+// Beside the configuration rather than in the replay, so that the core never reads the host's
+// file.
+impl ReplaySetup {
+    /// The setup of a `braver fly` flight from its configuration (the home point it flew
+    /// about: the configured one, else `home`, the first fix it took).
+    pub fn fly(config: &FlyConfig, home: Home) -> Result<ReplaySetup, String> {
+        Ok(ReplaySetup {
+            gains: config
+                .gains
+                .gains()
+                .map_err(|(field, message)| format!("{field}: {message}"))?,
+            airspeed_mps: config.control.trim_airspeed_mps,
+            home: config.home.unwrap_or(home),
+            failsafe: config.failsafe,
+            pitot: Ms4525::default(),
+            estimator: config.estimator,
+        })
     }
 }
 

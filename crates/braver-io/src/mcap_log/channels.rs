@@ -28,22 +28,54 @@ const fn ch(topic: &'static str, schema_name: &'static str) -> Channel {
     Channel { topic, schema_name }
 }
 
+/// The topics of [`CHANNELS`], by name, for readers that pick messages by topic.
+pub mod topic {
+    /// GPS fixes.
+    pub const GPS_FIX: &str = "/gps/fix";
+    /// The pose of the estimate.
+    pub const ATTITUDE: &str = "/attitude";
+    /// The same pose as frame transforms.
+    pub const TF: &str = "/tf";
+    /// The estimate.
+    pub const STATE: &str = "/state";
+    /// The mode flown and its set-points.
+    pub const CONTROLLER: &str = "/controller";
+    /// The commands.
+    pub const ACTUATORS: &str = "/actuators";
+    /// The loop timing.
+    pub const TIMING: &str = "/timing";
+    /// The parser counters.
+    pub const COUNTERS: &str = "/counters";
+    /// The GPS port's bytes.
+    pub const RAW_GPS: &str = "/raw/gps";
+    /// The AHRS port's bytes.
+    pub const RAW_AHRS: &str = "/raw/ahrs";
+    /// The Pitot sensor's reads.
+    pub const RAW_AIRSPEED: &str = "/raw/airspeed";
+    /// The flight's events.
+    pub const EVENTS: &str = "/events";
+    /// The navigation estimator.
+    pub const ESTIMATOR: &str = "/estimator";
+    /// A ground station's changes.
+    pub const GROUND: &str = "/ground";
+}
+
 /// Every channel a flight log may hold; a record's [`LogRecord::channel`] indexes it.
 pub const CHANNELS: [Channel; 14] = [
-    ch("/gps/fix", "foxglove.LocationFix"),
-    ch("/attitude", "foxglove.PoseInFrame"),
-    ch("/tf", "foxglove.FrameTransforms"),
-    ch("/state", "braver.VehicleState"),
-    ch("/controller", "braver.ControllerOutput"),
-    ch("/actuators", "braver.ActuatorCommands"),
-    ch("/timing", "braver.LoopTiming"),
-    ch("/counters", "braver.ErrorCounters"),
-    ch("/raw/gps", "braver.RawBytes"),
-    ch("/raw/ahrs", "braver.RawBytes"),
-    ch("/raw/airspeed", "braver.RawBytes"),
-    ch("/events", "braver.Event"),
-    ch("/estimator", "braver.EstimatorState"),
-    ch("/ground", "braver.GroundChange"),
+    ch(topic::GPS_FIX, "foxglove.LocationFix"),
+    ch(topic::ATTITUDE, "foxglove.PoseInFrame"),
+    ch(topic::TF, "foxglove.FrameTransforms"),
+    ch(topic::STATE, "braver.VehicleState"),
+    ch(topic::CONTROLLER, "braver.ControllerOutput"),
+    ch(topic::ACTUATORS, "braver.ActuatorCommands"),
+    ch(topic::TIMING, "braver.LoopTiming"),
+    ch(topic::COUNTERS, "braver.ErrorCounters"),
+    ch(topic::RAW_GPS, "braver.RawBytes"),
+    ch(topic::RAW_AHRS, "braver.RawBytes"),
+    ch(topic::RAW_AIRSPEED, "braver.RawBytes"),
+    ch(topic::EVENTS, "braver.Event"),
+    ch(topic::ESTIMATOR, "braver.EstimatorState"),
+    ch(topic::GROUND, "braver.GroundChange"),
 ];
 
 impl LogRecord {

@@ -33,15 +33,15 @@ pub mod records;
 pub mod schemas;
 pub mod writer;
 
-pub use channels::{CHANNELS, Channel, Encoder, Publish};
+pub use channels::{CHANNELS, Channel, Encoder, Publish, topic};
 pub use reader::{
     LogContents, LogEnd, LogReader, LoggedMessage, MAX_CHUNK_BYTES, ReadLimits, ReadStop, read_log,
     read_log_file,
 };
 pub use records::{
     ActuatorCommands, Attitude, ControllerOutput, CounterRecord, EstimatorState, EventRecord,
-    GROUND_VALUES, GpsFix, GroundChange, LogRecord, LoopTiming, RAW_MAX, RawBytes, SensorId,
-    VehicleState, base64, base64_decode,
+    GROUND_VALUES, GpsFix, GroundChange, LogRecord, LoopTiming, RAW_MAX, RawBytes, RawMessage,
+    SensorId, VehicleState, base64, base64_decode,
 };
 pub use schemas::schemas;
 pub use writer::{LogConfig, LogStats, Logger};

@@ -150,19 +150,37 @@ pub struct ControllerOutput {
     /// Flight mode number.
     pub mode: u8,
     /// Commanded roll, rad.
+    #[serde(deserialize_with = "null_as_nan")]
     pub roll_cmd_rad: f64,
     /// Commanded pitch, rad.
+    #[serde(deserialize_with = "null_as_nan")]
     pub pitch_cmd_rad: f64,
     /// Commanded heading, rad (NaN, `null` in the JSON: the mode holds none, e.g. loiter).
+    #[serde(deserialize_with = "null_as_nan")]
     pub heading_cmd_rad: f64,
     /// Commanded airspeed, m/s (NaN / `null`: none, e.g. level and open loop).
+    #[serde(deserialize_with = "null_as_nan")]
     pub airspeed_cmd_mps: f64,
     /// Commanded altitude, m (NaN / `null`: none).
+    #[serde(deserialize_with = "null_as_nan")]
     pub altitude_cmd_m: f64,
-    /// Whether the airplane is armed.
+    /// Whether the airplane is armed (absent in older logs, which were all of flights armed
+    /// throughout).
+    #[serde(default = "armed_throughout")]
     pub armed: bool,
-    /// Failsafe flags (bit 0 GPS lost, 1 AHRS lost, 2 Pitot lost, 3 terminated, 4 geofence).
+    /// Failsafe flags (bit 0 GPS lost, 1 AHRS lost, 2 Pitot lost, 3 terminated, 4 geofence;
+    /// absent in older logs: none).
+    #[serde(default)]
     pub failsafe: u8,
+}
+
+fn armed_throughout() -> bool {
+    true
+}
+
+/// Reads a number that the JSON writer wrote as `null` because it was NaN.
+fn null_as_nan<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
 }
 
 /// A discrete event of the flight: a sensor lost or healthy again, arming, a failsafe
@@ -299,12 +317,16 @@ pub struct ActuatorCommands {
     /// Time, ns.
     pub t_ns: u64,
     /// Aileron deflection, rad.
+    #[serde(deserialize_with = "null_as_nan")]
     pub aileron_rad: f64,
     /// Elevator deflection, rad.
+    #[serde(deserialize_with = "null_as_nan")]
     pub elevator_rad: f64,
     /// Rudder deflection, rad.
+    #[serde(deserialize_with = "null_as_nan")]
     pub rudder_rad: f64,
     /// Throttle, 0..1.
+    #[serde(deserialize_with = "null_as_nan")]
     pub throttle: f64,
 }
 
@@ -410,6 +432,22 @@ impl RawBytes {
     pub fn bytes(&self) -> &[u8] {
         &self.data[..(self.len as usize).min(RAW_MAX)]
     }
+}
+
+/// A raw-bytes message as the log holds it (`braver.RawBytes`): what [`LogRecord::to_json`]
+/// writes of a [`RawBytes`] record, read back with its bytes decoded.
+#[derive(Debug, Clone, PartialEq, Eq, Deserialize)]
+pub struct RawMessage {
+    /// The sensor port.
+    pub sensor: SensorId,
+    /// The bytes (base64 in the message).
+    #[serde(deserialize_with = "from_base64")]
+    pub data: Vec<u8>,
+}
+
+fn from_base64<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<u8>, D::Error> {
+    let s = String::deserialize(d)?;
+    base64_decode(&s).ok_or_else(|| serde::de::Error::custom("data is not base64"))
 }
 
 /// One record for the log. Plain data: enqueueing copies it and never allocates.
@@ -553,4 +591,60 @@ pub fn base64(bytes: &[u8]) -> String {
 /// Decodes standard base64 (padding optional); `None` on a bad character.
 pub fn base64_decode(s: &str) -> Option<Vec<u8>> {
     base64::Engine::decode(&B64, s).ok()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn message(r: &LogRecord) -> Vec<u8> {
+        serde_json::to_vec(&r.to_json()).unwrap()
+    }
+
+    #[test]
+    fn messages_read_back_as_their_records() {
+        let c = ControllerOutput {
+            t_ns: 10,
+            mode: 3,
+            roll_cmd_rad: 0.1,
+            pitch_cmd_rad: -0.05,
+            heading_cmd_rad: f64::NAN,
+            airspeed_cmd_mps: 7.0,
+            altitude_cmd_m: f64::NAN,
+            armed: true,
+            failsafe: 4,
+        };
+        let back: ControllerOutput =
+            serde_json::from_slice(&message(&LogRecord::Controller(c))).unwrap();
+        assert!(back.heading_cmd_rad.is_nan() && back.altitude_cmd_m.is_nan());
+        assert_eq!(
+            (back.mode, back.airspeed_cmd_mps, back.failsafe),
+            (3, 7.0, 4)
+        );
+
+        let a = ActuatorCommands {
+            t_ns: 10,
+            aileron_rad: 0.01,
+            elevator_rad: -0.02,
+            rudder_rad: 0.0,
+            throttle: 0.6,
+        };
+        let back: ActuatorCommands =
+            serde_json::from_slice(&message(&LogRecord::Actuators(a))).unwrap();
+        assert_eq!(back, a);
+
+        let raw = RawBytes::new(10, SensorId::Airspeed, &[1, 2, 3, 4]);
+        let back: RawMessage = serde_json::from_slice(&message(&LogRecord::Raw(raw))).unwrap();
+        assert_eq!(back.sensor, SensorId::Airspeed);
+        assert_eq!(back.data, [1, 2, 3, 4]);
+    }
+
+    #[test]
+    fn a_controller_message_of_an_older_log_was_armed() {
+        let old = br#"{"t_ns": 0, "mode": 1, "roll_cmd_rad": 0.0, "pitch_cmd_rad": 0.0,
+            "heading_cmd_rad": 0.0, "airspeed_cmd_mps": 7.0, "altitude_cmd_m": 100.0}"#;
+        let c: ControllerOutput = serde_json::from_slice(old).unwrap();
+        assert!(c.armed);
+        assert_eq!(c.failsafe, 0);
+    }
 }

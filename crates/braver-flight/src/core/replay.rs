@@ -10,16 +10,27 @@
 //! reproduces every logged command exactly (a test, for simulated and `braver fly` logs), so a
 //! difference is the effect of the change and nothing else. The log must hold `/raw/*`,
 //! `/controller` and `/actuators` (every Braver flight log does).
+//!
+//! Each message is read as the record its topic carries (braver-io's [`ControllerOutput`],
+//! [`ActuatorCommands`], [`LoopTiming`], [`GroundChange`], [`RawMessage`]), on the topics the
+//! log's writer writes them to ([`topic`]), so the reader cannot drift from the writer.
 
+use crate::core::controller::{Gains, Mode};
+use crate::core::cycle::{CoreConfig, CycleInput, FlightCore, Start, static_pressure_pa};
+use crate::core::estimator::EstimatorConfig;
+use crate::core::health::FailsafeConfig;
+use crate::core::home::Home;
+use crate::core::log::GroundReplay;
+use crate::core::measurement::Measurement;
 use braver_dynamics::Aircraft;
 use braver_dynamics::Controls;
 use braver_dynamics::trim::{TrimRequest, trim};
-use braver_flight::core::cycle::static_pressure_pa;
-use braver_flight::core::health::FailsafeConfig;
-use braver_flight::core::log::GroundReplay;
-use braver_flight::{CoreConfig, CycleInput, FlightCore, Gains, Home, Mode, Start};
 use braver_io::airspeed::Ms4525;
-use braver_io::mcap_log::{GroundChange, LogContents, LoggedMessage, base64_decode};
+use braver_io::mcap_log::{
+    ActuatorCommands, CHANNELS, ControllerOutput, GroundChange, LogContents, LoggedMessage,
+    LoopTiming, RawMessage, topic,
+};
+use serde::de::DeserializeOwned;
 
 /// Why a log cannot be replayed.
 #[derive(Debug, thiserror::Error)]
@@ -35,7 +46,11 @@ pub enum ReplayError {
         what: String,
     },
     /// The log has no control cycles to replay.
-    #[error("the log holds no /controller and /actuators messages to replay")]
+    #[error(
+        "the log holds no {} and {} messages to replay",
+        topic::CONTROLLER,
+        topic::ACTUATORS
+    )]
     Empty,
     /// The airframe cannot be trimmed at the flight's airspeed.
     #[error("cannot trim for the replay: {0}")]
@@ -52,7 +67,7 @@ pub struct ReplayedCycle {
     /// The commands of the replayed controller.
     pub replayed: Controls,
     /// The replayed navigator's estimate, as the controller saw it.
-    pub estimate: braver_flight::Measurement,
+    pub estimate: Measurement,
 }
 
 /// The outcome of a replay.
@@ -74,14 +89,15 @@ fn bad(topic: &str, t_ns: u64, what: &str) -> ReplayError {
     }
 }
 
-fn number(v: &serde_json::Value, key: &str, topic: &str, t: u64) -> Result<f64, ReplayError> {
-    match &v[key] {
-        // NaN references are written as null.
-        serde_json::Value::Null => Ok(f64::NAN),
-        x => x
-            .as_f64()
-            .ok_or_else(|| bad(topic, t, &format!("field {key} is not a number"))),
-    }
+/// The message as the record its topic carries.
+fn record<R: DeserializeOwned>(on: &str, t: u64, data: &[u8]) -> Result<R, ReplayError> {
+    serde_json::from_slice(data).map_err(|e| {
+        let schema = CHANNELS
+            .iter()
+            .find(|c| c.topic == on)
+            .map_or("", |c| c.schema_name);
+        bad(on, t, &format!("not a {schema} message: {e}"))
+    })
 }
 
 /// One logged cycle, gathered from its messages (which share its log time).
@@ -128,44 +144,37 @@ impl Gathered {
         })
     }
 
-    fn take(&mut self, topic: &str, t: u64, data: &[u8]) -> Result<(), ReplayError> {
-        let v: serde_json::Value =
-            serde_json::from_slice(data).map_err(|e| bad(topic, t, &format!("not JSON: {e}")))?;
-        match topic {
-            "/controller" => {
-                let number_of_mode = v["mode"]
-                    .as_u64()
-                    .and_then(|n| u8::try_from(n).ok())
-                    .ok_or_else(|| bad(topic, t, "mode is not a mode number"))?;
+    fn take(&mut self, on: &str, t: u64, data: &[u8]) -> Result<(), ReplayError> {
+        match on {
+            topic::CONTROLLER => {
+                let c: ControllerOutput = record(on, t, data)?;
                 let mode = Mode::from_number(
-                    number_of_mode,
-                    number(&v, "altitude_cmd_m", topic, t)?,
-                    number(&v, "heading_cmd_rad", topic, t)?,
-                    number(&v, "airspeed_cmd_mps", topic, t)?,
+                    c.mode,
+                    c.altitude_cmd_m,
+                    c.heading_cmd_rad,
+                    c.airspeed_cmd_mps,
                 )
                 .ok_or_else(|| {
                     bad(
-                        topic,
+                        on,
                         t,
-                        &format!("mode {number_of_mode} with missing or non-finite set-points"),
+                        &format!("mode {} with missing or non-finite set-points", c.mode),
                     )
                 })?;
-                // Logs written before arming was logged were all of flights armed throughout.
-                let armed = v["armed"].as_bool().unwrap_or(true);
-                self.controller = Some((mode, armed));
+                self.controller = Some((mode, c.armed));
             }
-            "/ground" => {
-                let change: GroundChange = serde_json::from_value(v)
-                    .map_err(|e| bad(topic, t, &format!("not a ground change: {e}")))?;
-                self.ground.take(&change).map_err(|e| bad(topic, t, &e))?;
+            topic::GROUND => {
+                let change: GroundChange = record(on, t, data)?;
+                self.ground.take(&change).map_err(|e| bad(on, t, &e))?;
             }
-            "/timing" => self.overran = v["overrun"].as_bool().unwrap_or(false),
-            "/actuators" => {
+            topic::TIMING => self.overran = record::<LoopTiming>(on, t, data)?.overrun,
+            topic::ACTUATORS => {
+                let a: ActuatorCommands = record(on, t, data)?;
                 let c = Controls {
-                    aileron_rad: number(&v, "aileron_rad", topic, t)?,
-                    elevator_rad: number(&v, "elevator_rad", topic, t)?,
-                    rudder_rad: number(&v, "rudder_rad", topic, t)?,
-                    throttle: number(&v, "throttle", topic, t)?,
+                    aileron_rad: a.aileron_rad,
+                    elevator_rad: a.elevator_rad,
+                    rudder_rad: a.rudder_rad,
+                    throttle: a.throttle,
                 };
                 let in_range = [c.aileron_rad, c.elevator_rad, c.rudder_rad]
                     .iter()
@@ -173,28 +182,25 @@ impl Gathered {
                     && (0.0..=1.0).contains(&c.throttle);
                 if !in_range {
                     return Err(bad(
-                        topic,
+                        on,
                         t,
                         "commands out of range (surfaces beyond ±1.6 rad or throttle outside 0..1)",
                     ));
                 }
                 self.actuators = Some(c);
             }
-            "/raw/gps" | "/raw/ahrs" | "/raw/airspeed" => {
-                let bytes = v["data"]
-                    .as_str()
-                    .and_then(base64_decode)
-                    .ok_or_else(|| bad(topic, t, "data is not base64"))?;
+            topic::RAW_GPS | topic::RAW_AHRS | topic::RAW_AIRSPEED => {
+                let RawMessage { data: bytes, .. } = record(on, t, data)?;
                 // A cycle's bytes are at most a few kB; a record claiming more is not ours.
                 if bytes.len() > 64 * 1024 {
-                    return Err(bad(topic, t, "raw record over 64 KiB"));
+                    return Err(bad(on, t, "raw record over 64 KiB"));
                 }
-                match topic {
-                    "/raw/gps" => self.gps.extend_from_slice(&bytes),
-                    "/raw/ahrs" => self.ahrs.extend_from_slice(&bytes),
+                match on {
+                    topic::RAW_GPS => self.gps.extend_from_slice(&bytes),
+                    topic::RAW_AHRS => self.ahrs.extend_from_slice(&bytes),
                     _ => match bytes[..] {
                         [a, b, c, d] => self.pitot.push([a, b, c, d]),
-                        _ => return Err(bad(topic, t, "a Pitot read is 4 bytes")),
+                        _ => return Err(bad(on, t, "a Pitot read is 4 bytes")),
                     },
                 }
             }
@@ -219,29 +225,10 @@ pub struct ReplaySetup {
     /// The Pitot sensor's transfer function.
     pub pitot: Ms4525,
     /// The flight's estimator configuration.
-    pub estimator: braver_flight::core::estimator::EstimatorConfig,
+    pub estimator: EstimatorConfig,
 }
 
 impl ReplaySetup {
-    /// The setup of a `braver fly` flight from its configuration (the home point it flew
-    /// about: the configured one, else `home`, the first fix it took).
-    pub fn fly(
-        config: &braver_flight::host::config::FlyConfig,
-        home: Home,
-    ) -> Result<Self, String> {
-        Ok(Self {
-            gains: config
-                .gains
-                .gains()
-                .map_err(|(field, message)| format!("{field}: {message}"))?,
-            airspeed_mps: config.control.trim_airspeed_mps,
-            home: config.home.unwrap_or(home),
-            failsafe: config.failsafe,
-            pitot: Ms4525::default(),
-            estimator: config.estimator,
-        })
-    }
-
     /// The setup of a default `braver sim` flight, with `gains` and `airspeed_mps`.
     pub fn sim(gains: Gains, airspeed_mps: f64) -> Self {
         Self {
@@ -448,5 +435,97 @@ impl Player<'_> {
             replayed,
             estimate: *core.measurement(),
         });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use braver_io::mcap_log::{LogRecord, RawBytes, SensorId};
+
+    fn logged(t_ns: u64, r: LogRecord) -> LoggedMessage {
+        LoggedMessage {
+            topic: r.topic().to_string(),
+            schema: CHANNELS[r.channel()].schema_name.to_string(),
+            log_time_ns: t_ns,
+            data: serde_json::to_vec(&r.to_json()).unwrap(),
+        }
+    }
+
+    fn controller(t_ns: u64) -> LogRecord {
+        LogRecord::Controller(ControllerOutput {
+            t_ns,
+            mode: Mode::Level { heading_rad: 0.0 }.number(),
+            roll_cmd_rad: 0.0,
+            pitch_cmd_rad: 0.0,
+            heading_cmd_rad: 0.0,
+            airspeed_cmd_mps: f64::NAN,
+            altitude_cmd_m: f64::NAN,
+            armed: false,
+            failsafe: 0,
+        })
+    }
+
+    fn actuators(t_ns: u64, throttle: f64) -> LogRecord {
+        LogRecord::Actuators(ActuatorCommands {
+            t_ns,
+            aileron_rad: 0.0,
+            elevator_rad: 0.0,
+            rudder_rad: 0.0,
+            throttle,
+        })
+    }
+
+    fn run(messages: Vec<LoggedMessage>) -> Result<ReplaySummary, ReplayError> {
+        let setup = ReplaySetup::sim(Gains::default(), 7.0);
+        replay_stream(&Aircraft::default(), messages, &setup, |_| {})
+    }
+
+    #[test]
+    fn the_records_the_writer_writes_are_replayed() {
+        let s = run(vec![
+            logged(0, controller(0)),
+            logged(0, actuators(0, 0.0)),
+            logged(10_000_000, controller(10_000_000)),
+            logged(10_000_000, actuators(10_000_000, 0.0)),
+        ])
+        .unwrap();
+        assert_eq!(s.cycles, 2);
+    }
+
+    #[test]
+    fn a_bad_record_is_named_by_topic_and_time() {
+        let mut wrong = logged(20, controller(20));
+        wrong.data = br#"{"t_ns": 20, "mode": "level"}"#.to_vec();
+        let e = run(vec![wrong]).unwrap_err().to_string();
+        assert!(
+            e.starts_with("log message on /controller at t = 20 ns: not a braver.ControllerOutput"),
+            "{e}"
+        );
+
+        let e = run(vec![logged(30, actuators(30, 1.5))])
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("/actuators at t = 30 ns: commands out of range"),
+            "{e}"
+        );
+
+        let pitot = LogRecord::Raw(RawBytes::new(40, SensorId::Airspeed, &[1, 2, 3]));
+        let e = run(vec![logged(40, pitot)]).unwrap_err().to_string();
+        assert!(
+            e.contains("/raw/airspeed at t = 40 ns: a Pitot read is 4 bytes"),
+            "{e}"
+        );
+
+        let mut garbled = logged(50, LogRecord::Raw(RawBytes::new(50, SensorId::Gps, &[1])));
+        garbled.data = br##"{"sensor": "gps", "data": "#%"}"##.to_vec();
+        let e = run(vec![garbled]).unwrap_err().to_string();
+        assert!(
+            e.contains("/raw/gps at t = 50 ns:") && e.contains("not base64"),
+            "{e}"
+        );
+
+        assert!(matches!(run(vec![]), Err(ReplayError::Empty)));
     }
 }
