@@ -21,7 +21,7 @@ use braver_flight::core::nav::NavCounters;
 use braver_io::Counters;
 
 /// Runs a simulation of `aircraft`, keeping its samples (at most
-/// [`MAX_DURATION_S`](MAX_DURATION_S) of them; stream a longer flight with
+/// [`MAX_DURATION_S`] of them; stream a longer flight with
 /// [`run_streamed`]).
 pub fn run(aircraft: &Aircraft, config: &SimConfig) -> Result<SimResult, SimError> {
     run_observed(aircraft, config, |_| {})
@@ -49,7 +49,7 @@ pub fn run_interruptible(
 }
 
 /// Runs a simulation with `hooks` in its loop, keeping its samples: at most
-/// [`MAX_DURATION_S`](MAX_DURATION_S) of flight, since they are held in
+/// [`MAX_DURATION_S`] of flight, since they are held in
 /// memory.
 pub fn run_kept(
     aircraft: &Aircraft,
@@ -105,7 +105,7 @@ impl RunHooks for () {}
 
 /// Runs a simulation in fixed memory: each sample goes to `on_sample` as it is made and none is
 /// kept (the result's `samples` and an error's are empty), so a flight of any length up to
-/// [`MAX_STREAMED_DURATION_S`](MAX_STREAMED_DURATION_S) can be written to
+/// [`MAX_STREAMED_DURATION_S`] can be written to
 /// a log or a CSV file and measured ([`crate::metrics::MetricsAccumulator`]). The one loop of
 /// every run: [`run_kept`] and the linked run ([`crate::link`]) are this with a sink and
 /// hooks.

@@ -1,7 +1,7 @@
 //! The simulator a step at a time: the 6-DOF world and the onboard flight core, advanced one
 //! physics step per call, either flown by the flight controller (at its control rate, on the
 //! simulated sensors or the true state) or open loop on surfaces and throttle the caller sets.
-//! [`crate::run`] is a loop over [`Simulator::advance`]; Python's `braver.Simulator` is a
+//! [`crate::run()`] is a loop over [`Simulator::advance`]; Python's `braver.Simulator` is a
 //! thin wrapper of this type.
 
 use crate::config::{ControlTick, Pilot, Sample, SimConfig, SimError};

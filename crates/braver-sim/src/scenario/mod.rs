@@ -15,7 +15,7 @@
 //!
 //! This type is the one place where the options of a simulation are checked: `braver sim`'s
 //! flags and `braver.simulate`'s keywords are converted into a scenario
-//! ([`crate::sim_options`]).
+//! ([`overrides`]).
 
 use crate::config::MAX_STREAMED_DURATION_S;
 use crate::config::{Pilot, SimConfig};
