@@ -1,7 +1,7 @@
 //! The simulator a step at a time: the 6-DOF world and the onboard flight core, advanced one
 //! physics step per call, either flown by the flight controller (at its control rate, on the
 //! simulated sensors or the true state) or open loop on surfaces and throttle the caller sets.
-//! [`crate::run`] is a loop over [`Simulator::advance`]; Python's `braver.Simulator` is a
+//! [`crate::run()`] is a loop over [`Simulator::advance`]; Python's `braver.Simulator` is a
 //! thin wrapper of this type.
 
 use crate::config::{ControlTick, Pilot, Sample, SimConfig, SimError};
@@ -12,8 +12,8 @@ use crate::world::sensors::Home;
 use crate::world::truth::InstantTruth;
 use braver_dynamics::trim::Trim;
 use braver_dynamics::{Aircraft, Controls, DynamicsError, Environment, State};
-use braver_flight::cycle::{CycleInput, static_pressure_pa};
-use braver_flight::health::Event;
+use braver_flight::core::cycle::{CycleInput, static_pressure_pa};
+use braver_flight::core::health::Event;
 use braver_flight::{CoreConfig, FlightCore, Measurement, Mode, SourceTimes, Start};
 
 const NS_PER_S: u64 = 1_000_000_000;

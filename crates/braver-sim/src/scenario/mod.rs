@@ -15,7 +15,7 @@
 //!
 //! This type is the one place where the options of a simulation are checked: `braver sim`'s
 //! flags and `braver.simulate`'s keywords are converted into a scenario
-//! ([`crate::sim_options`]).
+//! ([`overrides`]).
 
 use crate::config::MAX_STREAMED_DURATION_S;
 use crate::config::{Pilot, SimConfig};
@@ -26,9 +26,9 @@ use crate::world::sensors::SensorModel;
 use braver_dynamics::Airframe;
 use braver_dynamics::toml_location::{FileError, TomlSpot, read_text};
 use braver_flight::Mode;
-use braver_flight::config::GainsConfig;
-use braver_flight::estimator::EstimatorConfig;
-use braver_flight::mission::Mission;
+use braver_flight::core::estimator::EstimatorConfig;
+use braver_flight::core::mission::Mission;
+use braver_flight::host::config::GainsConfig;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -245,7 +245,7 @@ impl Scenario {
         };
         let mission = match &self.mission.file {
             Some(p) => Some(
-                braver_flight::mission_file::load(p, &braver_flight::Home::default())
+                braver_flight::host::mission_file::load(p, &braver_flight::Home::default())
                     .map_err(|e| invalid(p, "mission.file", e.to_string()))?,
             ),
             None => None,
@@ -316,8 +316,11 @@ impl Scenario {
             60.0,
             "m/s",
         )?;
-        let setpoints =
-            braver_flight::schedule::check("pilot.setpoint", &p.setpoint, MAX_STREAMED_DURATION_S)?;
+        let setpoints = braver_flight::core::schedule::check(
+            "pilot.setpoint",
+            &p.setpoint,
+            MAX_STREAMED_DURATION_S,
+        )?;
         let mut controls = Vec::with_capacity(p.control.len());
         let mut last_t = 0.0;
         for c in &p.control {
