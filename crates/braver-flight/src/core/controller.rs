@@ -46,7 +46,6 @@
 
 use crate::core::guidance::L1Params;
 use crate::core::measurement::Measurement;
-use crate::core::params::{Axis, PARAMS, Range};
 use braver_control::attitude::{AttitudeGains, AttitudeStatus, Surfaces, attitude_law};
 use braver_control::outer::{AirspeedHold, AltitudeHold, HeadingHold};
 use braver_dynamics::frames::euler_rates_to_body;
@@ -336,63 +335,6 @@ pub struct Gains {
     pub airspeed: AirspeedGains,
     /// L1 guidance of the auto, loiter and return modes.
     pub guidance: L1Params,
-}
-
-impl Default for Gains {
-    /// The natural-damping law, every parameter at its default in [`PARAMS`] (the attitude
-    /// gains' are that law's own).
-    fn default() -> Self {
-        // NaN until the table below sets it: a field that no parameter covers would stay NaN,
-        // which the defaults' test would show.
-        let unset = f64::NAN;
-        let mut g = Self {
-            law: AttitudeLaw::default(),
-            // No yaw loop (heading is steered through bank; the airframe's own yaw stability
-            // remains).
-            attitude: AttitudeGains {
-                ks1: Vector3::zeros(),
-                ks2: Vector3::zeros(),
-            },
-            altitude: AltitudeGains {
-                kp_rad_per_m: unset,
-                ki_rad_per_m_s: unset,
-                kd_rad_s_per_m: unset,
-            },
-            pitch_limit_rad: unset,
-            heading_gain_per_s: unset,
-            bank_limit_rad: unset,
-            airspeed: AirspeedGains {
-                kp_n_s_per_m: unset,
-                ki_n_per_m: unset,
-            },
-            guidance: L1Params {
-                period_s: unset,
-                damping: unset,
-                loiter_radius_m: unset,
-                acceptance_radius_m: unset,
-            },
-        };
-        for p in &PARAMS {
-            p.set(&mut g, p.default);
-        }
-        g
-    }
-}
-
-impl Gains {
-    /// Sets the attitude law's (k_s1, k_s2) of one axis, `"roll"` or `"pitch"`: the one check of
-    /// these gains ([`Range::AttitudeGain`]), shared by the command line, configuration files,
-    /// the ground link and Python.
-    pub fn set_attitude_axis(&mut self, axis: &str, ks1: f64, ks2: f64) -> Result<(), String> {
-        let axis = Axis::from_name(axis)?;
-        let range = Range::AttitudeGain(axis);
-        if !(range.contains(ks1) && range.contains(ks2)) {
-            return Err(axis.refusal(ks1, ks2));
-        }
-        self.attitude.ks1[axis.index()] = ks1;
-        self.attitude.ks2[axis.index()] = ks2;
-        Ok(())
-    }
 }
 
 /// Diagnostics of the last cycle.

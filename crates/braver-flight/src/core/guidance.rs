@@ -29,27 +29,7 @@ pub struct L1Params {
     pub acceptance_radius_m: f64,
 }
 
-impl Default for L1Params {
-    /// The defaults of the guidance's parameters ([`crate::core::params::PARAMS`]).
-    fn default() -> Self {
-        crate::core::controller::Gains::default().guidance
-    }
-}
-
 impl L1Params {
-    /// Checks the parameters against their ranges ([`crate::core::params::PARAMS`]), naming the
-    /// first one out of bounds.
-    pub fn check(&self) -> Result<(), String> {
-        for p in &crate::core::params::PARAMS {
-            if let crate::core::params::Place::Guidance { get, .. } = p.place {
-                p.range
-                    .check(get(self))
-                    .map_err(|e| format!("{} {e}", p.name))?;
-            }
-        }
-        Ok(())
-    }
-
     /// The L1 distance at ground speed `speed_mps`, m (at least 1 m).
     pub fn l1_distance_m(&self, speed_mps: f64) -> f64 {
         (self.damping * self.period_s * speed_mps / std::f64::consts::PI).max(1.0)

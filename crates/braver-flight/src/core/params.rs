@@ -15,9 +15,13 @@
 //! of the mode flown, which the ground station changes through the loop's own commands for
 //! them.
 
-use crate::core::controller::{ATTITUDE_KS2, Gains, NATURAL_PITCH_KS1, NATURAL_ROLL_KS1};
+use crate::core::controller::{
+    ATTITUDE_KS2, AirspeedGains, AltitudeGains, AttitudeLaw, Gains, NATURAL_PITCH_KS1,
+    NATURAL_ROLL_KS1,
+};
 use crate::core::guidance::L1Params;
 use braver_control::attitude::AttitudeGains;
+use nalgebra::Vector3;
 
 /// The largest gain of law (15).
 pub const ATTITUDE_GAIN_MAX: f64 = 1000.0;
@@ -520,6 +524,88 @@ pub fn index_of_id(id: &str) -> Option<usize> {
 /// The `[gains]` table's parameters, in table order.
 pub fn gains_table() -> impl Iterator<Item = &'static Param> {
     PARAMS.iter().filter(|p| p.in_gains_table())
+}
+
+// The defaults and checks of the structs the table fills live beside the table, so that the
+// structs' own modules need nothing of it.
+
+impl Default for Gains {
+    /// The natural-damping law, every parameter at its default in [`PARAMS`] (the attitude
+    /// gains' are that law's own).
+    fn default() -> Self {
+        // NaN until the table below sets it: a field that no parameter covers would stay NaN,
+        // which the defaults' test would show.
+        let unset = f64::NAN;
+        let mut g = Self {
+            law: AttitudeLaw::default(),
+            // No yaw loop (heading is steered through bank; the airframe's own yaw stability
+            // remains).
+            attitude: AttitudeGains {
+                ks1: Vector3::zeros(),
+                ks2: Vector3::zeros(),
+            },
+            altitude: AltitudeGains {
+                kp_rad_per_m: unset,
+                ki_rad_per_m_s: unset,
+                kd_rad_s_per_m: unset,
+            },
+            pitch_limit_rad: unset,
+            heading_gain_per_s: unset,
+            bank_limit_rad: unset,
+            airspeed: AirspeedGains {
+                kp_n_s_per_m: unset,
+                ki_n_per_m: unset,
+            },
+            guidance: L1Params {
+                period_s: unset,
+                damping: unset,
+                loiter_radius_m: unset,
+                acceptance_radius_m: unset,
+            },
+        };
+        for p in &PARAMS {
+            p.set(&mut g, p.default);
+        }
+        g
+    }
+}
+
+impl Gains {
+    /// Sets the attitude law's (k_s1, k_s2) of one axis, `"roll"` or `"pitch"`: the one check of
+    /// these gains ([`Range::AttitudeGain`]), shared by the command line, configuration files,
+    /// the ground link and Python.
+    pub fn set_attitude_axis(&mut self, axis: &str, ks1: f64, ks2: f64) -> Result<(), String> {
+        let axis = Axis::from_name(axis)?;
+        let range = Range::AttitudeGain(axis);
+        if !(range.contains(ks1) && range.contains(ks2)) {
+            return Err(axis.refusal(ks1, ks2));
+        }
+        self.attitude.ks1[axis.index()] = ks1;
+        self.attitude.ks2[axis.index()] = ks2;
+        Ok(())
+    }
+}
+
+impl Default for L1Params {
+    /// The defaults of the guidance's parameters ([`PARAMS`]).
+    fn default() -> Self {
+        Gains::default().guidance
+    }
+}
+
+impl L1Params {
+    /// Checks the parameters against their ranges ([`PARAMS`]), naming the
+    /// first one out of bounds.
+    pub fn check(&self) -> Result<(), String> {
+        for p in &PARAMS {
+            if let Place::Guidance { get, .. } = p.place {
+                p.range
+                    .check(get(self))
+                    .map_err(|e| format!("{} {e}", p.name))?;
+            }
+        }
+        Ok(())
+    }
 }
 
 #[cfg(test)]
