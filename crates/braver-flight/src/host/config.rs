@@ -13,7 +13,7 @@ use crate::host::rt::RtConfig;
 use braver_dynamics::toml_location::TomlSpot;
 use braver_io::airspeed::Ms4525;
 use serde::{Deserialize, Serialize};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// A serial device.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -472,32 +472,9 @@ pub struct FlyConfig {
     pub setpoint: Vec<crate::core::schedule::SetPointToml>,
 }
 
-/// A configuration that cannot be used.
-#[derive(Debug, thiserror::Error)]
-pub enum ConfigError {
-    /// The file could not be read.
-    #[error("cannot read {path}: {source}")]
-    Io {
-        /// The file.
-        path: PathBuf,
-        /// The cause.
-        source: std::io::Error,
-    },
-    /// A field is malformed, unknown, missing or out of range.
-    #[error("{path}:{line}:{column}: {field}: {message}")]
-    Invalid {
-        /// The file.
-        path: PathBuf,
-        /// 1-based line.
-        line: usize,
-        /// 1-based column.
-        column: usize,
-        /// Dotted field.
-        field: String,
-        /// What is wrong.
-        message: String,
-    },
-}
+/// A configuration that cannot be used: the file error of every configuration file (its
+/// file, line, column and field).
+pub type ConfigError = braver_dynamics::toml_location::FileError;
 
 impl Default for FlyConfig {
     /// The Braver as wired in docs/onboard.md: GPS on the Pi's UART, AHRS on a USB adapter, the
@@ -578,22 +555,13 @@ impl Default for FlyConfig {
 impl FlyConfig {
     /// Reads and validates a configuration file.
     pub fn from_file(path: &Path) -> Result<Self, ConfigError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let text = braver_dynamics::toml_location::read_text(path)?;
         Self::from_toml_str(&text, path)
     }
 
     /// Parses and validates TOML text; `origin` names it in errors.
     pub fn from_toml_str(text: &str, origin: &Path) -> Result<Self, ConfigError> {
-        let invalid = |at: TomlSpot| ConfigError::Invalid {
-            path: origin.to_path_buf(),
-            line: at.line,
-            column: at.column,
-            field: at.field,
-            message: at.message,
-        };
+        let invalid = |at: TomlSpot| ConfigError::at(origin, at);
         let config: FlyConfig =
             toml::from_str(text).map_err(|err| invalid(TomlSpot::of_parse_error(text, &err)))?;
         if let Some((field, message)) = config.first_violation() {
