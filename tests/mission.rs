@@ -179,6 +179,12 @@ fn braver_sim_flies_a_mission_file_and_names_what_is_wrong_in_a_bad_one() {
     std::fs::write(&bad, vec![b' '; 2 << 20]).unwrap();
     let (ok, _, err) = braver(&["sim", "--mission", b]);
     assert!(!ok && err.contains("more than the 1048576"), "{err}");
+    // A device that never ends is refused without being held.
+    let (ok, _, err) = braver(&["sim", "--mission", "/dev/zero"]);
+    assert!(
+        !ok && err.contains("/dev/zero:0: file: more than the 1048576 bytes"),
+        "{err}"
+    );
     let (ok, _, err) = braver(&["sim", "--mission", "/nonexistent/m.plan"]);
     assert!(
         !ok && err.contains("/nonexistent/m.plan:0: file: cannot read"),

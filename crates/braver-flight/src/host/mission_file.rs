@@ -40,15 +40,20 @@ pub fn load(path: &Path, home: &Home) -> Result<Mission, MissionFileError> {
         field: "file".into(),
         message,
     };
-    let size = std::fs::metadata(path)
-        .map_err(|e| whole(format!("cannot read: {e}")))?
-        .len();
-    if size > MAX_MISSION_FILE_BYTES {
+    // Read to one byte past the limit, never more: a device or a FIFO given as the file (whose
+    // size the file system does not know) cannot make the reader hold what it sends.
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)
+        .and_then(|f| {
+            use std::io::Read;
+            f.take(MAX_MISSION_FILE_BYTES + 1).read_to_end(&mut bytes)
+        })
+        .map_err(|e| whole(format!("cannot read: {e}")))?;
+    if bytes.len() as u64 > MAX_MISSION_FILE_BYTES {
         return Err(whole(format!(
-            "{size} bytes, more than the {MAX_MISSION_FILE_BYTES} a mission file may have"
+            "more than the {MAX_MISSION_FILE_BYTES} bytes a mission file may have"
         )));
     }
-    let bytes = std::fs::read(path).map_err(|e| whole(format!("cannot read: {e}")))?;
     let text = String::from_utf8(bytes).map_err(|e| whole(format!("not UTF-8 text: {e}")))?;
     parse(&text, &file, home)
 }
