@@ -11,7 +11,7 @@ use braver_sim::scenario::Scenario;
 use braver_sim::scenario::overrides::{Kind, OVERRIDES, Value, by_keyword, name_violation};
 use pyo3::exceptions::{PyOverflowError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyBool, PyDict, PyList, PyString};
+use pyo3::types::{PyBool, PyDict, PyInt, PyList, PyString};
 
 /// A dict of one of the configuration's tables (`[gains]`, `[estimator]`) by the table's own
 /// names and units, as the TOML files write it: each entry is read alone first so that a wrong
@@ -86,7 +86,13 @@ fn value_of(keyword: &str, kind: Kind, obj: &Bound<'_, PyAny>) -> PyResult<Value
         Kind::Number if !is_bool => Value::Number(obj.extract().map_err(|_| wrong("a number"))?),
         Kind::Number => return Err(wrong("a number")),
         Kind::Integer if !is_bool => {
-            let n: i128 = obj.extract().map_err(|_| wrong("an int"))?;
+            if !obj.is_instance_of::<PyInt>() {
+                return Err(wrong("an int"));
+            }
+            // An int past i128 is out of range, not of the wrong type.
+            let n: i128 = obj.extract().map_err(|_| {
+                PyOverflowError::new_err(format!("{keyword} must be within 0..={}", u64::MAX))
+            })?;
             Value::Integer(u64::try_from(n).map_err(|_| {
                 PyOverflowError::new_err(format!(
                     "{keyword} must be within 0..={}, got {n}",
@@ -105,6 +111,15 @@ fn value_of(keyword: &str, kind: Kind, obj: &Bound<'_, PyAny>) -> PyResult<Value
         Kind::Triple => {
             if obj.is_instance_of::<PyString>() {
                 return Err(wrong("a sequence of three numbers north, east, down"));
+            }
+            // The length first, so that a long sequence is refused before it is copied.
+            let n = obj
+                .len()
+                .map_err(|_| wrong("a sequence of three numbers north, east, down"))?;
+            if n != 3 {
+                return Err(PyValueError::new_err(format!(
+                    "{keyword} must be three numbers north, east, down, got {n}"
+                )));
             }
             let v: Vec<f64> = obj
                 .extract()

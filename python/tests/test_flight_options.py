@@ -73,3 +73,26 @@ def test_a_scenario_reads_the_same_from_python_as_from_its_toml(name):
     default = braver.scenario("upset-recovery")
     assert set(whole) == set(default)
     assert whole["name"] == name
+
+
+@pytest.mark.parametrize(
+    "keyword, value, error, message",
+    [
+        ("duration_s", -1.0, ValueError, r"^--duration \(duration_s\) must be a number within"),
+        ("bank_deg", float("nan"), ValueError, r"^--bank-deg \(bank_deg\) must be a number within .* got NaN"),
+        ("airspeed_mps", 1e308, ValueError, r"^--airspeed \(airspeed_mps\) must be a number within"),
+        ("seed", 10**40, OverflowError, r"^seed must be within 0..=18446744073709551615"),
+        ("seed", -1, OverflowError, r"^seed must be within 0..=18446744073709551615, got -1"),
+        ("seed", 1.5, TypeError, r"^seed must be an int, got float"),
+        ("wind_ned_mps", range(10**9), ValueError, r"^wind_ned_mps must be three numbers north, east, down, got 1000000000"),
+        ("wind_ned_mps", [], ValueError, r"^wind_ned_mps must be three numbers north, east, down, got 0"),
+        ("wind_ned_mps", "1,2,3", TypeError, r"^wind_ned_mps must be a sequence of three numbers"),
+        ("pilot", "", ValueError, r"^--pilot \(pilot\) must be cruise, level, auto, loiter, return, open-loop or range, got \"\""),
+        ("sensors", 1, TypeError, r"^sensors must be a bool, got int"),
+    ],
+)
+def test_a_bad_option_is_refused_by_name_before_it_flies(keyword, value, error, message):
+    with pytest.raises(error, match=message):
+        braver.simulate(**{keyword: value})
+    with pytest.raises(error, match=message):
+        braver.Simulator(**{keyword: value})

@@ -98,23 +98,17 @@ fn flight(args: &Args) -> anyhow::Result<SimConfig> {
                 .context("--mission")?,
         );
     }
-    let config = scenario
-        .config_with(loaded)
-        .map_err(|v| match &args.scenario {
-            // A scenario's own field names its origin; an option's names the flag.
-            Some(name) if !is_option_field(&v.0) => anyhow::anyhow!("{name}: {}: {}", v.0, v.1),
-            _ => name_violation(v).into(),
-        })?;
+    let config = scenario.config_with(loaded).map_err(|v| {
+        // An option's field names the flag; a scenario's own, the scenario.
+        let named = name_violation(v);
+        match &args.scenario {
+            Some(name) if named.keyword == "scenario" => {
+                anyhow::anyhow!("{name}: {}", named.message)
+            }
+            _ => named.into(),
+        }
+    })?;
     Ok(config)
-}
-
-/// Whether an option of the command line sets this scenario field.
-fn is_option_field(field: &str) -> bool {
-    field.starts_with("gains.")
-        || field == "pilot.airspeed_mps"
-        || braver_sim::scenario::overrides::OVERRIDES
-            .iter()
-            .any(|o| o.field == field)
 }
 
 /// Flies `config` and prints its summary. The samples stream: each goes to the CSV file, the

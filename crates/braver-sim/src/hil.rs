@@ -465,6 +465,8 @@ pub fn run(aircraft: &Aircraft, config: &HilConfig) -> Result<HilReport, HilErro
         let t_ns = world.time_ns();
         let t_s = world.time_s();
         let env = world.air();
+        // The true airspeed of this step, where a control instant has derived it already.
+        let mut airspeed_mps = None;
         if k % per_control == 0 {
             // Real-time pace: the child's clock is the wall clock.
             sleep_until(started + t_ns);
@@ -538,7 +540,10 @@ pub fn run(aircraft: &Aircraft, config: &HilConfig) -> Result<HilReport, HilErro
             {
                 mode = Some(next);
             }
-            let air = world.instant(&controls, &env).loads.air;
+            // The air data do not depend on the commands just read, so the instant the sensors
+            // sampled serves the trace and the hold errors too.
+            let air = instant.loads.air;
+            airspeed_mps = Some(air.airspeed_mps);
             let state = world.state();
             if k % trace_every == 0 {
                 trace.push(TracePoint {
@@ -567,7 +572,8 @@ pub fn run(aircraft: &Aircraft, config: &HilConfig) -> Result<HilReport, HilErro
         if let Some(range) = range.as_mut() {
             // The range loop on the true state: the world's pilot, not the child's.
             let state = world.state();
-            let airspeed_mps = world.instant(&controls, &env).loads.air.airspeed_mps;
+            let airspeed_mps = airspeed_mps
+                .unwrap_or_else(|| world.instant(&controls, &env).loads.air.airspeed_mps);
             controls.throttle = range.step(aircraft, t_s, state.pos_ned_m.x, airspeed_mps).1;
         }
         if let Err(e) = world.step(&controls, &env) {
