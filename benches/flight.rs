@@ -45,14 +45,14 @@ fn bench_flight(c: &mut Criterion) {
         braver_sim::world::scripted::scripted_onboard(2000, Some(log), Some(1.0));
     let mut t_ns = 0u64;
     for _ in 0..200 {
-        onboard.step(t_ns, 0, false);
+        onboard.step(t_ns, 0, false, 0);
         t_ns += 10_000_000;
     }
     assert!(onboard.core().armed());
     c.bench_function("flight/fly_cycle", |b| {
         b.iter(|| {
             t_ns += 10_000_000;
-            onboard.step(black_box(t_ns), 0, false)
+            onboard.step(black_box(t_ns), 0, false, 0)
         })
     });
     onboard.finish_log();

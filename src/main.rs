@@ -38,6 +38,9 @@ enum Command {
     /// Hardware in the loop: the 6-DOF world at real-time pace and `braver fly` as a child on
     /// pseudo-terminals, with injected faults.
     Hil(Box<cli::hil::Args>),
+    /// The output watchdog of `braver fly` (started by it; not for use by hand).
+    #[command(hide = true, name = "fly-watchdog")]
+    FlyWatchdog(cli::fly::WatchdogArgs),
     /// Trim the airframe for steady level or climbing flight at a given airspeed.
     Trim(cli::trim::Args),
     /// Linearise about a trim and print the flight modes.
@@ -54,7 +57,10 @@ enum Command {
 
 fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
-    if !matches!(cli.command, Some(Command::Fly(_)) | Some(Command::Hil(_))) {
+    if !matches!(
+        cli.command,
+        Some(Command::Fly(_)) | Some(Command::Hil(_)) | Some(Command::FlyWatchdog(_))
+    ) {
         quiet_on_closed_pipe();
     }
     let result = match cli.command {
@@ -64,6 +70,7 @@ fn main() -> std::process::ExitCode {
         Some(Command::Replay(args)) => cli::replay::run(&args),
         Some(Command::Fly(args)) => cli::fly::run_cmd(&args),
         Some(Command::Hil(args)) => cli::hil::run_cmd(&args),
+        Some(Command::FlyWatchdog(args)) => cli::fly::watchdog_cmd(&args),
         Some(Command::Trim(args)) => cli::trim::run(&args),
         Some(Command::Modes(args)) => cli::modes::run(&args),
         Some(Command::Airframe(args)) => cli::airframe::run(&args),
@@ -82,7 +89,8 @@ fn main() -> std::process::ExitCode {
 
 /// Lets a closed pipe (`braver monte-carlo | head`) end the program quietly, as it ends every
 /// Unix tool, instead of making `println!` panic: Rust's runtime ignores SIGPIPE, and this puts
-/// back its default action. Not for `fly` and `hil`, which must outlive a reader that goes away.
+/// back its default action. Not for `fly`, its watchdog and `hil`, which must outlive a reader
+/// that goes away.
 fn quiet_on_closed_pipe() {
     use nix::sys::signal::{SigHandler, Signal, signal};
     // SAFETY: SIG_DFL installs no handler of ours, so no code of ours can run in signal

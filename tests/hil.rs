@@ -50,7 +50,13 @@ fn near(times: &[f64], expected_s: f64, what: &str) {
 fn fly_recovers_from_the_upset_holds_cruise_leaves_safe_outputs_and_replays_bit_for_bit() {
     let r = hil("cruise", 20.0, vec![], Stop::Term);
     // Armed once every sensor was healthy, and nothing else happened.
-    let kinds: Vec<_> = r.transitions.iter().map(|t| t.kind.as_str()).collect();
+    // (Missed periods are the loop's timing, accounted for below, not a failsafe transition.)
+    let kinds: Vec<_> = r
+        .transitions
+        .iter()
+        .map(|t| t.kind.as_str())
+        .filter(|k| *k != "missed_periods")
+        .collect();
     assert_eq!(
         kinds,
         [
@@ -62,12 +68,21 @@ fn fly_recovers_from_the_upset_holds_cruise_leaves_safe_outputs_and_replays_bit_
         "{:?}",
         r.transitions
     );
+    assert_threads(&r);
     let cycles = r.cycles;
     assert_eq!(r.fly["report"]["cycles"].as_u64(), Some(cycles));
-    assert!(r.rate_hz > 99.0 && r.rate_hz < 101.0, "{} Hz", r.rate_hz);
     assert!(r.lateness_p99_us.is_finite());
+    // Every period of the loop's time is accounted for: it ran a cycle, or it was skipped and
+    // counted (a loaded machine may make the loop miss some; none may go unreported).
+    let missed = r.fly["report"]["missed_periods"].as_u64().unwrap();
+    let loop_s = r.fly["report"]["rate_hz"].as_f64().unwrap().recip() * (cycles - 1) as f64;
+    let periods = (loop_s * 100.0).round() as u64 + 1;
+    assert_eq!(cycles + missed, periods, "{cycles} cycles, {missed} missed");
     // 100 Hz for the 20 s less the child's start-up.
-    assert!((1900..=2001).contains(&cycles), "{cycles} cycles");
+    assert!(
+        (1900..=2001).contains(&(cycles + missed)),
+        "{cycles} cycles"
+    );
     assert_eq!(r.fly["armed"], true);
     // Over the last 5 s. The world's sensors are the simulator's (the same seed streams), so
     // seed 1's Pitot scale and offset error is the one `braver sim` flies: the airspeed hold
@@ -217,6 +232,58 @@ fn after_sigkill_the_log_reads_back_to_within_its_last_chunk_interval() {
     // start-up, within SLACK_S) is lost.
     assert!(last_s >= 6.0 - 0.5 - SLACK_S, "the log ends at {last_s} s");
     assert!(contents.messages.iter().any(|m| m.topic == "/actuators"));
+    // The output watchdog saw the pipe close and wrote the safe outputs.
+    assert_safe(&r);
+}
+
+/// Only the control thread runs at the loop's SCHED_FIFO priority (80 by default): the I/O
+/// threads below it, every other thread at the normal scheduler, whatever started it.
+fn assert_threads(r: &HilReport) {
+    let threads = r.fly["threads"].as_array().expect("the child's threads");
+    let named = |name: &str| threads.iter().filter(|t| t["name"] == name).count();
+    assert_eq!(named("braver-control"), 1, "{threads:?}");
+    for io in ["braver-gps", "braver-ahrs", "braver-pitot", "braver-output"] {
+        assert_eq!(named(io), 1, "{io}: {threads:?}");
+    }
+    let rt = r.fly["rt_warnings"]
+        .as_array()
+        .is_some_and(|w| w.is_empty());
+    for t in threads {
+        let (name, policy, prio) = (
+            t["name"].as_str().unwrap(),
+            t["policy"].as_str().unwrap(),
+            t["priority"].as_i64().unwrap(),
+        );
+        match name {
+            "braver-control" if rt => assert_eq!((policy, prio), ("fifo", 80), "{t}"),
+            "braver-gps" | "braver-ahrs" | "braver-pitot" | "braver-output" if rt => {
+                assert_eq!((policy, prio), ("fifo", 70), "{t}")
+            }
+            "braver-control" => {}
+            _ => assert_eq!(policy, "other", "{t}"),
+        }
+    }
+}
+
+fn assert_safe(r: &HilReport) {
+    assert!(r.safe_after_stop_ms.is_some(), "{:?}", r.last_pulses_us);
+    for (got, safe) in r.last_pulses_us.iter().zip(&r.safe_pulses_us) {
+        assert!(
+            (got - safe).abs() <= 0.25,
+            "{:?} vs {:?}",
+            r.last_pulses_us,
+            r.safe_pulses_us
+        );
+    }
+}
+
+#[test]
+fn a_stopped_loop_leaves_the_safe_outputs_by_its_watchdog() {
+    // SIGSTOP: the process lives but sends nothing; the watchdog's time-out (0.1 s) passes.
+    let r = hil("freeze", 4.0, vec![], Stop::Freeze);
+    assert_safe(&r);
+    // The motor was running before: the safe outputs are a change the watchdog made.
+    assert!(r.commands_received > 100, "{}", r.commands_received);
 }
 
 #[path = "support/viewer.rs"]
@@ -257,6 +324,8 @@ fn fly_serves_its_log_live_to_a_foxglove_viewer() {
     let (mut socket, topics) = viewer::subscribe(port);
     let frames = viewer::read_until_closed(&mut socket, &topics);
     let r = world.join().unwrap();
+    // The live view's threads (started before the loop) run at the normal scheduler.
+    assert_threads(&r);
     let log = read_log_file(&r.log_path).unwrap();
     for topic in [
         "/state",

@@ -181,6 +181,7 @@ fn sensor_encoding_and_the_flight_core_cycle_do_not_allocate() {
                 ahrs: &bytes.ahrs[..bytes.ahrs_len],
                 pitot: &pitot[..usize::from(bytes.pitot.is_some())],
                 overran: false,
+                missed_periods: 0,
             };
             std::hint::black_box(core.cycle(&input));
             std::hint::black_box(core.record(input, 0, 0));
@@ -211,7 +212,7 @@ fn the_fly_cycle_with_in_memory_ports_does_not_allocate() {
         braver_sim::world::scripted::scripted_onboard(10_000, Some(log), Some(1.0));
     let n = allocations_during(|| {
         for k in 0..10_000u64 {
-            black_box(onboard.step(k * 10_000_000, 0, false));
+            black_box(onboard.step(k * 10_000_000, 0, false, 0));
         }
     });
     onboard.finish_log();
@@ -233,6 +234,150 @@ fn the_fly_cycle_with_in_memory_ports_does_not_allocate() {
             EventKind::SourceHealthy,
             EventKind::Armed
         ]
+    );
+}
+
+/// The same cycle on the real port path: the GPS, AHRS and Pitot bytes written into
+/// pseudo-terminals by another thread, each port served by its I/O thread, the pulses leaving
+/// through the output thread to a Maestro on a fourth pseudo-terminal. Over 10 000 cycles the
+/// control thread allocates nothing, and every byte and command arrives.
+#[test]
+fn the_fly_cycle_on_pseudo_terminals_does_not_allocate() {
+    use braver_flight::host::onboard::Devices;
+    use braver_flight::host::output_thread::OutputThread;
+    use braver_flight::host::port_thread::PortThread;
+    use braver_flight::host::rt::ThreadPolicy;
+    use braver_io::maestro::MaestroParser;
+    use braver_io::pitot_link::{StandInPitot, encode};
+    use braver_io::pwm::MaestroOutput;
+    use braver_io::serial::{BytePort, SerialPort};
+    use std::sync::Arc;
+    use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+    const CYCLES: usize = 10_000;
+    // The device end is opened by its path, as `braver fly` opens a port (raw mode: no byte
+    // of a binary frame is taken for a control character); the pair's own slave end stays
+    // open beside it so that the terminal lives.
+    let mut slaves = Vec::new();
+    let mut pty = || {
+        let (master, slave) = serialport::TTYPort::pair().expect("a pseudo-terminal");
+        let name = serialport::SerialPort::name(&slave).expect("its name");
+        slaves.push(slave);
+        (
+            SerialPort::from_port(Box::new(master)),
+            SerialPort::open(&name, 115_200).unwrap(),
+        )
+    };
+    let served = |name: &str, port: SerialPort| {
+        let reopen: braver_flight::host::port_thread::Reopen = Box::new(|| {
+            Err(braver_io::serial::PortError::Io(
+                std::io::ErrorKind::NotFound.into(),
+            ))
+        });
+        PortThread::spawn(
+            name,
+            Box::new(port),
+            reopen,
+            Vec::new(),
+            ThreadPolicy::Normal,
+        )
+        .unwrap()
+    };
+    let (mut gps_m, gps_s) = pty();
+    let (mut ahrs_m, ahrs_s) = pty();
+    let (mut pitot_m, pitot_s) = pty();
+    let (mut act_m, act_s) = pty();
+    let maestro = MaestroOutput::new(served("t-maestro", act_s), Default::default(), 4).unwrap();
+    let ahrs_port = served("t-ahrs", ahrs_s);
+    let ahrs_health = ahrs_port.health();
+    let devices = Devices {
+        gps: Box::new(served("t-gps", gps_s)),
+        ahrs: Box::new(ahrs_port),
+        pitot: Box::new(StandInPitot::new(served("t-pitot", pitot_s))),
+        output: Box::new(OutputThread::spawn(Box::new(maestro), ThreadPolicy::Normal).unwrap()),
+        port_health: [None, None, None, None],
+        output_health: None,
+        watchdog: None,
+    };
+    let (gps, ahrs, pitot) = braver_sim::world::scripted::level_flight_scripts(CYCLES);
+    let mut onboard = braver_sim::world::scripted::onboard_on(devices, None, Some(1.0));
+    // The world's side: cycle k's bytes go out once the loop has run cycle k - 1.
+    let done = Arc::new(AtomicU64::new(0));
+    let d = Arc::clone(&done);
+    let fed = Arc::new(AtomicU64::new(0));
+    let f = Arc::clone(&fed);
+    let feeder = std::thread::spawn(move || {
+        for k in 0..CYCLES {
+            while d.load(Ordering::Acquire) < k as u64 {
+                std::thread::sleep(std::time::Duration::from_micros(100));
+            }
+            gps_m.write_all(gps.cycle(k)).unwrap();
+            ahrs_m.write_all(ahrs.cycle(k)).unwrap();
+            if let Ok(read) = <[u8; 4]>::try_from(pitot.cycle(k)) {
+                pitot_m.write_all(&encode(read)).unwrap();
+            }
+            f.store(k as u64 + 1, Ordering::Release);
+        }
+        // The terminals stay open until the loop is done: a closed master end hangs up the
+        // terminal, and bytes still unread are lost with it.
+        (gps_m, ahrs_m, pitot_m)
+    });
+    // The actuators' side counts the Maestro commands that arrive.
+    let commands = Arc::new(AtomicUsize::new(0));
+    let last_target = Arc::new(AtomicU64::new(0));
+    let (c, l) = (Arc::clone(&commands), Arc::clone(&last_target));
+    let stop = Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let s = Arc::clone(&stop);
+    let actuators = std::thread::spawn(move || {
+        let mut parser = MaestroParser::default();
+        let mut buf = [0u8; 4096];
+        while !s.load(Ordering::Acquire) {
+            let n = act_m.poll_read(&mut buf).unwrap_or(0);
+            parser.feed(&buf[..n], |cmd| {
+                if let Some((_, targets)) = cmd.targets() {
+                    c.fetch_add(1, Ordering::Relaxed);
+                    l.store(u64::from(targets[3]), Ordering::Relaxed);
+                }
+            });
+            if n == 0 {
+                std::thread::sleep(std::time::Duration::from_millis(1));
+            }
+        }
+    });
+    // 1 ms apart (ten times the loop's own rate; the loop time is still 10 ms a cycle), and
+    // once the feeder has written everything, 100 cycles more for the last bytes on their way.
+    let n = allocations_during(|| {
+        let mut after = 0;
+        for k in 0..3 * CYCLES {
+            black_box(onboard.step(k as u64 * 10_000_000, 0, false, 0));
+            done.store(k as u64 + 1, Ordering::Release);
+            if fed.load(Ordering::Acquire) == CYCLES as u64 {
+                after += 1;
+                if after == 100 {
+                    break;
+                }
+            }
+            std::thread::sleep(std::time::Duration::from_millis(1));
+        }
+    });
+    let _terminals = feeder.join().unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(50));
+    stop.store(true, Ordering::Release);
+    actuators.join().unwrap();
+    assert_eq!(n, 0, "the fly cycle on ptys allocated {n} times");
+    assert_eq!(ahrs_health.lost.load(Ordering::Relaxed), 0);
+    let nav = onboard.core().nav_counters();
+    assert_eq!(nav.ahrs_samples, CYCLES as u64);
+    assert_eq!(nav.gps_fixes, 500);
+    assert_eq!(nav.pitot_samples, 1000);
+    assert!(onboard.core().armed());
+    // Newest wins: commands may be superseded on the way, never corrupted, and the last one
+    // is the loop's last (the throttle's target, in quarter microseconds).
+    let got = commands.load(Ordering::Relaxed);
+    assert!(got > CYCLES / 2, "{got} commands arrived");
+    let throttle_us = onboard.pulses_us()[3];
+    assert_eq!(
+        last_target.load(Ordering::Relaxed) as f64 / 4.0,
+        (throttle_us * 4.0).round() / 4.0
     );
 }
 

@@ -5,6 +5,7 @@ use braver_dynamics::trim::{TrimRequest, trim};
 use braver_flight::core::cycle::{CoreConfig, FlightCore, Start, static_pressure_pa};
 use braver_flight::core::log::FlightLog;
 use braver_flight::host::config::FlyConfig;
+use braver_flight::host::devices::OutputPath;
 use braver_flight::host::onboard::{Onboard, run_safely, timing_test};
 use braver_flight::host::rt;
 use std::path::PathBuf;
@@ -45,6 +46,9 @@ pub struct Args {
     pub airframe: AirframeArg,
 }
 
+/// The control thread's name (the panic hook tells it from the helpers by it).
+const CONTROL_THREAD: &str = "braver-control";
+
 fn bounded(name: &str, v: Option<f64>, max: f64) -> anyhow::Result<()> {
     if let Some(x) = v {
         anyhow::ensure!(
@@ -52,6 +56,29 @@ fn bounded(name: &str, v: Option<f64>, max: f64) -> anyhow::Result<()> {
             "{name} must be within 0..={max} s, got {x}"
         );
     }
+    Ok(())
+}
+
+/// Arguments of the hidden `braver fly-watchdog`, which `braver fly` starts.
+#[derive(clap::Args, Debug, Clone)]
+pub struct WatchdogArgs {
+    /// The flight's configuration (its `[actuators]` table).
+    #[arg(long, value_name = "FILE")]
+    pub config: PathBuf,
+    /// Write nothing to the hardware.
+    #[arg(long)]
+    pub dry_run: bool,
+}
+
+/// Runs the output watchdog for `braver fly`.
+pub fn watchdog_cmd(args: &WatchdogArgs) -> anyhow::Result<()> {
+    let config = FlyConfig::from_file(&args.config)?;
+    let report = braver_flight::host::watchdog::serve(&config, args.dry_run)
+        .map_err(|e| anyhow::anyhow!("the output watchdog: {e}"))?;
+    eprintln!(
+        "output watchdog: {} commands, {} trips to the safe outputs, {} failed writes",
+        report.commands, report.trips, report.failed
+    );
     Ok(())
 }
 
@@ -85,16 +112,35 @@ pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
         signal_hook::flag::register(sig, Arc::clone(&stop))
             .context("installing the signal handlers")?;
     }
-    // A panic in any thread stops the loop, which then writes the safe outputs.
+    // A panic of a helper thread (the log writer, the ground link, the live view, an I/O thread)
+    // is counted and becomes an event; the flight goes on, as PX4 and ArduPilot fly on when
+    // their logger fails. The control thread's own panic is caught by `run_safely`, which
+    // writes the safe outputs.
     {
-        let stop = Arc::clone(&stop);
         let default = std::panic::take_hook();
         std::panic::set_hook(Box::new(move |info| {
-            stop.store(true, std::sync::atomic::Ordering::SeqCst);
+            if std::thread::current().name() != Some(CONTROL_THREAD) {
+                braver_flight::host::onboard::HELPER_PANICS
+                    .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            }
             default(info);
         }));
     }
-    let (devices, home) = braver_flight::host::devices::open(&config, args.dry_run)?;
+    let safe_pulses = config.safe_pulses_us(&t);
+    let outputs = if config.actuators.watchdog_timeout_s > 0.0 {
+        let mut command = std::process::Command::new(
+            std::env::current_exe().context("finding this program to start its watchdog")?,
+        );
+        command.arg("fly-watchdog").arg("--config").arg(path);
+        if args.dry_run {
+            command.arg("--dry-run");
+        }
+        OutputPath::Watchdog(command)
+    } else {
+        OutputPath::InProcess
+    };
+    let (devices, home) =
+        braver_flight::host::devices::open(&config, args.dry_run, outputs, &safe_pulses)?;
     let period_ns = 1_000_000_000 / u64::from(config.control.rate_hz);
     let gains = config
         .gains
@@ -132,19 +178,39 @@ pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
                 })?,
         ),
     };
-    let status = rt::set_up(&config.rt);
+    let mut onboard = Onboard::new(core, devices, &config, log, args.arm_after);
+    let link = super::link::attach_to_fly(&mut onboard, &config, path, gains, home)?;
+    // The loop runs on a thread of its own, the only one at its SCHED_FIFO priority and on its
+    // CPU: the others (the link, the log writer, the live view) keep the normal scheduler they
+    // were started with, and the I/O threads set theirs.
+    let duration_ns = args.duration.map(|d| (d * 1e9) as u64);
+    let (status, loop_result, threads) = std::thread::scope(|s| {
+        let control = std::thread::Builder::new()
+            .name(CONTROL_THREAD.into())
+            .spawn_scoped(s, || {
+                let status = rt::set_up(&config.rt);
+                // Whatever ends the loop, the last command is the safe outputs.
+                let result = run_safely(&mut onboard, period_ns, &stop, duration_ns);
+                (status, result)
+            })
+            .context("starting the control thread")?;
+        // Every thread, once the flight is under way (a second in, or at the end of a shorter
+        // run), for the report: only the control thread may run at the loop's priority.
+        for _ in 0..10 {
+            if control.is_finished() {
+                break;
+            }
+            std::thread::sleep(std::time::Duration::from_millis(100));
+        }
+        let threads = rt::threads();
+        control
+            .join()
+            .map(|(status, result)| (status, result, threads))
+            .map_err(|_| anyhow::anyhow!("the control thread ended without its report"))
+    })?;
     for w in status.warnings() {
         eprintln!("warning: {w}");
     }
-    let mut onboard = Onboard::new(core, devices, &config, log, args.arm_after);
-    let link = super::link::attach_to_fly(&mut onboard, &config, path, gains, home)?;
-    // Whatever ends the loop, the last bytes on the wire are the safe outputs.
-    let loop_result = run_safely(
-        &mut onboard,
-        period_ns,
-        &stop,
-        args.duration.map(|d| (d * 1e9) as u64),
-    );
     let log_stats = onboard.finish_log();
     if let Some(server) = live {
         server.stop();
@@ -161,6 +227,8 @@ pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
     if args.json {
         let out = serde_json::json!({
             "report": report,
+            "threads": threads,
+            "helper_panics": braver_flight::host::onboard::HELPER_PANICS.load(std::sync::atomic::Ordering::Relaxed),
             "armed": onboard.core().armed(),
             "events": events,
             "ports": onboard.port_counters(),
@@ -176,8 +244,8 @@ pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
         println!("{}", serde_json::to_string_pretty(&out)?);
     } else {
         println!(
-            "braver fly: {} cycles at {:.1} Hz, {} overruns",
-            report.cycles, report.rate_hz, report.overruns
+            "braver fly: {} cycles at {:.1} Hz, {} overruns, {} missed periods",
+            report.cycles, report.rate_hz, report.overruns, report.missed_periods
         );
         println!("wake-up lateness: {}", report.lateness);
         println!("compute time:     {}", report.compute);
@@ -214,8 +282,8 @@ fn timing(seconds: f64, rate_hz: u32, json: bool) -> anyhow::Result<()> {
             "{}",
             serde_json::to_string_pretty(&serde_json::json!({
                 "rate_hz": rate_hz,
-                "normal": { "lateness": normal.lateness.summary(), "overruns": normal.overruns },
-                "fifo": fifo.as_ref().map(|f| serde_json::json!({ "lateness": f.lateness.summary(), "overruns": f.overruns })),
+                "normal": { "lateness": normal.lateness.summary(), "overruns": normal.overruns, "missed_periods": normal.missed_periods },
+                "fifo": fifo.as_ref().map(|f| serde_json::json!({ "lateness": f.lateness.summary(), "overruns": f.overruns, "missed_periods": f.missed_periods })),
                 "rt_warnings": status.warnings(),
             }))?
         );

@@ -79,6 +79,28 @@ impl SerialPort {
         SerialPort { port }
     }
 
+    /// Waits up to `timeout` for bytes and copies what arrived into `buf` (0: nothing in time).
+    /// For an I/O thread that may block; the control loop uses [`BytePort::poll_read`].
+    pub fn read_wait(&mut self, buf: &mut [u8], timeout: Duration) -> Result<usize, PortError> {
+        if buf.is_empty() {
+            return Ok(0);
+        }
+        self.port.set_timeout(timeout)?;
+        let result = self.port.read(buf);
+        self.port.set_timeout(Duration::ZERO)?;
+        match result {
+            Ok(k) => Ok(k),
+            Err(e)
+                if e.kind() == std::io::ErrorKind::TimedOut
+                    || e.kind() == std::io::ErrorKind::WouldBlock
+                    || e.kind() == std::io::ErrorKind::Interrupted =>
+            {
+                Ok(0)
+            }
+            Err(e) => Err(e.into()),
+        }
+    }
+
     /// Changes the baud rate (u-blox receivers start at 9600 and can be switched).
     pub fn set_baud_rate(&mut self, baud: u32) -> Result<(), PortError> {
         Ok(self.port.set_baud_rate(baud)?)

@@ -60,6 +60,7 @@ fn records(n: u64) -> Vec<LogRecord> {
                 compute_ns: 120_000,
                 lateness_ns: 40_000,
                 overrun: false,
+                missed_periods: 0,
             }),
             6 => LogRecord::Counters(CounterRecord::new(
                 t,

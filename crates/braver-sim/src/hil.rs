@@ -110,8 +110,12 @@ impl Fault {
 pub enum Stop {
     /// SIGTERM: the child sets its outputs safe, flushes its log and reports.
     Term,
-    /// SIGKILL: nothing runs; the log must still read back.
+    /// SIGKILL: nothing runs; the log must still read back, and the output watchdog sets the
+    /// outputs safe.
     Kill,
+    /// SIGSTOP, then SIGKILL half a second later: the loop hangs with its process alive, and
+    /// the output watchdog sets the outputs safe when the commands stop.
+    Freeze,
 }
 
 /// A hardware-in-the-loop run.
@@ -172,6 +176,9 @@ pub struct HilReport {
     pub last_pulses_us: Vec<f64>,
     /// The safe pulses of the configuration (motor minimum, surfaces at trim), µs.
     pub safe_pulses_us: Vec<f64>,
+    /// Time from the stopping signal until the actuator port carried the safe outputs, ms
+    /// (`None`: not within 0.5 s).
+    pub safe_after_stop_ms: Option<f64>,
     /// Hold errors over the last min(5 s, duration): rms altitude error (m), rms bank (deg),
     /// rms airspeed error (m/s).
     pub hold_rms_altitude_error_m: f64,
@@ -392,6 +399,24 @@ pub fn run(aircraft: &Aircraft, config: &HilConfig) -> Result<HilReport, HilErro
     if let Some(path) = &config.airframe_path {
         fly_command.arg("--airframe").arg(path);
     }
+    // The child ends with this process: SIGTERM (its outputs safe, its log closed) when the
+    // thread that starts it ends, which is the thread that runs the whole flight.
+    let parent = std::process::id();
+    // SAFETY: the closure runs in the forked child before exec, where only async-signal-safe
+    // calls may be made: prctl and getppid are plain system calls, and nothing allocates (the
+    // error is a raw OS error). The getppid check closes the race of a parent that died before
+    // the prctl.
+    unsafe {
+        use std::os::unix::process::CommandExt;
+        fly_command.pre_exec(move || {
+            nix::sys::prctl::set_pdeathsig(nix::sys::signal::Signal::SIGTERM)
+                .map_err(|e| std::io::Error::from_raw_os_error(e as i32))?;
+            if nix::unistd::getppid().as_raw() as u32 != parent {
+                return Err(std::io::Error::from_raw_os_error(nix::libc::ESRCH));
+            }
+            Ok(())
+        });
+    }
     let mut child: Child = fly_command
         .args(&config.fly_args)
         .stdout(Stdio::piped())
@@ -586,8 +611,32 @@ pub fn run(aircraft: &Aircraft, config: &HilConfig) -> Result<HilReport, HilErro
     let sig = match config.stop {
         Stop::Term => nix::sys::signal::Signal::SIGTERM,
         Stop::Kill => nix::sys::signal::Signal::SIGKILL,
+        Stop::Freeze => nix::sys::signal::Signal::SIGSTOP,
     };
     let _ = nix::sys::signal::kill(pid, sig);
+    let signalled = std::time::Instant::now();
+    // How long until the actuator port carries the safe outputs (the loop's last command after
+    // SIGTERM, the watchdog's after SIGKILL or SIGSTOP): the figure for the run's report.
+    let mut safe_after_stop_ms = None;
+    while signalled.elapsed() < std::time::Duration::from_millis(500) {
+        commands += read_actuators(&mut act_m, &mut parser, &mut rx, &mut pulses);
+        let safe_now = channels.iter().zip(&safe_pulses).all(|(c, safe)| {
+            pulses
+                .get(usize::from(c.index))
+                .is_some_and(|p| (p - safe).abs() <= 0.25)
+        });
+        if safe_now && safe_after_stop_ms.is_none() {
+            safe_after_stop_ms = Some(signalled.elapsed().as_secs_f64() * 1e3);
+            if config.stop != Stop::Freeze {
+                break;
+            }
+        }
+        std::thread::sleep(std::time::Duration::from_millis(1));
+    }
+    if config.stop == Stop::Freeze {
+        let _ = nix::sys::signal::kill(pid, nix::sys::signal::Signal::SIGKILL);
+        let _ = nix::sys::signal::kill(pid, nix::sys::signal::Signal::SIGCONT);
+    }
     let mut stdout = String::new();
     let mut stderr = String::new();
     if let Some(mut out) = child.stdout.take() {
@@ -615,7 +664,7 @@ pub fn run(aircraft: &Aircraft, config: &HilConfig) -> Result<HilReport, HilErro
                 stderr: stderr.clone(),
             })?
         }
-        Stop::Kill => serde_json::Value::Null,
+        Stop::Kill | Stop::Freeze => serde_json::Value::Null,
     };
     // The child's times count from its loop's start, which follows the world's by its start-up
     // (loading the binary, opening the ports, the first frames: tens to hundreds of
@@ -663,6 +712,7 @@ pub fn run(aircraft: &Aircraft, config: &HilConfig) -> Result<HilReport, HilErro
         commands_received: commands,
         last_pulses_us,
         safe_pulses_us: safe_pulses,
+        safe_after_stop_ms,
         hold_rms_altitude_error_m: rms(&|s| s.0),
         hold_rms_bank_deg: rms(&|s| s.1),
         hold_rms_airspeed_error_mps: rms(&|s| s.2),

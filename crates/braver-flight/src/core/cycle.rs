@@ -82,6 +82,9 @@ pub struct CycleInput<'a> {
     pub pitot: &'a [[u8; 4]],
     /// Whether the previous cycle overran its period.
     pub overran: bool,
+    /// Whole periods skipped before this cycle because the loop woke too late for them (a
+    /// stall): each counts as a late period for the overrun-storm failsafe.
+    pub missed_periods: u32,
 }
 
 /// Everything one cycle saw and decided, for the log.
@@ -224,7 +227,7 @@ impl FlightCore {
             controls: if in_flight {
                 trim.controls
             } else {
-                Self::safe(&trim)
+                Self::safe_for(&trim)
             },
             fix_this_cycle: false,
             bypassed: false,
@@ -237,8 +240,8 @@ impl FlightCore {
         }
     }
 
-    /// Disarmed outputs: surfaces at trim, motor at minimum.
-    fn safe(trim: &Trim) -> Controls {
+    /// Disarmed outputs for a flight trimmed at `trim`: surfaces at trim, motor at minimum.
+    pub fn safe_for(trim: &Trim) -> Controls {
         Controls {
             throttle: 0.0,
             ..trim.controls
@@ -247,7 +250,7 @@ impl FlightCore {
 
     /// The outputs to leave on the actuators when the program stops: the disarmed ones.
     pub fn safe_controls(&self) -> Controls {
-        Self::safe(&self.trim)
+        Self::safe_for(&self.trim)
     }
 
     /// One cycle on the bytes that arrived.
@@ -273,14 +276,14 @@ impl FlightCore {
             });
         }
         let m = self.nav.measurement();
-        self.decide(m, dt_s, input.overran)
+        self.decide(m, dt_s, input.overran, input.missed_periods)
     }
 
     /// One cycle on a measurement given directly (a simulation's true state).
     pub fn cycle_measured(&mut self, m: &Measurement, overran: bool) -> Controls {
         self.fix_this_cycle = false;
         let dt_s = self.advance_time(m.t_ns);
-        self.decide(*m, dt_s, overran)
+        self.decide(*m, dt_s, overran, 0)
     }
 
     fn advance_time(&mut self, t_ns: u64) -> f64 {
@@ -296,10 +299,10 @@ impl FlightCore {
         dt_ns as f64 / 1e9
     }
 
-    fn decide(&mut self, mut m: Measurement, dt_s: f64, overran: bool) -> Controls {
+    fn decide(&mut self, mut m: Measurement, dt_s: f64, overran: bool, missed: u32) -> Controls {
         self.cycle += 1;
         self.health
-            .update(&m, overran, self.armed, &mut self.events);
+            .update(&m, overran, missed, self.armed, &mut self.events);
         let h = &self.health;
         if !h.healthy(Source::Pitot) {
             // No airspeed: the ground speed minus the estimated wind stands in for the dynamic
@@ -316,7 +319,7 @@ impl FlightCore {
         self.measurement = m;
         let controls = if !self.armed {
             self.bypassed = true;
-            Self::safe(&self.trim)
+            Self::safe_for(&self.trim)
         } else if h.terminated() {
             self.bypassed = true;
             self.terminate_controls()
@@ -388,7 +391,7 @@ impl FlightCore {
 
     fn terminate_controls(&self) -> Controls {
         match self.config.failsafe.terminate {
-            TerminateAction::Glide => Self::safe(&self.trim),
+            TerminateAction::Glide => Self::safe_for(&self.trim),
             TerminateAction::Spiral => Controls {
                 aileron_rad: self.travel_rad.x,
                 elevator_rad: self.nose_up_sign * self.travel_rad.y,

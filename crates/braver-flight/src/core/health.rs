@@ -164,6 +164,16 @@ pub enum EventKind {
     Terminated,
     /// Too many cycles overran their period.
     OverrunStorm,
+    /// The loop woke so late that whole periods passed with no cycle (value: how many).
+    MissedPeriods,
+    /// The output watchdog wrote the safe outputs because no command reached it in time
+    /// (value: its trips so far).
+    WatchdogTripped,
+    /// The output device refused commands (value: failed writes so far).
+    OutputFailed,
+    /// A helper thread of the onboard program ended (its panic, or its device gone for good);
+    /// the flight goes on without what it served.
+    ThreadEnded,
     /// The airplane left the geofence.
     FenceBreach,
     /// The airplane is back inside the geofence.
@@ -196,6 +206,10 @@ impl EventKind {
             EventKind::ArmRefused => "arm_refused",
             EventKind::Terminated => "terminated",
             EventKind::OverrunStorm => "overrun_storm",
+            EventKind::MissedPeriods => "missed_periods",
+            EventKind::WatchdogTripped => "watchdog_tripped",
+            EventKind::OutputFailed => "output_failed",
+            EventKind::ThreadEnded => "thread_ended",
             EventKind::FenceBreach => "fence_breach",
             EventKind::FenceClear => "fence_clear",
             EventKind::PortLost => "port_lost",
@@ -427,8 +441,23 @@ impl Health {
 
     /// One cycle's update at `m.t_ns`: ages each source, counts `overrun`, checks the fence
     /// when `armed`; transitions go to `events`.
-    pub fn update(&mut self, m: &Measurement, overrun: bool, armed: bool, events: &mut EventQueue) {
+    pub fn update(
+        &mut self,
+        m: &Measurement,
+        overrun: bool,
+        missed_periods: u32,
+        armed: bool,
+        events: &mut EventQueue,
+    ) {
         let now = m.t_ns;
+        if missed_periods > 0 {
+            events.push(Event {
+                t_ns: now,
+                kind: EventKind::MissedPeriods,
+                source: None,
+                value: f64::from(missed_periods),
+            });
+        }
         let release_ns = secs_to_ns(self.config.release_s);
         for source in Source::ALL {
             let timeout = self.config.timeout_ns(source);
@@ -464,6 +493,13 @@ impl Health {
                 st.fresh_since_ns = None;
             }
         }
+        // A skipped period is a late one: the storm rule counts the periods of the last 64 that
+        // did not get their cycle on time, so a stall weighs as much as the overruns it hides.
+        self.overrun_history = match missed_periods {
+            0 => self.overrun_history,
+            k if k >= 64 => u64::MAX,
+            k => (self.overrun_history << k) | ((1u64 << k) - 1),
+        };
         self.overrun_history = (self.overrun_history << 1) | u64::from(overrun);
         if !armed {
             self.fence_breached = false;
@@ -558,6 +594,7 @@ mod tests {
             h.update(
                 &measurement(t, [gps, Some(t), Some(t)]),
                 false,
+                0,
                 true,
                 &mut q,
             );
@@ -580,6 +617,7 @@ mod tests {
             h.update(
                 &measurement(t, [gps, Some(t), Some(t)]),
                 false,
+                0,
                 true,
                 &mut q,
             );
@@ -606,7 +644,7 @@ mod tests {
             } else {
                 Some(t)
             };
-            h.update(&measurement(t, [None, ahrs, None]), false, false, &mut q);
+            h.update(&measurement(t, [None, ahrs, None]), false, 0, false, &mut q);
             if t < 1800 * MS {
                 assert!(!h.healthy(Source::Ahrs), "healthy too early at {t}");
             }
@@ -623,7 +661,7 @@ mod tests {
         for k in 0..300u64 {
             let t = k * 10 * MS;
             let last = Some(t.min(500 * MS));
-            h.update(&measurement(t, [last, last, last]), false, true, &mut q);
+            h.update(&measurement(t, [last, last, last]), false, 0, true, &mut q);
         }
         assert!(h.terminated());
         assert_eq!(
@@ -652,7 +690,7 @@ mod tests {
         let mut q = EventQueue::default();
         for k in 0..20u64 {
             let t = k * 10 * MS;
-            h.update(&measurement(t, [Some(t); 3]), k % 2 == 0, true, &mut q);
+            h.update(&measurement(t, [Some(t); 3]), k % 2 == 0, 0, true, &mut q);
         }
         // Every other cycle overran: the tenth overrun is at cycle 18.
         assert!(h.terminated());
@@ -660,6 +698,42 @@ mod tests {
         assert_eq!(e[0].kind, EventKind::OverrunStorm);
         assert_eq!(e[0].t_ns, 180 * MS);
         assert_eq!(e[0].value, 10.0);
+    }
+
+    #[test]
+    fn missed_periods_count_toward_the_storm_and_are_events() {
+        let cfg = FailsafeConfig {
+            overrun_storm: 32,
+            ..FailsafeConfig::default()
+        };
+        let mut h = Health::new(cfg, true);
+        let mut q = EventQueue::default();
+        // Ten on-time cycles, then a stall of 20 periods: no storm yet (20 of 64).
+        for k in 0..10u64 {
+            let t = k * 10 * MS;
+            h.update(&measurement(t, [Some(t); 3]), false, 0, true, &mut q);
+        }
+        let t = 300 * MS;
+        h.update(&measurement(t, [Some(t); 3]), false, 20, true, &mut q);
+        assert!(!h.terminated());
+        let e = drain(&mut q);
+        assert_eq!(e.len(), 1);
+        assert_eq!(
+            (e[0].kind, e[0].t_ns, e[0].value),
+            (EventKind::MissedPeriods, t, 20.0)
+        );
+        // A second stall of 12 makes 32 late periods of the last 64: the storm rule sees it,
+        // although no cycle ever overran.
+        let t = 440 * MS;
+        h.update(&measurement(t, [Some(t); 3]), false, 12, true, &mut q);
+        assert!(h.terminated());
+        let kinds: Vec<_> = drain(&mut q).iter().map(|e| (e.kind, e.value)).collect();
+        assert_eq!(kinds[0], (EventKind::MissedPeriods, 12.0));
+        assert_eq!(kinds[1], (EventKind::OverrunStorm, 32.0));
+        // A stall longer than the window fills it.
+        let mut h = Health::new(cfg, true);
+        h.update(&measurement(0, [Some(0); 3]), false, 1000, true, &mut q);
+        assert!(h.terminated());
     }
 
     #[test]
@@ -677,7 +751,7 @@ mod tests {
         let mut m = measurement(0, [Some(0); 3]);
         for (north, breached) in [(50.0, false), (101.0, true), (95.0, true), (89.0, false)] {
             m.pos_ned_m.x = north;
-            h.update(&m, false, true, &mut q);
+            h.update(&m, false, 0, true, &mut q);
             assert_eq!(h.fence_breached(), breached, "at {north} m");
         }
         let e = drain(&mut q);

@@ -195,6 +195,7 @@ impl FlightLog {
             // The flag the failsafes saw this cycle: the previous cycle overran (replay feeds
             // it back).
             overrun: tick.input.overran,
+            missed_periods: tick.input.missed_periods,
         }));
         if t >= self.next_counters_ns {
             self.next_counters_ns = t + 1_000_000_000;

@@ -107,6 +107,7 @@ struct Gathered {
     controller: Option<(Mode, bool)>,
     actuators: Option<Controls>,
     overran: bool,
+    missed_periods: u32,
     gps: Vec<u8>,
     ahrs: Vec<u8>,
     pitot: Vec<[u8; 4]>,
@@ -120,6 +121,7 @@ struct Cycle {
     mode: Mode,
     armed: bool,
     overran: bool,
+    missed_periods: u32,
     logged: Controls,
     gps: Vec<u8>,
     ahrs: Vec<u8>,
@@ -137,6 +139,7 @@ impl Gathered {
             mode,
             armed,
             overran: self.overran,
+            missed_periods: self.missed_periods,
             logged: self.actuators?,
             gps: self.gps,
             ahrs: self.ahrs,
@@ -167,7 +170,11 @@ impl Gathered {
                 let change: GroundChange = record(on, t, data)?;
                 self.ground.take(&change).map_err(|e| bad(on, t, &e))?;
             }
-            topic::TIMING => self.overran = record::<LoopTiming>(on, t, data)?.overrun,
+            topic::TIMING => {
+                let timing = record::<LoopTiming>(on, t, data)?;
+                self.overran = timing.overrun;
+                self.missed_periods = timing.missed_periods;
+            }
             topic::ACTUATORS => {
                 let a: ActuatorCommands = record(on, t, data)?;
                 let c = Controls {
@@ -413,6 +420,7 @@ impl Player<'_> {
             ahrs: &cycle.ahrs,
             pitot: &cycle.pitot,
             overran: cycle.overran,
+            missed_periods: cycle.missed_periods,
         });
         while core.pop_event().is_some() {}
         let d = [

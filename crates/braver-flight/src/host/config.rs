@@ -202,6 +202,15 @@ pub struct Actuators {
     pub address: u8,
     /// The channels: one per function.
     pub channel: Vec<Channel>,
+    /// The output watchdog: a second process holds the output device and writes the safe
+    /// outputs when no command has come from the loop for this long, s (the loop stopped,
+    /// hung or was killed). 0 turns the watchdog off: the loop's own process writes the device.
+    #[serde(default = "default_watchdog_timeout_s")]
+    pub watchdog_timeout_s: f64,
+}
+
+fn default_watchdog_timeout_s() -> f64 {
+    0.1
 }
 
 fn default_maestro_baud() -> u32 {
@@ -525,6 +534,7 @@ impl Default for FlyConfig {
                 baud: default_maestro_baud(),
                 bus: 1,
                 address: default_pca_address(),
+                watchdog_timeout_s: default_watchdog_timeout_s(),
                 channel: vec![
                     surface(Function::Aileron, 0),
                     surface(Function::Elevator, 1),
@@ -664,6 +674,26 @@ impl FlyConfig {
             return Some(("foxglove.address".into(), message));
         }
         let a = &self.actuators;
+        if !(a.watchdog_timeout_s.is_finite() && (0.0..=10.0).contains(&a.watchdog_timeout_s)) {
+            return Some((
+                "actuators.watchdog_timeout_s".into(),
+                format!(
+                    "must be within 0..=10 s (0: no watchdog), got {}",
+                    a.watchdog_timeout_s
+                ),
+            ));
+        }
+        if a.watchdog_timeout_s > 0.0
+            && a.watchdog_timeout_s < 2.0 / f64::from(self.control.rate_hz.max(1))
+        {
+            return Some((
+                "actuators.watchdog_timeout_s".into(),
+                format!(
+                    "{} s is shorter than two control periods at {} Hz: the watchdog would trip on every late cycle",
+                    a.watchdog_timeout_s, self.control.rate_hz
+                ),
+            ));
+        }
         if a.driver == OutputDriver::Maestro && a.path.is_none() {
             return Some((
                 "actuators.path".into(),
@@ -764,6 +794,39 @@ impl FlyConfig {
     /// The channel of a function.
     pub fn channel(&self, f: Function) -> Option<&Channel> {
         self.actuators.channel.iter().find(|c| c.function == f)
+    }
+
+    /// The pulses of `controls` on every output channel up to the highest one used, µs
+    /// (channels no function uses sit at 1500 µs).
+    pub fn pulses_us(&self, controls: &braver_dynamics::Controls) -> Vec<f64> {
+        let n = self
+            .actuators
+            .channel
+            .iter()
+            .map(|c| usize::from(c.index) + 1)
+            .max()
+            .unwrap_or(4)
+            .min(24);
+        let mut pulses = vec![1500.0; n];
+        let commands = [
+            (Function::Aileron, controls.aileron_rad),
+            (Function::Elevator, controls.elevator_rad),
+            (Function::Rudder, controls.rudder_rad),
+            (Function::Throttle, controls.throttle),
+        ];
+        for (f, cmd) in commands {
+            if let Some(c) = self.channel(f) {
+                if let Some(p) = pulses.get_mut(usize::from(c.index)) {
+                    *p = c.pulse_us(cmd);
+                }
+            }
+        }
+        pulses
+    }
+
+    /// The safe pulses for a flight trimmed at `trim`: motor at minimum, surfaces at trim.
+    pub fn safe_pulses_us(&self, trim: &braver_dynamics::trim::Trim) -> Vec<f64> {
+        self.pulses_us(&crate::core::cycle::FlightCore::safe_for(trim))
     }
 }
 

@@ -1,15 +1,19 @@
 //! Opening and starting the Braver's devices for `braver fly`: the u-blox GPS and the CHR-6dm
 //! are configured (UBX NAV-PVT at 5 Hz with NMEA off; angles, gyros and accelerometers
 //! broadcast at 100 Hz), then each must send a good frame within the start-up time-out; the
-//! error names the port and what arrived instead (nothing, garbage, another protocol). The
-//! serial ports reopen themselves in the background after a failure ([`crate::host::reopen`]), with
-//! the start-up commands sent again.
+//! error names the port and what arrived instead (nothing, garbage, another protocol). Then each
+//! port is handed to its own I/O thread ([`crate::host::port_thread`]), which also reopens it
+//! after a failure and sends the start-up commands again; the outputs leave through the output
+//! thread ([`crate::host::output_thread`]), to the output watchdog's process
+//! ([`crate::host::watchdog`]) when it is on.
 
 use crate::core::home::Home;
 use crate::host::config::{FlyConfig, OutputDriver, PitotDriver};
 use crate::host::onboard::Devices;
-use crate::host::reopen::ReopeningPort;
-use crate::host::rt::monotonic_ns;
+use crate::host::output_thread::OutputThread;
+use crate::host::port_thread::{PortHealth, PortThread};
+use crate::host::rt::{ThreadPolicy, monotonic_ns};
+use crate::host::watchdog::WatchdogLink;
 use braver_io::chr6dm::{Chr6dmMessage, Chr6dmParser, channel_bit, startup_commands};
 use braver_io::gps::{GpsMessage, GpsParser};
 use braver_io::pitot::{I2cPitotReader, PitotReaderConfig};
@@ -17,6 +21,7 @@ use braver_io::pitot_link::StandInPitot;
 use braver_io::pwm::{DryRunOutput, MaestroOutput, Pca9685Config, Pca9685Output, PwmOutput};
 use braver_io::serial::{BytePort, SerialPort};
 use braver_io::ubx::{UbxMessage, startup_config};
+use std::sync::Arc;
 
 /// Active channels of the CHR-6dm: yaw, pitch, roll, the three gyros, the three accelerometers.
 pub const AHRS_MASK: u16 = channel_bit(0)
@@ -157,11 +162,134 @@ pub fn wait_for_ahrs(
     })
 }
 
+/// How the outputs reach their device.
+pub enum OutputPath {
+    /// Through the output watchdog's process, started by this command (which runs
+    /// [`crate::host::watchdog::serve`] on the same configuration).
+    Watchdog(std::process::Command),
+    /// Written by this process (no watchdog: tests, or `watchdog_timeout_s = 0`).
+    InProcess,
+}
+
+fn port_thread(
+    what: &'static str,
+    port: SerialPort,
+    path: &str,
+    baud: u32,
+    startup: Vec<u8>,
+    policy: ThreadPolicy,
+) -> Result<PortThread, DeviceError> {
+    PortThread::serial(
+        &format!("braver-{}", what.to_lowercase()),
+        port,
+        path,
+        baud,
+        startup,
+        policy,
+    )
+    .map_err(|e| DeviceError::Open {
+        what,
+        path: path.into(),
+        message: format!("starting its I/O thread: {e}"),
+    })
+}
+
+/// An output device, and its port's health where it has a port of its own.
+pub type OutputDevice = (Box<dyn PwmOutput + Send>, Option<Arc<PortHealth>>);
+
+/// Opens the output device of `config` (the Maestro's port served by its I/O thread, the
+/// PCA9685 by its I²C worker, or nothing with `dry_run`); also returns the port's health where
+/// it has a port.
+pub fn open_output(config: &FlyConfig, dry_run: bool) -> Result<OutputDevice, DeviceError> {
+    let a = &config.actuators;
+    let channels = a
+        .channel
+        .iter()
+        .map(|c| usize::from(c.index) + 1)
+        .max()
+        .unwrap_or(4);
+    let open_err = |what: &'static str, path: &str, e: String| DeviceError::Open {
+        what,
+        path: path.into(),
+        message: e,
+    };
+    if dry_run {
+        let out = DryRunOutput::new(channels)
+            .map_err(|e| open_err("dry-run output", "-", e.to_string()))?;
+        return Ok((Box::new(out), None));
+    }
+    match a.driver {
+        OutputDriver::Maestro => {
+            let path = a.path.clone().unwrap_or_default();
+            let port = port_thread(
+                "Maestro",
+                open_serial("Maestro", &path, a.baud)?,
+                &path,
+                a.baud,
+                Vec::new(),
+                config.rt.io_policy(),
+            )?;
+            let health = port.health();
+            let out = MaestroOutput::new(port, Default::default(), channels)
+                .map_err(|e| open_err("Maestro", &path, e.to_string()))?;
+            Ok((Box::new(out), Some(health)))
+        }
+        OutputDriver::Pca9685 => {
+            let path = format!("/dev/i2c-{}", a.bus);
+            let out = Pca9685Output::linux(
+                &path,
+                u16::from(a.address),
+                Pca9685Config {
+                    channels,
+                    ..Pca9685Config::default()
+                },
+            )
+            .map_err(|e| open_err("PCA9685", &path, e.to_string()))?;
+            Ok((Box::new(out), None))
+        }
+    }
+}
+
 /// Opens and configures every device of `config`, waits for the GPS and AHRS, and returns the
-/// devices and the home point (the configured one, or the first fix). With `dry_run` the
-/// outputs are computed and logged but not written to hardware.
-pub fn open(config: &FlyConfig, dry_run: bool) -> Result<(Devices, Home), DeviceError> {
+/// devices and the home point (the configured one, or the first fix). The outputs go by
+/// `outputs`, starting at `safe_pulses_us` (motor at minimum, surfaces at trim); with `dry_run`
+/// they are computed and logged but not written to hardware.
+pub fn open(
+    config: &FlyConfig,
+    dry_run: bool,
+    outputs: OutputPath,
+    safe_pulses_us: &[f64],
+) -> Result<(Devices, Home), DeviceError> {
     let d = &config.devices;
+    let io = config.rt.io_policy();
+    // The outputs first: from here on the safe pulses are on the wire, whatever happens next.
+    let (device, watchdog, output_port) = match outputs {
+        OutputPath::Watchdog(command) => {
+            let channels = safe_pulses_us.len();
+            let link = WatchdogLink::spawn(command, channels, safe_pulses_us).map_err(|e| {
+                DeviceError::Open {
+                    what: "output watchdog",
+                    path: "-".into(),
+                    message: e.to_string(),
+                }
+            })?;
+            let health = link.health();
+            (
+                Box::new(link) as Box<dyn PwmOutput + Send>,
+                Some(health),
+                None,
+            )
+        }
+        OutputPath::InProcess => {
+            let (out, port) = open_output(config, dry_run)?;
+            (out, None, port)
+        }
+    };
+    let output = OutputThread::spawn(device, io).map_err(|e| DeviceError::Open {
+        what: "outputs",
+        path: "-".into(),
+        message: format!("starting the output thread: {e}"),
+    })?;
     let mut gps = open_serial("GPS", &d.gps.path, d.gps.baud)?;
     let mut cmd = [0u8; 128];
     let n = startup_config(200, true, &mut cmd).unwrap_or(0);
@@ -181,6 +309,7 @@ pub fn open(config: &FlyConfig, dry_run: bool) -> Result<(Devices, Home), Device
     })?;
     let first_fix = wait_for_gps(&mut gps, &d.gps.path, d.startup_timeout_s)?;
     wait_for_ahrs(&mut ahrs, &d.ahrs.path, d.startup_timeout_s)?;
+    let mut pitot_port = None;
     let pitot: Box<dyn braver_io::pitot::PitotSource + Send> = match d.pitot.driver {
         PitotDriver::I2c => {
             let path = format!("/dev/i2c-{}", d.pitot.bus);
@@ -201,67 +330,35 @@ pub fn open(config: &FlyConfig, dry_run: bool) -> Result<(Devices, Home), Device
         }
         PitotDriver::Stream => {
             let path = d.pitot.path.clone().unwrap_or_default();
-            Box::new(StandInPitot::new(open_serial("Pitot", &path, 115_200)?))
-        }
-    };
-    let a = &config.actuators;
-    let channels = a
-        .channel
-        .iter()
-        .map(|c| usize::from(c.index) + 1)
-        .max()
-        .unwrap_or(4);
-    let open_err = |what: &'static str, path: &str, e: String| DeviceError::Open {
-        what,
-        path: path.into(),
-        message: e,
-    };
-    let output: Box<dyn PwmOutput + Send> = if dry_run {
-        Box::new(
-            DryRunOutput::new(channels)
-                .map_err(|e| open_err("dry-run output", "-", e.to_string()))?,
-        )
-    } else {
-        match a.driver {
-            OutputDriver::Maestro => {
-                let path = a.path.clone().unwrap_or_default();
-                let port = ReopeningPort::new(
-                    open_serial("Maestro", &path, a.baud)?,
-                    &path,
-                    a.baud,
-                    Vec::new(),
-                );
-                Box::new(
-                    MaestroOutput::new(port, Default::default(), channels)
-                        .map_err(|e| open_err("Maestro", &path, e.to_string()))?,
-                )
-            }
-            OutputDriver::Pca9685 => {
-                let path = format!("/dev/i2c-{}", a.bus);
-                Box::new(
-                    Pca9685Output::linux(
-                        &path,
-                        u16::from(a.address),
-                        Pca9685Config {
-                            channels,
-                            ..Pca9685Config::default()
-                        },
-                    )
-                    .map_err(|e| open_err("PCA9685", &path, e.to_string()))?,
-                )
-            }
+            let port = port_thread(
+                "Pitot",
+                open_serial("Pitot", &path, 115_200)?,
+                &path,
+                115_200,
+                Vec::new(),
+                io,
+            )?;
+            pitot_port = Some(port.health());
+            Box::new(StandInPitot::new(port))
         }
     };
     let home = config.home.unwrap_or(first_fix);
-    let gps = ReopeningPort::new(gps, &d.gps.path, d.gps.baud, gps_startup);
-    let ahrs = ReopeningPort::new(ahrs, &d.ahrs.path, d.ahrs.baud, ahrs_startup);
+    let gps = port_thread("GPS", gps, &d.gps.path, d.gps.baud, gps_startup, io)?;
+    let ahrs = port_thread("AHRS", ahrs, &d.ahrs.path, d.ahrs.baud, ahrs_startup, io)?;
     Ok((
         Devices {
-            port_health: [Some(gps.health()), Some(ahrs.health())],
+            port_health: [
+                Some(gps.health()),
+                Some(ahrs.health()),
+                pitot_port,
+                output_port,
+            ],
+            output_health: Some(output.health()),
+            watchdog,
             gps: Box::new(gps),
             ahrs: Box::new(ahrs),
             pitot,
-            output,
+            output: Box::new(output),
         },
         home,
     ))

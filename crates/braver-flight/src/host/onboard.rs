@@ -1,20 +1,25 @@
-//! The onboard loop of `braver fly`: one [`Onboard::step`] per control period polls every port
-//! without waiting, runs the one control cycle ([`FlightCore::cycle`]), turns the commands into
-//! servo and ESC pulses and writes them without waiting, and enqueues the log records. Nothing
-//! in a step allocates, locks or formats (a counting-allocator test over 10 000 steps with
-//! in-memory ports); [`run`] calls it at absolute deadlines and keeps the timing histograms.
+//! The onboard loop of `braver fly`: one [`Onboard::step`] per control period takes what every
+//! port's I/O thread has queued, runs the one control cycle ([`FlightCore::cycle`]), turns the
+//! commands into servo and ESC pulses and publishes them to the output thread, and enqueues the
+//! log records. A step makes no system call but the clock's, and nothing in it allocates,
+//! locks or formats (counting-allocator tests over 10 000 steps, on in-memory ports and on the
+//! real port path over pseudo-terminals); [`run`] calls it at absolute deadlines, counts the
+//! periods it had to skip, and keeps the timing histograms.
 //!
-//! On SIGINT/SIGTERM (or a panic in any thread) the outputs go to the safe values (motor at
-//! minimum, surfaces at trim), the log is flushed, and the run ends with its report.
+//! On SIGINT/SIGTERM, or a panic of the control thread, the outputs go to the safe values
+//! (motor at minimum, surfaces at trim), the log is flushed, and the run ends with its report.
+//! A helper thread that ends (its panic, a device gone) is an event, and the flight goes on.
 
 use crate::core::cycle::{CycleInput, FlightCore};
 use crate::core::health::{Event, EventKind};
 use crate::core::log::FlightLog;
 use crate::core::measurement::Source;
 use crate::host::config::{Channel, FlyConfig, Function};
-use crate::host::reopen::PortHealth;
+use crate::host::output_thread::OutputHealth;
+use crate::host::port_thread::PortHealth;
 use crate::host::rt::{Periodic, monotonic_ns};
 use crate::host::timing::{LoopTimingReport, Summary};
+use crate::host::watchdog::WatchdogHealth;
 use braver_dynamics::Controls;
 use braver_io::pitot::PitotSource;
 use braver_io::pwm::PwmOutput;
@@ -40,9 +45,29 @@ pub struct Devices {
     pub pitot: Box<dyn PitotSource + Send>,
     /// Servos and ESC.
     pub output: Box<dyn PwmOutput + Send>,
-    /// Loss and reopen counters of the GPS and AHRS ports, where they reopen themselves.
-    pub port_health: [Option<Arc<PortHealth>>; 2],
+    /// Loss and reopen counters of the GPS, AHRS, Pitot and output ports, where they are served
+    /// by an I/O thread of this process.
+    pub port_health: [Option<Arc<PortHealth>>; 4],
+    /// The output thread's counters.
+    pub output_health: Option<Arc<OutputHealth>>,
+    /// The output watchdog's counters, when it holds the outputs.
+    pub watchdog: Option<Arc<WatchdogHealth>>,
 }
+
+/// The last counts of the helpers' health seen by the loop, to turn changes into events.
+#[derive(Debug, Clone, Copy, Default)]
+struct Seen {
+    ports: [(u64, u64, bool); 4],
+    output_failed: u64,
+    output_ended: bool,
+    watchdog: (u64, u64, u64, u64, bool),
+    helper_panics: u64,
+}
+
+/// Panics of the onboard program's helper threads (the log writer, the ground link, the live
+/// view, …), counted by the program's panic hook; each new one becomes a
+/// [`EventKind::ThreadEnded`] event, and the flight goes on.
+pub static HELPER_PANICS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
 
 /// Counts of what went wrong at the ports.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
@@ -74,7 +99,7 @@ pub struct Onboard {
     n_events: usize,
     cycles: u64,
     last_controls: Controls,
-    port_seen: [(u64, u64); 2],
+    seen: Seen,
     ground: Option<Box<dyn crate::host::ground::GroundHook>>,
     /// The configuration's set-point steps, and the next one due.
     setpoints: Vec<crate::core::schedule::SetPointStep>,
@@ -138,7 +163,10 @@ impl Onboard {
             events: [None; EVENTS_KEPT],
             n_events: 0,
             cycles: 0,
-            port_seen: [(0, 0); 2],
+            seen: Seen {
+                watchdog: (0, 0, 0, 0, true),
+                ..Seen::default()
+            },
             ground: None,
             // A validated configuration's steps are valid; none if it was not validated.
             setpoints: config.setpoints().unwrap_or_default(),
@@ -147,8 +175,14 @@ impl Onboard {
     }
 
     /// One control cycle at loop time `t_ns`, woken `lateness_ns` after its deadline
-    /// (`overran`: the previous one overran).
-    pub fn step(&mut self, t_ns: u64, lateness_ns: u64, overran: bool) -> Controls {
+    /// (`overran`: the previous one overran; `missed_periods`: whole periods skipped before it).
+    pub fn step(
+        &mut self,
+        t_ns: u64,
+        lateness_ns: u64,
+        overran: bool,
+        missed_periods: u32,
+    ) -> Controls {
         let started = monotonic_ns();
         let n_gps = match self.devices.gps.poll_read(&mut self.gps_buf) {
             Ok(n) => n,
@@ -179,6 +213,7 @@ impl Onboard {
             ahrs: &self.ahrs_buf[..n_ahrs],
             pitot: &self.pitot_buf[..n_pitot],
             overran,
+            missed_periods,
         };
         if let Some(mode) = crate::core::schedule::setpoints_due(
             &self.setpoints,
@@ -217,33 +252,91 @@ impl Onboard {
         while let Some(e) = self.core.pop_event() {
             self.keep(e);
         }
-        for (k, source) in [Source::Gps, Source::Ahrs].into_iter().enumerate() {
+        self.helper_events(t_ns);
+        self.cycles += 1;
+        self.last_controls = controls;
+        controls
+    }
+
+    /// Events for what the helpers' counters say changed since the last cycle: a port lost or
+    /// reopened, an I/O thread ended, the outputs failing, the watchdog tripping.
+    fn helper_events(&mut self, t_ns: u64) {
+        let event = |kind, source, value| Event {
+            t_ns,
+            kind,
+            source,
+            value,
+        };
+        let sources = [
+            Some(Source::Gps),
+            Some(Source::Ahrs),
+            Some(Source::Pitot),
+            None,
+        ];
+        for (k, source) in sources.into_iter().enumerate() {
             let Some(h) = self.devices.port_health[k].as_ref() else {
                 continue;
             };
             let now = (
                 h.lost.load(Ordering::Relaxed),
                 h.reopened.load(Ordering::Relaxed),
+                h.ended.load(Ordering::Relaxed),
             );
-            let (lost, reopened) = self.port_seen[k];
-            self.port_seen[k] = now;
-            for (changed, kind) in [
-                (now.0 > lost, EventKind::PortLost),
-                (now.1 > reopened, EventKind::PortReopened),
-            ] {
-                if changed {
-                    self.keep(Event {
-                        t_ns,
-                        kind,
-                        source: Some(source),
-                        value: f64::NAN,
-                    });
-                }
+            let before = std::mem::replace(&mut self.seen.ports[k], now);
+            if now.0 > before.0 {
+                self.keep(event(EventKind::PortLost, source, now.0 as f64));
+            }
+            if now.1 > before.1 {
+                self.keep(event(EventKind::PortReopened, source, now.1 as f64));
+            }
+            if now.2 && !before.2 {
+                self.keep(event(EventKind::ThreadEnded, source, f64::NAN));
             }
         }
-        self.cycles += 1;
-        self.last_controls = controls;
-        controls
+        if let Some(h) = self.devices.output_health.as_ref() {
+            let failed = h.failed.load(Ordering::Relaxed);
+            let ended = h.ended.load(Ordering::Relaxed);
+            let (f0, e0) = (self.seen.output_failed, self.seen.output_ended);
+            self.seen.output_failed = failed;
+            self.seen.output_ended = ended;
+            // One event when the outputs start failing, not one per cycle while they do.
+            if failed > f0 && (f0 == 0 || h.failing.load(Ordering::Relaxed) && failed - f0 > 1) {
+                self.keep(event(EventKind::OutputFailed, None, failed as f64));
+            }
+            if ended && !e0 {
+                self.keep(event(EventKind::ThreadEnded, None, f64::NAN));
+            }
+        }
+        let panics = HELPER_PANICS.load(Ordering::Relaxed);
+        if panics > self.seen.helper_panics {
+            self.seen.helper_panics = panics;
+            self.keep(event(EventKind::ThreadEnded, None, panics as f64));
+        }
+        if let Some(w) = self.devices.watchdog.as_ref() {
+            let now = (
+                w.trips.load(Ordering::Relaxed),
+                w.failed.load(Ordering::Relaxed),
+                w.lost.load(Ordering::Relaxed),
+                w.reopened.load(Ordering::Relaxed),
+                w.running.load(Ordering::Relaxed),
+            );
+            let before = std::mem::replace(&mut self.seen.watchdog, now);
+            if now.0 > before.0 {
+                self.keep(event(EventKind::WatchdogTripped, None, now.0 as f64));
+            }
+            if now.1 > before.1 && before.1 == 0 {
+                self.keep(event(EventKind::OutputFailed, None, now.1 as f64));
+            }
+            if now.2 > before.2 {
+                self.keep(event(EventKind::PortLost, None, now.2 as f64));
+            }
+            if now.3 > before.3 {
+                self.keep(event(EventKind::PortReopened, None, now.3 as f64));
+            }
+            if before.4 && !now.4 {
+                self.keep(event(EventKind::ThreadEnded, None, f64::NAN));
+            }
+        }
     }
 
     fn keep(&mut self, e: Event) {
@@ -334,6 +427,8 @@ pub struct RunReport {
     pub rate_hz: f64,
     /// Cycles whose work ended past the next deadline.
     pub overruns: u64,
+    /// Periods skipped because the loop woke too late for them (no cycle ran for them).
+    pub missed_periods: u64,
     /// Wake-up lateness.
     pub lateness: Summary,
     /// Compute time of a cycle.
@@ -357,15 +452,27 @@ pub fn run(
     let mut clock = Periodic::new(start, period_ns);
     let mut overran = false;
     let mut last_t = 0;
+    let mut missed_periods = 0u64;
+    let mut missed_periods_pending = 0u64;
     while !stop.load(Ordering::Relaxed) {
-        let (deadline, late) = clock.wait();
+        let wake = clock.wait();
+        let (deadline, late) = (wake.deadline_ns, wake.late_ns);
         let t_ns = deadline - start;
         if duration_ns.is_some_and(|d| t_ns > d) {
             break;
         }
         timing.lateness.record(late);
+        // The periods skipped after this one are reported with the next cycle, which is the
+        // first to follow them.
+        let missed_before = std::mem::replace(&mut missed_periods_pending, wake.missed);
+        missed_periods += wake.missed;
         let began = monotonic_ns();
-        onboard.step(t_ns, late, overran);
+        onboard.step(
+            t_ns,
+            late,
+            overran,
+            u32::try_from(missed_before).unwrap_or(u32::MAX),
+        );
         let done = monotonic_ns();
         timing.compute.record(done - began);
         overran = done > clock.next_deadline_ns();
@@ -382,6 +489,7 @@ pub fn run(
             0.0
         },
         overruns: timing.overruns,
+        missed_periods,
         lateness: timing.lateness.summary(),
         compute: timing.compute.summary(),
         start_monotonic_ns: start,
@@ -422,7 +530,9 @@ pub fn timing_test(period_ns: u64, seconds: f64) -> LoopTimingReport {
     let end = start + (seconds.max(0.0) * 1e9) as u64;
     let mut clock = Periodic::new(start, period_ns);
     loop {
-        let (deadline, late) = clock.wait();
+        let wake = clock.wait();
+        let (deadline, late) = (wake.deadline_ns, wake.late_ns);
+        timing.missed_periods += wake.missed;
         if deadline > end {
             break;
         }
@@ -500,7 +610,9 @@ mod tests {
                 ahrs: Box::new(ReplayPort::default()),
                 pitot: Box::new(Faulty(20)),
                 output: Box::new(Recorder(writes.clone())),
-                port_health: [None, None],
+                port_health: [None, None, None, None],
+                output_health: None,
+                watchdog: None,
             },
             &config,
             None,

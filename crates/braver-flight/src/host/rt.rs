@@ -25,11 +25,27 @@ pub struct RtConfig {
     /// as long as the program runs), as cyclictest does; deep C-states add tens of µs to every
     /// wake-up.
     pub cpu_dma_latency_zero: bool,
+    /// SCHED_FIFO priority of the I/O threads that serve the ports (below `priority`, so they
+    /// never preempt the loop; above every normal thread, so a compile does not delay the
+    /// data); 0 runs them at normal priority.
+    pub io_priority: u8,
+}
+
+impl RtConfig {
+    /// How the ports' I/O threads run.
+    pub fn io_policy(&self) -> ThreadPolicy {
+        if self.io_priority == 0 || self.priority == 0 {
+            ThreadPolicy::Normal
+        } else {
+            ThreadPolicy::Fifo(self.io_priority.min(self.priority.saturating_sub(1)).max(1))
+        }
+    }
 }
 
 impl Default for RtConfig {
     fn default() -> Self {
         Self {
+            io_priority: 70,
             priority: 80,
             cpu: None,
             lock_memory: true,
@@ -79,6 +95,8 @@ impl RtStatus {
 
 /// Applies `config` to the calling thread (and the process's memory).
 pub fn set_up(config: &RtConfig) -> RtStatus {
+    // The process's CPU set before this thread is pinned: what the other threads get back.
+    let _ = allowed_cpus();
     let memory_locked = if config.lock_memory {
         mlockall(MlockAllFlags::MCL_CURRENT | MlockAllFlags::MCL_FUTURE)
             .map_err(|e| e.desc().to_string())
@@ -205,21 +223,126 @@ impl Periodic {
         self.next_ns
     }
 
-    /// Sleeps to the next deadline and returns (deadline, lateness in ns). A cycle so late that
-    /// whole periods were missed skips them (counted by the caller as overruns) rather than
-    /// running a burst of catch-up cycles.
-    pub fn wait(&mut self) -> (u64, u64) {
+    /// Sleeps to the next deadline and says how it went. A cycle so late that whole periods
+    /// were missed skips them rather than running a burst of catch-up cycles, and counts them
+    /// in [`Wake::missed`], so that the caller's overrun accounting sees a stall.
+    pub fn wait(&mut self) -> Wake {
         sleep_until(self.next_ns);
         let now = monotonic_ns();
-        let deadline = self.next_ns;
-        let late = now.saturating_sub(deadline);
+        let deadline_ns = self.next_ns;
+        let late_ns = now.saturating_sub(deadline_ns);
         self.next_ns += self.period_ns;
+        let mut missed = 0;
         if now >= self.next_ns {
-            let missed = (now - self.next_ns) / self.period_ns + 1;
+            missed = (now - self.next_ns) / self.period_ns + 1;
             self.next_ns += missed * self.period_ns;
         }
-        (deadline, late)
+        Wake {
+            deadline_ns,
+            late_ns,
+            missed,
+        }
     }
+}
+
+/// One wake-up of [`Periodic::wait`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Wake {
+    /// The deadline this wake-up serves, ns on CLOCK_MONOTONIC.
+    pub deadline_ns: u64,
+    /// How long after it the thread woke, ns.
+    pub late_ns: u64,
+    /// Whole periods after this one that had passed by the wake-up and are skipped (no cycle
+    /// runs for them).
+    pub missed: u64,
+}
+
+/// How a thread other than the control loop's is scheduled.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ThreadPolicy {
+    /// The normal time-sharing scheduler (SCHED_OTHER), on every CPU the process may use.
+    Normal,
+    /// SCHED_FIFO at a priority below the loop's, for a thread that must be timely (the I/O
+    /// threads that feed and drain the loop).
+    Fifo(u8),
+}
+
+/// Sets the calling thread's scheduler and CPU set to `policy`. A thread inherits both from
+/// the thread that spawned it, so every thread of the onboard program says explicitly what it
+/// runs at instead of inheriting the loop's SCHED_FIFO priority and CPU pin.
+pub fn apply(policy: ThreadPolicy) -> Result<(), String> {
+    let all = allowed_cpus();
+    if let Some(set) = all {
+        nix::sched::sched_setaffinity(nix::unistd::Pid::from_raw(0), &set)
+            .map_err(|e| format!("CPU set: {}", e.desc()))?;
+    }
+    match policy {
+        ThreadPolicy::Normal => set_normal(),
+        ThreadPolicy::Fifo(p) => set_fifo(p).map(|_| ()),
+    }
+}
+
+/// The CPUs the process was allowed when first asked (before any pinning).
+fn allowed_cpus() -> Option<nix::sched::CpuSet> {
+    static CPUS: std::sync::OnceLock<Option<nix::sched::CpuSet>> = std::sync::OnceLock::new();
+    *CPUS.get_or_init(|| {
+        // The process's own mask: the main thread's, read from the kernel by pid.
+        let pid = nix::unistd::Pid::from_raw(std::process::id() as i32);
+        nix::sched::sched_getaffinity(pid).ok()
+    })
+}
+
+/// One thread of this process and how it is scheduled.
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize)]
+pub struct ThreadInfo {
+    /// The thread's id.
+    pub tid: i32,
+    /// Its name (at most 15 bytes, as the kernel keeps it).
+    pub name: String,
+    /// `fifo`, `rr`, `other`, `batch` or `idle`.
+    pub policy: &'static str,
+    /// Its real-time priority (0 for the normal policies).
+    pub priority: i32,
+}
+
+/// Every thread of this process, read from `/proc/self/task`.
+pub fn threads() -> Vec<ThreadInfo> {
+    let Ok(dir) = std::fs::read_dir("/proc/self/task") else {
+        return Vec::new();
+    };
+    let mut out: Vec<ThreadInfo> = dir
+        .flatten()
+        .filter_map(|e| {
+            let tid: i32 = e.file_name().to_str()?.parse().ok()?;
+            let name = std::fs::read_to_string(e.path().join("comm")).ok()?;
+            let (policy, priority) = policy_of(tid)?;
+            Some(ThreadInfo {
+                tid,
+                name: name.trim_end().to_string(),
+                policy: match policy {
+                    libc::SCHED_FIFO => "fifo",
+                    libc::SCHED_RR => "rr",
+                    libc::SCHED_BATCH => "batch",
+                    libc::SCHED_IDLE => "idle",
+                    _ => "other",
+                },
+                priority,
+            })
+        })
+        .collect();
+    out.sort_by_key(|t| t.tid);
+    out
+}
+
+/// Thread `tid`'s scheduler policy (`libc::SCHED_OTHER`, `libc::SCHED_FIFO`, …) and
+/// priority, of this process or any other (0: the calling thread).
+pub fn policy_of(tid: i32) -> Option<(i32, i32)> {
+    // SAFETY: sched_getscheduler takes a thread id by value and touches no memory of ours.
+    let policy = unsafe { libc::sched_getscheduler(tid) };
+    let mut param = libc::sched_param { sched_priority: 0 };
+    // SAFETY: `param` is a valid, writable sched_param that outlives the call.
+    let r = unsafe { libc::sched_getparam(tid, &mut param) };
+    (policy >= 0 && r == 0).then_some((policy, param.sched_priority))
 }
 
 #[cfg(test)]
@@ -232,7 +355,7 @@ mod tests {
         let mut p = Periodic::new(start, 1_000_000);
         let mut last = start;
         for k in 1..=20u64 {
-            let (deadline, _late) = p.wait();
+            let deadline = p.wait().deadline_ns;
             assert!(monotonic_ns() >= deadline);
             // Either the next period, or a later one after a missed stretch: never drifted off
             // the grid.
@@ -243,7 +366,12 @@ mod tests {
         // A deadline far in the past: one wait returns at once and skips ahead onto the grid.
         let mut p = Periodic::new(start, 1_000_000);
         std::thread::sleep(std::time::Duration::from_millis(5));
-        p.wait();
+        let w = p.wait();
+        // At least the four whole periods after the first one had passed, and they are
+        // counted, not hidden.
+        assert!(w.missed >= 4, "{w:?}");
+        assert_eq!(w.deadline_ns, start + 1_000_000);
+        assert_eq!(p.next_deadline_ns(), start + (w.missed + 2) * 1_000_000);
         assert!(p.next_deadline_ns() > monotonic_ns() - 1_000_000);
         assert_eq!((p.next_deadline_ns() - start) % 1_000_000, 0);
     }
@@ -255,6 +383,7 @@ mod tests {
             cpu: Some(0),
             lock_memory: false,
             cpu_dma_latency_zero: false,
+            io_priority: 0,
         });
         assert_eq!(status.memory_locked, Ok(()));
         assert!(status.fifo.is_err());
@@ -269,6 +398,7 @@ mod tests {
             cpu: Some(4095),
             lock_memory: false,
             cpu_dma_latency_zero: false,
+            io_priority: 0,
         });
         assert!(status.pinned.is_err());
     }

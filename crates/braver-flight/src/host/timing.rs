@@ -144,6 +144,8 @@ pub struct LoopTimingReport {
     pub compute: Histogram,
     /// Cycles whose work ended past the next deadline.
     pub overruns: u64,
+    /// Periods skipped because the loop woke too late for them.
+    pub missed_periods: u64,
 }
 
 #[cfg(test)]

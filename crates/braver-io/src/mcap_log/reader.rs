@@ -397,7 +397,7 @@ fn read_full(input: &mut impl Read, buf: &mut [u8]) -> io::Result<usize> {
 /// let mut logger = Logger::create(&path, LogConfig { chunk_max_messages: 10, ..LogConfig::default() })?;
 /// for cycle in 0..25 {
 ///     let t_ns = cycle * 10_000_000;
-///     logger.log(LogRecord::Timing(LoopTiming { t_ns, cycle, period_ns: 10_000_000, compute_ns: 1, lateness_ns: 0, overrun: false }));
+///     logger.log(LogRecord::Timing(LoopTiming { t_ns, cycle, period_ns: 10_000_000, compute_ns: 1, lateness_ns: 0, overrun: false, missed_periods: 0 }));
 /// }
 /// logger.finish()?;
 ///

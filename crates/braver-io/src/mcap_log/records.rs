@@ -346,6 +346,10 @@ pub struct LoopTiming {
     pub lateness_ns: u64,
     /// Whether the cycle overran its period.
     pub overrun: bool,
+    /// Whole periods before this cycle that passed with no cycle (the loop was stalled); 0 in
+    /// simulation and in older logs.
+    #[serde(default)]
+    pub missed_periods: u32,
 }
 
 /// Parser error counters of one sensor port (`braver.ErrorCounters`).

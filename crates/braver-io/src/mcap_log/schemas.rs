@@ -156,6 +156,7 @@ pub fn schemas() -> [(&'static str, String); 12] {
                 integer("wake-up lateness after the deadline, ns"),
             ),
             ("overrun", r#"{"type":"boolean"}"#.into()),
+            ("missed_periods", r#"{"type":"integer","minimum":0}"#.into()),
         ],
     );
     let counter_names = [

@@ -26,7 +26,8 @@ pub struct Script {
 }
 
 impl Script {
-    fn cycle(&self, k: usize) -> &[u8] {
+    /// The bytes of cycle `k` (cycling when it runs out).
+    pub fn cycle(&self, k: usize) -> &[u8] {
         let k = k % self.ends.len().max(1);
         let start = if k == 0 { 0 } else { self.ends[k - 1] };
         self.data
@@ -179,6 +180,23 @@ pub fn scripted_onboard(
 ) -> (Onboard, Arc<AtomicUsize>) {
     let (gps, ahrs, pitot) = level_flight_scripts(cycles);
     let writes = Arc::new(AtomicUsize::new(0));
+    let devices = Devices {
+        gps: Box::new(ScriptedPort::new(gps)),
+        ahrs: Box::new(ScriptedPort::new(ahrs)),
+        pitot: Box::new(ScriptedPitot::new(pitot)),
+        output: Box::new(CountingOutput {
+            writes: writes.clone(),
+        }),
+        port_health: [None, None, None, None],
+        output_health: None,
+        watchdog: None,
+    };
+    (onboard_on(devices, log, arm_after_s), writes)
+}
+
+/// The `braver fly` program of the default configuration (trimmed at 7 m/s, 100 Hz, home at
+/// the default point) on `devices`, disarmed at start and arming after `arm_after_s`.
+pub fn onboard_on(devices: Devices, log: Option<FlightLog>, arm_after_s: Option<f64>) -> Onboard {
     let config = FlyConfig::default();
     let aircraft = Aircraft::default();
     let t = trim(&aircraft, &TrimRequest::level(7.0)).expect("the Braver trims at 7 m/s");
@@ -198,20 +216,5 @@ pub fn scripted_onboard(
             estimator: Default::default(),
         },
     );
-    let onboard = Onboard::new(
-        core,
-        Devices {
-            gps: Box::new(ScriptedPort::new(gps)),
-            ahrs: Box::new(ScriptedPort::new(ahrs)),
-            pitot: Box::new(ScriptedPitot::new(pitot)),
-            output: Box::new(CountingOutput {
-                writes: writes.clone(),
-            }),
-            port_health: [None, None],
-        },
-        &config,
-        log,
-        arm_after_s,
-    );
-    (onboard, writes)
+    Onboard::new(core, devices, &config, log, arm_after_s)
 }
