@@ -142,3 +142,54 @@ fn replay_through_the_same_controller_reproduces_every_command() {
     assert_eq!(changed.first_difference_t_ns, Some(0));
     assert!(changed.max_abs_difference[0] > 1e-3);
 }
+
+/// A card that fills after 64 KiB: every write past it fails, as a full file system's does.
+struct FillsUp(std::io::Cursor<Vec<u8>>);
+
+impl std::io::Write for FillsUp {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        if self.0.get_ref().len() + buf.len() > 64 * 1024 {
+            return Err(std::io::ErrorKind::StorageFull.into());
+        }
+        self.0.write(buf)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+impl std::io::Seek for FillsUp {
+    fn seek(&mut self, pos: std::io::SeekFrom) -> std::io::Result<u64> {
+        self.0.seek(pos)
+    }
+}
+
+/// A log writer that fails (the card is full) is an event, and the flight goes on: every cycle
+/// runs and commands the outputs, the records are dropped and counted.
+#[test]
+fn a_failing_log_writer_is_an_event_and_the_flight_goes_on() {
+    use braver_flight::core::health::EventKind;
+    let log =
+        braver_flight::core::log::FlightLog::with_writer(FillsUp(Default::default())).unwrap();
+    let (mut onboard, writes) =
+        braver_sim::world::scripted::scripted_onboard(300, Some(log), Some(1.0));
+    // The writer finds out at its first chunk's close (at most half a second of wall time).
+    for k in 0..300u64 {
+        onboard.step(k * 10_000_000, 0, false, 0);
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    let failed: Vec<_> = onboard
+        .events()
+        .filter(|e| e.kind == EventKind::LogFailed)
+        .collect();
+    assert_eq!(
+        failed.len(),
+        1,
+        "{:?}",
+        onboard.events().collect::<Vec<_>>()
+    );
+    assert_eq!(onboard.cycles(), 300);
+    assert_eq!(writes.load(std::sync::atomic::Ordering::Relaxed), 300);
+    assert!(onboard.core().armed());
+    assert!(onboard.finish_log().unwrap().is_err());
+}

@@ -360,3 +360,75 @@ fn fly_serves_its_log_live_to_a_foxglove_viewer() {
         }
     }
 }
+
+/// Children of `pid` whose command line contains `word`, with their state letter.
+fn children(pid: u32, word: &str) -> Vec<(u32, char)> {
+    let mut out = Vec::new();
+    for e in std::fs::read_dir("/proc").unwrap().flatten() {
+        let Ok(child) = e.file_name().to_string_lossy().parse::<u32>() else {
+            continue;
+        };
+        let Ok(stat) = std::fs::read_to_string(e.path().join("stat")) else {
+            continue;
+        };
+        // After the command's closing parenthesis: state, then the parent's pid.
+        let Some(rest) = stat.rsplit_once(") ").map(|r| r.1.to_string()) else {
+            continue;
+        };
+        let mut fields = rest.split(' ');
+        let state = fields.next().and_then(|s| s.chars().next()).unwrap_or('?');
+        let ppid: u32 = fields.next().and_then(|p| p.parse().ok()).unwrap_or(0);
+        let cmdline = std::fs::read(e.path().join("cmdline")).unwrap_or_default();
+        if ppid == pid && String::from_utf8_lossy(&cmdline).contains(word) {
+            out.push((child, state));
+        }
+    }
+    out
+}
+
+fn alive(pid: u32) -> bool {
+    std::fs::read_to_string(format!("/proc/{pid}/stat"))
+        .ok()
+        .and_then(|s| s.rsplit_once(") ").map(|r| r.1.starts_with('Z')))
+        .is_some_and(|zombie| !zombie)
+}
+
+/// The child is tied to the world's lifetime: SIGKILL of `braver hil` ends its `braver fly`
+/// (SIGTERM on the parent's death, so it still writes the safe outputs), and with it the
+/// output watchdog.
+#[test]
+fn killing_the_world_ends_its_fly_child_and_the_watchdog() {
+    let dir = std::env::temp_dir().join(format!("braver-hil-test-orphan-{}", std::process::id()));
+    let mut world = std::process::Command::new(env!("CARGO_BIN_EXE_braver"))
+        .args(["hil", "--duration", "60", "--work-dir"])
+        .arg(&dir)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let mut fly = Vec::new();
+    for _ in 0..300 {
+        fly = children(world.id(), "fly");
+        if !fly.is_empty() && !children(fly[0].0, "fly-watchdog").is_empty() {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    assert_eq!(fly.len(), 1, "no fly child started");
+    let fly_pid = fly[0].0;
+    let watchdog = children(fly_pid, "fly-watchdog");
+    assert_eq!(watchdog.len(), 1, "no watchdog started");
+    let watchdog_pid = watchdog[0].0;
+    world.kill().unwrap();
+    world.wait().unwrap();
+    // Liveness, not timing: both end (a bound of 20 s only keeps a failure from hanging).
+    for _ in 0..400 {
+        if !alive(fly_pid) && !alive(watchdog_pid) {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    assert!(!alive(fly_pid), "braver fly outlived its world");
+    assert!(!alive(watchdog_pid), "the watchdog outlived braver fly");
+    std::fs::remove_dir_all(&dir).ok();
+}

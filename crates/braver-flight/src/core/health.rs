@@ -171,6 +171,9 @@ pub enum EventKind {
     WatchdogTripped,
     /// The output device refused commands (value: failed writes so far).
     OutputFailed,
+    /// The flight log's writer failed and ended (a full or removed card): the flight goes on
+    /// unlogged.
+    LogFailed,
     /// A helper thread of the onboard program ended (its panic, or its device gone for good);
     /// the flight goes on without what it served.
     ThreadEnded,
@@ -210,6 +213,7 @@ impl EventKind {
             EventKind::WatchdogTripped => "watchdog_tripped",
             EventKind::OutputFailed => "output_failed",
             EventKind::ThreadEnded => "thread_ended",
+            EventKind::LogFailed => "log_failed",
             EventKind::FenceBreach => "fence_breach",
             EventKind::FenceClear => "fence_clear",
             EventKind::PortLost => "port_lost",

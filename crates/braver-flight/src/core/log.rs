@@ -82,6 +82,23 @@ impl FlightLog {
         })
     }
 
+    /// The log on any seekable writer `w` (a file the caller opened, a buffer), dropping records
+    /// when its queue is full.
+    pub fn with_writer(
+        w: impl std::io::Write + std::io::Seek + Send + 'static,
+    ) -> Result<Self, LogError> {
+        let config = LogConfig {
+            queue_capacity: QUEUE_CAPACITY,
+            chunk_max_messages: 4096,
+            ..LogConfig::default()
+        };
+        Ok(Self {
+            logger: Logger::with_writer(w, config)?,
+            wait_for_room: false,
+            next_counters_ns: 0,
+        })
+    }
+
     fn push(&mut self, record: LogRecord) {
         self.logger.log(record);
     }
@@ -255,6 +272,11 @@ impl FlightLog {
     /// Records dropped so far (zero when waiting for room).
     pub fn dropped(&self) -> u64 {
         self.logger.dropped()
+    }
+
+    /// Whether the log's writer has failed and ended (records since are dropped).
+    pub fn writer_failed(&self) -> bool {
+        self.logger.writer_failed()
     }
 
     /// Writes what is queued and closes the file.

@@ -62,6 +62,7 @@ struct Seen {
     output_ended: bool,
     watchdog: (u64, u64, u64, u64, bool),
     helper_panics: u64,
+    log_failed: bool,
 }
 
 /// Panics of the onboard program's helper threads (the log writer, the ground link, the live
@@ -306,6 +307,11 @@ impl Onboard {
             if ended && !e0 {
                 self.keep(event(EventKind::ThreadEnded, None, f64::NAN));
             }
+        }
+        let log_failed = self.log.as_ref().is_some_and(FlightLog::writer_failed);
+        if log_failed && !self.seen.log_failed {
+            self.seen.log_failed = true;
+            self.keep(event(EventKind::LogFailed, None, f64::NAN));
         }
         let panics = HELPER_PANICS.load(Ordering::Relaxed);
         if panics > self.seen.helper_panics {

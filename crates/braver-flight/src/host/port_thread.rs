@@ -189,8 +189,13 @@ impl BytePort for PortThread {
     }
 
     /// Queues `data` whole for the thread to send, or drops it whole (counted) when the queue
-    /// has no room: half a command on the wire would be worse than none.
+    /// has no room: half a command on the wire would be worse than none. While the port is
+    /// lost (closed, being reopened) a write is an error, so that the writer knows its bytes go
+    /// nowhere.
     fn write_nowait(&mut self, data: &[u8]) -> Result<(), PortError> {
+        if !self.health.open.load(Ordering::Relaxed) {
+            return Err(PortError::Io(std::io::ErrorKind::NotConnected.into()));
+        }
         if self.tx.slots() < data.len() {
             self.health
                 .tx_dropped
@@ -390,6 +395,8 @@ mod tests {
         }
         assert_eq!(health.lost.load(Ordering::Relaxed), 1);
         assert!(!health.open.load(Ordering::Relaxed));
+        // Writes to the lost port fail instead of vanishing.
+        assert!(port.write_nowait(b"lost").is_err());
         // It comes back on the same path: reopened by the thread, start-up resent.
         let (mut m2, _s2, name2) = pty();
         symlink(&name2, &link).unwrap();

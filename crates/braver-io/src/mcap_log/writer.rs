@@ -1,12 +1,17 @@
 //! The writing side: the control loop's [`Logger`] (a copy into a wait-free ring buffer) and
 //! the writer thread that serialises records to MCAP, closes a chunk at least every
 //! [`LogConfig::chunk_interval`], and hands the same messages to a live server if there is one.
+//!
+//! A log file is synced to the storage (fdatasync) each time a chunk closes, so a power cut
+//! loses at most the open chunk: [`LogConfig::chunk_interval`] of flight (0.5 s by default).
+//! A writer that fails (a full or removed card) ends, and says so through
+//! [`Logger::writer_failed`]; the loop's records are then dropped and counted, never waited on.
 
 use std::fs::File;
 use std::io::{BufWriter, Seek, Write};
 use std::path::Path;
 use std::sync::Arc;
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
@@ -56,6 +61,7 @@ pub struct LogStats {
 pub struct Logger {
     producer: rtrb::Producer<LogRecord>,
     dropped: Arc<AtomicU64>,
+    failed: Arc<AtomicBool>,
     writer: Option<JoinHandle<Result<LogStats, LogError>>>,
 }
 
@@ -70,8 +76,9 @@ impl std::fmt::Debug for Logger {
 impl Logger {
     /// Creates `path` and starts the writer thread.
     pub fn create(path: impl AsRef<Path>, config: LogConfig) -> Result<Logger, LogError> {
-        let file = BufWriter::new(File::create(path)?);
-        Self::with_writer(file, config)
+        let file = File::create(path)?;
+        let sync = sync_handle(&file)?;
+        Self::start_synced(Some(BufWriter::new(file)), None, config, sync)
     }
 
     /// Starts the writer thread on any seekable writer.
@@ -89,11 +96,15 @@ impl Logger {
         live: Option<Box<dyn Publish>>,
         config: LogConfig,
     ) -> Result<Logger, LogError> {
-        let file = match path {
-            Some(p) => Some(BufWriter::new(File::create(p)?)),
-            None => None,
+        let (file, sync) = match path {
+            Some(p) => {
+                let file = File::create(p)?;
+                let sync = sync_handle(&file)?;
+                (Some(BufWriter::new(file)), sync)
+            }
+            None => (None, None),
         };
-        Self::start(file, live, config)
+        Self::start_synced(file, live, config, sync)
     }
 
     /// Starts the writer thread writing to `w` (if any) and publishing to `live` (if any).
@@ -101,6 +112,16 @@ impl Logger {
         w: Option<W>,
         live: Option<Box<dyn Publish>>,
         config: LogConfig,
+    ) -> Result<Logger, LogError> {
+        Self::start_synced(w, live, config, None)
+    }
+
+    /// [`Logger::start`], syncing `sync` (the file under `w`) at each chunk's close.
+    fn start_synced<W: Write + Seek + Send + 'static>(
+        w: Option<W>,
+        live: Option<Box<dyn Publish>>,
+        config: LogConfig,
+        sync: Option<File>,
     ) -> Result<Logger, LogError> {
         if config.queue_capacity == 0 {
             return Err(LogError::Config("queue_capacity must be at least 1"));
@@ -114,14 +135,32 @@ impl Logger {
             mcap: w.map(|w| McapSink::new(w, config.compress)).transpose()?,
             live,
             encoder: Encoder::default(),
+            sync,
         };
         let d = dropped.clone();
+        let failed = Arc::new(AtomicBool::new(false));
+        let f = Arc::clone(&failed);
         let writer = std::thread::Builder::new()
             .name("braver-log".into())
-            .spawn(move || writer_loop(consumer, &mut sinks, &config, &d))?;
+            .spawn(move || {
+                // Marks a failure however the thread ends: an error, or a panic.
+                struct Failed(Arc<AtomicBool>, bool);
+                impl Drop for Failed {
+                    fn drop(&mut self) {
+                        if !self.1 {
+                            self.0.store(true, Ordering::Release);
+                        }
+                    }
+                }
+                let mut guard = Failed(f, false);
+                let result = writer_loop(consumer, &mut sinks, &config, &d);
+                guard.1 = result.is_ok();
+                result
+            })?;
         Ok(Logger {
             producer,
             dropped,
+            failed,
             writer: Some(writer),
         })
     }
@@ -159,6 +198,11 @@ impl Logger {
         self.dropped.load(Ordering::Relaxed)
     }
 
+    /// Whether the writer thread has failed (and ended): the records since are dropped.
+    pub fn writer_failed(&self) -> bool {
+        self.failed.load(Ordering::Acquire)
+    }
+
     /// Stops the writer after it has written every queued record, and finishes the file.
     pub fn finish(mut self) -> Result<LogStats, LogError> {
         self.stop()
@@ -178,6 +222,16 @@ impl Logger {
 impl Drop for Logger {
     fn drop(&mut self) {
         let _ = self.stop();
+    }
+}
+
+/// A second handle on `file` to sync it by, if it is a regular file (a device cannot be
+/// synced, and needs not be).
+fn sync_handle(file: &File) -> std::io::Result<Option<File>> {
+    if file.metadata()?.is_file() {
+        Ok(Some(file.try_clone()?))
+    } else {
+        Ok(None)
     }
 }
 
@@ -254,6 +308,8 @@ struct Sinks<W: Write + Seek> {
     mcap: Option<McapSink<W>>,
     live: Option<Box<dyn Publish>>,
     encoder: Encoder,
+    /// The file under the MCAP writer, synced at each chunk's close.
+    sync: Option<File>,
 }
 
 impl<W: Write + Seek> Sinks<W> {
@@ -272,10 +328,13 @@ impl<W: Write + Seek> Sinks<W> {
     }
 
     fn close_chunk(&mut self) -> Result<(), LogError> {
-        match self.mcap.as_mut() {
-            Some(m) => Ok(m.writer.flush()?),
-            None => Ok(()),
+        if let Some(m) = self.mcap.as_mut() {
+            m.writer.flush()?;
+            if let Some(f) = &self.sync {
+                f.sync_data()?;
+            }
         }
+        Ok(())
     }
 }
 
