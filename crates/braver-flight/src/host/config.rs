@@ -945,6 +945,16 @@ mod tests {
                 "gains.attitude_law: unknown variant `cancel`",
             ),
             (
+                "watchdog_timeout_s = 0.1",
+                "watchdog_timeout_s = -1.0",
+                "actuators.watchdog_timeout_s: must be within 0..=10 s (0: no watchdog), got -1",
+            ),
+            (
+                "watchdog_timeout_s = 0.1",
+                "watchdog_timeout_s = 0.01",
+                "actuators.watchdog_timeout_s: 0.01 s is shorter than two control periods at 100 Hz",
+            ),
+            (
                 "index = 3",
                 "index = 200",
                 "actuators.channel.index: channel 3: index must be within 0..=23, got 200",
