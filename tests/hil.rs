@@ -76,7 +76,8 @@ fn fly_recovers_from_the_upset_holds_cruise_leaves_safe_outputs_and_replays_bit_
     // counted (a loaded machine may make the loop miss some; none may go unreported).
     let missed = r.fly["report"]["missed_periods"].as_u64().unwrap();
     let loop_s = r.fly["report"]["rate_hz"].as_f64().unwrap().recip() * (cycles - 1) as f64;
-    let periods = (loop_s * 100.0).round() as u64 + 1;
+    // (The first cycle serves the first deadline, one period after the loop's start.)
+    let periods = (loop_s * 100.0).round() as u64;
     assert_eq!(cycles + missed, periods, "{cycles} cycles, {missed} missed");
     // 100 Hz for the 20 s less the child's start-up.
     assert!(
@@ -228,9 +229,15 @@ fn after_sigkill_the_log_reads_back_to_within_its_last_chunk_interval() {
         .max()
         .unwrap() as f64
         / 1e9;
-    // Chunks close at least twice a second: at most 0.5 s of the 6 s (less the child's
-    // start-up, within SLACK_S) is lost.
-    assert!(last_s >= 6.0 - 0.5 - SLACK_S, "the log ends at {last_s} s");
+    // Chunks close at least twice a second: at most 0.5 s of the 6 s, less the child's
+    // start-up (until its first command reached the world, within a control period), is lost,
+    // and the 0.1 s the writer thread (at the normal scheduler) may wait for a CPU under load.
+    let startup_s = r.first_command_s.expect("the child commanded the outputs");
+    assert!(
+        last_s >= 6.0 - startup_s - 0.5 - 0.1,
+        "the log ends at {last_s} s of the child's {} s",
+        6.0 - startup_s
+    );
     assert!(contents.messages.iter().any(|m| m.topic == "/actuators"));
     // The output watchdog saw the pipe close and wrote the safe outputs.
     assert_safe(&r);

@@ -368,7 +368,12 @@ fn the_fly_cycle_on_pseudo_terminals_does_not_allocate() {
     let nav = onboard.core().nav_counters();
     assert_eq!(nav.ahrs_samples, CYCLES as u64);
     assert_eq!(nav.gps_fixes, 500);
-    assert_eq!(nav.pitot_samples, 1000);
+    // A burst of more than a cycle's room (8 reads, after the feeder was held up for most of
+    // a second) is counted as dropped: every read is either flown on or counted.
+    assert_eq!(
+        nav.pitot_samples + onboard.port_counters().pitot_dropped,
+        1000
+    );
     assert!(onboard.core().armed());
     // Newest wins: commands may be superseded on the way, never corrupted, and the last one
     // is the loop's last (the throttle's target, in quarter microseconds).

@@ -211,6 +211,9 @@ pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
     for w in status.warnings() {
         eprintln!("warning: {w}");
     }
+    if !onboard.drain_outputs(std::time::Duration::from_millis(500)) {
+        eprintln!("warning: the safe outputs may not have reached the output device");
+    }
     let log_stats = onboard.finish_log();
     if let Some(server) = live {
         server.stop();

@@ -105,6 +105,25 @@ impl Fault {
     }
 }
 
+/// The world's SCHED_FIFO priority where allowed.
+const WORLD_PRIORITY: u8 = 60;
+
+/// Puts the calling thread's scheduler back as it was.
+struct RestorePolicy(Option<(i32, i32)>);
+
+impl Drop for RestorePolicy {
+    fn drop(&mut self) {
+        use braver_flight::host::rt::{ThreadPolicy, apply};
+        let policy = match self.0 {
+            Some((p, prio)) if p == nix::libc::SCHED_FIFO => {
+                ThreadPolicy::Fifo(u8::try_from(prio).unwrap_or(1))
+            }
+            _ => ThreadPolicy::Normal,
+        };
+        let _ = apply(policy);
+    }
+}
+
 /// How the child is stopped at the end.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Stop {
@@ -179,6 +198,14 @@ pub struct HilReport {
     /// Time from the stopping signal until the actuator port carried the safe outputs, ms
     /// (`None`: not within 0.5 s).
     pub safe_after_stop_ms: Option<f64>,
+    /// The world's own worst lag behind real time at a control instant, ms: its sensor bytes
+    /// were that late (a loaded machine starving the world, not the child).
+    pub world_lag_max_ms: f64,
+    /// Control instants at which the world lagged more than 100 ms.
+    pub world_late_instants: u64,
+    /// World time of the first actuator command from the child, s: its start-up (loading,
+    /// opening the ports, the first frames) ends about then.
+    pub first_command_s: Option<f64>,
     /// Hold errors over the last min(5 s, duration): rms altitude error (m), rms bank (deg),
     /// rms airspeed error (m/s).
     pub hold_rms_altitude_error_m: f64,
@@ -469,7 +496,17 @@ pub fn run(aircraft: &Aircraft, config: &HilConfig) -> Result<HilReport, HilErro
     // 10 Hz, or every control instant if the control rate is lower.
     let trace_every = (per_control * u64::from(world_config.control_rate_hz / 10).max(1)).max(1);
     let mut trace = Vec::with_capacity((steps / trace_every + 1) as usize);
+    // The world stands in for hardware, which a loaded computer cannot delay: where allowed it
+    // runs at SCHED_FIFO 60, below the child's loop (80) and I/O threads (70), so that a
+    // compile beside it starves neither. Set after the child is started, which must not inherit
+    // it; the thread's own policy comes back at the end.
+    let before = braver_flight::host::rt::policy_of(0);
+    let _ =
+        braver_flight::host::rt::apply(braver_flight::host::rt::ThreadPolicy::Fifo(WORLD_PRIORITY));
+    let _restore = RestorePolicy(before);
     let started = monotonic_ns();
+    let (mut world_lag_max_ns, mut world_late_instants) = (0u64, 0u64);
+    let mut first_command_s = None;
     let apply = |pulses: &[f64], controls: &mut Controls| {
         let get = |i: usize| {
             pulses
@@ -495,6 +532,11 @@ pub fn run(aircraft: &Aircraft, config: &HilConfig) -> Result<HilReport, HilErro
         if k % per_control == 0 {
             // Real-time pace: the child's clock is the wall clock.
             sleep_until(started + t_ns);
+            // How far the world itself fell behind (a loaded machine starving this process):
+            // its sensors' bytes are that late, which the child rightly sees as a silent source.
+            let lag_ns = monotonic_ns().saturating_sub(started + t_ns);
+            world_lag_max_ns = world_lag_max_ns.max(lag_ns);
+            world_late_instants += u64::from(lag_ns > 100_000_000);
             let instant = world.instant(&controls, &env);
             world.sense(&instant);
             let active = |kind| {
@@ -546,6 +588,9 @@ pub fn run(aircraft: &Aircraft, config: &HilConfig) -> Result<HilReport, HilErro
             let _ = gps_m.poll_read(&mut rx);
             let _ = ahrs_m.poll_read(&mut rx);
             commands += read_actuators(&mut act_m, &mut parser, &mut rx, &mut pulses);
+            if commands > 0 && first_command_s.is_none() {
+                first_command_s = Some(t_s);
+            }
             apply(&pulses, &mut commanded);
             controls = match world_config.pilot {
                 Pilot::OpenLoop if !world_config.schedule.controls.is_empty() => {
@@ -713,6 +758,9 @@ pub fn run(aircraft: &Aircraft, config: &HilConfig) -> Result<HilReport, HilErro
         last_pulses_us,
         safe_pulses_us: safe_pulses,
         safe_after_stop_ms,
+        world_lag_max_ms: world_lag_max_ns as f64 / 1e6,
+        world_late_instants,
+        first_command_s,
         hold_rms_altitude_error_m: rms(&|s| s.0),
         hold_rms_bank_deg: rms(&|s| s.1),
         hold_rms_airspeed_error_mps: rms(&|s| s.2),

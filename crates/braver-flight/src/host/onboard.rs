@@ -371,6 +371,20 @@ impl Onboard {
         self.last_controls = safe;
     }
 
+    /// Waits up to `timeout` until the last command (the safe outputs, at the end) has left the
+    /// output thread and the output port's thread; returns whether it has.
+    pub fn drain_outputs(&self, timeout: std::time::Duration) -> bool {
+        let thread = self
+            .devices
+            .output_health
+            .as_ref()
+            .is_none_or(|h| h.drain(timeout));
+        let port = self.devices.port_health[3]
+            .as_ref()
+            .is_none_or(|h| h.drain(timeout));
+        thread && port
+    }
+
     /// The pulses last written, µs (index = output channel).
     pub fn pulses_us(&self) -> &[f64] {
         &self.pulses_us[..self.n_pulses]
@@ -433,7 +447,8 @@ pub struct RunReport {
     pub rate_hz: f64,
     /// Cycles whose work ended past the next deadline.
     pub overruns: u64,
-    /// Periods skipped because the loop woke too late for them (no cycle ran for them).
+    /// Periods skipped because the loop woke too late for them (no cycle ran for them), between
+    /// the first cycle and the last: with `cycles`, every period of the run.
     pub missed_periods: u64,
     /// Wake-up lateness.
     pub lateness: Summary,
@@ -469,9 +484,10 @@ pub fn run(
         }
         timing.lateness.record(late);
         // The periods skipped after this one are reported with the next cycle, which is the
-        // first to follow them.
+        // first to follow them (so that cycles + missed periods span the first cycle to the
+        // last).
         let missed_before = std::mem::replace(&mut missed_periods_pending, wake.missed);
-        missed_periods += wake.missed;
+        missed_periods += missed_before;
         let began = monotonic_ns();
         onboard.step(
             t_ns,

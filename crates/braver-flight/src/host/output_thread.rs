@@ -46,14 +46,34 @@ impl Pulses {
 /// What happened at the outputs, shared by their thread and the loop.
 #[derive(Debug, Default)]
 pub struct OutputHealth {
+    /// Commands the loop published.
+    pub published: AtomicU64,
     /// Commands handed to the device.
     pub written: AtomicU64,
     /// Commands the device refused (counted; the next command is tried as usual).
     pub failed: AtomicU64,
     /// Whether the last write failed.
     pub failing: AtomicBool,
+    /// Of the published commands, how many are written or superseded by a written one.
+    pub delivered: AtomicU64,
     /// Whether the thread has ended (a panic in the device's driver).
     pub ended: AtomicBool,
+}
+
+impl OutputHealth {
+    /// Waits up to `timeout` until the last command published has been written to the device;
+    /// returns whether it has (for the end of the program: the safe outputs leave first).
+    pub fn drain(&self, timeout: Duration) -> bool {
+        let end = std::time::Instant::now() + timeout;
+        let published = self.published.load(Ordering::Acquire);
+        while self.delivered.load(Ordering::Acquire) < published {
+            if std::time::Instant::now() >= end || self.ended.load(Ordering::Acquire) {
+                return false;
+            }
+            std::thread::sleep(Duration::from_millis(1));
+        }
+        true
+    }
 }
 
 /// The loop's end of the output thread, a [`PwmOutput`] that only publishes.
@@ -104,12 +124,16 @@ impl OutputThread {
                 loop {
                     // The loop's last command (its safe outputs) is written before the thread
                     // looks at the stop flag.
+                    let published = h.published.load(Ordering::Acquire);
                     if output.update() {
                         let p = *output.output_buffer_mut();
                         let ok = device.write_pulses(p.as_slice()).is_ok();
                         h.written.fetch_add(1, Ordering::Relaxed);
                         h.failed.fetch_add(u64::from(!ok), Ordering::Relaxed);
                         h.failing.store(!ok, Ordering::Relaxed);
+                        // Everything published before this read is now on its way (a newer
+                        // command supersedes the ones before it).
+                        h.delivered.fetch_max(published, Ordering::Release);
                     } else if !a.load(Ordering::Acquire) {
                         break;
                     } else {
@@ -150,6 +174,7 @@ impl PwmOutput for OutputThread {
         slot.n = n;
         slot.us[..n].copy_from_slice(&pulses_us[..n]);
         self.input.publish();
+        self.health.published.fetch_add(1, Ordering::Release);
         if self.health.ended.load(Ordering::Relaxed) || self.health.failing.load(Ordering::Relaxed)
         {
             return Err(DeviceError::WorkerStopped("braver-output"));

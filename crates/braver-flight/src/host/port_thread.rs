@@ -41,6 +41,10 @@ pub struct PortHealth {
     /// Writes that timed out on a full transmit buffer (the far end not reading) without the
     /// port failing.
     pub write_timeouts: AtomicU64,
+    /// Bytes queued for sending so far.
+    pub tx_queued: AtomicU64,
+    /// Bytes the thread has handed to the port (or dropped with a lost port) so far.
+    pub tx_done: AtomicU64,
     /// Whether the port is open now.
     pub open: AtomicBool,
     /// Whether the thread has ended (a panic in it, or the port dropped).
@@ -161,6 +165,23 @@ impl PortThread {
     }
 }
 
+impl PortHealth {
+    /// Waits up to `timeout` until every byte queued so far has gone to the port (or was
+    /// dropped with a lost one); returns whether it has. For the end of a program, whose last
+    /// bytes (the safe outputs) must leave before it exits.
+    pub fn drain(&self, timeout: Duration) -> bool {
+        let end = std::time::Instant::now() + timeout;
+        let queued = self.tx_queued.load(Ordering::Acquire);
+        while self.tx_done.load(Ordering::Acquire) < queued {
+            if std::time::Instant::now() >= end || self.ended.load(Ordering::Acquire) {
+                return false;
+            }
+            std::thread::sleep(Duration::from_millis(1));
+        }
+        true
+    }
+}
+
 impl Drop for PortThread {
     fn drop(&mut self) {
         self.alive.store(false, Ordering::Relaxed);
@@ -214,6 +235,9 @@ impl BytePort for PortThread {
             // SAFETY: every one of the chunk's `data.len()` slots was written just above (the two
             // slices together are the chunk, and `data` is split at the first's length).
             unsafe { chunk.commit_all() };
+            self.health
+                .tx_queued
+                .fetch_add(data.len() as u64, Ordering::Release);
         }
         Ok(())
     }
@@ -254,7 +278,9 @@ impl Worker {
                 out[..a.len()].copy_from_slice(a);
                 out[a.len()..n].copy_from_slice(b);
                 chunk.commit_all();
-                match port.write_wait(&out[..n]) {
+                let result = port.write_wait(&out[..n]);
+                self.health.tx_done.fetch_add(n as u64, Ordering::Release);
+                match result {
                     Ok(true) => {}
                     Ok(false) => {
                         self.health.write_timeouts.fetch_add(1, Ordering::Relaxed);
@@ -279,6 +305,9 @@ impl Worker {
                 let stale = self.tx.slots();
                 if let Ok(c) = self.tx.read_chunk(stale) {
                     c.commit_all();
+                    self.health
+                        .tx_done
+                        .fetch_add(stale as u64, Ordering::Release);
                 }
             }
         }

@@ -344,13 +344,18 @@ pub fn serve(
         let _ = crate::host::rt::apply(crate::host::rt::ThreadPolicy::Normal);
     }
     let timeout = Duration::from_secs_f64(config.actuators.watchdog_timeout_s);
-    Ok(supervise(
+    let report = supervise(
         device.as_mut(),
         std::io::stdin(),
         std::io::stdout(),
         timeout,
-        port,
-    ))
+        port.clone(),
+    );
+    // The safe outputs, written last, leave before the process does.
+    if let Some(p) = port {
+        p.drain(Duration::from_millis(500));
+    }
+    Ok(report)
 }
 
 #[cfg(test)]

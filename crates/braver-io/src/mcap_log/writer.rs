@@ -2,8 +2,10 @@
 //! the writer thread that serialises records to MCAP, closes a chunk at least every
 //! [`LogConfig::chunk_interval`], and hands the same messages to a live server if there is one.
 //!
-//! A log file is synced to the storage (fdatasync) each time a chunk closes, so a power cut
-//! loses at most the open chunk: [`LogConfig::chunk_interval`] of flight (0.5 s by default).
+//! A log file is synced to the storage (fdatasync) after each chunk closes, by a thread of its
+//! own so that a slow card never holds up the writing: a power cut loses at most the open chunk
+//! and the one being synced, about two [`LogConfig::chunk_interval`]s of flight (1 s by
+//! default); a killed process loses only the open chunk (the kernel keeps what was written).
 //! A writer that fails (a full or removed card) ends, and says so through
 //! [`Logger::writer_failed`]; the loop's records are then dropped and counted, never waited on.
 
@@ -135,7 +137,7 @@ impl Logger {
             mcap: w.map(|w| McapSink::new(w, config.compress)).transpose()?,
             live,
             encoder: Encoder::default(),
-            sync,
+            sync: sync.map(Syncer::start).transpose()?,
         };
         let d = dropped.clone();
         let failed = Arc::new(AtomicBool::new(false));
@@ -308,8 +310,56 @@ struct Sinks<W: Write + Seek> {
     mcap: Option<McapSink<W>>,
     live: Option<Box<dyn Publish>>,
     encoder: Encoder,
-    /// The file under the MCAP writer, synced at each chunk's close.
-    sync: Option<File>,
+    /// Asks the sync thread to sync the file under the MCAP writer, after a chunk's close.
+    sync: Option<Syncer>,
+}
+
+/// A thread that syncs a file to the storage whenever asked, so the writer never waits for it.
+struct Syncer {
+    dirty: Arc<AtomicBool>,
+    alive: Arc<AtomicBool>,
+    failed: Arc<AtomicBool>,
+}
+
+impl Syncer {
+    fn start(file: File) -> std::io::Result<Syncer> {
+        let dirty = Arc::new(AtomicBool::new(false));
+        let alive = Arc::new(AtomicBool::new(true));
+        let failed = Arc::new(AtomicBool::new(false));
+        let (d, a, f) = (dirty.clone(), alive.clone(), failed.clone());
+        std::thread::Builder::new()
+            .name("braver-log-sync".into())
+            .spawn(move || {
+                while a.load(Ordering::Acquire) || d.load(Ordering::Acquire) {
+                    if d.swap(false, Ordering::AcqRel) && file.sync_data().is_err() {
+                        f.store(true, Ordering::Release);
+                        return;
+                    }
+                    std::thread::sleep(Duration::from_millis(20));
+                }
+            })?;
+        Ok(Syncer {
+            dirty,
+            alive,
+            failed,
+        })
+    }
+
+    fn request(&self) -> Result<(), LogError> {
+        if self.failed.load(Ordering::Acquire) {
+            return Err(LogError::Io(std::io::Error::other(
+                "syncing the log to the storage failed",
+            )));
+        }
+        self.dirty.store(true, Ordering::Release);
+        Ok(())
+    }
+}
+
+impl Drop for Syncer {
+    fn drop(&mut self) {
+        self.alive.store(false, Ordering::Release);
+    }
 }
 
 impl<W: Write + Seek> Sinks<W> {
@@ -330,8 +380,8 @@ impl<W: Write + Seek> Sinks<W> {
     fn close_chunk(&mut self) -> Result<(), LogError> {
         if let Some(m) = self.mcap.as_mut() {
             m.writer.flush()?;
-            if let Some(f) = &self.sync {
-                f.sync_data()?;
+            if let Some(s) = &self.sync {
+                s.request()?;
             }
         }
         Ok(())
