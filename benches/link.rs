@@ -71,6 +71,7 @@ fn bench_link(c: &mut Criterion) {
                 altitude_m: 50.0,
             },
             mission: Default::default(),
+            min_altitude_m: 10.0,
         },
         link_end,
     )

@@ -62,6 +62,7 @@ fn an_absent_stalled_or_unheard_link_changes_nothing_in_the_loop() {
                 altitude_m: 50.0,
             },
             mission: Default::default(),
+            min_altitude_m: 10.0,
         },
         link_end,
     )

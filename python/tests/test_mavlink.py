@@ -122,9 +122,12 @@ def test_every_stream_decodes_with_its_crc_and_fields(flight):
     # pymavlink checked every frame's CRC (with the messages' CRC_EXTRA) and found no error.
     assert flight.gcs.mav.total_receive_errors == 0
     hb = flight.recv("HEARTBEAT")
-    assert hb.type == M.MAV_TYPE_FIXED_WING and hb.autopilot == M.MAV_AUTOPILOT_GENERIC
+    # An ArduPlane to every ground station: ArduPlane's mode numbers, by name in pymavlink.
+    assert hb.type == M.MAV_TYPE_FIXED_WING and hb.autopilot == M.MAV_AUTOPILOT_ARDUPILOTMEGA
     assert hb.base_mode & M.MAV_MODE_FLAG_SAFETY_ARMED and hb.base_mode & M.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
-    assert hb.custom_mode == 1  # cruise
+    assert hb.custom_mode == 7 and flight.gcs.flightmode == "CRUISE"
+    ext = flight.recv("EXTENDED_SYS_STATE")
+    assert ext.landed_state == M.MAV_LANDED_STATE_IN_AIR
     assert flight.gcs.mavlink20()
     st = flight.recv("SYS_STATUS")
     want = (M.MAV_SYS_STATUS_SENSOR_GPS | M.MAV_SYS_STATUS_SENSOR_3D_GYRO | M.MAV_SYS_STATUS_SENSOR_3D_ACCEL
@@ -140,7 +143,8 @@ def test_every_stream_decodes_with_its_crc_and_fields(flight):
     assert g.fix_type == M.GPS_FIX_TYPE_3D_FIX and g.satellites_visible > 0
     assert abs(g.lat / 1e7 - p.lat / 1e7) < 1e-3
     hud = flight.recv("VFR_HUD")
-    assert abs(hud.airspeed - 7.0) < 1.0 and abs(hud.alt - 50.0) < 3.0, hud
+    # VFR_HUD.alt above mean sea level: 50 m above a home 540 m up.
+    assert abs(hud.airspeed - 7.0) < 1.0 and abs(hud.alt - (HOME_MSL + 50.0)) < 3.0, hud
     a = flight.recv("ATTITUDE")
     assert abs(a.roll) < math.radians(10) and abs(a.pitch) < math.radians(15), a
     s = flight.recv("SERVO_OUTPUT_RAW")
@@ -169,21 +173,60 @@ def test_parameters_set_read_back_and_refuse_out_of_bounds(flight):
     flight.text(lambda t: "BANK_LIM_DEG" in t and "must be within" in t)
 
 
+def armed(m):
+    return bool(m.base_mode & M.MAV_MODE_FLAG_SAFETY_ARMED)
+
+
+def test_a_disarm_in_flight_and_a_mode_braver_does_not_understand_are_refused(flight):
+    g = flight.gcs.mav
+    # In flight (cruise at 50 m, 7 m/s): a plain disarm is refused with the reason, and the
+    # next 3 heartbeats are still armed.
+    g.command_long_send(1, 1, M.MAV_CMD_COMPONENT_ARM_DISARM, 0, 0, 0, 0, 0, 0, 0, 0)
+    ack = flight.ack(M.MAV_CMD_COMPONENT_ARM_DISARM)
+    assert ack.result == M.MAV_RESULT_DENIED
+    assert (ack.target_system, ack.target_component) == (255, 190)
+    flight.text(lambda t: t.startswith("disarm refused: in flight"))
+    for _ in range(3):
+        assert armed(flight.recv("HEARTBEAT"))
+    # MAVSDK's PX4 hold and mission (base 129, main mode 4, submodes 3 and 4), a custom
+    # submode, the HIL flag and ArduPlane's ACRO: refused, and the mode stays CRUISE.
+    for base, custom, sub, result in [(129, 4, 3, M.MAV_RESULT_UNSUPPORTED),
+                                      (129, 4, 4, M.MAV_RESULT_UNSUPPORTED),
+                                      (1, 12, 1, M.MAV_RESULT_UNSUPPORTED),
+                                      (33, 12, 0, M.MAV_RESULT_UNSUPPORTED),
+                                      (1, 4, 0, M.MAV_RESULT_DENIED),
+                                      (1, 9, 0, M.MAV_RESULT_DENIED)]:
+        g.command_long_send(1, 1, M.MAV_CMD_DO_SET_MODE, 0, base, custom, sub, 0, 0, 0, 0)
+        assert flight.ack(M.MAV_CMD_DO_SET_MODE).result == result, (base, custom, sub)
+    flight.text(lambda t: t == "mode 4 (ACRO): not a mode Braver flies")
+    for _ in range(3):
+        assert flight.recv("HEARTBEAT").custom_mode == 7
+    # The same by COMMAND_INT and by SET_MODE's base mode 1 (a value pymavlink's MAV_MODE has
+    # no name for): answered.
+    g.command_int_send(1, 1, 0, M.MAV_CMD_DO_SET_MODE, 0, 0, 129, 4, 3, 0, 0, 0, 0)
+    assert flight.ack(M.MAV_CMD_DO_SET_MODE).result == M.MAV_RESULT_UNSUPPORTED
+    g.set_mode_send(1, 1, 12)
+    flight.recv("HEARTBEAT", where=lambda m: m.custom_mode == 12)
+    # Forced (21196): the motor stops in the air.
+    g.command_long_send(1, 1, M.MAV_CMD_COMPONENT_ARM_DISARM, 0, 0, 21196, 0, 0, 0, 0, 0)
+    assert flight.ack(M.MAV_CMD_COMPONENT_ARM_DISARM).result == M.MAV_RESULT_ACCEPTED
+    hb = flight.recv("HEARTBEAT", where=lambda m: not armed(m))
+    assert hb.system_status == M.MAV_STATE_STANDBY
+
+
 def test_arm_disarm_mode_speed_and_a_mission_round_trip(flight):
     g = flight.gcs.mav
-    g.command_long_send(1, 1, M.MAV_CMD_COMPONENT_ARM_DISARM, 0, 0, 0, 0, 0, 0, 0, 0)
+    g.command_long_send(1, 1, M.MAV_CMD_COMPONENT_ARM_DISARM, 0, 0, 21196, 0, 0, 0, 0, 0)
     assert flight.ack(M.MAV_CMD_COMPONENT_ARM_DISARM).result == M.MAV_RESULT_ACCEPTED
-    hb = flight.recv("HEARTBEAT", where=lambda m: not m.base_mode & M.MAV_MODE_FLAG_SAFETY_ARMED)
-    assert hb.system_status == M.MAV_STATE_STANDBY
+    flight.recv("HEARTBEAT", where=lambda m: not armed(m))
     g.command_long_send(1, 1, M.MAV_CMD_COMPONENT_ARM_DISARM, 0, 1, 0, 0, 0, 0, 0, 0)
     assert flight.ack(M.MAV_CMD_COMPONENT_ARM_DISARM).result == M.MAV_RESULT_ACCEPTED
-    flight.recv("HEARTBEAT", where=lambda m: m.base_mode & M.MAV_MODE_FLAG_SAFETY_ARMED)
-    # An unknown custom mode is denied; loiter (3) is taken.
-    g.command_long_send(1, 1, M.MAV_CMD_DO_SET_MODE, 0, M.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, 9, 0, 0, 0, 0, 0)
-    assert flight.ack(M.MAV_CMD_DO_SET_MODE).result == M.MAV_RESULT_DENIED
-    g.command_long_send(1, 1, M.MAV_CMD_DO_SET_MODE, 0, M.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, 3, 0, 0, 0, 0, 0)
+    flight.recv("HEARTBEAT", where=armed)
+    # LOITER by ArduPlane's number (12), then by its name as pymavlink maps it.
+    g.command_long_send(1, 1, M.MAV_CMD_DO_SET_MODE, 0, M.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, 12, 0, 0, 0, 0, 0)
     assert flight.ack(M.MAV_CMD_DO_SET_MODE).result == M.MAV_RESULT_ACCEPTED
-    flight.recv("HEARTBEAT", where=lambda m: m.custom_mode == 3)
+    flight.recv("HEARTBEAT", where=lambda m: m.custom_mode == 12)
+    assert flight.gcs.flightmode == "LOITER"
     flight.text(lambda t: t == "mode loiter")
     g.command_long_send(1, 1, M.MAV_CMD_DO_CHANGE_SPEED, 0, 0, 8.5, -1, 0, 0, 0, 0)
     assert flight.ack(M.MAV_CMD_DO_CHANGE_SPEED).result == M.MAV_RESULT_ACCEPTED
@@ -192,47 +235,128 @@ def test_arm_disarm_mode_speed_and_a_mission_round_trip(flight):
     flight.gcs.mav.param_request_read_send(1, 1, b"SP_AIRSPEED", -1)
     v = flight.recv("PARAM_VALUE", where=lambda m: m.param_id == "SP_AIRSPEED")
     assert v.param_value == pytest.approx(8.5)
-    # Upload: 60 m north, then 60 m east of that, then loiter; QGroundControl's exchange.
-    items = [(60.0, 0.0, M.MAV_CMD_NAV_WAYPOINT), (60.0, 60.0, M.MAV_CMD_NAV_WAYPOINT),
+    # Upload: home (item 0, as for every ArduPilot), 60 m north, then 60 m east of that, then
+    # loiter; QGroundControl's exchange, each request addressed to us.
+    items = [(0.0, 0.0, M.MAV_CMD_NAV_WAYPOINT),
+             (60.0, 0.0, M.MAV_CMD_NAV_WAYPOINT), (60.0, 60.0, M.MAV_CMD_NAV_WAYPOINT),
              (0.0, 60.0, M.MAV_CMD_NAV_LOITER_UNLIM)]
     lat = lambda n: HOME_LAT + n / 110_790.0  # noqa: E731  (metres per degree at 25.7 deg N)
     lon = lambda e: HOME_LON + e / (111_320.0 * math.cos(math.radians(HOME_LAT)))  # noqa: E731
     g.mission_count_send(1, 1, len(items))
     for _ in items:
         req = flight.recv("MISSION_REQUEST_INT")
+        assert (req.target_system, req.target_component) == (255, 190)
         n, e, cmd = items[req.seq]
         g.mission_item_int_send(1, 1, req.seq, M.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT, cmd, 0, 1,
                                 0, 12, 0, float("nan"), int(lat(n) * 1e7), int(lon(e) * 1e7), 55.0)
     assert flight.recv("MISSION_ACK").type == M.MAV_MISSION_ACCEPTED
     # Download it back: the same items.
     g.mission_request_list_send(1, 1)
-    assert flight.recv("MISSION_COUNT").count == 3
+    assert flight.recv("MISSION_COUNT").count == 4
     for seq, (n, e, cmd) in enumerate(items):
         g.mission_request_int_send(1, 1, seq)
         it = flight.recv("MISSION_ITEM_INT", where=lambda m, s=seq: m.seq == s)
-        assert it.command == cmd and abs(it.x - int(lat(n) * 1e7)) <= 1 and it.z == 55.0
+        assert it.command == cmd and abs(it.x - int(lat(n) * 1e7)) <= 1
+        # Home is Braver's own, above mean sea level; the plan as uploaded.
+        assert it.z == (HOME_MSL if seq == 0 else 55.0), it
     g.mission_ack_send(1, 1, M.MAV_MISSION_ACCEPTED)
-    # Fly it: auto (2); the first waypoint (60 m at 8.5 m/s) is reached and item 1 is current.
-    g.command_long_send(1, 1, M.MAV_CMD_DO_SET_MODE, 0, M.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, 2, 0, 0, 0, 0, 0)
+    # Fly it: AUTO (10); the first waypoint (60 m at 8.5 m/s) is reached, item 2 is current.
+    g.command_long_send(1, 1, M.MAV_CMD_DO_SET_MODE, 0, M.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, 10, 0, 0, 0, 0, 0)
     assert flight.ack(M.MAV_CMD_DO_SET_MODE).result == M.MAV_RESULT_ACCEPTED
-    flight.text(lambda t: t == "mission item 0 reached", timeout=20)
-    flight.recv("MISSION_CURRENT", where=lambda m: m.seq == 1)
+    assert flight.recv("MISSION_ITEM_REACHED", timeout=20).seq == 1
+    flight.text(lambda t: t == "mission item 1 reached")
+    cur = flight.recv("MISSION_CURRENT", where=lambda m: m.seq == 2)
+    assert cur.total == 3 and cur.mission_state == M.MISSION_STATE_ACTIVE and cur.mission_mode == 1
     nav = flight.recv("NAV_CONTROLLER_OUTPUT")
     assert 0 < nav.wp_dist < 90, nav
-    # MISSION_SET_CURRENT back to item 0.
-    g.mission_set_current_send(1, 1, 0)
-    flight.recv("MISSION_CURRENT", where=lambda m: m.seq == 0)
+    # Back to item 1 by MISSION_SET_CURRENT, then to 3 by DO_SET_MISSION_CURRENT.
+    g.mission_set_current_send(1, 1, 1)
+    flight.recv("MISSION_CURRENT", where=lambda m: m.seq == 1)
+    g.command_long_send(1, 1, M.MAV_CMD_DO_SET_MISSION_CURRENT, 0, 3, 0, 0, 0, 0, 0, 0)
+    assert flight.ack(M.MAV_CMD_DO_SET_MISSION_CURRENT).result == M.MAV_RESULT_ACCEPTED
+    flight.recv("MISSION_CURRENT", where=lambda m: m.seq == 3)
     # A mission item Braver does not fly is refused with the reason.
-    g.mission_count_send(1, 1, 1)
+    g.mission_count_send(1, 1, 2)
     flight.recv("MISSION_REQUEST_INT")
-    g.mission_item_int_send(1, 1, 0, M.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT, M.MAV_CMD_NAV_LAND, 0, 1,
+    g.mission_item_int_send(1, 1, 0, M.MAV_FRAME_GLOBAL, M.MAV_CMD_NAV_WAYPOINT, 0, 1,
+                            0, 0, 0, 0, int(HOME_LAT * 1e7), int(HOME_LON * 1e7), HOME_MSL)
+    flight.recv("MISSION_REQUEST_INT", where=lambda m: m.seq == 1)
+    g.mission_item_int_send(1, 1, 1, M.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT, M.MAV_CMD_NAV_LAND, 0, 1,
                             0, 0, 0, 0, int(lat(0) * 1e7), int(lon(0) * 1e7), 0.0)
     assert flight.recv("MISSION_ACK").type == M.MAV_MISSION_UNSUPPORTED
+    flight.text(lambda t: t.startswith("item 1: command: 21 is not one Braver flies"))
     # Clearing leaves no items.
     g.mission_clear_all_send(1, 1)
     assert flight.recv("MISSION_ACK").type == M.MAV_MISSION_ACCEPTED
     g.mission_request_list_send(1, 1)
-    assert flight.recv("MISSION_COUNT").count == 0
+    assert flight.recv("MISSION_COUNT").count == 1  # home alone
+
+
+def test_two_ground_stations_are_each_served_and_answered_by_address():
+    """`--mavlink udpin:`: every ground station that sent a message gets the telemetry, and
+    each reply is addressed to the system that asked."""
+    port = free_udp_port()
+    proc = subprocess.Popen(
+        [braver_binary(), "sim", "--realtime", "--duration", "30", "--bank-deg", "0", "--pitch-deg", "0",
+         "--mavlink", f"udpin:127.0.0.1:{port}"],
+        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+    )
+    gcs = [mavutil.mavlink_connection(f"udpout:127.0.0.1:{port}", source_system=s, source_component=190)
+           for s in (255, 254)]
+
+    def recv(c, type_, where=lambda m: True, timeout=10.0):
+        end = time.monotonic() + timeout
+        while time.monotonic() < end:
+            for k in gcs:
+                k.mav.heartbeat_send(M.MAV_TYPE_GCS, M.MAV_AUTOPILOT_INVALID, 0, 0, 0)
+            m = c.recv_match(type=type_, blocking=True, timeout=0.2)
+            if m is not None and where(m):
+                return m
+        raise AssertionError(f"no {type_} within {timeout} s")
+
+    try:
+        for c in gcs:
+            recv(c, "ATTITUDE")
+        # The second station's upload is asked of it, by its address; the first sees the
+        # request go by (UDP reaches both) and it is not for it.
+        gcs[1].mav.mission_count_send(1, 1, 2)
+        req = recv(gcs[1], "MISSION_REQUEST_INT")
+        assert (req.target_system, req.seq) == (254, 0)
+        # A fence or rally list is refused, the plan untouched.
+        gcs[0].mav.mission_request_list_send(1, 1, M.MAV_MISSION_TYPE_FENCE)
+        ack = recv(gcs[0], "MISSION_ACK", where=lambda m: m.mission_type == M.MAV_MISSION_TYPE_FENCE)
+        assert ack.type == M.MAV_MISSION_UNSUPPORTED and ack.target_system == 255
+        # A command number the common set has no name for, and a PARAM_SET of type 0: answered.
+        gcs[0].mav.command_long_send(1, 1, 31999, 0, 0, 0, 0, 0, 0, 0, 0)
+        ack = recv(gcs[0], "COMMAND_ACK", where=lambda m: m.command == 31999)
+        assert ack.result == M.MAV_RESULT_UNSUPPORTED and ack.target_system == 255
+        gcs[0].mav.param_set_send(1, 1, b"BANK_LIM_DEG", 99.0, 0)
+        v = recv(gcs[0], "PARAM_VALUE", where=lambda m: m.param_id == "BANK_LIM_DEG")
+        assert v.param_value != 99.0
+        # The state ground stations ask for.
+        gcs[0].mav.command_long_send(1, 1, M.MAV_CMD_REQUEST_MESSAGE, 0, 148, 0, 0, 0, 0, 0, 0)
+        ver = recv(gcs[0], "AUTOPILOT_VERSION")
+        want = (M.MAV_PROTOCOL_CAPABILITY_MISSION_INT | M.MAV_PROTOCOL_CAPABILITY_COMMAND_INT
+                | M.MAV_PROTOCOL_CAPABILITY_PARAM_FLOAT | M.MAV_PROTOCOL_CAPABILITY_MAVLINK2)
+        assert ver.capabilities & want == want
+        gcs[1].mav.command_long_send(1, 1, M.MAV_CMD_GET_HOME_POSITION, 0, 0, 0, 0, 0, 0, 0, 0)
+        home = recv(gcs[1], "HOME_POSITION")
+        assert (home.latitude, home.longitude, home.altitude) == (
+            round(HOME_LAT * 1e7), round(HOME_LON * 1e7), round(HOME_MSL * 1000))
+        # Attitude at 2 Hz instead of 10 for everyone: 8 to 12 in the next 5 s of a station's
+        # messages (counted by the messages' own boot times, not the wall clock).
+        gcs[0].mav.command_long_send(1, 1, M.MAV_CMD_SET_MESSAGE_INTERVAL, 0, 30, 500_000, 0, 0, 0, 0, 0)
+        recv(gcs[0], "COMMAND_ACK", where=lambda m: m.command == M.MAV_CMD_SET_MESSAGE_INTERVAL)
+        t0 = recv(gcs[1], "ATTITUDE").time_boot_ms
+        n = 0
+        while True:
+            t = recv(gcs[1], "ATTITUDE").time_boot_ms
+            if t - t0 > 5000:
+                break
+            n += 1
+        assert 8 <= n <= 12, n
+    finally:
+        proc.kill()
 
 
 def test_link_loss_returns_home_within_its_time_out():
@@ -249,7 +373,7 @@ def test_link_loss_returns_home_within_its_time_out():
     # link thread's 5 ms polling).
     print(f"link loss noticed {dt:.3f} s after the last heartbeat")
     assert 1.9 <= dt <= 2.6, (dt, f.texts)
-    f.recv("HEARTBEAT", beat=False, where=lambda m: m.custom_mode == 4)  # return
+    f.recv("HEARTBEAT", beat=False, where=lambda m: m.custom_mode == 11)  # RTL
     f.text(lambda t: t == "mode return", beat=False)
     # Back again: regained, and the mode stays return until the ground changes it.
     f.text(lambda t: t == "link_regained")
@@ -265,15 +389,15 @@ def test_braver_fly_in_the_loop_is_flown_from_pymavlink(tmp_path):
     try:
         # The child arms once its sensors (on the world's pseudo-terminals) are healthy.
         hb = f.recv("HEARTBEAT", timeout=20, where=lambda m: m.base_mode & M.MAV_MODE_FLAG_SAFETY_ARMED)
-        assert hb.type == M.MAV_TYPE_FIXED_WING and hb.custom_mode == 1  # cruise
+        assert hb.type == M.MAV_TYPE_FIXED_WING and hb.custom_mode == 7  # CRUISE
         att = f.recv("ATTITUDE")
         assert abs(att.roll) < math.radians(45) and abs(att.pitch) < math.radians(30), att
         pos = f.recv("GLOBAL_POSITION_INT")
         assert abs(pos.lat / 1e7 - HOME_LAT) < 0.01 and abs(pos.lon / 1e7 - HOME_LON) < 0.01, pos
         g = f.gcs.mav
-        g.command_long_send(1, 1, M.MAV_CMD_DO_SET_MODE, 0, M.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, 3, 0, 0, 0, 0, 0)
+        g.command_long_send(1, 1, M.MAV_CMD_DO_SET_MODE, 0, M.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, 12, 0, 0, 0, 0, 0)
         assert f.ack(M.MAV_CMD_DO_SET_MODE).result == M.MAV_RESULT_ACCEPTED
-        f.recv("HEARTBEAT", where=lambda m: m.custom_mode == 3)
+        f.recv("HEARTBEAT", where=lambda m: m.custom_mode == 12)
         f.text(lambda t: t == "mode loiter")
         g.param_set_send(1, 1, b"BANK_LIM_DEG", 28.0, M.MAV_PARAM_TYPE_REAL32)
         v = f.recv("PARAM_VALUE", where=lambda m: m.param_id == "BANK_LIM_DEG")
@@ -341,10 +465,10 @@ def test_the_serial_transport_over_a_pty_carries_mavlink_both_ways():
         v = pump(lambda m: m.get_type() == "PARAM_VALUE" and m.param_id == "L1_PERIOD")
         assert v.param_value == pytest.approx(15.0)
         os.write(master, parser.command_long_encode(
-            1, 1, M.MAV_CMD_DO_SET_MODE, 0, M.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, 3, 0, 0, 0, 0, 0).pack(parser))
+            1, 1, M.MAV_CMD_DO_SET_MODE, 0, M.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, 12, 0, 0, 0, 0, 0).pack(parser))
         ack = pump(lambda m: m.get_type() == "COMMAND_ACK" and m.command == M.MAV_CMD_DO_SET_MODE)
         assert ack.result == M.MAV_RESULT_ACCEPTED
-        pump(lambda m: m.get_type() == "HEARTBEAT" and m.custom_mode == 3)
+        pump(lambda m: m.get_type() == "HEARTBEAT" and m.custom_mode == 12)
         # Every frame so far had a good CRC (robust parsing off: a bad one would have raised).
         assert seen.get("BAD_DATA", 0) == 0 and seen["ATTITUDE"] >= 5, seen
         _, err = proc.communicate(timeout=30)

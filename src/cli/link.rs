@@ -40,6 +40,9 @@ pub struct LinkArgs {
     /// What to do when the link is lost.
     #[arg(long, value_enum, default_value_t = LossArg::Return)]
     pub link_loss_action: LossArg,
+    /// A waypoint uploaded lower than this above home is refused, m.
+    #[arg(long, default_value_t = MavlinkConfig::default().min_waypoint_alt_m, allow_negative_numbers = true)]
+    pub min_waypoint_alt_m: f64,
     /// A telemetry stream's rate, e.g. attitude_hz=20 (the `[mavlink]` table's names).
     #[arg(long, value_name = "NAME=HZ")]
     pub telemetry: Vec<String>,
@@ -51,6 +54,7 @@ impl LinkArgs {
         let mut c = MavlinkConfig {
             url: self.mavlink.clone().unwrap_or_default(),
             link_loss_s: self.link_loss_s,
+            min_waypoint_alt_m: self.min_waypoint_alt_m,
             link_loss_action: match self.link_loss_action {
                 LossArg::Return => LinkLossAction::Return,
                 LossArg::Loiter => LinkLossAction::Loiter,
@@ -83,6 +87,7 @@ impl LinkArgs {
             let flag = match field {
                 "url" => "--mavlink".to_string(),
                 "link_loss_s" => "--link-loss-s".to_string(),
+                "min_waypoint_alt_m" => "--min-waypoint-alt-m".to_string(),
                 f => format!("--telemetry {f}"),
             };
             anyhow::bail!("{flag}: {message}");
@@ -135,6 +140,7 @@ pub fn run(
                 altitude_m: altitude,
             },
             mission: config.mission.unwrap_or_default(),
+            min_altitude_m: mc.min_waypoint_alt_m,
         },
         link_end,
     )?;
@@ -188,6 +194,7 @@ pub fn attach_to_fly(
                 altitude_m: config.control.altitude_m,
             },
             mission: Default::default(),
+            min_altitude_m: mc.min_waypoint_alt_m,
         },
         link_end,
     )?;

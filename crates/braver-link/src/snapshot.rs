@@ -39,6 +39,8 @@ pub struct Snapshot {
     pub t_ns: u64,
     /// Armed.
     pub armed: bool,
+    /// Flying ([`braver_flight::host::ground::in_flight`]).
+    pub in_flight: bool,
     /// The mode's number.
     pub mode: u8,
     /// Health of the GPS, AHRS and Pitot ([`Source::ALL`] order).
@@ -93,6 +95,7 @@ impl Snapshot {
         Self {
             t_ns: m.t_ns,
             armed: core.armed(),
+            in_flight: braver_flight::host::ground::in_flight(core),
             mode: core.config().mode.number(),
             healthy: Source::ALL.map(|s| h.healthy(s)),
             terminated: h.terminated(),

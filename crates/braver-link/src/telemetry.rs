@@ -2,17 +2,14 @@
 //! Braver's custom mode), SYS_STATUS (the health monitor's verdict on the GPS, the AHRS's gyro,
 //! accelerometer and magnetometer, and the Pitot's differential pressure), ATTITUDE,
 //! GLOBAL_POSITION_INT, GPS_RAW_INT, VFR_HUD, SERVO_OUTPUT_RAW (surfaces and motor as
-//! 1000..2000 µs pulses), MISSION_CURRENT and NAV_CONTROLLER_OUTPUT, each at its own rate.
+//! 1000..2000 µs pulses), NAV_CONTROLLER_OUTPUT and EXTENDED_SYS_STATE, each at its own rate
+//! (MISSION_CURRENT is the conversation's, [`crate::protocol`]).
 //! Units as MAVLink's common message set defines them (degE7, mm, cm/s, cdeg).
 
 use crate::snapshot::Snapshot;
 use braver_flight::Home;
 use braver_flight::host::link_config::MavlinkConfig;
 use mavlink::common::*;
-
-/// Custom modes in HEARTBEAT.custom_mode and SET_MODE / MAV_CMD_DO_SET_MODE: Braver's mode
-/// numbers ([`braver_flight::Mode::number`]): 0 level, 1 cruise, 2 auto, 3 loiter, 4 return.
-pub const CUSTOM_MODES: [&str; 5] = braver_flight::core::controller::MODE_NAMES;
 
 /// The telemetry messages, in the order of [`Rates::hz`].
 pub const STREAMS: [&str; 9] = [
@@ -92,17 +89,21 @@ fn cdeg_0_36000(rad: f64) -> u16 {
     ((d * 100.0).round() as u16).min(35_999)
 }
 
-/// HEARTBEAT: fixed wing, generic autopilot, custom mode enabled, armed flag, the mode number.
+/// HEARTBEAT: a fixed wing flown by an ArduPilot-compatible autopilot (so that ground stations
+/// read the custom mode by ArduPlane's table, [`crate::protocol::modes`]), custom mode enabled,
+/// the armed flag, ArduPlane's number of the mode flown.
 pub fn heartbeat(s: &Snapshot) -> MavMessage {
+    let wire = crate::protocol::modes::of_braver(s.mode);
     let mut base = MavModeFlag::MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
         | MavModeFlag::MAV_MODE_FLAG_STABILIZE_ENABLED;
     if s.armed {
         base |= MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED;
     }
-    if s.mode >= 2 {
+    let name = wire.map_or("", |m| m.name);
+    if matches!(name, "AUTO" | "RTL" | "LOITER" | "GUIDED") {
         base |= MavModeFlag::MAV_MODE_FLAG_GUIDED_ENABLED;
     }
-    if s.mode == 2 {
+    if name == "AUTO" {
         base |= MavModeFlag::MAV_MODE_FLAG_AUTO_ENABLED;
     }
     let system_status = if s.terminated {
@@ -115,9 +116,10 @@ pub fn heartbeat(s: &Snapshot) -> MavMessage {
         MavState::MAV_STATE_STANDBY
     };
     MavMessage::HEARTBEAT(HEARTBEAT_DATA {
-        custom_mode: u32::from(s.mode),
+        // A mode without a line in the table (none today, tested) shows as no ArduPlane mode.
+        custom_mode: wire.map_or(u32::MAX, |m| m.custom_mode),
         mavtype: MavType::MAV_TYPE_FIXED_WING,
-        autopilot: MavAutopilot::MAV_AUTOPILOT_GENERIC,
+        autopilot: MavAutopilot::MAV_AUTOPILOT_ARDUPILOTMEGA,
         base_mode: base,
         system_status,
         mavlink_version: 3,
@@ -224,16 +226,28 @@ pub fn gps_raw(s: &Snapshot) -> MavMessage {
         cog: cdeg_0_36000(ve.atan2(vn)),
         fix_type,
         satellites_visible: if s.gps.is_some() { g.num_sv } else { u8::MAX },
+        h_acc: if s.gps.is_some() {
+            (g.h_acc_m * 1000.0).round().clamp(0.0, f64::from(u32::MAX)) as u32
+        } else {
+            0
+        },
+        v_acc: if s.gps.is_some() {
+            (g.v_acc_m * 1000.0).round().clamp(0.0, f64::from(u32::MAX)) as u32
+        } else {
+            0
+        },
+        ..Default::default()
     })
 }
 
-/// VFR_HUD: airspeed, ground speed, altitude above home, climb, heading, throttle (%).
-pub fn vfr_hud(s: &Snapshot) -> MavMessage {
+/// VFR_HUD: airspeed, ground speed, altitude above mean sea level (as the message defines it),
+/// climb, heading, throttle (%).
+pub fn vfr_hud(s: &Snapshot, home: &Home) -> MavMessage {
     let [vn, ve, _] = s.vel_ned_mps;
     MavMessage::VFR_HUD(VFR_HUD_DATA {
         airspeed: s.airspeed_mps as f32,
         groundspeed: vn.hypot(ve) as f32,
-        alt: s.altitude_m as f32,
+        alt: (home.h_msl_m + s.altitude_m) as f32,
         climb: s.climb_rate_mps as f32,
         heading: (cdeg_0_36000(s.euler_rad[0]) / 100) as i16,
         throttle: sat_u16(s.controls[3] * 100.0),
@@ -265,10 +279,16 @@ pub fn servo_output(s: &Snapshot) -> MavMessage {
     })
 }
 
-/// MISSION_CURRENT: the current item.
-pub fn mission_current(s: &Snapshot) -> MavMessage {
-    MavMessage::MISSION_CURRENT(MISSION_CURRENT_DATA {
-        seq: s.mission_current,
+/// EXTENDED_SYS_STATE: a fixed wing (no VTOL state), on the ground or in the air
+/// ([`braver_flight::host::ground::in_flight`]).
+pub fn extended_sys_state(s: &Snapshot) -> MavMessage {
+    MavMessage::EXTENDED_SYS_STATE(EXTENDED_SYS_STATE_DATA {
+        vtol_state: MavVtolState::MAV_VTOL_STATE_UNDEFINED,
+        landed_state: if s.in_flight {
+            MavLandedState::MAV_LANDED_STATE_IN_AIR
+        } else {
+            MavLandedState::MAV_LANDED_STATE_ON_GROUND
+        },
     })
 }
 
@@ -295,7 +315,8 @@ pub fn nav_controller(s: &Snapshot) -> MavMessage {
     })
 }
 
-/// The message of stream `index` ([`STREAMS`]).
+/// The message of stream `index` ([`STREAMS`]); MISSION_CURRENT (7) needs the plan's
+/// numbering and is the conversation's ([`crate::protocol::Ground`]).
 pub fn stream(index: usize, s: &Snapshot, home: &Home) -> Option<MavMessage> {
     Some(match index {
         0 => heartbeat(s),
@@ -303,9 +324,8 @@ pub fn stream(index: usize, s: &Snapshot, home: &Home) -> Option<MavMessage> {
         2 => attitude(s),
         3 => global_position(s, home),
         4 => gps_raw(s),
-        5 => vfr_hud(s),
+        5 => vfr_hud(s, home),
         6 => servo_output(s),
-        7 => mission_current(s),
         8 => nav_controller(s),
         _ => return None,
     })
@@ -319,6 +339,7 @@ pub fn statustext(severity: MavSeverity, text: &str) -> MavMessage {
     MavMessage::STATUSTEXT(STATUSTEXT_DATA {
         severity,
         text: mavlink::types::CharArray::new(data),
+        ..Default::default()
     })
 }
 
@@ -343,7 +364,16 @@ mod tests {
         let MavMessage::HEARTBEAT(h) = heartbeat(&s) else {
             panic!()
         };
-        assert_eq!(h.custom_mode, 2);
+        assert_eq!(h.custom_mode, 10); // ArduPlane's AUTO
+        assert_eq!(h.autopilot, MavAutopilot::MAV_AUTOPILOT_ARDUPILOTMEGA);
+        assert!(
+            h.base_mode
+                .contains(MavModeFlag::MAV_MODE_FLAG_AUTO_ENABLED)
+        );
+        let MavMessage::VFR_HUD(hud) = vfr_hud(&s, &Home::default()) else {
+            panic!()
+        };
+        assert_eq!(hud.alt, 590.0); // 50 m above a home 540 m above sea level
         assert!(
             h.base_mode
                 .contains(MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED)

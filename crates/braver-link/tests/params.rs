@@ -13,7 +13,8 @@ use braver_flight::host::ground::GroundCommand;
 use braver_flight::{Home, host::config::GainsConfig};
 use braver_io::mcap_log::{Encoder, GroundChange, LogRecord};
 use braver_link::params::Params;
-use braver_link::protocol::{Ground, Out};
+use braver_link::protocol::{Ground, Out, Received, Sender};
+use braver_link::telemetry::Rates;
 use mavlink::common::*;
 use std::path::Path;
 
@@ -77,8 +78,15 @@ fn ground() -> Ground {
             altitude_m: 50.0,
         },
         Mission::new(),
+        Rates::default(),
+        0.0,
     )
 }
+
+const GCS: Sender = Sender {
+    system: 255,
+    component: 190,
+};
 
 fn param_id(id: &str) -> mavlink::types::CharArray<16> {
     let mut b = [0u8; 16];
@@ -104,7 +112,7 @@ fn read(ground: &mut Ground, id: &str, index: i16) -> PARAM_VALUE_DATA {
         target_component: 1,
         param_id: param_id(id),
     });
-    ground.handle(&request, 0.0, &mut out);
+    ground.handle(&Received::new(GCS, request), 0.0, &mut out);
     match out.messages.as_slice() {
         [MavMessage::PARAM_VALUE(v)] => v.clone(),
         m => panic!("{id} ({index}): {m:?}"),
@@ -152,7 +160,11 @@ fn every_parameter_round_trips_through_toml_mavlink_and_the_log() {
         // (b) The ground link: set by id, then read back by id, by index and in the list.
         let mut g = ground();
         let mut out = Out::default();
-        g.handle(&param_set(p.id, v as f32), 0.0, &mut out);
+        g.handle(
+            &Received::new(GCS, param_set(p.id, v as f32)),
+            0.0,
+            &mut out,
+        );
         let want = (p.id.to_string(), index as u16, v as f32);
         match out.messages.as_slice() {
             [MavMessage::PARAM_VALUE(back)] => assert_eq!(said(back), want),
@@ -181,7 +193,7 @@ fn every_parameter_round_trips_through_toml_mavlink_and_the_log() {
             target_system: 1,
             target_component: 1,
         });
-        g.handle(&list, 0.0, &mut out);
+        g.handle(&Received::new(GCS, list), 0.0, &mut out);
         assert_eq!(out.messages.len(), PARAMS.len());
         let MavMessage::PARAM_VALUE(listed) = &out.messages[index] else {
             panic!("{:?}", out.messages[index])
@@ -236,7 +248,11 @@ fn every_parameter_out_of_range_is_refused_by_name() {
             let mut g = ground();
             let before = said(&read(&mut g, p.id, -1));
             let mut out = Out::default();
-            g.handle(&param_set(p.id, bad as f32), 0.0, &mut out);
+            g.handle(
+                &Received::new(GCS, param_set(p.id, bad as f32)),
+                0.0,
+                &mut out,
+            );
             assert!(out.commands.is_empty(), "{} = {bad}", p.id);
             match out.messages.as_slice() {
                 [MavMessage::STATUSTEXT(t), MavMessage::PARAM_VALUE(v)] => {

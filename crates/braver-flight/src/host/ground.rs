@@ -19,8 +19,12 @@ use crate::core::mission::Mission;
 pub enum GroundCommand {
     /// Arm (refused with the reason when a sensor is unhealthy).
     Arm,
-    /// Disarm.
-    Disarm,
+    /// Disarm: refused while [`in_flight`] unless `forced` (the operator's explicit choice to
+    /// stop the motor in the air).
+    Disarm {
+        /// Disarm even in flight.
+        forced: bool,
+    },
     /// Fly the mode of this number ([`Mode::number`]), its set-points taken from the present
     /// flight (altitude, heading and airspeed as they are).
     SetMode(u8),
@@ -44,6 +48,9 @@ pub enum CommandRefusal {
     /// Arming refused.
     #[error("arming refused: {0}")]
     Arm(#[from] ArmRefusal),
+    /// Disarming asked in flight, not forced.
+    #[error("disarm refused: in flight (force to stop motor)")]
+    DisarmInFlight,
     /// No such mode.
     #[error("no mode number {0} (0 level, 1 cruise, 2 auto, 3 loiter, 4 return)")]
     UnknownMode(u8),
@@ -59,6 +66,25 @@ pub enum CommandRefusal {
     /// The gains are out of bounds.
     #[error("gains out of bounds")]
     Gains,
+}
+
+/// Below this airspeed and ground speed, m/s, and [`IN_FLIGHT_ALTITUDE_M`] above home, an
+/// armed airplane is on the ground: about half the Braver's stall speed, so that a breeze on
+/// the ground is not taken for flight, and an altitude beyond the GPS's vertical error.
+pub const IN_FLIGHT_SPEED_MPS: f64 = 3.0;
+/// The altitude above home, m, from which an armed airplane is in flight.
+pub const IN_FLIGHT_ALTITUDE_M: f64 = 5.0;
+
+/// Whether the airplane is flying: armed, and moving through the air or over the ground
+/// faster than [`IN_FLIGHT_SPEED_MPS`], or higher than [`IN_FLIGHT_ALTITUDE_M`] above home.
+/// A sensor that gives NaN does not count as flying; the others still decide.
+pub fn in_flight(core: &FlightCore) -> bool {
+    let m = core.measurement();
+    let ground_speed_mps = m.vel_ned_mps.x.hypot(m.vel_ned_mps.y);
+    core.armed()
+        && (m.airspeed_mps >= IN_FLIGHT_SPEED_MPS
+            || ground_speed_mps >= IN_FLIGHT_SPEED_MPS
+            || m.altitude_m >= IN_FLIGHT_ALTITUDE_M)
 }
 
 /// The mode of `number` with its set-points taken from the flight as it is now: the present
@@ -89,7 +115,12 @@ pub fn apply(
 ) -> Result<(), CommandRefusal> {
     match *command {
         GroundCommand::Arm => core.request_arm(t_ns)?,
-        GroundCommand::Disarm => core.disarm(t_ns),
+        GroundCommand::Disarm { forced } => {
+            if !forced && in_flight(core) {
+                return Err(CommandRefusal::DisarmInFlight);
+            }
+            core.disarm(t_ns)
+        }
         GroundCommand::SetMode(n) => {
             let mode = mode_now(core, n).ok_or(CommandRefusal::UnknownMode(n))?;
             core.set_mode(mode);
@@ -318,6 +349,50 @@ mod tests {
                 airspeed_mps: 7.0
             }
         );
+    }
+
+    #[test]
+    fn disarming_in_flight_is_refused_unless_forced() {
+        use crate::core::measurement::{Measurement, SourceTimes};
+        use nalgebra::Vector3;
+        let mut w = LinkWatchdog::new(5.0, LinkLossAction::Return);
+        let flying = |t_ns: u64, airspeed_mps: f64, altitude_m: f64| Measurement {
+            t_ns,
+            sources: SourceTimes {
+                last_good_ns: [Some(t_ns); 3],
+            },
+            euler_rad: Vector3::zeros(),
+            omega_body_radps: Vector3::zeros(),
+            altitude_m,
+            climb_rate_mps: 0.0,
+            airspeed_mps,
+            rotor_speed_radps: 0.0,
+            specific_force_body_mps2: Vector3::new(0.0, 0.0, -9.81),
+            pos_ned_m: Vector3::new(0.0, 0.0, -altitude_m),
+            vel_ned_mps: Vector3::new(airspeed_mps, 0.0, 0.0),
+        };
+        let started = |m: &Measurement| {
+            let on_ground = core();
+            let mut config = *on_ground.config();
+            config.start = Start::InFlight;
+            let aircraft = on_ground.controller().aircraft().clone();
+            let mut c = FlightCore::new(aircraft, *on_ground.trim(), config);
+            c.cycle_measured(m, false);
+            c
+        };
+        let mut c = started(&flying(10_000_000, 7.0, 50.0));
+        assert!(c.armed() && in_flight(&c));
+        let e = apply(&mut c, &GroundCommand::Disarm { forced: false }, &mut w, 0).unwrap_err();
+        assert_eq!(e, CommandRefusal::DisarmInFlight);
+        assert!(e.to_string().starts_with("disarm refused: in flight"));
+        assert!(c.armed());
+        apply(&mut c, &GroundCommand::Disarm { forced: true }, &mut w, 0).unwrap();
+        assert!(!c.armed());
+        // On the ground (still, at home's altitude) a plain disarm is taken.
+        let mut c = started(&flying(10_000_000, 0.0, 0.0));
+        assert!(c.armed() && !in_flight(&c));
+        apply(&mut c, &GroundCommand::Disarm { forced: false }, &mut w, 0).unwrap();
+        assert!(!c.armed());
     }
 
     #[test]

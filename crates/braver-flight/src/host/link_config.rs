@@ -34,6 +34,8 @@ pub struct MavlinkConfig {
     pub link_loss_s: f64,
     /// What to do then.
     pub link_loss_action: LinkLossAction,
+    /// A waypoint uploaded lower than this above home is refused, naming the item, m.
+    pub min_waypoint_alt_m: f64,
 }
 
 impl Default for MavlinkConfig {
@@ -51,6 +53,7 @@ impl Default for MavlinkConfig {
             nav_hz: 2.0,
             link_loss_s: 10.0,
             link_loss_action: LinkLossAction::Return,
+            min_waypoint_alt_m: 10.0,
         }
     }
 }
@@ -105,6 +108,17 @@ impl MavlinkConfig {
             return Some((
                 "link_loss_s",
                 format!("must be within 1..=600 s, got {}", self.link_loss_s),
+            ));
+        }
+        if !(self.min_waypoint_alt_m.is_finite()
+            && (-500.0..=10_000.0).contains(&self.min_waypoint_alt_m))
+        {
+            return Some((
+                "min_waypoint_alt_m",
+                format!(
+                    "must be within -500..=10000 m, got {}",
+                    self.min_waypoint_alt_m
+                ),
             ));
         }
         None
