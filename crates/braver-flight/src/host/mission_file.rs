@@ -134,7 +134,10 @@ pub fn parse_wpl(text: &str, file: &str, home: &Home) -> Result<Mission, Mission
             v[i] = c
                 .parse::<f64>()
                 .map_err(|_| err(file, n, FIELDS[i], format!("not a number: {c:?}")))?;
-            if !v[i].is_finite() {
+            // NaN in param1..4 is "unchanged" (a waypoint's yaw, for one), as the MAVLink
+            // mission protocol defines it and as Braver and MAVProxy write it.
+            let nan_allowed = (4..=7).contains(&i) && v[i].is_nan();
+            if !v[i].is_finite() && !nan_allowed {
                 return Err(err(file, n, FIELDS[i], format!("must be finite, got {c}")));
             }
         }
@@ -395,6 +398,20 @@ mod tests {
         // MAV_FRAME_GLOBAL: 600 m above sea level is 60 m above the 540 m home.
         assert_eq!(items[1].altitude_m, 60.0);
         assert_eq!(items[2].command, NavCommand::ReturnToLaunch);
+    }
+
+    #[test]
+    fn a_wpl_file_takes_nan_params_as_unchanged() {
+        let text = "QGC WPL 110\n\
+                    0\t1\t0\t16\t0\t0\t0\t0\t25.725\t-100.313\t540\t1\n\
+                    1\t0\t3\t16\t0\t5\t0\tnan\t25.726\t-100.313\t50\t1\n";
+        let m = parse(text, "t.txt", &Home::default()).unwrap();
+        assert_eq!(m.len(), 1);
+        assert_eq!(m.items()[0].acceptance_radius_m, 5.0);
+        // Not in a position.
+        let bad = text.replace("25.726", "nan");
+        let e = parse(&bad, "t.txt", &Home::default()).unwrap_err();
+        assert_eq!(e.to_string(), "t.txt:3: latitude: must be finite, got nan");
     }
 
     #[test]
