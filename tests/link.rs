@@ -92,6 +92,7 @@ fn an_absent_stalled_or_unheard_link_changes_nothing_in_the_loop() {
 /// Without the `/ground` records the replay departs from the flight at the upload.
 #[test]
 fn ground_sent_missions_and_gains_replay_bit_for_bit() {
+    use braver_flight::core::autopilot::LoiterCircle;
     use braver_flight::core::log::FlightLog;
     use braver_flight::core::mission::{Mission, MissionItem};
     use braver_flight::host::ground::GroundCommand;
@@ -139,6 +140,14 @@ fn ground_sent_missions_and_gains_replay_bit_for_bit() {
                     GroundCommand::SetCurrentItem(1),
                     GroundCommand::SetGains(gains),
                     GroundCommand::SetMode(2),
+                    GroundCommand::LoiterAt {
+                        circle: LoiterCircle {
+                            center_ne_m: [150.0, 80.0],
+                            radius_m: 50.0,
+                            clockwise: false,
+                        },
+                        altitude_m: 60.0,
+                    },
                 ] {
                     link_end.commands.push((0, cmd)).unwrap();
                 }
@@ -148,7 +157,7 @@ fn ground_sent_missions_and_gains_replay_bit_for_bit() {
     )
     .unwrap();
     log.finish().unwrap();
-    assert_eq!((c.commands, c.refused), (4, 0));
+    assert_eq!((c.commands, c.refused), (5, 0));
     let contents = read_log_file(&path).unwrap();
     std::fs::remove_file(&path).ok();
     let changed_at = upload_ns + 10_000_000;
@@ -158,8 +167,9 @@ fn ground_sent_missions_and_gains_replay_bit_for_bit() {
         .filter(|m| m.topic == "/ground")
         .map(|m| m.log_time_ns)
         .collect();
-    // Gains, three mission items, the current item, all before the cycle after the upload.
-    assert_eq!(ground_records, [changed_at; 5]);
+    // Gains, three mission items, the current item and the loiter circle, all before the
+    // cycle after the upload.
+    assert_eq!(ground_records, [changed_at; 6]);
 
     let setup = ReplaySetup::sim(Gains::default(), config.airspeed_mps);
     let same = replay(&aircraft, &contents, &setup).unwrap();

@@ -18,13 +18,27 @@ use crate::core::mission::{Leg, Mission, MissionItem, Reached, Sequencer};
 /// The share of the bank limit's turn radius below which no circle is flown.
 pub const MIN_RADIUS_TURN_RADII: f64 = 1.5;
 
+/// The circle loiter flies: where it was entered (the guidance's radius, clockwise) unless the
+/// ground gave another ([`Autopilot::loiter_at`]: "go there and circle", MAVLink's
+/// DO_REPOSITION and DO_ORBIT).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LoiterCircle {
+    /// Centre, m north and east of home.
+    pub center_ne_m: [f64; 2],
+    /// Radius, m (0: the guidance's loiter radius).
+    pub radius_m: f64,
+    /// Clockwise seen from above.
+    pub clockwise: bool,
+}
+
 /// The state of the guided modes across cycles, and the mission they fly.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Autopilot {
     mission: Mission,
     sequencer: Sequencer,
     mode_number: Option<u8>,
-    loiter_center_ne_m: [f64; 2],
+    loiter: LoiterCircle,
+    asked: Option<LoiterCircle>,
     output: GuidanceOutput,
     altitude_m: f64,
 }
@@ -35,7 +49,12 @@ impl Default for Autopilot {
             mission: Mission::new(),
             sequencer: Sequencer::default(),
             mode_number: None,
-            loiter_center_ne_m: [0.0; 2],
+            loiter: LoiterCircle {
+                center_ne_m: [0.0; 2],
+                radius_m: 0.0,
+                clockwise: true,
+            },
+            asked: None,
             output: GuidanceOutput::default(),
             altitude_m: f64::NAN,
         }
@@ -68,6 +87,17 @@ impl Autopilot {
         true
     }
 
+    /// Loiter circles `c` from the next cycle flown in loiter (between cycles; the L1 capture
+    /// flies the airplane to it first).
+    pub fn loiter_at(&mut self, c: LoiterCircle) {
+        self.asked = Some(c);
+    }
+
+    /// The circle loiter flies now.
+    pub fn loiter_circle(&self) -> &LoiterCircle {
+        &self.loiter
+    }
+
     /// The last guidance step's figures (zero outside the guided modes).
     pub fn output(&self) -> &GuidanceOutput {
         &self.output
@@ -86,6 +116,10 @@ impl Autopilot {
     ) -> (Targets, Option<Reached>) {
         let pos = [m.pos_ned_m.x, m.pos_ned_m.y];
         let entered = self.mode_number != Some(mode.number());
+        if !matches!(mode, Mode::Loiter { .. }) {
+            // A circle asked for a loiter that another mode replaced is not flown later.
+            self.asked = None;
+        }
         self.mode_number = Some(mode.number());
         let p = &gains.guidance;
         let mut targets = base;
@@ -97,12 +131,23 @@ impl Autopilot {
             }
             Mode::Loiter { .. } => {
                 if entered {
-                    self.loiter_center_ne_m = pos;
+                    self.loiter = LoiterCircle {
+                        center_ne_m: pos,
+                        radius_m: 0.0,
+                        clockwise: true,
+                    };
+                }
+                if let Some(c) = self.asked.take() {
+                    self.loiter = c;
                 }
                 let leg = Leg::Circle {
-                    center_ne_m: self.loiter_center_ne_m,
-                    radius_m: p.loiter_radius_m,
-                    clockwise: true,
+                    center_ne_m: self.loiter.center_ne_m,
+                    radius_m: if self.loiter.radius_m > 0.0 {
+                        self.loiter.radius_m
+                    } else {
+                        p.loiter_radius_m
+                    },
+                    clockwise: self.loiter.clockwise,
                 };
                 (leg, None)
             }

@@ -9,7 +9,7 @@
 //! test runs it for 10 000 cycles); it is deterministic in its inputs (the bytes and their loop
 //! times), which is what makes a log replay bit for bit.
 
-use crate::core::autopilot::Autopilot;
+use crate::core::autopilot::{Autopilot, LoiterCircle};
 use crate::core::controller::{FlightController, Gains, Mode, Status, Targets};
 use crate::core::estimator::{Estimator, EstimatorConfig, GpsOutcome};
 use crate::core::health::{
@@ -126,6 +126,8 @@ pub struct CycleRecord<'a> {
     pub current_item: usize,
     /// The controller's gains.
     pub gains: &'a Gains,
+    /// The loiter circle asked before this cycle, if one was ([`ExternalChanges::loiter`]).
+    pub loiter: LoiterCircle,
 }
 
 /// What changed between two cycles besides the mode and arming (which the record shows).
@@ -137,12 +139,14 @@ pub struct ExternalChanges {
     pub current_item: bool,
     /// New gains ([`FlightCore::set_gains`]).
     pub gains: bool,
+    /// A loiter circle asked ([`FlightCore::loiter_at`]).
+    pub loiter: bool,
 }
 
 impl ExternalChanges {
     /// Whether anything changed.
     pub fn any(&self) -> bool {
-        self.mission || self.current_item || self.gains
+        self.mission || self.current_item || self.gains || self.loiter
     }
 }
 
@@ -472,6 +476,13 @@ impl FlightCore {
         self.changes_pending.mission = true;
     }
 
+    /// Loiter circles `c` from the next cycle in loiter (between cycles; the ground's "go there
+    /// and circle"; the caller sets the loiter mode).
+    pub fn loiter_at(&mut self, c: LoiterCircle) {
+        self.autopilot.loiter_at(c);
+        self.changes_pending.loiter = true;
+    }
+
     /// Makes `index` the current mission item; false beyond the mission.
     pub fn set_current_item(&mut self, index: usize) -> bool {
         let done = self.autopilot.set_current_item(index);
@@ -578,6 +589,7 @@ impl FlightCore {
             mission: self.autopilot.mission(),
             current_item: self.autopilot.current_item(),
             gains: &self.config.gains,
+            loiter: *self.autopilot.loiter_circle(),
         }
     }
 }

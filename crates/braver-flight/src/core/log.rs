@@ -21,6 +21,7 @@
 //! runs faster than real time, so there [`FlightLog::record`] can be told to wait for room in
 //! the queue instead: nothing is lost.
 
+use crate::core::autopilot::LoiterCircle;
 use crate::core::controller::Gains;
 use crate::core::cycle::{CycleRecord, FlightCore};
 use crate::core::health::Event;
@@ -239,6 +240,9 @@ impl FlightLog {
             let i = tick.current_item;
             self.push(change("current_item", i, 0, [f64::NAN; GROUND_VALUES]));
         }
+        if c.loiter {
+            self.push(change("loiter", 0, 0, loiter_values(&tick.loiter)));
+        }
     }
 
     /// Logs a flight event.
@@ -338,6 +342,32 @@ pub fn gains_of_values(v: &[f64; GROUND_VALUES]) -> Result<Gains, String> {
     Ok(g)
 }
 
+/// A loiter circle's numbers in a [`GroundChange`]: centre north and east (m), radius (m),
+/// clockwise (1) or not (0); NaN after.
+pub fn loiter_values(c: &LoiterCircle) -> [f64; GROUND_VALUES] {
+    let mut v = [f64::NAN; GROUND_VALUES];
+    v[..4].copy_from_slice(&[
+        c.center_ne_m[0],
+        c.center_ne_m[1],
+        c.radius_m,
+        f64::from(u8::from(c.clockwise)),
+    ]);
+    v
+}
+
+/// The loiter circle of a [`GroundChange`]'s numbers ([`loiter_values`]).
+pub fn loiter_of_values(v: &[f64; GROUND_VALUES]) -> Result<LoiterCircle, String> {
+    let [n, e, r, cw] = [v[0], v[1], v[2], v[3]];
+    if !(n.is_finite() && e.is_finite() && r.is_finite() && r >= 0.0 && (cw == 0.0 || cw == 1.0)) {
+        return Err(format!("loiter circle [{n}, {e}, {r}, {cw}] out of bounds"));
+    }
+    Ok(LoiterCircle {
+        center_ne_m: [n, e],
+        radius_m: r,
+        clockwise: cw == 1.0,
+    })
+}
+
 /// The ground changes of one logged cycle, gathered from its `/ground` records and made again
 /// before the cycle in replay: gains, then the mission, then the current item.
 #[derive(Debug, Default)]
@@ -346,6 +376,7 @@ pub struct GroundReplay {
     items: Vec<MissionItem>,
     mission: Option<Mission>,
     current_item: Option<usize>,
+    loiter: Option<LoiterCircle>,
 }
 
 impl GroundReplay {
@@ -370,6 +401,7 @@ impl GroundReplay {
                 }
             }
             "current_item" => self.current_item = Some(usize::from(r.index)),
+            "loiter" => self.loiter = Some(loiter_of_values(&r.values)?),
             other => return Err(format!("unknown change {other:?}")),
         }
         Ok(())
@@ -385,6 +417,9 @@ impl GroundReplay {
         }
         if let Some(i) = self.current_item {
             core.set_current_item(i);
+        }
+        if let Some(c) = self.loiter {
+            core.loiter_at(c);
         }
     }
 }

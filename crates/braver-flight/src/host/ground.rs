@@ -5,6 +5,7 @@
 //! [`LinkWatchdog::check`] with the loop's clock, so that a link loss is decided, acted on and
 //! logged on the control thread, deterministically, whatever the link thread is doing.
 
+use crate::core::autopilot::LoiterCircle;
 use crate::core::controller::{Gains, Mode};
 use crate::core::cycle::{ArmRefusal, FlightCore};
 use crate::core::health::{Event, EventKind};
@@ -36,6 +37,13 @@ pub enum GroundCommand {
     SetMission(Mission),
     /// Make this item current.
     SetCurrentItem(u16),
+    /// Fly to a point and circle it, in loiter (MAVLink's DO_REPOSITION and DO_ORBIT).
+    LoiterAt {
+        /// The circle.
+        circle: LoiterCircle,
+        /// Altitude above home, m (NaN: the one held now).
+        altitude_m: f64,
+    },
     /// Fly with these gains.
     SetGains(Gains),
     /// The ground station's heartbeat arrived.
@@ -60,6 +68,9 @@ pub enum CommandRefusal {
     /// The mode holds no altitude of its own, or the altitude is out of bounds.
     #[error("altitude {0} m cannot be held now (-500..=10000 m, in cruise, loiter or return)")]
     Altitude(f64),
+    /// A loiter circle too far from home (100 km) or of a radius beyond 0..=10 km.
+    #[error("loiter circle out of bounds (within 100 km of home, radius 0..=10000 m)")]
+    LoiterCircle,
     /// The item is beyond the mission.
     #[error("no mission item {0}")]
     NoItem(u16),
@@ -179,6 +190,31 @@ pub fn apply(
             core.set_mode(mode);
         }
         GroundCommand::SetMission(ref mission) => core.set_mission(mission),
+        GroundCommand::LoiterAt { circle, altitude_m } => {
+            let c = circle;
+            let far = c
+                .center_ne_m
+                .iter()
+                .any(|x| !(x.is_finite() && x.abs() <= 100_000.0));
+            if far || !(c.radius_m.is_finite() && (0.0..=10_000.0).contains(&c.radius_m)) {
+                return Err(CommandRefusal::LoiterCircle);
+            }
+            let mut mode = mode_now(core, 3).ok_or(CommandRefusal::UnknownMode(3))?;
+            if let Mode::Loiter {
+                altitude_m: ref mut h,
+                ..
+            } = mode
+            {
+                if altitude_m.is_finite() {
+                    if !(-500.0..=10_000.0).contains(&altitude_m) {
+                        return Err(CommandRefusal::Altitude(altitude_m));
+                    }
+                    *h = altitude_m;
+                }
+            }
+            core.set_mode(mode);
+            core.loiter_at(c);
+        }
         GroundCommand::SetCurrentItem(i) => {
             if !core.set_current_item(usize::from(i)) {
                 return Err(CommandRefusal::NoItem(i));
@@ -289,9 +325,10 @@ impl LinkWatchdog {
 mod tests {
     use super::*;
     use crate::core::cycle::{CoreConfig, Start};
-    use crate::core::measurement::Source;
+    use crate::core::measurement::{Measurement, Source, SourceTimes};
     use braver_dynamics::Aircraft;
     use braver_dynamics::trim::{TrimRequest, trim};
+    use nalgebra::Vector3;
 
     fn core() -> FlightCore {
         let aircraft = Aircraft::default();
@@ -351,12 +388,9 @@ mod tests {
         );
     }
 
-    #[test]
-    fn disarming_in_flight_is_refused_unless_forced() {
-        use crate::core::measurement::{Measurement, SourceTimes};
-        use nalgebra::Vector3;
-        let mut w = LinkWatchdog::new(5.0, LinkLossAction::Return);
-        let flying = |t_ns: u64, airspeed_mps: f64, altitude_m: f64| Measurement {
+    /// A measurement at `t_ns`, flying north at `airspeed_mps` and `altitude_m` over home.
+    fn flying(t_ns: u64, airspeed_mps: f64, altitude_m: f64) -> Measurement {
+        Measurement {
             t_ns,
             sources: SourceTimes {
                 last_good_ns: [Some(t_ns); 3],
@@ -370,16 +404,23 @@ mod tests {
             specific_force_body_mps2: Vector3::new(0.0, 0.0, -9.81),
             pos_ned_m: Vector3::new(0.0, 0.0, -altitude_m),
             vel_ned_mps: Vector3::new(airspeed_mps, 0.0, 0.0),
-        };
-        let started = |m: &Measurement| {
-            let on_ground = core();
-            let mut config = *on_ground.config();
-            config.start = Start::InFlight;
-            let aircraft = on_ground.controller().aircraft().clone();
-            let mut c = FlightCore::new(aircraft, *on_ground.trim(), config);
-            c.cycle_measured(m, false);
-            c
-        };
+        }
+    }
+
+    /// A core started in flight, after one cycle on `m`.
+    fn started(m: &Measurement) -> FlightCore {
+        let on_ground = core();
+        let mut config = *on_ground.config();
+        config.start = Start::InFlight;
+        let aircraft = on_ground.controller().aircraft().clone();
+        let mut c = FlightCore::new(aircraft, *on_ground.trim(), config);
+        c.cycle_measured(m, false);
+        c
+    }
+
+    #[test]
+    fn disarming_in_flight_is_refused_unless_forced() {
+        let mut w = LinkWatchdog::new(5.0, LinkLossAction::Return);
         let mut c = started(&flying(10_000_000, 7.0, 50.0));
         assert!(c.armed() && in_flight(&c));
         let e = apply(&mut c, &GroundCommand::Disarm { forced: false }, &mut w, 0).unwrap_err();
@@ -393,6 +434,44 @@ mod tests {
         assert!(c.armed() && !in_flight(&c));
         apply(&mut c, &GroundCommand::Disarm { forced: false }, &mut w, 0).unwrap();
         assert!(!c.armed());
+    }
+
+    #[test]
+    fn loiter_at_flies_the_circle_asked_at_its_altitude() {
+        let mut w = LinkWatchdog::new(5.0, LinkLossAction::Return);
+        let mut c = started(&flying(10_000_000, 7.0, 50.0));
+        let circle = LoiterCircle {
+            center_ne_m: [300.0, -200.0],
+            radius_m: 60.0,
+            clockwise: false,
+        };
+        let cmd = GroundCommand::LoiterAt {
+            circle,
+            altitude_m: 70.0,
+        };
+        apply(&mut c, &cmd, &mut w, 0).unwrap();
+        assert_eq!(
+            c.config().mode,
+            Mode::Loiter {
+                altitude_m: 70.0,
+                airspeed_mps: 7.0
+            }
+        );
+        c.cycle_measured(&flying(20_000_000, 7.0, 50.0), false);
+        assert_eq!(c.autopilot().loiter_circle(), &circle);
+        // The guidance steers for the circle 360 m away, not where loiter was entered.
+        assert!(c.autopilot().output().distance_m > 300.0);
+        let far = GroundCommand::LoiterAt {
+            circle: LoiterCircle {
+                center_ne_m: [f64::NAN, 0.0],
+                ..circle
+            },
+            altitude_m: f64::NAN,
+        };
+        assert_eq!(
+            apply(&mut c, &far, &mut w, 0),
+            Err(CommandRefusal::LoiterCircle)
+        );
     }
 
     #[test]

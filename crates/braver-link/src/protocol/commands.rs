@@ -8,10 +8,15 @@
 
 use super::{Ground, Out, Sender, modes};
 use crate::protocol::inbound::Command;
+use braver_flight::core::autopilot::LoiterCircle;
 use braver_flight::host::ground::GroundCommand;
 use mavlink::MessageData;
 use mavlink::common::*;
 
+/// MAV_CMD_DO_ORBIT.
+pub const DO_ORBIT: u16 = 34;
+/// MAV_CMD_DO_REPOSITION.
+pub const DO_REPOSITION: u16 = 192;
 /// MAV_CMD_NAV_LOITER_UNLIM as a command: loiter here.
 pub const NAV_LOITER_UNLIM: u16 = 17;
 /// MAV_CMD_NAV_RETURN_TO_LAUNCH.
@@ -186,6 +191,13 @@ impl Ground {
                         message_id: whole(p1, 0.0, 65_535.0).unwrap_or(0) as u16,
                     }));
             }
+            DO_REPOSITION | DO_ORBIT => match self.circle(c) {
+                Ok(cmd) => self.command(out, Some((n, from)), cmd),
+                Err(why) => {
+                    Self::warn(out, &why);
+                    now(out, MavResult::MAV_RESULT_DENIED);
+                }
+            },
             DO_SET_HOME => {
                 Self::warn(out, "set home refused: home is fixed at the start");
                 now(out, MavResult::MAV_RESULT_DENIED);
@@ -195,6 +207,61 @@ impl Ground {
                 now(out, MavResult::MAV_RESULT_UNSUPPORTED);
             }
         }
+    }
+
+    /// DO_REPOSITION's or DO_ORBIT's circle (COMMAND_INT: a position in a global frame).
+    fn circle(&self, c: &Command) -> Result<GroundCommand, String> {
+        let name = if c.number == DO_ORBIT {
+            "orbit"
+        } else {
+            "reposition"
+        };
+        let Some(frame) = c.frame else {
+            return Err(format!("{name}: send it as COMMAND_INT (a position)"));
+        };
+        let [p1, _, p3, p4] = c.params.map(f64::from);
+        let (radius_m, clockwise) = if c.number == DO_ORBIT {
+            if !(p4.is_nan() || p4 == 0.0) {
+                return Err(format!("orbit: {p4} orbits; only 0 (forever) is flown"));
+            }
+            if p1.is_nan() {
+                (0.0, true)
+            } else {
+                (p1.abs(), p1 >= 0.0)
+            }
+        } else {
+            (if p3.is_nan() { 0.0 } else { p3 }, p4 != 1.0)
+        };
+        let [lat, lon, z] = c.position;
+        // INT32_MAX (as degrees) in x and y: "the current position".
+        let here = |v: f64| v >= f64::from(i32::MAX) / 1e7;
+        let center_ne_m = if here(lat) || here(lon) {
+            let s = self
+                .latest
+                .as_ref()
+                .ok_or(format!("{name}: no position yet"))?;
+            [s.pos_ned_m[0], s.pos_ned_m[1]]
+        } else {
+            if !(lat.abs() <= 89.0 && lon.abs() <= 180.0) {
+                return Err(format!("{name}: no such point ({lat}, {lon})"));
+            }
+            let (n, e) = self.home.north_east_m(lat, lon);
+            [n, e]
+        };
+        let altitude_m = match frame {
+            _ if z.is_nan() => f64::NAN,
+            0 | 5 => z - self.home.h_msl_m,
+            3 | 6 => z,
+            f => return Err(format!("{name}: frame {f} is not global (0, 3, 5, 6)")),
+        };
+        Ok(GroundCommand::LoiterAt {
+            circle: LoiterCircle {
+                center_ne_m,
+                radius_m,
+                clockwise,
+            },
+            altitude_m,
+        })
     }
 
     /// The message `id` as it stands now, for REQUEST_MESSAGE.

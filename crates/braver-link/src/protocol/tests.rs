@@ -601,3 +601,83 @@ fn state_is_published_on_request_and_intervals_change_the_streams() {
         );
     }
 }
+
+#[test]
+fn reposition_and_orbit_circle_the_point_asked() {
+    let mut g = ground();
+    let home = Home::default();
+    let (lat, lon) = home.lat_lon_deg(300.0, -200.0);
+    let int = |command, frame, params: [f32; 4], z: f32| {
+        MavMessage::COMMAND_INT(COMMAND_INT_DATA {
+            command,
+            frame,
+            target_system: 1,
+            param1: params[0],
+            param2: params[1],
+            param3: params[2],
+            param4: params[3],
+            x: (lat * 1e7).round() as i32,
+            y: (lon * 1e7).round() as i32,
+            z,
+            ..Default::default()
+        })
+    };
+    // MAVSDK's goto_location: DO_REPOSITION, altitude above sea level, the rest NaN.
+    let out = recv(
+        &mut g,
+        int(
+            MavCmd::MAV_CMD_DO_REPOSITION,
+            MavFrame::MAV_FRAME_GLOBAL_INT,
+            [-1.0, 1.0, f32::NAN, f32::NAN],
+            600.0,
+        ),
+        0.0,
+    );
+    let GroundCommand::LoiterAt { circle, altitude_m } = out.commands[0].1 else {
+        panic!("{:?}", out.commands)
+    };
+    assert!(
+        (circle.center_ne_m[0] - 300.0).abs() < 0.02
+            && (circle.center_ne_m[1] + 200.0).abs() < 0.02
+    );
+    assert_eq!((circle.radius_m, circle.clockwise), (0.0, true));
+    assert_eq!(altitude_m, 60.0);
+    // DO_ORBIT: 80 m counter-clockwise, 70 m above home.
+    let out = recv(
+        &mut g,
+        int(
+            MavCmd::MAV_CMD_DO_ORBIT,
+            MavFrame::MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
+            [-80.0, f32::NAN, 0.0, 0.0],
+            70.0,
+        ),
+        0.0,
+    );
+    let GroundCommand::LoiterAt { circle, altitude_m } = out.commands[0].1 else {
+        panic!("{:?}", out.commands)
+    };
+    assert_eq!(
+        (circle.radius_m, circle.clockwise, altitude_m),
+        (80.0, false, 70.0)
+    );
+    // Refused: a finite number of orbits, a local frame, COMMAND_LONG.
+    for m in [
+        int(
+            MavCmd::MAV_CMD_DO_ORBIT,
+            MavFrame::MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
+            [80.0, 0.0, 0.0, 2.0],
+            70.0,
+        ),
+        int(
+            MavCmd::MAV_CMD_DO_REPOSITION,
+            MavFrame::MAV_FRAME_LOCAL_NED,
+            [0.0; 4],
+            70.0,
+        ),
+        long(MavCmd::MAV_CMD_DO_REPOSITION, [0.0; 7]),
+    ] {
+        let out = recv(&mut g, m, 0.0);
+        assert!(out.commands.is_empty());
+        assert_eq!(out.acks[0].result, MavResult::MAV_RESULT_DENIED);
+    }
+}
