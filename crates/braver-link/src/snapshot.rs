@@ -43,6 +43,8 @@ pub struct Snapshot {
     pub in_flight: bool,
     /// The mode's number.
     pub mode: u8,
+    /// Loiter flies a circle the ground asked (ArduPlane's GUIDED).
+    pub guided: bool,
     /// Health of the GPS, AHRS and Pitot ([`Source::ALL`] order).
     pub healthy: [bool; 3],
     /// The terminate action is engaged.
@@ -97,6 +99,7 @@ impl Snapshot {
             armed: core.armed(),
             in_flight: braver_flight::host::ground::in_flight(core),
             mode: core.config().mode.number(),
+            guided: ap.guided(),
             healthy: Source::ALL.map(|s| h.healthy(s)),
             terminated: h.terminated(),
             failsafe: h.flags(),

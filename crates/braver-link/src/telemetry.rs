@@ -93,7 +93,7 @@ fn cdeg_0_36000(rad: f64) -> u16 {
 /// read the custom mode by ArduPlane's table, [`crate::protocol::modes`]), custom mode enabled,
 /// the armed flag, ArduPlane's number of the mode flown.
 pub fn heartbeat(s: &Snapshot) -> MavMessage {
-    let wire = crate::protocol::modes::of_braver(s.mode);
+    let wire = crate::protocol::modes::of_braver(s.mode, s.guided);
     let mut base = MavModeFlag::MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
         | MavModeFlag::MAV_MODE_FLAG_STABILIZE_ENABLED;
     if s.armed {

@@ -39,6 +39,7 @@ pub struct Autopilot {
     mode_number: Option<u8>,
     loiter: LoiterCircle,
     asked: Option<LoiterCircle>,
+    guided: bool,
     output: GuidanceOutput,
     altitude_m: f64,
 }
@@ -55,6 +56,7 @@ impl Default for Autopilot {
                 clockwise: true,
             },
             asked: None,
+            guided: false,
             output: GuidanceOutput::default(),
             altitude_m: f64::NAN,
         }
@@ -93,6 +95,12 @@ impl Autopilot {
         self.asked = Some(c);
     }
 
+    /// Whether loiter flies a circle the ground asked ([`Autopilot::loiter_at`]) rather than
+    /// where it was entered: ArduPlane's GUIDED on the ground link.
+    pub fn guided(&self) -> bool {
+        self.guided
+    }
+
     /// The circle loiter flies now.
     pub fn loiter_circle(&self) -> &LoiterCircle {
         &self.loiter
@@ -119,6 +127,7 @@ impl Autopilot {
         if !matches!(mode, Mode::Loiter { .. }) {
             // A circle asked for a loiter that another mode replaced is not flown later.
             self.asked = None;
+            self.guided = false;
         }
         self.mode_number = Some(mode.number());
         let p = &gains.guidance;
@@ -136,9 +145,11 @@ impl Autopilot {
                         radius_m: 0.0,
                         clockwise: true,
                     };
+                    self.guided = false;
                 }
                 if let Some(c) = self.asked.take() {
                     self.loiter = c;
+                    self.guided = true;
                 }
                 let leg = Leg::Circle {
                     center_ne_m: self.loiter.center_ne_m,

@@ -459,6 +459,7 @@ mod tests {
         );
         c.cycle_measured(&flying(20_000_000, 7.0, 50.0), false);
         assert_eq!(c.autopilot().loiter_circle(), &circle);
+        assert!(c.autopilot().guided());
         // The guidance steers for the circle 360 m away, not where loiter was entered.
         assert!(c.autopilot().output().distance_m > 300.0);
         let far = GroundCommand::LoiterAt {

@@ -324,6 +324,25 @@ impl Ground {
         }
         let wire = whole(custom, 0.0, f64::from(u32::MAX)).and_then(modes::of_custom);
         match wire {
+            // GUIDED without a target: circle where the airplane is, as ArduPlane does.
+            Some(m) if m.guided => match self.latest.as_ref() {
+                Some(s) => {
+                    let cmd = GroundCommand::LoiterAt {
+                        circle: LoiterCircle {
+                            center_ne_m: [s.pos_ned_m[0], s.pos_ned_m[1]],
+                            radius_m: 0.0,
+                            clockwise: true,
+                        },
+                        altitude_m: f64::NAN,
+                    };
+                    self.command(out, Some((n, from)), cmd)
+                }
+                None => refuse(
+                    out,
+                    MavResult::MAV_RESULT_DENIED,
+                    "GUIDED: no position yet".into(),
+                ),
+            },
             Some(m) => self.command(out, Some((n, from)), GroundCommand::SetMode(m.braver)),
             None => {
                 let name = whole(custom, 0.0, f64::from(u32::MAX))

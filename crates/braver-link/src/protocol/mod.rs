@@ -263,7 +263,7 @@ impl Ground {
     fn mission_current(&self, s: &Snapshot) -> MavMessage {
         let n = self.plan.mission().len();
         let current = usize::from(s.mission_current);
-        let auto = modes::of_braver(s.mode).is_some_and(|m| m.name == "AUTO");
+        let auto = modes::of_braver(s.mode, s.guided).is_some_and(|m| m.name == "AUTO");
         let state = if n == 0 {
             MissionState::MISSION_STATE_NO_MISSION
         } else if current >= n {

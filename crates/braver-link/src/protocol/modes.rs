@@ -14,6 +14,9 @@
 pub struct WireMode {
     /// Braver's mode number ([`braver_flight::Mode::number`]).
     pub braver: u8,
+    /// Loiter about a circle the ground asked
+    /// ([`braver_flight::core::autopilot::Autopilot::guided`]).
+    pub guided: bool,
     /// ArduPlane's custom mode (HEARTBEAT.custom_mode, DO_SET_MODE's param2).
     pub custom_mode: u32,
     /// ArduPlane's name of it.
@@ -22,32 +25,44 @@ pub struct WireMode {
 
 /// Braver's modes with ArduPlane's numbers and names: level is ArduPlane's STABILIZE (wings
 /// level at the trim pitch), cruise its CRUISE (altitude, heading and airspeed held), auto,
-/// return and loiter its AUTO, RTL and LOITER.
-pub const MODES: [WireMode; 5] = [
+/// return and loiter its AUTO, RTL and LOITER, and loiter about a point the ground gave (a
+/// DO_REPOSITION, "go here") its GUIDED, which ArduPlane flies the same way.
+pub const MODES: [WireMode; 6] = [
     WireMode {
         braver: 0,
+        guided: false,
         custom_mode: 2,
         name: "STABILIZE",
     },
     WireMode {
         braver: 1,
+        guided: false,
         custom_mode: 7,
         name: "CRUISE",
     },
     WireMode {
         braver: 2,
+        guided: false,
         custom_mode: 10,
         name: "AUTO",
     },
     WireMode {
         braver: 3,
+        guided: false,
         custom_mode: 12,
         name: "LOITER",
     },
     WireMode {
         braver: 4,
+        guided: false,
         custom_mode: 11,
         name: "RTL",
+    },
+    WireMode {
+        braver: 3,
+        guided: true,
+        custom_mode: 15,
+        name: "GUIDED",
     },
 ];
 
@@ -81,9 +96,12 @@ pub const ARDUPLANE_MODES: [(u32, &str); 26] = [
     (26, "AUTOLAND"),
 ];
 
-/// The wire form of Braver's mode `braver`.
-pub fn of_braver(braver: u8) -> Option<&'static WireMode> {
-    MODES.iter().find(|m| m.braver == braver)
+/// The wire form of Braver's mode `braver` (`guided`: about a circle the ground asked).
+pub fn of_braver(braver: u8, guided: bool) -> Option<&'static WireMode> {
+    MODES
+        .iter()
+        .find(|m| m.braver == braver && m.guided == guided)
+        .or_else(|| MODES.iter().find(|m| m.braver == braver))
 }
 
 /// Braver's mode of ArduPlane's custom mode `custom_mode`.
@@ -108,14 +126,14 @@ mod tests {
         for m in &MODES {
             assert_eq!(arduplane_name(m.custom_mode), Some(m.name), "{m:?}");
             assert_eq!(of_custom(m.custom_mode), Some(m));
-            assert_eq!(of_braver(m.braver), Some(m));
+            assert_eq!(of_braver(m.braver, m.guided), Some(m));
         }
         // Every one of the flight core's modes is on the wire.
         for (n, _) in braver_flight::core::controller::MODE_NAMES
             .iter()
             .enumerate()
         {
-            assert!(of_braver(n as u8).is_some(), "mode {n}");
+            assert!(of_braver(n as u8, false).is_some(), "mode {n}");
         }
         assert_eq!(of_custom(4), None); // ACRO: not flown
         assert_eq!(arduplane_name(4), Some("ACRO"));

@@ -681,3 +681,38 @@ fn reposition_and_orbit_circle_the_point_asked() {
         assert_eq!(out.acks[0].result, MavResult::MAV_RESULT_DENIED);
     }
 }
+
+#[test]
+fn guided_circles_where_the_airplane_is_and_shows_as_guided() {
+    let mut g = ground();
+    let set_guided = long(
+        MavCmd::MAV_CMD_DO_SET_MODE,
+        [1.0, 15.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    );
+    // No position yet: refused.
+    let out = recv(&mut g, set_guided.clone(), 0.0);
+    assert_eq!(out.acks[0].result, MavResult::MAV_RESULT_DENIED);
+    g.snapshot(Snapshot {
+        mode: 1,
+        pos_ned_m: [120.0, -40.0, -50.0],
+        ..Snapshot::default()
+    });
+    let out = recv(&mut g, set_guided, 0.0);
+    let GroundCommand::LoiterAt { circle, altitude_m } = out.commands[0].1 else {
+        panic!("{:?}", out.commands)
+    };
+    assert_eq!(circle.center_ne_m, [120.0, -40.0]);
+    assert!(altitude_m.is_nan());
+    // Loiter about a circle the ground asked is GUIDED (15) in the heartbeat; else LOITER.
+    for (guided, custom) in [(true, 15), (false, 12)] {
+        let s = Snapshot {
+            mode: 3,
+            guided,
+            ..Snapshot::default()
+        };
+        let MavMessage::HEARTBEAT(h) = telemetry::heartbeat(&s) else {
+            panic!()
+        };
+        assert_eq!(h.custom_mode, custom);
+    }
+}
