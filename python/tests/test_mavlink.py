@@ -343,15 +343,16 @@ def test_two_ground_stations_are_each_served_and_answered_by_address():
         home = recv(gcs[1], "HOME_POSITION")
         assert (home.latitude, home.longitude, home.altitude) == (
             round(HOME_LAT * 1e7), round(HOME_LON * 1e7), round(HOME_MSL * 1000))
-        # "Go here" on the map (DO_REPOSITION, as MAVSDK's goto_location sends it): LOITER about
-        # a point 400 m north, 60 m above home, flown towards (north, where it already heads).
+        # "Go here" on the map (DO_REPOSITION, as MAVSDK's goto_location sends it): GUIDED, a
+        # circle about a point 400 m north, 60 m above home, flown towards (north, where it
+        # already heads).
         n = 400.0
         gcs[0].mav.command_int_send(1, 1, M.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT, M.MAV_CMD_DO_REPOSITION, 0, 0,
                                     -1, 1, 0, float("nan"), round((HOME_LAT + n / 110_790.0) * 1e7),
                                     round(HOME_LON * 1e7), 60.0)
         ack = recv(gcs[0], "COMMAND_ACK", where=lambda m: m.command == M.MAV_CMD_DO_REPOSITION)
         assert ack.result == M.MAV_RESULT_ACCEPTED
-        recv(gcs[1], "HEARTBEAT", where=lambda m: m.custom_mode == 12)
+        recv(gcs[1], "HEARTBEAT", where=lambda m: m.custom_mode == 15)  # GUIDED
         nav = recv(gcs[1], "NAV_CONTROLLER_OUTPUT")
         assert nav.wp_dist > 100 and abs(nav.target_bearing) < 30, nav  # the circle, ahead
         # Attitude at 2 Hz instead of 10 for everyone: 8 to 12 in the next 5 s of a station's
