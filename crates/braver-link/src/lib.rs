@@ -3,12 +3,15 @@
 //!
 //! - [`snapshot`]: what the control loop hands over each cycle, and the wait-free queues
 //!   (`rtrb`) both ways; the loop's end never waits and never allocates.
-//! - [`telemetry`]: a snapshot as HEARTBEAT, SYS_STATUS, ATTITUDE, GLOBAL_POSITION_INT,
-//!   GPS_RAW_INT, VFR_HUD, SERVO_OUTPUT_RAW, MISSION_CURRENT and NAV_CONTROLLER_OUTPUT.
-//! - [`protocol`]: commands and their acknowledgements, the mission and parameter protocols,
-//!   STATUSTEXT for the loop's events.
+//! - [`telemetry`]: a snapshot as HEARTBEAT (an ArduPlane to ground stations), SYS_STATUS,
+//!   EXTENDED_SYS_STATE, ATTITUDE, GLOBAL_POSITION_INT, GPS_RAW_INT, VFR_HUD, SERVO_OUTPUT_RAW
+//!   and NAV_CONTROLLER_OUTPUT.
+//! - [`protocol`]: commands and their acknowledgements to the sender, ArduPlane's modes, the
+//!   mission (home as item 0) and parameter protocols, the streams' rates, STATUSTEXT for the
+//!   loop's events.
 //! - [`params`]: the gains and set-points as MAVLink parameters.
-//! - [`link`]: the transport and the thread; [`url`]: `udpout:`, `udpin:` and `serial:`.
+//! - [`link`]: the transport (every UDP ground station heard recently), the frames and the
+//!   thread; [`url`]: `udpout:`, `udpin:` and `serial:`.
 //!
 //! The crate boundaries: braver-flight knows nothing of MAVLink (it takes
 //! [`braver_flight::host::ground::GroundCommand`]s and decides link loss itself on its own clock);

@@ -418,6 +418,11 @@ impl Ground {
                     Self::warn(out, &e);
                 }
             }
+            MavMessage::SET_HOME_POSITION(h) if for_us(h.target_system) => {
+                // Refused as DO_SET_HOME is; the home as it stands, so the station shows it.
+                Self::warn(out, "set home refused: home is fixed at the start");
+                out.messages.push(self.home_position());
+            }
             MavMessage::PARAM_REQUEST_LIST(r) if for_us(r.target_system) => {
                 for i in 0..Params::COUNT {
                     out.messages.push(self.param_value(i));

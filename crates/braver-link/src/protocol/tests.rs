@@ -716,3 +716,33 @@ fn guided_circles_where_the_airplane_is_and_shows_as_guided() {
         assert_eq!(h.custom_mode, custom);
     }
 }
+
+#[test]
+fn a_new_home_is_refused_and_the_home_as_it_stands_sent() {
+    let mut g = ground();
+    let out = recv(
+        &mut g,
+        MavMessage::SET_HOME_POSITION(SET_HOME_POSITION_DATA {
+            target_system: 1,
+            latitude: 1,
+            ..Default::default()
+        }),
+        0.0,
+    );
+    assert_eq!(
+        texts(&out),
+        ["set home refused: home is fixed at the start"]
+    );
+    assert!(
+        matches!(out.messages[1], MavMessage::HOME_POSITION(ref h) if h.latitude == 257_250_000)
+    );
+    let out = recv(
+        &mut g,
+        long(
+            MavCmd::MAV_CMD_DO_SET_HOME,
+            [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        ),
+        0.0,
+    );
+    assert_eq!(out.acks[0].result, MavResult::MAV_RESULT_DENIED);
+}
