@@ -177,13 +177,15 @@ mod tests {
     fn the_defaults_pass_and_hostile_values_are_named() {
         assert_eq!(MavlinkConfig::default().first_violation(), None);
         type Set = fn(&mut MavlinkConfig);
-        let cases: [(Set, &str); 6] = [
+        let cases: [(Set, &str); 8] = [
             (|c| c.url = "tcp:1:2".into(), "url"),
             (|c| c.url = String::new(), "url"),
             (|c| c.heartbeat_hz = 0.0, "heartbeat_hz"),
             (|c| c.attitude_hz = f64::NAN, "attitude_hz"),
             (|c| c.nav_hz = 1e308, "nav_hz"),
             (|c| c.link_loss_s = -1.0, "link_loss_s"),
+            (|c| c.min_waypoint_alt_m = f64::NAN, "min_waypoint_alt_m"),
+            (|c| c.min_waypoint_alt_m = 1e5, "min_waypoint_alt_m"),
         ];
         for (set, field) in cases {
             let mut c = MavlinkConfig::default();
