@@ -39,8 +39,12 @@ pub struct Snapshot {
     pub t_ns: u64,
     /// Armed.
     pub armed: bool,
+    /// Flying ([`braver_flight::host::ground::in_flight`]).
+    pub in_flight: bool,
     /// The mode's number.
     pub mode: u8,
+    /// Loiter flies a circle the ground asked (ArduPlane's GUIDED).
+    pub guided: bool,
     /// Health of the GPS, AHRS and Pitot ([`Source::ALL`] order).
     pub healthy: [bool; 3],
     /// The terminate action is engaged.
@@ -93,7 +97,9 @@ impl Snapshot {
         Self {
             t_ns: m.t_ns,
             armed: core.armed(),
+            in_flight: braver_flight::host::ground::in_flight(core),
             mode: core.config().mode.number(),
+            guided: ap.guided(),
             healthy: Source::ALL.map(|s| h.healthy(s)),
             terminated: h.terminated(),
             failsafe: h.flags(),

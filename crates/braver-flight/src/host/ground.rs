@@ -5,6 +5,7 @@
 //! [`LinkWatchdog::check`] with the loop's clock, so that a link loss is decided, acted on and
 //! logged on the control thread, deterministically, whatever the link thread is doing.
 
+use crate::core::autopilot::LoiterCircle;
 use crate::core::controller::{Gains, Mode};
 use crate::core::cycle::{ArmRefusal, FlightCore};
 use crate::core::health::{Event, EventKind};
@@ -19,8 +20,12 @@ use crate::core::mission::Mission;
 pub enum GroundCommand {
     /// Arm (refused with the reason when a sensor is unhealthy).
     Arm,
-    /// Disarm.
-    Disarm,
+    /// Disarm: refused while [`in_flight`] unless `forced` (the operator's explicit choice to
+    /// stop the motor in the air).
+    Disarm {
+        /// Disarm even in flight.
+        forced: bool,
+    },
     /// Fly the mode of this number ([`Mode::number`]), its set-points taken from the present
     /// flight (altitude, heading and airspeed as they are).
     SetMode(u8),
@@ -32,6 +37,13 @@ pub enum GroundCommand {
     SetMission(Mission),
     /// Make this item current.
     SetCurrentItem(u16),
+    /// Fly to a point and circle it, in loiter (MAVLink's DO_REPOSITION and DO_ORBIT).
+    LoiterAt {
+        /// The circle.
+        circle: LoiterCircle,
+        /// Altitude above home, m (NaN: the one held now).
+        altitude_m: f64,
+    },
     /// Fly with these gains.
     SetGains(Gains),
     /// The ground station's heartbeat arrived.
@@ -44,6 +56,9 @@ pub enum CommandRefusal {
     /// Arming refused.
     #[error("arming refused: {0}")]
     Arm(#[from] ArmRefusal),
+    /// Disarming asked in flight, not forced.
+    #[error("disarm refused: in flight (force to stop motor)")]
+    DisarmInFlight,
     /// No such mode.
     #[error("no mode number {0} (0 level, 1 cruise, 2 auto, 3 loiter, 4 return)")]
     UnknownMode(u8),
@@ -53,12 +68,34 @@ pub enum CommandRefusal {
     /// The mode holds no altitude of its own, or the altitude is out of bounds.
     #[error("altitude {0} m cannot be held now (-500..=10000 m, in cruise, loiter or return)")]
     Altitude(f64),
+    /// A loiter circle too far from home (100 km) or of a radius beyond 0..=10 km.
+    #[error("loiter circle out of bounds (within 100 km of home, radius 0..=10000 m)")]
+    LoiterCircle,
     /// The item is beyond the mission.
     #[error("no mission item {0}")]
     NoItem(u16),
     /// The gains are out of bounds.
     #[error("gains out of bounds")]
     Gains,
+}
+
+/// Below this airspeed and ground speed, m/s, and [`IN_FLIGHT_ALTITUDE_M`] above home, an
+/// armed airplane is on the ground: about half the Braver's stall speed, so that a breeze on
+/// the ground is not taken for flight, and an altitude beyond the GPS's vertical error.
+pub const IN_FLIGHT_SPEED_MPS: f64 = 3.0;
+/// The altitude above home, m, from which an armed airplane is in flight.
+pub const IN_FLIGHT_ALTITUDE_M: f64 = 5.0;
+
+/// Whether the airplane is flying: armed, and moving through the air or over the ground
+/// faster than [`IN_FLIGHT_SPEED_MPS`], or higher than [`IN_FLIGHT_ALTITUDE_M`] above home.
+/// A sensor that gives NaN does not count as flying; the others still decide.
+pub fn in_flight(core: &FlightCore) -> bool {
+    let m = core.measurement();
+    let ground_speed_mps = m.vel_ned_mps.x.hypot(m.vel_ned_mps.y);
+    core.armed()
+        && (m.airspeed_mps >= IN_FLIGHT_SPEED_MPS
+            || ground_speed_mps >= IN_FLIGHT_SPEED_MPS
+            || m.altitude_m >= IN_FLIGHT_ALTITUDE_M)
 }
 
 /// The mode of `number` with its set-points taken from the flight as it is now: the present
@@ -89,7 +126,12 @@ pub fn apply(
 ) -> Result<(), CommandRefusal> {
     match *command {
         GroundCommand::Arm => core.request_arm(t_ns)?,
-        GroundCommand::Disarm => core.disarm(t_ns),
+        GroundCommand::Disarm { forced } => {
+            if !forced && in_flight(core) {
+                return Err(CommandRefusal::DisarmInFlight);
+            }
+            core.disarm(t_ns)
+        }
         GroundCommand::SetMode(n) => {
             let mode = mode_now(core, n).ok_or(CommandRefusal::UnknownMode(n))?;
             core.set_mode(mode);
@@ -148,6 +190,31 @@ pub fn apply(
             core.set_mode(mode);
         }
         GroundCommand::SetMission(ref mission) => core.set_mission(mission),
+        GroundCommand::LoiterAt { circle, altitude_m } => {
+            let c = circle;
+            let far = c
+                .center_ne_m
+                .iter()
+                .any(|x| !(x.is_finite() && x.abs() <= 100_000.0));
+            if far || !(c.radius_m.is_finite() && (0.0..=10_000.0).contains(&c.radius_m)) {
+                return Err(CommandRefusal::LoiterCircle);
+            }
+            let mut mode = mode_now(core, 3).ok_or(CommandRefusal::UnknownMode(3))?;
+            if let Mode::Loiter {
+                altitude_m: ref mut h,
+                ..
+            } = mode
+            {
+                if altitude_m.is_finite() {
+                    if !(-500.0..=10_000.0).contains(&altitude_m) {
+                        return Err(CommandRefusal::Altitude(altitude_m));
+                    }
+                    *h = altitude_m;
+                }
+            }
+            core.set_mode(mode);
+            core.loiter_at(c);
+        }
         GroundCommand::SetCurrentItem(i) => {
             if !core.set_current_item(usize::from(i)) {
                 return Err(CommandRefusal::NoItem(i));
@@ -258,9 +325,10 @@ impl LinkWatchdog {
 mod tests {
     use super::*;
     use crate::core::cycle::{CoreConfig, Start};
-    use crate::core::measurement::Source;
+    use crate::core::measurement::{Measurement, Source, SourceTimes};
     use braver_dynamics::Aircraft;
     use braver_dynamics::trim::{TrimRequest, trim};
+    use nalgebra::Vector3;
 
     fn core() -> FlightCore {
         let aircraft = Aircraft::default();
@@ -317,6 +385,93 @@ mod tests {
                 altitude_m: 80.0,
                 airspeed_mps: 7.0
             }
+        );
+    }
+
+    /// A measurement at `t_ns`, flying north at `airspeed_mps` and `altitude_m` over home.
+    fn flying(t_ns: u64, airspeed_mps: f64, altitude_m: f64) -> Measurement {
+        Measurement {
+            t_ns,
+            sources: SourceTimes {
+                last_good_ns: [Some(t_ns); 3],
+            },
+            euler_rad: Vector3::zeros(),
+            omega_body_radps: Vector3::zeros(),
+            altitude_m,
+            climb_rate_mps: 0.0,
+            airspeed_mps,
+            rotor_speed_radps: 0.0,
+            specific_force_body_mps2: Vector3::new(0.0, 0.0, -9.81),
+            pos_ned_m: Vector3::new(0.0, 0.0, -altitude_m),
+            vel_ned_mps: Vector3::new(airspeed_mps, 0.0, 0.0),
+        }
+    }
+
+    /// A core started in flight, after one cycle on `m`.
+    fn started(m: &Measurement) -> FlightCore {
+        let on_ground = core();
+        let mut config = *on_ground.config();
+        config.start = Start::InFlight;
+        let aircraft = on_ground.controller().aircraft().clone();
+        let mut c = FlightCore::new(aircraft, *on_ground.trim(), config);
+        c.cycle_measured(m, false);
+        c
+    }
+
+    #[test]
+    fn disarming_in_flight_is_refused_unless_forced() {
+        let mut w = LinkWatchdog::new(5.0, LinkLossAction::Return);
+        let mut c = started(&flying(10_000_000, 7.0, 50.0));
+        assert!(c.armed() && in_flight(&c));
+        let e = apply(&mut c, &GroundCommand::Disarm { forced: false }, &mut w, 0).unwrap_err();
+        assert_eq!(e, CommandRefusal::DisarmInFlight);
+        assert!(e.to_string().starts_with("disarm refused: in flight"));
+        assert!(c.armed());
+        apply(&mut c, &GroundCommand::Disarm { forced: true }, &mut w, 0).unwrap();
+        assert!(!c.armed());
+        // On the ground (still, at home's altitude) a plain disarm is taken.
+        let mut c = started(&flying(10_000_000, 0.0, 0.0));
+        assert!(c.armed() && !in_flight(&c));
+        apply(&mut c, &GroundCommand::Disarm { forced: false }, &mut w, 0).unwrap();
+        assert!(!c.armed());
+    }
+
+    #[test]
+    fn loiter_at_flies_the_circle_asked_at_its_altitude() {
+        let mut w = LinkWatchdog::new(5.0, LinkLossAction::Return);
+        let mut c = started(&flying(10_000_000, 7.0, 50.0));
+        let circle = LoiterCircle {
+            center_ne_m: [300.0, -200.0],
+            radius_m: 60.0,
+            clockwise: false,
+        };
+        let cmd = GroundCommand::LoiterAt {
+            circle,
+            altitude_m: 70.0,
+        };
+        apply(&mut c, &cmd, &mut w, 0).unwrap();
+        assert_eq!(
+            c.config().mode,
+            Mode::Loiter {
+                altitude_m: 70.0,
+                airspeed_mps: 7.0
+            }
+        );
+        c.cycle_measured(&flying(20_000_000, 7.0, 50.0), false);
+        assert_eq!(c.autopilot().loiter_circle(), &circle);
+        assert!(c.autopilot().guided());
+        // The guidance steers for the circle 360 m away, not where loiter was entered.
+        assert!(c.autopilot().output().distance_m > 300.0);
+        let far = GroundCommand::LoiterAt {
+            circle: LoiterCircle {
+                center_ne_m: [f64::NAN, 0.0],
+                ..circle
+            },
+            altitude_m: f64::NAN,
+        };
+        assert_eq!(
+            apply(&mut c, &far, &mut w, 0),
+            Err(CommandRefusal::LoiterCircle)
         );
     }
 
