@@ -50,6 +50,7 @@ pub mod nmea;
 pub mod pca9685;
 pub mod pitot;
 pub mod pitot_link;
+pub mod power;
 pub mod pwm;
 pub mod serial;
 pub mod ubx;
