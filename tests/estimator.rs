@@ -376,12 +376,13 @@ fn a_30_s_outage_in_turns_dead_reckons_within_its_covariance() {
     println!(
         "after 30 s without GPS in turns: horizontal error {err:.2} m, predicted σ {sigma:.2} m; largest error/σ during the outage {worst:.2}"
     );
-    // Measured 0.29 m against a predicted σ of 2.54 m (the largest error/σ over the outage
-    // 0.64); as flying straight (0.45 m against 2.52 m) the covariance, grown by the wind's
-    // random walk, is pessimistic: the wind the filter holds is what made airspeed and
-    // heading agree with the GPS through the turns before the outage.
+    // The outage is flown as the GPS-loss loiter (a steady 15° turn) after the turns before
+    // it. Measured 0.63 m against a predicted σ of 2.54 m (the largest error/σ over the outage
+    // 0.88); the covariance, grown by the wind's random walk, is pessimistic: the wind the
+    // filter holds is what made airspeed and heading agree with the GPS through the turns
+    // before the outage.
     assert!(err < 2.15 * sigma, "{err} vs {sigma}");
-    assert!((err - 0.30).abs() < 0.3, "{err}");
+    assert!((err - 0.63).abs() < 0.3, "{err}");
     assert!((sigma - 2.54).abs() < 0.1, "{sigma}");
     assert!(worst < 1.0, "{worst}");
 }

@@ -181,6 +181,7 @@ fn sensor_encoding_and_the_flight_core_cycle_do_not_allocate() {
                 ahrs: &bytes.ahrs[..bytes.ahrs_len],
                 pitot: &pitot[..usize::from(bytes.pitot.is_some())],
                 overran: false,
+                battery: None,
             };
             std::hint::black_box(core.cycle(&input));
             std::hint::black_box(core.record(input, 0, 0));

@@ -100,7 +100,7 @@ pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
         .gains
         .gains()
         .map_err(|(f, m)| anyhow::anyhow!("{f}: {m}"))?;
-    let core = FlightCore::new(
+    let mut core = FlightCore::new(
         aircraft.clone(),
         t,
         CoreConfig {
@@ -136,6 +136,8 @@ pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
     for w in status.warnings() {
         eprintln!("warning: {w}");
     }
+    // Arming is refused without SCHED_FIFO unless the configuration allows it.
+    core.set_realtime(status.fifo.is_ok());
     let mut onboard = Onboard::new(core, devices, &config, log, args.arm_after);
     let link = super::link::attach_to_fly(&mut onboard, &config, path, gains, home)?;
     // Whatever ends the loop, the last bytes on the wire are the safe outputs.

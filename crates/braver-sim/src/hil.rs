@@ -301,6 +301,11 @@ fn fly_config(
         .collect();
     // In the air from the start: arm as soon as the sensors have been good for 0.3 s.
     c.failsafe.release_s = 0.3;
+    // The tube is never at rest in a flight that starts in the air: no zero offset to take.
+    c.failsafe.pitot.calibration_samples = 0;
+    // The child shares the machine with the world and its tests, often without the
+    // privileges SCHED_FIFO needs.
+    c.failsafe.arm_without_realtime = true;
     c.log = Some(LogConfig {
         path: log.display().to_string(),
     });

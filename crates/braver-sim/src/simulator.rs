@@ -160,6 +160,7 @@ impl Simulator {
                         ahrs: &bytes.ahrs[..bytes.ahrs_len],
                         pitot: &pitot[..n_pitot],
                         overran: false,
+                        battery: bytes.battery,
                     };
                     self.core.cycle(&input);
                     input

@@ -9,9 +9,12 @@
 //! test runs it for 10 000 cycles); it is deterministic in its inputs (the bytes and their loop
 //! times), which is what makes a log replay bit for bit.
 
+pub use crate::core::arming::ArmRefusal;
 use crate::core::autopilot::Autopilot;
+use crate::core::battery::{Battery, BatteryLevel};
 use crate::core::controller::{FlightController, Gains, Mode, Status, Targets};
 use crate::core::estimator::{Estimator, EstimatorConfig, GpsOutcome};
+use crate::core::gps_loss::{GpsLoss, GpsLossStep};
 use crate::core::health::{
     Event, EventKind, EventQueue, FailsafeConfig, FenceAction, Health, TerminateAction,
 };
@@ -19,10 +22,12 @@ use crate::core::home::Home;
 use crate::core::measurement::{Measurement, Source};
 use crate::core::mission::Mission;
 use crate::core::nav::{NavCounters, Navigator};
+use crate::core::pitot_check::PitotTransition;
 use braver_dynamics::trim::Trim;
 use braver_dynamics::{Aircraft, Controls};
 use braver_io::Counters;
 use braver_io::airspeed::Ms4525;
+use braver_io::power::PowerReading;
 use braver_io::ubx::NavPvt;
 use nalgebra::Vector3;
 
@@ -69,6 +74,74 @@ pub struct CoreConfig {
     pub estimator: EstimatorConfig,
 }
 
+impl CoreConfig {
+    /// The first field out of range or inconsistent with another, with why: what arming
+    /// checks ([`crate::core::arming`]), so that a core built in code is held to what a
+    /// configuration file is.
+    pub fn first_inconsistency(&self) -> Option<(&'static str, String)> {
+        if let Some(v) = self.failsafe.first_violation() {
+            return Some(v);
+        }
+        if let Some(v) = self.estimator.first_violation() {
+            return Some(v);
+        }
+        if !self.mode.is_valid() {
+            return Some((
+                "control.mode",
+                format!("a set-point is not usable: {:?}", self.mode),
+            ));
+        }
+        let bank_limit_deg = self.gains.bank_limit_rad.to_degrees();
+        if self.failsafe.gps_loss.bank_deg > bank_limit_deg {
+            return Some((
+                "failsafe.gps_loss.bank_deg",
+                format!(
+                    "must be within the bank limit ({bank_limit_deg:.1} deg), got {}",
+                    self.failsafe.gps_loss.bank_deg
+                ),
+            ));
+        }
+        if let Some(g) = self.failsafe.geofence {
+            // Return circles home at the loiter radius: inside the fence, with its margin.
+            let loiter = self.gains.guidance.loiter_radius_m;
+            if g.radius_m < 2.0 * loiter {
+                return Some((
+                    "failsafe.geofence.radius_m",
+                    format!(
+                        "must be at least twice the loiter radius ({loiter} m), got {}",
+                        g.radius_m
+                    ),
+                ));
+            }
+            let altitude = match self.mode {
+                Mode::Cruise { altitude_m, .. }
+                | Mode::Loiter { altitude_m, .. }
+                | Mode::Return { altitude_m, .. } => Some(altitude_m),
+                _ => None,
+            };
+            if let Some(a) = altitude.filter(|a| *a >= g.ceiling_m - 5.0) {
+                return Some((
+                    "failsafe.geofence.ceiling_m",
+                    format!(
+                        "must be more than 5 m above the mode's altitude ({a} m), got {}",
+                        g.ceiling_m
+                    ),
+                ));
+            }
+        }
+        if self.period_ns == 0 {
+            return Some(("control.rate_hz", "the control period is zero".into()));
+        }
+        if !(self.static_pressure_pa.is_finite() && self.static_pressure_pa > 0.0) {
+            return Some((
+                "static_pressure_pa",
+                format!("must be positive, got {}", self.static_pressure_pa),
+            ));
+        }
+        None
+    }
+}
+
 /// The bytes one cycle received, and when.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct CycleInput<'a> {
@@ -82,6 +155,8 @@ pub struct CycleInput<'a> {
     pub pitot: &'a [[u8; 4]],
     /// Whether the previous cycle overran its period.
     pub overran: bool,
+    /// The battery monitor's reading that arrived, if any.
+    pub battery: Option<PowerReading>,
 }
 
 /// Everything one cycle saw and decided, for the log.
@@ -146,17 +221,6 @@ impl ExternalChanges {
     }
 }
 
-/// Why arming was refused.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
-pub enum ArmRefusal {
-    /// A sensor is not healthy.
-    #[error("{} is not healthy", .0.name())]
-    Unhealthy(Source),
-    /// The terminate action is latched; disarm first.
-    #[error("the terminate action is engaged; disarm first")]
-    Terminated,
-}
-
 /// The onboard flight core: navigator, health monitor and controller of one flight.
 #[derive(Debug, Clone)]
 pub struct FlightCore {
@@ -179,6 +243,12 @@ pub struct FlightCore {
     autopilot: Autopilot,
     changes_pending: ExternalChanges,
     changes: ExternalChanges,
+    gps_loss: GpsLoss,
+    battery: Battery,
+    realtime_ok: Option<bool>,
+    output_ok: bool,
+    fed_bytes: bool,
+    non_finite: bool,
 }
 
 impl FlightCore {
@@ -210,6 +280,8 @@ impl FlightCore {
         let qbar = 0.5 * aircraft.atmosphere().density_kgpm3(0.0) * trim.airspeed_mps.powi(2);
         let nose_up_sign = aircraft.surface_moment_per_rad(qbar).y.signum();
         let in_flight = config.start == Start::InFlight;
+        let mut nav = nav;
+        nav.set_pitot_check(config.failsafe.pitot, !in_flight);
         Self {
             nav,
             controller: FlightController::new(aircraft, trim, config.gains),
@@ -234,6 +306,12 @@ impl FlightCore {
             autopilot: Autopilot::default(),
             changes_pending: ExternalChanges::default(),
             changes: ExternalChanges::default(),
+            gps_loss: GpsLoss::default(),
+            battery: Battery::new(config.failsafe.battery),
+            realtime_ok: None,
+            output_ok: true,
+            fed_bytes: false,
+            non_finite: false,
         }
     }
 
@@ -272,8 +350,72 @@ impl FlightCore {
                 value: jump_m,
             });
         }
+        self.fed_bytes = true;
+        if self.fix_this_cycle {
+            self.nav.check_pitot(t, self.armed);
+        }
+        if let Some(tr) = self.nav.take_pitot_transition() {
+            let (kind, value) = match tr {
+                PitotTransition::Calibrated(pa) => (EventKind::PitotCalibrated, pa),
+                PitotTransition::CalibrationFailed(pa) => (EventKind::PitotCalibrationFailed, pa),
+                PitotTransition::Implausible(mps) => (EventKind::PitotImplausible, mps),
+                PitotTransition::Plausible => (EventKind::PitotPlausible, f64::NAN),
+            };
+            self.events.push(Event {
+                t_ns: t,
+                kind,
+                source: Some(Source::Pitot),
+                value,
+            });
+        }
         let m = self.nav.measurement();
+        self.battery_step(t, input.battery, &m);
         self.decide(m, dt_s, input.overran)
+    }
+
+    /// The battery's reading into the low-battery failsafe: an event at each level, and the
+    /// return at the second, while armed.
+    fn battery_step(&mut self, t: u64, reading: Option<PowerReading>, m: &Measurement) {
+        let level = self.battery.update(t, reading);
+        if !self.armed {
+            self.battery.clear();
+            return;
+        }
+        let Some(level) = level else { return };
+        let kind = match level {
+            BatteryLevel::Ok => return,
+            BatteryLevel::Low => EventKind::BatteryLow,
+            BatteryLevel::Return => EventKind::BatteryReturn,
+        };
+        self.events.push(Event {
+            t_ns: t,
+            kind,
+            source: None,
+            value: self.battery.voltage_v(t).unwrap_or(f64::NAN),
+        });
+        if level == BatteryLevel::Return {
+            let (altitude_m, airspeed_mps) = match self.config.mode {
+                Mode::Cruise {
+                    altitude_m,
+                    airspeed_mps,
+                    ..
+                }
+                | Mode::Loiter {
+                    altitude_m,
+                    airspeed_mps,
+                }
+                | Mode::Return {
+                    altitude_m,
+                    airspeed_mps,
+                } => (altitude_m, airspeed_mps),
+                Mode::Auto { airspeed_mps } => (m.altitude_m, airspeed_mps),
+                Mode::Level { .. } => (m.altitude_m, self.trim.airspeed_mps),
+            };
+            self.set_mode(Mode::Return {
+                altitude_m,
+                airspeed_mps,
+            });
+        }
     }
 
     /// One cycle on a measurement given directly (a simulation's true state).
@@ -300,27 +442,60 @@ impl FlightCore {
         self.cycle += 1;
         self.health
             .update(&m, overran, self.armed, &mut self.events);
-        let h = &self.health;
-        if !h.healthy(Source::Pitot) {
+        let (gps_ok, pitot_ok) = (
+            self.health.healthy(Source::Gps),
+            self.health.healthy(Source::Pitot),
+        );
+        let flying = self.armed && !self.health.terminated();
+        let fs = self.config.failsafe;
+        match self
+            .gps_loss
+            .update(&fs.gps_loss, m.t_ns, gps_ok, flying, fs.geofence.is_some())
+        {
+            GpsLossStep::Terminate => self.health.terminate_now(m.t_ns, &mut self.events),
+            GpsLossStep::Loiter if self.gps_loss.since_ns() == Some(m.t_ns) => {
+                self.events.push(Event {
+                    t_ns: m.t_ns,
+                    kind: EventKind::GpsLossLoiter,
+                    source: Some(Source::Gps),
+                    value: f64::NAN,
+                });
+            }
+            _ => {}
+        }
+        if !pitot_ok {
             // No airspeed: the ground speed minus the estimated wind stands in for the dynamic
-            // pressure the allocation and the moment cancellation need, else the trim airspeed.
+            // pressure the allocation and the moment cancellation need. Without the GPS too
+            // that is dead reckoning on the accelerometers: the trim airspeed, which the
+            // trim pitch and throttle flown then give (module gps_loss).
             let est = self.nav.estimator();
-            m.airspeed_mps = if est.initialised() {
-                est.airspeed_from_wind_mps().max(1.0)
-            } else if h.healthy(Source::Gps) {
-                m.vel_ned_mps.norm().max(1.0)
-            } else {
+            m.airspeed_mps = if !gps_ok {
                 self.trim.airspeed_mps
+            } else if est.initialised() {
+                est.airspeed_from_wind_mps().max(1.0)
+            } else {
+                m.vel_ned_mps.norm().max(1.0)
             };
         }
+        let finite = m.is_finite();
+        if !finite && !self.non_finite {
+            self.events.push(Event {
+                t_ns: m.t_ns,
+                kind: EventKind::NonFiniteMeasurement,
+                source: None,
+                value: f64::NAN,
+            });
+        }
+        self.non_finite = !finite;
         self.measurement = m;
+        let h = &self.health;
         let controls = if !self.armed {
             self.bypassed = true;
             Self::safe(&self.trim)
         } else if h.terminated() {
             self.bypassed = true;
             self.terminate_controls()
-        } else if !h.healthy(Source::Ahrs) {
+        } else if !h.healthy(Source::Ahrs) || !finite {
             self.bypassed = true;
             Controls {
                 throttle: self.config.failsafe.glide_throttle,
@@ -332,16 +507,25 @@ impl FlightCore {
                 self.controller.reset();
                 self.bypassed = false;
             }
-            let (gps_ok, pitot_ok) = (h.healthy(Source::Gps), h.healthy(Source::Pitot));
             let mut targets = self.targets(&m);
             if !gps_ok {
+                // The GPS-loss loiter: a fixed bank at the trim pitch.
                 targets.altitude_m = None;
+                targets.bank_rad = Some(fs.gps_loss.bank_deg.to_radians());
             }
             if !pitot_ok {
                 targets.airspeed_mps = None;
             }
-            self.controller
-                .update_targets(self.config.mode.number(), &targets, &m, dt_s)
+            let mut c =
+                self.controller
+                    .update_targets(self.config.mode.number(), &targets, &m, dt_s);
+            if !gps_ok && !pitot_ok {
+                c.throttle = fs
+                    .gps_loss
+                    .blind_throttle
+                    .unwrap_or(self.trim.controls.throttle);
+            }
+            c
         };
         self.controls = controls;
         controls
@@ -398,37 +582,101 @@ impl FlightCore {
         }
     }
 
-    /// Arms if every sensor is healthy and nothing is latched.
+    /// The pre-arm checks at `t_ns` ([`crate::core::arming`]), without arming or an event.
+    pub fn arm_check(&self, t_ns: u64) -> Result<(), ArmRefusal> {
+        use crate::core::pitot_check::Calibration;
+        if self.health.terminated() {
+            return Err(ArmRefusal::Terminated);
+        }
+        if let Some((field, _)) = self.config.first_inconsistency() {
+            return Err(ArmRefusal::Configuration(field));
+        }
+        if self.realtime_ok == Some(false) && !self.config.failsafe.arm_without_realtime {
+            return Err(ArmRefusal::RealTime);
+        }
+        if !self.output_ok {
+            return Err(ArmRefusal::Output);
+        }
+        if self.battery.configured() {
+            if self.battery.voltage_v(t_ns).is_none() {
+                return Err(ArmRefusal::BatterySilent);
+            }
+            if self.battery.too_low_to_arm(t_ns) {
+                return Err(ArmRefusal::BatteryLow);
+            }
+        }
+        // The navigator's own checks apply when the core flies on bytes (not on a measurement
+        // given directly).
+        match self.nav.pitot_check().calibration() {
+            Calibration::Running { .. } if self.fed_bytes => {
+                return Err(ArmRefusal::PitotCalibrating);
+            }
+            Calibration::Failed { .. } => return Err(ArmRefusal::PitotCalibrationFailed),
+            _ => {}
+        }
+        if let Some(s) = self.health.first_unhealthy() {
+            return Err(ArmRefusal::Unhealthy(s));
+        }
+        if self.fed_bytes && !crate::core::arming::estimator_converged(self.nav.estimator()) {
+            return Err(ArmRefusal::EstimatorNotConverged);
+        }
+        Ok(())
+    }
+
+    /// Arms if the pre-arm checks pass ([`FlightCore::arm_check`]); a refusal is an event
+    /// naming it. The arming event's value is the battery voltage (NaN: no monitor).
     pub fn request_arm(&mut self, t_ns: u64) -> Result<(), ArmRefusal> {
         if self.armed {
             return Ok(());
         }
-        let refusal = if self.health.terminated() {
-            Some((ArmRefusal::Terminated, None))
-        } else {
-            self.health
-                .first_unhealthy()
-                .map(|s| (ArmRefusal::Unhealthy(s), Some(s)))
-        };
-        if let Some((why, source)) = refusal {
+        if let Err(why) = self.arm_check(t_ns) {
             self.events.push(Event {
                 t_ns,
                 kind: EventKind::ArmRefused,
-                source,
-                value: f64::NAN,
+                source: match why {
+                    ArmRefusal::Unhealthy(s) => Some(s),
+                    _ => None,
+                },
+                value: f64::from(why.code()),
             });
             return Err(why);
         }
         self.armed = true;
         self.controller.reset();
         self.bypassed = false;
+        self.gps_loss = GpsLoss::default();
         self.events.push(Event {
             t_ns,
             kind: EventKind::Armed,
             source: None,
-            value: f64::NAN,
+            value: self.battery.voltage_v(t_ns).unwrap_or(f64::NAN),
         });
         Ok(())
+    }
+
+    /// The host's real-time set-up: whether it succeeded (never told: a host without one,
+    /// a simulation or replay, which is no reason to refuse arming).
+    pub fn set_realtime(&mut self, ok: bool) {
+        self.realtime_ok = Some(ok);
+    }
+
+    /// The host's last write to the outputs: whether it succeeded. The first failure of a
+    /// run is an event; arming is refused until a write succeeds.
+    pub fn set_output_ok(&mut self, ok: bool) {
+        if self.output_ok && !ok {
+            self.events.push(Event {
+                t_ns: self.last_t_ns.unwrap_or(0),
+                kind: EventKind::OutputFailed,
+                source: None,
+                value: f64::NAN,
+            });
+        }
+        self.output_ok = ok;
+    }
+
+    /// The battery monitor.
+    pub fn battery(&self) -> &Battery {
+        &self.battery
     }
 
     /// Disarms (motor to minimum, surfaces to trim) and clears a latched termination.
@@ -436,6 +684,7 @@ impl FlightCore {
         if self.armed {
             self.armed = false;
             self.health.clear_termination();
+            self.battery.clear();
             self.events.push(Event {
                 t_ns,
                 kind: EventKind::Disarmed,

@@ -4,9 +4,9 @@
 //!
 //! | lost | what flies | why |
 //! | --- | --- | --- |
-//! | GPS | attitude, heading (AHRS yaw) and airspeed holds; **pitch held at trim** instead of altitude | without the GPS the altitude and climb rate are stale, and the CHR-6dm has no barometer: a pitch hold at the trim airspeed keeps the flight path near level |
+//! | GPS | the open-loop loiter at a fixed bank and the trim pitch, then the terminate action after a time-out ([`crate::core::gps_loss`]) | a heading held on the AHRS yaw without a position is a flyaway; the altitude is stale and the CHR-6dm has no barometer |
 //! | Pitot | airspeed taken as the GPS ground speed (no wind estimate yet), **trim thrust** | the airspeed hold cannot be trusted without airspeed; the moment cancellation still needs a dynamic pressure |
-//! | AHRS (silent or garbage) | surfaces at trim, throttle at the configured glide value | the attitude law cannot fly without attitude; the trimmed airplane is statically stable |
+//! | AHRS (silent or garbage), or a non-finite measurement | surfaces at trim, throttle at the configured glide value | the attitude law cannot fly without attitude; the trimmed airplane is statically stable |
 //! | all three, or a storm of overruns | the configured terminate action (latched until disarmed) | nothing left to fly on, or the computer cannot keep the loop's time |
 //!
 //! Engagement happens in the first cycle after a source's last good sample is older than its
@@ -75,6 +75,14 @@ pub struct FailsafeConfig {
     pub overrun_storm: u32,
     /// The optional geofence.
     pub geofence: Option<Geofence>,
+    /// What the GPS loss flies, and when it terminates ([`crate::core::gps_loss`]).
+    pub gps_loss: crate::core::gps_loss::GpsLossConfig,
+    /// The Pitot's zero at start-up and its plausibility ([`crate::core::pitot_check`]).
+    pub pitot: crate::core::pitot_check::PitotCheckConfig,
+    /// The low-battery failsafe; absent: no battery monitor ([`crate::core::battery`]).
+    pub battery: Option<crate::core::battery::BatteryConfig>,
+    /// Arm although the real-time set-up failed (a bench or a hardware-in-the-loop run).
+    pub arm_without_realtime: bool,
 }
 
 impl Default for FailsafeConfig {
@@ -88,6 +96,10 @@ impl Default for FailsafeConfig {
             terminate: TerminateAction::Glide,
             overrun_storm: 32,
             geofence: None,
+            gps_loss: Default::default(),
+            pitot: Default::default(),
+            battery: None,
+            arm_without_realtime: false,
         }
     }
 }
@@ -129,7 +141,12 @@ impl FailsafeConfig {
                 ));
             }
         }
-        None
+        let more = [
+            self.gps_loss.first_violation(),
+            self.pitot.first_violation(),
+            self.battery.and_then(|b| b.first_violation()),
+        ];
+        more.into_iter().flatten().next()
     }
 
     fn timeout_ns(&self, source: Source) -> u64 {
@@ -183,6 +200,25 @@ pub enum EventKind {
     /// The navigation estimator re-initialised its position on the GPS after a sustained
     /// disagreement (`value`: the jump, m).
     NavReset,
+    /// The GPS-loss loiter began (the terminate follows after its time-out).
+    GpsLossLoiter,
+    /// The Pitot's zero offset was taken (value: the offset, Pa).
+    PitotCalibrated,
+    /// The Pitot's zero offset was implausible (value: the mean read, Pa); arming is refused.
+    PitotCalibrationFailed,
+    /// The airspeed disagrees with the GPS velocity less the wind (value: by how much, m/s).
+    PitotImplausible,
+    /// The airspeed agrees again.
+    PitotPlausible,
+    /// The battery has been below its warning voltage for the timer (value: V).
+    BatteryLow,
+    /// The battery has been below its return voltage for the timer: returning (value: V).
+    BatteryReturn,
+    /// The measurement the controller would fly had a non-finite value: the fixed outputs
+    /// of the AHRS loss fly until it is finite again.
+    NonFiniteMeasurement,
+    /// The host's write to the outputs failed (the first of a run of failures).
+    OutputFailed,
 }
 
 impl EventKind {
@@ -205,6 +241,15 @@ impl EventKind {
             EventKind::LinkLost => "link_lost",
             EventKind::LinkRegained => "link_regained",
             EventKind::NavReset => "nav_reset",
+            EventKind::GpsLossLoiter => "gps_loss_loiter",
+            EventKind::PitotCalibrated => "pitot_calibrated",
+            EventKind::PitotCalibrationFailed => "pitot_calibration_failed",
+            EventKind::PitotImplausible => "pitot_implausible",
+            EventKind::PitotPlausible => "pitot_plausible",
+            EventKind::BatteryLow => "battery_low",
+            EventKind::BatteryReturn => "battery_return",
+            EventKind::NonFiniteMeasurement => "non_finite_measurement",
+            EventKind::OutputFailed => "output_failed",
         }
     }
 }
@@ -235,7 +280,15 @@ impl std::fmt::Display for Event {
             ),
             EventKind::SourceLost => write!(f, "t = {t:.3} s: {src} lost (no good sample yet)"),
             EventKind::SourceHealthy => write!(f, "t = {t:.3} s: {src} healthy"),
-            EventKind::ArmRefused => write!(f, "t = {t:.3} s: arming refused: {src} not healthy"),
+            EventKind::ArmRefused => write!(
+                f,
+                "t = {t:.3} s: arming refused: {}",
+                crate::core::arming::refusal_text(self.source, self.value)
+            ),
+            EventKind::Armed if self.value.is_finite() => {
+                write!(f, "t = {t:.3} s: armed (battery {:.2} V)", self.value)
+            }
+            EventKind::Armed => write!(f, "t = {t:.3} s: armed (no battery monitor)"),
             EventKind::OverrunStorm => write!(
                 f,
                 "t = {t:.3} s: overrun storm ({} of the last 64 cycles)",
@@ -408,6 +461,13 @@ impl Health {
             f |= flags::FENCE;
         }
         f
+    }
+
+    /// Engages the terminate action now (a failsafe decided outside this monitor).
+    pub(crate) fn terminate_now(&mut self, now: u64, events: &mut EventQueue) {
+        if !self.terminated {
+            self.terminate(now, events);
+        }
     }
 
     fn terminate(&mut self, now: u64, events: &mut EventQueue) {

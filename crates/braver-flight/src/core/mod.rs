@@ -4,10 +4,15 @@
 //! hardware-in-the-loop child and `braver fly` run the same code. Nothing here uses
 //! [`crate::host`].
 
+pub mod arming;
 pub mod autopilot;
+pub mod battery;
 pub mod controller;
 pub mod cycle;
 pub mod estimator;
+#[cfg(test)]
+mod failsafe_tests;
+pub mod gps_loss;
 pub mod guidance;
 pub mod health;
 pub mod home;
@@ -16,5 +21,6 @@ pub mod measurement;
 pub mod mission;
 pub mod nav;
 pub mod params;
+pub mod pitot_check;
 pub mod replay;
 pub mod schedule;

@@ -25,6 +25,7 @@
 use crate::core::estimator::{Estimator, EstimatorConfig, GpsFix, GpsOutcome};
 use crate::core::home::Home;
 use crate::core::measurement::{Measurement, Source, SourceTimes};
+use crate::core::pitot_check::{PitotCheck, PitotCheckConfig};
 use braver_dynamics::airframe::Propulsion;
 use braver_dynamics::propulsion;
 use braver_io::Counters;
@@ -75,6 +76,9 @@ pub struct Navigator {
     density_kgpm3: f64,
     estimator: Estimator,
     gps_outcome: Option<GpsOutcome>,
+    pitot_check: PitotCheck,
+    /// The airspeed of the last Pitot read (calibrated, whether usable or not), m/s, and when.
+    pitot_raw: Option<(u64, f64)>,
 }
 
 impl Navigator {
@@ -112,7 +116,41 @@ impl Navigator {
             density_kgpm3,
             estimator: Estimator::new(estimator),
             gps_outcome: None,
+            pitot_check: PitotCheck::new(PitotCheckConfig::default(), false),
+            pitot_raw: None,
         }
+    }
+
+    /// Sets the Pitot checks: `calibrate` takes the zero offset from the first reads (a flight
+    /// that starts on the ground), else none is taken.
+    pub fn set_pitot_check(&mut self, config: PitotCheckConfig, calibrate: bool) {
+        self.pitot_check = PitotCheck::new(config, calibrate);
+    }
+
+    /// The Pitot's calibration and plausibility.
+    pub fn pitot_check(&self) -> &PitotCheck {
+        &self.pitot_check
+    }
+
+    /// The Pitot checks' last change, once (the core turns it into an event).
+    pub fn take_pitot_transition(&mut self) -> Option<crate::core::pitot_check::PitotTransition> {
+        self.pitot_check.take_transition()
+    }
+
+    /// Compares the last Pitot airspeed with the GPS velocity less the estimated wind, after a
+    /// fix at `t_ns` (only in flight, `armed`: on the ground the wind on the tube is not the
+    /// airplane's airspeed). A read older than half a second is not compared.
+    pub fn check_pitot(&mut self, t_ns: u64, armed: bool) {
+        let Some((t, v)) = self.pitot_raw else {
+            return;
+        };
+        if !armed || !self.estimator.initialised() || t_ns.saturating_sub(t) > 500_000_000 {
+            return;
+        }
+        let w = self.estimator.wind_ne_mps();
+        let ground = self.vel_ned_mps;
+        let expected = (ground.x - w.x).hypot(ground.y - w.y);
+        self.pitot_check.compare(v, expected);
     }
 
     /// Bytes from the GPS port, received at `t_ns`.
@@ -201,8 +239,18 @@ impl Navigator {
         match self.pitot.decode(read) {
             Ok(r) => {
                 let temp_k = r.temp_k.unwrap_or(288.15);
-                let v = true_airspeed_mps(r.dp_pa.max(0.0), static_pressure_pa, temp_k);
+                let Some(dp_pa) = self.pitot_check.correct(r.dp_pa) else {
+                    // Taken for the zero offset (or the calibration failed): no airspeed.
+                    return false;
+                };
+                let v = true_airspeed_mps(dp_pa.max(0.0), static_pressure_pa, temp_k);
                 if !v.is_finite() {
+                    self.counters.pitot_rejected += 1;
+                    return false;
+                }
+                self.pitot_raw = Some((t_ns, v));
+                if !self.pitot_check.usable() {
+                    // Implausible: compared at each fix, neither flown nor fused.
                     self.counters.pitot_rejected += 1;
                     return false;
                 }

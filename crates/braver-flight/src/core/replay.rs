@@ -413,6 +413,8 @@ impl Player<'_> {
             ahrs: &cycle.ahrs,
             pitot: &cycle.pitot,
             overran: cycle.overran,
+            // The log does not keep battery readings yet.
+            battery: None,
         });
         while core.pop_event().is_some() {}
         let d = [

@@ -141,7 +141,13 @@ impl Channel {
     pub fn pulse_us(&self, command: f64) -> f64 {
         let pulse = match self.function {
             Function::Throttle => {
-                let x = command.clamp(0.0, 1.0);
+                // A NaN command is minimum throttle, never the centre pulse (which a
+                // throttle channel does not use).
+                let x = if command.is_nan() {
+                    0.0
+                } else {
+                    command.clamp(0.0, 1.0)
+                };
                 let x = if self.reversed { 1.0 - x } else { x };
                 self.min_us + x * (self.max_us - self.min_us)
             }
@@ -961,5 +967,17 @@ mod tests {
         assert_eq!(thr.pulse_us(0.25), 1250.0);
         assert_eq!(thr.command(1250.0), 0.25);
         assert_eq!(thr.pulse_us(7.0), 2000.0);
+        // NaN is minimum throttle whatever the (unused) centre, reversed or not.
+        let thr = Channel {
+            center_us: 1500.0,
+            ..thr
+        };
+        assert_eq!(thr.pulse_us(f64::NAN), 1000.0);
+        let rev = Channel {
+            reversed: true,
+            ..thr
+        };
+        assert_eq!(rev.pulse_us(f64::NAN), 2000.0);
+        assert_eq!(rev.pulse_us(0.0), 2000.0);
     }
 }

@@ -179,6 +179,7 @@ impl Onboard {
             ahrs: &self.ahrs_buf[..n_ahrs],
             pitot: &self.pitot_buf[..n_pitot],
             overran,
+            battery: None,
         };
         if let Some(mode) = crate::core::schedule::setpoints_due(
             &self.setpoints,
@@ -195,22 +196,24 @@ impl Onboard {
         if let Some(g) = self.ground.as_mut() {
             g.after_cycle(&self.core);
         }
-        write_pulses(
+        let written = write_pulses(
             &self.channels,
             &mut self.pulses_us[..self.n_pulses],
             self.devices.output.as_mut(),
             &mut self.ports,
             &controls,
         );
+        self.core.set_output_ok(written);
         let compute_ns = monotonic_ns().saturating_sub(started);
         if let Some(log) = self.log.as_mut() {
             log.record(&self.core.record(input, compute_ns, lateness_ns));
         }
         // Arming is decided between cycles, on this cycle's health (replay does the same).
-        // The bench timer waits for health instead of asking (and being refused) every cycle.
+        // The bench timer waits for the pre-arm checks instead of asking (and being refused)
+        // every cycle.
         if let Some(at) = self.arm_at_ns {
-            let healthy = self.core.health().first_unhealthy().is_none();
-            if t_ns >= at && healthy && self.core.request_arm(t_ns).is_ok() {
+            let ready = self.core.arm_check(t_ns).is_ok();
+            if t_ns >= at && ready && self.core.request_arm(t_ns).is_ok() {
                 self.arm_at_ns = None;
             }
         }
@@ -262,7 +265,7 @@ impl Onboard {
     /// Writes the safe outputs (motor at minimum, surfaces at trim).
     pub fn write_safe(&mut self) {
         let safe = self.core.safe_controls();
-        write_pulses(
+        let _ = write_pulses(
             &self.channels,
             &mut self.pulses_us[..self.n_pulses],
             self.devices.output.as_mut(),
@@ -306,23 +309,25 @@ impl Onboard {
 }
 
 /// The commands as pulses on their channels, written without waiting; a failed write is
-/// counted.
+/// counted (returns whether the write succeeded).
 fn write_pulses(
     channels: &[Channel; 4],
     pulses_us: &mut [f64],
     output: &mut (dyn PwmOutput + Send),
     ports: &mut PortCounters,
     c: &Controls,
-) {
+) -> bool {
     let commands = [c.aileron_rad, c.elevator_rad, c.rudder_rad, c.throttle];
     for (ch, cmd) in channels.iter().zip(commands) {
         if let Some(p) = pulses_us.get_mut(usize::from(ch.index)) {
             *p = ch.pulse_us(cmd);
         }
     }
-    if output.write_pulses(pulses_us).is_err() {
+    let ok = output.write_pulses(pulses_us).is_ok();
+    if !ok {
         ports.output_errors += 1;
     }
+    ok
 }
 
 /// How a run ended, and its timing.

@@ -179,7 +179,9 @@ pub fn scripted_onboard(
 ) -> (Onboard, Arc<AtomicUsize>) {
     let (gps, ahrs, pitot) = level_flight_scripts(cycles);
     let writes = Arc::new(AtomicUsize::new(0));
-    let config = FlyConfig::default();
+    let mut config = FlyConfig::default();
+    // The scripts are of level flight: the tube is never at rest, so no zero is taken.
+    config.failsafe.pitot.calibration_samples = 0;
     let aircraft = Aircraft::default();
     let t = trim(&aircraft, &TrimRequest::level(7.0)).expect("the Braver trims at 7 m/s");
     let rho = aircraft.atmosphere().density_kgpm3(0.0);

@@ -155,6 +155,8 @@ pub struct SensorBytes {
     pub ahrs_len: usize,
     /// The Pitot sensor's 4-byte I²C read, if one was due.
     pub pitot: Option<[u8; 4]>,
+    /// The battery monitor's reading, if one was due (none in the world yet).
+    pub battery: Option<braver_io::power::PowerReading>,
 }
 
 impl Default for SensorBytes {
@@ -165,6 +167,7 @@ impl Default for SensorBytes {
             ahrs: [0; 64],
             ahrs_len: 0,
             pitot: None,
+            battery: None,
         }
     }
 }
