@@ -167,6 +167,7 @@ fn sensor_encoding_and_the_flight_core_cycle_do_not_allocate() {
         specific_force_body_mps2: Vector3::new(0.2, 0.0, -9.8),
         dynamic_pressure_pa: 28.3,
         temperature_k: 298.15,
+        esc_current_a: 0.0,
     };
     let mut events = 0;
     let n = allocations_during(|| {

@@ -92,6 +92,6 @@ pub mod host;
 pub use self::core::controller::{
     AirspeedGains, AltitudeGains, AttitudeLaw, FlightController, Gains, Mode, Status, Targets,
 };
-pub use self::core::cycle::{CoreConfig, CycleInput, CycleRecord, FlightCore, Start};
+pub use self::core::cycle::{ArmRefusal, CoreConfig, CycleInput, CycleRecord, FlightCore, Start};
 pub use self::core::home::Home;
 pub use self::core::measurement::{Measurement, Source, SourceTimes};

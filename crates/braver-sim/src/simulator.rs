@@ -38,6 +38,16 @@ pub struct Simulator {
 impl Simulator {
     /// The flight of `config` (its duration is ignored here) at its start: trimmed, upset.
     pub fn new(aircraft: &Aircraft, config: &SimConfig) -> Result<Self, SimError> {
+        Self::with_failsafe(aircraft, config, Default::default())
+    }
+
+    /// A simulation whose flight core flies the failsafes of `failsafe` (a battery monitor's
+    /// thresholds, the GPS loss's, the Pitot checks') instead of the defaults.
+    pub fn with_failsafe(
+        aircraft: &Aircraft,
+        config: &SimConfig,
+        failsafe: braver_flight::core::health::FailsafeConfig,
+    ) -> Result<Self, SimError> {
         if config.physics_rate_hz == 0 || config.control_rate_hz == 0 {
             return Err(SimError::Config("rates must be positive".into()));
         }
@@ -64,7 +74,7 @@ impl Simulator {
                 mode,
                 gains: config.gains,
                 home: Home::default(),
-                failsafe: Default::default(),
+                failsafe,
                 pitot: braver_io::airspeed::Ms4525::default(),
                 static_pressure_pa: static_pressure_pa(aircraft.atmosphere().density_kgpm3(0.0)),
                 period_ns: NS_PER_S / u64::from(config.control_rate_hz),
@@ -106,7 +116,7 @@ impl Simulator {
 
     /// Back to the start: the same trim, upset, wind seed and sensor noise seed.
     pub fn reset(&mut self) -> Result<(), SimError> {
-        *self = Self::new(&self.aircraft, &self.config)?;
+        *self = Self::with_failsafe(&self.aircraft, &self.config, self.core.config().failsafe)?;
         Ok(())
     }
 

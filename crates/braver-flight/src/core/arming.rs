@@ -10,17 +10,18 @@
 //!    ([`crate::core::battery`]; ArduPilot checks the battery before the sensors too);
 //! 6. the Pitot's zero offset is not taken yet, or was implausible ([`crate::core::pitot_check`]);
 //! 7. a sensor is not healthy;
-//! 8. the navigation estimator has not converged (when the controller flies on it): fewer than
-//!    [`MIN_GPS_FIXES`] fixes fused, or a horizontal position or velocity σ above
-//!    [`MAX_POSITION_SIGMA_M`], [`MAX_VELOCITY_SIGMA_MPS`].
+//! 8. the navigation estimator has not converged (when the controller flies on it): not started
+//!    on a fix, or a horizontal position or velocity σ above [`MAX_POSITION_SIGMA_M`],
+//!    [`MAX_VELOCITY_SIGMA_MPS`] (a cold receiver's first fixes report tens of metres).
 //!
 //! Each refusal is an `arm_refused` event whose value is [`ArmRefusal::code`] (and whose source is
 //! the unhealthy sensor), so the log and the ground station name it too.
 
 use crate::core::measurement::Source;
 
-/// Fixes the estimator must have fused before arming (1 s of the 5 Hz receiver).
-pub const MIN_GPS_FIXES: u64 = 5;
+/// Fixes the estimator must have taken before arming (the first, which starts it, counts): it
+/// starts with the fix's own accuracies as its covariance, so the σ bounds below decide.
+pub const MIN_GPS_FIXES: u64 = 1;
 /// Largest horizontal position σ to arm with, m (the receiver's own slow error is ~2 m).
 pub const MAX_POSITION_SIGMA_M: f64 = 5.0;
 /// Largest horizontal velocity σ to arm with, m/s.

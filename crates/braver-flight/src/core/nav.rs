@@ -137,8 +137,8 @@ impl Navigator {
         self.pitot_check.take_transition()
     }
 
-    /// Compares the last Pitot airspeed with the GPS velocity less the estimated wind, after a
-    /// fix at `t_ns` (only in flight, `armed`: on the ground the wind on the tube is not the
+    /// Compares the last Pitot airspeed with the GPS velocity less the estimated wind (as it
+    /// was before any doubt, [`PitotCheck::reference_wind`]), after a fix at `t_ns` (only in flight, `armed`: on the ground the wind on the tube is not the
     /// airplane's airspeed). A read older than half a second is not compared.
     pub fn check_pitot(&mut self, t_ns: u64, armed: bool) {
         let Some((t, v)) = self.pitot_raw else {
@@ -147,9 +147,10 @@ impl Navigator {
         if !armed || !self.estimator.initialised() || t_ns.saturating_sub(t) > 500_000_000 {
             return;
         }
-        let w = self.estimator.wind_ne_mps();
+        let now = self.estimator.wind_ne_mps();
+        let w = self.pitot_check.reference_wind([now.x, now.y]);
         let ground = self.vel_ned_mps;
-        let expected = (ground.x - w.x).hypot(ground.y - w.y);
+        let expected = (ground.x - w[0]).hypot(ground.y - w[1]);
         self.pitot_check.compare(v, expected);
     }
 

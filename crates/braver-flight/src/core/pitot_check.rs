@@ -114,6 +114,9 @@ const GOOD_GROWTH: f64 = 0.98;
 const UNHEALTHY_BELOW: f64 = 0.1;
 const HEALTHY_ABOVE: f64 = 0.95;
 
+/// Fixes of wind history the comparison looks back (5 s at 5 Hz).
+pub const WIND_LOOKBACK: usize = 25;
+
 /// The calibration and plausibility state of one Pitot sensor.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PitotCheck {
@@ -122,6 +125,9 @@ pub struct PitotCheck {
     probability: f64,
     plausible: bool,
     transition: Option<PitotTransition>,
+    winds: [[f64; 2]; WIND_LOOKBACK],
+    winds_len: usize,
+    winds_next: usize,
 }
 
 impl PitotCheck {
@@ -137,7 +143,30 @@ impl PitotCheck {
             probability: 1.0,
             plausible: true,
             transition: None,
+            winds: [[0.0; 2]; WIND_LOOKBACK],
+            winds_len: 0,
+            winds_next: 0,
         }
+    }
+
+    /// The wind to compare with, given the estimate now (north, east, m/s): the estimate of
+    /// [`WIND_LOOKBACK`] fixes ago, kept while the sensor is trusted (p > 0.95) and frozen
+    /// while it is suspect. A faulty tube's first reads pass the estimator's gate before the
+    /// check can tell (in the blocked-tube test the wind estimate moved 2.7 m/s in 0.4 s), and
+    /// once excluded the Pitot no longer corrects it: compared with that wind the check would
+    /// agree with the fault and never trust the sensor again.
+    pub fn reference_wind(&mut self, wind_now: [f64; 2]) -> [f64; 2] {
+        if self.probability > HEALTHY_ABOVE {
+            self.winds[self.winds_next] = wind_now;
+            self.winds_next = (self.winds_next + 1) % WIND_LOOKBACK;
+            self.winds_len = (self.winds_len + 1).min(WIND_LOOKBACK);
+        }
+        if self.winds_len == 0 {
+            return wind_now;
+        }
+        // The oldest kept.
+        let oldest = (self.winds_next + WIND_LOOKBACK - self.winds_len) % WIND_LOOKBACK;
+        self.winds[oldest]
     }
 
     /// Takes one read's differential pressure, Pa: the corrected pressure once calibrated,

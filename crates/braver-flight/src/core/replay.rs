@@ -371,7 +371,12 @@ impl Player<'_> {
                 mode: first.mode,
                 gains: self.setup.gains,
                 home: self.setup.home,
-                failsafe: self.setup.failsafe,
+                // The log keeps no battery readings: without the monitor the replay arms where
+                // the flight did, and a low-battery return is replayed as the logged mode.
+                failsafe: crate::core::health::FailsafeConfig {
+                    battery: None,
+                    ..self.setup.failsafe
+                },
                 pitot: self.setup.pitot,
                 estimator: self.setup.estimator,
                 static_pressure_pa: static_pressure_pa(a.atmosphere().density_kgpm3(0.0)),
@@ -413,7 +418,6 @@ impl Player<'_> {
             ahrs: &cycle.ahrs,
             pitot: &cycle.pitot,
             overran: cycle.overran,
-            // The log does not keep battery readings yet.
             battery: None,
         });
         while core.pop_event().is_some() {}

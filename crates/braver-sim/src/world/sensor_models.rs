@@ -151,6 +151,11 @@ pub struct PitotModel {
     pub noise_pa: f64,
     /// First-order lag of the tubing and the sensor, s.
     pub lag_s: f64,
+    /// A scripted blockage of the tube (water, an insect: the sensor reads its offset only):
+    /// start, s (negative: none).
+    pub blockage_start_s: f64,
+    /// Its duration, s.
+    pub blockage_duration_s: f64,
 }
 
 impl Default for PitotModel {
@@ -160,6 +165,8 @@ impl Default for PitotModel {
             offset_sigma_pa: 2.0,
             noise_pa: 1.0,
             lag_s: 0.05,
+            blockage_start_s: -1.0,
+            blockage_duration_s: 0.0,
         }
     }
 }
@@ -174,6 +181,8 @@ pub struct RealisticModel {
     pub ahrs: AhrsModel,
     /// The Pitot sensor.
     pub pitot: PitotModel,
+    /// The battery and its power monitor.
+    pub battery: crate::world::battery::BatteryModel,
 }
 
 impl RealisticModel {
@@ -182,7 +191,7 @@ impl RealisticModel {
         let g = &self.gps;
         let a = &self.ahrs;
         let p = &self.pitot;
-        let checks: [(&'static str, f64, f64, f64); 21] = [
+        let checks: [(&'static str, f64, f64, f64); 22] = [
             ("gps.horizontal_sigma_m", g.horizontal_sigma_m, 0.0, 100.0),
             ("gps.vertical_sigma_m", g.vertical_sigma_m, 0.0, 100.0),
             ("gps.correlation_time_s", g.correlation_time_s, 0.1, 1e5),
@@ -239,6 +248,7 @@ impl RealisticModel {
             ("pitot.scale", p.scale, 0.5, 2.0),
             ("pitot.offset_sigma_pa", p.offset_sigma_pa, 0.0, 100.0),
             ("pitot.lag_s", p.lag_s, 0.0, 10.0),
+            ("pitot.blockage_duration_s", p.blockage_duration_s, 0.0, 1e5),
         ];
         for (name, v, lo, hi) in checks {
             if !(v.is_finite() && (lo..=hi).contains(&v)) {
@@ -254,10 +264,12 @@ impl RealisticModel {
             ("ahrs.heading_hard_iron_rad", a.heading_hard_iron_rad),
             ("ahrs.angle_noise_rad", a.angle_noise_rad),
             ("pitot.noise_pa", p.noise_pa),
+            ("pitot.blockage_start_s", p.blockage_start_s),
         ];
         others
             .into_iter()
             .find(|(_, v)| !v.is_finite() || v.abs() > 1e6)
+            .or_else(|| self.battery.first_violation())
     }
 }
 
@@ -321,6 +333,7 @@ pub struct RealisticState {
     pitot_offset_pa: f64,
     pitot_lagged_pa: Option<f64>,
     last_pitot_ns: Option<u64>,
+    battery: crate::world::battery::BatteryState,
 }
 
 impl RealisticState {
@@ -349,7 +362,17 @@ impl RealisticState {
             pitot_offset_pa: gauss(rng, model.pitot.offset_sigma_pa),
             pitot_lagged_pa: None,
             last_pitot_ns: None,
+            battery: crate::world::battery::BatteryState::new(model.battery),
         }
+    }
+
+    /// The battery drawn by the ESC's current up to `t_ns`; its monitor's reading when due.
+    pub fn battery(
+        &mut self,
+        t_ns: u64,
+        esc_current_a: f64,
+    ) -> Option<braver_io::power::PowerReading> {
+        self.battery.sample(t_ns, esc_current_a)
     }
 
     /// The model.
@@ -478,7 +501,12 @@ impl RealisticState {
     /// The differential pressure the Pitot sensor reads at `t_ns` for the true one, Pa.
     pub fn pitot(&mut self, t_ns: u64, dynamic_pressure_pa: f64, rng: &mut SmallRng) -> f64 {
         let p = self.model.pitot;
-        let measured = p.scale * dynamic_pressure_pa + self.pitot_offset_pa;
+        let t_s = t_ns as f64 / 1e9;
+        let blocked = p.blockage_start_s >= 0.0
+            && t_s >= p.blockage_start_s
+            && t_s < p.blockage_start_s + p.blockage_duration_s;
+        let dynamic = if blocked { 0.0 } else { dynamic_pressure_pa };
+        let measured = p.scale * dynamic + self.pitot_offset_pa;
         let dt_s = self
             .last_pitot_ns
             .map_or(0.0, |last| t_ns.saturating_sub(last) as f64 / 1e9);

@@ -10,7 +10,8 @@
 //!
 //! Two error models ([`SensorModel`]): `white`, the white noise above, and `realistic`, the
 //! devices' own error sources ([`crate::world::sensor_models`]: Gauss–Markov GPS error and latency, a
-//! leaning AHRS filter, Pitot offset and lag), the default.
+//! leaning AHRS filter, Pitot offset and lag), the default, which also reads the battery through
+//! an INA226 power monitor ([`crate::world::battery`]).
 //!
 //! The bytes come from braver-io's encoders, so the simulated flight controller reads them
 //! through the same parsers as in flight. Encoding writes into fixed buffers: no allocation.
@@ -73,6 +74,8 @@ impl Default for SensorNoise {
 /// The error model of the simulated sensors.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(tag = "preset", rename_all = "snake_case", deny_unknown_fields)]
+// A configuration value, copied once per flight: its size is no cost.
+#[allow(clippy::large_enum_variant)]
 pub enum SensorModel {
     /// White noise on every quantity, nothing else.
     White(SensorNoise),
@@ -124,6 +127,8 @@ pub struct Truth {
     pub dynamic_pressure_pa: f64,
     /// Outside air temperature, K.
     pub temperature_k: f64,
+    /// Current the ESC draws from the battery, A (the avionics' own is the battery model's).
+    pub esc_current_a: f64,
 }
 
 /// Active channels of the simulated AHRS: angles, gyros, accelerometers.
@@ -155,7 +160,8 @@ pub struct SensorBytes {
     pub ahrs_len: usize,
     /// The Pitot sensor's 4-byte I²C read, if one was due.
     pub pitot: Option<[u8; 4]>,
-    /// The battery monitor's reading, if one was due (none in the world yet).
+    /// The battery monitor's reading (an INA226's, [`crate::world::battery`]), if one was due
+    /// (the realistic model only).
     pub battery: Option<braver_io::power::PowerReading>,
 }
 
@@ -237,6 +243,7 @@ impl SensorSuite {
         out.gps_len = 0;
         out.ahrs_len = 0;
         out.pitot = None;
+        out.battery = None;
         if self.realistic.is_some() {
             self.sample_realistic(truth, out);
             return;
@@ -324,6 +331,7 @@ impl SensorSuite {
                 Chr6dmMessage::SensorData(SensorData::from_si(AHRS_MASK, &si, &self.ahrs_config));
             out.ahrs_len = msg.encode(&mut out.ahrs).unwrap_or(0);
         }
+        out.battery = model.battery(t, truth.esc_current_a);
         // The lag runs at every call, the reads at 10 Hz.
         let dp = model.pitot(t, truth.dynamic_pressure_pa, &mut self.rng);
         if t >= self.next_pitot_ns {

@@ -100,6 +100,7 @@ pub(crate) struct InstantTruth {
     pub loads: Loads,
     pub euler_rad: Euler,
     pub vel_ned_mps: Vector3<f64>,
+    pub throttle: f64,
 }
 
 impl InstantTruth {
@@ -108,6 +109,7 @@ impl InstantTruth {
             loads: aircraft.loads(state, controls, env),
             euler_rad: state.euler(),
             vel_ned_mps: state.vel_ned_mps(),
+            throttle: controls.throttle,
         }
     }
 
@@ -122,6 +124,28 @@ impl InstantTruth {
             specific_force_body_mps2: self.loads.force_body_n / aircraft.mass_kg(),
             dynamic_pressure_pa: self.loads.dynamic_pressure_pa,
             temperature_k: AIR_TEMPERATURE_K,
+            esc_current_a: esc_current_a(
+                &aircraft.airframe().propulsion,
+                self.throttle,
+                state.rotor_speed_radps,
+            ),
         }
     }
+}
+
+/// The current the ESC draws from the battery, A: the motor's i = (δt V − K_e ω) / R
+/// (braver-dynamics' motor model) times the duty δt, none when the ESC does not switch or the
+/// rotor would feed the battery.
+pub fn esc_current_a(
+    p: &braver_dynamics::airframe::Propulsion,
+    throttle: f64,
+    rotor_speed_radps: f64,
+) -> f64 {
+    let duty = throttle.clamp(0.0, 1.0);
+    if duty.is_nan() || duty <= 0.0 {
+        return 0.0;
+    }
+    let k_e = braver_dynamics::propulsion::motor_constant(p);
+    let motor_a = (duty * p.battery_voltage_v - k_e * rotor_speed_radps) / p.motor_resistance_ohm;
+    (duty * motor_a).max(0.0)
 }

@@ -1,0 +1,272 @@
+//! The failsafes in closed loop on the 6-DOF world with the realistic sensors: a blocked Pitot
+//! tube found implausible against the GPS and the wind and flown around, and a battery that
+//! drains under the motor's current until the low-battery failsafe returns home.
+
+use braver_dynamics::Aircraft;
+use braver_flight::core::battery::BatteryConfig;
+use braver_flight::core::health::{Event, EventKind, FailsafeConfig};
+use braver_flight::core::measurement::Source;
+use braver_sim::SimConfig;
+use braver_sim::simulator::Simulator;
+use braver_sim::world::battery::BatteryModel;
+use braver_sim::world::sensor_models::{PitotModel, RealisticModel};
+use braver_sim::world::sensors::SensorModel;
+
+fn times(events: &[Event], kind: EventKind, source: Option<Source>) -> Vec<f64> {
+    events
+        .iter()
+        .filter(|e| e.kind == kind && (source.is_none() || e.source == source))
+        .map(|e| e.t_ns as f64 / 1e9)
+        .collect()
+}
+
+#[test]
+fn a_blocked_pitot_is_implausible_after_22_fixes_and_trusted_again_after_it_clears() {
+    let config = SimConfig {
+        duration_s: 52.0,
+        physics_rate_hz: 200,
+        sensors: Some(SensorModel::Realistic(RealisticModel {
+            pitot: PitotModel {
+                blockage_start_s: 10.0,
+                blockage_duration_s: 8.0,
+                ..PitotModel::default()
+            },
+            ..RealisticModel::default()
+        })),
+        ..SimConfig::default()
+    };
+    let aircraft = Aircraft::default();
+    let mut sim = Simulator::new(&aircraft, &config).unwrap();
+    let steps = (config.duration_s * f64::from(config.physics_rate_hz)) as u64;
+    let mut lowest_m = f64::INFINITY;
+    for _ in 0..steps {
+        if let Some(s) = sim.advance(None, &mut |_| {}).unwrap() {
+            lowest_m = lowest_m.min(-s.pos_ned_m[2]);
+        }
+    }
+    let ev = sim.events();
+    let implausible = times(ev, EventKind::PitotImplausible, None);
+    let lost = times(ev, EventKind::SourceLost, Some(Source::Pitot));
+    let plausible = times(ev, EventKind::PitotPlausible, None);
+    let healthy = times(ev, EventKind::SourceHealthy, Some(Source::Pitot));
+    println!(
+        "implausible {implausible:?}, lost {lost:?}, plausible {plausible:?}, healthy {healthy:?}, lowest {lowest_m:.1} m"
+    );
+    // The first disagreeing fix is at 10.4 s (p = 0.9³ at 10.8 s); the 22nd in a row
+    // (0.2 s apart) marks it: 14.6 s, within one fix.
+    assert_eq!(implausible.len(), 1);
+    assert!((implausible[0] - 14.6).abs() <= 0.2, "{implausible:?}");
+    // Not flown from then: lost one Pitot time-out (0.5 s) after its last usable read.
+    assert_eq!(lost.len(), 1);
+    assert!(
+        (lost[0] - implausible[0] - 0.5).abs() <= 0.11,
+        "{lost:?} after {implausible:?}"
+    );
+    // About 40 disagreeing fixes in all (10 to 18 s): p ≈ 0.9^40; 148 agreeing ones bring it
+    // above 0.95 (29.6 s after the tube clears: 47.4 s measured), and the release 1 s later
+    // (from the next good read).
+    assert_eq!(plausible.len(), 1);
+    assert!((plausible[0] - 47.6).abs() <= 0.4, "{plausible:?}");
+    assert_eq!(healthy.len(), 1);
+    assert!(
+        (healthy[0] - plausible[0] - 1.0).abs() <= 0.15,
+        "{healthy:?}"
+    );
+    assert!(times(ev, EventKind::Terminated, None).is_empty());
+    assert!(lowest_m > 35.0, "it kept flying: lowest {lowest_m} m");
+}
+
+#[test]
+fn the_main_job_never_finds_its_pitot_implausible() {
+    for seed in 1..=4 {
+        let config = SimConfig {
+            physics_rate_hz: 200,
+            seed,
+            ..SimConfig::default()
+        };
+        let r = braver_sim::run(&Aircraft::default(), &config).unwrap();
+        let kinds: Vec<_> = r.events.iter().map(|e| e.kind).collect();
+        assert!(
+            !kinds.contains(&EventKind::PitotImplausible)
+                && !kinds.contains(&EventKind::SourceLost),
+            "seed {seed}: {kinds:?}"
+        );
+    }
+}
+
+#[test]
+fn the_battery_drains_under_the_motor_and_the_failsafe_warns_then_returns_home() {
+    let battery = BatteryConfig {
+        warn_v: 11.6,
+        return_v: 11.2,
+        timer_s: 3.0,
+    };
+    let config = SimConfig {
+        duration_s: 60.0,
+        physics_rate_hz: 200,
+        sensors: Some(SensorModel::Realistic(RealisticModel {
+            battery: BatteryModel {
+                capacity_mah: 35.0,
+                ..BatteryModel::default()
+            },
+            ..RealisticModel::default()
+        })),
+        ..SimConfig::default()
+    };
+    let aircraft = Aircraft::default();
+    let failsafe = FailsafeConfig {
+        battery: Some(battery),
+        ..FailsafeConfig::default()
+    };
+    let mut sim = Simulator::with_failsafe(&aircraft, &config, failsafe).unwrap();
+    let steps = (config.duration_s * f64::from(config.physics_rate_hz)) as u64;
+    // The readings the core took: (time, voltage).
+    let mut readings: Vec<(f64, f64)> = Vec::new();
+    for _ in 0..steps {
+        if sim.advance(None, &mut |_| {}).unwrap().is_some() {
+            if let Some((t, r)) = sim.core().battery().last() {
+                let t = t as f64 / 1e9;
+                if readings.last().is_none_or(|l| l.0 < t) {
+                    readings.push((t, r.voltage_v));
+                }
+            }
+        }
+    }
+    println!(
+        "readings: {:?} ... {:?}",
+        &readings[..3],
+        &readings[readings.len() - 3..]
+    );
+    // When the readings first stayed below a threshold for the timer: the due time, s.
+    let due = |threshold: f64| {
+        let mut since = None;
+        readings.iter().find_map(|&(t, v)| {
+            if v < threshold {
+                let s = *since.get_or_insert(t);
+                (t - s >= battery.timer_s - 1e-9).then_some(t)
+            } else {
+                since = None;
+                None
+            }
+        })
+    };
+    let ev = sim.events();
+    let low = times(ev, EventKind::BatteryLow, None);
+    let ret = times(ev, EventKind::BatteryReturn, None);
+    let (warn_due, return_due) = (due(battery.warn_v).unwrap(), due(battery.return_v).unwrap());
+    println!(
+        "first reading {:.2} V; {} V for 3 s due at {warn_due:.1} s, {} V at {return_due:.1} s; events: low {low:?}, return {ret:?}",
+        readings[0].1, battery.warn_v, battery.return_v
+    );
+    assert!(readings[0].1 > 12.0, "a full 3S pack: {:?}", readings[0]);
+    // Each engages at the reading that completes its 3 s below it, and only once.
+    assert_eq!(low.len(), 1);
+    assert!((low[0] - warn_due).abs() < 1e-6, "{low:?}");
+    assert_eq!(ret.len(), 1);
+    assert!((ret[0] - return_due).abs() < 1e-6, "{ret:?}");
+    assert!(ret[0] < config.duration_s - 5.0);
+    // And the mode became return (number 4), at the cruise altitude and airspeed.
+    let changed = ev
+        .iter()
+        .find(|e| e.kind == EventKind::ModeChanged)
+        .unwrap();
+    assert_eq!((changed.t_ns as f64 / 1e9, changed.value), (ret[0], 4.0));
+    assert_eq!(sim.core().config().mode.number(), 4);
+}
+
+/// A disarmed core on the realistic sensors of level flight at 7 m/s (GPS horizontal white
+/// noise `white_m`): the time the pre-arm checks first pass, s, and the refusal at 1.5 s.
+fn first_armable_s(white_m: f64) -> (Option<f64>, Result<(), braver_flight::ArmRefusal>) {
+    use braver_dynamics::trim::{TrimRequest, trim};
+    use braver_flight::core::pitot_check::PitotCheckConfig;
+    use braver_flight::{CoreConfig, CycleInput, FlightCore, Gains, Mode, Start};
+    use braver_sim::world::sensor_models::GpsModel;
+    use braver_sim::world::sensors::{Home, SensorBytes, SensorSuite, Truth};
+    use nalgebra::Vector3;
+    let home = Home::default();
+    let model = SensorModel::Realistic(RealisticModel {
+        gps: GpsModel {
+            white_horizontal_m: white_m,
+            ..GpsModel::default()
+        },
+        ..RealisticModel::default()
+    });
+    let mut suite = SensorSuite::new(home, model, 5);
+    let aircraft = Aircraft::default();
+    let t = trim(&aircraft, &TrimRequest::level(7.0)).unwrap();
+    let mut core = FlightCore::new(
+        aircraft,
+        t,
+        CoreConfig {
+            mode: Mode::Cruise {
+                altitude_m: 50.0,
+                heading_rad: 0.0,
+                airspeed_mps: 7.0,
+            },
+            gains: Gains::default(),
+            home,
+            failsafe: FailsafeConfig {
+                // In the air: no zero to take.
+                pitot: PitotCheckConfig {
+                    calibration_samples: 0,
+                    ..PitotCheckConfig::default()
+                },
+                ..FailsafeConfig::default()
+            },
+            pitot: *suite.pitot(),
+            static_pressure_pa: 97_000.0,
+            period_ns: 10_000_000,
+            start: Start::Disarmed,
+            estimator: Default::default(),
+        },
+    );
+    let mut bytes = SensorBytes::default();
+    let mut truth = Truth {
+        time_ns: 0,
+        pos_ned_m: Vector3::new(0.0, 0.0, -50.0),
+        vel_ned_mps: Vector3::new(7.0, 0.0, 0.0),
+        euler_rad: Vector3::new(0.0, 0.06, 0.0),
+        omega_body_radps: Vector3::zeros(),
+        specific_force_body_mps2: Vector3::new(0.6, 0.0, -9.8),
+        dynamic_pressure_pa: 28.3,
+        temperature_k: 298.15,
+        esc_current_a: 3.0,
+    };
+    let (mut first, mut at_1_5) = (None, Ok(()));
+    for k in 0..3000u64 {
+        truth.time_ns = k * 10_000_000;
+        truth.pos_ned_m.x = 7.0 * truth.time_ns as f64 / 1e9;
+        suite.sample(&truth, &mut bytes);
+        let pitot = bytes.pitot.map_or([[0; 4]; 1], |r| [r]);
+        core.cycle(&CycleInput {
+            t_ns: truth.time_ns,
+            gps: &bytes.gps[..bytes.gps_len],
+            ahrs: &bytes.ahrs[..bytes.ahrs_len],
+            pitot: &pitot[..usize::from(bytes.pitot.is_some())],
+            overran: false,
+            battery: bytes.battery,
+        });
+        let check = core.arm_check(truth.time_ns);
+        if k == 150 {
+            at_1_5 = check;
+        }
+        if first.is_none() && check.is_ok() {
+            first = Some(truth.time_ns as f64 / 1e9);
+        }
+    }
+    (first, at_1_5)
+}
+
+#[test]
+fn arming_waits_for_the_estimator_to_converge_on_a_poor_receiver() {
+    // A good receiver (hAcc 1.9 m): armable once every sensor is healthy (the 1 s release).
+    let (good, at) = first_armable_s(0.5);
+    assert_eq!(at, Ok(()));
+    assert!((good.unwrap() - 1.0).abs() < 0.05, "{good:?}");
+    // 20 m of white position noise (hAcc 20 m): healthy but not converged at 1.5 s; the fixes
+    // average the position σ below 5 m at 8.2 s (seed 5).
+    let (poor, at) = first_armable_s(20.0);
+    println!("armable from {good:?} s (hAcc 1.9 m) and {poor:?} s (hAcc 20 m)");
+    assert_eq!(at, Err(braver_flight::ArmRefusal::EstimatorNotConverged));
+    assert!((poor.unwrap() - 8.2).abs() < 0.3, "{poor:?}");
+}
