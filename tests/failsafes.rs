@@ -63,7 +63,7 @@ fn a_blocked_pitot_is_implausible_after_22_fixes_and_trusted_again_after_it_clea
         "{lost:?} after {implausible:?}"
     );
     // About 40 disagreeing fixes in all (10 to 18 s): p ≈ 0.9^40; 148 agreeing ones bring it
-    // above 0.95 (29.6 s after the tube clears: 47.4 s measured), and the release 1 s later
+    // above 0.95 (29.6 s after the tube clears: 47.6 s measured), and the release 1 s later
     // (from the next good read).
     assert_eq!(plausible.len(), 1);
     assert!((plausible[0] - 47.6).abs() <= 0.4, "{plausible:?}");
@@ -269,4 +269,81 @@ fn arming_waits_for_the_estimator_to_converge_on_a_poor_receiver() {
     println!("armable from {good:?} s (hAcc 1.9 m) and {poor:?} s (hAcc 20 m)");
     assert_eq!(at, Err(braver_flight::ArmRefusal::EstimatorNotConverged));
     assert!((poor.unwrap() - 8.2).abs() < 0.3, "{poor:?}");
+}
+
+/// The Pitot blocked from 5 s (implausible at 9.6 s), then the GPS out from 12 s to 27 s:
+/// from 12.8 s neither is healthy and the airplane flies the blind loiter (15° of bank, the
+/// trim pitch and throttle) until the GPS returns; the true airspeed and altitude in it.
+#[test]
+fn without_gps_and_pitot_the_blind_loiter_holds_the_trim_airspeed() {
+    use braver_sim::world::sensor_models::GpsModel;
+    let config = SimConfig {
+        duration_s: 32.0,
+        physics_rate_hz: 200,
+        sensors: Some(SensorModel::Realistic(RealisticModel {
+            gps: GpsModel {
+                outage_start_s: 12.0,
+                outage_duration_s: 15.0,
+                ..GpsModel::default()
+            },
+            pitot: PitotModel {
+                blockage_start_s: 5.0,
+                blockage_duration_s: 100.0,
+                ..PitotModel::default()
+            },
+            ..RealisticModel::default()
+        })),
+        ..SimConfig::default()
+    };
+    let aircraft = Aircraft::default();
+    let mut sim = Simulator::new(&aircraft, &config).unwrap();
+    let steps = (config.duration_s * f64::from(config.physics_rate_hz)) as u64;
+    let (mut v_range, mut v_sum, mut bank_sum, mut n) = ([f64::INFINITY, 0.0f64], 0.0, 0.0, 0);
+    let (mut alt_start, mut alt_end) = (f64::NAN, f64::NAN);
+    for _ in 0..steps {
+        let Some(s) = sim.advance(None, &mut |_| {}).unwrap() else {
+            continue;
+        };
+        // The blind loiter's steady part: from 3 s after it began until the GPS returns.
+        if (16.0..27.0).contains(&s.t_s) {
+            let h = sim.core().health();
+            assert!(
+                !h.healthy(Source::Gps) && !h.healthy(Source::Pitot),
+                "t {}",
+                s.t_s
+            );
+            v_range = [
+                v_range[0].min(s.airspeed_mps),
+                v_range[1].max(s.airspeed_mps),
+            ];
+            bank_sum += s.euler_rad[2];
+            v_sum += s.airspeed_mps;
+            n += 1;
+            if alt_start.is_nan() {
+                alt_start = -s.pos_ned_m[2];
+            }
+            alt_end = -s.pos_ned_m[2];
+        }
+    }
+    let ev = sim.events();
+    let loiter = times(ev, EventKind::GpsLossLoiter, None);
+    let mean_bank_deg = (bank_sum / f64::from(n)).to_degrees();
+    let mean_v = v_sum / f64::from(n);
+    let sink_mps = (alt_start - alt_end) / 11.0;
+    println!(
+        "loiter from {loiter:?}; true airspeed {:.2}..{:.2} m/s (mean {mean_v:.2}), mean bank {mean_bank_deg:.1} deg, sink {sink_mps:.2} m/s",
+        v_range[0], v_range[1]
+    );
+    // Lost one time-out after the last fix before the outage (11.8 s).
+    assert_eq!(loiter.len(), 1);
+    assert!((loiter[0] - 12.8).abs() <= 0.02, "{loiter:?}");
+    assert!(times(ev, EventKind::Terminated, None).is_empty());
+    // At the trim pitch in a 15° bank the angle of attack is less than the trim's (the pitch
+    // splits into α cos φ): it settles faster than the trim's 7 m/s, 8.1 m/s on average here
+    // (7.3 to 8.8 in the turbulence), far from the stall and from a dive.
+    assert!((mean_v - 8.1).abs() < 0.2, "{mean_v}");
+    assert!(v_range[0] > 6.5 && v_range[1] < 9.5, "{v_range:?}");
+    assert!((mean_bank_deg - 15.0).abs() < 2.0, "{mean_bank_deg}");
+    // The trim pitch at a 15° bank: a slow sink, not a dive.
+    assert!(sink_mps.abs() < 1.0, "{sink_mps}");
 }

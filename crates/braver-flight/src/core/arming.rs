@@ -24,8 +24,10 @@ use crate::core::measurement::Source;
 pub const MIN_GPS_FIXES: u64 = 1;
 /// Largest horizontal position σ to arm with, m (the receiver's own slow error is ~2 m).
 pub const MAX_POSITION_SIGMA_M: f64 = 5.0;
-/// Largest horizontal velocity σ to arm with, m/s.
-pub const MAX_VELOCITY_SIGMA_MPS: f64 = 0.5;
+/// Largest horizontal velocity σ to arm with, m/s. The estimator starts at σ² = sAcc² + 0.1
+/// per axis (0.49 m/s horizontal for the u-blox's 0.15 m/s), which the process noise grows
+/// between fixes: a bound of 0.5 m/s would refuse or pass by the phase of the fixes.
+pub const MAX_VELOCITY_SIGMA_MPS: f64 = 1.0;
 
 /// Why arming was refused.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]

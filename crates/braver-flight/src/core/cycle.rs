@@ -446,7 +446,8 @@ impl FlightCore {
             self.health.healthy(Source::Gps),
             self.health.healthy(Source::Pitot),
         );
-        let flying = self.armed && !self.health.terminated();
+        let loiters = crate::core::gps_loss::applies(&self.config.mode);
+        let flying = self.armed && !self.health.terminated() && loiters;
         let fs = self.config.failsafe;
         match self
             .gps_loss
@@ -509,9 +510,12 @@ impl FlightCore {
             }
             let mut targets = self.targets(&m);
             if !gps_ok {
-                // The GPS-loss loiter: a fixed bank at the trim pitch.
+                // No altitude without the GPS; in the modes that fly a position, the GPS-loss
+                // loiter: a fixed bank at the trim pitch.
                 targets.altitude_m = None;
-                targets.bank_rad = Some(fs.gps_loss.bank_deg.to_radians());
+                if loiters {
+                    targets.bank_rad = Some(fs.gps_loss.bank_deg.to_radians());
+                }
             }
             if !pitot_ok {
                 targets.airspeed_mps = None;

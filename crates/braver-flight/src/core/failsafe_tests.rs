@@ -441,3 +441,14 @@ fn the_low_battery_warns_then_returns_after_its_timer_and_arming_needs_a_reading
         }
     );
 }
+
+#[test]
+fn level_needs_no_position_so_a_lost_gps_neither_loiters_nor_terminates_it() {
+    let mut c = core(Start::InFlight, FailsafeConfig::default());
+    c.set_mode(Mode::Level { heading_rad: 0.5 });
+    fly(&mut c, 0, 1000, ALL);
+    let (_, events) = fly(&mut c, 1000, 40_000, [1000, u64::MAX, u64::MAX]);
+    assert_eq!(events, [(2010, EventKind::SourceLost)]);
+    assert_eq!(c.controller().status().euler_setpoint_rad[2], 0.0);
+    assert!(!c.health().terminated());
+}

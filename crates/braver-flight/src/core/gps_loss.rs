@@ -11,13 +11,22 @@
 //!
 //! With the Pitot lost as well the estimator's airspeed (its velocity minus its wind) is dead
 //! reckoning on accelerometers alone and drifts without bound, so it is not flown: the trim
-//! pitch with the trim throttle is the one combination whose airspeed is known (the trim's, in
-//! level flight; a little less in the loiter's bank, whose load factor is 1/cos φ = 1.035 at
-//! 15°). PX4's default pitch is 0° because its airframes trim near it; the Braver's trim pitch
-//! is its own ([`braver_dynamics::trim::Trim::theta_rad`]).
+//! pitch with the trim throttle is the combination whose airspeed is known (the trim's in
+//! level flight; in the loiter's 15° bank the same pitch holds a smaller angle of attack and
+//! the Braver settles at 8.1 m/s against its 7 m/s trim, sinking 0.06 m/s: the closed-loop
+//! test in `tests/failsafes.rs`). The law's dynamic pressure then uses the trim airspeed. PX4's
+//! default pitch is 0° because its airframes trim near it; the Braver's trim pitch is its own
+//! ([`braver_dynamics::trim::Trim::theta_rad`]).
 //!
 //! A geofence cannot be checked without a position; what it does then is
 //! [`GpsLossConfig::fence_without_position`].
+
+/// Whether the GPS loss's loiter and time-out apply to `mode`: to every mode that flies a
+/// position or an altitude, not to `level` (wings level on the AHRS, which needs neither, as
+/// PX4's GPS failure navigation leaves its stabilised modes alone).
+pub fn applies(mode: &crate::core::controller::Mode) -> bool {
+    !matches!(mode, crate::core::controller::Mode::Level { .. })
+}
 
 /// What a configured geofence does while the position is unknown (the GPS lost).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize, Default)]

@@ -137,8 +137,9 @@ impl Navigator {
         self.pitot_check.take_transition()
     }
 
-    /// Compares the last Pitot airspeed with the GPS velocity less the estimated wind (as it
-    /// was before any doubt, [`PitotCheck::reference_wind`]), after a fix at `t_ns` (only in flight, `armed`: on the ground the wind on the tube is not the
+    /// Compares the last Pitot airspeed (times the estimated scale) with the GPS velocity less
+    /// the estimated wind (both as they were before any doubt,
+    /// [`PitotCheck::reference_wind`]), after a fix at `t_ns` (only in flight, `armed`: on the ground the wind on the tube is not the
     /// airplane's airspeed). A read older than half a second is not compared.
     pub fn check_pitot(&mut self, t_ns: u64, armed: bool) {
         let Some((t, v)) = self.pitot_raw else {
@@ -148,10 +149,12 @@ impl Navigator {
             return;
         }
         let now = self.estimator.wind_ne_mps();
-        let w = self.pitot_check.reference_wind([now.x, now.y]);
+        let [wn, we, scale] =
+            self.pitot_check
+                .reference_wind([now.x, now.y, self.estimator.pitot_scale()]);
         let ground = self.vel_ned_mps;
-        let expected = (ground.x - w[0]).hypot(ground.y - w[1]);
-        self.pitot_check.compare(v, expected);
+        let expected = (ground.x - wn).hypot(ground.y - we);
+        self.pitot_check.compare(scale * v, expected);
     }
 
     /// Bytes from the GPS port, received at `t_ns`.

@@ -9,15 +9,16 @@
 //! swapped port, a broken sensor) fails the calibration and arming is refused, naming it.
 //!
 //! **Plausibility.** ArduPilot's `AP_Airspeed::check_sensor_ahrs_wind_max_failures`: at each
-//! GPS fix (5 Hz, ArduPilot's own 5 Hz), the airspeed is compared with what the GPS velocity
-//! and the estimated wind give (`|v_ground − ŵ|`, horizontal). A health probability decays by
+//! GPS fix (5 Hz, ArduPilot's own 5 Hz), the airspeed times the estimated Pitot scale is
+//! compared with what the GPS velocity and the estimated wind give (`|v_ground − ŵ|`,
+//! horizontal), the wind and scale as the estimator had them before any doubt
+//! ([`PitotCheck::reference_wind`]). A health probability decays by
 //! 0.9 on a disagreement beyond `max_error_mps` and grows by 0.98·p + 0.02 on an agreement; below
 //! 0.1 the sensor is unhealthy (22 disagreeing fixes in a row from full health: 4.4 s) and above
 //! 0.95 healthy again (from 0.1: 143 agreeing fixes, 29 s; ArduPilot's `ARSPD_OPTIONS` bits 0 and 1, disable and re-enable). While
 //! unhealthy its reads are neither flown nor fused, so the health monitor sees the Pitot lost
-//! and the Pitot-loss failsafe flies. The wind estimate cannot absorb a sudden fault (the
-//! estimator's air-velocity gate rejects it and the wind walks at 0.05 m/s per √s), which is
-//! why comparing with it does not hide the fault it should find.
+//! and the Pitot-loss failsafe flies. A blocked tube is found 22 fixes after its first
+//! disagreeing one and trusted again 148 agreeing fixes after it clears (`tests/failsafes.rs`).
 
 /// The Pitot checks' settings (`[failsafe.pitot]`).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -125,7 +126,7 @@ pub struct PitotCheck {
     probability: f64,
     plausible: bool,
     transition: Option<PitotTransition>,
-    winds: [[f64; 2]; WIND_LOOKBACK],
+    winds: [[f64; 3]; WIND_LOOKBACK],
     winds_len: usize,
     winds_next: usize,
 }
@@ -143,19 +144,23 @@ impl PitotCheck {
             probability: 1.0,
             plausible: true,
             transition: None,
-            winds: [[0.0; 2]; WIND_LOOKBACK],
+            winds: [[0.0; 3]; WIND_LOOKBACK],
             winds_len: 0,
             winds_next: 0,
         }
     }
 
-    /// The wind to compare with, given the estimate now (north, east, m/s): the estimate of
-    /// [`WIND_LOOKBACK`] fixes ago, kept while the sensor is trusted (p > 0.95) and frozen
-    /// while it is suspect. A faulty tube's first reads pass the estimator's gate before the
-    /// check can tell (in the blocked-tube test the wind estimate moved 2.7 m/s in 0.4 s), and
-    /// once excluded the Pitot no longer corrects it: compared with that wind the check would
-    /// agree with the fault and never trust the sensor again.
-    pub fn reference_wind(&mut self, wind_now: [f64; 2]) -> [f64; 2] {
+    /// The wind and Pitot scale to compare with, given the estimator's now (wind north, east,
+    /// m/s, and the scale: true airspeed over the sensor's): the estimate of [`WIND_LOOKBACK`]
+    /// fixes ago, kept while the sensor is trusted (p > 0.95) and frozen while it is suspect.
+    /// A faulty tube's first reads pass the estimator's gate before the check can tell (in the
+    /// blocked-tube test the wind estimate moved 2.7 m/s in 0.4 s), and once excluded the Pitot
+    /// no longer corrects it: compared with that wind the check would agree with the fault and
+    /// never trust the sensor again. The scale goes with the wind because in straight flight
+    /// the estimator can trade one for the other (only turns separate them): the pair agrees
+    /// with the airspeed, each alone need not (a 1000 s calm flight drifted them apart by more
+    /// than 3 m/s of airspeed).
+    pub fn reference_wind(&mut self, wind_now: [f64; 3]) -> [f64; 3] {
         if self.probability > HEALTHY_ABOVE {
             self.winds[self.winds_next] = wind_now;
             self.winds_next = (self.winds_next + 1) % WIND_LOOKBACK;
