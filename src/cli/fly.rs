@@ -25,7 +25,7 @@ pub struct Args {
     /// Compute and log every command without writing to the servos and ESC.
     #[arg(long)]
     pub dry_run: bool,
-    /// Arm this many seconds after start, once every sensor is healthy (bench tests).
+    /// Arm this many seconds after start, once the pre-arm checks pass (bench tests).
     #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
     pub arm_after: Option<f64>,
     /// Stop after this many seconds (default: until SIGINT/SIGTERM).
