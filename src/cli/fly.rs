@@ -26,7 +26,7 @@ pub struct Args {
     /// Compute and log every command without writing to the servos and ESC.
     #[arg(long)]
     pub dry_run: bool,
-    /// Arm this many seconds after start, once every sensor is healthy (bench tests).
+    /// Arm this many seconds after start, once the pre-arm checks pass (bench tests).
     #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
     pub arm_after: Option<f64>,
     /// Stop after this many seconds (default: until SIGINT/SIGTERM).
@@ -189,6 +189,8 @@ pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
             .name(CONTROL_THREAD.into())
             .spawn_scoped(s, || {
                 let status = rt::set_up(&config.rt);
+                // Arming is refused without SCHED_FIFO unless the configuration allows it.
+                onboard.set_realtime(status.fifo.is_ok());
                 // Whatever ends the loop, the last command is the safe outputs.
                 let result = run_safely(&mut onboard, period_ns, &stop, duration_ns);
                 (status, result)

@@ -9,9 +9,12 @@
 //! test runs it for 10 000 cycles); it is deterministic in its inputs (the bytes and their loop
 //! times), which is what makes a log replay bit for bit.
 
+pub use crate::core::arming::ArmRefusal;
 use crate::core::autopilot::{Autopilot, LoiterCircle};
+use crate::core::battery::{Battery, BatteryLevel};
 use crate::core::controller::{FlightController, Gains, Mode, Status, Targets};
 use crate::core::estimator::{Estimator, EstimatorConfig, GpsOutcome};
+use crate::core::gps_loss::{GpsLoss, GpsLossStep};
 use crate::core::health::{
     Event, EventKind, EventQueue, FailsafeConfig, FenceAction, Health, TerminateAction,
 };
@@ -19,10 +22,12 @@ use crate::core::home::Home;
 use crate::core::measurement::{Measurement, Source};
 use crate::core::mission::Mission;
 use crate::core::nav::{NavCounters, Navigator};
+use crate::core::pitot_check::PitotTransition;
 use braver_dynamics::trim::Trim;
 use braver_dynamics::{Aircraft, Controls};
 use braver_io::Counters;
 use braver_io::airspeed::Ms4525;
+use braver_io::power::PowerReading;
 use braver_io::ubx::NavPvt;
 use nalgebra::Vector3;
 
@@ -85,6 +90,8 @@ pub struct CycleInput<'a> {
     /// Whole periods skipped before this cycle because the loop woke too late for them (a
     /// stall): each counts as a late period for the overrun-storm failsafe.
     pub missed_periods: u32,
+    /// The battery monitor's reading that arrived, if any.
+    pub battery: Option<PowerReading>,
 }
 
 /// Everything one cycle saw and decided, for the log.
@@ -153,17 +160,6 @@ impl ExternalChanges {
     }
 }
 
-/// Why arming was refused.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
-pub enum ArmRefusal {
-    /// A sensor is not healthy.
-    #[error("{} is not healthy", .0.name())]
-    Unhealthy(Source),
-    /// The terminate action is latched; disarm first.
-    #[error("the terminate action is engaged; disarm first")]
-    Terminated,
-}
-
 /// The onboard flight core: navigator, health monitor and controller of one flight.
 #[derive(Debug, Clone)]
 pub struct FlightCore {
@@ -186,6 +182,12 @@ pub struct FlightCore {
     autopilot: Autopilot,
     changes_pending: ExternalChanges,
     changes: ExternalChanges,
+    gps_loss: GpsLoss,
+    battery: Battery,
+    realtime_ok: Option<bool>,
+    output_ok: bool,
+    fed_bytes: bool,
+    non_finite: bool,
 }
 
 impl FlightCore {
@@ -217,6 +219,8 @@ impl FlightCore {
         let qbar = 0.5 * aircraft.atmosphere().density_kgpm3(0.0) * trim.airspeed_mps.powi(2);
         let nose_up_sign = aircraft.surface_moment_per_rad(qbar).y.signum();
         let in_flight = config.start == Start::InFlight;
+        let mut nav = nav;
+        nav.set_pitot_check(config.failsafe.pitot, !in_flight);
         Self {
             nav,
             controller: FlightController::new(aircraft, trim, config.gains),
@@ -241,6 +245,12 @@ impl FlightCore {
             autopilot: Autopilot::default(),
             changes_pending: ExternalChanges::default(),
             changes: ExternalChanges::default(),
+            gps_loss: GpsLoss::default(),
+            battery: Battery::new(config.failsafe.battery),
+            realtime_ok: None,
+            output_ok: true,
+            fed_bytes: false,
+            non_finite: false,
         }
     }
 
@@ -279,8 +289,72 @@ impl FlightCore {
                 value: jump_m,
             });
         }
+        self.fed_bytes = true;
+        if self.fix_this_cycle {
+            self.nav.check_pitot(t, self.armed);
+        }
+        if let Some(tr) = self.nav.take_pitot_transition() {
+            let (kind, value) = match tr {
+                PitotTransition::Calibrated(pa) => (EventKind::PitotCalibrated, pa),
+                PitotTransition::CalibrationFailed(pa) => (EventKind::PitotCalibrationFailed, pa),
+                PitotTransition::Implausible(mps) => (EventKind::PitotImplausible, mps),
+                PitotTransition::Plausible => (EventKind::PitotPlausible, f64::NAN),
+            };
+            self.events.push(Event {
+                t_ns: t,
+                kind,
+                source: Some(Source::Pitot),
+                value,
+            });
+        }
         let m = self.nav.measurement();
+        self.battery_step(t, input.battery, &m);
         self.decide(m, dt_s, input.overran, input.missed_periods)
+    }
+
+    /// The battery's reading into the low-battery failsafe: an event at each level, and the
+    /// return at the second, while armed.
+    fn battery_step(&mut self, t: u64, reading: Option<PowerReading>, m: &Measurement) {
+        let level = self.battery.update(t, reading);
+        if !self.armed {
+            self.battery.clear();
+            return;
+        }
+        let Some(level) = level else { return };
+        let kind = match level {
+            BatteryLevel::Ok => return,
+            BatteryLevel::Low => EventKind::BatteryLow,
+            BatteryLevel::Return => EventKind::BatteryReturn,
+        };
+        self.events.push(Event {
+            t_ns: t,
+            kind,
+            source: None,
+            value: self.battery.voltage_v(t).unwrap_or(f64::NAN),
+        });
+        if level == BatteryLevel::Return {
+            let (altitude_m, airspeed_mps) = match self.config.mode {
+                Mode::Cruise {
+                    altitude_m,
+                    airspeed_mps,
+                    ..
+                }
+                | Mode::Loiter {
+                    altitude_m,
+                    airspeed_mps,
+                }
+                | Mode::Return {
+                    altitude_m,
+                    airspeed_mps,
+                } => (altitude_m, airspeed_mps),
+                Mode::Auto { airspeed_mps } => (m.altitude_m, airspeed_mps),
+                Mode::Level { .. } => (m.altitude_m, self.trim.airspeed_mps),
+            };
+            self.set_mode(Mode::Return {
+                altitude_m,
+                airspeed_mps,
+            });
+        }
     }
 
     /// One cycle on a measurement given directly (a simulation's true state).
@@ -307,27 +381,61 @@ impl FlightCore {
         self.cycle += 1;
         self.health
             .update(&m, overran, missed, self.armed, &mut self.events);
-        let h = &self.health;
-        if !h.healthy(Source::Pitot) {
+        let (gps_ok, pitot_ok) = (
+            self.health.healthy(Source::Gps),
+            self.health.healthy(Source::Pitot),
+        );
+        let loiters = crate::core::gps_loss::applies(&self.config.mode);
+        let flying = self.armed && !self.health.terminated() && loiters;
+        let fs = self.config.failsafe;
+        match self
+            .gps_loss
+            .update(&fs.gps_loss, m.t_ns, gps_ok, flying, fs.geofence.is_some())
+        {
+            GpsLossStep::Terminate => self.health.terminate_now(m.t_ns, &mut self.events),
+            GpsLossStep::Loiter if self.gps_loss.since_ns() == Some(m.t_ns) => {
+                self.events.push(Event {
+                    t_ns: m.t_ns,
+                    kind: EventKind::GpsLossLoiter,
+                    source: Some(Source::Gps),
+                    value: f64::NAN,
+                });
+            }
+            _ => {}
+        }
+        if !pitot_ok {
             // No airspeed: the ground speed minus the estimated wind stands in for the dynamic
-            // pressure the allocation and the moment cancellation need, else the trim airspeed.
+            // pressure the allocation and the moment cancellation need. Without the GPS too
+            // that is dead reckoning on the accelerometers: the trim airspeed, which the
+            // trim pitch and throttle flown then give (module gps_loss).
             let est = self.nav.estimator();
-            m.airspeed_mps = if est.initialised() {
-                est.airspeed_from_wind_mps().max(1.0)
-            } else if h.healthy(Source::Gps) {
-                m.vel_ned_mps.norm().max(1.0)
-            } else {
+            m.airspeed_mps = if !gps_ok {
                 self.trim.airspeed_mps
+            } else if est.initialised() {
+                est.airspeed_from_wind_mps().max(1.0)
+            } else {
+                m.vel_ned_mps.norm().max(1.0)
             };
         }
+        let finite = m.is_finite();
+        if !finite && !self.non_finite {
+            self.events.push(Event {
+                t_ns: m.t_ns,
+                kind: EventKind::NonFiniteMeasurement,
+                source: None,
+                value: f64::NAN,
+            });
+        }
+        self.non_finite = !finite;
         self.measurement = m;
+        let h = &self.health;
         let controls = if !self.armed {
             self.bypassed = true;
             Self::safe_for(&self.trim)
         } else if h.terminated() {
             self.bypassed = true;
             self.terminate_controls()
-        } else if !h.healthy(Source::Ahrs) {
+        } else if !h.healthy(Source::Ahrs) || !finite {
             self.bypassed = true;
             Controls {
                 throttle: self.config.failsafe.glide_throttle,
@@ -339,16 +447,28 @@ impl FlightCore {
                 self.controller.reset();
                 self.bypassed = false;
             }
-            let (gps_ok, pitot_ok) = (h.healthy(Source::Gps), h.healthy(Source::Pitot));
             let mut targets = self.targets(&m);
             if !gps_ok {
+                // No altitude without the GPS; in the modes that fly a position, the GPS-loss
+                // loiter: a fixed bank at the trim pitch.
                 targets.altitude_m = None;
+                if loiters {
+                    targets.bank_rad = Some(fs.gps_loss.bank_deg.to_radians());
+                }
             }
             if !pitot_ok {
                 targets.airspeed_mps = None;
             }
-            self.controller
-                .update_targets(self.config.mode.number(), &targets, &m, dt_s)
+            let mut c =
+                self.controller
+                    .update_targets(self.config.mode.number(), &targets, &m, dt_s);
+            if !gps_ok && !pitot_ok {
+                c.throttle = fs
+                    .gps_loss
+                    .blind_throttle
+                    .unwrap_or(self.trim.controls.throttle);
+            }
+            c
         };
         self.controls = controls;
         controls
@@ -405,37 +525,101 @@ impl FlightCore {
         }
     }
 
-    /// Arms if every sensor is healthy and nothing is latched.
+    /// The pre-arm checks at `t_ns` ([`crate::core::arming`]), without arming or an event.
+    pub fn arm_check(&self, t_ns: u64) -> Result<(), ArmRefusal> {
+        use crate::core::pitot_check::Calibration;
+        if self.health.terminated() {
+            return Err(ArmRefusal::Terminated);
+        }
+        if let Some((field, _)) = self.config.first_inconsistency() {
+            return Err(ArmRefusal::Configuration(field));
+        }
+        if self.realtime_ok == Some(false) && !self.config.failsafe.arm_without_realtime {
+            return Err(ArmRefusal::RealTime);
+        }
+        if !self.output_ok {
+            return Err(ArmRefusal::Output);
+        }
+        if self.battery.configured() {
+            if self.battery.voltage_v(t_ns).is_none() {
+                return Err(ArmRefusal::BatterySilent);
+            }
+            if self.battery.too_low_to_arm(t_ns) {
+                return Err(ArmRefusal::BatteryLow);
+            }
+        }
+        // The navigator's own checks apply when the core flies on bytes (not on a measurement
+        // given directly).
+        match self.nav.pitot_check().calibration() {
+            Calibration::Running { .. } if self.fed_bytes => {
+                return Err(ArmRefusal::PitotCalibrating);
+            }
+            Calibration::Failed { .. } => return Err(ArmRefusal::PitotCalibrationFailed),
+            _ => {}
+        }
+        if let Some(s) = self.health.first_unhealthy() {
+            return Err(ArmRefusal::Unhealthy(s));
+        }
+        if self.fed_bytes && !crate::core::arming::estimator_converged(self.nav.estimator()) {
+            return Err(ArmRefusal::EstimatorNotConverged);
+        }
+        Ok(())
+    }
+
+    /// Arms if the pre-arm checks pass ([`FlightCore::arm_check`]); a refusal is an event
+    /// naming it. The arming event's value is the battery voltage (NaN: no monitor).
     pub fn request_arm(&mut self, t_ns: u64) -> Result<(), ArmRefusal> {
         if self.armed {
             return Ok(());
         }
-        let refusal = if self.health.terminated() {
-            Some((ArmRefusal::Terminated, None))
-        } else {
-            self.health
-                .first_unhealthy()
-                .map(|s| (ArmRefusal::Unhealthy(s), Some(s)))
-        };
-        if let Some((why, source)) = refusal {
+        if let Err(why) = self.arm_check(t_ns) {
             self.events.push(Event {
                 t_ns,
                 kind: EventKind::ArmRefused,
-                source,
-                value: f64::NAN,
+                source: match why {
+                    ArmRefusal::Unhealthy(s) => Some(s),
+                    _ => None,
+                },
+                value: f64::from(why.code()),
             });
             return Err(why);
         }
         self.armed = true;
         self.controller.reset();
         self.bypassed = false;
+        self.gps_loss = GpsLoss::default();
         self.events.push(Event {
             t_ns,
             kind: EventKind::Armed,
             source: None,
-            value: f64::NAN,
+            value: self.battery.voltage_v(t_ns).unwrap_or(f64::NAN),
         });
         Ok(())
+    }
+
+    /// The host's real-time set-up: whether it succeeded (never told: a host without one,
+    /// a simulation or replay, which is no reason to refuse arming).
+    pub fn set_realtime(&mut self, ok: bool) {
+        self.realtime_ok = Some(ok);
+    }
+
+    /// The host's last write to the outputs: whether it succeeded. The first failure of a
+    /// run is an event; arming is refused until a write succeeds.
+    pub fn set_output_ok(&mut self, ok: bool) {
+        if self.output_ok && !ok {
+            self.events.push(Event {
+                t_ns: self.last_t_ns.unwrap_or(0),
+                kind: EventKind::OutputFailed,
+                source: None,
+                value: f64::NAN,
+            });
+        }
+        self.output_ok = ok;
+    }
+
+    /// The battery monitor.
+    pub fn battery(&self) -> &Battery {
+        &self.battery
     }
 
     /// Disarms (motor to minimum, surfaces to trim) and clears a latched termination.
@@ -443,6 +627,7 @@ impl FlightCore {
         if self.armed {
             self.armed = false;
             self.health.clear_termination();
+            self.battery.clear();
             self.events.push(Event {
                 t_ns,
                 kind: EventKind::Disarmed,
@@ -598,145 +783,5 @@ impl FlightCore {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::core::health::TerminateAction;
-    use crate::core::measurement::SourceTimes;
-    use braver_dynamics::trim::{TrimRequest, trim};
-
-    const MS: u64 = 1_000_000;
-
-    fn core(start: Start, terminate: TerminateAction) -> FlightCore {
-        let aircraft = Aircraft::default();
-        let t = trim(&aircraft, &TrimRequest::level(7.0)).unwrap();
-        FlightCore::new(
-            aircraft,
-            t,
-            CoreConfig {
-                mode: Mode::Cruise {
-                    altitude_m: 50.0,
-                    heading_rad: 0.5,
-                    airspeed_mps: 7.5,
-                },
-                gains: Gains::default(),
-                home: Home::default(),
-                failsafe: FailsafeConfig {
-                    terminate,
-                    ..FailsafeConfig::default()
-                },
-                pitot: Ms4525::default(),
-                static_pressure_pa: 98_800.0,
-                period_ns: 10 * MS,
-                start,
-                estimator: Default::default(),
-            },
-        )
-    }
-
-    /// Level flight at trim, 48 m up, with the last good sample of each source at `last`.
-    fn measured(c: &FlightCore, t_ns: u64, last: [Option<u64>; 3]) -> Measurement {
-        let t = c.trim();
-        Measurement {
-            t_ns,
-            sources: SourceTimes { last_good_ns: last },
-            euler_rad: t.state.euler(),
-            omega_body_radps: Vector3::zeros(),
-            altitude_m: 48.0,
-            climb_rate_mps: 0.0,
-            airspeed_mps: 7.0,
-            rotor_speed_radps: t.rotor_speed_radps,
-            specific_force_body_mps2: -(t.state.attitude().inverse()
-                * Vector3::new(0.0, 0.0, braver_dynamics::atmosphere::G0_MPS2)),
-            pos_ned_m: Vector3::new(0.0, 0.0, -48.0),
-            vel_ned_mps: t.state.vel_ned_mps(),
-        }
-    }
-
-    /// Runs 10 ms cycles to `until_ms`, each source's last sample frozen at its `stop_ms`.
-    fn fly(c: &mut FlightCore, from_ms: u64, until_ms: u64, stop_ms: [u64; 3]) -> Controls {
-        let mut out = *c.controls();
-        for k in from_ms / 10..until_ms / 10 {
-            let t = k * 10 * MS;
-            let last = stop_ms.map(|s| Some(t.min(s.saturating_mul(MS))));
-            out = c.cycle_measured(&measured(c, t, last), false);
-        }
-        out
-    }
-
-    #[test]
-    fn disarmed_it_holds_the_safe_outputs_and_arms_only_when_healthy() {
-        let mut c = core(Start::Disarmed, TerminateAction::Glide);
-        let out = fly(&mut c, 0, 500, [u64::MAX; 3]);
-        assert_eq!(out, c.safe_controls());
-        assert_eq!(out.throttle, 0.0);
-        assert_eq!(out.elevator_rad, c.trim().controls.elevator_rad);
-        // 0.5 s of samples: not yet healthy (release 1 s): refused, naming the GPS.
-        assert_eq!(
-            c.request_arm(500 * MS),
-            Err(ArmRefusal::Unhealthy(Source::Gps))
-        );
-        fly(&mut c, 500, 1100, [u64::MAX; 3]);
-        assert_eq!(c.request_arm(1100 * MS), Ok(()));
-        let out = fly(&mut c, 1100, 1200, [u64::MAX; 3]);
-        assert!(
-            out.throttle > 0.0,
-            "armed, the airspeed hold drives the motor"
-        );
-    }
-
-    #[test]
-    fn without_the_gps_it_holds_the_trim_pitch_and_without_the_pitot_the_trim_thrust() {
-        let mut c = core(Start::InFlight, TerminateAction::Glide);
-        fly(&mut c, 0, 1000, [u64::MAX; 3]);
-        // Below the set altitude and slow: the holds ask for more pitch and more thrust.
-        let st = *c.controller().status();
-        assert_eq!(st.altitude_ref_m, 50.0);
-        assert!(st.euler_setpoint_rad[1] > c.trim().theta_rad);
-        assert!(st.thrust_cmd_n > c.trim().thrust_n);
-        // The GPS stops at 1 s: from 2.01 s the altitude hold is off and the pitch at trim.
-        fly(&mut c, 1000, 2100, [1000, u64::MAX, u64::MAX]);
-        let st = *c.controller().status();
-        assert!(st.altitude_ref_m.is_nan());
-        assert_eq!(st.euler_setpoint_rad[1], c.trim().theta_rad);
-        assert_eq!(st.airspeed_ref_mps, 7.5);
-        // The Pitot stops too: trim thrust.
-        fly(&mut c, 2100, 3000, [1000, u64::MAX, 2100]);
-        let st = *c.controller().status();
-        assert!(st.airspeed_ref_mps.is_nan());
-        assert_eq!(st.thrust_cmd_n, c.trim().thrust_n);
-        // The heading is still steered (the AHRS gives the yaw).
-        assert!(st.euler_setpoint_rad[2] != 0.0);
-    }
-
-    #[test]
-    fn without_the_ahrs_it_glides_at_trim_and_losing_everything_terminates() {
-        let mut c = core(Start::InFlight, TerminateAction::Spiral);
-        fly(&mut c, 0, 500, [u64::MAX; 3]);
-        let out = fly(&mut c, 500, 800, [u64::MAX, 500, u64::MAX]);
-        let trim = c.trim().controls;
-        assert_eq!(
-            out,
-            Controls {
-                throttle: 0.0,
-                ..trim
-            }
-        );
-        assert!(!c.health().terminated());
-        // Every source silent: the spiral (full aileron and rudder, nose-up elevator, motor
-        // off), latched although the samples come back.
-        let out = fly(&mut c, 800, 2500, [800, 500, 800]);
-        assert!(c.health().terminated());
-        let travel = c.controller().aircraft().surface_travel_rad();
-        assert_eq!(out.aileron_rad, travel.x);
-        assert_eq!(out.rudder_rad, travel.z);
-        assert_eq!(out.elevator_rad.abs(), travel.y);
-        assert_eq!(out.throttle, 0.0);
-        let out = fly(&mut c, 2500, 4000, [u64::MAX; 3]);
-        assert_eq!(out.aileron_rad, travel.x, "latched");
-        // Disarming clears the latch; arming again needs health, which it has.
-        c.disarm(4000 * MS);
-        assert_eq!(c.request_arm(4000 * MS), Ok(()));
-        let out = fly(&mut c, 4000, 4100, [u64::MAX; 3]);
-        assert!(out.aileron_rad.abs() < travel.x);
-    }
-}
+#[path = "cycle_tests.rs"]
+mod tests;

@@ -378,7 +378,12 @@ impl Player<'_> {
                 mode: first.mode,
                 gains: self.setup.gains,
                 home: self.setup.home,
-                failsafe: self.setup.failsafe,
+                // The log keeps no battery readings: without the monitor the replay arms where
+                // the flight did, and a low-battery return is replayed as the logged mode.
+                failsafe: crate::core::health::FailsafeConfig {
+                    battery: None,
+                    ..self.setup.failsafe
+                },
                 pitot: self.setup.pitot,
                 estimator: self.setup.estimator,
                 static_pressure_pa: static_pressure_pa(a.atmosphere().density_kgpm3(0.0)),
@@ -421,6 +426,7 @@ impl Player<'_> {
             pitot: &cycle.pitot,
             overran: cycle.overran,
             missed_periods: cycle.missed_periods,
+            battery: None,
         });
         while core.pop_event().is_some() {}
         let d = [

@@ -70,6 +70,7 @@ pub fn level_flight_scripts(cycles: usize) -> (Arc<Script>, Arc<Script>, Arc<Scr
                 specific_force_body_mps2: Vector3::new(0.6, 0.0, -9.78),
                 dynamic_pressure_pa: 0.5 * 1.1549 * 49.0,
                 temperature_k: 298.15,
+                esc_current_a: 0.0,
             },
             &mut bytes,
         );
@@ -197,7 +198,9 @@ pub fn scripted_onboard(
 /// The `braver fly` program of the default configuration (trimmed at 7 m/s, 100 Hz, home at
 /// the default point) on `devices`, disarmed at start and arming after `arm_after_s`.
 pub fn onboard_on(devices: Devices, log: Option<FlightLog>, arm_after_s: Option<f64>) -> Onboard {
-    let config = FlyConfig::default();
+    let mut config = FlyConfig::default();
+    // The scripts are of level flight: the tube is never at rest, so no zero is taken.
+    config.failsafe.pitot.calibration_samples = 0;
     let aircraft = Aircraft::default();
     let t = trim(&aircraft, &TrimRequest::level(7.0)).expect("the Braver trims at 7 m/s");
     let rho = aircraft.atmosphere().density_kgpm3(0.0);
