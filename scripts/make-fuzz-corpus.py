@@ -14,6 +14,16 @@ import braver
 ROOT = pathlib.Path(__file__).resolve().parents[1] / "fuzz" / "corpus"
 
 
+def crc8_dvb_s2(data):
+    """CRSF's CRC-8 (polynomial 0xD5, initial 0)."""
+    crc = 0
+    for b in data:
+        crc ^= b
+        for _ in range(8):
+            crc = ((crc << 1) ^ 0xD5) & 0xFF if crc & 0x80 else (crc << 1) & 0xFF
+    return crc
+
+
 def main():
     with tempfile.TemporaryDirectory() as tmp:
         log = pathlib.Path(tmp) / "seed.mcap"
@@ -37,7 +47,17 @@ def main():
         b"$GPRMC,123519,A,4807.038,N,01131.000,E,022.4,084.4,230394,003.1,W*6A\r\n"
         b"$GPVTG,054.7,T,034.4,M,005.5,N,010.2,K*48\n"
     )
+    # Published RC receiver frames: the `sbus` crate's test frame (zklapow/sbus) and the CRSF
+    # working group's RC_CHANNELS_PACKED example (every channel 992), each twice, with the S.BUS
+    # failsafe bit and a CRSF link statistics frame between them.
+    sbus = bytes.fromhex("0FE0031F58C00716B080052C60010BF8C0070000000000 0300".replace(" ", ""))
+    sbus_failsafe = sbus[:23] + bytes([0x0B, 0x00])
+    crsf = bytes.fromhex("C81816E0031FF8C0073EF0810F7CE0031FF8C0073EF0810F7CAD")
+    crsf_link = bytes.fromhex("C80C14433C6405010703506209")
+    crsf_link = crsf_link + bytes([crc8_dvb_s2(crsf_link[2:])])
     seeds = {
+        "sbus": [sbus + sbus_failsafe + sbus],
+        "crsf": [crsf + crsf_link + crsf],
         "ubx": [raw["/raw/gps"][:400]],
         "gps": [raw["/raw/gps"][:400]],
         "chr6dm": [raw["/raw/ahrs"][:400]],

@@ -3,6 +3,8 @@
 //!
 //! - [`ubx`], [`nmea`] and [`gps`]: u-blox GPS (UBX binary, NMEA 0183, both on one port).
 //! - [`chr6dm`]: the CH Robotics CHR-6dm AHRS.
+//! - [`sbus`], [`crsf`] and [`rc`]: an RC receiver's S.BUS or CRSF (ExpressLRS, Crossfire)
+//!   channels, with their failsafe and frame-lost flags.
 //! - [`airspeed`]: Eagle Tree MicroSensor V3 and MS4525DO Pitot sensors, airspeed.
 //! - [`serial`]: a non-blocking byte port trait and its serial-port implementation.
 //! - [`mcap_log`]: the flight logger (lock-free queue, writer thread) and a streaming,
@@ -38,6 +40,7 @@ pub mod airspeed;
 pub mod args;
 pub mod chr6dm;
 pub mod clock;
+pub mod crsf;
 pub mod device;
 pub mod framer;
 pub mod gps;
@@ -51,6 +54,8 @@ pub mod pca9685;
 pub mod pitot;
 pub mod pitot_link;
 pub mod pwm;
+pub mod rc;
+pub mod sbus;
 pub mod serial;
 pub mod ubx;
 
