@@ -155,8 +155,20 @@ fn sensor_encoding_and_the_flight_core_cycle_do_not_allocate() {
             period_ns: 10_000_000,
             start: Start::InFlight,
             estimator: Default::default(),
+            rc: Some(braver_flight::core::rc::RcConfig {
+                loss_action: braver_flight::core::rc::RcLossAction::Continue,
+                ..Default::default()
+            }),
         },
     );
+    // The safety pilot's receiver: auto, 1 s of fbwa with centred sticks, auto again, then
+    // 1 s of silence (an RC loss and its release).
+    let rc_frame = |mode_us: f64| {
+        let mut f = braver_io::sbus::SbusFrame::default();
+        f.channels[7] = braver_io::sbus::us_to_raw(mode_us);
+        f.to_bytes()
+    };
+    let (rc_auto, rc_fbwa) = (rc_frame(2000.0), rc_frame(1500.0));
     let mut bytes = SensorBytes::default();
     let mut truth = Truth {
         time_ns: 0,
@@ -180,6 +192,11 @@ fn sensor_encoding_and_the_flight_core_cycle_do_not_allocate() {
                 gps: &bytes.gps[..bytes.gps_len],
                 ahrs: &bytes.ahrs[..bytes.ahrs_len],
                 pitot: &pitot[..usize::from(bytes.pitot.is_some())],
+                rc: match k {
+                    2000..3000 => &rc_fbwa[..],
+                    6000..7000 => &[],
+                    _ => &rc_auto[..],
+                },
                 overran: false,
             };
             std::hint::black_box(core.cycle(&input));
@@ -196,7 +213,9 @@ fn sensor_encoding_and_the_flight_core_cycle_do_not_allocate() {
     let est = core.nav().estimator().counters();
     assert_eq!(est.resets, 1);
     assert!(est.gps_rejected >= 25, "{est:?}");
-    assert_eq!(events, 1);
+    // And the receiver's: auto, fbwa, auto, lost, regained.
+    assert_eq!(events, 6);
+    assert_eq!(core.rc().unwrap().parser().rc_counters().frames, 9_000);
 }
 
 /// The whole `braver fly` cycle ([`Onboard::step`]): non-blocking reads of the three

@@ -113,6 +113,7 @@ pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
             period_ns,
             start: Start::Disarmed,
             estimator: config.estimator,
+            rc: config.rc,
         },
     );
     let log_path = config.log.as_ref().map(|l| {

@@ -39,6 +39,7 @@ pub fn core_in_flight(aircraft: &Aircraft, t: Trim, mode: Mode) -> FlightCore {
             period_ns: 10_000_000,
             start: Start::InFlight,
             estimator: Default::default(),
+            rc: None,
         },
     )
 }

@@ -71,6 +71,7 @@
 //!     period_ns: 10_000_000,
 //!     start: Start::Disarmed,
 //!     estimator: Default::default(),
+//!     rc: None,
 //! });
 //! let angles = [0.1, 0.05, 0.0, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., -9.8];
 //! let packet = Chr6dmMessage::SensorData(SensorData::from_si(

@@ -70,6 +70,7 @@ impl Simulator {
                 period_ns: NS_PER_S / u64::from(config.control_rate_hz),
                 start: Start::InFlight,
                 estimator: config.estimator,
+                rc: None,
             },
         );
         if let Some(mission) = &config.mission {
@@ -159,6 +160,7 @@ impl Simulator {
                         gps: &bytes.gps[..bytes.gps_len],
                         ahrs: &bytes.ahrs[..bytes.ahrs_len],
                         pitot: &pitot[..n_pitot],
+                        rc: &[],
                         overran: false,
                     };
                     self.core.cycle(&input);

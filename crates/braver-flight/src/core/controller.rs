@@ -176,6 +176,8 @@ impl Mode {
                 steer_heading: false,
                 airspeed_mps: None,
                 bank_rad: None,
+                pitch_rad: None,
+                throttle: None,
             },
             Mode::Cruise {
                 altitude_m,
@@ -187,6 +189,8 @@ impl Mode {
                 steer_heading: true,
                 airspeed_mps: Some(airspeed_mps),
                 bank_rad: None,
+                pitch_rad: None,
+                throttle: None,
             },
             Mode::Auto { airspeed_mps } => Targets {
                 altitude_m: None,
@@ -194,6 +198,8 @@ impl Mode {
                 steer_heading: false,
                 airspeed_mps: Some(airspeed_mps),
                 bank_rad: None,
+                pitch_rad: None,
+                throttle: None,
             },
             Mode::Loiter {
                 altitude_m,
@@ -208,6 +214,8 @@ impl Mode {
                 steer_heading: false,
                 airspeed_mps: Some(airspeed_mps),
                 bank_rad: None,
+                pitch_rad: None,
+                throttle: None,
             },
         }
     }
@@ -232,6 +240,12 @@ pub struct Targets {
     /// Bank of a coordinated turn asked by the guidance, rad (within the bank limit); when set
     /// it takes the place of the heading hold.
     pub bank_rad: Option<f64>,
+    /// Pitch to fly when no altitude is held, rad (within the pitch limit about the trim
+    /// pitch); `None` flies the trim pitch. The RC pilot's stabilised mode sets it.
+    pub pitch_rad: Option<f64>,
+    /// Throttle flown as it is, 0..1, instead of the airspeed hold's or the trim thrust (the
+    /// RC pilot's stabilised mode, the RC-loss glide).
+    pub throttle: Option<f64>,
 }
 
 /// How the attitude law meets the airframe's own moments (module notes).
@@ -489,7 +503,13 @@ impl FlightController {
                 self.altitude
                     .pitch_setpoint(altitude_m, m.altitude_m, m.climb_rate_mps, dt_s)
             }
-            None => self.trim.theta_rad,
+            None => match targets.pitch_rad.filter(|p| p.is_finite()) {
+                Some(p) => {
+                    let limit = self.gains.pitch_limit_rad.abs();
+                    p.clamp(self.trim.theta_rad - limit, self.trim.theta_rad + limit)
+                }
+                None => self.trim.theta_rad,
+            },
         };
         let thrust = match (self.thrust_override_n, targets.airspeed_mps) {
             (Some(t), _) => t,
@@ -537,10 +557,13 @@ impl FlightController {
         let prop = &self.aircraft.airframe().propulsion;
         // The propeller sees the axial component of the relative wind.
         let axial_mps = m.airspeed_mps * alpha.cos() * beta.cos();
-        let throttle = propulsion::rotor_speed_for_thrust(prop, thrust, axial_mps, rho)
-            .map_or(0.0, |w| {
-                propulsion::throttle_for_rotor_speed(prop, w, axial_mps, rho).clamp(0.0, 1.0)
-            });
+        let throttle = match targets.throttle.filter(|t| t.is_finite()) {
+            Some(t) => t.clamp(0.0, 1.0),
+            None => propulsion::rotor_speed_for_thrust(prop, thrust, axial_mps, rho)
+                .map_or(0.0, |w| {
+                    propulsion::throttle_for_rotor_speed(prop, w, axial_mps, rho).clamp(0.0, 1.0)
+                }),
+        };
         // The airframe's own roll and pitch moments at this flight condition, with the surfaces
         // neutral, to be cancelled by the ailerons and elevator: all of them (the paper), or
         // all but the roll and pitch rate damping and the pitch stiffness about trim.

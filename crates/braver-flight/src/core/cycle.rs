@@ -19,6 +19,7 @@ use crate::core::home::Home;
 use crate::core::measurement::{Measurement, Source};
 use crate::core::mission::Mission;
 use crate::core::nav::{NavCounters, Navigator};
+use crate::core::rc::{Drive, RcConfig, RcLink, RcLossAction, RcMode, Transition};
 use braver_dynamics::trim::Trim;
 use braver_dynamics::{Aircraft, Controls};
 use braver_io::Counters;
@@ -67,6 +68,8 @@ pub struct CoreConfig {
     pub start: Start,
     /// The navigation estimator's tuning and what the controller flies of it.
     pub estimator: EstimatorConfig,
+    /// The safety pilot's RC receiver, if there is one ([`crate::core::rc`]).
+    pub rc: Option<RcConfig>,
 }
 
 /// The bytes one cycle received, and when.
@@ -80,6 +83,8 @@ pub struct CycleInput<'a> {
     pub ahrs: &'a [u8],
     /// The Pitot sensor's 4-byte reads that arrived (usually none or one).
     pub pitot: &'a [[u8; 4]],
+    /// Bytes read from the RC receiver's port (S.BUS or CRSF).
+    pub rc: &'a [u8],
     /// Whether the previous cycle overran its period.
     pub overran: bool,
 }
@@ -155,6 +160,9 @@ pub enum ArmRefusal {
     /// The terminate action is latched; disarm first.
     #[error("the terminate action is engaged; disarm first")]
     Terminated,
+    /// Arming needs the RC link (`rc.arm_requires_rc`) and it is not healthy.
+    #[error("the RC link is not healthy")]
+    RcLost,
 }
 
 /// The onboard flight core: navigator, health monitor and controller of one flight.
@@ -179,6 +187,9 @@ pub struct FlightCore {
     autopilot: Autopilot,
     changes_pending: ExternalChanges,
     changes: ExternalChanges,
+    rc: Option<RcLink>,
+    drive: Drive,
+    transition: Transition,
 }
 
 impl FlightCore {
@@ -234,6 +245,9 @@ impl FlightCore {
             autopilot: Autopilot::default(),
             changes_pending: ExternalChanges::default(),
             changes: ExternalChanges::default(),
+            rc: config.rc.map(|c| RcLink::new(c, in_flight)),
+            drive: Drive::Fixed,
+            transition: Transition::default(),
         }
     }
 
@@ -273,14 +287,19 @@ impl FlightCore {
             });
         }
         let m = self.nav.measurement();
-        self.decide(m, dt_s, input.overran)
+        self.decide(m, dt_s, input.overran, input.rc)
     }
 
     /// One cycle on a measurement given directly (a simulation's true state).
     pub fn cycle_measured(&mut self, m: &Measurement, overran: bool) -> Controls {
+        self.cycle_measured_rc(m, &[], overran)
+    }
+
+    /// One cycle on a measurement given directly and the RC receiver's bytes.
+    pub fn cycle_measured_rc(&mut self, m: &Measurement, rc: &[u8], overran: bool) -> Controls {
         self.fix_this_cycle = false;
         let dt_s = self.advance_time(m.t_ns);
-        self.decide(*m, dt_s, overran)
+        self.decide(*m, dt_s, overran, rc)
     }
 
     fn advance_time(&mut self, t_ns: u64) -> f64 {
@@ -296,10 +315,11 @@ impl FlightCore {
         dt_ns as f64 / 1e9
     }
 
-    fn decide(&mut self, mut m: Measurement, dt_s: f64, overran: bool) -> Controls {
+    fn decide(&mut self, mut m: Measurement, dt_s: f64, overran: bool, rc: &[u8]) -> Controls {
         self.cycle += 1;
         self.health
             .update(&m, overran, self.armed, &mut self.events);
+        let rc_mode = self.update_rc(m.t_ns, rc);
         let h = &self.health;
         if !h.healthy(Source::Pitot) {
             // No airspeed: the ground speed minus the estimated wind stands in for the dynamic
@@ -314,18 +334,34 @@ impl FlightCore {
             };
         }
         self.measurement = m;
-        let controls = if !self.armed {
+        let rc_lost = self.rc.as_ref().is_some_and(|l| !l.healthy());
+        let (controls, drive) = if !self.armed {
             self.bypassed = true;
-            Self::safe(&self.trim)
+            (Self::safe(&self.trim), Drive::Fixed)
         } else if h.terminated() {
             self.bypassed = true;
-            self.terminate_controls()
+            (self.terminate_controls(), Drive::Fixed)
+        } else if rc_mode == Some(RcMode::Manual) {
+            // The pilot's sticks beat every failsafe but the terminate latch: manual flight
+            // needs no sensor.
+            self.bypassed = true;
+            let sticks = self.rc.as_ref().map(|l| *l.sticks()).unwrap_or_default();
+            let c = crate::core::rc::manual_controls(
+                &sticks,
+                &self.trim.controls,
+                &self.travel_rad,
+                self.nose_up_sign,
+            );
+            (c, Drive::Manual)
         } else if !h.healthy(Source::Ahrs) {
             self.bypassed = true;
-            Controls {
-                throttle: self.config.failsafe.glide_throttle,
-                ..self.trim.controls
-            }
+            (
+                Controls {
+                    throttle: self.config.failsafe.glide_throttle,
+                    ..self.trim.controls
+                },
+                Drive::Fixed,
+            )
         } else {
             if self.bypassed {
                 // Leaving a fixed-output state: no stale integral, no stale last command.
@@ -333,18 +369,144 @@ impl FlightCore {
                 self.bypassed = false;
             }
             let (gps_ok, pitot_ok) = (h.healthy(Source::Gps), h.healthy(Source::Pitot));
-            let mut targets = self.targets(&m);
+            let (mut targets, drive) = match (rc_mode, rc_lost) {
+                (Some(RcMode::Fbwa), _) => (self.fbwa_targets(), Drive::Fbwa),
+                (_, true) => (self.rc_loss_targets(&m), Drive::RcLoss),
+                _ => (self.targets(&m), Drive::Auto),
+            };
             if !gps_ok {
                 targets.altitude_m = None;
             }
             if !pitot_ok {
                 targets.airspeed_mps = None;
             }
-            self.controller
-                .update_targets(self.config.mode.number(), &targets, &m, dt_s)
+            let mut c =
+                self.controller
+                    .update_targets(self.config.mode.number(), &targets, &m, dt_s);
+            if drive == Drive::Fbwa {
+                c.rudder_rad = self.fbwa_rudder();
+            }
+            (c, drive)
         };
+        let controls = self.fade(controls, drive);
         self.controls = controls;
         controls
+    }
+
+    /// Fades a change of the surfaces' source in (bumpless, [`crate::core::rc`]); only with an
+    /// RC receiver, so that a flight without one is what it always was.
+    fn fade(&mut self, controls: Controls, drive: Drive) -> Controls {
+        let Some(link) = &self.rc else {
+            return controls;
+        };
+        if drive != self.drive {
+            let from = self.drive;
+            self.drive = drive;
+            if drive.is_controller() && from != Drive::Fixed {
+                let cycles = (link.config().transition_s * 1e9 / self.config.period_ns as f64)
+                    .round() as u32;
+                self.transition.start(&self.controls, &controls, cycles);
+            } else {
+                self.transition.cancel();
+            }
+        }
+        self.transition.apply(controls)
+    }
+
+    /// Reads the RC receiver's bytes; the mode its switch selects while the link is healthy.
+    fn update_rc(&mut self, t_ns: u64, bytes: &[u8]) -> Option<RcMode> {
+        let link = self.rc.as_mut()?;
+        let change = link.update(t_ns, bytes);
+        let mode = link.mode();
+        let last_age_s = link.last_good_age_s(t_ns);
+        for (happened, kind, value) in [
+            (change.lost, EventKind::RcLost, last_age_s),
+            (change.regained, EventKind::RcRegained, f64::NAN),
+            (
+                change.mode.is_some(),
+                EventKind::RcModeChanged,
+                change.mode.map_or(f64::NAN, |m| f64::from(m.number())),
+            ),
+        ] {
+            if happened {
+                self.events.push(Event {
+                    t_ns,
+                    kind,
+                    source: None,
+                    value,
+                });
+            }
+        }
+        mode
+    }
+
+    /// The stabilised mode's targets: bank and pitch from the sticks, the throttle stick.
+    fn fbwa_targets(&self) -> Targets {
+        let s = self.rc.as_ref().map(|l| *l.sticks()).unwrap_or_default();
+        let g = &self.config.gains;
+        Targets {
+            altitude_m: None,
+            heading_rad: f64::NAN,
+            steer_heading: false,
+            airspeed_mps: None,
+            bank_rad: Some(s.roll * g.bank_limit_rad),
+            pitch_rad: Some(self.trim.theta_rad + s.pitch * g.pitch_limit_rad),
+            throttle: Some(s.throttle),
+        }
+    }
+
+    /// The stabilised mode's rudder: the yaw stick about the trim rudder.
+    fn fbwa_rudder(&self) -> f64 {
+        let s = self.rc.as_ref().map(|l| *l.sticks()).unwrap_or_default();
+        let travel = self.travel_rad.z;
+        (self.trim.controls.rudder_rad + s.yaw * travel).clamp(-travel, travel)
+    }
+
+    /// What flies while the RC link is lost (`rc.loss_action`).
+    fn rc_loss_targets(&mut self, m: &Measurement) -> Targets {
+        let action = self.rc.as_ref().map(|l| l.config().loss_action);
+        match action {
+            Some(RcLossAction::Return) => {
+                // The configured altitude and airspeed where the mode has them.
+                let (altitude_m, airspeed_mps) = match self.config.mode {
+                    Mode::Cruise {
+                        altitude_m,
+                        airspeed_mps,
+                        ..
+                    }
+                    | Mode::Loiter {
+                        altitude_m,
+                        airspeed_mps,
+                    }
+                    | Mode::Return {
+                        altitude_m,
+                        airspeed_mps,
+                    } => (altitude_m, airspeed_mps),
+                    Mode::Auto { airspeed_mps } => (m.altitude_m, airspeed_mps),
+                    Mode::Level { .. } => (m.altitude_m, self.trim.airspeed_mps),
+                };
+                let mode = Mode::Return {
+                    altitude_m,
+                    airspeed_mps,
+                };
+                let (targets, _) = self.autopilot.targets(
+                    &mode,
+                    mode.targets(),
+                    &self.config.gains,
+                    &self.config.home,
+                    m,
+                );
+                targets
+            }
+            Some(RcLossAction::Glide) => Targets {
+                throttle: Some(0.0),
+                ..Mode::Level {
+                    heading_rad: m.euler_rad[0],
+                }
+                .targets()
+            },
+            Some(RcLossAction::Continue) | None => self.targets(m),
+        }
     }
 
     fn targets(&mut self, m: &Measurement) -> Targets {
@@ -403,8 +565,14 @@ impl FlightCore {
         if self.armed {
             return Ok(());
         }
+        let rc_refuses = self
+            .rc
+            .as_ref()
+            .is_some_and(|l| l.config().arm_requires_rc && !l.healthy());
         let refusal = if self.health.terminated() {
             Some((ArmRefusal::Terminated, None))
+        } else if rc_refuses {
+            Some((ArmRefusal::RcLost, None))
         } else {
             self.health
                 .first_unhealthy()
@@ -547,6 +715,24 @@ impl FlightCore {
         self.events.pop()
     }
 
+    /// The RC link, if there is a receiver.
+    pub fn rc(&self) -> Option<&RcLink> {
+        self.rc.as_ref()
+    }
+
+    /// What drove the surfaces in the last cycle.
+    pub fn drive(&self) -> Drive {
+        self.drive
+    }
+
+    /// The RC bits of the failsafe flags ([`crate::core::health::flags`]).
+    fn rc_flags(&self) -> u8 {
+        use crate::core::health::flags;
+        let lost = self.rc.as_ref().is_some_and(|l| !l.healthy());
+        let pilot = matches!(self.drive, Drive::Manual | Drive::Fbwa);
+        (if lost { flags::RC_LOST } else { 0 }) | (if pilot { flags::RC_OVERRIDE } else { 0 })
+    }
+
     /// The record of the last cycle, for the log.
     pub fn record<'a>(
         &'a self,
@@ -563,7 +749,7 @@ impl FlightCore {
             status: self.controller.status(),
             mode: &self.config.mode,
             armed: self.armed,
-            failsafe: self.health.flags(),
+            failsafe: self.health.flags() | self.rc_flags(),
             gps_fix: if self.fix_this_cycle {
                 self.nav.last_fix()
             } else {
@@ -614,6 +800,7 @@ mod tests {
                 period_ns: 10 * MS,
                 start,
                 estimator: Default::default(),
+                rc: None,
             },
         )
     }

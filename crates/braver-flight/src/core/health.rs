@@ -183,6 +183,13 @@ pub enum EventKind {
     /// The navigation estimator re-initialised its position on the GPS after a sustained
     /// disagreement (`value`: the jump, m).
     NavReset,
+    /// No RC frame for the RC time-out, or only failsafe frames (value: the age of the last
+    /// good frame, s).
+    RcLost,
+    /// Good RC frames again for the release time.
+    RcRegained,
+    /// The RC mode switch moved (value: 0 manual, 1 fbwa, 2 auto).
+    RcModeChanged,
 }
 
 impl EventKind {
@@ -205,6 +212,9 @@ impl EventKind {
             EventKind::LinkLost => "link_lost",
             EventKind::LinkRegained => "link_regained",
             EventKind::NavReset => "nav_reset",
+            EventKind::RcLost => "rc_lost",
+            EventKind::RcRegained => "rc_regained",
+            EventKind::RcModeChanged => "rc_mode_changed",
         }
     }
 }
@@ -259,6 +269,19 @@ impl std::fmt::Display for Event {
                 f,
                 "t = {t:.3} s: ground link lost (no heartbeat for {:.1} s)",
                 self.value
+            ),
+            EventKind::RcLost if self.value.is_finite() => write!(
+                f,
+                "t = {t:.3} s: RC link lost (last good frame {:.3} s old)",
+                self.value
+            ),
+            EventKind::RcModeChanged => write!(
+                f,
+                "t = {t:.3} s: RC mode {}",
+                ["manual", "fbwa", "auto"]
+                    .get(self.value as usize)
+                    .copied()
+                    .unwrap_or("?")
             ),
             k => write!(f, "t = {t:.3} s: {}", k.name()),
         }
@@ -330,6 +353,10 @@ pub mod flags {
     pub const TERMINATED: u8 = 8;
     /// Outside the geofence.
     pub const FENCE: u8 = 16;
+    /// The RC link is lost.
+    pub const RC_LOST: u8 = 32;
+    /// The RC pilot flies (manual or fbwa).
+    pub const RC_OVERRIDE: u8 = 64;
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

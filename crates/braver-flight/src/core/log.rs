@@ -112,6 +112,9 @@ impl FlightLog {
         for read in input.pitot {
             self.logger.log_raw(t, SensorId::Airspeed, read);
         }
+        if !input.rc.is_empty() {
+            self.logger.log_raw(t, SensorId::Rc, input.rc);
+        }
         if let Some(fix) = tick.gps_fix {
             self.push(LogRecord::Gps(GpsFix {
                 t_ns: t,

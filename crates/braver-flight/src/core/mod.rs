@@ -16,5 +16,6 @@ pub mod measurement;
 pub mod mission;
 pub mod nav;
 pub mod params;
+pub mod rc;
 pub mod replay;
 pub mod schedule;

@@ -110,6 +110,7 @@ struct Gathered {
     gps: Vec<u8>,
     ahrs: Vec<u8>,
     pitot: Vec<[u8; 4]>,
+    rc: Vec<u8>,
     ground: GroundReplay,
 }
 
@@ -124,6 +125,7 @@ struct Cycle {
     gps: Vec<u8>,
     ahrs: Vec<u8>,
     pitot: Vec<[u8; 4]>,
+    rc: Vec<u8>,
 }
 
 impl Gathered {
@@ -141,6 +143,7 @@ impl Gathered {
             gps: self.gps,
             ahrs: self.ahrs,
             pitot: self.pitot,
+            rc: self.rc,
         })
     }
 
@@ -189,7 +192,7 @@ impl Gathered {
                 }
                 self.actuators = Some(c);
             }
-            topic::RAW_GPS | topic::RAW_AHRS | topic::RAW_AIRSPEED => {
+            topic::RAW_GPS | topic::RAW_AHRS | topic::RAW_AIRSPEED | topic::RAW_RC => {
                 let RawMessage { data: bytes, .. } = record(on, t, data)?;
                 // A cycle's bytes are at most a few kB; a record claiming more is not ours.
                 if bytes.len() > 64 * 1024 {
@@ -198,6 +201,7 @@ impl Gathered {
                 match on {
                     topic::RAW_GPS => self.gps.extend_from_slice(&bytes),
                     topic::RAW_AHRS => self.ahrs.extend_from_slice(&bytes),
+                    topic::RAW_RC => self.rc.extend_from_slice(&bytes),
                     _ => match bytes[..] {
                         [a, b, c, d] => self.pitot.push([a, b, c, d]),
                         _ => return Err(bad(on, t, "a Pitot read is 4 bytes")),
@@ -226,6 +230,8 @@ pub struct ReplaySetup {
     pub pitot: Ms4525,
     /// The flight's estimator configuration.
     pub estimator: EstimatorConfig,
+    /// The flight's RC receiver, if it had one.
+    pub rc: Option<crate::core::rc::RcConfig>,
 }
 
 impl ReplaySetup {
@@ -238,6 +244,7 @@ impl ReplaySetup {
             failsafe: FailsafeConfig::default(),
             pitot: Ms4525::default(),
             estimator: Default::default(),
+            rc: None,
         }
     }
 }
@@ -374,6 +381,7 @@ impl Player<'_> {
                 failsafe: self.setup.failsafe,
                 pitot: self.setup.pitot,
                 estimator: self.setup.estimator,
+                rc: self.setup.rc,
                 static_pressure_pa: static_pressure_pa(a.atmosphere().density_kgpm3(0.0)),
                 period_ns: if period_ns == 0 {
                     10_000_000
@@ -412,6 +420,7 @@ impl Player<'_> {
             gps: &cycle.gps,
             ahrs: &cycle.ahrs,
             pitot: &cycle.pitot,
+            rc: &cycle.rc,
             overran: cycle.overran,
         });
         while core.pop_event().is_some() {}

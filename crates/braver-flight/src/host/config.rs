@@ -25,6 +25,15 @@ pub struct SerialDevice {
     pub baud: u32,
 }
 
+/// The RC receiver's port. The baud rate is the protocol's (S.BUS 100 000 8E2, CRSF 420 000
+/// 8N1).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RcDevice {
+    /// Device path, e.g. `/dev/ttyAMA1`.
+    pub path: String,
+}
+
 /// How the Pitot sensor is reached.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -76,6 +85,10 @@ pub struct Devices {
     pub ahrs: SerialDevice,
     /// The MS4525DO Pitot sensor.
     pub pitot: PitotDevice,
+    /// The RC receiver's serial port (its protocol and channels are the `[rc]` table); absent:
+    /// no receiver.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rc: Option<RcDevice>,
     /// How long start-up waits for each device's first good frame, s.
     #[serde(default = "default_startup_timeout")]
     pub startup_timeout_s: f64,
@@ -466,6 +479,10 @@ pub struct FlyConfig {
     /// The live view's Foxglove server; absent: none.
     #[serde(default)]
     pub foxglove: Option<crate::host::link_config::FoxgloveConfig>,
+    /// The safety pilot's RC receiver: protocol, channel map, mode switch, RC loss
+    /// ([`crate::core::rc::RcConfig`]); absent: none (its port is `devices.rc`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rc: Option<crate::core::rc::RcConfig>,
     /// Set-point steps after the loop starts (`[[setpoint]]`: `t_s` and any of `altitude_m`,
     /// `heading_deg`, `airspeed_mps`), for bench and hardware-in-the-loop tests.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
@@ -507,6 +524,7 @@ impl Default for FlyConfig {
                     path: None,
                 },
                 startup_timeout_s: default_startup_timeout(),
+                rc: None,
             },
             control: ControlConfig {
                 rate_hz: 100,
@@ -547,6 +565,7 @@ impl Default for FlyConfig {
             mavlink: None,
             estimator: Default::default(),
             foxglove: None,
+            rc: None,
             setpoint: Vec::new(),
         }
     }
@@ -656,6 +675,29 @@ impl FlyConfig {
         }
         if let Some((field, message)) = self.failsafe.first_violation() {
             return Some((field.into(), message));
+        }
+        match (&self.rc, &self.devices.rc) {
+            (Some(rc), Some(dev)) => {
+                if let Some(v) = rc.first_violation() {
+                    return Some(v);
+                }
+                if dev.path.is_empty() {
+                    return Some(("devices.rc.path".into(), "must not be empty".into()));
+                }
+            }
+            (Some(_), None) => {
+                return Some((
+                    "rc".into(),
+                    "an [rc] table needs its port, devices.rc.path".into(),
+                ));
+            }
+            (None, Some(_)) => {
+                return Some((
+                    "devices.rc".into(),
+                    "a receiver port needs its [rc] table (protocol, channels)".into(),
+                ));
+            }
+            (None, None) => {}
         }
         if let Some((field, message)) = self.mavlink.as_ref().and_then(|m| m.first_violation()) {
             return Some((format!("mavlink.{field}"), message));
@@ -783,6 +825,7 @@ impl ReplaySetup {
             failsafe: config.failsafe,
             pitot: Ms4525::default(),
             estimator: config.estimator,
+            rc: config.rc,
         })
     }
 }

@@ -282,6 +282,7 @@ mod tests {
                 period_ns: 10_000_000,
                 start: Start::Disarmed,
                 estimator: Default::default(),
+                rc: None,
             },
         )
     }

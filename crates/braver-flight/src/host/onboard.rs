@@ -178,6 +178,7 @@ impl Onboard {
             gps: &self.gps_buf[..n_gps],
             ahrs: &self.ahrs_buf[..n_ahrs],
             pitot: &self.pitot_buf[..n_pitot],
+            rc: &[],
             overran,
         };
         if let Some(mode) = crate::core::schedule::setpoints_due(
@@ -490,6 +491,7 @@ mod tests {
                 period_ns: 1_000_000,
                 start: Start::InFlight,
                 estimator: Default::default(),
+                rc: None,
             },
         );
         let writes = Arc::new(Mutex::new(Vec::new()));

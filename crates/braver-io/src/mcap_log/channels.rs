@@ -52,6 +52,8 @@ pub mod topic {
     pub const RAW_AHRS: &str = "/raw/ahrs";
     /// The Pitot sensor's reads.
     pub const RAW_AIRSPEED: &str = "/raw/airspeed";
+    /// The RC receiver's bytes.
+    pub const RAW_RC: &str = "/raw/rc";
     /// The flight's events.
     pub const EVENTS: &str = "/events";
     /// The navigation estimator.
@@ -61,7 +63,7 @@ pub mod topic {
 }
 
 /// Every channel a flight log may hold; a record's [`LogRecord::channel`] indexes it.
-pub const CHANNELS: [Channel; 14] = [
+pub const CHANNELS: [Channel; 15] = [
     ch(topic::GPS_FIX, "foxglove.LocationFix"),
     ch(topic::ATTITUDE, "foxglove.PoseInFrame"),
     ch(topic::TF, "foxglove.FrameTransforms"),
@@ -76,6 +78,7 @@ pub const CHANNELS: [Channel; 14] = [
     ch(topic::EVENTS, "braver.Event"),
     ch(topic::ESTIMATOR, "braver.EstimatorState"),
     ch(topic::GROUND, "braver.GroundChange"),
+    ch(topic::RAW_RC, "braver.RawBytes"),
 ];
 
 impl LogRecord {
@@ -94,6 +97,7 @@ impl LogRecord {
                 SensorId::Gps => 8,
                 SensorId::Ahrs => 9,
                 SensorId::Airspeed => 10,
+                SensorId::Rc => 14,
             },
             LogRecord::Event(_) => 11,
             LogRecord::Estimator(_) => 12,

@@ -20,6 +20,8 @@ pub enum SensorId {
     Ahrs,
     /// The Pitot sensor's I2C reads.
     Airspeed,
+    /// The RC receiver's port (S.BUS or CRSF).
+    Rc,
 }
 
 impl SensorId {
@@ -28,6 +30,7 @@ impl SensorId {
             SensorId::Gps => "gps",
             SensorId::Ahrs => "ahrs",
             SensorId::Airspeed => "airspeed",
+            SensorId::Rc => "rc",
         }
     }
 }

@@ -170,7 +170,7 @@ pub fn schemas() -> [(&'static str, String); 12] {
         ("t_ns", integer("time, ns")),
         (
             "source",
-            r#"{"type":"string","enum":["gps","ahrs","airspeed"]}"#.into(),
+            r#"{"type":"string","enum":["gps","ahrs","airspeed","rc"]}"#.into(),
         ),
     ];
     cprops.extend(counter_names.iter().map(|n| (*n, integer(n))));
@@ -185,7 +185,7 @@ pub fn schemas() -> [(&'static str, String); 12] {
         &[
             (
                 "sensor",
-                r#"{"type":"string","enum":["gps","ahrs","airspeed"]}"#.into(),
+                r#"{"type":"string","enum":["gps","ahrs","airspeed","rc"]}"#.into(),
             ),
             (
                 "data",

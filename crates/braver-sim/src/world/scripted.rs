@@ -196,6 +196,7 @@ pub fn scripted_onboard(
             period_ns: 10_000_000,
             start: Start::Disarmed,
             estimator: Default::default(),
+            rc: None,
         },
     );
     let onboard = Onboard::new(
