@@ -72,6 +72,27 @@ impl SerialPort {
         Ok(SerialPort { port })
     }
 
+    /// Opens an RC receiver's port at its protocol's line settings: S.BUS 100 000 baud 8E2
+    /// (the line must reach the UART uninverted: [`crate::sbus`]), CRSF 420 000 baud 8N1.
+    pub fn open_rc(path: &str, protocol: crate::rc::RcProtocol) -> Result<SerialPort, PortError> {
+        let (parity, stop) = match protocol {
+            crate::rc::RcProtocol::Sbus => (serialport::Parity::Even, serialport::StopBits::Two),
+            crate::rc::RcProtocol::Crsf => (serialport::Parity::None, serialport::StopBits::One),
+        };
+        let port = serialport::new(path, protocol.baud())
+            .data_bits(serialport::DataBits::Eight)
+            .parity(parity)
+            .stop_bits(stop)
+            .flow_control(serialport::FlowControl::None)
+            .timeout(Duration::ZERO)
+            .open()
+            .map_err(|source| PortError::Open {
+                path: path.to_string(),
+                source,
+            })?;
+        Ok(SerialPort { port })
+    }
+
     /// Wraps an already opened port (e.g. one end of a pseudo-terminal pair in tests).
     pub fn from_port(mut port: Box<dyn serialport::SerialPort>) -> SerialPort {
         // Polls never wait (see `poll_read`); only `write_all` sets a time-out for itself.

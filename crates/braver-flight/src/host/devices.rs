@@ -252,6 +252,18 @@ pub fn open(config: &FlyConfig, dry_run: bool) -> Result<(Devices, Home), Device
             }
         }
     };
+    // The receiver needs no start-up wait: until its first frames the core counts the RC link
+    // as lost (and may refuse to arm on it).
+    let rc: Option<Box<dyn braver_io::serial::BytePort + Send>> = match (&d.rc, &config.rc) {
+        (Some(dev), Some(rc)) => Some(Box::new(
+            SerialPort::open_rc(&dev.path, rc.protocol).map_err(|e| DeviceError::Open {
+                what: "RC receiver",
+                path: dev.path.clone(),
+                message: e.to_string(),
+            })?,
+        )),
+        _ => None,
+    };
     let home = config.home.unwrap_or(first_fix);
     let gps = ReopeningPort::new(gps, &d.gps.path, d.gps.baud, gps_startup);
     let ahrs = ReopeningPort::new(ahrs, &d.ahrs.path, d.ahrs.baud, ahrs_startup);
@@ -262,6 +274,7 @@ pub fn open(config: &FlyConfig, dry_run: bool) -> Result<(Devices, Home), Device
             ahrs: Box::new(ahrs),
             pitot,
             output,
+            rc,
         },
         home,
     ))

@@ -42,6 +42,8 @@ pub struct Devices {
     pub output: Box<dyn PwmOutput + Send>,
     /// Loss and reopen counters of the GPS and AHRS ports, where they reopen themselves.
     pub port_health: [Option<Arc<PortHealth>>; 2],
+    /// The RC receiver's port, if there is one.
+    pub rc: Option<Box<dyn BytePort + Send>>,
 }
 
 /// Counts of what went wrong at the ports.
@@ -55,6 +57,8 @@ pub struct PortCounters {
     pub output_errors: u64,
     /// Pitot reads beyond a cycle's room (dropped).
     pub pitot_dropped: u64,
+    /// Failed RC receiver reads.
+    pub rc_read_errors: u64,
 }
 
 /// The onboard program: the flight core, its devices, the channel map and the log.
@@ -67,6 +71,7 @@ pub struct Onboard {
     gps_buf: [u8; RX_BYTES],
     ahrs_buf: [u8; RX_BYTES],
     pitot_buf: [[u8; 4]; PITOT_READS],
+    rc_buf: [u8; RX_BYTES],
     log: Option<FlightLog>,
     arm_at_ns: Option<u64>,
     ports: PortCounters,
@@ -132,6 +137,7 @@ impl Onboard {
             gps_buf: [0; RX_BYTES],
             ahrs_buf: [0; RX_BYTES],
             pitot_buf: [[0; 4]; PITOT_READS],
+            rc_buf: [0; RX_BYTES],
             log,
             arm_at_ns: arm_after_s.map(|s| (s.max(0.0) * 1e9) as u64),
             ports: PortCounters::default(),
@@ -173,12 +179,25 @@ impl Onboard {
                 self.ports.pitot_dropped += 1;
             }
         }
+        let n_rc = match self
+            .devices
+            .rc
+            .as_mut()
+            .map(|p| p.poll_read(&mut self.rc_buf))
+        {
+            Some(Ok(n)) => n,
+            Some(Err(_)) => {
+                self.ports.rc_read_errors += 1;
+                0
+            }
+            None => 0,
+        };
         let input = CycleInput {
             t_ns,
             gps: &self.gps_buf[..n_gps],
             ahrs: &self.ahrs_buf[..n_ahrs],
             pitot: &self.pitot_buf[..n_pitot],
-            rc: &[],
+            rc: &self.rc_buf[..n_rc],
             overran,
         };
         if let Some(mode) = crate::core::schedule::setpoints_due(
@@ -503,6 +522,7 @@ mod tests {
                 pitot: Box::new(Faulty(20)),
                 output: Box::new(Recorder(writes.clone())),
                 port_health: [None, None],
+                rc: None,
             },
             &config,
             None,

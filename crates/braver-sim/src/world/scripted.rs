@@ -209,6 +209,7 @@ pub fn scripted_onboard(
                 writes: writes.clone(),
             }),
             port_health: [None, None],
+            rc: None,
         },
         &config,
         log,
