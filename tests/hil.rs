@@ -20,6 +20,7 @@ fn hil(name: &str, duration_s: f64, faults: Vec<Fault>, stop: Stop) -> HilReport
         mavlink: None,
         foxglove: None,
         airframe_path: None,
+        rc: None,
     };
     run(&Aircraft::default(), &config).unwrap_or_else(|e| panic!("{name}: {e}"))
 }
@@ -245,6 +246,7 @@ fn fly_serves_its_log_live_to_a_foxglove_viewer() {
             address: format!("127.0.0.1:{port}"),
         }),
         airframe_path: None,
+        rc: None,
     };
     let world = std::thread::spawn(move || run(&Aircraft::default(), &config).unwrap());
     // The child listens once it has started.

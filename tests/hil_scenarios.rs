@@ -65,6 +65,7 @@ fn a_scenario_flown_by_sim_and_by_hil_agrees() {
         mavlink: None,
         foxglove: None,
         airframe_path: None,
+        rc: None,
     };
     let hil = run(&aircraft, &config).unwrap();
     assert_eq!(hil.trace.len(), 120);

@@ -109,6 +109,7 @@ pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
             None => None,
         },
         airframe_path: args.airframe.airframe.clone(),
+        rc: None,
     };
     let r = run(&aircraft, &config)?;
     if args.json {

@@ -7,6 +7,10 @@
 //! would, turned into surface angles and throttle through the same channel map, and applied to
 //! the model. Nothing is shared but bytes.
 //!
+//! With an RC script ([`crate::pilot::rc`]) a fifth pseudo-terminal carries a safety pilot's
+//! receiver frames (S.BUS or CRSF) to the child, whose configuration gets the script's `[rc]`
+//! table.
+//!
 //! Faults interrupt a device for a stretch of time: `gps`, `ahrs`, `pitot` (silence),
 //! `garbage` (random bytes on the GPS port instead of its frames) and `close` (the GPS port
 //! disappears and returns: the child sees the GPS through a symbolic link in the work
@@ -136,6 +140,8 @@ pub struct HilConfig {
     /// The controller's airframe file, given to the child as `--airframe` (`None`: the
     /// embedded Braver, as the model passed to [`run`]).
     pub airframe_path: Option<PathBuf>,
+    /// A safety pilot's RC transmitter, if any.
+    pub rc: Option<crate::pilot::rc::RcScript>,
 }
 
 /// A failsafe transition the child reported.
@@ -147,6 +153,9 @@ pub struct Transition {
     pub kind: String,
     /// The source, if any.
     pub source: Option<String>,
+    /// The event's figure (e.g. the RC mode's number), if it has one.
+    #[serde(default)]
+    pub value: Option<f64>,
 }
 
 /// What a run gave.
@@ -364,6 +373,14 @@ pub fn run(aircraft: &Aircraft, config: &HilConfig) -> Result<HilReport, HilErro
         &log_path,
         &world_config,
     )?;
+    let mut rc_port = None;
+    if let Some(script) = &config.rc {
+        let (m, s, name) = pty()?;
+        fly.rc = Some(script.config);
+        fly.devices.rc = Some(braver_flight::host::config::RcDevice { path: name });
+        rc_port = Some((m, s, crate::pilot::rc::RcPilot::new(script.clone())));
+    }
+    let mut rc_bytes = Vec::new();
     fly.mavlink = config.mavlink.clone();
     fly.foxglove = config.foxglove.clone();
     let config_path = config.work_dir.join("hil-fly.toml");
@@ -517,6 +534,14 @@ pub fn run(aircraft: &Aircraft, config: &HilConfig) -> Result<HilReport, HilErro
                     let _ = pitot_m.write_all(&braver_io::pitot_link::encode(read));
                 }
             }
+            if let Some((port, _, pilot)) = rc_port.as_mut() {
+                rc_bytes.clear();
+                let state = world.state();
+                pilot.frames_due(t_ns, state.euler().into(), t.theta_rad, &mut rc_bytes);
+                if !rc_bytes.is_empty() {
+                    let _ = port.write_all(&rc_bytes);
+                }
+            }
             // What the child wrote to its GPS and AHRS (start-up commands) is read and dropped.
             let _ = gps_m.poll_read(&mut rx);
             let _ = ahrs_m.poll_read(&mut rx);
@@ -633,6 +658,7 @@ pub fn run(aircraft: &Aircraft, config: &HilConfig) -> Result<HilReport, HilErro
                     t_s: e["t_ns"].as_f64().unwrap_or(f64::NAN) / 1e9 + child_start_s,
                     kind: e["kind"].as_str().unwrap_or("").to_string(),
                     source: e["source"].as_str().map(str::to_string),
+                    value: e["value"].as_f64(),
                 })
                 .collect()
         })

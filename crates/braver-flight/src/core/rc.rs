@@ -77,6 +77,24 @@ impl RcAxis {
         if self.reversed { -x } else { x }
     }
 
+    /// The pulse of a stick position −1..1 about the trim (the inverse of [`RcAxis::centred`]).
+    pub fn pulse_us(&self, x: f64) -> f64 {
+        let x = x.clamp(-1.0, 1.0);
+        let x = if self.reversed { -x } else { x };
+        if x >= 0.0 {
+            self.trim_us + x * (self.max_us - self.trim_us)
+        } else {
+            self.trim_us + x * (self.trim_us - self.min_us)
+        }
+    }
+
+    /// The pulse of a throttle 0..1 (the inverse of [`RcAxis::fraction`]).
+    pub fn throttle_pulse_us(&self, x: f64) -> f64 {
+        let x = x.clamp(0.0, 1.0);
+        let x = if self.reversed { 1.0 - x } else { x };
+        self.min_us + x * (self.max_us - self.min_us)
+    }
+
     /// The stick's position 0..1 from `min_us` to `max_us` (the throttle).
     pub fn fraction(&self, pulses_us: &[f64; CHANNELS]) -> f64 {
         let p = pulses_us[usize::from(self.channel.clamp(1, 16)) - 1];
@@ -146,6 +164,14 @@ impl ModeSwitch {
     /// The positions' modes.
     pub fn modes(&self) -> &[RcMode] {
         &self.modes[..usize::from(self.len)]
+    }
+
+    /// The pulse at the middle of the band of the first position flying `mode`, within
+    /// `lo..hi` (`None` if no position flies it): where a pilot's switch sits.
+    pub fn pulse_of(&self, mode: RcMode, lo: f64, hi: f64) -> Option<f64> {
+        let n = f64::from(self.len.max(1));
+        let k = self.modes().iter().position(|m| *m == mode)?;
+        Some(lo + (k as f64 + 0.5) / n * (hi - lo))
     }
 
     /// The mode of a pulse within `lo..hi` cut into equal bands.

@@ -171,8 +171,8 @@ pub struct ControllerOutput {
     /// throughout).
     #[serde(default = "armed_throughout")]
     pub armed: bool,
-    /// Failsafe flags (bit 0 GPS lost, 1 AHRS lost, 2 Pitot lost, 3 terminated, 4 geofence;
-    /// absent in older logs: none).
+    /// Failsafe flags (bit 0 GPS lost, 1 AHRS lost, 2 Pitot lost, 3 terminated, 4 geofence,
+    /// 5 RC lost, 6 the RC pilot flies; absent in older logs: none).
     #[serde(default)]
     pub failsafe: u8,
 }
@@ -221,6 +221,9 @@ impl EventRecord {
         "port_lost",
         "port_reopened",
         "nav_reset",
+        "rc_lost",
+        "rc_regained",
+        "rc_mode_changed",
     ];
 
     fn static_name(name: &str) -> &'static str {
