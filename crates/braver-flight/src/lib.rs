@@ -18,6 +18,8 @@
 //!   cycle, with the time of each source's last good sample.
 //! - [`health`](crate::core::health): per-sensor health with time-outs and hysteresis, and the
 //!   failsafes.
+//! - [`rc`](crate::core::rc): the safety pilot's RC receiver: channel map, mode switch, the
+//!   manual and stabilised modes that override the automatic ones, RC loss and its action.
 //! - [`controller`](crate::core::controller): the paper's saturated attitude law (15) with the
 //!   feedback linearisation (10), inside altitude, heading and airspeed holds.
 //! - [`guidance`](crate::core::guidance): L1 waypoint and loiter guidance.

@@ -986,6 +986,53 @@ mod tests {
     }
 
     #[test]
+    fn the_examples_rc_tables_are_the_defaults_and_need_each_other() {
+        // Uncomment the example's [devices.rc] and [rc] tables (every line after them up to
+        // the next blank line).
+        let mut on = false;
+        let text: String = example()
+            .lines()
+            .map(|l| {
+                let after = l.strip_prefix("# ");
+                if matches!(after, Some("[devices.rc]") | Some("[rc]")) {
+                    on = true;
+                }
+                if l.is_empty() {
+                    on = false;
+                }
+                match after {
+                    Some(a) if on => a.to_string(),
+                    _ => l.to_string(),
+                }
+            })
+            .collect::<Vec<_>>()
+            .join("\n");
+        let c = FlyConfig::from_toml_str(&text, Path::new("f.toml")).unwrap();
+        assert_eq!(c.rc, Some(crate::core::rc::RcConfig::default()));
+        assert_eq!(c.devices.rc.as_ref().unwrap().path, "/dev/ttyAMA1");
+        // Either alone is an error naming the other.
+        let no_port = text.replace("[devices.rc]\npath = \"/dev/ttyAMA1\"", "");
+        let e = FlyConfig::from_toml_str(&no_port, Path::new("f.toml"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("rc: an [rc] table needs its port, devices.rc.path"),
+            "{e}"
+        );
+        let bad = text.replace("mode_channel = 8", "mode_channel = 0");
+        let e = FlyConfig::from_toml_str(&bad, Path::new("f.toml"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("rc.mode_channel: must be within 1..=16, got 0"),
+            "{e}"
+        );
+        // Printed and read back, the tables are themselves.
+        let again = FlyConfig::from_toml_str(&c.to_toml(), Path::new("again")).unwrap();
+        assert_eq!(again, c);
+    }
+
+    #[test]
     fn pulses_map_travel_to_the_configured_range_both_ways() {
         let c = FlyConfig::default();
         let ail = *c.channel(Function::Aileron).unwrap();
