@@ -93,6 +93,36 @@ fn parsers(c: &mut Criterion) {
             n
         })
     });
+    // A second of an RC receiver: 72 S.BUS frames, or 50 CRSF channel frames, as the
+    // receivers send them.
+    let sbus: Vec<u8> = (0..72u16)
+        .flat_map(|k| {
+            let mut f = braver_io::sbus::SbusFrame::default();
+            f.channels[0] = 172 + k * 20;
+            f.to_bytes()
+        })
+        .collect();
+    g.throughput(Throughput::Bytes(sbus.len() as u64));
+    g.bench_function("sbus_1_s", |b| {
+        b.iter(|| {
+            let mut p = braver_io::rc::RcParser::new(braver_io::rc::RcProtocol::Sbus);
+            black_box(p.feed_latest(black_box(&sbus)))
+        })
+    });
+    let crsf: Vec<u8> = (0..50u16)
+        .flat_map(|k| {
+            let mut ch = [992u16; 16];
+            ch[0] = 172 + k * 30;
+            braver_io::crsf::CrsfMessage::RcChannels(ch).to_vec()
+        })
+        .collect();
+    g.throughput(Throughput::Bytes(crsf.len() as u64));
+    g.bench_function("crsf_1_s", |b| {
+        b.iter(|| {
+            let mut p = braver_io::rc::RcParser::new(braver_io::rc::RcProtocol::Crsf);
+            black_box(p.feed_latest(black_box(&crsf)))
+        })
+    });
     let nmea = nmea_stream();
     g.throughput(Throughput::Bytes(nmea.len() as u64));
     g.bench_function("nmea", |b| {

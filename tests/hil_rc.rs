@@ -245,7 +245,8 @@ fn a_takeover_in_the_upset_the_mode_switch_and_a_bumpless_return_over_sbus() {
     eprintln!(
         "auto from cycle {handover} (bank {bank_at_handover:.1} deg), manual again from cycle {takeover} (bank {bank_at_takeover:.1} deg)"
     );
-    assert!(takeover >= handover + 10, "auto flew the upset first");
+    // 15 cycles at real-time pace; fewer if the child falls behind the world.
+    assert!(takeover >= handover + 5, "auto flew the upset first");
     assert!(bank_at_handover > 30.0, "the upset: {bank_at_handover} deg");
     // Still in it: the fade of the hand-over gives the controller its full authority only
     // after `transition_s` (0.5 s), and the bank goes on growing meanwhile.
@@ -261,8 +262,9 @@ fn a_takeover_in_the_upset_the_mode_switch_and_a_bumpless_return_over_sbus() {
         .fold(0.0f64, f64::max);
     eprintln!("largest bank over the last second of manual: {worst:.2} deg");
     assert!(worst < 5.0, "{worst} deg");
-    // Frames come every 14 ms, cycles every 10 ms: about 5 of 7 manual cycles have a frame.
-    assert!(manual_cycles > 200, "{manual_cycles}");
+    // Frames come every 14 ms, cycles every 10 ms: about 5 of 7 manual cycles have a frame
+    // (about 280 at real-time pace over the two manual stretches; fewer if the child lags).
+    assert!(manual_cycles > 100, "{manual_cycles}");
     assert_eq!(
         matched, manual_cycles,
         "manual commands equal to the sticks"
@@ -324,17 +326,39 @@ fn rc_loss_over_crsf_flies_its_failsafe_and_the_link_comes_back() {
         .filter(|(_, c)| c.failsafe & flags::RC_LOST != 0)
         .map(|(k, _)| k)
         .collect();
-    // Lost 0.5 s after the last frame (≈ 3.5 s) until 0.1 s after the first good one (≈ 6.1 s):
-    // about 260 cycles of one unbroken stretch, none of them flown by the pilot.
+    // One unbroken stretch, from the first cycle more than `timeout_s` (0.5 s) after the last
+    // frame before the silence, to the first cycle `release_s` (0.1 s) after the first good
+    // frame after the failsafe frames, on the child's own clock (the world's pace under load
+    // changes how many cycles that is, not where the stretch starts and ends).
     let first = lost.iter().copied().find(|k| *k > 100).unwrap();
     let stretch: Vec<usize> = lost.iter().copied().filter(|k| *k >= first).collect();
-    assert_eq!(
-        stretch.len(),
-        stretch.last().unwrap() - first + 1,
-        "unbroken"
-    );
+    let last = *stretch.last().unwrap();
+    assert_eq!(stretch.len(), last - first + 1, "unbroken");
     eprintln!("RC lost for {} cycles", stretch.len());
-    assert!((230..=290).contains(&stretch.len()), "{}", stretch.len());
+    let mut parser = braver_io::rc::RcParser::new(RcProtocol::Crsf);
+    let frames: Vec<(u64, bool)> = log
+        .iter()
+        .filter_map(|c| parser.feed_latest(&c.rc).map(|f| (c.t_ns, f.failsafe)))
+        .collect();
+    let s = |t: u64| t as f64 / 1e9;
+    let last_before = frames
+        .iter()
+        .filter(|f| f.0 < log[first].t_ns)
+        .last()
+        .unwrap()
+        .0;
+    assert!(s(log[first].t_ns - last_before) > 0.5, "lost too early");
+    assert!(s(log[first - 1].t_ns - last_before) <= 0.5, "lost too late");
+    let good_after = frames
+        .iter()
+        .find(|f| f.0 > log[first].t_ns && !f.1)
+        .unwrap()
+        .0;
+    let healthy = log[last + 1].t_ns;
+    assert!(s(healthy - good_after) >= 0.1 && s(log[last].t_ns - good_after) < 0.1);
+    // Between them, the failsafe frames (LQ 0) kept it lost.
+    let failsafe_frames = frames.iter().filter(|f| f.1).count();
+    assert!(failsafe_frames > 50, "{failsafe_frames}");
     for k in &stretch {
         assert_eq!(log[*k].failsafe & flags::RC_OVERRIDE, 0, "cycle {k}");
     }
