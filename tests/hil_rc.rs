@@ -341,12 +341,7 @@ fn rc_loss_over_crsf_flies_its_failsafe_and_the_link_comes_back() {
         .filter_map(|c| parser.feed_latest(&c.rc).map(|f| (c.t_ns, f.failsafe)))
         .collect();
     let s = |t: u64| t as f64 / 1e9;
-    let last_before = frames
-        .iter()
-        .filter(|f| f.0 < log[first].t_ns)
-        .last()
-        .unwrap()
-        .0;
+    let last_before = frames.iter().rfind(|f| f.0 < log[first].t_ns).unwrap().0;
     assert!(s(log[first].t_ns - last_before) > 0.5, "lost too early");
     assert!(s(log[first - 1].t_ns - last_before) <= 0.5, "lost too late");
     let good_after = frames
