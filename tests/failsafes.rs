@@ -218,6 +218,7 @@ fn first_armable_s(white_m: f64) -> (Option<f64>, Result<(), braver_flight::ArmR
             period_ns: 10_000_000,
             start: Start::Disarmed,
             estimator: Default::default(),
+            rc: None,
         },
     );
     let mut bytes = SensorBytes::default();
@@ -246,6 +247,7 @@ fn first_armable_s(white_m: f64) -> (Option<f64>, Result<(), braver_flight::ArmR
             overran: false,
             missed_periods: 0,
             battery: bytes.battery,
+            rc: &[],
         });
         let check = core.arm_check(truth.time_ns);
         if k == 150 {

@@ -155,8 +155,20 @@ fn sensor_encoding_and_the_flight_core_cycle_do_not_allocate() {
             period_ns: 10_000_000,
             start: Start::InFlight,
             estimator: Default::default(),
+            rc: Some(braver_flight::core::rc::RcConfig {
+                loss_action: braver_flight::core::rc::RcLossAction::Continue,
+                ..Default::default()
+            }),
         },
     );
+    // The safety pilot's receiver: auto, 1 s of fbwa with centred sticks, auto again, then
+    // 1 s of silence (an RC loss and its release).
+    let rc_frame = |mode_us: f64| {
+        let mut f = braver_io::sbus::SbusFrame::default();
+        f.channels[7] = braver_io::sbus::us_to_raw(mode_us);
+        f.to_bytes()
+    };
+    let (rc_auto, rc_fbwa) = (rc_frame(2000.0), rc_frame(1500.0));
     let mut bytes = SensorBytes::default();
     let mut truth = Truth {
         time_ns: 0,
@@ -181,6 +193,11 @@ fn sensor_encoding_and_the_flight_core_cycle_do_not_allocate() {
                 gps: &bytes.gps[..bytes.gps_len],
                 ahrs: &bytes.ahrs[..bytes.ahrs_len],
                 pitot: &pitot[..usize::from(bytes.pitot.is_some())],
+                rc: match k {
+                    2000..3000 => &rc_fbwa[..],
+                    6000..7000 => &[],
+                    _ => &rc_auto[..],
+                },
                 overran: false,
                 missed_periods: 0,
                 battery: None,
@@ -199,7 +216,9 @@ fn sensor_encoding_and_the_flight_core_cycle_do_not_allocate() {
     let est = core.nav().estimator().counters();
     assert_eq!(est.resets, 1);
     assert!(est.gps_rejected >= 25, "{est:?}");
-    assert_eq!(events, 1);
+    // And the receiver's: auto, fbwa, auto, lost, regained.
+    assert_eq!(events, 6);
+    assert_eq!(core.rc().unwrap().parser().rc_counters().frames, 9_000);
 }
 
 /// The whole `braver fly` cycle ([`Onboard::step`]): non-blocking reads of the three
@@ -296,9 +315,10 @@ fn the_fly_cycle_on_pseudo_terminals_does_not_allocate() {
         ahrs: Box::new(ahrs_port),
         pitot: Box::new(StandInPitot::new(served("t-pitot", pitot_s))),
         output: Box::new(OutputThread::spawn(Box::new(maestro), ThreadPolicy::Normal).unwrap()),
-        port_health: [None, None, None, None],
+        port_health: [None, None, None, None, None],
         output_health: None,
         watchdog: None,
+        rc: None,
     };
     let (gps, ahrs, pitot) = braver_sim::world::scripted::level_flight_scripts(CYCLES);
     let mut onboard = braver_sim::world::scripted::onboard_on(devices, None, Some(1.0));

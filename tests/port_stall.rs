@@ -83,9 +83,10 @@ fn a_stalled_gps_reader_leaves_the_loop_on_time_and_only_the_gps_stale() {
         output: Box::new(CountingOutput {
             writes: Default::default(),
         }),
-        port_health: [None, None, None, None],
+        port_health: [None, None, None, None, None],
         output_health: None,
         watchdog: None,
+        rc: None,
     };
     let mut onboard = onboard_on(devices, None, None);
     let stop = AtomicBool::new(false);

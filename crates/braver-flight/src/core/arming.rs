@@ -63,6 +63,9 @@ pub enum ArmRefusal {
     /// The battery is below its warning voltage.
     #[error("the battery is below its warning voltage")]
     BatteryLow,
+    /// Arming needs the RC link (`rc.arm_requires_rc`) and it is not healthy.
+    #[error("the RC link is not healthy")]
+    RcLost,
 }
 
 impl ArmRefusal {
@@ -79,6 +82,7 @@ impl ArmRefusal {
             ArmRefusal::EstimatorNotConverged => 7,
             ArmRefusal::BatterySilent => 8,
             ArmRefusal::BatteryLow => 9,
+            ArmRefusal::RcLost => 10,
         }
     }
 }
@@ -100,6 +104,7 @@ pub fn refusal_text(source: Option<Source>, value: f64) -> &'static str {
         (7, _) => "the navigation estimator has not converged",
         (8, _) => "the battery monitor gives no reading",
         (9, _) => "the battery is below its warning voltage",
+        (10, _) => "the RC link is not healthy",
         _ => "unknown reason",
     }
 }

@@ -23,6 +23,7 @@ use crate::core::measurement::{Measurement, Source};
 use crate::core::mission::Mission;
 use crate::core::nav::{NavCounters, Navigator};
 use crate::core::pitot_check::PitotTransition;
+use crate::core::rc::{Drive, RcConfig, RcLink, RcMode, Transition};
 use braver_dynamics::trim::Trim;
 use braver_dynamics::{Aircraft, Controls};
 use braver_io::Counters;
@@ -30,6 +31,9 @@ use braver_io::airspeed::Ms4525;
 use braver_io::power::PowerReading;
 use braver_io::ubx::NavPvt;
 use nalgebra::Vector3;
+
+// The safety pilot's part of the cycle: the RC link, its modes and the bumpless fade.
+mod pilot;
 
 /// Outside air temperature assumed by the Pitot conversion, K (a warm day at Monterrey). The
 /// Braver has no barometer or outside-air thermometer: with the airframe's density this fixes
@@ -72,6 +76,8 @@ pub struct CoreConfig {
     pub start: Start,
     /// The navigation estimator's tuning and what the controller flies of it.
     pub estimator: EstimatorConfig,
+    /// The safety pilot's RC receiver, if there is one ([`crate::core::rc`]).
+    pub rc: Option<RcConfig>,
 }
 
 /// The bytes one cycle received, and when.
@@ -85,6 +91,8 @@ pub struct CycleInput<'a> {
     pub ahrs: &'a [u8],
     /// The Pitot sensor's 4-byte reads that arrived (usually none or one).
     pub pitot: &'a [[u8; 4]],
+    /// Bytes read from the RC receiver's port (S.BUS or CRSF).
+    pub rc: &'a [u8],
     /// Whether the previous cycle overran its period.
     pub overran: bool,
     /// Whole periods skipped before this cycle because the loop woke too late for them (a
@@ -188,6 +196,9 @@ pub struct FlightCore {
     output_ok: bool,
     fed_bytes: bool,
     non_finite: bool,
+    rc: Option<RcLink>,
+    drive: Drive,
+    transition: Transition,
 }
 
 impl FlightCore {
@@ -251,6 +262,9 @@ impl FlightCore {
             output_ok: true,
             fed_bytes: false,
             non_finite: false,
+            rc: config.rc.map(|c| RcLink::new(c, in_flight)),
+            drive: Drive::Fixed,
+            transition: Transition::default(),
         }
     }
 
@@ -309,7 +323,7 @@ impl FlightCore {
         }
         let m = self.nav.measurement();
         self.battery_step(t, input.battery, &m);
-        self.decide(m, dt_s, input.overran, input.missed_periods)
+        self.decide(m, dt_s, input.overran, input.missed_periods, input.rc)
     }
 
     /// The battery's reading into the low-battery failsafe: an event at each level, and the
@@ -359,9 +373,14 @@ impl FlightCore {
 
     /// One cycle on a measurement given directly (a simulation's true state).
     pub fn cycle_measured(&mut self, m: &Measurement, overran: bool) -> Controls {
+        self.cycle_measured_rc(m, &[], overran)
+    }
+
+    /// One cycle on a measurement given directly and the RC receiver's bytes.
+    pub fn cycle_measured_rc(&mut self, m: &Measurement, rc: &[u8], overran: bool) -> Controls {
         self.fix_this_cycle = false;
         let dt_s = self.advance_time(m.t_ns);
-        self.decide(*m, dt_s, overran, 0)
+        self.decide(*m, dt_s, overran, 0, rc)
     }
 
     fn advance_time(&mut self, t_ns: u64) -> f64 {
@@ -377,10 +396,18 @@ impl FlightCore {
         dt_ns as f64 / 1e9
     }
 
-    fn decide(&mut self, mut m: Measurement, dt_s: f64, overran: bool, missed: u32) -> Controls {
+    fn decide(
+        &mut self,
+        mut m: Measurement,
+        dt_s: f64,
+        overran: bool,
+        missed: u32,
+        rc: &[u8],
+    ) -> Controls {
         self.cycle += 1;
         self.health
             .update(&m, overran, missed, self.armed, &mut self.events);
+        let rc_mode = self.update_rc(m.t_ns, rc);
         let (gps_ok, pitot_ok) = (
             self.health.healthy(Source::Gps),
             self.health.healthy(Source::Pitot),
@@ -429,30 +456,51 @@ impl FlightCore {
         self.non_finite = !finite;
         self.measurement = m;
         let h = &self.health;
-        let controls = if !self.armed {
+        let rc_lost = self.rc.as_ref().is_some_and(|l| !l.healthy());
+        let (controls, drive) = if !self.armed {
             self.bypassed = true;
-            Self::safe_for(&self.trim)
+            (Self::safe_for(&self.trim), Drive::Fixed)
         } else if h.terminated() {
             self.bypassed = true;
-            self.terminate_controls()
+            (self.terminate_controls(), Drive::Fixed)
+        } else if rc_mode == Some(RcMode::Manual) {
+            // The pilot's sticks beat every failsafe but the terminate latch: manual flight
+            // needs no sensor.
+            self.bypassed = true;
+            let sticks = self.rc.as_ref().map(|l| *l.sticks()).unwrap_or_default();
+            let c = crate::core::rc::manual_controls(
+                &sticks,
+                &self.trim.controls,
+                &self.travel_rad,
+                self.nose_up_sign,
+            );
+            (c, Drive::Manual)
         } else if !h.healthy(Source::Ahrs) || !finite {
             self.bypassed = true;
-            Controls {
-                throttle: self.config.failsafe.glide_throttle,
-                ..self.trim.controls
-            }
+            (
+                Controls {
+                    throttle: self.config.failsafe.glide_throttle,
+                    ..self.trim.controls
+                },
+                Drive::Fixed,
+            )
         } else {
             if self.bypassed {
                 // Leaving a fixed-output state: no stale integral, no stale last command.
                 self.controller.reset();
                 self.bypassed = false;
             }
-            let mut targets = self.targets(&m);
+            let (mut targets, drive) = match (rc_mode, rc_lost) {
+                (Some(RcMode::Fbwa), _) => (self.fbwa_targets(), Drive::Fbwa),
+                (_, true) => (self.rc_loss_targets(&m), Drive::RcLoss),
+                _ => (self.targets(&m), Drive::Auto),
+            };
             if !gps_ok {
                 // No altitude without the GPS; in the modes that fly a position, the GPS-loss
                 // loiter: a fixed bank at the trim pitch.
                 targets.altitude_m = None;
-                if loiters {
+                // (Not in FBWA: the pilot's sticks command the bank.)
+                if loiters && drive != Drive::Fbwa {
                     targets.bank_rad = Some(fs.gps_loss.bank_deg.to_radians());
                 }
             }
@@ -462,14 +510,19 @@ impl FlightCore {
             let mut c =
                 self.controller
                     .update_targets(self.config.mode.number(), &targets, &m, dt_s);
-            if !gps_ok && !pitot_ok {
+            // The pilot's throttle in FBWA is the pilot's, whatever the failsafes would fly.
+            if !gps_ok && !pitot_ok && drive != Drive::Fbwa {
                 c.throttle = fs
                     .gps_loss
                     .blind_throttle
                     .unwrap_or(self.trim.controls.throttle);
             }
-            c
+            if drive == Drive::Fbwa {
+                c.rudder_rad = self.fbwa_rudder();
+            }
+            (c, drive)
         };
+        let controls = self.fade(controls, drive);
         self.controls = controls;
         controls
     }
@@ -530,6 +583,13 @@ impl FlightCore {
         use crate::core::pitot_check::Calibration;
         if self.health.terminated() {
             return Err(ArmRefusal::Terminated);
+        }
+        if self
+            .rc
+            .as_ref()
+            .is_some_and(|l| l.config().arm_requires_rc && !l.healthy())
+        {
+            return Err(ArmRefusal::RcLost);
         }
         if let Some((field, _)) = self.config.first_inconsistency() {
             return Err(ArmRefusal::Configuration(field));
@@ -762,7 +822,7 @@ impl FlightCore {
             status: self.controller.status(),
             mode: &self.config.mode,
             armed: self.armed,
-            failsafe: self.health.flags(),
+            failsafe: self.health.flags() | self.rc_flags(),
             gps_fix: if self.fix_this_cycle {
                 self.nav.last_fix()
             } else {

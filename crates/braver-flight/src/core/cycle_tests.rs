@@ -30,6 +30,7 @@ fn core(start: Start, terminate: TerminateAction) -> FlightCore {
             period_ns: 10 * MS,
             start,
             estimator: Default::default(),
+            rc: None,
         },
     )
 }

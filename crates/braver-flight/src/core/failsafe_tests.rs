@@ -37,6 +37,7 @@ fn core(start: Start, failsafe: FailsafeConfig) -> FlightCore {
             period_ns: 10 * MS,
             start,
             estimator: Default::default(),
+            rc: None,
         },
     )
 }

@@ -22,5 +22,6 @@ pub mod mission;
 pub mod nav;
 pub mod params;
 pub mod pitot_check;
+pub mod rc;
 pub mod replay;
 pub mod schedule;

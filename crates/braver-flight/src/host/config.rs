@@ -25,6 +25,15 @@ pub struct SerialDevice {
     pub baud: u32,
 }
 
+/// The RC receiver's port. The baud rate is the protocol's (S.BUS 100 000 8E2, CRSF 420 000
+/// 8N1).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RcDevice {
+    /// Device path, e.g. `/dev/ttyAMA1`.
+    pub path: String,
+}
+
 /// How the Pitot sensor is reached.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -76,6 +85,10 @@ pub struct Devices {
     pub ahrs: SerialDevice,
     /// The MS4525DO Pitot sensor.
     pub pitot: PitotDevice,
+    /// The RC receiver's serial port (its protocol and channels are the `[rc]` table); absent:
+    /// no receiver.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rc: Option<RcDevice>,
     /// How long start-up waits for each device's first good frame, s.
     #[serde(default = "default_startup_timeout")]
     pub startup_timeout_s: f64,
@@ -481,6 +494,10 @@ pub struct FlyConfig {
     /// The live view's Foxglove server; absent: none.
     #[serde(default)]
     pub foxglove: Option<crate::host::link_config::FoxgloveConfig>,
+    /// The safety pilot's RC receiver: protocol, channel map, mode switch, RC loss
+    /// ([`crate::core::rc::RcConfig`]); absent: none (its port is `devices.rc`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rc: Option<crate::core::rc::RcConfig>,
     /// Set-point steps after the loop starts (`[[setpoint]]`: `t_s` and any of `altitude_m`,
     /// `heading_deg`, `airspeed_mps`), for bench and hardware-in-the-loop tests.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
@@ -522,6 +539,7 @@ impl Default for FlyConfig {
                     path: None,
                 },
                 startup_timeout_s: default_startup_timeout(),
+                rc: None,
             },
             control: ControlConfig {
                 rate_hz: 100,
@@ -563,6 +581,7 @@ impl Default for FlyConfig {
             mavlink: None,
             estimator: Default::default(),
             foxglove: None,
+            rc: None,
             setpoint: Vec::new(),
         }
     }
@@ -672,6 +691,29 @@ impl FlyConfig {
         }
         if let Some((field, message)) = self.failsafe.first_violation() {
             return Some((field.into(), message));
+        }
+        match (&self.rc, &self.devices.rc) {
+            (Some(rc), Some(dev)) => {
+                if let Some(v) = rc.first_violation() {
+                    return Some(v);
+                }
+                if dev.path.is_empty() {
+                    return Some(("devices.rc.path".into(), "must not be empty".into()));
+                }
+            }
+            (Some(_), None) => {
+                return Some((
+                    "rc".into(),
+                    "an [rc] table needs its port, devices.rc.path".into(),
+                ));
+            }
+            (None, Some(_)) => {
+                return Some((
+                    "devices.rc".into(),
+                    "a receiver port needs its [rc] table (protocol, channels)".into(),
+                ));
+            }
+            (None, None) => {}
         }
         if let Some((field, message)) = self.mavlink.as_ref().and_then(|m| m.first_violation()) {
             return Some((format!("mavlink.{field}"), message));
@@ -852,6 +894,7 @@ impl ReplaySetup {
             failsafe: config.failsafe,
             pitot: Ms4525::default(),
             estimator: config.estimator,
+            rc: config.rc,
         })
     }
 }
@@ -1019,6 +1062,53 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("failsafe.gps_timeout_s: must be within"), "{e}");
+    }
+
+    #[test]
+    fn the_examples_rc_tables_are_the_defaults_and_need_each_other() {
+        // Uncomment the example's [devices.rc] and [rc] tables (every line after them up to
+        // the next blank line).
+        let mut on = false;
+        let text: String = example()
+            .lines()
+            .map(|l| {
+                let after = l.strip_prefix("# ");
+                if matches!(after, Some("[devices.rc]") | Some("[rc]")) {
+                    on = true;
+                }
+                if l.is_empty() {
+                    on = false;
+                }
+                match after {
+                    Some(a) if on => a.to_string(),
+                    _ => l.to_string(),
+                }
+            })
+            .collect::<Vec<_>>()
+            .join("\n");
+        let c = FlyConfig::from_toml_str(&text, Path::new("f.toml")).unwrap();
+        assert_eq!(c.rc, Some(crate::core::rc::RcConfig::default()));
+        assert_eq!(c.devices.rc.as_ref().unwrap().path, "/dev/ttyAMA1");
+        // Either alone is an error naming the other.
+        let no_port = text.replace("[devices.rc]\npath = \"/dev/ttyAMA1\"", "");
+        let e = FlyConfig::from_toml_str(&no_port, Path::new("f.toml"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("rc: an [rc] table needs its port, devices.rc.path"),
+            "{e}"
+        );
+        let bad = text.replace("mode_channel = 8", "mode_channel = 0");
+        let e = FlyConfig::from_toml_str(&bad, Path::new("f.toml"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("rc.mode_channel: must be within 1..=16, got 0"),
+            "{e}"
+        );
+        // Printed and read back, the tables are themselves.
+        let again = FlyConfig::from_toml_str(&c.to_toml(), Path::new("again")).unwrap();
+        assert_eq!(again, c);
     }
 
     #[test]

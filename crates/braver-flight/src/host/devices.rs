@@ -342,6 +342,34 @@ pub fn open(
             Box::new(StandInPitot::new(port))
         }
     };
+    // The receiver needs no start-up wait: until its first frames the core counts the RC link
+    // as lost (and may refuse to arm on it).
+    // Its I/O thread reopens it with its own line settings (S.BUS is 8E2) after a loss.
+    let mut rc_port = None;
+    let rc: Option<Box<dyn braver_io::serial::BytePort + Send>> = match (&d.rc, &config.rc) {
+        (Some(dev), Some(rc)) => {
+            let open_err = |e: braver_io::serial::PortError| DeviceError::Open {
+                what: "RC receiver",
+                path: dev.path.clone(),
+                message: e.to_string(),
+            };
+            let port = SerialPort::open_rc(&dev.path, rc.protocol).map_err(open_err)?;
+            let (path, protocol) = (dev.path.clone(), rc.protocol);
+            let reopen: crate::host::port_thread::Reopen = Box::new(move || {
+                SerialPort::open_rc(&path, protocol)
+                    .map(|p| Box::new(p) as Box<dyn crate::host::port_thread::BlockingPort>)
+            });
+            let thread = PortThread::spawn("braver-rc", Box::new(port), reopen, Vec::new(), io)
+                .map_err(|e| DeviceError::Open {
+                    what: "RC receiver",
+                    path: dev.path.clone(),
+                    message: format!("starting its I/O thread: {e}"),
+                })?;
+            rc_port = Some(thread.health());
+            Some(Box::new(thread))
+        }
+        _ => None,
+    };
     let home = config.home.unwrap_or(first_fix);
     let gps = port_thread("GPS", gps, &d.gps.path, d.gps.baud, gps_startup, io)?;
     let ahrs = port_thread("AHRS", ahrs, &d.ahrs.path, d.ahrs.baud, ahrs_startup, io)?;
@@ -352,6 +380,7 @@ pub fn open(
                 Some(ahrs.health()),
                 pitot_port,
                 output_port,
+                rc_port,
             ],
             output_health: Some(output.health()),
             watchdog,
@@ -359,6 +388,7 @@ pub fn open(
             ahrs: Box::new(ahrs),
             pitot,
             output: Box::new(output),
+            rc,
         },
         home,
     ))

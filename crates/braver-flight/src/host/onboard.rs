@@ -45,19 +45,21 @@ pub struct Devices {
     pub pitot: Box<dyn PitotSource + Send>,
     /// Servos and ESC.
     pub output: Box<dyn PwmOutput + Send>,
-    /// Loss and reopen counters of the GPS, AHRS, Pitot and output ports, where they are served
-    /// by an I/O thread of this process.
-    pub port_health: [Option<Arc<PortHealth>>; 4],
+    /// Loss and reopen counters of the GPS, AHRS, Pitot, output and RC receiver ports, where
+    /// they are served by an I/O thread of this process.
+    pub port_health: [Option<Arc<PortHealth>>; 5],
     /// The output thread's counters.
     pub output_health: Option<Arc<OutputHealth>>,
     /// The output watchdog's counters, when it holds the outputs.
     pub watchdog: Option<Arc<WatchdogHealth>>,
+    /// The RC receiver's port, if there is one.
+    pub rc: Option<Box<dyn BytePort + Send>>,
 }
 
 /// The last counts of the helpers' health seen by the loop, to turn changes into events.
 #[derive(Debug, Clone, Copy, Default)]
 struct Seen {
-    ports: [(u64, u64, bool); 4],
+    ports: [(u64, u64, bool); 5],
     output_failed: u64,
     output_ended: bool,
     watchdog: (u64, u64, u64, u64, bool),
@@ -81,6 +83,8 @@ pub struct PortCounters {
     pub output_errors: u64,
     /// Pitot reads beyond a cycle's room (dropped).
     pub pitot_dropped: u64,
+    /// Failed RC receiver reads.
+    pub rc_read_errors: u64,
 }
 
 /// The onboard program: the flight core, its devices, the channel map and the log.
@@ -93,6 +97,7 @@ pub struct Onboard {
     gps_buf: [u8; RX_BYTES],
     ahrs_buf: [u8; RX_BYTES],
     pitot_buf: [[u8; 4]; PITOT_READS],
+    rc_buf: [u8; RX_BYTES],
     log: Option<FlightLog>,
     arm_at_ns: Option<u64>,
     ports: PortCounters,
@@ -158,6 +163,7 @@ impl Onboard {
             gps_buf: [0; RX_BYTES],
             ahrs_buf: [0; RX_BYTES],
             pitot_buf: [[0; 4]; PITOT_READS],
+            rc_buf: [0; RX_BYTES],
             log,
             arm_at_ns: arm_after_s.map(|s| (s.max(0.0) * 1e9) as u64),
             ports: PortCounters::default(),
@@ -208,11 +214,25 @@ impl Onboard {
                 self.ports.pitot_dropped += 1;
             }
         }
+        let n_rc = match self
+            .devices
+            .rc
+            .as_mut()
+            .map(|p| p.poll_read(&mut self.rc_buf))
+        {
+            Some(Ok(n)) => n,
+            Some(Err(_)) => {
+                self.ports.rc_read_errors += 1;
+                0
+            }
+            None => 0,
+        };
         let input = CycleInput {
             t_ns,
             gps: &self.gps_buf[..n_gps],
             ahrs: &self.ahrs_buf[..n_ahrs],
             pitot: &self.pitot_buf[..n_pitot],
+            rc: &self.rc_buf[..n_rc],
             overran,
             missed_periods,
             battery: None,
@@ -271,10 +291,12 @@ impl Onboard {
             source,
             value,
         };
+        // (The outputs' and the RC receiver's ports are no navigation source.)
         let sources = [
             Some(Source::Gps),
             Some(Source::Ahrs),
             Some(Source::Pitot),
+            None,
             None,
         ];
         for (k, source) in sources.into_iter().enumerate() {
@@ -633,6 +655,7 @@ mod tests {
                 period_ns: 1_000_000,
                 start: Start::InFlight,
                 estimator: Default::default(),
+                rc: None,
             },
         );
         let writes = Arc::new(Mutex::new(Vec::new()));
@@ -643,9 +666,10 @@ mod tests {
                 ahrs: Box::new(ReplayPort::default()),
                 pitot: Box::new(Faulty(20)),
                 output: Box::new(Recorder(writes.clone())),
-                port_health: [None, None, None, None],
+                port_health: [None, None, None, None, None],
                 output_health: None,
                 watchdog: None,
+                rc: None,
             },
             &config,
             None,

@@ -188,9 +188,10 @@ pub fn scripted_onboard(
         output: Box::new(CountingOutput {
             writes: writes.clone(),
         }),
-        port_health: [None, None, None, None],
+        port_health: [None, None, None, None, None],
         output_health: None,
         watchdog: None,
+        rc: None,
     };
     (onboard_on(devices, log, arm_after_s), writes)
 }
@@ -217,6 +218,7 @@ pub fn onboard_on(devices: Devices, log: Option<FlightLog>, arm_after_s: Option<
             period_ns: 10_000_000,
             start: Start::Disarmed,
             estimator: Default::default(),
+            rc: None,
         },
     );
     Onboard::new(core, devices, &config, log, arm_after_s)
