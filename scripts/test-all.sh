@@ -30,5 +30,8 @@ python3 -m venv "$venv"
 "$venv/bin/python" -m pip install --quiet --upgrade pip
 # The wheel without debug info (the release profile keeps it for profiling benches).
 CARGO_PROFILE_RELEASE_DEBUG=0 "$venv/bin/python" -m pip install --quiet "./python[test]"
+# The real MAVProxy for the ground-link tests, without the 0.6 GB of vtk and opencv its
+# package declares for its map and camera modules (the tests load only its console modules).
+"$venv/bin/python" -m pip install --quiet --no-deps "mavproxy>=1.8.75"
 (cd python/tests && ../../"$venv"/bin/python -m pytest -q .)
 stage "done"
