@@ -38,9 +38,24 @@ pub struct Args {
     /// Give the child a live view: its `[foxglove]` table with this address.
     #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = braver_flight::host::link_config::DEFAULT_FOXGLOVE_ADDRESS)]
     pub foxglove: Option<String>,
+    /// How the child is stopped at the end: `term` (SIGTERM: it writes the safe outputs
+    /// itself), `kill` (SIGKILL) or `freeze` (SIGSTOP): the output watchdog's test.
+    #[arg(long, value_enum, default_value_t = StopArg::Term)]
+    pub stop: StopArg,
     /// Extra arguments for `braver fly` (after `--`).
     #[arg(last = true)]
     pub fly_args: Vec<String>,
+}
+
+/// How `braver hil` stops its child.
+#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StopArg {
+    /// SIGTERM.
+    Term,
+    /// SIGKILL.
+    Kill,
+    /// SIGSTOP, then SIGKILL half a second later.
+    Freeze,
 }
 
 /// Runs `braver hil`.
@@ -85,7 +100,11 @@ pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
         braver_exe: std::env::current_exe().context("finding the braver executable")?,
         fly_args: args.fly_args.clone(),
         work_dir,
-        stop: Stop::Term,
+        stop: match args.stop {
+            StopArg::Term => Stop::Term,
+            StopArg::Kill => Stop::Kill,
+            StopArg::Freeze => Stop::Freeze,
+        },
         mavlink: match &args.mavlink {
             Some(url) => {
                 let c = braver_flight::host::link_config::MavlinkConfig {
@@ -139,6 +158,10 @@ pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
         "actuator commands received: {}; last pulses {:?} µs (safe {:?})",
         r.commands_received, r.last_pulses_us, r.safe_pulses_us
     );
+    match r.safe_after_stop_ms {
+        Some(ms) => println!("safe outputs on the wire {ms:.1} ms after the stopping signal"),
+        None => println!("the safe outputs did not reach the wire within 0.5 s of the stop"),
+    }
     println!("flight log of the child: {}", r.log_path.display());
     Ok(())
 }
