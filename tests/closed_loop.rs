@@ -191,3 +191,87 @@ fn the_sensor_path_tracks_the_truth_and_loses_nothing() {
     let last = r.samples.last().unwrap();
     assert!((-last.pos_ned_m[2] - 50.0).abs() < 3.0 && last.euler_rad[2].abs() < 5f64.to_radians());
 }
+
+/// A 180° heading change at 7 m/s in still air, from wings level at trim: the samples while
+/// the heading is more than 5° from the new one.
+fn half_turn(law: braver_flight::AttitudeLaw) -> (braver_sim::SimResult, Vec<braver_sim::Sample>) {
+    let aircraft = Aircraft::default();
+    let mut gains = braver_flight::Gains::default();
+    gains.law = law;
+    gains.attitude = law.default_gains();
+    let config = SimConfig {
+        duration_s: 30.0,
+        turbulence_w20_mps: None,
+        initial_roll_rad: 0.0,
+        initial_pitch_offset_rad: 0.0,
+        gains,
+        pilot: Pilot::Controller(Mode::Cruise {
+            altitude_m: 50.0,
+            heading_rad: std::f64::consts::PI,
+            airspeed_mps: 7.0,
+        }),
+        ..white()
+    };
+    let r = run(&aircraft, &config).unwrap();
+    let turning: Vec<_> = r
+        .samples
+        .iter()
+        .filter(|s| {
+            braver_control::attitude::wrap_pi(s.euler_rad[0] - std::f64::consts::PI).abs()
+                > 5f64.to_radians()
+        })
+        .cloned()
+        .collect();
+    (r, turning)
+}
+
+#[test]
+fn the_rudder_holds_trim_without_yaw_gains() {
+    // Before, the yaw row of the attitude law's body moment went to the rudder: in the main
+    // job it was at -25 deg (full travel) at t = 0 and -13.8 deg at 0.1 s, and in this half
+    // turn the natural-damping law flew a mean rudder of +2.49 deg with a mean sideslip of
+    // +2.70 deg and lost 1.22 m (the paper's law +0.03 deg, +1.43 deg, 0.29 m).
+    let r = run(&Aircraft::default(), &SimConfig::default()).unwrap();
+    let trim_rudder = r.trim.controls.rudder_rad;
+    for s in &r.samples {
+        assert_eq!(s.surfaces_rad[2], trim_rudder, "rudder at {} s", s.t_s);
+    }
+    // The largest deflection is now the aileron's in the recovery, 18.46 deg of its 20.
+    let aileron = r
+        .samples
+        .iter()
+        .map(|s| s.surfaces_rad[0].abs())
+        .fold(0.0, f64::max);
+    assert!((aileron.to_degrees() - 18.46).abs() < 0.05, "{aileron}");
+    // Measured after the change: the sideslip is the airplane's own (weathercock stability,
+    // adverse yaw), about +1.43 deg under both laws; the altitude lost is the pitch loop's.
+    for (law, beta_deg, lost_m) in [
+        (braver_flight::AttitudeLaw::NaturalDamping, 1.435, 1.037),
+        (braver_flight::AttitudeLaw::Paper, 1.421, 0.295),
+    ] {
+        let (r, turning) = half_turn(law);
+        assert!(
+            turning.len() > 800,
+            "{law:?}: a turn of {} samples",
+            turning.len()
+        );
+        assert!(
+            turning
+                .iter()
+                .all(|s| s.surfaces_rad[2] == r.trim.controls.rudder_rad)
+        );
+        let n = turning.len() as f64;
+        let mean_beta = turning.iter().map(|s| s.beta_rad).sum::<f64>() / n;
+        let lost = 50.0
+            - r.samples
+                .iter()
+                .map(|s| -s.pos_ned_m[2])
+                .fold(f64::INFINITY, f64::min);
+        assert!(
+            (mean_beta.to_degrees() - beta_deg).abs() < 0.05,
+            "{law:?}: mean sideslip {} deg",
+            mean_beta.to_degrees()
+        );
+        assert!((lost - lost_m).abs() < 0.02, "{law:?}: lost {lost} m");
+    }
+}

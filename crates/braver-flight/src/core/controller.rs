@@ -564,7 +564,14 @@ impl FlightController {
         };
         let aileron = (out.aileron_rad + cancel(0)).clamp(-travel.x, travel.x);
         let elevator = (out.elevator_rad + cancel(1)).clamp(-travel.y, travel.y);
-        let rudder = (self.trim.controls.rudder_rad + out.rudder_rad).clamp(-travel.z, travel.z);
+        // The yaw row of Γ = I (X Γ̄ + Ẋ η̇) + Ω × I Ω is the yaw moment that makes ψ̈ = Γ̄_ψ,
+        // with none of the airframe's own yaw moments cancelled: with the yaw gains zero it
+        // still asks ψ̈ = 0 of a turning airplane (full rudder against the turn). Without yaw
+        // gains the rudder therefore holds its trim and the airplane's weathercock stability
+        // and yaw damping keep the sideslip small; with them, law (15)'s yaw row is flown.
+        let yaw_law = self.gains.attitude.ks1.x != 0.0 || self.gains.attitude.ks2.x != 0.0;
+        let rudder_law = if yaw_law { out.rudder_rad } else { 0.0 };
+        let rudder = (self.trim.controls.rudder_rad + rudder_law).clamp(-travel.z, travel.z);
         self.status = Status {
             attitude: out.status,
             euler_setpoint_rad: [eta_d.x, eta_d.y, eta_d.z],
