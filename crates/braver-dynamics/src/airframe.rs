@@ -275,6 +275,18 @@ impl Default for Airframe {
 }
 
 impl Airframe {
+    /// The same airplane with its C.G. moved `shift_chord` chords aft (a load, a battery moved):
+    /// the tail and fin stay where they are on the airframe, so their arms from the C.G.
+    /// shorten by the shift. (The arms of a file are measured from that file's C.G.)
+    pub fn with_cg_shift(&self, shift_chord: f64) -> Airframe {
+        let mut af = self.clone();
+        let dx_m = shift_chord * af.wing.chord_m;
+        af.mass.cg_chord_fraction += shift_chord;
+        af.horizontal_tail.arm_m -= dx_m;
+        af.vertical_tail.arm_m -= dx_m;
+        af
+    }
+
     /// Loads and validates an airframe file.
     pub fn from_file(path: impl AsRef<Path>) -> Result<Self, AirframeError> {
         let path = path.as_ref();

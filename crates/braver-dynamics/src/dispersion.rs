@@ -105,13 +105,13 @@ impl Dispersion {
 
     /// The dispersed airplane of `airframe`.
     pub fn apply(&self, airframe: &Airframe) -> Aircraft {
-        let mut af = airframe.clone();
+        // The C.G. moves on a fixed airframe: the tail's arms shorten with it.
+        let mut af = airframe.with_cg_shift(self.cg_shift_chord);
         af.mass.mass_kg *= self.mass_scale;
         af.mass.ixx_kgm2 *= self.inertia_scale;
         af.mass.iyy_kgm2 *= self.inertia_scale;
         af.mass.izz_kgm2 *= self.inertia_scale;
         af.mass.ixz_kgm2 *= self.inertia_scale;
-        af.mass.cg_chord_fraction += self.cg_shift_chord;
         let aircraft = Aircraft::new(af);
         let mut aero = *aircraft.aero();
         for ((_, field), k) in COEFFICIENTS.iter().zip(self.aero_scale) {
@@ -174,14 +174,36 @@ mod tests {
             cg_shift_chord: 0.05,
             ..Dispersion::default()
         };
-        let nominal = Aircraft::new(af.clone()).aero().static_margin;
-        let shifted = d.apply(&af).aero().static_margin;
-        // The tail's arm from the C.G. shortens too, so the margin falls by a little less
-        // than the shift: 0.0453.
+        let nominal = *Aircraft::new(af.clone()).aero();
+        let shifted = *d.apply(&af).aero();
+        // The tail stays on the airframe, so the neutral point does not move and the margin
+        // falls by the shift itself, dSM/dh = −1 (it fell by 0.0453, dSM/dh = −0.906, while
+        // the tail's arm was kept from the moved C.G.).
         assert!(
-            (nominal - shifted - 0.0453).abs() < 5e-4,
-            "{nominal} {shifted}"
+            (nominal.static_margin - shifted.static_margin - 0.05).abs() < 1e-12,
+            "{} {}",
+            nominal.static_margin,
+            shifted.static_margin
         );
+        assert!(
+            (nominal.neutral_point_chord_fraction - shifted.neutral_point_chord_fraction).abs()
+                < 1e-12
+        );
+        // The shorter arm damps less: C_mq ∝ l_h², by (0.66 − 0.05 c)² / 0.66².
+        let c = af.wing.chord_m;
+        let l = af.horizontal_tail.arm_m;
+        let ratio = shifted.c_pitch_q / nominal.c_pitch_q;
+        assert!(
+            (ratio - ((l - 0.05 * c) / l).powi(2)).abs() < 1e-12,
+            "{ratio}"
+        );
+        // At +0.10 chord the margin is the nominal less 0.10 (0.0834 before).
+        let far = Dispersion {
+            cg_shift_chord: 0.10,
+            ..Dispersion::default()
+        };
+        let sm = far.apply(&af).aero().static_margin;
+        assert!((nominal.static_margin - sm - 0.10).abs() < 1e-12, "{sm}");
     }
 
     #[test]

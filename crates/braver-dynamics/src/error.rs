@@ -19,11 +19,13 @@ pub enum TrimError {
     BelowStallSpeed {
         /// Requested airspeed.
         airspeed_mps: f64,
-        /// Lowest airspeed at which this flight path can be trimmed.
+        /// Lowest airspeed at which this flight path can be trimmed
+        /// ([`crate::trim::stall_speed_mps`]).
         stall_speed_mps: f64,
-        /// Lift coefficient the flight path needs.
+        /// Lift coefficient the flight path needs at this airspeed (weight normal to the path
+        /// over q̄S).
         required_cl: f64,
-        /// Maximum lift coefficient before the stall.
+        /// The same at the stall speed: the most the trimmed airplane's wing gives.
         max_cl: f64,
     },
     /// The propeller cannot give the thrust this flight path needs.

@@ -76,7 +76,83 @@ pub struct Trim {
 }
 
 /// Trims the aircraft for steady straight flight in still air.
+///
+/// Below the stall speed the error is [`TrimError::BelowStallSpeed`] with the one stall speed
+/// of [`stall_speed_mps`] and the lift coefficients at the two speeds, so that the message
+/// always reads "needed > available".
 pub fn trim(aircraft: &Aircraft, request: &TrimRequest) -> Result<Trim, TrimError> {
+    match trim_or_stall(aircraft, request) {
+        Err(TrimError::BelowStallSpeed { .. }) => {
+            let v = request.airspeed_mps;
+            let v_stall = stall_speed_mps(aircraft, request);
+            // The weight's share normal to the path, over q̄S: what the wing carries.
+            let cl_at = |speed: f64| {
+                let rho = aircraft.atmosphere().density_kgpm3(-request.altitude_m);
+                2.0 * aircraft.mass_kg() * G0_MPS2 * request.flight_path_rad.cos()
+                    / (rho * aircraft.airframe().wing.area_m2 * speed * speed)
+            };
+            Err(TrimError::BelowStallSpeed {
+                airspeed_mps: v,
+                stall_speed_mps: v_stall,
+                required_cl: cl_at(v),
+                max_cl: cl_at(v_stall),
+            })
+        }
+        other => other,
+    }
+}
+
+/// The stall speed of a flight path: the lowest airspeed at which [`trim`] finds the airplane
+/// trimmed below its stall angle, with the elevator's down-load and the thrust's share of the
+/// lift, m/s (to 10⁻⁶ m/s, by bisection from the weight-only √(2W cos γ / ρ S C_L,max), which
+/// is a little below it). The one stall speed of trim, its message and the simulator's stall
+/// margin.
+pub fn stall_speed_mps(aircraft: &Aircraft, request: &TrimRequest) -> f64 {
+    let rho = aircraft.atmosphere().density_kgpm3(-request.altitude_m);
+    let weight = aircraft.mass_kg() * G0_MPS2;
+    let weight_only = (2.0 * weight * request.flight_path_rad.cos()
+        / (rho * aircraft.airframe().wing.area_m2 * aircraft.aero().c_lift_max))
+        .sqrt();
+    let stalls = |v: f64| {
+        matches!(
+            trim_or_stall(
+                aircraft,
+                &TrimRequest {
+                    airspeed_mps: v,
+                    ..*request
+                }
+            ),
+            Err(TrimError::BelowStallSpeed { .. })
+        )
+    };
+    let mut low = 0.9 * weight_only;
+    let mut high = weight_only;
+    // Widen until the top of the bracket trims (a few per cent above the weight-only value).
+    let mut widened = 0;
+    while stalls(high) {
+        low = high;
+        high *= 1.05;
+        widened += 1;
+        if widened > 40 || !high.is_finite() {
+            return weight_only;
+        }
+    }
+    if !stalls(low) {
+        return weight_only.min(low);
+    }
+    while high - low > 1e-6 {
+        let mid = 0.5 * (low + high);
+        if stalls(mid) {
+            low = mid;
+        } else {
+            high = mid;
+        }
+    }
+    high
+}
+
+/// [`trim`] with the stall reported by the weight-only lift coefficient (its first check).
+fn trim_or_stall(aircraft: &Aircraft, request: &TrimRequest) -> Result<Trim, TrimError> {
     let v = request.airspeed_mps;
     let gamma = request.flight_path_rad;
     if !(v.is_finite() && v > 0.0) {
@@ -382,15 +458,39 @@ mod tests {
     #[test]
     fn below_the_stall_speed_trim_always_says_so() {
         // Before: 5.5 and 5.8 m/s gave "did not converge" (the true stall was 5.83 m/s while
-        // 5.02 m/s was reported). The stall speed is now √(2W / ρ S C_L,max) of the blended curve:
-        // 5.04 m/s with the far-wake downwash, 5.01 m/s with DATCOM's (a stronger tail lift).
+        // 5.02 m/s was reported). Then the stall speed was the weight-only √(2W / ρ S C_L,max),
+        // 5.0053 m/s, and at 5.01 m/s trim said "below the stall speed of 5.01 … 1.633 needed,
+        // 1.636 available": the elevator's down-load needs more of the wing. Now one stall
+        // speed, the lowest trimmable airspeed, and the lift coefficients at the two speeds.
         let ac = Aircraft::default();
         let d = ac.aero();
         let s = ac.airframe().wing.area_m2;
         let rho = ac.atmosphere().density_kgpm3(0.0);
         let weight = ac.mass_kg() * G0_MPS2;
-        let v_stall = (2.0 * weight / (rho * s * d.c_lift_max)).sqrt();
-        assert!((v_stall - 5.0053).abs() < 1e-3, "{v_stall}");
+        let weight_only = (2.0 * weight / (rho * s * d.c_lift_max)).sqrt();
+        let v_stall = stall_speed_mps(&ac, &TrimRequest::level(5.0));
+        assert!(
+            v_stall > weight_only && v_stall < 1.01 * weight_only,
+            "{v_stall}"
+        );
+        assert!(trim(&ac, &TrimRequest::level(v_stall)).is_ok());
+        match trim(&ac, &TrimRequest::level(5.01)) {
+            Err(e @ TrimError::BelowStallSpeed { .. }) => {
+                let TrimError::BelowStallSpeed {
+                    stall_speed_mps,
+                    required_cl,
+                    max_cl,
+                    ..
+                } = e
+                else {
+                    unreachable!()
+                };
+                assert_eq!(stall_speed_mps, v_stall);
+                assert!(required_cl > max_cl, "{e}");
+                assert!(stall_speed_mps > 5.01, "{e}");
+            }
+            other => panic!("5.01 m/s: {other:?}"),
+        }
         for i in 0..=200 {
             let v = 3.0 + 0.02 * i as f64;
             match trim(&ac, &TrimRequest::level(v)) {
@@ -401,10 +501,12 @@ mod tests {
                     max_cl,
                 }) => {
                     assert_eq!(airspeed_mps, v);
-                    assert!((stall_speed_mps - v_stall).abs() < 1e-12);
-                    assert_eq!(max_cl, d.c_lift_max);
+                    assert_eq!(stall_speed_mps, v_stall);
                     let qs = 0.5 * rho * v * v * s;
                     assert!((required_cl - weight / qs).abs() < 1e-12);
+                    let qs_stall = 0.5 * rho * v_stall * v_stall * s;
+                    assert!((max_cl - weight / qs_stall).abs() < 1e-12);
+                    assert!(max_cl < d.c_lift_max && required_cl > max_cl);
                 }
                 Ok(t) => {
                     assert!(v >= v_stall, "{v} m/s trimmed below the stall speed");

@@ -7,8 +7,14 @@
 //! - H_v(s) = σ_v √(L_v / (π V)) · (1 + √3 (L_v/V) s) / (1 + (L_v/V) s)²  (and w with L_w, σ_w)
 //! - rotational gusts (b the wing span):
 //!   H_p(s) = σ_w √(0.8 / V) (π / 4b)^(1/6) L_w^(−1/3) / (1 + (4b / πV) s),
-//!   H_q(s) = (s / V) / (1 + (4b / πV) s) · H_w(s),
-//!   H_r(s) = −(s / V) / (1 + (3b / πV) s) · H_v(s).
+//!   H_q(s) = −(s / V) / (1 + (4b / πV) s) · H_w(s),
+//!   H_r(s) = (s / V) / (1 + (3b / πV) s) · H_v(s).
+//!
+//! The signs are those of a frozen field flown through at V with loads that see Ω − ω_g: the
+//! tail, l behind the C.G., meets the vertical gust l/V later, w_g(t − l/V) ≈ w_g − (l/V) ẇ_g,
+//! which is the tail's share of a pitch rate q − q_g with q_g = −ẇ_g/V; the fin likewise meets
+//! v_g − (l/V) v̇_g, the tail's share of r − r_g with r_g = +v̇_g/V. (MIL-F-8785C writes the
+//! spectra, which fix only the magnitudes; the filters' signs follow from this convention.)
 //!
 //! Low-altitude scales (h in feet, 10 ≤ h ≤ 1000): L_w = h, L_u = L_v = h / (0.177 + 0.000823 h)^1.2;
 //! intensities σ_w = 0.1 W₂₀ and σ_u = σ_v = σ_w / (0.177 + 0.000823 h)^0.4, W₂₀ the wind speed
@@ -195,8 +201,9 @@ impl Dryden {
             params,
             filters: [
                 Filter::first_order(k_u, l.x / v, dt_s),
-                Filter::second_order_with_rate(k_v, l.y / v, t_r, v, -1.0, dt_s),
-                Filter::second_order_with_rate(k_w, l.z / v, t_pq, v, 1.0, dt_s),
+                // r_g = +v̇_g / V and q_g = −ẇ_g / V (lagged), module notes.
+                Filter::second_order_with_rate(k_v, l.y / v, t_r, v, 1.0, dt_s),
+                Filter::second_order_with_rate(k_w, l.z / v, t_pq, v, -1.0, dt_s),
                 Filter::first_order(k_p, t_pq, dt_s),
             ],
             rng: SmallRng::seed_from_u64(seed),
@@ -454,5 +461,95 @@ mod tests {
         }
         let mut calm = WindModel::calm();
         assert_eq!(calm.step(), Environment::default());
+    }
+
+    /// Least-squares slope of `y` on `x` and their correlation coefficient.
+    fn slope_and_correlation(x: &[f64], y: &[f64]) -> (f64, f64) {
+        let (sxx, syy, sxy) = x.iter().zip(y).fold((0.0, 0.0, 0.0), |(a, b, c), (x, y)| {
+            (a + x * x, b + y * y, c + x * y)
+        });
+        (sxy / sxx, sxy / (sxx * syy).sqrt())
+    }
+
+    #[test]
+    fn rotational_gusts_are_the_frozen_fields_gradients() {
+        // A frozen field flown through at V: q_g is −ẇ_g/V and r_g is +v̇_g/V, each through the
+        // filter's lag 1/(1 + T s) (T = 4b/πV for q, 3b/πV for r). Both are rebuilt here from
+        // the linear gusts' own derivatives; the filters gave the opposite signs before
+        // (slopes −1).
+        let p = params();
+        let dt = 1e-3;
+        let v = p.airspeed_mps;
+        let (t_q, t_r) = (
+            4.0 * p.wing_span_m / (PI * v),
+            3.0 * p.wing_span_m / (PI * v),
+        );
+        let mut dryden = Dryden::new(p, dt, 7);
+        let gusts: Vec<Gust> = (0..200_000).map(|_| dryden.step()).collect();
+        let (lag_q, lag_r) = ((-dt / t_q).exp(), (-dt / t_r).exp());
+        let (mut zq, mut zr) = (0.0, 0.0);
+        let (mut q_ref, mut q, mut r_ref, mut r) = (vec![], vec![], vec![], vec![]);
+        for k in 1..gusts.len() {
+            let d = (gusts[k].linear_wind_axes_mps - gusts[k - 1].linear_wind_axes_mps) / dt;
+            zq = lag_q * zq + (1.0 - lag_q) * (-d.z / v);
+            zr = lag_r * zr + (1.0 - lag_r) * (d.y / v);
+            if k > 20_000 {
+                q_ref.push(zq);
+                q.push(gusts[k].rates_body_radps.y);
+                r_ref.push(zr);
+                r.push(gusts[k].rates_body_radps.z);
+            }
+        }
+        let (slope_q, corr_q) = slope_and_correlation(&q_ref, &q);
+        let (slope_r, corr_r) = slope_and_correlation(&r_ref, &r);
+        assert!(
+            (slope_q - 1.0).abs() < 0.02 && corr_q > 0.99,
+            "q: {slope_q} {corr_q}"
+        );
+        assert!(
+            (slope_r - 1.0).abs() < 0.02 && corr_r > 0.99,
+            "r: {slope_r} {corr_r}"
+        );
+    }
+
+    #[test]
+    fn the_pitch_gust_rate_gives_the_tails_frozen_gradient_moment() {
+        // The tail, l_h behind the C.G., meets a frozen vertical gust field l_h/V later than
+        // the C.G.: w_g − (l_h/V) ẇ_g, an angle of attack (l_h/V²) ẇ_g above the C.G.'s, whose
+        // lift q̄ η_h S_h a_h Δα_t pitches the nose down about the C.G. The model, given the
+        // C.G.'s gust and q_g = −ẇ_g/V, must give that moment.
+        use crate::trim::{TrimRequest, trim};
+        let aircraft = crate::Aircraft::default();
+        let t = trim(&aircraft, &TrimRequest::level(7.0)).unwrap();
+        let v = t.airspeed_mps;
+        let w_dot = 2.0; // m/s², a gust growing downward
+        let still = Environment::default();
+        let gusty = Environment {
+            gust_rates_body_radps: Vector3::new(0.0, -w_dot / v, 0.0),
+            ..still
+        };
+        let m = |env: &Environment| {
+            aircraft
+                .loads_at_alpha_rate(&t.state, &t.controls, env, 0.0)
+                .moment_body_nm
+        };
+        let dm = m(&gusty) - m(&still);
+        let af = aircraft.airframe();
+        let ht = &af.horizontal_tail;
+        let qbar = 0.5 * aircraft.atmosphere().density_kgpm3(t.state.pos_ned_m.z) * v * v;
+        let d_alpha_tail = ht.arm_m * w_dot / (v * v);
+        let tail_lift = qbar
+            * ht.efficiency
+            * ht.chord_m
+            * ht.span_m
+            * aircraft.aero().tail_lift_slope_per_rad
+            * d_alpha_tail;
+        let expected = -ht.arm_m * tail_lift;
+        assert!(expected < 0.0);
+        assert!(
+            (dm.y - expected).abs() < 1e-3 * expected.abs(),
+            "{} vs {expected}",
+            dm.y
+        );
     }
 }

@@ -104,11 +104,17 @@ pub fn final_targets(config: &SimConfig) -> (f64, f64) {
     }
 }
 
-/// The world's stall speed in level flight at the start altitude, m/s.
+/// The world's stall speed in level flight at the start altitude, m/s: trim's
+/// ([`braver_dynamics::trim::stall_speed_mps`]).
 pub fn stall_speed_mps(world: &Aircraft, altitude_m: f64) -> f64 {
-    let rho = world.atmosphere().density_kgpm3(-altitude_m);
-    let weight = world.mass_kg() * braver_dynamics::atmosphere::G0_MPS2;
-    (2.0 * weight / (rho * world.airframe().wing.area_m2 * world.aero().c_lift_max)).sqrt()
+    braver_dynamics::trim::stall_speed_mps(
+        world,
+        &braver_dynamics::trim::TrimRequest {
+            airspeed_mps: 1.0,
+            flight_path_rad: 0.0,
+            altitude_m,
+        },
+    )
 }
 
 /// The numbers of a flight gathered one sample at a time, so that a flight of any length is
