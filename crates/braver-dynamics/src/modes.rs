@@ -26,6 +26,10 @@
 //! 5.5 m/s the unstable spiral carries as large a sideslip share as the Dutch roll, 0.61 against
 //! 0.60, so sideslip alone does not tell them apart.) A pair that splits into real roots keeps
 //! its name with "(aperiodic)".
+//!
+//! The values are the coupled system's: each of its nine eigenvalues is given the name of one
+//! block eigenvalue (or of the rotor's own lag) by the assignment of least total distance, so
+//! that none is dropped or named twice when the rotor couples strongly.
 
 use crate::frames;
 use crate::model::{Aircraft, Environment};
@@ -205,8 +209,9 @@ impl FlightModes {
 const LONGITUDINAL: [usize; 4] = [3, 5, 10, 7]; // u, w, q, θ
 const LATERAL: [usize; 4] = [4, 9, 11, 8]; // v, p, r, φ
 
-/// Linearises about a trim and names its modes.
-pub fn flight_modes(aircraft: &Aircraft, trim: &Trim) -> FlightModes {
+/// The state matrix with the attitude as Euler-angle perturbations δη = X(η₀)⁻¹ δθ, in the
+/// order of [`STATE_NAMES`] with (ψ, θ, φ) at indices 6, 7, 8.
+fn euler_state_matrix(aircraft: &Aircraft, trim: &Trim) -> SMatrix<f64, N_STATE, N_STATE> {
     let lin = linearize(aircraft, &trim.state, &trim.controls);
     // δη = X⁻¹ δθ on the attitude block: z = T δx.
     let x = frames::euler_rates_to_body(&trim.state.euler());
@@ -215,8 +220,18 @@ pub fn flight_modes(aircraft: &Aircraft, trim: &Trim) -> FlightModes {
     let mut t_inv = t;
     t.fixed_view_mut::<3, 3>(6, 6).copy_from(&x_inv);
     t_inv.fixed_view_mut::<3, 3>(6, 6).copy_from(&x);
-    // Euler order in z: (ψ, θ, φ) at indices 6, 7, 8.
-    let az = t * lin.a * t_inv;
+    t * lin.a * t_inv
+}
+
+/// The coupled 9×9 system of (u, w, q, θ, v, p, r, φ, ω_r) whose eigenvalues the modes name.
+fn coupled_matrix(az: &SMatrix<f64, N_STATE, N_STATE>) -> SMatrix<f64, 9, 9> {
+    let both: [usize; 9] = [3, 5, 10, 7, 4, 9, 11, 8, 12];
+    SMatrix::<f64, 9, 9>::from_fn(|i, j| az[(both[i], both[j])])
+}
+
+/// Linearises about a trim and names its modes.
+pub fn flight_modes(aircraft: &Aircraft, trim: &Trim) -> FlightModes {
+    let az = euler_state_matrix(aircraft, trim);
     let block = |idx: &[usize; 4]| Matrix4::from_fn(|i, j| az[(idx[i], idx[j])]);
     let mut coupling: f64 = 0.0;
     for &i in &LONGITUDINAL {
@@ -235,10 +250,9 @@ pub fn flight_modes(aircraft: &Aircraft, trim: &Trim) -> FlightModes {
     // The blocks name the modes; the values come from the coupled 9×9 system (the propeller's
     // gyroscopic moment and the aileron that holds its torque couple the two sets; the rotor
     // speed feeds the thrust back).
-    let both: [usize; 9] = [3, 5, 10, 7, 4, 9, 11, 8, 12];
-    let coupled =
-        SMatrix::<f64, 9, 9>::from_fn(|i, j| az[(both[i], both[j])]).complex_eigenvalues();
-    let (longitudinal, lateral) = values_from_coupled(&longitudinal, &lateral, &coupled);
+    let coupled = coupled_matrix(&az).complex_eigenvalues();
+    let (longitudinal, lateral) =
+        values_from_coupled(&longitudinal, &lateral, az[(12, 12)], &coupled);
     FlightModes {
         longitudinal,
         lateral,
@@ -246,16 +260,56 @@ pub fn flight_modes(aircraft: &Aircraft, trim: &Trim) -> FlightModes {
     }
 }
 
-/// Gives each named block mode the eigenvalues of the coupled system nearest to its own.
+/// The assignment of `n` rows to `n` columns of least total cost (exhaustive, with the partial
+/// sum as the bound: n ≤ 9 here, a few thousand nodes).
+fn least_cost_assignment<const N: usize>(cost: &[[f64; N]; N]) -> [usize; N] {
+    fn search<const N: usize>(
+        cost: &[[f64; N]; N],
+        row: usize,
+        sum: f64,
+        used: &mut [bool; N],
+        current: &mut [usize; N],
+        best: &mut (f64, [usize; N]),
+    ) {
+        if sum >= best.0 {
+            return;
+        }
+        if row == N {
+            *best = (sum, *current);
+            return;
+        }
+        for col in 0..N {
+            if !used[col] {
+                used[col] = true;
+                current[row] = col;
+                search(cost, row + 1, sum + cost[row][col], used, current, best);
+                used[col] = false;
+            }
+        }
+    }
+    // Start from the identity's cost so that the bound prunes from the first leaf on.
+    let identity: [usize; N] = std::array::from_fn(|i| i);
+    let mut best = (
+        (0..N).map(|i| cost[i][i]).sum::<f64>() * (1.0 + 1e-12) + 1e-300,
+        identity,
+    );
+    search(cost, 0, 0.0, &mut [false; N], &mut [0; N], &mut best);
+    best.1
+}
+
+/// Names every eigenvalue of the coupled system: each gets the name of one block eigenvalue
+/// (or the rotor's own root), by the assignment of least total distance |λ_coupled − λ_block|,
+/// so that no eigenvalue is left out or named twice however strongly the rotor couples.
 ///
-/// Every block eigenvalue (a pair counts twice) is matched to one coupled eigenvalue, the
-/// closest pairs first. A name keeps what it was given: a conjugate pair is one oscillatory
-/// mode, two real roots are two aperiodic ones (so a block's aperiodic phugoid that the
-/// coupling turns into a slow oscillation is reported as that oscillation). The one coupled
-/// root no block claims is the rotor's lag.
+/// There are nine of each: the eight block eigenvalues (a pair counts twice) and the rotor's
+/// decoupled lag `rotor_root` (∂ω̇_r/∂ω_r). A conjugate pair is one oscillatory mode and takes
+/// the name its upper member was given; a real root of a name that was a pair in its block, or
+/// one of two real roots of one name, is its aperiodic mode, "(aperiodic)"; so a block's aperiodic phugoid that the coupling turns into a slow
+/// oscillation is reported as that oscillation.
 fn values_from_coupled(
     longitudinal: &[Mode],
     lateral: &[Mode],
+    rotor_root: f64,
     coupled: &nalgebra::OVector<nalgebra::Complex<f64>, nalgebra::Const<9>>,
 ) -> (Vec<Mode>, Vec<Mode>) {
     use nalgebra::Complex;
@@ -274,56 +328,61 @@ fn values_from_coupled(
             }
         }
     }
-    let mut pairs: Vec<(f64, usize, usize)> = Vec::new();
+    wanted.push((0, "rotor".to_string(), Complex::new(rotor_root, 0.0)));
+    // The blocks' eigenvalues number nine with the rotor's; pad defensively (never in
+    // practice) with far-away entries, so that the assignment is square.
+    wanted.truncate(9);
+    while wanted.len() < 9 {
+        wanted.push((0, "unnamed".to_string(), Complex::new(f64::MAX, 0.0)));
+    }
+    let mut cost = [[0.0; 9]; 9];
     for (w, (_, _, z)) in wanted.iter().enumerate() {
         for (k, c) in coupled.iter().enumerate() {
-            pairs.push(((c - z).norm(), w, k));
+            cost[w][k] = (c - z).norm().min(1e300);
         }
     }
-    pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let mut given: Vec<Option<usize>> = vec![None; wanted.len()];
-    let mut taken = [false; 9];
-    for (_, w, k) in pairs {
-        if given[w].is_none() && !taken[k] {
-            given[w] = Some(k);
-            taken[k] = true;
-        }
+    let to_coupled = least_cost_assignment(&cost);
+    let mut name_of = [0usize; 9];
+    for (w, &k) in to_coupled.iter().enumerate() {
+        name_of[k] = w;
     }
+    // A pair is one mode, named by its upper member: the roots with Im ≥ 0 are named.
+    let upper: Vec<usize> = (0..9).filter(|&k| coupled[k].im >= -1e-9).collect();
     let mut out = (Vec::new(), Vec::new());
-    let mut done = vec![false; wanted.len()];
-    for w in 0..wanted.len() {
-        if done[w] {
+    let mut named_roots = [false; 9];
+    for &k in &upper {
+        if named_roots[k] {
             continue;
         }
-        let (set, name, _) = &wanted[w];
-        let list = if *set == 0 { &mut out.0 } else { &mut out.1 };
-        // All coupled eigenvalues given to this name.
-        let mine: Vec<Complex<f64>> = (w..wanted.len())
-            .filter(|&x| wanted[x].0 == *set && wanted[x].1 == *name)
-            .filter_map(|x| {
-                done[x] = true;
-                given[x].map(|k| coupled[k])
+        let (set, name, _) = &wanted[name_of[k]];
+        // All upper coupled roots of this name (and set).
+        let mine: Vec<usize> = upper
+            .iter()
+            .copied()
+            .filter(|&j| {
+                let (s2, n2, _) = &wanted[name_of[j]];
+                s2 == set && n2 == name
             })
             .collect();
-        let complex: Vec<&Complex<f64>> = mine.iter().filter(|z| z.im.abs() > 1e-9).collect();
-        if !complex.is_empty() {
-            for z in complex.iter().filter(|z| z.im > 0.0) {
+        let list = if *set == 0 { &mut out.0 } else { &mut out.1 };
+        let reals = mine
+            .iter()
+            .filter(|&&j| coupled[j].im.abs() <= 1e-9)
+            .count();
+        // A real root of a mode that was a pair in its block is that mode split (aperiodic).
+        let was_pair = wanted
+            .iter()
+            .any(|(s2, n2, z)| s2 == set && n2 == name && z.im != 0.0);
+        for &j in &mine {
+            named_roots[j] = true;
+            let z = coupled[j];
+            if z.im.abs() > 1e-9 {
                 list.push(Mode::new(name, z.re, z.im));
-            }
-        } else if mine.len() > 1 {
-            let label = format!("{name} (aperiodic)");
-            for z in &mine {
-                list.push(Mode::new(&label, z.re, 0.0));
-            }
-        } else {
-            for z in &mine {
+            } else if reals > 1 || was_pair {
+                list.push(Mode::new(&format!("{name} (aperiodic)"), z.re, 0.0));
+            } else {
                 list.push(Mode::new(name, z.re, 0.0));
             }
-        }
-    }
-    for (k, c) in coupled.iter().enumerate() {
-        if !taken[k] && c.im.abs() <= 1e-9 {
-            out.0.push(Mode::new("rotor", c.re, 0.0));
         }
     }
     (out.0, out.1)
@@ -669,6 +728,62 @@ mod tests {
                 "{v}"
             );
             assert!(modes.get("dutch roll").is_some(), "{v}");
+        }
+    }
+
+    #[test]
+    fn every_eigenvalue_gets_one_name_when_the_rotor_couples_strongly() {
+        // With 12× the rotor's inertia at 7 m/s the nearest-eigenvalue matching lost the rotor
+        // and the Dutch roll; with 15× the short period, and named the rotor's root "dutch
+        // roll (aperiodic)" twice. The assignment names all nine eigenvalues once each.
+        for factor in [1.0, 12.0, 15.0] {
+            let mut af = crate::Airframe::default();
+            af.propulsion.rotor_inertia_kgm2 *= factor;
+            let ac = Aircraft::new(af);
+            let t = trim(&ac, &TrimRequest::level(7.0)).unwrap();
+            let modes = flight_modes(&ac, &t);
+            // Every eigenvalue once: a pair counts twice.
+            let all: Vec<&Mode> = modes.longitudinal.iter().chain(&modes.lateral).collect();
+            let count: usize = all
+                .iter()
+                .map(|m| if m.imag_radps > 0.0 { 2 } else { 1 })
+                .sum();
+            assert_eq!(count, 9, "{factor}×: {modes:#?}");
+            let eig = coupled_matrix(&euler_state_matrix(&ac, &t)).complex_eigenvalues();
+            for z in eig.iter() {
+                let hits = all
+                    .iter()
+                    .filter(|m| {
+                        (Complex::new(m.real_per_s, m.imag_radps) - Complex::new(z.re, z.im.abs()))
+                            .norm()
+                            < 1e-6 * (1.0 + z.norm())
+                    })
+                    .count();
+                assert_eq!(hits, 1, "{factor}×: {z} named {hits} times: {modes:#?}");
+            }
+            // Every mode of the blocks and the rotor keeps its name on some root.
+            for name in [
+                "short period",
+                "phugoid",
+                "roll subsidence",
+                "spiral",
+                "dutch roll",
+                "rotor",
+            ] {
+                let n = all
+                    .iter()
+                    .filter(|m| m.name.trim_end_matches(" (aperiodic)") == name)
+                    .count();
+                assert!(n >= 1, "{factor}×: no {name}: {modes:#?}");
+            }
+            // Measured: at 12× short period −6.89 ± 10.85i, rotor −0.636, Dutch roll
+            // −4.51 ± 0.75i; at 15× short period −6.89 ± 13.54i and its aperiodic −6.25, rotor
+            // −0.510, Dutch roll (aperiodic) −2.70.
+            if factor == 15.0 {
+                let dr = modes.get("dutch roll (aperiodic)").unwrap();
+                assert!((dr.real_per_s + 2.698).abs() < 1e-3, "{dr:?}");
+                assert!((modes.get("rotor").unwrap().real_per_s + 0.510).abs() < 1e-3);
+            }
         }
     }
 }
