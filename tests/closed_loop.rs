@@ -244,9 +244,11 @@ fn the_rudder_holds_trim_without_yaw_gains() {
         .fold(0.0, f64::max);
     assert!((aileron.to_degrees() - 18.46).abs() < 0.05, "{aileron}");
     // Measured after the change: the sideslip is the airplane's own (weathercock stability,
-    // adverse yaw), about +1.43 deg under both laws; the altitude lost is the pitch loop's.
+    // adverse yaw), about +1.4 deg under both laws; the altitude lost is the pitch loop's.
     for (law, beta_deg, lost_m) in [
-        (braver_flight::AttitudeLaw::NaturalDamping, 1.435, 1.037),
+        // (1.435 deg and 1.037 m while the natural-damping law still damped the turn's own
+        // pitch rate.)
+        (braver_flight::AttitudeLaw::NaturalDamping, 1.368, 0.373),
         (braver_flight::AttitudeLaw::Paper, 1.421, 0.295),
     ] {
         let (r, turning) = half_turn(law);

@@ -343,14 +343,14 @@ fn the_main_job_flies_on_the_realistic_sensors_and_the_estimator() {
         "main job, last 5 s: rms altitude error {alt:.3} m, bank {:.3}°, airspeed error {speed:.3} m/s",
         bank.to_degrees()
     );
-    // Measured 1.20 m, 0.35°, 0.49 m/s (seed 1; 1.21 m, 0.36° while the rudder still flew
-    // the attitude law's yaw row; with the paper's law and the raw AHRS
+    // Measured 1.19 m, 0.33°, 0.48 m/s (seed 1; 1.21 m, 0.36°, 0.49 m/s while the rudder
+    // still flew the attitude law's yaw row and the natural-damping law damped the turn rates; with the paper's law and the raw AHRS
     // attitude 1.02 m, 0.44°, 0.47 m/s); the altitude error is the GPS's slow vertical error (σ 3 m), which nothing on
     // board can see without a barometer, and the airspeed error the Pitot's (scale 0.95 and a
     // +4.8 Pa offset drawn for this seed).
-    assert!((alt - 1.20).abs() < 0.1, "{alt}");
-    assert!((bank.to_degrees() - 0.35).abs() < 0.1, "{bank}");
-    assert!((speed - 0.49).abs() < 0.05, "{speed}");
+    assert!((alt - 1.19).abs() < 0.1, "{alt}");
+    assert!((bank.to_degrees() - 0.33).abs() < 0.1, "{bank}");
+    assert!((speed - 0.48).abs() < 0.05, "{speed}");
 }
 
 #[test]

@@ -24,13 +24,18 @@
 //!   C_lδa 20 % off the model, leaves a roll damping of a few 1/s or a negative one. And the
 //!   airplane damps the rate *relative to the air*, p − p_gust, while the law cancels the
 //!   inertial one, so a rotational gust meets only the law's 4.8 1/s.
-//! - [`AttitudeLaw::NaturalDamping`] (the default) keeps the airplane's own roll and pitch rate
-//!   damping and its pitch stiffness about the trim angle of attack, and cancels only the rest
-//!   (the trim moment, dihedral, roll due to yaw rate, the motor's torque). In roll (small
-//!   pitch, φ̇ ≈ p) the closed loop is `φ̈ = Γ̄ − d φ̇` with the airplane's d > 0, and the
-//!   Lyapunov function (12) of the axis still decreases, `V̇ = −k_s2 φ̇ tanh φ̇ − d φ̇² ≤ 0`,
-//!   whatever d is; an error in q̄ or in the aileron power scales Γ̄ (its gains) and leaves it
-//!   of the same form; the damping is the airplane's own, gusts included. In pitch the kept
+//! - [`AttitudeLaw::NaturalDamping`] (the default) keeps the airplane's own damping of the
+//!   Euler rates φ̇ and θ̇ and its pitch stiffness about the trim angle of attack, and cancels
+//!   the rest (the trim moment, dihedral, roll due to yaw rate, the motor's torque, and the
+//!   damping of the roll and pitch rates X(η)(ψ̇, 0, 0) that a turn at the measured ψ̇ needs).
+//!   The Lyapunov argument covers exactly this: one roll axis, φ̇ = p, the aileron unsaturated
+//!   and the other moments cancelled by a correct model; then `φ̈ = Γ̄ − d φ̇` with the
+//!   airplane's d > 0 and `V̇ = −k_s2 φ̇ tanh φ̇ − d φ̇² ≤ 0` whatever d is, and an error in q̄
+//!   or the aileron power scales Γ̄ (its gains) and leaves it of the same form; the damping is
+//!   the airplane's own, gusts included. It covers neither saturated flight (its bound
+//!   I_xx (k_s1 + k_s2) is about twice the aileron's authority at 7 m/s) nor both axes
+//!   together in turns and climbs; there the bank and pitch errors are measured
+//!   (`tests/attitude_turns.rs`, docs/onboard.md). In pitch the kept
 //!   stiffness `−s (α − α_trim)` couples θ to the flight path, which (12) does not cover; it is
 //!   kept because cancelling it needs α from the accelerometers through the model's lift curve,
 //!   and in the ±20 % Monte Carlo that cancellation made the success rate 69 % (pitch
@@ -545,9 +550,9 @@ impl FlightController {
         // neutral, to be cancelled by the ailerons and elevator: all of them (the paper), or
         // all but the roll and pitch rate damping and the pitch stiffness about trim.
         let other = match self.gains.law {
-            AttitudeLaw::Paper => self.airframe_moments(m, alpha, beta, throttle, false),
+            AttitudeLaw::Paper => self.airframe_moments(m, alpha, beta, throttle, None),
             AttitudeLaw::NaturalDamping => {
-                let mut moment = self.airframe_moments(m, alpha, beta, throttle, true);
+                let mut moment = self.airframe_moments(m, alpha, beta, throttle, Some(eta_dot[0]));
                 let af = self.aircraft.airframe();
                 let qsc = qbar * af.wing.area_m2 * af.wing.chord_m;
                 moment.y -=
@@ -632,23 +637,29 @@ impl FlightController {
 
     /// Γ_a + Γ_rot + Γ_gyro of the model at the measured airspeed, attitude, rates and rotor
     /// speed and the accelerometer-derived α and β, surfaces neutral, with the throttle about
-    /// to be commanded (Γ_rot follows the rotor's acceleration). `without_pq` takes them at
-    /// p = q = 0 (the yaw rate kept): the roll and pitch moments less their own rate damping.
+    /// to be commanded (Γ_rot follows the rotor's acceleration). `turn_rate` (ψ̇, rad/s) takes
+    /// them at the roll and pitch rates of that heading rate alone, (p, q) of X(η)(ψ̇, 0, 0),
+    /// the yaw rate kept: the moments less the damping of (p, q) − X(η)(ψ̇, 0, 0) =
+    /// (φ̇ − sin θ ψ̇ + sin θ ψ̇, cos φ θ̇) — the damping of the Euler rates φ̇ and θ̇ the law
+    /// (15) damps too, never of the rates a steady turn needs (which, kept, pulled the pitch
+    /// 17° off its set-point in a 30° turn at 7 m/s).
     fn airframe_moments(
         &self,
         m: &Measurement,
         alpha: f64,
         beta: f64,
         throttle: f64,
-        without_pq: bool,
+        turn_rate: Option<f64>,
     ) -> Vector3<f64> {
         let (sa, ca) = alpha.sin_cos();
         let (sb, cb) = beta.sin_cos();
         let v = m.airspeed_mps;
-        let omega = if without_pq {
-            Vector3::new(0.0, 0.0, m.omega_body_radps.z)
-        } else {
-            m.omega_body_radps
+        let omega = match turn_rate {
+            Some(psi_dot) => {
+                let turn = euler_rates_to_body(&m.euler_rad) * Vector3::new(psi_dot, 0.0, 0.0);
+                Vector3::new(turn.x, turn.y, m.omega_body_radps.z)
+            }
+            None => m.omega_body_radps,
         };
         let state = State::from_euler(
             Vector3::new(0.0, 0.0, -m.altitude_m),
