@@ -34,6 +34,16 @@
 //!   above Level 2's lower line (no upper bound), which is how it is checked here.
 //!
 //! n/α is `q̄ S C_Lα / (m g)` at the trim (the lift slope of the whole airplane).
+//!
+//! The limits are for full-size piloted airplanes. A small airplane's modes are faster by its
+//! size alone: under dynamic (Froude) similitude, with lengths in the ratio N = l / l_ref,
+//! times scale by √N and load factors and angles are kept (Wolowicz, Bowman and Gilbert,
+//! *Similitude Requirements and Scaling Relationships as Applied to Model Testing*, NASA
+//! TP-1435, 1979, Table 1), so small-UAV studies (Foster and Bowman, *Dynamic Stability and
+//! Handling Qualities of Small Unmanned-Aerial-Vehicles*, AIAA 2005-1023) compare a model's
+//! roots multiplied by √N, the full-size airplane's it is a model of, with the same limits:
+//! [`froude_scaled_handling_qualities`]. CAP = ω²/(n/α) scales by N, times to double and τ_R
+//! by 1/√N, damping ratios not at all. [`handling_qualities`] applies the limits unscaled.
 
 use crate::TrimError;
 use crate::model::Aircraft;
@@ -370,6 +380,56 @@ pub fn handling_qualities(
     ))
 }
 
+/// The span of the full-size Class I airplane [`froude_scaled_handling_qualities`] compares
+/// with by default, m: a light single-engine airplane's (10 to 11 m).
+pub const CLASS_I_REFERENCE_SPAN_M: f64 = 10.0;
+
+/// The modes of the airplane of which these are a dynamically (Froude) scaled model, for a
+/// length ratio `model/full-size`: every root multiplied by √ratio (module notes).
+pub fn froude_scaled_modes(modes: &FlightModes, length_ratio: f64) -> FlightModes {
+    let k = length_ratio.sqrt();
+    let scale = |m: &Mode| Mode {
+        name: m.name.clone(),
+        real_per_s: m.real_per_s * k,
+        imag_radps: m.imag_radps * k,
+        natural_frequency_radps: m.natural_frequency_radps * k,
+        damping_ratio: m.damping_ratio,
+        time_constant_s: m.time_constant_s / k,
+        period_s: m.period_s.map(|p| p / k),
+        stable: m.stable,
+    };
+    FlightModes {
+        longitudinal: modes.longitudinal.iter().map(scale).collect(),
+        lateral: modes.lateral.iter().map(scale).collect(),
+        coupling: modes.coupling,
+    }
+}
+
+/// The flying qualities of `aircraft` at `airspeed_mps` judged as a Froude-scaled model of a
+/// full-size airplane of span `reference_span_m` (time scaled by √(b / b_ref), module notes);
+/// `airspeed_mps` stays the model's. An error for a non-positive or non-finite span, naming it.
+pub fn froude_scaled_handling_qualities(
+    aircraft: &Aircraft,
+    airspeed_mps: f64,
+    phase: Phase,
+    reference_span_m: f64,
+) -> Result<HandlingQualities, TrimError> {
+    if !(reference_span_m.is_finite() && reference_span_m > 0.0) {
+        return Err(TrimError::InvalidRequest(format!(
+            "reference_span_m must be a positive length, got {reference_span_m}"
+        )));
+    }
+    let t = trim(aircraft, &TrimRequest::level(airspeed_mps))?;
+    let n_alpha = n_per_alpha_g_per_rad(aircraft, t.dynamic_pressure_pa);
+    let ratio = aircraft.airframe().wing.span_m / reference_span_m;
+    Ok(assess(
+        &froude_scaled_modes(&flight_modes(aircraft, &t), ratio),
+        airspeed_mps,
+        phase,
+        n_alpha,
+    ))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -530,5 +590,44 @@ mod tests {
             "short period: natural frequency, rad/s (3.2.2.1.1, CAP)"
         );
         assert!(handling_qualities(&a, 3.0, Phase::B).is_err());
+    }
+
+    #[test]
+    fn froude_scaling_judges_the_braver_as_a_model_of_a_light_airplane() {
+        // Full-size limits: CAP about 19.6 at 10 m/s, Level 3 (the short period limits). As a
+        // 1.32 m model of a 10 m airplane (N = 0.132, times × 1/√N = 2.75): CAP × N ≈ 2.6,
+        // within Level 1's 0.085–3.6 in Category B; the spiral's time to double × 2.75.
+        let ac = Aircraft::default();
+        let full = handling_qualities(&ac, 10.0, Phase::B).unwrap();
+        let scaled =
+            froude_scaled_handling_qualities(&ac, 10.0, Phase::B, CLASS_I_REFERENCE_SPAN_M)
+                .unwrap();
+        let n = ac.airframe().wing.span_m / CLASS_I_REFERENCE_SPAN_M;
+        assert!((scaled.cap_per_g_s2 - full.cap_per_g_s2 * n).abs() < 1e-9 * full.cap_per_g_s2);
+        assert!(
+            full.cap_per_g_s2 > 10.0 && scaled.cap_per_g_s2 < 3.6,
+            "{}",
+            scaled.cap_per_g_s2
+        );
+        let sp = |hq: &HandlingQualities| hq.checks[1].level;
+        assert_eq!(
+            full.checks[1].requirement.clause,
+            scaled.checks[1].requirement.clause
+        );
+        assert!(full.checks[1].requirement.clause.starts_with("3.2.2.1.1"));
+        assert_eq!((sp(&full), sp(&scaled)), (Some(3), Some(1)));
+        // Damping ratios are kept; a time to double grows by 1/√N.
+        let (zf, zs) = (full.checks[0].value, scaled.checks[0].value);
+        assert!((zf - zs).abs() < 1e-12);
+        let t2 = |hq: &HandlingQualities| hq.checks[8].value;
+        if t2(&full).is_finite() {
+            assert!((t2(&scaled) - t2(&full) / n.sqrt()).abs() < 1e-9 * t2(&full));
+        }
+        assert!(
+            froude_scaled_handling_qualities(&ac, 10.0, Phase::B, -1.0)
+                .unwrap_err()
+                .to_string()
+                .contains("reference_span_m")
+        );
     }
 }
