@@ -297,8 +297,9 @@ fn the_simulator_flies_a_fly_configurations_gains_and_an_attitude_law() {
     let plain = summary(&["--duration", "3"]);
     let example_flown = summary(&["--duration", "3", "--config", example]);
     assert!((bank(&plain) - bank(&example_flown)).abs() < 1e-9 * bank(&plain));
-    // Its bank limit is flown: a 90° heading change banks to 23.2° under the default 25° and
-    // to 10.3° under 10°.
+    // Its bank limit is flown: a 90° heading change banks to 22.3° under the default 25° and
+    // to 10.0° under 10° (23.2° and 10.3° while the natural-damping law still damped the
+    // turn's own roll and pitch rates).
     let dir = std::env::temp_dir();
     let limited = dir.join(format!("braver-cli-bank10-{}.toml", std::process::id()));
     std::fs::write(
@@ -316,8 +317,8 @@ fn the_simulator_flies_a_fly_configurations_gains_and_an_attitude_law() {
         max_bank(&[]),
         max_bank(&["--config", limited.to_str().unwrap()]),
     );
-    assert!((wide - 23.18).abs() < 0.05, "{wide}");
-    assert!((narrow - 10.28).abs() < 0.05, "{narrow}");
+    assert!((wide - 22.30).abs() < 0.05, "{wide}");
+    assert!((narrow - 10.00).abs() < 0.05, "{narrow}");
     // A flight flown with a configuration replays identically with it.
     let log = dir.join(format!("braver-cli-bank10-{}.mcap", std::process::id()));
     let (log_s, limited_s) = (log.to_str().unwrap(), limited.to_str().unwrap());
@@ -332,8 +333,10 @@ fn the_simulator_flies_a_fly_configurations_gains_and_an_attitude_law() {
     let paper_gains =
         summary(&[&["--duration", "3", "--attitude-law", "paper"], &own[..]].concat());
     assert_eq!(paper, paper_gains);
-    assert!((bank(&paper) - 13.67).abs() < 0.01, "{}", bank(&paper));
-    assert!((bank(&plain) - 8.48).abs() < 0.01, "{}", bank(&plain));
+    // 13.67 and 8.48 while the rudder flew the attitude law's yaw row (and the
+    // natural-damping law damped the turn's rates).
+    assert!((bank(&paper) - 13.63).abs() < 0.01, "{}", bank(&paper));
+    assert!((bank(&plain) - 8.31).abs() < 0.01, "{}", bank(&plain));
     // Bad input is named: the law, the file's line and field, a scenario beside them.
     let (ok, _, err) = braver(&["sim", "--attitude-law", "cancel"]);
     assert!(
