@@ -139,12 +139,13 @@ def test_keywords_change_a_scenario_and_a_bad_name_or_keyword_is_refused():
 
 def test_the_integrator_keyword_steps_with_adams_bashforth_3():
     # One evaluation of the loads a step instead of RK4's four: the main job's flight is the
-    # RK4 one to within 0.06 m over its 30 s (0.040 m measured, tests/integrator.rs).
+    # RK4 one to within 0.02 m over its 30 s (0.0145 m measured, tests/integrator.rs; 0.040 m
+    # while the rudder still flew the attitude law's yaw row).
     rk4 = braver.simulate()
     ab3 = braver.simulate(integrator="adams-bashforth-3")
     pos = lambda r: np.column_stack([r["north_m"], r["east_m"], r["down_m"]])  # noqa: E731
     gap_m = np.max(np.linalg.norm(pos(rk4) - pos(ab3), axis=1))
-    assert 0.02 < gap_m < 0.06, gap_m
+    assert 0.01 < gap_m < 0.02, gap_m
     stepped = braver.Simulator(integrator="adams-bashforth-3").run(30.0)
     np.testing.assert_array_equal(pos(stepped), pos(ab3))
     for bad in ("euler", ""):
@@ -160,10 +161,11 @@ def test_gains_and_estimator_by_their_tables_names():
     turn = dict(duration_s=8.0, bank_deg=0.0, pitch_deg=0.0, heading_deg=90.0, turbulence_w20_mps=0.0,
                 sensors=False)
     max_bank_deg = lambda r: np.degrees(np.max(np.abs(r["roll_rad"])))  # noqa: E731
-    # The bank limit is flown: 23.2° under the default 25°, 10.3° under 10° (as tests/cli.rs).
-    assert abs(max_bank_deg(braver.simulate(**turn)) - 23.18) < 0.05
+    # The bank limit is flown: 22.3° under the default 25°, 10.0° under 10° (as tests/cli.rs;
+    # 23.2° and 10.3° while the natural-damping law damped the turn's own rates).
+    assert abs(max_bank_deg(braver.simulate(**turn)) - 22.30) < 0.05
     limited = braver.simulate(**turn, gains={"bank_limit_deg": 10.0})
-    assert abs(max_bank_deg(limited) - 10.28) < 0.05
+    assert abs(max_bank_deg(limited) - 10.00) < 0.05
     np.testing.assert_array_equal(
         braver.Simulator(**{k: v for k, v in turn.items() if k != "duration_s"},
                          gains={"bank_limit_deg": 10.0}).run(8.0)["roll_rad"],
