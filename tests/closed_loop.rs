@@ -196,9 +196,11 @@ fn the_sensor_path_tracks_the_truth_and_loses_nothing() {
 /// the heading is more than 5° from the new one.
 fn half_turn(law: braver_flight::AttitudeLaw) -> (braver_sim::SimResult, Vec<braver_sim::Sample>) {
     let aircraft = Aircraft::default();
-    let mut gains = braver_flight::Gains::default();
-    gains.law = law;
-    gains.attitude = law.default_gains();
+    let gains = braver_flight::Gains {
+        law,
+        attitude: law.default_gains(),
+        ..Default::default()
+    };
     let config = SimConfig {
         duration_s: 30.0,
         turbulence_w20_mps: None,
