@@ -62,7 +62,8 @@ pub struct SimConfig {
     /// law cancels the airframe's roll damping with the measured (inertial) rate, so the gust's
     /// damping moment meets only the law's 4.8 1/s of damping: the main job's rms bank over its
     /// last 5 s was 8.4° with them; the natural-damping law leaves the airplane its 30 1/s,
-    /// 0.93° (0.36° without them).
+    /// 0.93° (0.36° without them); measured before the pitch and yaw gust rates took the
+    /// frozen field's signs (docs/scenarios.md).
     pub rotational_gusts: bool,
     /// Initial altitude above the origin, m (also the Dryden altitude).
     pub altitude_m: f64,
