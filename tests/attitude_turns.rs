@@ -44,6 +44,8 @@ fn turn(aero_scale: f64, climb_m: f64) -> (f64, f64, f64) {
         steer_heading: false,
         airspeed_mps: Some(7.0),
         bank_rad: Some(bank),
+        pitch_rad: None,
+        throttle: None,
     };
     let env = Environment::default();
     let mut controls = t.controls;
