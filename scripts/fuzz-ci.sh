@@ -16,6 +16,12 @@ if ! command -v cargo-fuzz >/dev/null 2>&1; then
   export PATH="$root/bin:$PATH"
 fi
 cd fuzz
+# Every target in one build (one cargo invocation compiles the shared instrumented code once and
+# links the targets in parallel); each run below then finds its target built.
+RUSTC_BOOTSTRAP=1 cargo fuzz build --codegen-units 16 > ../target/fuzz-build.log 2>&1 || {
+  tail -60 ../target/fuzz-build.log
+  exit 1
+}
 for target in $(cargo fuzz list); do
   work="../target/fuzz-corpus/$target"
   mkdir -p "$work"
