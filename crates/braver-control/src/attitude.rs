@@ -106,7 +106,8 @@ pub fn saturated_law(
     eta_d: &Vector3<f64>,
 ) -> Vector3<f64> {
     Vector3::from_fn(|i, _| {
-        -gains.ks1[i] * wrap_pi(eta[i] - eta_d[i]).tanh() - gains.ks2[i] * eta_dot[i].tanh()
+        -gains.ks1[i] * libm::tanh(wrap_pi(eta[i] - eta_d[i]))
+            - gains.ks2[i] * libm::tanh(eta_dot[i])
     })
 }
 
@@ -121,7 +122,7 @@ pub fn lyapunov(
         .map(|i| {
             let e = wrap_pi(eta[i] - eta_d[i]);
             // ln cosh e = |e| + ln(1 + e^{−2|e|}) − ln 2, stable for large |e|.
-            let lc = e.abs() + (-2.0 * e.abs()).exp().ln_1p() - std::f64::consts::LN_2;
+            let lc = e.abs() + libm::log1p(libm::exp(-2.0 * e.abs())) - std::f64::consts::LN_2;
             0.5 * eta_dot[i] * eta_dot[i] + gains.ks1[i] * lc
         })
         .sum()
@@ -171,7 +172,7 @@ pub fn attitude_law(
         status.nonfinite_input = true;
         return neutral(status);
     }
-    if eta[1].cos().abs() < 1e-6 {
+    if libm::cos(eta[1]).abs() < 1e-6 {
         status.singular_attitude = true;
         return neutral(status);
     }

@@ -51,7 +51,7 @@ pub fn lowpass(order: usize, cutoff_hz: f64, rate_hz: f64) -> Result<Vec<Section
         });
     }
     let c = 2.0 * rate_hz;
-    let wa = c * (std::f64::consts::PI * cutoff_hz / rate_hz).tan();
+    let wa = c * libm::tan(std::f64::consts::PI * cutoff_hz / rate_hz);
     let n = order as f64;
     let poles: Vec<C64> = (1..=order)
         .map(|k| {
@@ -112,7 +112,7 @@ mod tests {
     fn second_order_matches_the_closed_form() {
         // Bilinear of ω²/(s² + √2 ω s + ω²) with K = tan(π fc/fs):
         // b = K²/(1 + √2K + K²)·[1, 2, 1], a = [1, 2(K²−1)/(…), (1 − √2K + K²)/(…)].
-        let k = (std::f64::consts::PI * 10.0 / 100.0).tan();
+        let k = libm::tan(std::f64::consts::PI * 10.0 / 100.0);
         let d = 1.0 + 2f64.sqrt() * k + k * k;
         let secs = lowpass(2, 10.0, 100.0).unwrap();
         let expected = [

@@ -130,7 +130,7 @@ pub fn discretize(tf: &TransferFunction, rate_hz: f64, method: Method) -> Result
                             ),
                         });
                     }
-                    w0 / (w0 * dt / 2.0).tan()
+                    w0 / libm::tan(w0 * dt / 2.0)
                 }
             };
             let zm1 = [1.0, -1.0];
@@ -378,7 +378,7 @@ pub fn discrete_margins(l: &DiscreteTf) -> Result<crate::margins::Margins> {
     let t = l.dt_s;
     let back = |ww: f64| {
         if ww.is_finite() {
-            2.0 / t * (ww * t / 2.0).atan()
+            2.0 / t * libm::atan(ww * t / 2.0)
         } else {
             std::f64::consts::PI / t
         }
@@ -595,7 +595,7 @@ mod tests {
                 Method::Tustin {
                     prewarp_radps: Some(20.0),
                 },
-                20.0 / (20.0f64 * 0.005).tan(),
+                20.0 / libm::tan(20.0f64 * 0.005),
             ),
         ] {
             let d = discretize(&g, 100.0, method).unwrap();
@@ -680,7 +680,7 @@ mod tests {
         let a = 3.0;
         let g = TransferFunction::new(&[1.0], &[1.0, a]).unwrap();
         let d = discretize(&g, 50.0, Method::Zoh).unwrap();
-        let e = (-a * 0.02f64).exp();
+        let e = libm::exp(-a * 0.02f64);
         assert!((d.den[1] + e).abs() < 1e-15);
         assert!((d.num[1] - (1.0 - e) / a).abs() < 1e-15);
         assert!(d.num[0].abs() < 1e-15);
@@ -727,7 +727,7 @@ mod tests {
         let d = discretize(&compensator(), 100.0, Method::Zoh).unwrap();
         let w = d.to_w_plane().unwrap();
         for om in [0.5, 3.0, 25.0] {
-            let ww = 2.0 / d.dt_s * (om * d.dt_s / 2.0).tan();
+            let ww = 2.0 / d.dt_s * libm::tan(om * d.dt_s / 2.0);
             let (x, y) = (w.freq_response(ww), d.freq_response(om));
             assert!((x - y).norm() < 1e-9 * y.norm());
         }

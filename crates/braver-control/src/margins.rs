@@ -142,7 +142,7 @@ pub fn margins(l: &TransferFunction) -> Result<Margins> {
         phase_crossovers.push(PhaseCrossover {
             omega_radps: 0.0,
             gain_margin: 1.0 / l0.abs(),
-            gain_margin_db: -20.0 * l0.abs().log10(),
+            gain_margin_db: -20.0 * libm::log10(l0.abs()),
         });
     }
     for w in poly::positive_real_roots(&p)? {
@@ -152,7 +152,7 @@ pub fn margins(l: &TransferFunction) -> Result<Margins> {
             phase_crossovers.push(PhaseCrossover {
                 omega_radps: w,
                 gain_margin: gm,
-                gain_margin_db: 20.0 * gm.log10(),
+                gain_margin_db: 20.0 * libm::log10(gm),
             });
         }
     }
@@ -194,7 +194,7 @@ pub fn margins(l: &TransferFunction) -> Result<Margins> {
     // Closed-loop bandwidth.
     let t0 = (poly::eval(num, 0.0) / poly::eval(&nd, 0.0)).abs();
     let closed_loop_bandwidth_radps = if t0.is_finite() && t0 > 0.0 {
-        let level = 10f64.powf(-3.0 / 10.0) * t0 * t0;
+        let level = libm::pow(10f64, -3.0 / 10.0) * t0 * t0;
         let b = poly::sub(&abs2_iw(num), &poly::scale(&sd, level));
         poly::positive_real_roots(&b)?.first().copied()
     } else {
@@ -243,7 +243,7 @@ mod tests {
         assert!(m.closed_loop_stable);
         // T = 2/(s+3): |T|/T(0) = 10^(-3/20) at ω = 3 sqrt(10^0.3 − 1).
         let bw = m.closed_loop_bandwidth_radps.unwrap();
-        assert!((bw - 3.0 * (10f64.powf(0.3) - 1.0).sqrt()).abs() < 1e-10);
+        assert!((bw - 3.0 * (libm::pow(10f64, 0.3) - 1.0).sqrt()).abs() < 1e-10);
         // S = (s+1)/(s+3): max |S| = 1 as ω → ∞.
         assert!((m.peak_sensitivity - 1.0).abs() < 1e-12);
     }
@@ -262,7 +262,7 @@ mod tests {
         };
         let grid = TransferFunction::logspace(1e-3, 1e3, 200_001);
         for case in 0..30 {
-            let mut r = |lo: f64, hi: f64| lo * (hi / lo).powf(rnd());
+            let mut r = |lo: f64, hi: f64| lo * libm::pow(hi / lo, rnd());
             let zeros = [C64::new(-r(0.05, 20.0), 0.0), C64::new(-r(0.05, 20.0), 0.0)];
             let (pr, pi) = (-r(0.1, 30.0), r(0.1, 30.0));
             let poles_c = [

@@ -115,8 +115,7 @@ impl HeadingHold {
             return self.last;
         }
         let rate = self.k_psi_per_s * wrap_pi(heading_ref_rad - heading_rad);
-        self.last = (airspeed_mps.max(0.0) * rate / G0_MPS2)
-            .atan()
+        self.last = libm::atan(airspeed_mps.max(0.0) * rate / G0_MPS2)
             .clamp(-self.max_bank_rad, self.max_bank_rad);
         self.last
     }
@@ -180,7 +179,7 @@ mod tests {
         let mut h = HeadingHold::new(0.2, 0.6);
         // 0.1 rad error → ψ̇ = 0.02 rad/s; at 10 m/s, tan φ = 10·0.02/g.
         let phi = h.roll_setpoint(0.1, 0.0, 10.0);
-        assert!((phi - (0.2f64 / G0_MPS2).atan()).abs() < 1e-12);
+        assert!((phi - libm::atan(0.2f64 / G0_MPS2)).abs() < 1e-12);
         // Large error: clamped; across ±π the short way.
         assert_eq!(h.roll_setpoint(2.0, -2.0, 20.0), -0.6);
         assert_eq!(h.roll_setpoint(f64::NAN, 0.0, 10.0), -0.6);

@@ -142,7 +142,7 @@ pub fn roots(p: &[f64]) -> Result<Vec<C64>> {
     // s = σ t, σ = |a_n / a_0|^(1/n).
     let lead = q[0];
     let monic: Vec<f64> = q.iter().map(|c| c / lead).collect();
-    let sigma = monic[n].abs().powf(1.0 / n as f64);
+    let sigma = libm::pow(monic[n].abs(), 1.0 / n as f64);
     let sigma = if sigma.is_finite() && sigma > 0.0 {
         sigma
     } else {

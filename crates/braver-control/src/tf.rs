@@ -231,7 +231,7 @@ impl TransferFunction {
         let mut prev: Option<f64> = None;
         for &w in omegas_radps {
             let l = self.freq_response(w);
-            let raw = l.im.atan2(l.re).to_degrees();
+            let raw = libm::atan2(l.im, l.re).to_degrees();
             let phase = match prev {
                 None => raw,
                 Some(p) => raw + 360.0 * ((p - raw) / 360.0).round(),
@@ -241,7 +241,7 @@ impl TransferFunction {
             out.push(BodePoint {
                 omega_radps: w,
                 magnitude: mag,
-                magnitude_db: 20.0 * mag.log10(),
+                magnitude_db: 20.0 * libm::log10(mag),
                 phase_deg: phase,
             });
         }
@@ -255,7 +255,7 @@ impl TransferFunction {
         let jw = C64::new(0.0, omega_radps);
         let ang = |r: &C64| {
             let d = jw - r;
-            d.im.atan2(d.re)
+            libm::atan2(d.im, d.re)
         };
         let mut ph = if z.gain < 0.0 {
             -std::f64::consts::PI
@@ -270,9 +270,9 @@ impl TransferFunction {
     /// Logarithmically spaced frequencies from `lo` to `hi` rad/s (`n ≥ 2`).
     pub fn logspace(lo_radps: f64, hi_radps: f64, n: usize) -> Vec<f64> {
         let n = n.max(2);
-        let (a, b) = (lo_radps.log10(), hi_radps.log10());
+        let (a, b) = (libm::log10(lo_radps), libm::log10(hi_radps));
         (0..n)
-            .map(|i| 10f64.powf(a + (b - a) * i as f64 / (n - 1) as f64))
+            .map(|i| libm::pow(10f64, a + (b - a) * i as f64 / (n - 1) as f64))
             .collect()
     }
 }

@@ -299,12 +299,12 @@ mod tests {
         let wd = wn * (1.0 - z * z).sqrt();
         for (t, y) in r.t_s.iter().zip(&r.y) {
             let exact = 1.0
-                - (-z * wn * t).exp()
-                    * ((wd * t).cos() + z / (1.0 - z * z).sqrt() * (wd * t).sin());
+                - libm::exp(-z * wn * t)
+                    * (libm::cos(wd * t) + z / (1.0 - z * z).sqrt() * libm::sin(wd * t));
             assert!((y - exact).abs() < 1e-12, "{t} {y} {exact}");
         }
         let info = step_info(&g, 20.0, 200_001).unwrap();
-        let os = 100.0 * (-z * std::f64::consts::PI / (1.0 - z * z).sqrt()).exp();
+        let os = 100.0 * libm::exp(-z * std::f64::consts::PI / (1.0 - z * z).sqrt());
         assert!((info.overshoot_pct - os).abs() < 1e-6);
         assert!((info.peak_time_s - std::f64::consts::PI / wd).abs() < 1e-4);
     }

@@ -165,8 +165,8 @@ pub fn helmbold_lift_slope(section_slope_per_rad: f64, aspect_ratio: f64) -> f64
 /// Thin-airfoil flap effectiveness dα₀/dδ for a flap of chord ratio `e` = c_f / c.
 pub fn flap_effectiveness(chord_ratio: f64) -> f64 {
     let e = chord_ratio.clamp(0.0, 1.0);
-    let theta_f = (2.0 * e - 1.0).acos();
-    1.0 - (theta_f - theta_f.sin()) / PI
+    let theta_f = libm::acos(2.0 * e - 1.0);
+    1.0 - (theta_f - libm::sin(theta_f)) / PI
 }
 
 /// Lamb's apparent-mass factors (k₁ axial, k₂ transverse) of a prolate spheroid of fineness
@@ -176,7 +176,7 @@ pub fn lamb_apparent_mass_factors(fineness: f64) -> (f64, f64) {
         return (0.5, 0.5); // the sphere
     }
     let e = (1.0 - 1.0 / (fineness * fineness)).sqrt();
-    let ln = ((1.0 + e) / (1.0 - e)).ln();
+    let ln = libm::log((1.0 + e) / (1.0 - e));
     let one_e2 = 1.0 - e * e;
     let e3 = e * e * e;
     let alpha0 = 2.0 * one_e2 / e3 * (0.5 * ln - e);
@@ -214,10 +214,10 @@ impl AeroDerivatives {
         // DATCOM downwash at the tail's distance from the wing's quarter chord.
         let h_cg = a.mass.cg_chord_fraction;
         let l_h_wing = ht.arm_m + (h_cg - a.wing.aerodynamic_centre_chord_fraction) * c;
-        let k_a = 1.0 / ar - 1.0 / (1.0 + ar.powf(1.7));
+        let k_a = 1.0 / ar - 1.0 / (1.0 + libm::pow(ar, 1.7));
         let k_lambda = 1.0; // untapered
-        let k_h = (1.0 - (ht.height_above_wing_m / b).abs()) / (2.0 * l_h_wing / b).cbrt();
-        let deps = 4.44 * (k_a * k_lambda * k_h).powf(1.19);
+        let k_h = (1.0 - (ht.height_above_wing_m / b).abs()) / libm::cbrt(2.0 * l_h_wing / b);
+        let deps = 4.44 * libm::pow(k_a * k_lambda * k_h, 1.19);
         let v_h = s_h * ht.arm_m / (s * c);
         let eta_h = ht.efficiency;
         let i_h = ht.incidence_deg * deg;
@@ -294,7 +294,8 @@ impl AeroDerivatives {
         let c_roll_delta_a = 2.0 * aileron_force * aileron_arm / (s * b);
 
         // Drag.
-        let e = (1.78 * (1.0 - 0.045 * ar.powf(0.68)) - 0.64).min(a.drag.max_oswald_efficiency);
+        let e =
+            (1.78 * (1.0 - 0.045 * libm::pow(ar, 0.68)) - 0.64).min(a.drag.max_oswald_efficiency);
         let c_drag_k = 1.0 / (PI * e * ar);
 
         let static_margin = -c_pitch_alpha / c_lift_alpha;
@@ -362,7 +363,7 @@ impl AeroDerivatives {
         if w == 1.0 {
             cl_attached
         } else {
-            w * cl_attached + (1.0 - w) * (2.0 * alpha_rad).sin()
+            w * cl_attached + (1.0 - w) * libm::sin(2.0 * alpha_rad)
         }
     }
 
@@ -465,7 +466,7 @@ impl AeroDerivatives {
     /// Coefficients at a flight condition.
     #[inline]
     pub fn coefficients(&self, x: &AeroInput) -> Coefficients {
-        let (sa, ca) = x.alpha_rad.sin_cos();
+        let (sa, ca) = libm::sincos(x.alpha_rad);
         self.coefficients_trig(x, sa, ca)
     }
 

@@ -45,7 +45,7 @@ impl Atmosphere {
             Atmosphere::Isa { origin_altitude_m } => {
                 let h = (origin_altitude_m - down_m).clamp(-500.0, 11_000.0);
                 let t = T0_K - LAPSE_KPM * h;
-                let p = P0_PA * (t / T0_K).powf(G0_MPS2 / (R_AIR * LAPSE_KPM));
+                let p = P0_PA * libm::pow(t / T0_K, G0_MPS2 / (R_AIR * LAPSE_KPM));
                 p / (R_AIR * t)
             }
         }

@@ -19,9 +19,9 @@ pub fn skew(v: &Vector3<f64>) -> Matrix3<f64> {
 
 /// `R(η)`: the rotation from the body frame to NED.
 pub fn r_body_to_ned(eta: &Euler) -> Matrix3<f64> {
-    let (spsi, cpsi) = eta[0].sin_cos();
-    let (sth, cth) = eta[1].sin_cos();
-    let (sphi, cphi) = eta[2].sin_cos();
+    let (spsi, cpsi) = libm::sincos(eta[0]);
+    let (sth, cth) = libm::sincos(eta[1]);
+    let (sphi, cphi) = libm::sincos(eta[2]);
     Matrix3::new(
         cth * cpsi,
         sphi * sth * cpsi - cphi * spsi,
@@ -40,14 +40,14 @@ pub fn r_body_to_ned(eta: &Euler) -> Matrix3<f64> {
 /// At θ = ±90° the yaw and roll are not separable; the roll is then reported as zero.
 pub fn euler_from_r(r: &Matrix3<f64>) -> Euler {
     let sth = (-r[(2, 0)]).clamp(-1.0, 1.0);
-    let theta = sth.asin();
+    let theta = libm::asin(sth);
     if sth.abs() > 1.0 - 1e-12 {
         // Gimbal lock: only ψ ∓ φ is defined; put it all in ψ.
-        let psi = (-r[(0, 1)]).atan2(r[(1, 1)]);
+        let psi = libm::atan2(-r[(0, 1)], r[(1, 1)]);
         return Vector3::new(psi, theta, 0.0);
     }
-    let psi = r[(1, 0)].atan2(r[(0, 0)]);
-    let phi = r[(2, 1)].atan2(r[(2, 2)]);
+    let psi = libm::atan2(r[(1, 0)], r[(0, 0)]);
+    let phi = libm::atan2(r[(2, 1)], r[(2, 2)]);
     Vector3::new(psi, theta, phi)
 }
 
@@ -55,8 +55,8 @@ pub fn euler_from_r(r: &Matrix3<f64>) -> Euler {
 ///
 /// It maps the relative air velocity `(u_r, v_r, w_r)` to `(V, 0, 0)`.
 pub fn body_to_wind(alpha: f64, beta: f64) -> Matrix3<f64> {
-    let (sa, ca) = alpha.sin_cos();
-    let (sb, cb) = beta.sin_cos();
+    let (sa, ca) = libm::sincos(alpha);
+    let (sb, cb) = libm::sincos(beta);
     Matrix3::new(ca * cb, sb, sa * cb, -ca * sb, cb, -sa * sb, -sa, 0.0, ca)
 }
 
@@ -95,8 +95,8 @@ impl AirData {
         }
         Self {
             airspeed_mps,
-            alpha_rad: v_rel_body.z.atan2(v_rel_body.x),
-            beta_rad: (v_rel_body.y / airspeed_mps).clamp(-1.0, 1.0).asin(),
+            alpha_rad: libm::atan2(v_rel_body.z, v_rel_body.x),
+            beta_rad: libm::asin((v_rel_body.y / airspeed_mps).clamp(-1.0, 1.0)),
         }
     }
 }
@@ -187,8 +187,8 @@ fn atan_unit(t: f64) -> f64 {
 
 /// `X(η)`: the matrix that maps Euler rates to body rates, `Ω = X(η) η̇`. Singular at θ = ±90°.
 pub fn euler_rates_to_body(eta: &Euler) -> Matrix3<f64> {
-    let (sth, cth) = eta[1].sin_cos();
-    let (sphi, cphi) = eta[2].sin_cos();
+    let (sth, cth) = libm::sincos(eta[1]);
+    let (sphi, cphi) = libm::sincos(eta[2]);
     Matrix3::new(
         -sth,
         0.0,
@@ -204,8 +204,8 @@ pub fn euler_rates_to_body(eta: &Euler) -> Matrix3<f64> {
 
 /// `∂X/∂θ` and `∂X/∂φ` (X does not depend on ψ).
 fn x_partials(eta: &Euler) -> (Matrix3<f64>, Matrix3<f64>) {
-    let (sth, cth) = eta[1].sin_cos();
-    let (sphi, cphi) = eta[2].sin_cos();
+    let (sth, cth) = libm::sincos(eta[1]);
+    let (sphi, cphi) = libm::sincos(eta[2]);
     let dx_dtheta = Matrix3::new(-cth, 0.0, 0.0, -sth * sphi, 0.0, 0.0, -sth * cphi, 0.0, 0.0);
     let dx_dphi = Matrix3::new(
         0.0,
@@ -367,12 +367,12 @@ mod tests {
         };
         let mut worst: f64 = 0.0;
         for _ in 0..200_000 {
-            let scale = 10f64.powf(6.0 * next());
+            let scale = libm::pow(10f64, 6.0 * next());
             let (y, x) = (next() * scale, next() * scale);
-            let e = (atan2(y, x) - y.atan2(x)).abs();
-            worst = worst.max(e / y.atan2(x).abs().max(f64::MIN_POSITIVE));
+            let e = (atan2(y, x) - libm::atan2(y, x)).abs();
+            worst = worst.max(e / libm::atan2(y, x).abs().max(f64::MIN_POSITIVE));
             assert!(
-                e <= 4.5e-16 * y.atan2(x).abs().max(1e-300),
+                e <= 4.5e-16 * libm::atan2(y, x).abs().max(1e-300),
                 "atan2({y}, {x}): {e}"
             );
         }
@@ -388,13 +388,13 @@ mod tests {
             (0.5, 1.0),
             (1e-300, 1.0),
         ] {
-            assert_eq!(atan2(y, x), f64::atan2(y, x), "atan2({y}, {x})");
+            assert_eq!(atan2(y, x), libm::atan2(y, x), "atan2({y}, {x})");
         }
         assert_eq!(atan2(0.0, 0.0), 0.0);
         for i in 0..=20_000 {
             let x = -1.0 + i as f64 / 10_000.0;
             assert!(
-                (atan_within_unit(x) - x.atan()).abs() <= 2.3e-16,
+                (atan_within_unit(x) - libm::atan(x)).abs() <= 2.3e-16,
                 "atan({x})"
             );
         }

@@ -8,7 +8,8 @@
 //! - [`rk4`]: the integrator; [`multistep`]: the choice of it, and Adams–Bashforth;
 //! - [`trim`]: steady flight; [`modes`]: linearisation and modes;
 //! - [`handling`]: the modes against MIL-F-8785C; [`dispersion`]: a world unlike its model;
-//! - [`atmosphere`]: air density; [`wind`]: mean wind and Dryden turbulence.
+//! - [`atmosphere`]: air density; [`wind`]: mean wind and Dryden turbulence;
+//! - [`seeded`]: the simulator's one random generator, the same stream on every target.
 //!
 //! ```
 //! use braver_dynamics::{Aircraft, trim::{trim, TrimRequest}};
@@ -29,6 +30,7 @@ pub mod modes;
 pub mod multistep;
 pub mod propulsion;
 pub mod rk4;
+pub mod seeded;
 pub mod state;
 pub mod toml_location;
 pub mod trim;

@@ -340,7 +340,7 @@ impl Aircraft {
             let air = AirData {
                 airspeed_mps: v,
                 alpha_rad: 0.0,
-                beta_rad: vy.atan2(0.0),
+                beta_rad: libm::atan2(vy, 0.0),
             };
             (air, 0.0, 1.0, vy.signum(), 0.0)
         } else {
@@ -884,9 +884,9 @@ mod tests {
             assert_eq!(d.coefficients, *ac.aero());
             let eval = |alpha: f64, beta: f64, om: Vector3<f64>, u: [f64; 3], alpha_rate: f64| {
                 let vel = Vector3::new(
-                    v * alpha.cos() * beta.cos(),
-                    v * beta.sin(),
-                    v * alpha.sin() * beta.cos(),
+                    v * libm::cos(alpha) * libm::cos(beta),
+                    v * libm::sin(beta),
+                    v * libm::sin(alpha) * libm::cos(beta),
                 );
                 let s = State::from_euler(Vector3::zeros(), vel, &Vector3::zeros(), om, 0.0);
                 let controls = Controls {

@@ -437,7 +437,7 @@ fn classify_lateral(
 ) -> Vec<Mode> {
     // Rates in stability axes: at a high angle of attack a body-axis roll is partly a yaw about
     // the airflow and carries sideslip; a roll about the airflow does not.
-    let (sa, ca) = alpha_rad.sin_cos();
+    let (sa, ca) = libm::sincos(alpha_rad);
     let parts = |r: &Root| {
         let v = airspeed_mps.max(1e-9);
         let (p, rr) = (r.vector[1], r.vector[2]);

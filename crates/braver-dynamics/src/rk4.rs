@@ -41,7 +41,7 @@ mod tests {
             x = rk4_step(|_t, s: &Vector2<f64>| Vector2::new(s[1], -s[0]), t, &x, dt);
             t += dt;
         }
-        (x - Vector2::new(t.cos(), -t.sin())).norm()
+        (x - Vector2::new(libm::cos(t), -libm::sin(t))).norm()
     }
 
     #[test]

@@ -98,10 +98,10 @@ pub fn trim(aircraft: &Aircraft, request: &TrimRequest) -> Result<Trim, TrimErro
     let qbar = 0.5 * rho * v * v;
     let qs = qbar * af.wing.area_m2;
 
-    let required_cl = weight * gamma.cos() / qs;
+    let required_cl = weight * libm::cos(gamma) / qs;
     let below_stall = TrimError::BelowStallSpeed {
         airspeed_mps: v,
-        stall_speed_mps: (2.0 * weight * gamma.cos() / (rho * af.wing.area_m2 * d.c_lift_max))
+        stall_speed_mps: (2.0 * weight * libm::cos(gamma) / (rho * af.wing.area_m2 * d.c_lift_max))
             .sqrt(),
         required_cl,
         max_cl: d.c_lift_max,
@@ -114,10 +114,10 @@ pub fn trim(aircraft: &Aircraft, request: &TrimRequest) -> Result<Trim, TrimErro
     let prop = &af.propulsion;
     let build = |z: &Vector3<f64>| -> Option<(State, Controls)> {
         let (alpha, elevator, thrust) = (z[0], z[1], z[2]);
-        let rotor = propulsion::rotor_speed_for_thrust(prop, thrust, v * alpha.cos(), rho)?;
+        let rotor = propulsion::rotor_speed_for_thrust(prop, thrust, v * libm::cos(alpha), rho)?;
         let state = State::from_euler(
             Vector3::new(0.0, 0.0, -request.altitude_m),
-            Vector3::new(v * alpha.cos(), 0.0, v * alpha.sin()),
+            Vector3::new(v * libm::cos(alpha), 0.0, v * libm::sin(alpha)),
             &Vector3::new(0.0, alpha + gamma, 0.0),
             Vector3::zeros(),
             rotor,
@@ -126,7 +126,7 @@ pub fn trim(aircraft: &Aircraft, request: &TrimRequest) -> Result<Trim, TrimErro
             aileron_rad: 0.0,
             elevator_rad: elevator,
             rudder_rad: 0.0,
-            throttle: propulsion::throttle_for_rotor_speed(prop, rotor, v * alpha.cos(), rho),
+            throttle: propulsion::throttle_for_rotor_speed(prop, rotor, v * libm::cos(alpha), rho),
         };
         Some((state, controls))
     };
@@ -148,7 +148,7 @@ pub fn trim(aircraft: &Aircraft, request: &TrimRequest) -> Result<Trim, TrimErro
         ((required_cl - d.c_lift_0) / d.c_lift_alpha).min(d.alpha_stall_rad - STALL_MARGIN_RAD);
     let elevator0 = -(d.c_pitch_0 + d.c_pitch_alpha * alpha0) / d.c_pitch_delta_e;
     let drag0 = qs * (d.c_drag_0 + d.c_drag_k * required_cl * required_cl);
-    let mut z = Vector3::new(alpha0, elevator0, drag0 + weight * gamma.sin());
+    let mut z = Vector3::new(alpha0, elevator0, drag0 + weight * libm::sin(gamma));
     // Newton stalls where the lift curve flattens: a search that ends at or past the stall angle
     // failed because the wing cannot carry the load (the elevator's down-load and the thrust's
     // share make the limit a little above the weight-only stall speed), so it says so.
@@ -243,7 +243,7 @@ pub fn trim(aircraft: &Aircraft, request: &TrimRequest) -> Result<Trim, TrimErro
         return Err(TrimError::BeyondFullThrottle {
             airspeed_mps: v,
             required_thrust_n: thrust,
-            max_thrust_n: propulsion::max_thrust_n(prop, v * alpha.cos(), rho),
+            max_thrust_n: propulsion::max_thrust_n(prop, v * libm::cos(alpha), rho),
         });
     }
     if controls.throttle < 0.0 || thrust < 0.0 {
@@ -319,7 +319,7 @@ mod tests {
             assert!(d.rotor_speed_radps.abs() < 1e-9);
             // Flying along the requested path.
             let vel = t.state.vel_ned_mps();
-            assert!(((-vel.z).atan2(vel.x) - gamma).abs() < 1e-9);
+            assert!((libm::atan2(-vel.z, vel.x) - gamma).abs() < 1e-9);
         }
     }
 
@@ -424,7 +424,7 @@ mod tests {
             let t = trim(&ac, &TrimRequest::level(v)).unwrap();
             let loads = ac.loads(&t.state, &t.controls, &Environment::default());
             let f = loads.force_body_n - Vector3::new(loads.thrust_n, 0.0, 0.0);
-            let (sa, ca) = t.alpha_rad.sin_cos();
+            let (sa, ca) = libm::sincos(t.alpha_rad);
             let lift = f.x * sa - f.z * ca;
             let cl = lift / (loads.dynamic_pressure_pa * ac.airframe().wing.area_m2);
             assert!(
@@ -459,8 +459,8 @@ mod tests {
         let d = ac.aero();
         let weight = ac.mass_kg() * G0_MPS2;
         let qs = 0.5 * ac.atmosphere().density_kgpm3(0.0) * v * v * ac.airframe().wing.area_m2;
-        let cl = weight * gamma.cos() / qs;
-        let estimate = qs * (d.c_drag_0 + d.c_drag_k * cl * cl) + weight * gamma.sin();
+        let cl = weight * libm::cos(gamma) / qs;
+        let estimate = qs * (d.c_drag_0 + d.c_drag_k * cl * cl) + weight * libm::sin(gamma);
         assert!(estimate < -1.0, "{estimate}");
         assert!(
             (required_thrust_n / estimate - 1.0).abs() < 0.02,

@@ -28,9 +28,9 @@
 //! nothing; the generator is seeded, so runs repeat.
 
 use crate::model::Environment;
+use crate::seeded::{SimRng, sim_rng};
 use nalgebra::{Matrix3, Matrix4, Vector3, Vector4};
-use rand::rngs::SmallRng;
-use rand::{Rng, SeedableRng};
+use rand::Rng;
 use rand_distr::StandardNormal;
 use std::f64::consts::PI;
 
@@ -53,7 +53,7 @@ impl DrydenParams {
     /// Length scales (L_u, L_v, L_w), m.
     pub fn length_scales_m(&self) -> Vector3<f64> {
         let h_ft = (self.altitude_m / FT).clamp(10.0, 1000.0);
-        let l_uv = h_ft / (0.177 + 0.000823 * h_ft).powf(1.2);
+        let l_uv = h_ft / libm::pow(0.177 + 0.000823 * h_ft, 1.2);
         Vector3::new(l_uv, l_uv, h_ft) * FT
     }
 
@@ -61,7 +61,7 @@ impl DrydenParams {
     pub fn intensities_mps(&self) -> Vector3<f64> {
         let h_ft = (self.altitude_m / FT).clamp(10.0, 1000.0);
         let sigma_w = 0.1 * self.wind_speed_at_20ft_mps;
-        let sigma_uv = sigma_w / (0.177 + 0.000823 * h_ft).powf(0.4);
+        let sigma_uv = sigma_w / libm::pow(0.177 + 0.000823 * h_ft, 0.4);
         Vector3::new(sigma_uv, sigma_uv, sigma_w)
     }
 }
@@ -170,7 +170,7 @@ pub struct Dryden {
     params: DrydenParams,
     /// u (and nothing), v and r, w and q, p.
     filters: [Filter; 4],
-    rng: SmallRng,
+    rng: SimRng,
 }
 
 impl Dryden {
@@ -187,8 +187,8 @@ impl Dryden {
         let k_u = s.x * sqrt_pi * (2.0 * l.x / (PI * v)).sqrt();
         let k_v = s.y * sqrt_pi * (l.y / (PI * v)).sqrt();
         let k_w = s.z * sqrt_pi * (l.z / (PI * v)).sqrt();
-        let k_p = s.z * sqrt_pi * (0.8 / v).sqrt() * (PI / (4.0 * b)).powf(1.0 / 6.0)
-            / l.z.powf(1.0 / 3.0);
+        let k_p = s.z * sqrt_pi * (0.8 / v).sqrt() * libm::pow(PI / (4.0 * b), 1.0 / 6.0)
+            / libm::pow(l.z, 1.0 / 3.0);
         let t_pq = 4.0 * b / (PI * v);
         let t_r = 3.0 * b / (PI * v);
         Self {
@@ -199,7 +199,7 @@ impl Dryden {
                 Filter::second_order_with_rate(k_w, l.z / v, t_pq, v, 1.0, dt_s),
                 Filter::first_order(k_p, t_pq, dt_s),
             ],
-            rng: SmallRng::seed_from_u64(seed),
+            rng: sim_rng(seed),
         }
     }
 

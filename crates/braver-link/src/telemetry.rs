@@ -220,8 +220,8 @@ pub fn gps_raw(s: &Snapshot) -> MavMessage {
         } else {
             u16::MAX
         },
-        vel: sat_u16(vn.hypot(ve) * 100.0),
-        cog: cdeg_0_36000(ve.atan2(vn)),
+        vel: sat_u16(libm::hypot(vn, ve) * 100.0),
+        cog: cdeg_0_36000(libm::atan2(ve, vn)),
         fix_type,
         satellites_visible: if s.gps.is_some() { g.num_sv } else { u8::MAX },
     })
@@ -232,7 +232,7 @@ pub fn vfr_hud(s: &Snapshot) -> MavMessage {
     let [vn, ve, _] = s.vel_ned_mps;
     MavMessage::VFR_HUD(VFR_HUD_DATA {
         airspeed: s.airspeed_mps as f32,
-        groundspeed: vn.hypot(ve) as f32,
+        groundspeed: libm::hypot(vn, ve) as f32,
         alt: s.altitude_m as f32,
         climb: s.climb_rate_mps as f32,
         heading: (cdeg_0_36000(s.euler_rad[0]) / 100) as i16,

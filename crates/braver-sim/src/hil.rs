@@ -17,6 +17,7 @@ use crate::pilot::range::RangePilot;
 use crate::pilot::schedule::Cursor;
 use crate::world::World;
 use crate::world::sensors::{Home, SensorModel, SensorNoise};
+use braver_dynamics::seeded::sim_rng;
 use braver_dynamics::{Aircraft, Controls};
 use braver_flight::Mode;
 use braver_flight::core::schedule::SetPointToml;
@@ -27,8 +28,7 @@ use braver_flight::host::link_config::{FoxgloveConfig, MavlinkConfig};
 use braver_flight::host::rt::{monotonic_ns, sleep_until};
 use braver_io::maestro::MaestroParser;
 use braver_io::serial::{BytePort, SerialPort};
-use rand::rngs::SmallRng;
-use rand::{Rng, SeedableRng};
+use rand::Rng;
 use std::io::Read;
 use std::os::fd::AsRawFd;
 use std::path::{Path, PathBuf};
@@ -422,7 +422,7 @@ pub fn run(aircraft: &Aircraft, config: &HilConfig) -> Result<HilReport, HilErro
         ])
         .map(|(c, x)| c.pulse_us(x))
         .collect();
-    let mut rng = SmallRng::seed_from_u64(world_config.seed ^ 0x6A5B);
+    let mut rng = sim_rng(world_config.seed ^ 0x6A5B);
     let mut parser = MaestroParser::default();
     let mut pulses = vec![f64::NAN; 24];
     let mut controls = *world.trim_controls();

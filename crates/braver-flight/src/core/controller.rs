@@ -536,7 +536,7 @@ impl FlightController {
         let (alpha, beta) = self.air_angles_from_accelerometers(m);
         let prop = &self.aircraft.airframe().propulsion;
         // The propeller sees the axial component of the relative wind.
-        let axial_mps = m.airspeed_mps * alpha.cos() * beta.cos();
+        let axial_mps = m.airspeed_mps * libm::cos(alpha) * libm::cos(beta);
         let throttle = propulsion::rotor_speed_for_thrust(prop, thrust, axial_mps, rho)
             .map_or(0.0, |w| {
                 propulsion::throttle_for_rotor_speed(prop, w, axial_mps, rho).clamp(0.0, 1.0)
@@ -611,7 +611,7 @@ impl FlightController {
         let mut cd = d.c_drag_0;
         // Two fixed-point passes: the drag's share is a correction of a few per cent.
         for _ in 0..2 {
-            let (sa, ca) = alpha.sin_cos();
+            let (sa, ca) = libm::sincos(alpha);
             let cl = (cz - cd * sa) / ca;
             alpha = (cl - d.c_lift_0 - rates_and_surfaces) / d.c_lift_alpha;
             cd = d.c_drag_0 + d.c_drag_k * cl * cl;
@@ -635,8 +635,8 @@ impl FlightController {
         throttle: f64,
         without_pq: bool,
     ) -> Vector3<f64> {
-        let (sa, ca) = alpha.sin_cos();
-        let (sb, cb) = beta.sin_cos();
+        let (sa, ca) = libm::sincos(alpha);
+        let (sb, cb) = libm::sincos(beta);
         let v = m.airspeed_mps;
         let omega = if without_pq {
             Vector3::new(0.0, 0.0, m.omega_body_radps.z)

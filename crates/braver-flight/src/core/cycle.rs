@@ -371,7 +371,7 @@ impl FlightCore {
                 .map(|g| (g.action, g.ceiling_m))
             {
                 Some((FenceAction::Return, ceiling_m)) => {
-                    targets.heading_rad = (-m.pos_ned_m.y).atan2(-m.pos_ned_m.x);
+                    targets.heading_rad = libm::atan2(-m.pos_ned_m.y, -m.pos_ned_m.x);
                     targets.steer_heading = true;
                     targets.bank_rad = None;
                     let alt = targets.altitude_m.unwrap_or(m.altitude_m);

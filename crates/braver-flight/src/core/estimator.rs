@@ -435,7 +435,7 @@ impl Estimator {
         self.pos_ned_m += self.vel_ned_mps * dt_s + 0.5 * a * dt_s * dt_s;
         self.vel_ned_mps += a * dt_s;
         let tau = self.config.gps_markov_time_s;
-        let decay = (-dt_s / tau).exp();
+        let decay = libm::exp(-dt_s / tau);
         self.gps_bias_m *= decay;
 
         let dv_datt = -skew(&f_ned) * dt_s;
@@ -788,9 +788,10 @@ impl Estimator {
     /// The airspeed the ground speed and the wind give (for a failed Pitot), m/s.
     pub fn airspeed_from_wind_mps(&self) -> f64 {
         let v = self.vel_ned_mps;
-        (v.x - self.wind_ne_mps.x)
-            .hypot(v.y - self.wind_ne_mps.y)
-            .hypot(v.z)
+        libm::hypot(
+            libm::hypot(v.x - self.wind_ne_mps.x, v.y - self.wind_ne_mps.y),
+            v.z,
+        )
     }
 
     /// The covariance diagonal (variances in the order of [`idx`]).
@@ -891,7 +892,7 @@ mod tests {
         let r = Rotation3::new(e.att_err_rad) * rotation(&euler);
         let f_ned = r * (f - Vector3::new(0.0, 0.0, e.accel_bias_z_mps2));
         let c = e.config;
-        let decay = (-dt / c.gps_markov_time_s).exp();
+        let decay = libm::exp(-dt / c.gps_markov_time_s);
         let mut phi = Mat::identity();
         let mut q = Mat::zeros();
         let dv_datt = -skew(&f_ned) * dt;

@@ -43,12 +43,12 @@ impl L1Params {
 /// The smallest turn radius at `airspeed_mps` in a coordinated turn at `bank_limit_rad`, m:
 /// `R = V² / (g tan φ)` (7 m/s at 25°: 10.7 m).
 pub fn turn_radius_m(airspeed_mps: f64, bank_limit_rad: f64) -> f64 {
-    airspeed_mps * airspeed_mps / (G0_MPS2 * bank_limit_rad.tan().max(1e-6))
+    airspeed_mps * airspeed_mps / (G0_MPS2 * libm::tan(bank_limit_rad).max(1e-6))
 }
 
 /// The bank of a coordinated turn with lateral acceleration `accel_mps2` (positive right), rad.
 pub fn bank_for_accel_rad(accel_mps2: f64) -> f64 {
-    (accel_mps2 / G0_MPS2).atan()
+    libm::atan(accel_mps2 / G0_MPS2)
 }
 
 /// What one guidance step asks, with the figures a ground station shows.
@@ -86,7 +86,7 @@ fn sub(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
 }
 
 fn norm(a: [f64; 2]) -> f64 {
-    a[0].hypot(a[1])
+    libm::hypot(a[0], a[1])
 }
 
 fn unit(a: [f64; 2]) -> [f64; 2] {
@@ -95,7 +95,7 @@ fn unit(a: [f64; 2]) -> [f64; 2] {
 }
 
 fn bearing(a: [f64; 2]) -> f64 {
-    a[1].atan2(a[0])
+    libm::atan2(a[1], a[0])
 }
 
 /// The ground velocity to steer with: the measured one, or, below 1 m/s of ground speed (a
@@ -105,7 +105,7 @@ pub fn steering_velocity(vel_ne_mps: [f64; 2], heading_rad: f64, airspeed_mps: f
         vel_ne_mps
     } else {
         let v = airspeed_mps.max(1.0);
-        [v * heading_rad.cos(), v * heading_rad.sin()]
+        [v * libm::cos(heading_rad), v * libm::sin(heading_rad)]
     }
 }
 
@@ -135,7 +135,7 @@ pub fn track(
     let steer_to = |point: [f64; 2]| {
         let los = unit(sub(point, pos_ne_m));
         (
-            cross(vel_ne_mps, los).atan2(dot(vel_ne_mps, los)),
+            libm::atan2(cross(vel_ne_mps, los), dot(vel_ne_mps, los)),
             bearing(los),
         )
     };
@@ -145,18 +145,16 @@ pub fn track(
         } else if dot(sub(pos_ne_m, to_ne_m), ab) > l1 {
             steer_to(to_ne_m)
         } else {
-            let nu2 = cross(vel_ne_mps, ab).atan2(dot(vel_ne_mps, ab));
-            let nu1 = (crosstrack_m / l1)
-                .clamp(
-                    -std::f64::consts::FRAC_1_SQRT_2,
-                    std::f64::consts::FRAC_1_SQRT_2,
-                )
-                .asin();
+            let nu2 = libm::atan2(cross(vel_ne_mps, ab), dot(vel_ne_mps, ab));
+            let nu1 = libm::asin((crosstrack_m / l1).clamp(
+                -std::f64::consts::FRAC_1_SQRT_2,
+                std::f64::consts::FRAC_1_SQRT_2,
+            ));
             (nu1 + nu2, bearing(ab) + nu1)
         };
     let nu = nu.clamp(-std::f64::consts::FRAC_PI_2, std::f64::consts::FRAC_PI_2);
     GuidanceOutput {
-        lateral_accel_mps2: p.gain() * speed * speed / l1 * nu.sin(),
+        lateral_accel_mps2: p.gain() * speed * speed / l1 * libm::sin(nu),
         nav_bearing_rad,
         target_bearing_rad: bearing(to_target),
         crosstrack_m,
@@ -192,10 +190,9 @@ pub fn circle(
     // Capture: steer at the centre.
     let xtrack_vel_cap = cross(a_unit, vel_ne_mps);
     let ltrack_vel_cap = -dot(vel_ne_mps, a_unit);
-    let nu = xtrack_vel_cap
-        .atan2(ltrack_vel_cap)
+    let nu = libm::atan2(xtrack_vel_cap, ltrack_vel_cap)
         .clamp(-std::f64::consts::FRAC_PI_2, std::f64::consts::FRAC_PI_2);
-    let accel_capture = p.gain() * speed * speed / l1 * nu.sin();
+    let accel_capture = p.gain() * speed * speed / l1 * libm::sin(nu);
     // Circle: PD on the radial error, plus the centripetal acceleration of the tangential speed.
     let radial_vel = -ltrack_vel_cap;
     let radial_err = distance_m - radius_m;
@@ -237,9 +234,9 @@ mod tests {
         mut each: impl FnMut([f64; 2], &GuidanceOutput),
     ) {
         let dt = 0.01;
-        let a_max = G0_MPS2 * 25f64.to_radians().tan();
+        let a_max = G0_MPS2 * libm::tan(25f64.to_radians());
         for _ in 0..(seconds / dt) as usize {
-            let vel = [speed * course.cos(), speed * course.sin()];
+            let vel = [speed * libm::cos(course), speed * libm::sin(course)];
             let out = guide(pos, vel);
             each(pos, &out);
             let a = out.lateral_accel_mps2.clamp(-a_max, a_max);
@@ -307,7 +304,7 @@ mod tests {
                 7.0,
                 200.0,
                 |pos, out| {
-                    radii.push((pos[0] - 200.0).hypot(pos[1]));
+                    radii.push(libm::hypot(pos[0] - 200.0, pos[1]));
                     turning.push(out.lateral_accel_mps2);
                 },
             );

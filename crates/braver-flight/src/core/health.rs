@@ -485,7 +485,7 @@ impl Health {
         }
         if let Some(fence) = self.config.geofence {
             if self.healthy(Source::Gps) {
-                let dist = m.pos_ned_m.x.hypot(m.pos_ned_m.y);
+                let dist = libm::hypot(m.pos_ned_m.x, m.pos_ned_m.y);
                 let out = dist > fence.radius_m || m.altitude_m > fence.ceiling_m;
                 // Back inside with a margin, so that the boundary does not chatter.
                 let clear = dist < 0.9 * fence.radius_m && m.altitude_m < fence.ceiling_m - 5.0;

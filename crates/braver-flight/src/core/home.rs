@@ -36,7 +36,7 @@ impl Default for Home {
 impl Home {
     /// Meridian and prime-vertical radii of curvature at the home latitude, m.
     fn radii_m(&self) -> (f64, f64) {
-        let s = self.lat_deg.to_radians().sin();
+        let s = libm::sin(self.lat_deg.to_radians());
         let w = (1.0 - WGS84_E2 * s * s).sqrt();
         (WGS84_A_M * (1.0 - WGS84_E2) / (w * w * w), WGS84_A_M / w)
     }
@@ -45,7 +45,8 @@ impl Home {
     pub fn lat_lon_deg(&self, north_m: f64, east_m: f64) -> (f64, f64) {
         let (rm, rn) = self.radii_m();
         let lat = self.lat_deg + (north_m / rm).to_degrees();
-        let lon = self.lon_deg + (east_m / (rn * self.lat_deg.to_radians().cos())).to_degrees();
+        let lon =
+            self.lon_deg + (east_m / (rn * libm::cos(self.lat_deg.to_radians()))).to_degrees();
         (lat, lon)
     }
 
@@ -54,7 +55,8 @@ impl Home {
     pub fn north_east_m(&self, lat_deg: f64, lon_deg: f64) -> (f64, f64) {
         let (rm, rn) = self.radii_m();
         let north = (lat_deg - self.lat_deg).to_radians() * rm;
-        let east = (lon_deg - self.lon_deg).to_radians() * rn * self.lat_deg.to_radians().cos();
+        let east =
+            (lon_deg - self.lon_deg).to_radians() * rn * libm::cos(self.lat_deg.to_radians());
         (north, east)
     }
 

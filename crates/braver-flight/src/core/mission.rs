@@ -462,7 +462,7 @@ impl Sequencer {
                 [n, e]
             }
         };
-        let distance = (point[0] - pos_ne_m[0]).hypot(point[1] - pos_ne_m[1]);
+        let distance = libm::hypot(point[0] - pos_ne_m[0], point[1] - pos_ne_m[1]);
         let radius = if item.loiter_radius_m == 0.0 {
             default_radius_m
         } else {

@@ -71,9 +71,9 @@ impl Attitude {
         pitch: f64,
         yaw: f64,
     ) -> Self {
-        let (sr, cr) = (roll / 2.0).sin_cos();
-        let (sp, cp) = (pitch / 2.0).sin_cos();
-        let (sy, cy) = (yaw / 2.0).sin_cos();
+        let (sr, cr) = libm::sincos(roll / 2.0);
+        let (sp, cp) = libm::sincos(pitch / 2.0);
+        let (sy, cy) = libm::sincos(yaw / 2.0);
         Attitude {
             t_ns,
             position_ned_m,

@@ -33,8 +33,8 @@ use crate::world::sensor_models::RealisticModel;
 use crate::world::sensors::SensorModel;
 use braver_dynamics::Aircraft;
 use braver_dynamics::dispersion::{COEFFICIENTS, Dispersion};
-use rand::rngs::SmallRng;
-use rand::{Rng, SeedableRng};
+use braver_dynamics::seeded::sim_rng;
+use rand::Rng;
 use rand_distr::StandardNormal;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -305,7 +305,7 @@ pub fn run_seed(seed: u64, index: usize) -> u64 {
 
 /// The parameters run `index` draws.
 pub fn draw(base: &SimConfig, dispersions: &Dispersions, seed: u64, index: usize) -> RunParams {
-    let mut rng = SmallRng::seed_from_u64(run_seed(seed, index));
+    let mut rng = sim_rng(run_seed(seed, index));
     let mut p = RunParams {
         index,
         seed: base.seed,

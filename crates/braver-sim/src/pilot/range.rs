@@ -48,7 +48,7 @@ impl Default for RangeLoop {
         Self {
             step_m: 5.0,
             step_t_s: 1.0,
-            noise_amplitude_m: 10f64.powf(2.0 / 20.0),
+            noise_amplitude_m: libm::pow(10f64, 2.0 / 20.0),
             noise_frequency_hz: 500.0,
             noise_phase_rad: 0.5,
         }
@@ -88,7 +88,9 @@ impl RangeLoop {
     /// The sensor noise added to the measured range at `t_s`, m.
     pub fn noise_m(&self, t_s: f64) -> f64 {
         self.noise_amplitude_m
-            * (std::f64::consts::TAU * self.noise_frequency_hz * t_s + self.noise_phase_rad).sin()
+            * libm::sin(
+                std::f64::consts::TAU * self.noise_frequency_hz * t_s + self.noise_phase_rad,
+            )
     }
 }
 

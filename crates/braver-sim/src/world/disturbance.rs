@@ -43,13 +43,13 @@ impl Disturbance {
         let mut w = Vector3::zeros();
         if let Some(s) = &self.sine {
             w += Vector3::from(s.amplitude_ned_mps)
-                * (2.0 * std::f64::consts::PI * s.frequency_hz * t_s).sin();
+                * libm::sin(2.0 * std::f64::consts::PI * s.frequency_hz * t_s);
         }
         for g in &self.gusts {
             let x = (t_s - g.start_s) / g.duration_s;
             if (0.0..=1.0).contains(&x) {
                 w += Vector3::from(g.amplitude_ned_mps)
-                    * (0.5 * (1.0 - (2.0 * std::f64::consts::PI * x).cos()));
+                    * (0.5 * (1.0 - libm::cos(2.0 * std::f64::consts::PI * x)));
             }
         }
         w

@@ -31,9 +31,9 @@
 //! Everything is drawn from the suite's seeded generator; nothing allocates.
 
 use braver_control::attitude::wrap_pi;
+use braver_dynamics::seeded::SimRng;
 use nalgebra::Vector3;
 use rand::Rng;
-use rand::rngs::SmallRng;
 use rand_distr::StandardNormal;
 
 /// GPS receiver errors (defaults: a u-blox NEO-6 in open sky).
@@ -267,11 +267,11 @@ const HISTORY: usize = 64;
 
 /// A normal draw of σ `sigma`; always draws, so that zeroing one error source leaves every
 /// other draw of a seed as it was.
-fn gauss(rng: &mut SmallRng, sigma: f64) -> f64 {
+fn gauss(rng: &mut SimRng, sigma: f64) -> f64 {
     sigma * rng.sample::<f64, _>(StandardNormal)
 }
 
-fn gauss3(rng: &mut SmallRng, sigma: f64) -> Vector3<f64> {
+fn gauss3(rng: &mut SimRng, sigma: f64) -> Vector3<f64> {
     Vector3::new(gauss(rng, sigma), gauss(rng, sigma), gauss(rng, sigma))
 }
 
@@ -325,7 +325,7 @@ pub struct RealisticState {
 
 impl RealisticState {
     /// The model's state at the start, its constant errors drawn from `rng`.
-    pub fn new(model: RealisticModel, rng: &mut SmallRng) -> Self {
+    pub fn new(model: RealisticModel, rng: &mut SimRng) -> Self {
         let g = &model.gps;
         let gm_error_m = Vector3::new(
             gauss(rng, g.horizontal_sigma_m),
@@ -381,9 +381,9 @@ impl RealisticState {
     }
 
     /// The GPS solution of the epoch at `t_ns`, `dt_s` after the previous one.
-    pub fn gps(&mut self, t_ns: u64, dt_s: f64, rng: &mut SmallRng) -> GpsSolution {
+    pub fn gps(&mut self, t_ns: u64, dt_s: f64, rng: &mut SimRng) -> GpsSolution {
         let g = self.model.gps;
-        let phi = (-dt_s / g.correlation_time_s).exp();
+        let phi = libm::exp(-dt_s / g.correlation_time_s);
         let drive = (1.0 - phi * phi).sqrt();
         self.gm_error_m = Vector3::new(
             phi * self.gm_error_m.x + drive * gauss(rng, g.horizontal_sigma_m),
@@ -397,7 +397,7 @@ impl RealisticState {
             && rng.random::<f64>() < dt_s / g.mean_time_between_losses_s
         {
             let u: f64 = rng.random_range(1e-9..1.0);
-            let d = -g.mean_loss_duration_s * u.ln();
+            let d = -g.mean_loss_duration_s * libm::log(u);
             self.loss_until_ns = t_ns + (d * 1e9) as u64;
         }
         let scripted = |start: f64, dur: f64| start >= 0.0 && t_s >= start && t_s < start + dur;
@@ -416,8 +416,8 @@ impl RealisticState {
             fix,
             pos_ned_m: pos + pos_err,
             vel_ned_mps: vel + gauss3(rng, g.velocity_sigma_mps),
-            h_acc_m: g.horizontal_sigma_m.hypot(g.white_horizontal_m),
-            v_acc_m: g.vertical_sigma_m.hypot(g.white_vertical_m),
+            h_acc_m: libm::hypot(g.horizontal_sigma_m, g.white_horizontal_m),
+            v_acc_m: libm::hypot(g.vertical_sigma_m, g.white_vertical_m),
             s_acc_mps: g.velocity_sigma_mps,
         }
     }
@@ -429,7 +429,7 @@ impl RealisticState {
         euler_rad: Vector3<f64>,
         omega_body_radps: Vector3<f64>,
         specific_force_mps2: Vector3<f64>,
-        rng: &mut SmallRng,
+        rng: &mut SimRng,
     ) -> AhrsSample {
         let a = self.model.ahrs;
         let gyro = omega_body_radps + self.gyro_bias_radps + gauss3(rng, a.gyro_noise_radps);
@@ -443,20 +443,20 @@ impl RealisticState {
         if dt_s > 0.0 {
             let (theta, phi) = (e.y, e.z);
             let (p, q, r) = (gyro.x, gyro.y, gyro.z);
-            let (sp, cp) = phi.sin_cos();
-            let ct = theta.cos().max(0.05);
+            let (sp, cp) = libm::sincos(phi);
+            let ct = libm::cos(theta).max(0.05);
             let rates = Vector3::new(
                 (q * sp + r * cp) / ct,
                 q * cp - r * sp,
-                p + (q * sp + r * cp) * theta.tan(),
+                p + (q * sp + r * cp) * libm::tan(theta),
             );
             // Gravity as the accelerometer sees it, and the magnetometer's heading.
-            let roll_acc = (-accel.y).atan2(-accel.z);
-            let pitch_acc = accel.x.atan2(accel.y.hypot(accel.z));
+            let roll_acc = libm::atan2(-accel.y, -accel.z);
+            let pitch_acc = libm::atan2(accel.x, libm::hypot(accel.y, accel.z));
             let true_psi = euler_rad.x;
             let heading_mag = true_psi
                 + self.heading_offset_rad
-                + a.heading_hard_iron_rad * (true_psi + self.hard_iron_phase_rad).sin();
+                + a.heading_hard_iron_rad * libm::sin(true_psi + self.hard_iron_phase_rad);
             let k_tilt = (dt_s / a.tilt_time_constant_s).min(1.0);
             let k_head = (dt_s / a.heading_time_constant_s).min(1.0);
             e += rates * dt_s;
@@ -476,7 +476,7 @@ impl RealisticState {
     }
 
     /// The differential pressure the Pitot sensor reads at `t_ns` for the true one, Pa.
-    pub fn pitot(&mut self, t_ns: u64, dynamic_pressure_pa: f64, rng: &mut SmallRng) -> f64 {
+    pub fn pitot(&mut self, t_ns: u64, dynamic_pressure_pa: f64, rng: &mut SimRng) -> f64 {
         let p = self.model.pitot;
         let measured = p.scale * dynamic_pressure_pa + self.pitot_offset_pa;
         let dt_s = self
@@ -484,7 +484,7 @@ impl RealisticState {
             .map_or(0.0, |last| t_ns.saturating_sub(last) as f64 / 1e9);
         self.last_pitot_ns = Some(t_ns);
         let lagged = match self.pitot_lagged_pa {
-            Some(y) if p.lag_s > 0.0 => y + (measured - y) * (1.0 - (-dt_s / p.lag_s).exp()),
+            Some(y) if p.lag_s > 0.0 => y + (measured - y) * (1.0 - libm::exp(-dt_s / p.lag_s)),
             _ => measured,
         };
         self.pitot_lagged_pa = Some(lagged);
@@ -495,11 +495,11 @@ impl RealisticState {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rand::SeedableRng;
+    use braver_dynamics::seeded::sim_rng;
 
     #[test]
     fn the_gauss_markov_error_has_its_stationary_sigma_and_correlation() {
-        let mut rng = SmallRng::seed_from_u64(4);
+        let mut rng = sim_rng(4);
         let model = RealisticModel {
             gps: GpsModel {
                 white_horizontal_m: 0.0,
@@ -527,12 +527,12 @@ mod tests {
         // variance is within 4 % (1σ); 10 % is 2.5σ.
         assert!((var.sqrt() - 1.8).abs() < 0.18, "sigma {}", var.sqrt());
         let rho = lag1 / (n - 1) as f64 / var;
-        assert!((rho - (-0.2f64 / 30.0).exp()).abs() < 0.005, "rho {rho}");
+        assert!((rho - libm::exp(-0.2f64 / 30.0)).abs() < 0.005, "rho {rho}");
     }
 
     #[test]
     fn the_solution_is_the_airplane_latency_ago() {
-        let mut rng = SmallRng::seed_from_u64(5);
+        let mut rng = sim_rng(5);
         let model = RealisticModel {
             gps: GpsModel {
                 horizontal_sigma_m: 0.0,
@@ -560,7 +560,7 @@ mod tests {
 
     #[test]
     fn the_ahrs_leans_toward_level_in_a_sustained_coordinated_turn() {
-        let mut rng = SmallRng::seed_from_u64(6);
+        let mut rng = sim_rng(6);
         let model = RealisticModel {
             ahrs: AhrsModel {
                 gyro_bias_sigma_radps: 0.0,
@@ -578,9 +578,9 @@ mod tests {
         // A level coordinated turn at 20° of bank: the specific force is g/cos φ along −z, the
         // turn rate g tan φ / V about the vertical.
         let (phi, v, g) = (20f64.to_radians(), 7.0, 9.80665);
-        let psi_dot = g * phi.tan() / v;
-        let omega = Vector3::new(0.0, psi_dot * phi.sin(), psi_dot * phi.cos());
-        let f = Vector3::new(0.0, 0.0, -g / phi.cos());
+        let psi_dot = g * libm::tan(phi) / v;
+        let omega = Vector3::new(0.0, psi_dot * libm::sin(phi), psi_dot * libm::cos(phi));
+        let f = Vector3::new(0.0, 0.0, -g / libm::cos(phi));
         let mut last = Vector3::zeros();
         let mut psi = 0.0;
         for k in 0..=6000u64 {
@@ -594,8 +594,8 @@ mod tests {
         // the gyros turn its error about the vertical at the turn rate ω: in steady state the
         // error is φ k / √(k² + ω²), here 3.85° (mostly in pitch: it lags the pull by 79°).
         let k = 1.0 / 10.0;
-        let expected = phi * k / k.hypot(psi_dot);
-        let err = (last.z - phi).hypot(last.y);
+        let expected = phi * k / libm::hypot(k, psi_dot);
+        let err = libm::hypot(last.z - phi, last.y);
         assert!(
             (err - expected).abs() < 0.1 * expected,
             "lean {}° expected {}° (heading {psi})",

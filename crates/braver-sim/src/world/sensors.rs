@@ -16,13 +16,13 @@
 //! through the same parsers as in flight. Encoding writes into fixed buffers: no allocation.
 
 use crate::world::sensor_models::{RealisticModel, RealisticState};
+use braver_dynamics::seeded::{SimRng, sim_rng};
 pub use braver_flight::Home;
 use braver_io::airspeed::Ms4525;
 use braver_io::chr6dm::{Chr6dmConfig, Chr6dmMessage, SensorData, channel_bit};
 use braver_io::ubx::{NavPvt, UbxMessage};
 use nalgebra::Vector3;
-use rand::rngs::SmallRng;
-use rand::{Rng, SeedableRng};
+use rand::Rng;
 use rand_distr::StandardNormal;
 
 /// Noise of the simulated sensors (standard deviations of white noise per sample).
@@ -178,7 +178,7 @@ pub struct SensorSuite {
     last_gps_ns: Option<u64>,
     ahrs_config: Chr6dmConfig,
     pitot: Ms4525,
-    rng: SmallRng,
+    rng: SimRng,
     next_gps_ns: u64,
     next_ahrs_ns: u64,
     next_pitot_ns: u64,
@@ -188,7 +188,7 @@ impl SensorSuite {
     /// Sensors about `home` with the error `model` (a [`SensorNoise`] is the white model),
     /// seeded.
     pub fn new(home: Home, model: impl Into<SensorModel>, seed: u64) -> Self {
-        let mut rng = SmallRng::seed_from_u64(seed);
+        let mut rng = sim_rng(seed);
         let (noise, realistic) = match model.into() {
             SensorModel::White(n) => (n, None),
             SensorModel::Realistic(m) => (
@@ -356,7 +356,7 @@ fn nav_pvt(home: &Home, t_ns: u64, pos: Vector3<f64>, vel: Vector3<f64>, acc: [f
     {
         let (north, east, down) = (pos.x, pos.y, pos.z);
         let (lat, lon) = home.lat_lon_deg(north, east);
-        let ground_speed = vel.x.hypot(vel.y);
+        let ground_speed = libm::hypot(vel.x, vel.y);
         let h_msl = home.h_msl_m - down;
         let itow_ms = (t_ns / 1_000_000 % 604_800_000) as u32;
         NavPvt {
@@ -385,7 +385,7 @@ fn nav_pvt(home: &Home, t_ns: u64, pos: Vector3<f64>, vel: Vector3<f64>, acc: [f
             vel_e_mps: vel.y,
             vel_d_mps: vel.z,
             g_speed_mps: ground_speed,
-            head_mot_deg: vel.y.atan2(vel.x).to_degrees().rem_euclid(360.0),
+            head_mot_deg: libm::atan2(vel.y, vel.x).to_degrees().rem_euclid(360.0),
             s_acc_mps: acc[2],
             head_acc_deg: 1.0,
             p_dop: 1.2,
