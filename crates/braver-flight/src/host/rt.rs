@@ -128,30 +128,32 @@ fn hold_idle_states() -> Result<(), String> {
 
 /// Back to the normal scheduler for the calling thread (for `--timing-test`'s comparison).
 pub fn set_normal() -> Result<(), String> {
-    let param = libc::sched_param { sched_priority: 0 };
-    // SAFETY: `param` is a valid, initialised sched_param that outlives the call; pid 0 names
-    // the calling thread; the call reads the struct and writes nothing through the pointer.
-    let r = unsafe { libc::sched_setscheduler(0, libc::SCHED_OTHER, &param) };
+    set_scheduler(libc::SCHED_OTHER, 0)
+}
+
+/// The calling thread's scheduling policy and priority. pthread_setschedparam, not
+/// sched_setscheduler: musl's sched_setscheduler always fails with ENOSYS (Linux's system call
+/// acts on one thread, not the process POSIX names), and the static onboard binaries are musl;
+/// on the thread itself both C libraries make the same system call.
+fn set_scheduler(policy: libc::c_int, priority: libc::c_int) -> Result<(), String> {
+    // SAFETY: sched_param is plain integers (on musl also SCHED_SPORADIC's timespecs of
+    // integers, which Linux ignores), for which all-zero bytes are a valid value.
+    let mut param: libc::sched_param = unsafe { std::mem::zeroed() };
+    param.sched_priority = priority;
+    // SAFETY: `param` is a valid, initialised sched_param that outlives the call, and
+    // pthread_self() names the calling thread, which is alive; the call only reads the struct.
+    let r = unsafe { libc::pthread_setschedparam(libc::pthread_self(), policy, &param) };
     if r == 0 {
         Ok(())
     } else {
-        Err(nix::errno::Errno::last().desc().to_string())
+        // pthread functions return the error number instead of setting errno.
+        Err(nix::errno::Errno::from_raw(r).desc().to_string())
     }
 }
 
 fn set_fifo(priority: u8) -> Result<u8, String> {
     let priority = priority.clamp(1, 99);
-    let param = libc::sched_param {
-        sched_priority: i32::from(priority),
-    };
-    // SAFETY: as in `set_normal`: a valid sched_param for the calling thread (pid 0); nix has no
-    // wrapper for sched_setscheduler.
-    let r = unsafe { libc::sched_setscheduler(0, libc::SCHED_FIFO, &param) };
-    if r == 0 {
-        Ok(priority)
-    } else {
-        Err(nix::errno::Errno::last().desc().to_string())
-    }
+    set_scheduler(libc::SCHED_FIFO, i32::from(priority)).map(|()| priority)
 }
 
 fn pin(cpu: u16) -> Result<(), String> {
