@@ -15,6 +15,9 @@ stage "cargo test"
 # building it here would compile pyo3, numpy and a second feature set of the braver library in
 # debug only to run nothing.
 cargo test --workspace --exclude braver-python
+stage "the onboard binary compiles for aarch64 (static musl; rustup target, Zig from PyPI)"
+# A check, not a build: an optimised cross build of the binary takes longer than CI can spare.
+bash scripts/build-pi.sh --check aarch64-unknown-linux-musl
 stage "cargo doc (warnings are errors: broken links, private items)"
 RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --quiet
 # The benches are type-checked by clippy --all-targets above; building them in release as well
