@@ -153,7 +153,7 @@ impl Navigator {
             self.pitot_check
                 .reference_wind([now.x, now.y, self.estimator.pitot_scale()]);
         let ground = self.vel_ned_mps;
-        let expected = (ground.x - wn).hypot(ground.y - we);
+        let expected = libm::hypot(ground.x - wn, ground.y - we);
         self.pitot_check.compare(scale * v, expected);
     }
 

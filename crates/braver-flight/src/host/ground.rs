@@ -91,7 +91,7 @@ pub const IN_FLIGHT_ALTITUDE_M: f64 = 5.0;
 /// A sensor that gives NaN does not count as flying; the others still decide.
 pub fn in_flight(core: &FlightCore) -> bool {
     let m = core.measurement();
-    let ground_speed_mps = m.vel_ned_mps.x.hypot(m.vel_ned_mps.y);
+    let ground_speed_mps = libm::hypot(m.vel_ned_mps.x, m.vel_ned_mps.y);
     core.armed()
         && (m.airspeed_mps >= IN_FLIGHT_SPEED_MPS
             || ground_speed_mps >= IN_FLIGHT_SPEED_MPS
