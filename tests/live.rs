@@ -81,6 +81,11 @@ fn a_viewer_gets_the_logs_messages_from_its_subscription_on() {
             .filter(|f| f.0 == c.topic)
             .map(|f| (f.1, &f.2[..]))
             .collect();
+        if logged.is_empty() {
+            // A device this flight has not (the RC receiver): nothing logged, nothing served.
+            assert!(live.is_empty(), "{}", c.topic);
+            continue;
+        }
         if c.topic == "/events" || c.topic == "/ground" {
             // The flight had no event after the viewer came, and no ground station.
             assert!(live.is_empty(), "{}", c.topic);

@@ -280,13 +280,15 @@ fn the_fly_cycle_on_pseudo_terminals_does_not_allocate() {
     // open beside it so that the terminal lives.
     let mut slaves = Vec::new();
     let mut pty = || {
-        let (master, slave) = serialport::TTYPort::pair().expect("a pseudo-terminal");
+        let (mut master, slave) = serialport::TTYPort::pair().expect("a pseudo-terminal");
         let name = serialport::SerialPort::name(&slave).expect("its name");
         slaves.push(slave);
-        (
-            SerialPort::from_port(Box::new(master)),
-            SerialPort::open(&name, 115_200).unwrap(),
-        )
+        // The world's end waits as long as it must for room (a loaded machine may keep the
+        // reader's I/O thread away from the terminal for longer than a serial write's usual
+        // 100 ms), writing every byte once.
+        serialport::SerialPort::set_timeout(&mut master, std::time::Duration::from_secs(20))
+            .unwrap();
+        (master, SerialPort::open(&name, 115_200).unwrap())
     };
     let served = |name: &str, port: SerialPort| {
         let reopen: braver_flight::host::port_thread::Reopen = Box::new(|| {
@@ -306,7 +308,8 @@ fn the_fly_cycle_on_pseudo_terminals_does_not_allocate() {
     let (mut gps_m, gps_s) = pty();
     let (mut ahrs_m, ahrs_s) = pty();
     let (mut pitot_m, pitot_s) = pty();
-    let (mut act_m, act_s) = pty();
+    let (act_m, act_s) = pty();
+    let mut act_m = SerialPort::from_port(Box::new(act_m));
     let maestro = MaestroOutput::new(served("t-maestro", act_s), Default::default(), 4).unwrap();
     let ahrs_port = served("t-ahrs", ahrs_s);
     let ahrs_health = ahrs_port.health();
@@ -332,10 +335,10 @@ fn the_fly_cycle_on_pseudo_terminals_does_not_allocate() {
             while d.load(Ordering::Acquire) < k as u64 {
                 std::thread::sleep(std::time::Duration::from_micros(100));
             }
-            gps_m.write_all(gps.cycle(k)).unwrap();
-            ahrs_m.write_all(ahrs.cycle(k)).unwrap();
+            std::io::Write::write_all(&mut gps_m, gps.cycle(k)).unwrap();
+            std::io::Write::write_all(&mut ahrs_m, ahrs.cycle(k)).unwrap();
             if let Ok(read) = <[u8; 4]>::try_from(pitot.cycle(k)) {
-                pitot_m.write_all(&encode(read)).unwrap();
+                std::io::Write::write_all(&mut pitot_m, &encode(read)).unwrap();
             }
             f.store(k as u64 + 1, Ordering::Release);
         }
