@@ -41,10 +41,14 @@
 //! - [`onboard`](crate::host::onboard): the loop of `braver fly`, one step per control period.
 //! - [`devices`](crate::host::devices): opening and starting the GPS, the AHRS, the Pitot sensor
 //!   and the actuator outputs.
-//! - [`reopen`](crate::host::reopen): a serial port that a background thread reopens when it
-//!   fails.
-//! - [`rt`](crate::host::rt): the real-time set-up and the loop's clock.
-//! - [`timing`](crate::host::timing): the loop's timing histograms and overruns.
+//! - [`port_thread`](crate::host::port_thread): each serial port served by an I/O thread of
+//!   its own (blocking reads and writes, reopening after a failure) through wait-free queues.
+//! - [`output_thread`](crate::host::output_thread): the outputs handed from the loop to their
+//!   device, newest command first.
+//! - [`watchdog`](crate::host::watchdog): the output watchdog's process, which sets the
+//!   outputs safe when the loop's commands stop.
+//! - [`rt`](crate::host::rt): the real-time set-up, the threads' policies and the loop's clock.
+//! - [`timing`](crate::host::timing): the loop's timing histograms, overruns and missed periods.
 //! - [`config`](crate::host::config): the onboard program's configuration file.
 //! - [`link_config`](crate::host::link_config): the ground link's settings, shared with the
 //!   simulator's flags.
