@@ -6,7 +6,6 @@
 
 use crate::config::{Pilot, Sample, SimConfig, SimError};
 use braver_dynamics::Aircraft;
-use braver_flight::Mode;
 use serde::Serialize;
 
 /// The hold errors are the rms over this last part of a flight (the whole of a shorter one), s.
@@ -81,24 +80,12 @@ pub fn final_targets(config: &SimConfig) -> (f64, f64) {
                 .setpoints
                 .iter()
                 .fold(mode, |m, s| s.apply(m));
-            match mode {
-                Mode::Cruise {
-                    altitude_m,
-                    airspeed_mps,
-                    ..
-                }
-                | Mode::Loiter {
-                    altitude_m,
-                    airspeed_mps,
-                }
-                | Mode::Return {
-                    altitude_m,
-                    airspeed_mps,
-                } => (altitude_m, airspeed_mps),
-                // A mission's items each give their own altitude: the start's is the reference.
-                Mode::Auto { airspeed_mps } => (config.altitude_m, airspeed_mps),
-                Mode::Level { .. } => (config.altitude_m, config.airspeed_mps),
-            }
+            // A mission's items each give their own altitude: the start's is the reference.
+            let (alt, v) = mode.held_altitude_airspeed();
+            (
+                alt.unwrap_or(config.altitude_m),
+                v.unwrap_or(config.airspeed_mps),
+            )
         }
         Pilot::OpenLoop => (config.altitude_m, config.airspeed_mps),
     }

@@ -98,6 +98,28 @@ pub enum Mode {
 }
 
 impl Mode {
+    /// The altitude above home and the airspeed the mode holds, where it has them: auto's
+    /// items each give their own altitude, and level holds neither.
+    pub fn held_altitude_airspeed(&self) -> (Option<f64>, Option<f64>) {
+        match *self {
+            Mode::Cruise {
+                altitude_m,
+                airspeed_mps,
+                ..
+            }
+            | Mode::Loiter {
+                altitude_m,
+                airspeed_mps,
+            }
+            | Mode::Return {
+                altitude_m,
+                airspeed_mps,
+            } => (Some(altitude_m), Some(airspeed_mps)),
+            Mode::Auto { airspeed_mps } => (None, Some(airspeed_mps)),
+            Mode::Level { .. } => (None, None),
+        }
+    }
+
     /// The mode's number in logs and the ground link's custom mode: 0 level, 1 cruise, 2 auto,
     /// 3 loiter, 4 return.
     pub fn number(&self) -> u8 {

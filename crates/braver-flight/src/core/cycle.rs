@@ -347,23 +347,11 @@ impl FlightCore {
             value: self.battery.voltage_v(t).unwrap_or(f64::NAN),
         });
         if level == BatteryLevel::Return {
-            let (altitude_m, airspeed_mps) = match self.config.mode {
-                Mode::Cruise {
-                    altitude_m,
-                    airspeed_mps,
-                    ..
-                }
-                | Mode::Loiter {
-                    altitude_m,
-                    airspeed_mps,
-                }
-                | Mode::Return {
-                    altitude_m,
-                    airspeed_mps,
-                } => (altitude_m, airspeed_mps),
-                Mode::Auto { airspeed_mps } => (m.altitude_m, airspeed_mps),
-                Mode::Level { .. } => (m.altitude_m, self.trim.airspeed_mps),
-            };
+            let (alt, v) = self.config.mode.held_altitude_airspeed();
+            let (altitude_m, airspeed_mps) = (
+                alt.unwrap_or(m.altitude_m),
+                v.unwrap_or(self.trim.airspeed_mps),
+            );
             self.set_mode(Mode::Return {
                 altitude_m,
                 airspeed_mps,

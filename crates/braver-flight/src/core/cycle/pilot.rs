@@ -85,23 +85,11 @@ impl FlightCore {
         match action {
             Some(RcLossAction::Return) => {
                 // The configured altitude and airspeed where the mode has them.
-                let (altitude_m, airspeed_mps) = match self.config.mode {
-                    Mode::Cruise {
-                        altitude_m,
-                        airspeed_mps,
-                        ..
-                    }
-                    | Mode::Loiter {
-                        altitude_m,
-                        airspeed_mps,
-                    }
-                    | Mode::Return {
-                        altitude_m,
-                        airspeed_mps,
-                    } => (altitude_m, airspeed_mps),
-                    Mode::Auto { airspeed_mps } => (m.altitude_m, airspeed_mps),
-                    Mode::Level { .. } => (m.altitude_m, self.trim.airspeed_mps),
-                };
+                let (alt, v) = self.config.mode.held_altitude_airspeed();
+                let (altitude_m, airspeed_mps) = (
+                    alt.unwrap_or(m.altitude_m),
+                    v.unwrap_or(self.trim.airspeed_mps),
+                );
                 let mode = Mode::Return {
                     altitude_m,
                     airspeed_mps,
