@@ -2,56 +2,17 @@
 
 use super::*;
 use crate::core::health::TerminateAction;
-use crate::core::measurement::SourceTimes;
-use braver_dynamics::trim::{TrimRequest, trim};
 
-const MS: u64 = 1_000_000;
+use crate::core::failsafe_tests::{MS, measured};
 
 fn core(start: Start, terminate: TerminateAction) -> FlightCore {
-    let aircraft = Aircraft::default();
-    let t = trim(&aircraft, &TrimRequest::level(7.0)).unwrap();
-    FlightCore::new(
-        aircraft,
-        t,
-        CoreConfig {
-            mode: Mode::Cruise {
-                altitude_m: 50.0,
-                heading_rad: 0.5,
-                airspeed_mps: 7.5,
-            },
-            gains: Gains::default(),
-            home: Home::default(),
-            failsafe: FailsafeConfig {
-                terminate,
-                ..FailsafeConfig::default()
-            },
-            pitot: Ms4525::default(),
-            static_pressure_pa: 98_800.0,
-            period_ns: 10 * MS,
-            start,
-            estimator: Default::default(),
-            rc: None,
+    crate::core::failsafe_tests::core(
+        start,
+        FailsafeConfig {
+            terminate,
+            ..FailsafeConfig::default()
         },
     )
-}
-
-/// Level flight at trim, 48 m up, with the last good sample of each source at `last`.
-fn measured(c: &FlightCore, t_ns: u64, last: [Option<u64>; 3]) -> Measurement {
-    let t = c.trim();
-    Measurement {
-        t_ns,
-        sources: SourceTimes { last_good_ns: last },
-        euler_rad: t.state.euler(),
-        omega_body_radps: Vector3::zeros(),
-        altitude_m: 48.0,
-        climb_rate_mps: 0.0,
-        airspeed_mps: 7.0,
-        rotor_speed_radps: t.rotor_speed_radps,
-        specific_force_body_mps2: -(t.state.attitude().inverse()
-            * Vector3::new(0.0, 0.0, braver_dynamics::atmosphere::G0_MPS2)),
-        pos_ned_m: Vector3::new(0.0, 0.0, -48.0),
-        vel_ned_mps: t.state.vel_ned_mps(),
-    }
 }
 
 /// Runs 10 ms cycles to `until_ms`, each source's last sample frozen at its `stop_ms`.

@@ -15,9 +15,10 @@ use braver_io::airspeed::Ms4525;
 use braver_io::power::PowerReading;
 use nalgebra::Vector3;
 
-const MS: u64 = 1_000_000;
+pub(crate) const MS: u64 = 1_000_000;
 
-fn core(start: Start, failsafe: FailsafeConfig) -> FlightCore {
+/// The core in cruise at 7.5 m/s about the 7 m/s trim, with `failsafe`.
+pub(crate) fn core(start: Start, failsafe: FailsafeConfig) -> FlightCore {
     let aircraft = Aircraft::default();
     let t = trim(&aircraft, &TrimRequest::level(7.0)).unwrap();
     FlightCore::new(
@@ -43,7 +44,7 @@ fn core(start: Start, failsafe: FailsafeConfig) -> FlightCore {
 }
 
 /// Level flight at trim, 48 m up, with the last good sample of each source at `last`.
-fn measured(c: &FlightCore, t_ns: u64, last: [Option<u64>; 3]) -> Measurement {
+pub(crate) fn measured(c: &FlightCore, t_ns: u64, last: [Option<u64>; 3]) -> Measurement {
     let t = c.trim();
     Measurement {
         t_ns,

@@ -822,6 +822,17 @@ impl FlyConfig {
                 format!("must be within 0..=99, got {}", self.rt.priority),
             ));
         }
+        let rt = &self.rt;
+        if rt.io_priority != 0 && rt.priority != 0 && rt.io_priority >= rt.priority {
+            // An I/O thread at or above the loop's priority could delay the loop it serves.
+            return Some((
+                "rt.io_priority".into(),
+                format!(
+                    "must be below rt.priority ({}) or 0 (normal scheduler), got {}",
+                    rt.priority, rt.io_priority
+                ),
+            ));
+        }
         None
     }
 
@@ -992,6 +1003,16 @@ mod tests {
                 "attitude_law = \"natural-damping\"",
                 "attitude_law = \"cancel\"",
                 "gains.attitude_law: unknown variant `cancel`",
+            ),
+            (
+                "io_priority = 70",
+                "io_priority = 90",
+                "rt.io_priority: must be below rt.priority (80) or 0 (normal scheduler), got 90",
+            ),
+            (
+                "watchdog_timeout_s = 0.1",
+                "watchdog_timeout_s = nan",
+                "actuators.watchdog_timeout_s: must be within 0..=10 s (0: no watchdog), got NaN",
             ),
             (
                 "watchdog_timeout_s = 0.1",
