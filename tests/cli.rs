@@ -177,6 +177,27 @@ fn fly_and_hil_reject_bad_input_with_the_field_or_flag_named() {
     std::fs::write(&good, &defaults).unwrap();
     let parsed = braver_flight::host::config::FlyConfig::from_file(&good).unwrap();
     assert_eq!(parsed, braver_flight::host::config::FlyConfig::default());
+    // The output watchdog started by hand on a configuration that turns it off refuses,
+    // naming the field (it would otherwise write the safe outputs in a busy loop).
+    let off = dir.join(format!("braver-fly-nowatchdog-{}.toml", std::process::id()));
+    std::fs::write(
+        &off,
+        defaults.replace("watchdog_timeout_s = 0.1", "watchdog_timeout_s = 0.0"),
+    )
+    .unwrap();
+    let (ok, _, err) = braver(&[
+        "fly-watchdog",
+        "--dry-run",
+        "--config",
+        off.to_str().unwrap(),
+    ]);
+    assert!(!ok);
+    assert!(
+        err.contains(
+            "actuators.watchdog_timeout_s must be within (0, 10] s for the watchdog, got 0"
+        ),
+        "{err}"
+    );
     // A configuration error names file, line, column and field.
     let bad = dir.join(format!("braver-fly-bad-{}.toml", std::process::id()));
     std::fs::write(&bad, defaults.replace("rate_hz = 100", "rate_hz = 0")).unwrap();

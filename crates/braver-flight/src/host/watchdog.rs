@@ -338,12 +338,18 @@ pub fn serve(
         unsafe { nix::sys::signal::signal(sig, nix::sys::signal::SigHandler::SigIgn) }
             .map_err(|e| format!("ignoring {sig}: {e}"))?;
     }
+    let timeout_s = config.actuators.watchdog_timeout_s;
+    if !(timeout_s.is_finite() && timeout_s > 0.0 && timeout_s <= 10.0) {
+        return Err(format!(
+            "actuators.watchdog_timeout_s must be within (0, 10] s for the watchdog, got {timeout_s}"
+        ));
+    }
     let (mut device, port) =
         crate::host::devices::open_output(config, dry_run).map_err(|e| e.to_string())?;
     if crate::host::rt::apply(config.rt.io_policy()).is_err() {
         let _ = crate::host::rt::apply(crate::host::rt::ThreadPolicy::Normal);
     }
-    let timeout = Duration::from_secs_f64(config.actuators.watchdog_timeout_s);
+    let timeout = Duration::from_secs_f64(timeout_s);
     let report = supervise(
         device.as_mut(),
         std::io::stdin(),
