@@ -22,9 +22,15 @@ stage "cargo doc (warnings are errors: broken links, private items)"
 RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --quiet
 # The benches are type-checked by clippy --all-targets above; building them in release as well
 # would cost a whole optimised build of the workspace, which CI's 15 minutes cannot spare.
-stage "fuzz: every target 3 s on the committed seed corpus (cargo-fuzz, libFuzzer)"
+# The fuzz targets' committed corpus is replayed through the targets' own checks by `cargo test`
+# above (crates/braver-io/tests/fuzz_corpus.rs). Fuzzing itself (libFuzzer, an instrumented
+# release build of braver-io: 4 to 5 minutes on 2 cores before the first input) explores new
+# inputs rather than tests known ones, so it runs when asked for: FUZZ_SECONDS=N per target.
 cargo fmt --manifest-path fuzz/Cargo.toml -- --check
-FUZZ_SECONDS="${FUZZ_SECONDS:-3}" bash scripts/fuzz-ci.sh
+if [ "${FUZZ_SECONDS:-0}" != "0" ]; then
+  stage "fuzz: every target ${FUZZ_SECONDS} s on the committed seed corpus (cargo-fuzz, libFuzzer)"
+  bash scripts/fuzz-ci.sh
+fi
 
 stage "python: build the module into a fresh virtual environment and run pytest"
 venv="target/test-venv"

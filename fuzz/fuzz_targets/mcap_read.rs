@@ -3,13 +3,8 @@
 
 use libfuzzer_sys::fuzz_target;
 
-fuzz_target!(|data: &[u8]| {
-    let mut file = mcap_magic();
-    file.extend_from_slice(data);
-    let _ = braver_io::mcap_log::read_log(&file);
-    let _ = braver_io::mcap_log::read_log(data);
-});
+#[path = "checks.rs"]
+#[allow(dead_code)]
+mod checks;
 
-fn mcap_magic() -> Vec<u8> {
-    b"\x89MCAP0\r\n".to_vec()
-}
+fuzz_target!(|data: &[u8]| checks::mcap_read(data));

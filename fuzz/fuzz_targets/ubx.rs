@@ -3,9 +3,8 @@
 
 use libfuzzer_sys::fuzz_target;
 
-#[path = "common.rs"]
-mod common;
+#[path = "checks.rs"]
+#[allow(dead_code)]
+mod checks;
 
-fuzz_target!(|data: &[u8]| {
-    common::check(braver_io::ubx::UbxParser::default, data);
-});
+fuzz_target!(|data: &[u8]| checks::ubx(data));
