@@ -42,5 +42,6 @@ CARGO_PROFILE_RELEASE_DEBUG=0 "$venv/bin/python" -m pip install --quiet "./pytho
 # The real MAVProxy for the ground-link tests, without the 0.6 GB of vtk and opencv its
 # package declares for its map and camera modules (the tests load only its console modules).
 "$venv/bin/python" -m pip install --quiet --no-deps "mavproxy>=1.8.75"
-(cd python/tests && ../../"$venv"/bin/python -m pytest -q .)
+# The slowest tests are named in the log, so a slow CI run says where its Python time went.
+(cd python/tests && ../../"$venv"/bin/python -m pytest -q --durations=15 .)
 stage "done"
