@@ -19,6 +19,7 @@ pub mod home;
 pub mod log;
 pub mod measurement;
 pub mod mission;
+pub mod mode;
 pub mod nav;
 pub mod params;
 pub mod pitot_check;
