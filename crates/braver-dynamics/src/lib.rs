@@ -32,8 +32,10 @@ pub mod propulsion;
 pub mod rk4;
 pub mod seeded;
 pub mod state;
+pub mod sweep;
 pub mod toml_location;
 pub mod trim;
+pub mod turn;
 pub mod wind;
 
 pub use airframe::Airframe;

@@ -58,6 +58,22 @@ pub const STATE_NAMES: [&str; N_STATE] = [
     "r",
     "rotor_speed",
 ];
+/// Names of the error-state components of [`linearize_euler`], in order, with their units.
+pub const EULER_STATE_NAMES: [&str; N_STATE] = [
+    "north_m",
+    "east_m",
+    "down_m",
+    "u_mps",
+    "v_mps",
+    "w_mps",
+    "psi_rad",
+    "theta_rad",
+    "phi_rad",
+    "p_radps",
+    "q_radps",
+    "r_radps",
+    "rotor_speed_radps",
+];
 /// Names of the inputs, in order.
 pub const INPUT_NAMES: [&str; N_INPUT] = ["aileron", "elevator", "rudder", "throttle"];
 
@@ -212,15 +228,25 @@ const LATERAL: [usize; 4] = [4, 9, 11, 8]; // v, p, r, φ
 /// The state matrix with the attitude as Euler-angle perturbations δη = X(η₀)⁻¹ δθ, in the
 /// order of [`STATE_NAMES`] with (ψ, θ, φ) at indices 6, 7, 8.
 fn euler_state_matrix(aircraft: &Aircraft, trim: &Trim) -> SMatrix<f64, N_STATE, N_STATE> {
-    let lin = linearize(aircraft, &trim.state, &trim.controls);
+    linearize_euler(aircraft, &trim.state, &trim.controls).a
+}
+
+/// [`linearize`] with the attitude as Euler-angle perturbations δη = X(η₀)⁻¹ δθ: the state
+/// `[n, e, d, u, v, w, ψ, θ, φ, p, q, r, ω_r]` (a similarity transform of the attitude
+/// block, so the eigenvalues are [`linearize`]'s), the inputs `[δa, δe, δr, δt]`.
+pub fn linearize_euler(aircraft: &Aircraft, state: &State, controls: &Controls) -> Linearization {
+    let lin = linearize(aircraft, state, controls);
     // δη = X⁻¹ δθ on the attitude block: z = T δx.
-    let x = frames::euler_rates_to_body(&trim.state.euler());
+    let x = frames::euler_rates_to_body(&state.euler());
     let x_inv = x.try_inverse().unwrap_or_else(nalgebra::Matrix3::identity);
     let mut t = SMatrix::<f64, N_STATE, N_STATE>::identity();
     let mut t_inv = t;
     t.fixed_view_mut::<3, 3>(6, 6).copy_from(&x_inv);
     t_inv.fixed_view_mut::<3, 3>(6, 6).copy_from(&x);
-    t * lin.a * t_inv
+    Linearization {
+        a: t * lin.a * t_inv,
+        b: t * lin.b,
+    }
 }
 
 /// The coupled 9×9 system of (u, w, q, θ, v, p, r, φ, ω_r) whose eigenvalues the modes name.
