@@ -9,6 +9,7 @@ convert coefficients back.
 
 from __future__ import annotations
 
+import math
 from typing import Any, Optional
 
 import numpy as np
@@ -28,7 +29,7 @@ def _is_system(obj: Any) -> bool:
     return hasattr(obj, "to_tf") or (hasattr(obj, "num") and hasattr(obj, "den"))
 
 
-def coefficients(system: Any) -> tuple[list, list]:
+def coefficients(system: Any) -> tuple[list[float], list[float]]:
     """(num, den) of a continuous-time SISO python-control or scipy.signal system."""
     dt = getattr(system, "dt", None)
     if dt not in (None, 0, 0.0):
@@ -47,7 +48,7 @@ def coefficients(system: Any) -> tuple[list, list]:
     return [float(x) for x in num], [float(x) for x in den]
 
 
-def _split(num, den, rest: tuple) -> tuple:
+def _split(num: Any, den: Any, rest: tuple[Any, ...]) -> tuple[Any, ...]:
     """(num, den, *rest) whether the caller gave coefficients or one system."""
     if _is_system(num):
         n, d = coefficients(num)
@@ -58,33 +59,53 @@ def _split(num, den, rest: tuple) -> tuple:
 _UNSET: Any = object()
 
 
-def margins(num, den=_UNSET):
+def margins(num: Any, den: Any = _UNSET) -> dict[str, Any]:
     """Every gain and phase crossover, delay margin, peak sensitivity, closed-loop bandwidth of
     the loop num/den (or of one system)."""
     return _braver.tf_margins(*_split(num, den, ()))
 
 
-def bode(num, den=_UNSET, omega_radps=_UNSET):
+def bode(num: Any, den: Any = _UNSET, omega_radps: Any = _UNSET) -> tuple[np.ndarray, np.ndarray]:
     """(magnitude, phase in degrees) of num/den (or of one system) at ``omega_radps``."""
     return _braver.tf_bode(*_split(num, den, (omega_radps,)))
 
 
-def step(num, den=_UNSET, t_final_s=_UNSET, n=_UNSET):
+def bode_db(num: Any, den: Any = _UNSET, omega_radps: Any = _UNSET) -> tuple[np.ndarray, np.ndarray]:
+    """(magnitude in dB, phase in degrees) of num/den (or of one system) at ``omega_radps``,
+    the phase in the branch a Bode plot draws: followed continuously from a hundredth of the
+    lowest frequency asked (at most 0.01 rad/s), where it is put within (-360, 0] deg (a type-3
+    loop starts at -270 deg, not +90). The same at any set of frequencies, one or many."""
+    n, d, omega = _split(num, den, (omega_radps,))
+    w = np.atleast_1d(np.asarray(omega, dtype=float))
+    if w.ndim != 1 or w.size == 0 or not np.all(np.isfinite(w)) or np.any(w <= 0):
+        raise ValueError(f"omega_radps must be positive finite frequencies in rad/s, got {omega!r}")
+    w_ref = min(float(w.min()), 1.0) * 1e-2
+    # The phase is unwrapped along a dense grid from w_ref through every asked frequency.
+    grid = np.union1d(np.logspace(math.log10(w_ref), math.log10(float(w.max())), 2000), w)
+    mag, phase = _braver.tf_bode(n, d, grid)
+    phase = phase - 360.0 * math.ceil(phase[0] / 360.0)
+    at = np.searchsorted(grid, w)
+    return 20.0 * np.log10(mag[at]), phase[at]
+
+
+def step(num: Any, den: Any = _UNSET, t_final_s: Any = _UNSET, n: Any = _UNSET) -> tuple[np.ndarray, np.ndarray]:
     """(t_s, y): the exact unit-step response on n samples up to t_final_s."""
     return _braver.tf_step(*_split(num, den, (t_final_s, n)))
 
 
-def impulse(num, den=_UNSET, t_final_s=_UNSET, n=_UNSET):
+def impulse(num: Any, den: Any = _UNSET, t_final_s: Any = _UNSET, n: Any = _UNSET) -> tuple[np.ndarray, np.ndarray]:
     """(t_s, y): the exact unit-impulse response."""
     return _braver.tf_impulse(*_split(num, den, (t_final_s, n)))
 
 
-def step_info(num, den=_UNSET, t_final_s=_UNSET, n=_UNSET):
+def step_info(num: Any, den: Any = _UNSET, t_final_s: Any = _UNSET, n: Any = _UNSET) -> dict[str, Any]:
     """Rise time (10-90 %), settling time (2 %), overshoot, peak and steady state of the step."""
     return _braver.tf_step_info(*_split(num, den, (t_final_s, n)))
 
 
-def discretize(num, den=_UNSET, rate_hz=_UNSET, method="tustin", prewarp_radps: Optional[float] = None):
+def discretize(
+    num: Any, den: Any = _UNSET, rate_hz: Any = _UNSET, method: str = "tustin", prewarp_radps: Optional[float] = None
+) -> dict[str, Any]:
     """Discretise num/den (or one system) at ``rate_hz`` by ``method`` (tustin, zoh, matched):
     the coefficients and the second-order sections."""
     if _is_system(num):
@@ -93,14 +114,14 @@ def discretize(num, den=_UNSET, rate_hz=_UNSET, method="tustin", prewarp_radps: 
     return _braver.tf_discretize(num, den, rate_hz, method, prewarp_radps)
 
 
-def to_scipy(num, den):
+def to_scipy(num: Any, den: Any) -> Any:
     """num/den as a ``scipy.signal.TransferFunction``."""
     from scipy import signal
 
     return signal.TransferFunction(num, den)
 
 
-def to_control(num, den):
+def to_control(num: Any, den: Any) -> Any:
     """num/den as a ``control.TransferFunction`` (python-control)."""
     import control
 
@@ -109,6 +130,7 @@ def to_control(num, den):
 __all__ = [
     "RangeController",
     "bode",
+    "bode_db",
     "butter_lowpass",
     "coefficients",
     "discretize",
