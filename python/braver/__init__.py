@@ -11,7 +11,10 @@ name says otherwise.
 - ``braver.replay``: a flight log's sensor bytes through the controller again (changed gains);
 - ``braver.control``: transfer-function analysis (margins, Bode, step), discretisation,
   second-order-section filters, the paper's range loop;
+- ``braver.linear``: linear models about any steady trim (level, climb, turn) as
+  python-control ``StateSpace`` systems with named states, inputs and outputs;
 - ``braver.io``: the sensor wire formats (parse and encode) and MCAP logs;
+- ``braver.frames``: pandas DataFrames indexed by time of flights, logs and Monte Carlo runs;
 - ``braver.plot``: matplotlib figures of the above.
 
 >>> import braver
@@ -21,7 +24,7 @@ name says otherwise.
 True
 """
 
-from . import _braver, control, io, plot
+from . import _braver, control, frames, io, linear, plot
 from ._braver import (
     BRAVER_TOML,
     INPUT_NAMES,
@@ -44,7 +47,9 @@ __all__ = [
     "Simulator",
     "control",
     "flight_options",
+    "frames",
     "io",
+    "linear",
     "monte_carlo",
     "plot",
     "refly",

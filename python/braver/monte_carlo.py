@@ -130,14 +130,24 @@ def _concat(chunks: list) -> dict:
     return out
 
 
-def _progress_bar(n: int, progress):
+def _progress_bar(n: int, progress: Optional[bool]) -> Any:
     if progress is False:
         return None
     try:
         from tqdm.auto import tqdm
     except ImportError:
+        # Asked for, or a campaign long enough to want one: say how to get it.
+        if progress is True or n >= _HINT_RUNS:
+            import warnings
+
+            warnings.warn("monte_carlo shows a progress bar with tqdm: pip install tqdm (progress=False silences this)",
+                          stacklevel=3)
         return None
     return tqdm(total=n, unit="run", desc="monte carlo")
+
+
+#: From how many runs a campaign without tqdm says how to get a progress bar.
+_HINT_RUNS = 100
 
 
 def monte_carlo(
@@ -151,7 +161,7 @@ def monte_carlo(
     progress: Optional[bool] = None,
     dataframe: bool = False,
     airframe: Optional[Union[str, "os.PathLike[str]"]] = None,
-):
+) -> Any:
     """Flies ``n`` dispersed runs of ``scenario`` and returns one row per run.
 
     ``scenario`` is a built-in name (``braver.scenarios()``) or a scenario TOML file;
@@ -217,7 +227,7 @@ def monte_carlo(
     return columns
 
 
-def row(result, i: int) -> dict:
+def row(result: Any, i: int) -> dict[str, Any]:
     """Run ``i`` of a :func:`monte_carlo` result (dict of arrays or DataFrame) as a dict."""
     if hasattr(result, "iloc"):
         return {k: v for k, v in result.iloc[i].items()}
@@ -228,7 +238,7 @@ def refly(
     scenario: Union[str, "os.PathLike[str]"],
     run: Mapping[str, Any],
     airframe: Optional[Union[str, "os.PathLike[str]"]] = None,
-) -> dict:
+) -> dict[str, Any]:
     """Flies one run of a campaign again from the parameters it recorded (``run``: a row of
     the result, see :func:`row`): the flight's arrays as :func:`braver.simulate` returns them,
     and its metrics (the same as the campaign's) under ``"metrics"``."""

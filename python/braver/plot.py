@@ -7,13 +7,15 @@ computed here that the core does not return.
 from __future__ import annotations
 
 import math
+from typing import Any, Iterable, Mapping, Optional, Sequence
 
 import numpy as np
 
 from . import _braver
+from .control import bode_db
 
 
-def _pyplot():
+def _pyplot() -> Any:
     try:
         import matplotlib.pyplot as plt
     except ImportError as exc:  # pragma: no cover - depends on the environment
@@ -21,17 +23,23 @@ def _pyplot():
     return plt
 
 
-def flight(result: dict, title: str = "Braver simulation"):
-    """Altitude, airspeed, attitude and commands of a :func:`braver.simulate` result."""
+def flight(result: Mapping[str, Any], title: str = "Braver simulation") -> Any:
+    """Altitude, airspeed, attitude and commands of a :func:`braver.simulate` result against
+    time, and its ground track (east against north, equal scales; a mission's path). The yaw is
+    unwrapped, so a turn through north draws as one continuous curve, not a jump of 360 deg."""
     plt = _pyplot()
     t = result["t_s"]
-    fig, ax = plt.subplots(4, 1, sharex=True, figsize=(8, 9))
+    fig = plt.figure(figsize=(12, 9))
+    grid = fig.add_gridspec(4, 2, width_ratios=(2.2, 1.0))
+    ax = [fig.add_subplot(grid[0, 0])]
+    ax += [fig.add_subplot(grid[i, 0], sharex=ax[0]) for i in range(1, 4)]
     ax[0].plot(t, -result["down_m"])
     ax[0].set_ylabel("altitude (m)")
     ax[1].plot(t, result["airspeed_mps"])
     ax[1].set_ylabel("airspeed (m/s)")
     for key, label in (("roll_rad", "roll"), ("pitch_rad", "pitch"), ("yaw_rad", "yaw")):
-        ax[2].plot(t, np.degrees(result[key]), label=label)
+        angle = np.unwrap(result[key]) if key == "yaw_rad" else result[key]
+        ax[2].plot(t, np.degrees(angle), label=label)
     ax[2].set_ylabel("attitude (deg)")
     ax[2].legend(loc="upper right")
     for key, label in (("aileron_rad", "aileron"), ("elevator_rad", "elevator"), ("rudder_rad", "rudder")):
@@ -40,43 +48,101 @@ def flight(result: dict, title: str = "Braver simulation"):
     ax[3].set_ylabel("commands (deg)")
     ax[3].set_xlabel("time (s)")
     ax[3].legend(loc="upper right")
-    for a in ax:
+    track = fig.add_subplot(grid[:, 1])
+    track.plot(result["east_m"], result["north_m"])
+    track.plot(result["east_m"][0], result["north_m"][0], "go", label="start")
+    track.plot(result["east_m"][-1], result["north_m"][-1], "rs", label="end")
+    track.set_xlabel("east (m)")
+    track.set_ylabel("north (m)")
+    track.set_aspect("equal", adjustable="datalim")
+    track.set_title("ground track", fontsize=9)
+    track.legend(loc="best", fontsize=8)
+    for a in ax + [track]:
         a.grid(True, alpha=0.3)
     fig.suptitle(title)
     fig.tight_layout()
     return fig
 
 
-def bode(num, den, omega_radps=None, title: str = "Bode diagram", margins: bool = True):
-    """Bode magnitude and phase of num/den, with every gain and phase crossover marked."""
+def monte_carlo(result: Mapping[str, Any], x: str, y: str, title: Optional[str] = None) -> Any:
+    """A Monte Carlo campaign's runs as a scatter of two of its columns (a drawn parameter
+    against a metric: the dispersion's effect; two parameters: the success map), each run
+    coloured by its outcome (success, hold_error, ground, diverged)."""
+    plt = _pyplot()
+    for name, column in (("x", x), ("y", y)):
+        if column not in result:
+            raise ValueError(f"{name} must be a column of the result, got {column!r}; it has {sorted(result)}")
+    outcome = np.asarray(result["outcome"], dtype=object)
+    xs = np.asarray(result[x], dtype=float)
+    ys = np.asarray(result[y], dtype=float)
+    fig, ax = plt.subplots(figsize=(7, 5))
+    colours = {"success": "tab:green", "hold_error": "tab:orange", "ground": "tab:red", "diverged": "tab:purple"}
+    for name, colour in colours.items():
+        sel = outcome == name
+        if sel.any():
+            ax.scatter(xs[sel], ys[sel], s=14, color=colour, label=f"{name} ({int(sel.sum())})")
+    ax.set_xlabel(x)
+    ax.set_ylabel(y)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8, loc="best")
+    ax.set_title(title or f"{len(outcome)} runs: {y} against {x}")
+    fig.tight_layout()
+    return fig
+
+
+def bode(
+    num: Sequence[float],
+    den: Sequence[float],
+    omega_radps: Optional[Sequence[float]] = None,
+    title: str = "Bode diagram",
+    margins: bool = True,
+    tips: Optional[Sequence[tuple[float, str, Optional[float]]]] = None,
+    label: Optional[str] = None,
+) -> Any:
+    """Bode magnitude and phase of num/den, with every gain and phase crossover marked.
+
+    ``tips`` are data tips, as MATLAB prints them on a curve: ``(omega_radps, "magnitude" or
+    "phase", paper_value or None)``; each is a marker on the curve labelled with its frequency
+    and our value, and the given value beside it ("paper"). The phase is drawn in the branch of
+    :func:`braver.control.bode_db`.
+    """
     plt = _pyplot()
     if omega_radps is None:
         omega_radps = np.logspace(-2, 3, 1000)
-    omega_radps = np.asarray(omega_radps, dtype=float)
-    mag, phase = _braver.tf_bode(list(num), list(den), omega_radps)
-    # Draw the phase in the usual branch, starting within (-360, 0] deg (a type-3 loop starts
-    # at -270 deg, not +90); the shift is a whole number of turns, so nothing else changes.
-    phase = phase - 360.0 * math.ceil(phase[0] / 360.0)
+    w = np.asarray(omega_radps, dtype=float)
+    mag_db, phase = bode_db(list(num), list(den), w)
     fig, (am, ap) = plt.subplots(2, 1, sharex=True, figsize=(8, 6))
-    am.semilogx(omega_radps, 20.0 * np.log10(mag))
+    am.semilogx(w, mag_db, label=label)
     am.axhline(0.0, color="k", lw=0.5)
     am.set_ylabel("magnitude (dB)")
-    ap.semilogx(omega_radps, phase)
+    ap.semilogx(w, phase)
     ap.axhline(-180.0, color="k", lw=0.5)
     ap.set_ylabel("phase (deg)")
     ap.set_xlabel("frequency (rad/s)")
     if margins:
         m = _braver.tf_margins(list(num), list(den))
         for item in m.get("gain_crossovers", []):
-            w = item[0]
-            if math.isfinite(w):
-                am.axvline(w, color="g", ls=":", lw=1)
-                ap.axvline(w, color="g", ls=":", lw=1)
+            if math.isfinite(item[0]):
+                am.axvline(item[0], color="g", ls=":", lw=1)
+                ap.axvline(item[0], color="g", ls=":", lw=1)
         for item in m.get("phase_crossovers", []):
-            w = item[0]
-            if math.isfinite(w):
-                am.axvline(w, color="r", ls=":", lw=1)
-                ap.axvline(w, color="r", ls=":", lw=1)
+            if math.isfinite(item[0]):
+                am.axvline(item[0], color="r", ls=":", lw=1)
+                ap.axvline(item[0], color="r", ls=":", lw=1)
+    for i, (w_tip, quantity, given) in enumerate(tips or ()):
+        if quantity not in ("magnitude", "phase"):
+            raise ValueError(f'tips[{i}]: the quantity must be "magnitude" or "phase", got {quantity!r}')
+        if not (isinstance(w_tip, (int, float)) and math.isfinite(w_tip) and w_tip > 0):
+            raise ValueError(f"tips[{i}]: the frequency must be a positive number of rad/s, got {w_tip!r}")
+        tip_db, tip_deg = bode_db(list(num), list(den), np.array([float(w_tip)]))
+        ax, value, unit = (am, tip_db[0], "dB") if quantity == "magnitude" else (ap, tip_deg[0], "deg")
+        text = f"{w_tip:g} rad/s: {value:.3g} {unit}"
+        if given is not None:
+            text += f"\n(paper {given:g})"
+        ax.plot([w_tip], [value], "ko", ms=4)
+        # Alternate the labels above and below their markers so neighbouring tips stay legible.
+        ax.annotate(text, (w_tip, value), textcoords="offset points", xytext=(8, 12 if i % 2 == 0 else -24),
+                    fontsize=7, bbox={"boxstyle": "round", "fc": "w", "alpha": 0.8})
     for a in (am, ap):
         a.grid(True, which="both", alpha=0.3)
     fig.suptitle(title)
@@ -88,7 +154,7 @@ def bode(num, den, omega_radps=None, title: str = "Bode diagram", margins: bool 
 _LEVEL_COLOURS = ("#b7e4b0", "#ffe9a8", "#f9c198", "#f4a3a3")
 
 
-def handling(rows, title: str = "Flying qualities against MIL-F-8785C, Class I"):
+def handling(rows: Iterable[Mapping[str, Any]], title: str = "Flying qualities against MIL-F-8785C, Class I") -> Any:
     """Each requirement of :meth:`braver.Aircraft.handling_qualities` over its airspeed sweep.
 
     ``rows`` is the list that method returns (one phase). One panel per requirement: the

@@ -1,8 +1,9 @@
 //! Bindings of braver-dynamics: the airframe, its derivatives, trim, linearisation and modes.
 
 use braver_dynamics::Aircraft as CoreAircraft;
-use braver_dynamics::modes::{flight_modes, linearize};
+use braver_dynamics::modes::{flight_modes, linearize, linearize_euler};
 use braver_dynamics::trim::{TrimRequest, trim};
+use braver_dynamics::turn::{MAX_BANK_RAD, SteadyRequest, trim_steady};
 use numpy::{PyArray2, ToPyArray};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -137,6 +138,83 @@ impl PyAircraft {
         crate::convert::json_to_py(py, &out)
     }
 
+    /// trim_steady(airspeed_mps, flight_path_rad=0.0, bank_rad=0.0) -> dict
+    ///
+    /// Trim for steady flight, straight or in a steady zero-sideslip turn at a bank (positive
+    /// right wing down): trim's keys and bank_rad, turn_rate_radps, turn_radius_m (None when
+    /// straight), rudder_rad and load_factor.
+    #[pyo3(signature = (airspeed_mps, flight_path_rad=0.0, bank_rad=0.0))]
+    fn trim_steady<'py>(
+        &self,
+        py: Python<'py>,
+        airspeed_mps: f64,
+        flight_path_rad: f64,
+        bank_rad: f64,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let t = self.steady(airspeed_mps, flight_path_rad, bank_rad)?;
+        crate::convert::json_to_py(py, &t)
+    }
+
+    /// linear_model(airspeed_mps, flight_path_rad=0.0, bank_rad=0.0) -> dict
+    ///
+    /// The linearisation about a steady trim (straight or turning) with the attitude as Euler
+    /// angle perturbations: "a" (13x13) and "b" (13x4) in the state order of `LINEAR_STATE_NAMES`
+    /// and the inputs of `INPUT_NAMES`, and "trim" (the dict of trim_steady).
+    #[pyo3(signature = (airspeed_mps, flight_path_rad=0.0, bank_rad=0.0))]
+    fn linear_model<'py>(
+        &self,
+        py: Python<'py>,
+        airspeed_mps: f64,
+        flight_path_rad: f64,
+        bank_rad: f64,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let t = self.steady(airspeed_mps, flight_path_rad, bank_rad)?;
+        let lin = linearize_euler(&self.inner, &t.trim.state, &t.trim.controls);
+        let a = nalgebra::DMatrix::from_iterator(13, 13, lin.a.iter().copied());
+        let b = nalgebra::DMatrix::from_iterator(13, 4, lin.b.iter().copied());
+        let out = pyo3::types::PyDict::new(py);
+        out.set_item("a", to_numpy(py, &a))?;
+        out.set_item("b", to_numpy(py, &b))?;
+        out.set_item("trim", crate::convert::json_to_py(py, &t)?)?;
+        Ok(out.into_any())
+    }
+
+    /// sweep(airspeeds_mps, flight_paths_rad=0.0, banks_rad=0.0, modes=True) -> list of dicts
+    ///
+    /// Trims at every combination of the three axes (each a number or a sequence; airspeed
+    /// outermost, bank innermost), a row per point: airspeed_mps, flight_path_rad, bank_rad,
+    /// trim (trim_steady's dict, or None), modes (the modes' dict, or None) and reason (why
+    /// there is no trim, or None).
+    #[pyo3(signature = (airspeeds_mps, flight_paths_rad=None, banks_rad=None, modes=true))]
+    fn sweep<'py>(
+        &self,
+        py: Python<'py>,
+        airspeeds_mps: Bound<'py, PyAny>,
+        flight_paths_rad: Option<Bound<'py, PyAny>>,
+        banks_rad: Option<Bound<'py, PyAny>>,
+        modes: bool,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let axis = |value: Option<Bound<'py, PyAny>>, name: &str| -> PyResult<Vec<f64>> {
+            let Some(value) = value else {
+                return Ok(vec![0.0]);
+            };
+            match value.extract::<f64>() {
+                Ok(v) => Ok(vec![v]),
+                Err(_) => value.extract::<Vec<f64>>().map_err(|_| {
+                    pyo3::exceptions::PyTypeError::new_err(format!(
+                        "{name} must be a number or a sequence of numbers"
+                    ))
+                }),
+            }
+        };
+        let speeds = axis(Some(airspeeds_mps), "airspeeds_mps")?;
+        let paths = axis(flight_paths_rad, "flight_paths_rad")?;
+        let banks = axis(banks_rad, "banks_rad")?;
+        let rows = braver_dynamics::sweep::sweep(&self.inner, &speeds, &paths, &banks, modes)
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        crate::convert::json_to_py(py, &rows)
+    }
+
     /// (A, B) of the linearisation about a level trim, in the error state of
     /// `braver_dynamics::modes` (see `STATE_NAMES`, `INPUT_NAMES`).
     #[allow(clippy::type_complexity)]
@@ -157,6 +235,34 @@ impl PyAircraft {
     }
 }
 
+impl PyAircraft {
+    /// The steady trim of the bindings' arguments, each checked and named.
+    fn steady(
+        &self,
+        airspeed_mps: f64,
+        flight_path_rad: f64,
+        bank_rad: f64,
+    ) -> PyResult<braver_dynamics::turn::SteadyTrim> {
+        if !(flight_path_rad.is_finite() && flight_path_rad.abs() < 1.2) {
+            return Err(PyValueError::new_err(format!(
+                "flight_path_rad must be within ±1.2 rad (±69 deg), got {flight_path_rad}"
+            )));
+        }
+        if !(bank_rad.is_finite() && bank_rad.abs() <= MAX_BANK_RAD) {
+            return Err(PyValueError::new_err(format!(
+                "bank_rad must be within ±{MAX_BANK_RAD:.4} rad (±75 deg), got {bank_rad}"
+            )));
+        }
+        let request = SteadyRequest {
+            airspeed_mps: checked_airspeed(airspeed_mps)?,
+            flight_path_rad,
+            bank_rad,
+            altitude_m: 0.0,
+        };
+        trim_steady(&self.inner, &request).map_err(|e| PyValueError::new_err(e.to_string()))
+    }
+}
+
 fn to_numpy<'py>(py: Python<'py>, m: &nalgebra::DMatrix<f64>) -> Bound<'py, PyArray2<f64>> {
     // nalgebra is column-major; numpy's default is row-major: transpose through the shape.
     let row_major: Vec<f64> = m.transpose().iter().copied().collect();
@@ -169,6 +275,10 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyAircraft>()?;
     m.add("STATE_NAMES", braver_dynamics::modes::STATE_NAMES.to_vec())?;
     m.add("INPUT_NAMES", braver_dynamics::modes::INPUT_NAMES.to_vec())?;
+    m.add(
+        "LINEAR_STATE_NAMES",
+        braver_dynamics::modes::EULER_STATE_NAMES.to_vec(),
+    )?;
     m.add("BRAVER_TOML", braver_dynamics::airframe::BRAVER_TOML)?;
     Ok(())
 }

@@ -128,18 +128,15 @@ fn _monte_carlo_range<'py>(
     out.set_item("seed", PyArray1::from_vec(py, ints(&|r| r.params.seed)))?;
     let outcome: Vec<&str> = runs.iter().map(|r| r.metrics.outcome.name()).collect();
     out.set_item("outcome", outcome)?;
-    let reason: Vec<String> = runs
-        .iter()
-        .map(|r| r.metrics.reason().unwrap_or_default())
-        .collect();
+    // None where the run has no reason, as `refly`'s metrics give it.
+    let reason: Vec<Option<String>> = runs.iter().map(|r| r.metrics.reason()).collect();
     out.set_item("reason", reason)?;
-    let success: (&str, braver_sim::monte_carlo::runs_table::Metric) = ("success", |m| {
-        f64::from(u8::from(m.outcome == braver_sim::metrics::Outcome::Success))
-    });
-    let metrics = braver_sim::monte_carlo::runs_table::METRICS
-        .into_iter()
-        .chain([success]);
-    for (name, get) in metrics {
+    let success: Vec<bool> = runs
+        .iter()
+        .map(|r| r.metrics.outcome == braver_sim::metrics::Outcome::Success)
+        .collect();
+    out.set_item("success", PyArray1::from_vec(py, success))?;
+    for (name, get) in braver_sim::monte_carlo::runs_table::METRICS {
         let v: Vec<f64> = runs.iter().map(|r| get(&r.metrics)).collect();
         out.set_item(name, PyArray1::from_vec(py, v))?;
     }
@@ -216,6 +213,10 @@ fn _fly_params<'py>(
     let m = PyDict::new(py);
     m.set_item("outcome", metrics.outcome.name())?;
     m.set_item("reason", metrics.reason())?;
+    m.set_item(
+        "success",
+        metrics.outcome == braver_sim::metrics::Outcome::Success,
+    )?;
     m.set_item("flown_s", metrics.flown_s)?;
     m.set_item(
         "hold_rms_altitude_error_m",

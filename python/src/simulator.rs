@@ -44,23 +44,46 @@ fn vec3(d: &Bound<'_, PyDict>, key: &str) -> PyResult<Vector3<f64>> {
     Ok(Vector3::new(v.0, v.1, v.2))
 }
 
-fn controls_from(d: &Bound<'_, PyDict>) -> PyResult<Controls> {
+/// The open-loop commands of a `controls=` dict: any of the four keys, a missing one at the
+/// trim's value (`trim`), an unknown one refused by name.
+fn controls_from(d: &Bound<'_, PyDict>, trim: &Controls) -> PyResult<Controls> {
     // The keys are interned Python strings, made once: `step(1, controls)` in a Python loop
     // would otherwise build four strings per step.
     let py = d.py();
-    let get = |key: &Bound<'_, PyString>| -> PyResult<f64> {
-        let missing = || PyValueError::new_err(format!("controls needs {key}"));
-        d.get_item(key)?
-            .ok_or_else(missing)?
-            .extract::<f64>()
-            .map_err(|_| PyValueError::new_err(format!("controls {key} must be a number")))
+    let keys = [
+        intern!(py, "aileron_rad"),
+        intern!(py, "elevator_rad"),
+        intern!(py, "rudder_rad"),
+        intern!(py, "throttle"),
+    ];
+    let get = |key: &Bound<'_, PyString>, at_trim: f64| -> PyResult<f64> {
+        match d.get_item(key)? {
+            None => Ok(at_trim),
+            Some(v) => v
+                .extract::<f64>()
+                .map_err(|_| PyValueError::new_err(format!("controls {key} must be a number"))),
+        }
     };
     let c = Controls {
-        aileron_rad: get(intern!(py, "aileron_rad"))?,
-        elevator_rad: get(intern!(py, "elevator_rad"))?,
-        rudder_rad: get(intern!(py, "rudder_rad"))?,
-        throttle: get(intern!(py, "throttle"))?,
+        aileron_rad: get(keys[0], trim.aileron_rad)?,
+        elevator_rad: get(keys[1], trim.elevator_rad)?,
+        rudder_rad: get(keys[2], trim.rudder_rad)?,
+        throttle: get(keys[3], trim.throttle)?,
     };
+    if d.len()
+        > keys
+            .iter()
+            .filter(|k| d.contains(*k).unwrap_or(false))
+            .count()
+    {
+        for (key, _) in d.iter() {
+            if !keys.iter().any(|k| key.eq(*k).unwrap_or(false)) {
+                return Err(PyValueError::new_err(format!(
+                    "controls has no key {key}; it takes aileron_rad, elevator_rad, rudder_rad and throttle (a missing one stays at trim)"
+                )));
+            }
+        }
+    }
     let surfaces_ok = [c.aileron_rad, c.elevator_rad, c.rudder_rad]
         .iter()
         .all(|x| x.is_finite() && x.abs() <= 1.0);
@@ -156,7 +179,8 @@ impl PySimulator {
                 "n must be within 1..={MAX_STEPS} physics steps, got {n}"
             )));
         }
-        let controls = controls.map(controls_from).transpose()?;
+        let trim = self.inner.trim().controls;
+        let controls = controls.map(|d| controls_from(d, &trim)).transpose()?;
         if n == 1 {
             // One step is too short to need the thread state released.
             return self
@@ -201,7 +225,8 @@ impl PySimulator {
     }
 
     /// The true state: pos_ned_m, vel_body_mps, q_body_to_ned_wxyz, omega_body_radps,
-    /// rotor_speed_radps, and (derived, read only) euler_rad (ψ, θ, φ).
+    /// rotor_speed_radps, and (derived, read only) euler_rad (ψ, θ, φ: yaw, pitch, roll, the
+    /// paper's order) and the same by name, yaw_rad, pitch_rad, roll_rad.
     #[getter]
     fn state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let s = self.inner.state();
@@ -213,11 +238,16 @@ impl PySimulator {
         d.set_item("q_body_to_ned_wxyz", (q.w, q.i, q.j, q.k))?;
         d.set_item("omega_body_radps", v(&s.omega_body_radps))?;
         d.set_item("rotor_speed_radps", s.rotor_speed_radps)?;
-        d.set_item("euler_rad", v(&s.euler()))?;
+        let eta = s.euler();
+        d.set_item("euler_rad", v(&eta))?;
+        d.set_item("yaw_rad", eta[0])?;
+        d.set_item("pitch_rad", eta[1])?;
+        d.set_item("roll_rad", eta[2])?;
         Ok(d)
     }
 
-    /// Replaces the true state with a dict of the keys `state` gives (euler_rad is ignored).
+    /// Replaces the true state with a dict of the keys `state` gives (the derived euler_rad,
+    /// yaw_rad, pitch_rad and roll_rad are ignored).
     fn set_state(&mut self, state: &Bound<'_, PyDict>) -> PyResult<()> {
         let q: (f64, f64, f64, f64) = state
             .get_item("q_body_to_ned_wxyz")?

@@ -52,6 +52,12 @@ def test_the_same_seed_gives_the_same_runs_whatever_the_workers(short):
     assert list(one["index"]) == list(range(6))
     assert len(set(one["seed"])) == 6
     assert set(one["outcome"]) <= {"success", "hold_error", "ground", "diverged"}
+    # success is a bool per run; a run without a reason has None, as refly's metrics say it.
+    assert one["success"].dtype == bool
+    np.testing.assert_array_equal(one["success"], one["outcome"] == "success")
+    assert all((r is None) == (o == "success") for r, o in zip(one["reason"], one["outcome"]))
+    again = braver.refly(short, row(one, 0))["metrics"]
+    assert again["reason"] == one["reason"][0] and again["success"] is bool(one["success"][0])
     assert all((0.8 <= one[f"aero_scale.{c}"]).all() and (one[f"aero_scale.{c}"] <= 1.2).all()
                for c in ("c_roll_p", "c_pitch_alpha"))
     other = braver.monte_carlo(short, n=6, dispersions=DISPERSIONS, seed=6, progress=False)
@@ -210,6 +216,8 @@ def test_the_cli_writes_the_same_runs_as_parquet_and_as_csv(tmp_path, short):
     table = pq.read_table(out["parquet"])
     assert str(table.schema.field("seed").type) == "uint64"
     assert str(table.schema.field("outcome").type) == "string"
+    # The success column, as the Python result has it: a boolean.
+    assert str(table.schema.field("success").type) == "bool"
     from_parquet = table.to_pandas()
     from_csv = pd.read_csv(out["csv"], keep_default_na=False)
     assert list(from_parquet.columns) == list(from_csv.columns)
@@ -221,3 +229,18 @@ def test_the_cli_writes_the_same_runs_as_parquet_and_as_csv(tmp_path, short):
                                           from_csv[col].to_numpy().astype(from_parquet[col].dtype), err_msg=col)
         else:
             assert [str(v) for v in from_parquet[col]] == [str(v) for v in from_csv[col]], col
+
+
+def test_without_tqdm_a_progress_bar_asked_for_says_how_to_get_one(monkeypatch, short):
+    import builtins
+
+    real_import = builtins.__import__
+
+    def no_tqdm(name, *args, **kwargs):
+        if name.startswith("tqdm"):
+            raise ImportError("no tqdm")
+        return real_import(name, *args, **kwargs)
+
+    monkeypatch.setattr(builtins, "__import__", no_tqdm)
+    with pytest.warns(UserWarning, match="pip install tqdm"):
+        braver.monte_carlo(short, n=1, progress=True)

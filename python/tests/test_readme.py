@@ -1,6 +1,6 @@
 """Every Python example of the README runs verbatim (the fenced ```python blocks, in order, in
-one namespace), in a scratch directory holding the one file they read that they do not write:
-``dump.bin``, a capture of UBX bytes (the u-blox start-up configuration)."""
+one namespace) from an empty scratch directory, as a new user would run it, and mypy --strict
+finds nothing in it."""
 
 import os
 import pathlib
@@ -23,7 +23,7 @@ def test_the_readme_has_python_examples():
 def test_every_readme_python_example_runs_verbatim(tmp_path, monkeypatch):
     monkeypatch.setenv("MPLBACKEND", "Agg")
     monkeypatch.chdir(tmp_path)
-    (tmp_path / "dump.bin").write_bytes(bytes(braver.io.ubx_startup_config(200)))
+    assert not any(tmp_path.iterdir())
     namespace = {}
     for i, code in enumerate(blocks()):
         exec(compile(code, f"README.md python block {i}", "exec"), namespace)
@@ -31,3 +31,17 @@ def test_every_readme_python_example_runs_verbatim(tmp_path, monkeypatch):
     assert (tmp_path / "flight.png").stat().st_size > 0
     assert (tmp_path / "flight.mcap").stat().st_size > 0
     assert os.path.exists("flight.mcap")
+
+
+def test_mypy_strict_passes_over_the_readme_examples(tmp_path):
+    import subprocess
+    import sys
+
+    import pytest
+
+    pytest.importorskip("mypy", reason="mypy is in the test extra")
+    script = tmp_path / "readme_examples.py"
+    script.write_text("\n".join(blocks()))
+    r = subprocess.run([sys.executable, "-m", "mypy", "--strict", "--no-incremental", "--follow-imports=silent",
+                        str(script)], capture_output=True, text=True, cwd=tmp_path)
+    assert r.returncode == 0, r.stdout + r.stderr

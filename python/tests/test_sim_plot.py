@@ -106,12 +106,40 @@ def test_simulate_rejects_bad_input():
         braver.simulate(physics_rate_hz=10, control_rate_hz=10, pilot="open-loop")
 
 
-def test_flight_plot_has_four_panels(tmp_path):
-    fig = braver.plot.flight(braver.simulate(duration_s=2.0))
-    assert len(fig.axes) == 4
+def test_flight_plot_has_four_time_panels_and_the_ground_track_with_the_yaw_unwrapped(tmp_path):
+    r = braver.simulate(duration_s=40.0, pilot="loiter", sensors=False)
+    fig = braver.plot.flight(r)
+    assert len(fig.axes) == 5
+    track = fig.axes[4].lines[0]
+    np.testing.assert_array_equal(track.get_xdata(), r["east_m"])
+    np.testing.assert_array_equal(track.get_ydata(), r["north_m"])
+    # The loiter circles through +-180 deg of yaw: the drawn yaw has no jump of a turn.
+    (yaw,) = [ln for ln in fig.axes[2].lines if ln.get_label() == "yaw"]
+    assert np.max(np.abs(np.diff(r["yaw_rad"]))) > np.pi
+    assert np.max(np.abs(np.diff(yaw.get_ydata()))) < 10.0
     path = tmp_path / "flight.png"
     fig.savefig(path)
     assert path.stat().st_size > 10_000
+
+
+def test_bode_data_tips_are_labelled_on_the_curve(tmp_path):
+    num, den = braver.control.range_loop(0.5)
+    fig = braver.plot.bode(num, den, tips=[(4.21, "phase", -134.0), (0.913, "magnitude", None)])
+    texts = [t.get_text() for a in fig.axes for t in a.texts]
+    # The magnitude's tips on the upper axes, the phase's on the lower.
+    assert texts == ["0.913 rad/s: 18.5 dB", "4.21 rad/s: -134 deg\n(paper -134)"]
+    with pytest.raises(ValueError, match=r"tips\[0\]: the quantity must be"):
+        braver.plot.bode(num, den, tips=[(1.0, "gain", None)])
+
+
+def test_monte_carlo_plot_colours_each_run_by_its_outcome(tmp_path):
+    runs = braver.monte_carlo("gust", n=4, dispersions={"mass": 0.1}, seed=1, progress=False)
+    fig = braver.plot.monte_carlo(runs, "mass_scale", "hold_rms_altitude_error_m")
+    points = sum(len(c.get_offsets()) for c in fig.axes[0].collections)
+    assert points == 4
+    fig.savefig(tmp_path / "mc.png")
+    with pytest.raises(ValueError, match="x must be a column of the result, got 'mass'"):
+        braver.plot.monte_carlo(runs, "mass", "flown_s")
 
 
 def test_bode_plot_marks_every_crossover(tmp_path):

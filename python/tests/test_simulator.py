@@ -34,11 +34,14 @@ def test_open_loop_at_trim_stays_trimmed_and_reset_starts_over():
     assert s["pos_ned_m"][0] - start["pos_ned_m"][0] == pytest.approx(7.0, abs=0.01)
     assert abs(s["pos_ned_m"][2] - start["pos_ned_m"][2]) < 1e-3
     assert max(abs(w) for w in s["omega_body_radps"]) < 1e-4
-    # Full throttle climbs away from the trim.
-    sim.step(2000, controls={**trim, "throttle": 1.0})
+    # Full throttle climbs away from the trim; the surfaces left out of controls stay at trim.
+    sim.step(2000, controls={"throttle": 1.0})
+    assert sim.controls == {**trim, "throttle": 1.0}
     assert sim.state["pos_ned_m"][2] < s["pos_ned_m"][2] - 0.5
     sim.reset()
     assert sim.time_s == 0.0 and sim.state == start
+    # The Euler angles by name, and as euler_rad in the paper's order (yaw, pitch, roll).
+    assert (start["yaw_rad"], start["pitch_rad"], start["roll_rad"]) == start["euler_rad"]
 
 
 def test_set_state_round_trips_and_normalises():
@@ -59,7 +62,7 @@ def test_set_state_round_trips_and_normalises():
     [
         (lambda s: s.step(0), "n must be"),
         (lambda s: s.step(10**11), "n must be"),
-        (lambda s: s.step(1, controls={"aileron_rad": 0.0}), "^controls needs elevator_rad$"),
+        (lambda s: s.step(1, controls={"aileron_rad": 0.0, "elevatr_rad": 0.0}), "^controls has no key elevatr_rad;"),
         (lambda s: s.step(1, controls={**s.trim_controls, "rudder_rad": "x"}), "^controls rudder_rad must be a number$"),
         (lambda s: s.step(1, controls={**s.trim_controls, "throttle": float("nan")}), "controls"),
         (lambda s: s.step(1, controls={**s.trim_controls, "aileron_rad": 3.0}), "controls"),

@@ -5,7 +5,7 @@
 use braver_sim::monte_carlo::RunResult;
 use braver_sim::monte_carlo::runs_table::{Column, table};
 use parquet::basic::{LogicalType, Repetition, Type as PhysicalType};
-use parquet::data_type::{ByteArray, ByteArrayType, DoubleType, Int64Type};
+use parquet::data_type::{BoolType, ByteArray, ByteArrayType, DoubleType, Int64Type};
 use parquet::file::properties::WriterProperties;
 use parquet::file::writer::SerializedFileWriter;
 use parquet::schema::types::Type;
@@ -13,7 +13,8 @@ use std::path::Path;
 use std::sync::Arc;
 
 /// Writes `runs` to `path` as Parquet: index and seed as unsigned 64-bit integers, outcome and
-/// reason as UTF-8 strings, everything else as doubles, every column required.
+/// reason as UTF-8 strings, success as a boolean, everything else as doubles, every column
+/// required.
 pub fn write(path: &Path, runs: &[RunResult]) -> anyhow::Result<()> {
     let columns = table(runs);
     let mut fields = Vec::with_capacity(columns.len());
@@ -27,6 +28,7 @@ pub fn write(path: &Path, runs: &[RunResult]) -> anyhow::Result<()> {
             Column::Float(_) => Type::primitive_type_builder(name, PhysicalType::DOUBLE),
             Column::Text(_) => Type::primitive_type_builder(name, PhysicalType::BYTE_ARRAY)
                 .with_logical_type(Some(LogicalType::String)),
+            Column::Bool(_) => Type::primitive_type_builder(name, PhysicalType::BOOLEAN),
         };
         fields.push(Arc::new(
             field.with_repetition(Repetition::REQUIRED).build()?,
@@ -61,6 +63,9 @@ pub fn write(path: &Path, runs: &[RunResult]) -> anyhow::Result<()> {
                 let bytes: Vec<ByteArray> = v.iter().map(|s| ByteArray::from(s.as_str())).collect();
                 out.typed::<ByteArrayType>()
                     .write_batch(&bytes, None, None)?;
+            }
+            Column::Bool(v) => {
+                out.typed::<BoolType>().write_batch(v, None, None)?;
             }
         }
         out.close()?;

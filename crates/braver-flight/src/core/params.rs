@@ -76,13 +76,27 @@ impl Unit {
         }
     }
 
-    /// A stored value in this unit.
+    /// A stored value in this unit. Degrees come back as the user gave them: the round trip
+    /// through radians leaves an error of an ulp or two (15° reads 14.999999999999998), so the
+    /// value is rounded to 12 significant digits, far below any angle's meaning.
     pub fn from_stored(self, v: f64) -> f64 {
         match self {
             Unit::Same(_) => v,
-            Unit::Degrees => v.to_degrees(),
+            Unit::Degrees => round_significant(v.to_degrees(), 12),
         }
     }
+}
+
+/// `v` rounded to `digits` significant digits (0, NaN and infinities unchanged).
+fn round_significant(v: f64, digits: i32) -> f64 {
+    if v == 0.0 || !v.is_finite() {
+        return v;
+    }
+    let scale = libm::pow(
+        10.0,
+        f64::from(digits - 1) - libm::floor(libm::log10(v.abs())),
+    );
+    libm::round(v * scale) / scale
 }
 
 /// The values a parameter takes (never a NaN or an infinity).
@@ -614,6 +628,21 @@ mod tests {
     use crate::core::controller::{AirspeedGains, AltitudeGains, AttitudeLaw};
     use braver_io::mcap_log::GROUND_VALUES;
     use nalgebra::Vector3;
+
+    #[test]
+    fn a_value_in_degrees_reads_back_as_given() {
+        let unit = Unit::Degrees;
+        for v in [15.0, 0.1, 30.0, 12.5, -7.25, 45.0, 1.0 / 3.0] {
+            let back = unit.from_stored(unit.to_stored(v));
+            assert!(
+                (back - v).abs() <= 1e-11 * v.abs(),
+                "{v} read back as {back}"
+            );
+        }
+        // The round trip alone gives 14.999999999999998 for 15.
+        assert_eq!(unit.from_stored(15f64.to_radians()), 15.0);
+        assert_eq!(unit.from_stored(0.0), 0.0);
+    }
 
     #[test]
     fn the_defaults_are_the_controllers_of_old_bit_for_bit() {

@@ -1,5 +1,5 @@
-//! A campaign's runs as a table: one row per run (its index, seed, outcome and reason, its
-//! metrics, every parameter it drew), the one list of columns behind `braver monte-carlo
+//! A campaign's runs as a table: one row per run (its index, seed, outcome and reason, whether
+//! it succeeded, its metrics, every parameter it drew), the one list of columns behind `braver monte-carlo
 //! --out` in CSV and Parquet.
 
 use crate::monte_carlo::{RunResult, parameters};
@@ -13,6 +13,8 @@ pub enum Column {
     Float(Vec<f64>),
     /// Text (outcome, reason).
     Text(Vec<String>),
+    /// Booleans (success).
+    Bool(Vec<bool>),
 }
 
 impl Column {
@@ -22,6 +24,7 @@ impl Column {
             Column::Float(v) => v[row].to_string(),
             // Quoted, with any double quote turned into a single one.
             Column::Text(v) => format!("\"{}\"", v[row].replace('"', "'")),
+            Column::Bool(v) => v[row].to_string(),
         }
     }
 }
@@ -72,6 +75,14 @@ pub fn table(runs: &[RunResult]) -> Vec<(String, Column)> {
             Column::Text(
                 runs.iter()
                     .map(|r| r.metrics.reason().unwrap_or_default())
+                    .collect(),
+            ),
+        ),
+        (
+            "success".to_string(),
+            Column::Bool(
+                runs.iter()
+                    .map(|r| r.metrics.outcome == crate::metrics::Outcome::Success)
                     .collect(),
             ),
         ),
