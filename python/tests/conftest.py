@@ -27,3 +27,18 @@ def ctrl_c_stops_it(after_s: float = 0.3):
         timer.cancel()
         timer.join()
         signal.signal(signal.SIGINT, previous)
+
+
+def without_module(monkeypatch, prefix: str) -> None:
+    """Makes every import of a module named ``prefix`` (or below it) fail as if it were not
+    installed, for the rest of the test."""
+    import builtins
+
+    real_import = builtins.__import__
+
+    def refuse(name, *args, **kwargs):
+        if name == prefix or name.startswith(prefix + "."):
+            raise ImportError(f"no {prefix} (the test hides it)")
+        return real_import(name, *args, **kwargs)
+
+    monkeypatch.setattr(builtins, "__import__", refuse)

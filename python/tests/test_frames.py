@@ -1,13 +1,12 @@
 """braver.frames: DataFrames indexed by time of a flight, a log, Monte Carlo runs and sweeps."""
 
-import builtins
-
 import numpy as np
 import pytest
 
 import braver
 from braver import frames
 from braver.monte_carlo import row
+from conftest import without_module
 
 pd = pytest.importorskip("pandas")
 
@@ -47,13 +46,6 @@ def test_bad_input_and_a_missing_pandas_are_named(monkeypatch):
         frames.to_frame({"x": np.zeros(3)})
     with pytest.raises(TypeError, match="braver.io.read_log"):
         frames.log_frames({"x": 1})
-    real_import = builtins.__import__
-
-    def no_pandas(name, *args, **kwargs):
-        if name == "pandas":
-            raise ImportError("no pandas")
-        return real_import(name, *args, **kwargs)
-
-    monkeypatch.setattr(builtins, "__import__", no_pandas)
+    without_module(monkeypatch, "pandas")
     with pytest.raises(ImportError, match="need pandas: pip install pandas"):
         frames.to_frame({"t_s": np.zeros(2)})

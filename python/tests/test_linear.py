@@ -8,6 +8,7 @@ import pytest
 
 import braver
 from braver import linear
+from conftest import without_module
 
 control = pytest.importorskip("control")
 
@@ -81,19 +82,10 @@ def test_a_climb_and_a_turn_linearise_about_their_own_trims():
 
 
 def test_arrays_without_python_control_and_every_bad_argument_named(monkeypatch):
-    import builtins
-
-    real_import = builtins.__import__
-
-    def no_control(name, *args, **kwargs):
-        if name == "control":
-            raise ImportError("no python-control")
-        return real_import(name, *args, **kwargs)
-
-    monkeypatch.setattr(builtins, "__import__", no_control)
-    model = linear.linearize(8.0, subsystem="lateral")
+    with monkeypatch.context() as m:
+        without_module(m, "control")
+        model = linear.linearize(8.0, subsystem="lateral")
     assert isinstance(model, linear.LinearModel) and model.a.shape == (4, 4) and model.b.shape == (4, 2)
-    monkeypatch.setattr(builtins, "__import__", real_import)
     with pytest.raises(ValueError, match="subsystem must be one of"):
         linear.linearize(8.0, subsystem="vertical")
     with pytest.raises(ValueError, match="bank_rad must be within"):

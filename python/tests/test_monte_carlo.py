@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import braver
-from conftest import ctrl_c_stops_it
+from conftest import ctrl_c_stops_it, without_module
 from braver.monte_carlo import row
 
 SHORT = 'name = "short"\ndescription = "upset recovery cut to 3 s"\nduration_s = 3\n'
@@ -232,15 +232,6 @@ def test_the_cli_writes_the_same_runs_as_parquet_and_as_csv(tmp_path, short):
 
 
 def test_without_tqdm_a_progress_bar_asked_for_says_how_to_get_one(monkeypatch, short):
-    import builtins
-
-    real_import = builtins.__import__
-
-    def no_tqdm(name, *args, **kwargs):
-        if name.startswith("tqdm"):
-            raise ImportError("no tqdm")
-        return real_import(name, *args, **kwargs)
-
-    monkeypatch.setattr(builtins, "__import__", no_tqdm)
+    without_module(monkeypatch, "tqdm")
     with pytest.warns(UserWarning, match="pip install tqdm"):
         braver.monte_carlo(short, n=1, progress=True)
