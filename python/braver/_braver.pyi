@@ -1,7 +1,7 @@
 """Type stubs of the Rust extension ``braver._braver`` (see python/src/*.rs for each docstring)."""
 
 from os import PathLike
-from typing import Any, Callable, Mapping, Optional, Sequence, Union
+from typing import Any, Callable, Mapping, Optional, Sequence, TypedDict, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -16,19 +16,44 @@ INPUT_NAMES: list[str]
 LINEAR_STATE_NAMES: list[str]
 BRAVER_TOML: str
 
+class _Trim(TypedDict):
+    """What `Aircraft.trim` returns (SI units, radians)."""
+
+    airspeed_mps: float
+    flight_path_rad: float
+    alpha_rad: float
+    theta_rad: float
+    elevator_rad: float
+    aileron_rad: float
+    throttle: float
+    thrust_n: float
+    rotor_speed_radps: float
+    lift_coefficient: float
+    dynamic_pressure_pa: float
+    residual: float
+
+class _SteadyTrim(_Trim):
+    """What `Aircraft.trim_steady` returns: the trim's keys and the turn's."""
+
+    bank_rad: float
+    turn_rate_radps: float
+    turn_radius_m: Optional[float]
+    rudder_rad: float
+    load_factor: float
+
 class Aircraft:
     def __init__(self, path: Optional[_Path] = None) -> None: ...
     def airframe(self) -> dict[str, Any]: ...
     def derivatives(self) -> dict[str, float]: ...
     def derivatives_at(self, airspeed_mps: float) -> dict[str, Any]: ...
     def surface_moment_per_rad(self, dynamic_pressure_pa: float) -> tuple[float, float, float]: ...
-    def trim(self, airspeed_mps: float, flight_path_rad: float = 0.0) -> dict[str, Any]: ...
+    def trim(self, airspeed_mps: float, flight_path_rad: float = 0.0) -> _Trim: ...
     def modes(self, airspeed_mps: float) -> dict[str, Any]: ...
     def handling_qualities(
         self, airspeeds_mps: Union[float, Sequence[float]], phase: str = "B"
     ) -> list[dict[str, Any]]: ...
     def linearize(self, airspeed_mps: float) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
-    def trim_steady(self, airspeed_mps: float, flight_path_rad: float = 0.0, bank_rad: float = 0.0) -> dict[str, Any]: ...
+    def trim_steady(self, airspeed_mps: float, flight_path_rad: float = 0.0, bank_rad: float = 0.0) -> _SteadyTrim: ...
     def linear_model(
         self, airspeed_mps: float, flight_path_rad: float = 0.0, bank_rad: float = 0.0
     ) -> dict[str, Any]: ...

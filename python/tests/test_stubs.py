@@ -29,8 +29,21 @@ def test_every_extension_name_has_a_stub_and_back():
 
 def test_every_method_has_a_stub_and_back():
     for node in _stub().body:
-        if isinstance(node, ast.ClassDef):
+        # The stubs' own TypedDicts (the results' keys) are private to them.
+        if isinstance(node, ast.ClassDef) and not node.name.startswith("_"):
             cls = getattr(_braver, node.name)
             stubbed = {n.name for n in node.body if isinstance(n, ast.FunctionDef)} - {"__init__"}
             public = {n for n in dir(cls) if not n.startswith("_")}
             assert stubbed == public, node.name
+
+
+def test_the_trim_typeddicts_name_the_keys_the_trims_return():
+    tree = _stub()
+    fields = {
+        node.name: {n.target.id for n in node.body if isinstance(n, ast.AnnAssign)}
+        for node in tree.body
+        if isinstance(node, ast.ClassDef) and node.name in ("_Trim", "_SteadyTrim")
+    }
+    ac = _braver.Aircraft()
+    assert set(ac.trim(7.0)) == fields["_Trim"]
+    assert set(ac.trim_steady(8.0, 0.0, 0.3)) == fields["_Trim"] | fields["_SteadyTrim"]
