@@ -369,7 +369,7 @@ fn paper_fig5_flies_the_papers_range_loop_on_the_six_dof_airplane() {
         .fold(1.0, f64::max)
         - 1.0;
     assert!((settled_s - 5.9).abs() < 0.1, "settling {settled_s} s");
-    // Where the linear loop asks 99 N, the motor gives at most its 2.97 N, and nothing below 0.
+    // Where the linear loop asks 95 N, the motor gives at most its 2.97 N, and nothing below 0.
     let t_max = y.iter().map(|s| s.2).fold(0.0, f64::max);
     assert!((t_max - 2.97).abs() < 0.01, "{t_max}");
     assert!(y.iter().all(|s| s.2 >= 0.0));
