@@ -8,10 +8,12 @@ use crate::control::{count_arg, number_arg, usize_arg};
 use braver_io::Counters;
 use braver_io::airspeed::{self, Ms4525, Ms4525Type};
 use braver_io::chr6dm::{self, Chr6dm, Chr6dmConfig, Chr6dmMessage, Chr6dmParser};
+use braver_io::crsf::CrsfParser;
 use braver_io::framer::{Framer, Protocol};
 use braver_io::gps::GpsParser;
 use braver_io::mcap_log::{self, LogConfig, LogRecord, Logger};
 use braver_io::nmea::{NmeaParser, NmeaSentence};
+use braver_io::sbus::SbusParser;
 use braver_io::ubx::{self, UbxMessage, UbxParser};
 use pyo3::exceptions::{PyIOError, PyValueError};
 use pyo3::prelude::*;
@@ -54,7 +56,8 @@ fn result<'py, M: serde::Serialize>(
 
 /// io_parse(data, protocol, chunk=0, accel_scale_mg=0.106812) -> {"messages": [...], "counters": {...}}
 ///
-/// `protocol` is "ubx", "nmea", "gps" (UBX and NMEA interleaved) or "chr6dm"; `chunk` > 0
+/// `protocol` is "ubx", "nmea", "gps" (UBX and NMEA interleaved), "chr6dm", or an RC
+/// receiver's "sbus" or "crsf"; `chunk` > 0
 /// feeds the bytes that many at a time (the result must not change). `accel_scale_mg` must be
 /// positive and finite (the CLI's `--accel-scale-mg` check).
 #[pyfunction]
@@ -81,8 +84,10 @@ fn io_parse<'py>(
         "nmea" => result(py, run(NmeaParser::default(), data, chunk)),
         "gps" => result(py, run(GpsParser::default(), data, chunk)),
         "chr6dm" => result(py, run(Chr6dmParser::new(Chr6dm { config }), data, chunk)),
+        "sbus" => result(py, run(SbusParser::default(), data, chunk)),
+        "crsf" => result(py, run(CrsfParser::default(), data, chunk)),
         other => Err(PyValueError::new_err(format!(
-            "unknown protocol {other:?}: expected ubx, nmea, gps or chr6dm"
+            "unknown protocol {other:?}: expected ubx, nmea, gps, chr6dm, sbus or crsf"
         ))),
     }
 }

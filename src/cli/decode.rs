@@ -8,8 +8,11 @@ use std::path::PathBuf;
 use anyhow::Context;
 use braver_io::Counters;
 use braver_io::chr6dm::{self, Chr6dm, Chr6dmConfig, Chr6dmParser};
+use braver_io::crsf::{CrsfMessage, CrsfParser};
 use braver_io::gps::{GpsMessage, GpsParser};
 use braver_io::nmea::NmeaParser;
+use braver_io::rc::RcProtocol;
+use braver_io::sbus::{SbusFrame, SbusParser};
 use braver_io::serial::{BytePort, SerialPort};
 use braver_io::ubx::UbxParser;
 use serde_json::Value;
@@ -17,7 +20,8 @@ use serde_json::Value;
 /// Which wire protocol the dump holds.
 #[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Protocol {
-    /// Guess: whichever of the GPS (UBX + NMEA) and CHR-6dm parsers decodes more messages.
+    /// Guess: whichever of the GPS (UBX + NMEA), CHR-6dm, S.BUS and CRSF parsers decodes more
+    /// messages.
     Auto,
     /// u-blox UBX only.
     Ubx,
@@ -27,6 +31,21 @@ pub enum Protocol {
     Chr6dm,
     /// A u-blox port with UBX and NMEA interleaved.
     Gps,
+    /// Futaba S.BUS from an RC receiver (a serial port opened at 100 000 baud 8E2).
+    Sbus,
+    /// CRSF (ExpressLRS, Crossfire) from an RC receiver (420 000 baud 8N1).
+    Crsf,
+}
+
+impl Protocol {
+    /// The RC receiver protocol, for S.BUS and CRSF.
+    fn rc(self) -> Option<RcProtocol> {
+        match self {
+            Protocol::Sbus => Some(RcProtocol::Sbus),
+            Protocol::Crsf => Some(RcProtocol::Crsf),
+            _ => None,
+        }
+    }
 }
 
 /// Arguments of `braver decode`.
@@ -37,7 +56,8 @@ pub struct Args {
     /// and printed as it decodes, in fixed memory however long the input.
     pub file: PathBuf,
     /// Open FILE as a serial port at this baud rate (8N1, raw) and decode it live until
-    /// interrupted.
+    /// interrupted; with `--protocol sbus` or `crsf` the port takes the protocol's line
+    /// settings, and the rate must be its own (100000 or 420000).
     #[arg(long)]
     pub baud: Option<u32>,
     /// Wire protocol of the dump.
@@ -54,7 +74,7 @@ pub struct Args {
 /// One decoded message: protocol name, message name and its fields as a JSON object (in the
 /// order the Rust type declares them, led by the `type` tag).
 pub struct Decoded {
-    /// `ubx`, `nmea` or `chr6dm`.
+    /// `ubx`, `nmea`, `chr6dm`, `sbus` or `crsf`.
     pub protocol: &'static str,
     /// The message name, e.g. `NAV-PVT`.
     pub name: &'static str,
@@ -92,6 +112,24 @@ enum Parser {
     Ubx(UbxParser),
     Nmea(NmeaParser),
     Chr6dm(Chr6dmParser),
+    Sbus(SbusParser),
+    Crsf(CrsfParser),
+}
+
+fn sbus(m: &SbusFrame) -> Decoded {
+    Decoded {
+        protocol: "sbus",
+        name: m.name(),
+        fields: fields(m),
+    }
+}
+
+fn crsf(m: &CrsfMessage) -> Decoded {
+    Decoded {
+        protocol: "crsf",
+        name: m.name(),
+        fields: fields(m),
+    }
 }
 
 fn chr(m: &chr6dm::Chr6dmMessage) -> Decoded {
@@ -111,6 +149,8 @@ impl Parser {
             Protocol::Ubx => Parser::Ubx(UbxParser::default()),
             Protocol::Nmea => Parser::Nmea(NmeaParser::default()),
             Protocol::Chr6dm => Parser::Chr6dm(Chr6dmParser::new(Chr6dm { config: cfg })),
+            Protocol::Sbus => Parser::Sbus(SbusParser::default()),
+            Protocol::Crsf => Parser::Crsf(CrsfParser::default()),
         })
     }
 
@@ -120,6 +160,8 @@ impl Parser {
             Parser::Ubx(p) => p.feed(bytes, |m| out(gps(&GpsMessage::Ubx(m)))),
             Parser::Nmea(p) => p.feed(bytes, |m| out(gps(&GpsMessage::Nmea(m)))),
             Parser::Chr6dm(p) => p.feed(bytes, |m| out(chr(&m))),
+            Parser::Sbus(p) => p.feed(bytes, |m| out(sbus(&m))),
+            Parser::Crsf(p) => p.feed(bytes, |m| out(crsf(&m))),
         }
     }
 
@@ -129,6 +171,8 @@ impl Parser {
             Parser::Ubx(p) => p.finish(|m| out(gps(&GpsMessage::Ubx(m)))),
             Parser::Nmea(p) => p.finish(|m| out(gps(&GpsMessage::Nmea(m)))),
             Parser::Chr6dm(p) => p.finish(|m| out(chr(&m))),
+            Parser::Sbus(p) => p.finish(|m| out(sbus(&m))),
+            Parser::Crsf(p) => p.finish(|m| out(crsf(&m))),
         }
     }
 
@@ -138,6 +182,8 @@ impl Parser {
             Parser::Ubx(p) => *p.counters(),
             Parser::Nmea(p) => *p.counters(),
             Parser::Chr6dm(p) => *p.counters(),
+            Parser::Sbus(p) => *p.counters(),
+            Parser::Crsf(p) => *p.counters(),
         }
     }
 }
@@ -153,28 +199,51 @@ pub struct Summary {
     pub counters: Counters,
 }
 
-/// `--protocol auto` while it is still deciding: both candidates, and what each decoded.
-struct Probe {
-    gps: (Parser, Vec<Decoded>),
-    chr6dm: (Parser, Vec<Decoded>),
-}
+/// The protocols `--protocol auto` tries, the first winning a tie.
+const CANDIDATES: [Protocol; 4] = [
+    Protocol::Gps,
+    Protocol::Chr6dm,
+    Protocol::Sbus,
+    Protocol::Crsf,
+];
+
+/// `--protocol auto` while it is still deciding: every candidate, and what each decoded.
+struct Probe(Vec<(Parser, Protocol, Vec<Decoded>)>);
 
 impl Probe {
-    /// The candidate that decoded more (GPS on a tie), with its messages so far.
-    fn pick(self) -> (Parser, Protocol, Vec<Decoded>) {
-        if self.chr6dm.1.len() > self.gps.1.len() {
-            (self.chr6dm.0, Protocol::Chr6dm, self.chr6dm.1)
-        } else {
-            (self.gps.0, Protocol::Gps, self.gps.1)
+    fn new(cfg: Chr6dmConfig) -> Self {
+        Probe(
+            CANDIDATES
+                .iter()
+                .map(|&p| (Parser::new(p, cfg).expect("a candidate"), p, Vec::new()))
+                .collect(),
+        )
+    }
+
+    fn feed(&mut self, data: &[u8]) {
+        for (parser, _, decoded) in &mut self.0 {
+            parser.feed(data, &mut |d| decoded.push(d));
         }
+    }
+
+    /// The candidate that decoded most (the first of [`CANDIDATES`] on a tie), with its
+    /// messages so far.
+    fn pick(self) -> (Parser, Protocol, Vec<Decoded>) {
+        let mut best: Option<(Parser, Protocol, Vec<Decoded>)> = None;
+        for c in self.0 {
+            if best.as_ref().is_none_or(|b| c.2.len() > b.2.len()) {
+                best = Some(c);
+            }
+        }
+        best.expect("candidates")
     }
 }
 
 /// Decodes `input` as it arrives, a [`BLOCK`] at a time, handing each message to `emit` and
 /// calling `flush` after every block that produced any; the input is never held whole, so a
 /// pipe, a serial device or `/dev/zero` decodes in fixed memory for as long as it runs.
-/// `Auto` decodes the first [`PROBE`] bytes with the GPS and CHR-6dm parsers and keeps the one
-/// that decoded more. Stops at the end of the input or at the first error of `emit`/`flush`.
+/// `Auto` decodes the first [`PROBE`] bytes with every parser of [`CANDIDATES`] and keeps the
+/// one that decoded most. Stops at the end of the input or at the first error of `emit`/`flush`.
 pub fn stream(
     mut input: impl Read,
     protocol: Protocol,
@@ -186,13 +255,7 @@ pub fn stream(
     let mut bytes = 0u64;
     let mut probe = match Parser::new(protocol, cfg) {
         Some(_) => None,
-        None => Some(Probe {
-            gps: (Parser::new(Protocol::Gps, cfg).expect("gps"), Vec::new()),
-            chr6dm: (
-                Parser::new(Protocol::Chr6dm, cfg).expect("chr6dm"),
-                Vec::new(),
-            ),
-        }),
+        None => Some(Probe::new(cfg)),
     };
     let mut chosen = Parser::new(protocol, cfg).map(|p| (p, protocol));
     let mut out: Vec<Decoded> = Vec::new();
@@ -206,8 +269,7 @@ pub fn stream(
         bytes += n as u64;
         let data = &block[..n];
         if let Some(p) = probe.as_mut() {
-            p.gps.0.feed(data, &mut |d| p.gps.1.push(d));
-            p.chr6dm.0.feed(data, &mut |d| p.chr6dm.1.push(d));
+            p.feed(data);
             if bytes >= PROBE {
                 let (parser, used, decoded) = probe.take().expect("probing").pick();
                 out = decoded;
@@ -321,7 +383,16 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
                 .file
                 .to_str()
                 .with_context(|| format!("serial port path {name} is not UTF-8"))?;
-            Box::new(SerialInput(SerialPort::open(path, baud)?))
+            let port = match args.protocol.rc() {
+                Some(rc) if baud != rc.baud() => anyhow::bail!(
+                    "--baud must be {} for --protocol {}, got {baud}",
+                    rc.baud(),
+                    rc.name()
+                ),
+                Some(rc) => SerialPort::open_rc(path, rc)?,
+                None => SerialPort::open(path, baud)?,
+            };
+            Box::new(SerialInput(port))
         }
         None if args.file.as_os_str() == "-" => Box::new(std::io::stdin().lock()),
         None => {
@@ -397,6 +468,53 @@ mod tests {
         assert_eq!((m.len(), s.protocol), (1, Protocol::Gps));
         assert_eq!(m[0].fields, r#"{"type":"AckAck","class":6,"id":1}"#);
         assert!(text_line(&m[0]).contains("ACK-ACK"));
+    }
+
+    #[test]
+    fn rc_receivers_decode_by_name_and_by_guess() {
+        use braver_io::crsf::{CrsfLinkStatistics, CrsfMessage};
+        use braver_io::sbus::SbusFrame;
+        let cfg = Chr6dmConfig::default();
+        // Ten S.BUS frames, channel 1 at full travel (1811), the last in failsafe.
+        let mut frame = SbusFrame::default();
+        frame.channels[0] = 1811;
+        let mut sbus: Vec<u8> = (0..9).flat_map(|_| frame.to_bytes()).collect();
+        frame.failsafe = true;
+        sbus.extend(frame.to_bytes());
+        for protocol in [Protocol::Sbus, Protocol::Auto] {
+            let (m, s) = decode(&sbus, protocol, cfg);
+            assert_eq!((m.len(), s.protocol), (10, Protocol::Sbus), "{protocol:?}");
+            assert_eq!((m[0].protocol, m[0].name), ("sbus", "FRAME"));
+            assert!(
+                m[0].fields
+                    .starts_with(r#"{"type":"SbusFrame","channels":[1811,992,"#)
+            );
+            assert!(
+                m[9].fields
+                    .ends_with(r#""frame_lost":false,"failsafe":true}"#)
+            );
+            assert!(text_line(&m[9]).contains("failsafe=true"));
+        }
+        // CRSF: channels and link statistics interleaved, as a receiver sends them.
+        let ls = CrsfMessage::LinkStatistics(CrsfLinkStatistics {
+            uplink_link_quality_pct: 0,
+            ..Default::default()
+        });
+        let crsf: Vec<u8> = (0..5)
+            .flat_map(|_| {
+                let mut v = CrsfMessage::RcChannels([992; 16]).to_vec();
+                v.extend(ls.to_vec());
+                v
+            })
+            .collect();
+        for protocol in [Protocol::Crsf, Protocol::Auto] {
+            let (m, s) = decode(&crsf, protocol, cfg);
+            assert_eq!((m.len(), s.protocol), (10, Protocol::Crsf), "{protocol:?}");
+            assert_eq!(s.counters.checksum_errors, 0);
+            assert_eq!((m[0].protocol, m[0].name), ("crsf", "RC_CHANNELS_PACKED"));
+            assert_eq!(m[1].name, "LINK_STATISTICS");
+            assert!(m[1].fields.contains(r#""uplink_link_quality_pct":0"#));
+        }
     }
 
     /// An endless input: one ACK-ACK (its id counting up) then `gap` zero bytes, forever. It

@@ -142,8 +142,9 @@ impl CrsfLinkStatistics {
     }
 }
 
-/// A decoded CRSF frame.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+/// A decoded CRSF frame. Serialised tagged like the other parsers' messages:
+/// `{"type": "RcChannels", "channels": [...]}`, `{"type": "LinkStatistics", ...}`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum CrsfMessage {
     /// RC_CHANNELS_PACKED: the 16 channels, raw 11-bit values (channel 1 first).
     RcChannels([u16; CHANNELS]),
@@ -163,7 +164,32 @@ fn write_frame(address: u8, frame_type: u8, payload: &[u8], out: &mut [u8]) -> u
     n + 4
 }
 
+/// [`CrsfMessage`]'s serialised form.
+#[derive(Serialize)]
+#[serde(tag = "type")]
+enum Tagged<'a> {
+    RcChannels { channels: &'a [u16; CHANNELS] },
+    LinkStatistics(&'a CrsfLinkStatistics),
+}
+
+impl Serialize for CrsfMessage {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            CrsfMessage::RcChannels(channels) => Tagged::RcChannels { channels }.serialize(s),
+            CrsfMessage::LinkStatistics(ls) => Tagged::LinkStatistics(ls).serialize(s),
+        }
+    }
+}
+
 impl CrsfMessage {
+    /// The frame type's name in the specification (`RC_CHANNELS_PACKED`, `LINK_STATISTICS`).
+    pub fn name(&self) -> &'static str {
+        match self {
+            CrsfMessage::RcChannels(_) => "RC_CHANNELS_PACKED",
+            CrsfMessage::LinkStatistics(_) => "LINK_STATISTICS",
+        }
+    }
+
     /// The frame to the flight controller (address 0xC8): 26 bytes for channels, 14 for link
     /// statistics, in a 64-byte buffer with its length.
     pub fn to_bytes(&self) -> ([u8; MAX_FRAME], usize) {
@@ -265,6 +291,25 @@ mod tests {
         0xC8, 0x18, 0x16, 0x03, 0x1F, 0x58, 0xC0, 0x07, 0x16, 0xB0, 0x80, 0x05, 0x2C, 0x60, 0x01,
         0x0B, 0xF8, 0xC0, 0x07, 0x00, 0x00, 0x00, 0x00, 0x00, 0xFC, 0x42,
     ];
+
+    #[test]
+    fn messages_serialise_tagged_by_type() {
+        let (m, _) = parse(&CENTRED);
+        let json = serde_json::to_value(m[0]).unwrap();
+        assert_eq!(json["type"], "RcChannels");
+        assert_eq!(json["channels"], serde_json::json!([992u16; 16].to_vec()));
+        assert_eq!(m[0].name(), "RC_CHANNELS_PACKED");
+        let ls = CrsfMessage::LinkStatistics(CrsfLinkStatistics {
+            uplink_link_quality_pct: 100,
+            uplink_rssi_1_dbm: -60,
+            ..Default::default()
+        });
+        let json = serde_json::to_value(ls).unwrap();
+        assert_eq!(json["type"], "LinkStatistics");
+        assert_eq!(json["uplink_link_quality_pct"], 100);
+        assert_eq!(json["uplink_rssi_1_dbm"], -60);
+        assert_eq!(ls.name(), "LINK_STATISTICS");
+    }
 
     fn parse(bytes: &[u8]) -> (Vec<CrsfMessage>, crate::Counters) {
         let mut p = CrsfParser::default();

@@ -80,8 +80,10 @@ pub fn us_to_raw(pulse_us: f64) -> u16 {
         .clamp(0.0, f64::from(RAW_MAX)) as u16
 }
 
-/// One S.BUS frame.
+/// One S.BUS frame (serialised with `"type": "SbusFrame"`, as the other parsers' messages are
+/// tagged).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(tag = "type")]
 pub struct SbusFrame {
     /// The 16 analog channels, raw 11-bit values (channel 1 first).
     pub channels: [u16; CHANNELS],
@@ -143,6 +145,11 @@ pub fn pack_channels(channels: &[u16; CHANNELS]) -> [u8; 22] {
 }
 
 impl SbusFrame {
+    /// Its name in decoders' output (S.BUS has one kind of frame).
+    pub fn name(&self) -> &'static str {
+        "FRAME"
+    }
+
     /// The frame's 25 bytes (S.BUS end byte 0x00).
     pub fn to_bytes(&self) -> [u8; FRAME_LEN] {
         let mut out = [0u8; FRAME_LEN];
@@ -242,6 +249,24 @@ mod tests {
         assert_eq!(p.counters().discarded_bytes, 1);
         // And it encodes back to the same bytes.
         assert_eq!(frames[0].to_bytes()[..], PUBLISHED[1..]);
+    }
+
+    #[test]
+    fn a_frame_serialises_tagged_by_type() {
+        let f = SbusFrame {
+            failsafe: true,
+            ..Default::default()
+        };
+        let json = serde_json::to_value(f).unwrap();
+        assert_eq!(json["type"], "SbusFrame");
+        assert_eq!(
+            json["channels"],
+            serde_json::json!([RAW_CENTER; 16].to_vec())
+        );
+        assert_eq!(
+            (json["failsafe"].as_bool(), json["ch17"].as_bool()),
+            (Some(true), Some(false))
+        );
     }
 
     #[test]
