@@ -7,11 +7,12 @@
 //! free; a full ring drops the snapshot (counted) instead of waiting, so a link thread that is
 //! slow, blocked or gone costs the loop nothing.
 
-use braver_flight::FlightCore;
 use braver_flight::core::guidance::GuidanceOutput;
 use braver_flight::core::health::Event;
 use braver_flight::core::measurement::Source;
+use braver_flight::core::rc::{Drive, RcMode};
 use braver_flight::host::ground::GroundCommand;
+use braver_flight::{FlightCore, Home};
 
 /// The GPS solution last decoded.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -83,6 +84,11 @@ pub struct Snapshot {
     pub mission_count: u16,
     /// The last GPS solution, if any.
     pub gps: Option<GpsInfo>,
+    /// Home ([`FlightCore::home`]; the navigation origin until the ground moves it).
+    pub home: Home,
+    /// The safety pilot's RC mode when it flies the airplane (manual or fbwa by the
+    /// transmitter's switch), else `None` (the automatic mode above flies).
+    pub rc_mode: Option<RcMode>,
 }
 
 impl Snapshot {
@@ -127,6 +133,12 @@ impl Snapshot {
                 h_acc_m: f.h_acc_m,
                 v_acc_m: f.v_acc_m,
             }),
+            home: *core.home(),
+            rc_mode: match core.drive() {
+                Drive::Manual => Some(RcMode::Manual),
+                Drive::Fbwa => Some(RcMode::Fbwa),
+                _ => None,
+            },
         }
     }
 }

@@ -8,6 +8,7 @@
 
 use crate::snapshot::Snapshot;
 use braver_flight::Home;
+use braver_flight::core::rc::RcMode;
 use braver_flight::host::link_config::MavlinkConfig;
 use mavlink::common::*;
 
@@ -91,11 +92,20 @@ fn cdeg_0_36000(rad: f64) -> u16 {
 
 /// HEARTBEAT: a fixed wing flown by an ArduPilot-compatible autopilot (so that ground stations
 /// read the custom mode by ArduPlane's table, [`crate::protocol::modes`]), custom mode enabled,
-/// the armed flag, ArduPlane's number of the mode flown.
+/// the armed flag, ArduPlane's number of the mode flown: the safety pilot's MANUAL or FBWA
+/// while the transmitter's switch flies them. The base-mode flags are ArduPlane's: manual input
+/// alone in MANUAL, stabilised in every other mode, and manual input too in FBWA.
 pub fn heartbeat(s: &Snapshot) -> MavMessage {
-    let wire = crate::protocol::modes::of_braver(s.mode, s.guided);
-    let mut base = MavModeFlag::MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
-        | MavModeFlag::MAV_MODE_FLAG_STABILIZE_ENABLED;
+    let wire = crate::protocol::modes::flown(s.mode, s.guided, s.rc_mode);
+    let mut base = MavModeFlag::MAV_MODE_FLAG_CUSTOM_MODE_ENABLED;
+    match s.rc_mode {
+        Some(RcMode::Manual) => base |= MavModeFlag::MAV_MODE_FLAG_MANUAL_INPUT_ENABLED,
+        Some(RcMode::Fbwa) => {
+            base |= MavModeFlag::MAV_MODE_FLAG_STABILIZE_ENABLED
+                | MavModeFlag::MAV_MODE_FLAG_MANUAL_INPUT_ENABLED
+        }
+        _ => base |= MavModeFlag::MAV_MODE_FLAG_STABILIZE_ENABLED,
+    }
     if s.armed {
         base |= MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED;
     }
@@ -179,17 +189,19 @@ pub fn attitude(s: &Snapshot) -> MavMessage {
     })
 }
 
-/// GLOBAL_POSITION_INT: the estimate about `home`.
-pub fn global_position(s: &Snapshot, home: &Home) -> MavMessage {
+/// GLOBAL_POSITION_INT: the estimate about the navigation `origin`, its relative altitude
+/// above the snapshot's home.
+pub fn global_position(s: &Snapshot, origin: &Home) -> MavMessage {
     let [n, e, _] = s.pos_ned_m;
-    let (lat, lon) = home.lat_lon_deg(n, e);
+    let (lat, lon) = origin.lat_lon_deg(n, e);
+    let h_msl_m = origin.h_msl_m + s.altitude_m;
     let [vn, ve, vd] = s.vel_ned_mps;
     MavMessage::GLOBAL_POSITION_INT(GLOBAL_POSITION_INT_DATA {
         time_boot_ms: time_boot_ms(s),
         lat: deg_e7(lat),
         lon: deg_e7(lon),
-        alt: ((home.h_msl_m + s.altitude_m) * 1000.0).round() as i32,
-        relative_alt: (s.altitude_m * 1000.0).round() as i32,
+        alt: (h_msl_m * 1000.0).round() as i32,
+        relative_alt: ((h_msl_m - s.home.h_msl_m) * 1000.0).round() as i32,
         vx: sat_i16(vn * 100.0),
         vy: sat_i16(ve * 100.0),
         vz: sat_i16(vd * 100.0),
@@ -242,12 +254,12 @@ pub fn gps_raw(s: &Snapshot) -> MavMessage {
 
 /// VFR_HUD: airspeed, ground speed, altitude above mean sea level (as the message defines it),
 /// climb, heading, throttle (%).
-pub fn vfr_hud(s: &Snapshot, home: &Home) -> MavMessage {
+pub fn vfr_hud(s: &Snapshot, origin: &Home) -> MavMessage {
     let [vn, ve, _] = s.vel_ned_mps;
     MavMessage::VFR_HUD(VFR_HUD_DATA {
         airspeed: s.airspeed_mps as f32,
         groundspeed: libm::hypot(vn, ve) as f32,
-        alt: (home.h_msl_m + s.altitude_m) as f32,
+        alt: (origin.h_msl_m + s.altitude_m) as f32,
         climb: s.climb_rate_mps as f32,
         heading: (cdeg_0_36000(s.euler_rad[0]) / 100) as i16,
         throttle: sat_u16(s.controls[3] * 100.0),
@@ -331,16 +343,56 @@ pub fn stream(index: usize, s: &Snapshot, home: &Home) -> Option<MavMessage> {
     })
 }
 
-/// STATUSTEXT of `text` (cut to MAVLink's 50 characters).
-pub fn statustext(severity: MavSeverity, text: &str) -> MavMessage {
-    let mut data = [0u8; 50];
-    let n = text.len().min(50);
-    data[..n].copy_from_slice(&text.as_bytes()[..n]);
-    MavMessage::STATUSTEXT(STATUSTEXT_DATA {
-        severity,
-        text: mavlink::types::CharArray::new(data),
-        ..Default::default()
-    })
+/// Characters in one STATUSTEXT.
+pub const STATUSTEXT_LEN: usize = 50;
+/// The longest text sent, in chunks of [`STATUSTEXT_LEN`]: ArduPilot's limit (three chunks),
+/// beyond which a text is cut.
+pub const STATUSTEXT_MAX: usize = 150;
+
+/// The id of the next chunked text (never 0, which means "one chunk"). One counter for the
+/// process: ids only need to differ between texts close in time from one sender.
+static NEXT_TEXT_ID: std::sync::atomic::AtomicU16 = std::sync::atomic::AtomicU16::new(1);
+
+/// STATUSTEXT of `text` into `out`: one message when it fits in 50 characters (id 0), else
+/// up to three chunks of 50 (cut at a character boundary, [`STATUSTEXT_MAX`] in all) with one
+/// non-zero `id` and `chunk_seq` 0, 1, ... (MAVLink 2's extension fields), the last shorter
+/// than 50 or followed by an empty chunk, so that a reader knows where the text ends, as
+/// pymavlink, MAVProxy and QGroundControl reassemble it.
+pub fn statustext(severity: MavSeverity, text: &str, out: &mut Vec<MavMessage>) {
+    let mut end = text.len().min(STATUSTEXT_MAX);
+    while !text.is_char_boundary(end) {
+        end -= 1;
+    }
+    let text = &text.as_bytes()[..end];
+    let chunk = |bytes: &[u8], id: u16, chunk_seq: u8| {
+        let mut data = [0u8; STATUSTEXT_LEN];
+        data[..bytes.len()].copy_from_slice(bytes);
+        MavMessage::STATUSTEXT(STATUSTEXT_DATA {
+            severity,
+            text: mavlink::types::CharArray::new(data),
+            id,
+            chunk_seq,
+        })
+    };
+    if text.len() <= STATUSTEXT_LEN {
+        out.push(chunk(text, 0, 0));
+        return;
+    }
+    let id = loop {
+        let id = NEXT_TEXT_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        if id != 0 {
+            break id;
+        }
+    };
+    let mut k = 0u8;
+    for part in text.chunks(STATUSTEXT_LEN) {
+        out.push(chunk(part, id, k));
+        k += 1;
+    }
+    if text.len() % STATUSTEXT_LEN == 0 {
+        // A full last chunk has no NUL: an empty one says the text ends.
+        out.push(chunk(&[], id, k));
+    }
 }
 
 #[cfg(test)]

@@ -254,10 +254,19 @@ fn every_parameter_out_of_range_is_refused_by_name() {
                 &mut out,
             );
             assert!(out.commands.is_empty(), "{} = {bad}", p.id);
+            // The reason whole (in STATUSTEXT chunks when longer than 50 characters), then
+            // the value as it stands.
             match out.messages.as_slice() {
-                [MavMessage::STATUSTEXT(t), MavMessage::PARAM_VALUE(v)] => {
-                    let text = t.text.to_str().unwrap();
+                [texts @ .., MavMessage::PARAM_VALUE(v)] if !texts.is_empty() => {
+                    let text: String = texts
+                        .iter()
+                        .map(|m| match m {
+                            MavMessage::STATUSTEXT(t) => t.text.to_str().unwrap().to_string(),
+                            m => panic!("{m:?}"),
+                        })
+                        .collect();
                     assert!(text.starts_with(&format!("{}: ", p.id)), "{text}");
+                    assert!(text.contains("got "), "{text}");
                     assert_eq!(said(v), before);
                 }
                 m => panic!("{} = {bad}: {m:?}", p.id),

@@ -11,7 +11,7 @@
 
 use crate::core::controller::{Gains, Mode, Targets};
 use crate::core::guidance::{self, GuidanceOutput};
-use crate::core::home::Home;
+use crate::core::home::{Home, HomeOffset};
 use crate::core::measurement::Measurement;
 use crate::core::mission::{Leg, Mission, MissionItem, Reached, Sequencer};
 
@@ -42,6 +42,7 @@ pub struct Autopilot {
     guided: bool,
     output: GuidanceOutput,
     altitude_m: f64,
+    home: HomeOffset,
 }
 
 impl Default for Autopilot {
@@ -59,6 +60,7 @@ impl Default for Autopilot {
             guided: false,
             output: GuidanceOutput::default(),
             altitude_m: f64::NAN,
+            home: HomeOffset::default(),
         }
     }
 }
@@ -73,6 +75,18 @@ impl Autopilot {
     pub fn set_mission(&mut self, mission: &Mission) {
         self.mission = *mission;
         self.sequencer.restart();
+    }
+
+    /// Moves home (between cycles): return circles it, a mission's return to launch flies to
+    /// it, and the items' altitudes, above home, follow its height.
+    pub fn set_home(&mut self, home: HomeOffset) {
+        self.home = home;
+        self.sequencer.set_home_ne(home.ne_m);
+    }
+
+    /// Where home is about the navigation origin.
+    pub fn home(&self) -> &HomeOffset {
+        &self.home
     }
 
     /// The current item's index (the mission's length when done).
@@ -164,7 +178,7 @@ impl Autopilot {
             }
             Mode::Return { .. } => {
                 let leg = Leg::Circle {
-                    center_ne_m: [0.0, 0.0],
+                    center_ne_m: self.home.ne_m,
                     radius_m: p.loiter_radius_m,
                     clockwise: true,
                 };
@@ -222,7 +236,8 @@ impl Autopilot {
     fn apply_item(&mut self, item: Option<&MissionItem>, targets: &mut Targets) {
         if let Some(item) = item {
             if item.altitude_m.is_finite() {
-                self.altitude_m = item.altitude_m;
+                // Above home; the controller holds altitudes above the origin.
+                self.altitude_m = item.altitude_m + self.home.up_m;
             }
             if item.airspeed_mps.is_finite() {
                 targets.airspeed_mps = Some(item.airspeed_mps);

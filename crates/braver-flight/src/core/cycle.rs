@@ -33,6 +33,7 @@ use braver_io::ubx::NavPvt;
 use nalgebra::Vector3;
 
 // The safety pilot's part of the cycle: the RC link, its modes and the bumpless fade.
+mod home;
 mod pilot;
 
 /// Outside air temperature assumed by the Pitot conversion, K (a warm day at Monterrey). The
@@ -146,6 +147,8 @@ pub struct CycleRecord<'a> {
     pub gains: &'a Gains,
     /// The loiter circle asked before this cycle, if one was ([`ExternalChanges::loiter`]).
     pub loiter: LoiterCircle,
+    /// The home ([`FlightCore::home`]).
+    pub home: Home,
 }
 
 /// What changed between two cycles besides the mode and arming (which the record shows).
@@ -159,12 +162,14 @@ pub struct ExternalChanges {
     pub gains: bool,
     /// A loiter circle asked ([`FlightCore::loiter_at`]).
     pub loiter: bool,
+    /// Home moved ([`FlightCore::set_home`]).
+    pub home: bool,
 }
 
 impl ExternalChanges {
     /// Whether anything changed.
     pub fn any(&self) -> bool {
-        self.mission || self.current_item || self.gains || self.loiter
+        self.mission || self.current_item || self.gains || self.loiter || self.home
     }
 }
 
@@ -199,6 +204,7 @@ pub struct FlightCore {
     rc: Option<RcLink>,
     drive: Drive,
     transition: Transition,
+    home: Home,
 }
 
 impl FlightCore {
@@ -265,6 +271,7 @@ impl FlightCore {
             rc: config.rc.map(|c| RcLink::new(c, in_flight)),
             drive: Drive::Fixed,
             transition: Transition::default(),
+            home: config.home,
         }
     }
 
@@ -539,11 +546,13 @@ impl FlightCore {
                 .map(|g| (g.action, g.ceiling_m))
             {
                 Some((FenceAction::Return, ceiling_m)) => {
-                    targets.heading_rad = libm::atan2(-m.pos_ned_m.y, -m.pos_ned_m.x);
+                    let home = self.autopilot.home();
+                    let [hn, he] = home.ne_m;
+                    targets.heading_rad = libm::atan2(he - m.pos_ned_m.y, hn - m.pos_ned_m.x);
                     targets.steer_heading = true;
                     targets.bank_rad = None;
                     let alt = targets.altitude_m.unwrap_or(m.altitude_m);
-                    targets.altitude_m = Some(alt.min(ceiling_m - 10.0));
+                    targets.altitude_m = Some(alt.min(ceiling_m - 10.0 + home.up_m));
                 }
                 Some((FenceAction::Level, _)) => {
                     targets = Mode::Level { heading_rad: 0.0 }.targets()
@@ -822,6 +831,7 @@ impl FlightCore {
             compute_ns,
             lateness_ns,
             changed: self.changes,
+            home: self.home,
             mission: self.autopilot.mission(),
             current_item: self.autopilot.current_item(),
             gains: &self.config.gains,

@@ -102,3 +102,105 @@ fn without_the_ahrs_it_glides_at_trim_and_losing_everything_terminates() {
     let out = fly(&mut c, 4000, 4100, [u64::MAX; 3]);
     assert!(out.aileron_rad.abs() < travel.x);
 }
+
+#[test]
+fn a_moved_home_is_where_return_fence_and_mission_altitudes_refer() {
+    use crate::core::health::{FenceAction, Geofence};
+    use crate::core::home::HomeRefusal;
+    use crate::core::log::GroundReplay;
+    use crate::core::mission::{Mission, MissionItem, NavCommand};
+    use braver_io::mcap_log::{GROUND_VALUES, GroundChange};
+    let mut c = crate::core::failsafe_tests::core(
+        Start::InFlight,
+        FailsafeConfig {
+            geofence: Some(Geofence {
+                radius_m: 300.0,
+                ceiling_m: 120.0,
+                action: FenceAction::Return,
+            }),
+            ..FailsafeConfig::default()
+        },
+    );
+    let origin = c.config().home;
+    fly(&mut c, 0, 1000, [u64::MAX; 3]);
+    assert!(!c.health().fence_breached());
+    // Home 400 m north of the origin, 30 m higher: the airplane (over the origin) is now
+    // outside the 300 m fence, whose return steers north, under a ceiling 30 m higher.
+    let (lat, lon) = origin.lat_lon_deg(400.0, 0.0);
+    let home = Home {
+        lat_deg: lat,
+        lon_deg: lon,
+        h_msl_m: origin.h_msl_m + 30.0,
+    };
+    c.set_home(home).unwrap();
+    assert_eq!(*c.home(), home);
+    fly(&mut c, 1000, 1100, [u64::MAX; 3]);
+    assert!(c.health().fence_breached());
+    let m = measured(&c, 1100 * MS, [Some(1100 * MS); 3]);
+    let t = c.targets(&m);
+    assert!(
+        t.heading_rad.abs() < 1e-9,
+        "fence return heading {}",
+        t.heading_rad
+    );
+    // The cruise's 50 m is under the ceiling, 120 + 30 - 10 m above the origin.
+    assert_eq!(t.altitude_m, Some(50.0));
+    // Return circles the new home: the circle's centre is 400 m due north.
+    c.set_mode(Mode::Return {
+        altitude_m: 60.0,
+        airspeed_mps: 7.5,
+    });
+    c.targets(&m);
+    let g = c.autopilot().output();
+    assert!((g.distance_m - 400.0).abs() < 1e-6, "{}", g.distance_m);
+    assert!(g.target_bearing_rad.abs() < 1e-9);
+    // A mission item 50 m above home is flown 80 m above the origin; its return to launch
+    // goes to the new home.
+    let (wlat, wlon) = origin.lat_lon_deg(0.0, 200.0);
+    let mission = Mission::from_items(&[
+        MissionItem::waypoint(wlat, wlon, 50.0),
+        MissionItem {
+            command: NavCommand::ReturnToLaunch,
+            ..MissionItem::waypoint(0.0, 0.0, f64::NAN)
+        },
+    ])
+    .unwrap();
+    c.set_mission(&mission);
+    c.set_mode(Mode::Auto { airspeed_mps: 7.5 });
+    assert_eq!(c.targets(&m).altitude_m, Some(80.0));
+    assert!(c.set_current_item(1));
+    c.targets(&m);
+    let g = c.autopilot().output();
+    assert!((g.distance_m - 400.0).abs() < 1e-6, "{}", g.distance_m);
+    // Refused homes change nothing.
+    let far = origin.lat_lon_deg(60_000.0, 0.0);
+    let e = c.set_home(Home {
+        lat_deg: far.0,
+        lon_deg: far.1,
+        h_msl_m: 540.0,
+    });
+    assert!(matches!(e, Err(HomeRefusal::TooFar { .. })), "{e:?}");
+    let e = c.set_home(Home {
+        h_msl_m: f64::INFINITY,
+        ..home
+    });
+    assert!(matches!(e, Err(HomeRefusal::Invalid { .. })), "{e:?}");
+    assert_eq!(*c.home(), home);
+    // The log's record of the change makes it again in replay.
+    let mut values = [f64::NAN; GROUND_VALUES];
+    values[..3].copy_from_slice(&[home.lat_deg, home.lon_deg, home.h_msl_m]);
+    let mut replay = GroundReplay::default();
+    replay
+        .take(&GroundChange {
+            t_ns: 0,
+            change: "home",
+            index: 0,
+            count: 0,
+            values,
+        })
+        .unwrap();
+    let mut again = crate::core::failsafe_tests::core(Start::InFlight, FailsafeConfig::default());
+    replay.apply(&mut again);
+    assert_eq!(*again.home(), home);
+    assert_eq!(again.autopilot().home().up_m, 30.0);
+}

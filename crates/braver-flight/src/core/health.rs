@@ -15,6 +15,7 @@
 //! Staleness is decided here and only here: the controller sees a [`Measurement`] and the
 //! targets this module leaves it.
 
+use crate::core::home::HomeOffset;
 use crate::core::measurement::{Measurement, Source};
 
 /// What the terminate action does.
@@ -442,6 +443,7 @@ pub struct Health {
     overrun_history: u64,
     terminated: bool,
     fence_breached: bool,
+    home: HomeOffset,
 }
 
 impl Health {
@@ -457,7 +459,13 @@ impl Health {
             overrun_history: 0,
             terminated: false,
             fence_breached: false,
+            home: HomeOffset::default(),
         }
+    }
+
+    /// Moves the geofence's centre and the reference of its ceiling to a new home.
+    pub fn set_home(&mut self, home: HomeOffset) {
+        self.home = home;
     }
 
     /// The configuration.
@@ -610,10 +618,12 @@ impl Health {
         }
         if let Some(fence) = self.config.geofence {
             if self.healthy(Source::Gps) {
-                let dist = libm::hypot(m.pos_ned_m.x, m.pos_ned_m.y);
-                let out = dist > fence.radius_m || m.altitude_m > fence.ceiling_m;
+                let [hn, he] = self.home.ne_m;
+                let dist = libm::hypot(m.pos_ned_m.x - hn, m.pos_ned_m.y - he);
+                let height_m = m.altitude_m - self.home.up_m;
+                let out = dist > fence.radius_m || height_m > fence.ceiling_m;
                 // Back inside with a margin, so that the boundary does not chatter.
-                let clear = dist < 0.9 * fence.radius_m && m.altitude_m < fence.ceiling_m - 5.0;
+                let clear = dist < 0.9 * fence.radius_m && height_m < fence.ceiling_m - 5.0;
                 if !self.fence_breached && out {
                     self.fence_breached = true;
                     events.push(Event {

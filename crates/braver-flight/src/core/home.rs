@@ -4,6 +4,12 @@
 //! The GPS reports latitude, longitude and height; the flight controller works in metres north,
 //! east and down of home (the paper's inertial frame, Section III). Over the kilometres a mini
 //! airplane flies, the flat-earth offset is exact to millimetres.
+//!
+//! The point the flight starts about is the **navigation origin** and stays fixed: the
+//! estimator's position and every altitude the controller holds are about it. The **home**
+//! (the return point, the geofence's centre, the reference of the missions' altitudes) starts
+//! there and a ground station may move it in flight ([`HomeOffset`]), as ArduPilot keeps its
+//! home apart from the EKF origin and refuses a home more than 50 km from it.
 
 /// WGS-84 semi-major axis, m.
 const WGS84_A_M: f64 = 6_378_137.0;
@@ -72,6 +78,67 @@ impl Home {
     }
 }
 
+/// The farthest a home may be from the navigation origin, m (ArduPilot's limit between home
+/// and the EKF origin): beyond it the flat-earth offset loses its millimetres and the point is
+/// no field a mini airplane returns to.
+pub const MAX_HOME_DISTANCE_M: f64 = 50_000.0;
+
+/// Why a home was refused.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum HomeRefusal {
+    /// Not finite, or out of the ranges of [`Home::is_valid`].
+    #[error(
+        "home ({lat_deg}, {lon_deg}, {h_msl_m} m) is no position (latitude within ±89°, longitude ±180°, height -500..=9000 m)"
+    )]
+    Invalid {
+        /// Latitude, degrees.
+        lat_deg: f64,
+        /// Longitude, degrees.
+        lon_deg: f64,
+        /// Height above mean sea level, m.
+        h_msl_m: f64,
+    },
+    /// Farther than [`MAX_HOME_DISTANCE_M`] from the navigation origin.
+    #[error("home {distance_m:.0} m from the flight's origin (at most 50000 m)")]
+    TooFar {
+        /// Its horizontal distance from the origin, m.
+        distance_m: f64,
+    },
+}
+
+/// Where home is in the navigation frame: metres north and east of the origin, and how far
+/// above it (m).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct HomeOffset {
+    /// North and east of the origin, m.
+    pub ne_m: [f64; 2],
+    /// Height above the origin, m.
+    pub up_m: f64,
+}
+
+impl HomeOffset {
+    /// The offset of `home` from `origin`, if it may be a home: a valid position within
+    /// [`MAX_HOME_DISTANCE_M`] of the origin.
+    pub fn of(home: &Home, origin: &Home) -> Result<Self, HomeRefusal> {
+        if !home.is_valid() {
+            return Err(HomeRefusal::Invalid {
+                lat_deg: home.lat_deg,
+                lon_deg: home.lon_deg,
+                h_msl_m: home.h_msl_m,
+            });
+        }
+        let (n, e) = origin.north_east_m(home.lat_deg, home.lon_deg);
+        let distance_m = libm::hypot(n, e);
+        if !distance_m.is_finite() || distance_m > MAX_HOME_DISTANCE_M {
+            return Err(HomeRefusal::TooFar { distance_m });
+        }
+        Ok(Self {
+            ne_m: [n, e],
+            up_m: home.h_msl_m - origin.h_msl_m,
+        })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -85,5 +152,38 @@ mod tests {
         // One degree of latitude is about 110.8 km at 25.7° N.
         let (lat1, _) = home.lat_lon_deg(110_800.0, 0.0);
         assert!((lat1 - home.lat_deg - 1.0).abs() < 0.005);
+    }
+
+    #[test]
+    fn a_home_is_refused_when_absurd_or_far_from_the_origin() {
+        let origin = Home::default();
+        let (lat, lon) = origin.lat_lon_deg(300.0, -400.0);
+        let near = Home {
+            lat_deg: lat,
+            lon_deg: lon,
+            h_msl_m: 560.0,
+        };
+        let o = HomeOffset::of(&near, &origin).unwrap();
+        assert!((o.ne_m[0] - 300.0).abs() < 1e-6 && (o.ne_m[1] + 400.0).abs() < 1e-6);
+        assert_eq!(o.up_m, 20.0);
+        let nan = Home {
+            lat_deg: f64::NAN,
+            ..near
+        };
+        assert!(matches!(
+            HomeOffset::of(&nan, &origin),
+            Err(HomeRefusal::Invalid { .. })
+        ));
+        let (lat, lon) = origin.lat_lon_deg(50_100.0, 0.0);
+        let far = Home {
+            lat_deg: lat,
+            lon_deg: lon,
+            h_msl_m: 540.0,
+        };
+        let e = HomeOffset::of(&far, &origin).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "home 50100 m from the flight's origin (at most 50000 m)"
+        );
     }
 }

@@ -25,6 +25,7 @@ use crate::core::autopilot::LoiterCircle;
 use crate::core::controller::Gains;
 use crate::core::cycle::{CycleRecord, FlightCore};
 use crate::core::health::Event;
+use crate::core::home::Home;
 use crate::core::mission::{MAX_MISSION_ITEMS, Mission, MissionItem, NavCommand};
 use crate::core::params::PARAMS;
 use braver_io::mcap_log::{
@@ -264,6 +265,12 @@ impl FlightLog {
         if c.loiter {
             self.push(change("loiter", 0, 0, loiter_values(&tick.loiter)));
         }
+        if c.home {
+            let mut v = [f64::NAN; GROUND_VALUES];
+            let h = tick.home;
+            v[..3].copy_from_slice(&[h.lat_deg, h.lon_deg, h.h_msl_m]);
+            self.push(change("home", 0, 0, v));
+        }
     }
 
     /// Logs a flight event.
@@ -403,6 +410,7 @@ pub struct GroundReplay {
     mission: Option<Mission>,
     current_item: Option<usize>,
     loiter: Option<LoiterCircle>,
+    home: Option<Home>,
 }
 
 impl GroundReplay {
@@ -428,6 +436,14 @@ impl GroundReplay {
             }
             "current_item" => self.current_item = Some(usize::from(r.index)),
             "loiter" => self.loiter = Some(loiter_of_values(&r.values)?),
+            // Latitude and longitude (degrees), height above mean sea level (m).
+            "home" => {
+                self.home = Some(Home {
+                    lat_deg: r.values[0],
+                    lon_deg: r.values[1],
+                    h_msl_m: r.values[2],
+                })
+            }
             other => return Err(format!("unknown change {other:?}")),
         }
         Ok(())
@@ -435,6 +451,11 @@ impl GroundReplay {
 
     /// Makes the changes to `core`.
     pub fn apply(self, core: &mut FlightCore) {
+        if let Some(h) = self.home {
+            // Taken in flight about the same origin, so taken again; a log altered to hold
+            // another departs from the flight there, which the replay's comparison shows.
+            let _ = core.set_home(h);
+        }
         if let Some(g) = self.gains {
             core.set_gains(g);
         }

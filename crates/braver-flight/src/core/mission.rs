@@ -388,6 +388,7 @@ pub struct Sequencer {
     from_ne_m: [f64; 2],
     loiter_since_ns: Option<u64>,
     started: bool,
+    home_ne_m: [f64; 2],
 }
 
 /// A change the sequencer made this cycle.
@@ -402,7 +403,15 @@ pub struct Reached {
 impl Sequencer {
     /// Starts the mission from its first item.
     pub fn restart(&mut self) {
-        *self = Self::default();
+        *self = Self {
+            home_ne_m: self.home_ne_m,
+            ..Self::default()
+        };
+    }
+
+    /// Where a return to launch goes: home, m north and east of the origin.
+    pub fn set_home_ne(&mut self, home_ne_m: [f64; 2]) {
+        self.home_ne_m = home_ne_m;
     }
 
     /// The current item's index (equal to the mission's length when done).
@@ -443,7 +452,7 @@ impl Sequencer {
                     let (n, e) = home.north_east_m(i.lat_deg, i.lon_deg);
                     [n, e]
                 }
-                _ => [0.0, 0.0],
+                _ => self.home_ne_m,
             };
             return (
                 Leg::Circle {
@@ -456,7 +465,7 @@ impl Sequencer {
             );
         };
         let point = match item.command {
-            NavCommand::ReturnToLaunch => [0.0, 0.0],
+            NavCommand::ReturnToLaunch => self.home_ne_m,
             _ => {
                 let (n, e) = home.north_east_m(item.lat_deg, item.lon_deg);
                 [n, e]

@@ -9,6 +9,7 @@ use crate::core::autopilot::LoiterCircle;
 use crate::core::controller::{Gains, Mode};
 use crate::core::cycle::{ArmRefusal, FlightCore};
 use crate::core::health::{Event, EventKind};
+use crate::core::home::{Home, HomeRefusal};
 use crate::core::mission::Mission;
 
 /// What a ground station asks.
@@ -46,6 +47,8 @@ pub enum GroundCommand {
     },
     /// Fly with these gains.
     SetGains(Gains),
+    /// Move home here ([`FlightCore::set_home`]).
+    SetHome(Home),
     /// The ground station's heartbeat arrived.
     Heartbeat,
 }
@@ -77,6 +80,9 @@ pub enum CommandRefusal {
     /// The gains are out of bounds.
     #[error("gains out of bounds")]
     Gains,
+    /// The home is no position, or too far from the flight's origin.
+    #[error("set home refused: {0}")]
+    Home(#[from] HomeRefusal),
 }
 
 /// Below this airspeed and ground speed, m/s, and [`IN_FLIGHT_ALTITUDE_M`] above home, an
@@ -226,6 +232,7 @@ pub fn apply(
             }
             core.set_gains(g);
         }
+        GroundCommand::SetHome(h) => core.set_home(h)?,
         GroundCommand::Heartbeat => watchdog.heartbeat(t_ns),
     }
     Ok(())

@@ -258,7 +258,7 @@ impl<'de> Deserialize<'de> for EventRecord {
 pub const GROUND_VALUES: usize = 18;
 
 /// A change of what the airplane flies made from outside the loop (a ground station's mission,
-/// current item, gains or loiter circle) that no other channel shows (`braver.GroundChange`), logged so that
+/// current item, gains, loiter circle or home) that no other channel shows (`braver.GroundChange`), logged so that
 /// replay makes it again before the same cycle. Plain numbers under a static name: the flight
 /// crate defines each kind's `values` (its flight log documents them). A mission takes one
 /// record per item (`index` of `count`; an empty mission one record of count 0).
@@ -278,7 +278,8 @@ pub struct GroundChange {
 
 impl GroundChange {
     /// Every kind of change.
-    pub const NAMES: &'static [&'static str] = &["mission_item", "current_item", "gains", "loiter"];
+    pub const NAMES: &'static [&'static str] =
+        &["mission_item", "current_item", "gains", "loiter", "home"];
 }
 
 impl<'de> Deserialize<'de> for GroundChange {

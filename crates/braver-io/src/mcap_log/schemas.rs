@@ -241,12 +241,12 @@ pub fn schemas() -> [(&'static str, String); 12] {
     );
     let ground = object(
         "braver.GroundChange",
-        "A ground station's change of the mission, its current item, the gains or the loiter circle, replayed before the same cycle",
+        "A ground station's change of the mission, its current item, the gains, the loiter circle or the home, replayed before the same cycle",
         &[
             ("t_ns", integer("time of the cycle it came before, ns")),
             (
                 "change",
-                r#"{"type":"string","enum":["mission_item","current_item","gains","loiter"]}"#.into(),
+                r#"{"type":"string","enum":["mission_item","current_item","gains","loiter","home"]}"#.into(),
             ),
             ("index", integer("item index")),
             ("count", integer("items in the mission")),

@@ -8,6 +8,8 @@
 
 use super::{Ground, Out, Sender, modes};
 use crate::protocol::inbound::Command;
+use crate::snapshot::Snapshot;
+use braver_flight::Home;
 use braver_flight::core::autopilot::LoiterCircle;
 use braver_flight::host::ground::GroundCommand;
 use mavlink::MessageData;
@@ -27,6 +29,8 @@ pub const DO_SET_MODE: u16 = 176;
 pub const DO_CHANGE_SPEED: u16 = 178;
 /// MAV_CMD_DO_SET_HOME.
 pub const DO_SET_HOME: u16 = 179;
+/// MAV_CMD_DO_SET_STANDARD_MODE.
+pub const DO_SET_STANDARD_MODE: u16 = 262;
 /// MAV_CMD_DO_SET_MISSION_CURRENT.
 pub const DO_SET_MISSION_CURRENT: u16 = 224;
 /// MAV_CMD_MISSION_START.
@@ -67,6 +71,7 @@ pub const STREAM_IDS: [u32; super::ALL_STREAMS] = [
     NAV_CONTROLLER_OUTPUT_DATA::ID,
     EXTENDED_SYS_STATE_DATA::ID,
     HOME_POSITION_DATA::ID,
+    CURRENT_MODE_DATA::ID,
 ];
 
 /// A whole number within `lo..=hi`, else `None`.
@@ -126,6 +131,31 @@ impl Ground {
                 None => {
                     Self::warn(out, &format!("set current: {p1} is not an item number"));
                     now(out, MavResult::MAV_RESULT_DENIED);
+                }
+            },
+            REQUEST_MESSAGE if whole(p1, 0.0, 1e3) == Some(AVAILABLE_MODES_DATA::ID) => {
+                // param2: the mode's index from 1, or 0 for every mode.
+                let count = modes::available().count();
+                match whole(p2, 0.0, count as f64) {
+                    Some(k) => {
+                        now(out, MavResult::MAV_RESULT_ACCEPTED);
+                        for (i, m) in modes::available().enumerate() {
+                            if k == 0 || k as usize == i + 1 {
+                                out.messages.push(available_mode(m, i, count));
+                            }
+                        }
+                    }
+                    None => {
+                        Self::warn(out, &format!("AVAILABLE_MODES: no mode {p2} (1..={count})"));
+                        now(out, MavResult::MAV_RESULT_DENIED);
+                    }
+                }
+            }
+            DO_SET_STANDARD_MODE => match whole(p1, 1.0, 255.0).and_then(modes::of_standard) {
+                Some(m) => self.select_mode(m, n, from, out),
+                None => {
+                    Self::warn(out, &format!("standard mode {p1}: not one Braver flies"));
+                    now(out, MavResult::MAV_RESULT_UNSUPPORTED);
                 }
             },
             REQUEST_MESSAGE => {
@@ -198,10 +228,13 @@ impl Ground {
                     now(out, MavResult::MAV_RESULT_DENIED);
                 }
             },
-            DO_SET_HOME => {
-                Self::warn(out, "set home refused: home is fixed at the start");
-                now(out, MavResult::MAV_RESULT_DENIED);
-            }
+            DO_SET_HOME => match self.set_home_asked(c) {
+                Ok(home) => self.command(out, Some((n, from)), GroundCommand::SetHome(home)),
+                Err(why) => {
+                    Self::warn(out, &why);
+                    now(out, MavResult::MAV_RESULT_DENIED);
+                }
+            },
             _ => {
                 Self::warn(out, &format!("command {n} is not one Braver serves"));
                 now(out, MavResult::MAV_RESULT_UNSUPPORTED);
@@ -245,13 +278,14 @@ impl Ground {
             if !(lat.abs() <= 89.0 && lon.abs() <= 180.0) {
                 return Err(format!("{name}: no such point ({lat}, {lon})"));
             }
-            let (n, e) = self.home.north_east_m(lat, lon);
+            let (n, e) = self.origin.north_east_m(lat, lon);
             [n, e]
         };
+        // The loop holds altitudes above the origin.
         let altitude_m = match frame {
             _ if z.is_nan() => f64::NAN,
-            0 | 5 => z - self.home.h_msl_m,
-            3 | 6 => z,
+            0 | 5 => z - self.origin.h_msl_m,
+            3 | 6 => z + self.home().h_msl_m - self.origin.h_msl_m,
             f => return Err(format!("{name}: frame {f} is not global (0, 3, 5, 6)")),
         };
         Ok(GroundCommand::LoiterAt {
@@ -264,10 +298,76 @@ impl Ground {
         })
     }
 
+    /// DO_SET_HOME's home (COMMAND_LONG: param5..7 latitude, longitude, altitude above mean
+    /// sea level; COMMAND_INT: x, y, z in a global frame, z above home in a relative one), or
+    /// with param1 1 where the airplane is, as ArduPlane takes it. The loop checks it further
+    /// (finite, within 50 km of the origin).
+    fn set_home_asked(&self, c: &Command) -> Result<Home, String> {
+        let [p1, ..] = c.params;
+        let [lat, lon, z] = c.position;
+        match p1 {
+            1.0 => return self.home_asked(None),
+            0.0 => {}
+            _ => {
+                return Err(format!(
+                    "set home param1: 1 (here) or 0 (a position), got {p1}"
+                ));
+            }
+        }
+        let h_msl_m = match c.frame {
+            None | Some(0 | 5) => z,
+            Some(3 | 6) => z + self.home().h_msl_m,
+            Some(f) => return Err(format!("set home: frame {f} is not global (0, 3, 5, 6)")),
+        };
+        self.home_asked(Some(Home {
+            lat_deg: lat,
+            lon_deg: lon,
+            h_msl_m,
+        }))
+    }
+
+    /// The home asked: `asked`, or where the airplane is (`None`, from its GPS position).
+    pub(super) fn home_asked(&self, asked: Option<Home>) -> Result<Home, String> {
+        if let Some(h) = asked {
+            return Ok(h);
+        }
+        match self.latest {
+            Some(s) if s.healthy[0] => {
+                let (lat_deg, lon_deg) = self.origin.lat_lon_deg(s.pos_ned_m[0], s.pos_ned_m[1]);
+                Ok(Home {
+                    lat_deg,
+                    lon_deg,
+                    h_msl_m: self.origin.h_msl_m + s.altitude_m,
+                })
+            }
+            _ => Err("set home here refused: no GPS position".into()),
+        }
+    }
+
+    /// CURRENT_MODE: the mode flown (ArduPlane's number and its standard mode); the intended
+    /// mode is the automatic one the switch overrides, if it does.
+    pub(super) fn current_mode(&self, s: &Snapshot) -> MavMessage {
+        let flown = modes::flown(s.mode, s.guided, s.rc_mode);
+        let intended = modes::of_braver(s.mode, s.guided);
+        MavMessage::CURRENT_MODE(CURRENT_MODE_DATA {
+            custom_mode: flown.map_or(u32::MAX, |m| m.custom_mode),
+            intended_custom_mode: intended.map_or(0, |m| m.custom_mode),
+            standard_mode: flown.map_or(MavStandardMode::MAV_STANDARD_MODE_NON_STANDARD, |m| {
+                m.standard
+            }),
+        })
+    }
+
     /// The message `id` as it stands now, for REQUEST_MESSAGE.
     fn message_of(&self, id: u32) -> Option<MavMessage> {
         if id == AUTOPILOT_VERSION_DATA::ID {
             return Some(autopilot_version());
+        }
+        if id == AVAILABLE_MODES_MONITOR_DATA::ID {
+            // The set of modes never changes in flight: its sequence stays 0.
+            return Some(MavMessage::AVAILABLE_MODES_MONITOR(
+                AVAILABLE_MODES_MONITOR_DATA { seq: 0 },
+            ));
         }
         let i = STREAM_IDS.iter().position(|&s| s == id)?;
         self.stream(i)
@@ -324,26 +424,7 @@ impl Ground {
         }
         let wire = whole(custom, 0.0, f64::from(u32::MAX)).and_then(modes::of_custom);
         match wire {
-            // GUIDED without a target: circle where the airplane is, as ArduPlane does.
-            Some(m) if m.guided => match self.latest.as_ref() {
-                Some(s) => {
-                    let cmd = GroundCommand::LoiterAt {
-                        circle: LoiterCircle {
-                            center_ne_m: [s.pos_ned_m[0], s.pos_ned_m[1]],
-                            radius_m: 0.0,
-                            clockwise: true,
-                        },
-                        altitude_m: f64::NAN,
-                    };
-                    self.command(out, Some((n, from)), cmd)
-                }
-                None => refuse(
-                    out,
-                    MavResult::MAV_RESULT_DENIED,
-                    "GUIDED: no position yet".into(),
-                ),
-            },
-            Some(m) => self.command(out, Some((n, from)), GroundCommand::SetMode(m.braver)),
+            Some(m) => self.select_mode(m, n, from, out),
             None => {
                 let name = whole(custom, 0.0, f64::from(u32::MAX))
                     .and_then(modes::arduplane_name)
@@ -356,6 +437,61 @@ impl Ground {
             }
         }
     }
+
+    /// Flies mode `m` (asked by DO_SET_MODE, SET_MODE or DO_SET_STANDARD_MODE as command `n`).
+    fn select_mode(&mut self, m: &modes::WireMode, n: u16, from: Sender, out: &mut Out) {
+        let refuse = |out: &mut Out, why: String| {
+            Self::warn(out, &why);
+            Self::ack(out, n, MavResult::MAV_RESULT_DENIED, from);
+        };
+        match m {
+            m if m.rc_only => refuse(
+                out,
+                format!(
+                    "mode {} ({}): only the safety pilot's switch selects it",
+                    m.custom_mode, m.name
+                ),
+            ),
+            // GUIDED without a target: circle where the airplane is, as ArduPlane does.
+            m if m.guided => match self.latest.as_ref() {
+                Some(s) => {
+                    let cmd = GroundCommand::LoiterAt {
+                        circle: LoiterCircle {
+                            center_ne_m: [s.pos_ned_m[0], s.pos_ned_m[1]],
+                            radius_m: 0.0,
+                            clockwise: true,
+                        },
+                        altitude_m: f64::NAN,
+                    };
+                    self.command(out, Some((n, from)), cmd)
+                }
+                None => refuse(out, "GUIDED: no position yet".into()),
+            },
+            m => self.command(out, Some((n, from)), GroundCommand::SetMode(m.braver)),
+        }
+    }
+}
+
+/// AVAILABLE_MODES of mode `m`, the `i`-th (from 0) of `count`: its standard mode and
+/// ArduPlane's number, named only if non-standard; the RC modes not selectable from the ground.
+fn available_mode(m: &modes::WireMode, i: usize, count: usize) -> MavMessage {
+    let standard = m.standard != MavStandardMode::MAV_STANDARD_MODE_NON_STANDARD;
+    let mut name = [0u8; 35];
+    if !standard {
+        name[..m.name.len()].copy_from_slice(m.name.as_bytes());
+    }
+    MavMessage::AVAILABLE_MODES(AVAILABLE_MODES_DATA {
+        custom_mode: m.custom_mode,
+        properties: if m.rc_only {
+            MavModeProperty::MAV_MODE_PROPERTY_NOT_USER_SELECTABLE
+        } else {
+            MavModeProperty::empty()
+        },
+        number_modes: count as u8,
+        mode_index: (i + 1) as u8,
+        standard_mode: m.standard,
+        mode_name: mavlink::types::CharArray::new(name),
+    })
 }
 
 /// AUTOPILOT_VERSION: the protocols served and Braver's version (major.minor.patch, official

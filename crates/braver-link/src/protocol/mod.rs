@@ -50,8 +50,11 @@ pub const UPLOAD_RETRY_S: f64 = 1.0;
 pub const UPLOAD_RETRIES: u32 = 5;
 
 /// The streams beyond the `[mavlink]` table's ([`STREAMS`]): EXTENDED_SYS_STATE (at the
-/// SYS_STATUS rate unless set) and HOME_POSITION (on request and on SET_MESSAGE_INTERVAL).
-pub const EXTRA_STREAMS: [&str; 2] = ["EXTENDED_SYS_STATE", "HOME_POSITION"];
+/// SYS_STATUS rate unless set), HOME_POSITION (on request, after home moved, and on
+/// SET_MESSAGE_INTERVAL) and CURRENT_MODE (at [`CURRENT_MODE_HZ`], and at once on a change).
+pub const EXTRA_STREAMS: [&str; 3] = ["EXTENDED_SYS_STATE", "HOME_POSITION", "CURRENT_MODE"];
+/// CURRENT_MODE's default rate, Hz (the standard-modes protocol's "nominally 0.5 Hz").
+pub const CURRENT_MODE_HZ: f64 = 0.5;
 /// Every stream: [`STREAMS`] then [`EXTRA_STREAMS`].
 pub const ALL_STREAMS: usize = STREAMS.len() + EXTRA_STREAMS.len();
 
@@ -106,7 +109,11 @@ fn for_us(target: u8) -> bool {
 /// The conversation with the ground stations.
 #[derive(Debug, Clone)]
 pub struct Ground {
-    home: Home,
+    /// The navigation origin (the flight's home at the start): positions are about it.
+    origin: Home,
+    /// The home last announced (HOME_POSITION), and the mode (ArduPlane's number).
+    home_sent: Home,
+    mode_sent: Option<u32>,
     params: Params,
     plan: Plan,
     upload: Option<(Upload, Sender)>,
@@ -120,7 +127,8 @@ pub struct Ground {
 }
 
 impl Ground {
-    /// A conversation about `home`, with the loop's parameters and mission as they start, the
+    /// A conversation about `home` (the flight's navigation origin; the ground may move the
+    /// home, not the origin), with the loop's parameters and mission as they start, the
     /// telemetry `rates`, and uploaded waypoints refused below `min_altitude_m` above home.
     pub fn new(
         home: Home,
@@ -132,8 +140,11 @@ impl Ground {
         let mut hz = [0.0; ALL_STREAMS];
         hz[..STREAMS.len()].copy_from_slice(&rates.hz);
         hz[STREAMS.len()] = rates.hz[1];
+        hz[STREAMS.len() + 2] = CURRENT_MODE_HZ;
         Self {
-            home,
+            origin: home,
+            home_sent: home,
+            mode_sent: None,
             params,
             plan: Plan::of_mission(&mission),
             upload: None,
@@ -178,8 +189,7 @@ impl Ground {
     }
 
     fn warn(out: &mut Out, text: &str) {
-        out.messages
-            .push(statustext(MavSeverity::MAV_SEVERITY_WARNING, text));
+        statustext(MavSeverity::MAV_SEVERITY_WARNING, text, &mut out.messages);
     }
 
     /// The loop's outcome of command `token`: its COMMAND_ACK (and the reason of a refusal).
@@ -220,14 +230,14 @@ impl Ground {
             out.messages.push(MavMessage::MISSION_ITEM_REACHED(
                 MISSION_ITEM_REACHED_DATA { seq },
             ));
-            out.messages
-                .push(statustext(severity, &format!("mission item {seq} reached")));
+            let text = format!("mission item {seq} reached");
+            statustext(severity, &text, &mut out.messages);
             return;
         }
         let text = e.to_string();
         // "t = 12.340 s: " is the log's prefix; the ground station stamps its own time.
         let text = text.split_once(": ").map_or(text.as_str(), |(_, t)| t);
-        out.messages.push(statustext(severity, text));
+        statustext(severity, text, &mut out.messages);
     }
 
     /// The loop's latest snapshot, for the streams.
@@ -243,12 +253,32 @@ impl Ground {
             7 => self.mission_current(s),
             9 => telemetry::extended_sys_state(s),
             10 => self.home_position(),
-            _ => telemetry::stream(i, s, &self.home)?,
+            11 => self.current_mode(s),
+            _ => telemetry::stream(i, s, &self.origin)?,
         })
     }
 
-    /// The streams due at `now_s`.
+    /// The home now: the loop's, as its latest snapshot says (the origin before one).
+    pub fn home(&self) -> Home {
+        self.latest.map_or(self.origin, |s| s.home)
+    }
+
+    /// The streams due at `now_s`; at once, HOME_POSITION after home moved and HEARTBEAT and
+    /// CURRENT_MODE after the mode changed (the safety pilot's switch included), so that a
+    /// ground station sees a change within a cycle of the link, not at the next period.
     pub fn streams(&mut self, now_s: f64, out: &mut Out) {
+        if let Some(s) = self.latest {
+            if s.home != self.home_sent {
+                self.home_sent = s.home;
+                out.messages.push(self.home_position());
+            }
+            let mode = modes::flown(s.mode, s.guided, s.rc_mode).map(|m| m.custom_mode);
+            if self.mode_sent.is_some() && mode != self.mode_sent {
+                out.messages.push(telemetry::heartbeat(&s));
+                out.messages.push(self.current_mode(&s));
+            }
+            self.mode_sent = mode;
+        }
         for i in 0..ALL_STREAMS {
             let hz = self.hz[i];
             if hz > 0.0 && now_s >= self.due_s[i] {
@@ -263,7 +293,7 @@ impl Ground {
     fn mission_current(&self, s: &Snapshot) -> MavMessage {
         let n = self.plan.mission().len();
         let current = usize::from(s.mission_current);
-        let auto = modes::of_braver(s.mode, s.guided).is_some_and(|m| m.name == "AUTO");
+        let auto = modes::flown(s.mode, s.guided, s.rc_mode).is_some_and(|m| m.name == "AUTO");
         let state = if n == 0 {
             MissionState::MISSION_STATE_NO_MISSION
         } else if current >= n {
@@ -286,11 +316,17 @@ impl Ground {
         })
     }
 
+    /// HOME_POSITION: home above mean sea level, and in the local frame about the origin.
     fn home_position(&self) -> MavMessage {
+        let home = self.home();
+        let (x, y) = self.origin.north_east_m(home.lat_deg, home.lon_deg);
         MavMessage::HOME_POSITION(HOME_POSITION_DATA {
-            latitude: (self.home.lat_deg * 1e7).round() as i32,
-            longitude: (self.home.lon_deg * 1e7).round() as i32,
-            altitude: (self.home.h_msl_m * 1000.0).round() as i32,
+            latitude: (home.lat_deg * 1e7).round() as i32,
+            longitude: (home.lon_deg * 1e7).round() as i32,
+            altitude: (home.h_msl_m * 1000.0).round() as i32,
+            x: x as f32,
+            y: y as f32,
+            z: (self.origin.h_msl_m - home.h_msl_m) as f32,
             q: [1.0, 0.0, 0.0, 0.0],
             approach_x: f32::NAN,
             approach_y: f32::NAN,
@@ -419,9 +455,24 @@ impl Ground {
                 }
             }
             MavMessage::SET_HOME_POSITION(h) if for_us(h.target_system) => {
-                // Refused as DO_SET_HOME is; the home as it stands, so the station shows it.
-                Self::warn(out, "set home refused: home is fixed at the start");
-                out.messages.push(self.home_position());
+                // As ArduPilot: all zeros is "here"; no COMMAND_ACK (a message, not a
+                // command): a refusal's reason in a STATUSTEXT, HOME_POSITION after a change.
+                let asked = if h.latitude == 0 && h.longitude == 0 && h.altitude == 0 {
+                    None
+                } else {
+                    Some(Home {
+                        lat_deg: f64::from(h.latitude) / 1e7,
+                        lon_deg: f64::from(h.longitude) / 1e7,
+                        h_msl_m: f64::from(h.altitude) / 1e3,
+                    })
+                };
+                match self.home_asked(asked) {
+                    Ok(home) => self.command(out, None, GroundCommand::SetHome(home)),
+                    Err(why) => {
+                        Self::warn(out, &why);
+                        out.messages.push(self.home_position());
+                    }
+                }
             }
             MavMessage::PARAM_REQUEST_LIST(r) if for_us(r.target_system) => {
                 for i in 0..Params::COUNT {
@@ -532,7 +583,7 @@ impl Ground {
             out.messages.push(ack);
             return;
         }
-        let home = self.home;
+        let home = self.home();
         let Some((u, _)) = self.upload.as_mut() else {
             return;
         };
@@ -585,7 +636,7 @@ impl Ground {
     }
 
     fn send_item(&self, seq: u16, int: bool, to: Sender, out: &mut Out) {
-        let Some(w) = self.plan.wire_item(seq, &self.home) else {
+        let Some(w) = self.plan.wire_item(seq, &self.home()) else {
             out.messages.push(mission_ack(
                 MavMissionResult::MAV_MISSION_INVALID_SEQUENCE,
                 to,
@@ -684,5 +735,7 @@ fn mission_ack(result: MavMissionResult, to: Sender) -> MavMessage {
     })
 }
 
+#[cfg(test)]
+mod home_mode_tests;
 #[cfg(test)]
 mod tests;

@@ -5,12 +5,12 @@ use braver_flight::Gains;
 use braver_flight::core::mission::MissionItem;
 use mavlink::MessageData;
 
-const GCS: Sender = Sender {
+pub(super) const GCS: Sender = Sender {
     system: 255,
     component: 190,
 };
 
-fn ground() -> Ground {
+pub(super) fn ground() -> Ground {
     Ground::new(
         Home::default(),
         Params {
@@ -24,7 +24,7 @@ fn ground() -> Ground {
     )
 }
 
-fn recv(g: &mut Ground, m: MavMessage, now_s: f64) -> Out {
+pub(super) fn recv(g: &mut Ground, m: MavMessage, now_s: f64) -> Out {
     let mut out = Out::default();
     g.handle(
         &Received {
@@ -37,7 +37,7 @@ fn recv(g: &mut Ground, m: MavMessage, now_s: f64) -> Out {
     out
 }
 
-fn long(command: MavCmd, params: [f32; 7]) -> MavMessage {
+pub(super) fn long(command: MavCmd, params: [f32; 7]) -> MavMessage {
     let [param1, param2, param3, param4, param5, param6, param7] = params;
     MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
         command,
@@ -54,7 +54,7 @@ fn long(command: MavCmd, params: [f32; 7]) -> MavMessage {
     })
 }
 
-fn texts(out: &Out) -> Vec<String> {
+pub(super) fn texts(out: &Out) -> Vec<String> {
     out.messages
         .iter()
         .filter_map(|m| match m {
@@ -715,34 +715,4 @@ fn guided_circles_where_the_airplane_is_and_shows_as_guided() {
         };
         assert_eq!(h.custom_mode, custom);
     }
-}
-
-#[test]
-fn a_new_home_is_refused_and_the_home_as_it_stands_sent() {
-    let mut g = ground();
-    let out = recv(
-        &mut g,
-        MavMessage::SET_HOME_POSITION(SET_HOME_POSITION_DATA {
-            target_system: 1,
-            latitude: 1,
-            ..Default::default()
-        }),
-        0.0,
-    );
-    assert_eq!(
-        texts(&out),
-        ["set home refused: home is fixed at the start"]
-    );
-    assert!(
-        matches!(out.messages[1], MavMessage::HOME_POSITION(ref h) if h.latitude == 257_250_000)
-    );
-    let out = recv(
-        &mut g,
-        long(
-            MavCmd::MAV_CMD_DO_SET_HOME,
-            [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-        ),
-        0.0,
-    );
-    assert_eq!(out.acks[0].result, MavResult::MAV_RESULT_DENIED);
 }
