@@ -58,5 +58,5 @@ def test_crsf_example_frame_and_a_bad_crc(chunk):
 
 
 def test_an_unknown_protocol_is_named():
-    with pytest.raises(ValueError, match=r"unknown protocol 'ppm'.*sbus or crsf"):
+    with pytest.raises(ValueError, match=r'unknown protocol "ppm": .*sbus or crsf'):
         braver.io.parse(b"", "ppm")

@@ -153,3 +153,36 @@ def test_mavproxy_flies_braver_by_arduplanes_names(mavproxy, tmp_path):
     mp.seen("HEARTBEAT", lambda m: not m.base_mode & M.MAV_MODE_FLAG_SAFETY_ARMED)
     mp.cmd("arm throttle")
     mp.seen("HEARTBEAT", lambda m: m.base_mode & M.MAV_MODE_FLAG_SAFETY_ARMED)
+    # Home moved by `command_int GLOBAL DO_SET_HOME`, 300 m north and 20 m higher: accepted,
+    # HOME_POSITION says so at once, and `rtl` flies to it (the guidance's distance is the one
+    # to the new home, within 5 m: a cycle of flight and the message's whole metres).
+    north_deg = 300 / 110_800  # a degree of latitude is about 110.8 km at 25.7 degrees N
+    x, y = round((HOME_LAT + north_deg) * 1e7), round(HOME_LON * 1e7)
+    mp.cmd(f"command_int GLOBAL DO_SET_HOME 0 0 0 0 0 0 {x} {y} {HOME_MSL + 20}")
+    assert "ACCEPTED" in mp.printed_line(lambda ln: "COMMAND_ACK: DO_SET_HOME" in ln)
+    h = mp.seen("HOME_POSITION", lambda m: m.latitude == x)
+    assert (h.longitude, h.altitude) == (y, round((HOME_MSL + 20) * 1000))
+    mp.cmd("rtl")
+    mp.seen("HEARTBEAT", lambda m: m.custom_mode == 11)
+    pos = mp.seen("GLOBAL_POSITION_INT")
+    nav = mp.seen("NAV_CONTROLLER_OUTPUT")
+    dn = (x - pos.lat) * 1e-7 * 110_800
+    de = (y - pos.lon) * 1e-7 * 110_800 * 0.9009  # cos(25.7 deg)
+    assert nav.wp_dist == pytest.approx((dn**2 + de**2) ** 0.5, abs=5.0)
+    # The relative altitude is above the new home (20 m higher), the altitude above sea level
+    # unchanged.
+    assert pos.alt - pos.relative_alt == pytest.approx((HOME_MSL + 20) * 1000, abs=1)
+    # A home 60 km away is refused; MAVProxy prints the whole reason, which came in two
+    # STATUSTEXT chunks (72 characters).
+    far = round((HOME_LAT + 60_000 / 110_800) * 1e7)
+    mp.cmd(f"command_int GLOBAL DO_SET_HOME 0 0 0 0 0 0 {far} {y} {HOME_MSL}")
+    assert "DENIED" in mp.printed_line(lambda ln: "COMMAND_ACK: DO_SET_HOME" in ln)
+    line = mp.printed_line(lambda ln: "set home refused" in ln)
+    assert "from the flight's origin (at most 50000 m)" in line, line
+    # "Here" (`long DO_SET_HOME 1`): home where the airplane is.
+    mp.cmd("long DO_SET_HOME 1")
+    assert "ACCEPTED" in mp.printed_line(lambda ln: "COMMAND_ACK: DO_SET_HOME" in ln)
+    h = mp.seen("HOME_POSITION", lambda m: m.latitude != x)
+    here = mp.seen("GLOBAL_POSITION_INT")
+    # Within 3 m (3e-5 degrees): the airplane flies on at 7 m/s between the two messages.
+    assert (h.latitude, h.longitude) == (pytest.approx(here.lat, abs=300), pytest.approx(here.lon, abs=300))
