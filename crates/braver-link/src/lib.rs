@@ -6,9 +6,10 @@
 //! - [`telemetry`]: a snapshot as HEARTBEAT (an ArduPlane to ground stations), SYS_STATUS,
 //!   EXTENDED_SYS_STATE, ATTITUDE, GLOBAL_POSITION_INT, GPS_RAW_INT, VFR_HUD, SERVO_OUTPUT_RAW
 //!   and NAV_CONTROLLER_OUTPUT.
-//! - [`protocol`]: commands and their acknowledgements to the sender, ArduPlane's modes, the
-//!   mission (home as item 0) and parameter protocols, the streams' rates, STATUSTEXT for the
-//!   loop's events.
+//! - [`protocol`]: commands and their acknowledgements to the sender, ArduPlane's modes (the
+//!   safety pilot's MANUAL and FBWA included) and the standard-modes protocol, the home a
+//!   ground station moves, the mission (home as item 0) and parameter protocols, the streams'
+//!   rates, STATUSTEXT (in chunks past 50 characters) for the loop's events.
 //! - [`params`]: the gains and set-points as MAVLink parameters.
 //! - [`link`]: the transport (every UDP ground station heard recently), the frames and the
 //!   thread; [`url`]: `udpout:`, `udpin:` and `serial:`.
