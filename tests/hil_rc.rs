@@ -9,13 +9,24 @@ use braver_dynamics::trim::{TrimRequest, trim};
 use braver_flight::core::health::flags;
 use braver_flight::core::rc::{RcConfig, RcLink, RcMode, manual_controls};
 use braver_flight::host::config::FlyConfig;
+use braver_flight::host::link_config::MavlinkConfig;
 use braver_io::mcap_log::{LogContents, read_log_file};
 use braver_io::rc::RcProtocol;
+use braver_link::protocol::Inbound;
 use braver_sim::hil::{HilConfig, HilReport, Stop, default_world, run};
 use braver_sim::pilot::rc::{RcScript, Segment, Signal, Sticks};
 use braver_sim::replay::{ReplaySetup, replay};
 
 fn hil(name: &str, duration_s: f64, script: RcScript) -> HilReport {
+    hil_linked(name, duration_s, script, None)
+}
+
+fn hil_linked(
+    name: &str,
+    duration_s: f64,
+    script: RcScript,
+    mavlink: Option<MavlinkConfig>,
+) -> HilReport {
     let config = HilConfig {
         world: default_world(duration_s),
         faults: vec![],
@@ -24,7 +35,7 @@ fn hil(name: &str, duration_s: f64, script: RcScript) -> HilReport {
         work_dir: std::env::temp_dir()
             .join(format!("braver-hil-rc-test-{name}-{}", std::process::id())),
         stop: Stop::Term,
-        mavlink: None,
+        mavlink,
         foxglove: None,
         airframe_path: None,
         rc: Some(script),
@@ -55,6 +66,29 @@ const CENTRED: Sticks = Sticks::Held {
     yaw: 0.0,
     throttle: 0.45,
 };
+
+/// The custom modes of the HEARTBEATs that arrive on `gcs` until `done` (each checked by its
+/// CRC by the link's own decoder), a repeat of the last left out.
+fn heartbeat_modes(gcs: &std::net::UdpSocket, done: &std::sync::atomic::AtomicBool) -> Vec<u32> {
+    let mut modes = Vec::new();
+    let mut buf = vec![0u8; 65_536];
+    let mut got = Vec::new();
+    while !done.load(std::sync::atomic::Ordering::Relaxed) {
+        let Ok(n) = gcs.recv(&mut buf) else { continue };
+        got.clear();
+        braver_link::link::decode(&buf[..n], true, &mut got);
+        for m in &got {
+            if let Inbound::Mav(msg) = &m.body {
+                if let Some(custom_mode) = braver_link::telemetry::heartbeat_custom_mode(msg) {
+                    if modes.last() != Some(&custom_mode) {
+                        modes.push(custom_mode);
+                    }
+                }
+            }
+        }
+    }
+    modes
+}
 
 /// The child's log, and its replay through the same flight core with its configuration: every
 /// command again, bit for bit (the receiver's bytes are logged and replayed).
@@ -178,11 +212,31 @@ fn a_takeover_in_the_upset_the_mode_switch_and_a_bumpless_return_over_sbus() {
             seg(7.5, RcMode::Auto, CENTRED, Signal::Frames),
         ],
     };
-    let r = hil("takeover", 10.0, script);
+    // A ground station listens to the child's link: the heartbeats' modes, as sent.
+    let gcs = std::net::UdpSocket::bind("127.0.0.1:0").unwrap();
+    gcs.set_read_timeout(Some(std::time::Duration::from_millis(100)))
+        .unwrap();
+    let url = format!("udpout:{}", gcs.local_addr().unwrap());
+    let done = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let listening = {
+        let done = done.clone();
+        std::thread::spawn(move || heartbeat_modes(&gcs, &done))
+    };
+    let mavlink = MavlinkConfig {
+        url,
+        ..MavlinkConfig::default()
+    };
+    let r = hil_linked("takeover", 10.0, script, Some(mavlink));
+    done.store(true, std::sync::atomic::Ordering::Relaxed);
+    let heard = listening.join().unwrap();
     // The switch's modes as the child saw them.
     let modes = rc_modes(&r);
     let numbers: Vec<u8> = modes.iter().map(|m| m.1).collect();
     assert_eq!(numbers, [2, 0, 2, 0, 1, 2], "{:?}", r.transitions);
+    // And as the ground station saw them, by ArduPlane's numbers: CRUISE (7, the automatic
+    // mode), MANUAL (0), CRUISE, MANUAL, FBWA (5), CRUISE, each change in a heartbeat sent at
+    // once (the 150 ms of auto in the upset is shorter than the 1 s heartbeat period).
+    assert_eq!(heard, [7, 0, 7, 0, 5, 7], "heartbeats' custom modes");
     let (contents, config) = log_replays_bit_for_bit(&r);
     // In manual every command is the sticks of the cycle's newest frame, in that cycle.
     let rc_config = config.rc.unwrap();

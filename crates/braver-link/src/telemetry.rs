@@ -136,6 +136,15 @@ pub fn heartbeat(s: &Snapshot) -> MavMessage {
     })
 }
 
+/// A HEARTBEAT's custom mode (`None` for another message): for a reader without the mavlink
+/// crate, such as the workspace's tests.
+pub fn heartbeat_custom_mode(m: &MavMessage) -> Option<u32> {
+    match m {
+        MavMessage::HEARTBEAT(h) => Some(h.custom_mode),
+        _ => None,
+    }
+}
+
 /// The SYS_STATUS sensor bits of each source: GPS; AHRS (gyro, accelerometer, magnetometer);
 /// Pitot (differential pressure).
 pub fn sensor_bits() -> [MavSysStatusSensor; 3] {
