@@ -120,6 +120,14 @@ fn ground_sent_missions_and_gains_replay_bit_for_bit() {
     gains.attitude.ks1.z *= 1.5;
     gains.guidance.period_s = 12.0;
     let upload_ns = 2_000_000_000;
+    let moved_home = {
+        let (lat, lon) = home.lat_lon_deg(0.0, 200.0);
+        Home {
+            lat_deg: lat,
+            lon_deg: lon,
+            h_msl_m: home.h_msl_m + 10.0,
+        }
+    };
 
     let path =
         std::env::temp_dir().join(format!("braver-ground-replay-{}.mcap", std::process::id()));
@@ -148,6 +156,7 @@ fn ground_sent_missions_and_gains_replay_bit_for_bit() {
                         },
                         altitude_m: 60.0,
                     },
+                    GroundCommand::SetHome(moved_home),
                 ] {
                     link_end.commands.push((0, cmd)).unwrap();
                 }
@@ -157,7 +166,7 @@ fn ground_sent_missions_and_gains_replay_bit_for_bit() {
     )
     .unwrap();
     log.finish().unwrap();
-    assert_eq!((c.commands, c.refused), (5, 0));
+    assert_eq!((c.commands, c.refused), (6, 0));
     let contents = read_log_file(&path).unwrap();
     std::fs::remove_file(&path).ok();
     let changed_at = upload_ns + 10_000_000;
@@ -167,9 +176,9 @@ fn ground_sent_missions_and_gains_replay_bit_for_bit() {
         .filter(|m| m.topic == "/ground")
         .map(|m| m.log_time_ns)
         .collect();
-    // Gains, three mission items, the current item and the loiter circle, all before the
-    // cycle after the upload.
-    assert_eq!(ground_records, [changed_at; 6]);
+    // Gains, three mission items, the current item, the loiter circle and the home, all
+    // before the cycle after the upload.
+    assert_eq!(ground_records, [changed_at; 7]);
 
     let setup = ReplaySetup::sim(Gains::default(), config.airspeed_mps);
     let same = replay(&aircraft, &contents, &setup).unwrap();
