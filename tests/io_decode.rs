@@ -114,4 +114,34 @@ fn missing_file_and_bad_arguments_are_clear_errors() {
     let (ok, stdout, _) = decode(&[path.to_str().unwrap(), "--protocol", "nmea"]);
     assert!(ok);
     assert!(stdout.contains("0 bytes as nmea: 0 messages"));
+    // An RC receiver's port at another rate than its protocol's: refused before it is opened.
+    let (ok, _, stderr) = decode(&["/dev/null", "--protocol", "sbus", "--baud", "115200"]);
+    assert!(!ok);
+    assert!(
+        stderr.contains("--baud must be 100000 for --protocol sbus, got 115200"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn an_sbus_capture_is_detected_and_its_frames_printed() {
+    use braver_io::sbus::SbusFrame;
+    let mut frame = SbusFrame::default();
+    frame.channels[2] = 172;
+    frame.frame_lost = true;
+    let bytes: Vec<u8> = (0..20).flat_map(|_| frame.to_bytes()).collect();
+    let path = dump("sbus.bin", &bytes);
+    let (ok, stdout, stderr) = decode(&[path.to_str().unwrap(), "--json"]);
+    assert!(ok, "{stderr}");
+    let lines: Vec<serde_json::Value> = stdout
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(lines.len(), 21);
+    assert_eq!(lines[0]["protocol"], "sbus");
+    assert_eq!(lines[0]["message"], "FRAME");
+    assert_eq!(lines[0]["channels"][2], 172);
+    assert_eq!(lines[0]["frame_lost"], true);
+    assert_eq!(lines[20]["protocol"], "sbus");
+    assert_eq!(lines[20]["counters"]["messages"], 20);
 }
