@@ -152,6 +152,38 @@ def test_every_stream_decodes_with_its_crc_and_fields(flight):
     assert s.servo4_raw > 1000  # the motor runs
 
 
+def test_standard_modes_and_a_long_statustext_as_pymavlink_decodes_them(flight):
+    # AVAILABLE_MODES on request: every mode with ArduPlane's number, by pymavlink's own tables.
+    flight.gcs.mav.command_long_send(1, 1, M.MAV_CMD_REQUEST_MESSAGE, 0,
+                                     M.MAVLINK_MSG_ID_AVAILABLE_MODES, 0, 0, 0, 0, 0, 0)
+    assert flight.ack(M.MAV_CMD_REQUEST_MESSAGE).result == M.MAV_RESULT_ACCEPTED
+    modes = [flight.recv("AVAILABLE_MODES") for _ in range(8)]
+    assert [m.mode_index for m in modes] == list(range(1, 9))
+    assert {m.custom_mode: m.standard_mode for m in modes} == {
+        2: 0, 7: M.MAV_STANDARD_MODE_CRUISE, 10: M.MAV_STANDARD_MODE_MISSION,
+        12: M.MAV_STANDARD_MODE_POSITION_HOLD, 11: M.MAV_STANDARD_MODE_SAFE_RECOVERY,
+        15: 0, 0: 0, 5: 0}
+    assert [m.mode_name for m in modes if m.standard_mode == 0] == ["STABILIZE", "GUIDED", "MANUAL", "FBWA"]
+    # CURRENT_MODE streams (0.5 Hz): cruise.
+    c = flight.recv("CURRENT_MODE", timeout=5)
+    assert (c.custom_mode, c.standard_mode) == (7, M.MAV_STANDARD_MODE_CRUISE)
+    # DO_SET_STANDARD_MODE mission: AUTO, at once in a heartbeat and CURRENT_MODE.
+    flight.gcs.mav.command_long_send(1, 1, M.MAV_CMD_DO_SET_STANDARD_MODE, 0,
+                                     M.MAV_STANDARD_MODE_MISSION, 0, 0, 0, 0, 0, 0)
+    assert flight.ack(M.MAV_CMD_DO_SET_STANDARD_MODE).result == M.MAV_RESULT_ACCEPTED
+    flight.recv("CURRENT_MODE", where=lambda m: m.custom_mode == 10)
+    # A refusal longer than 50 characters: two chunks of one id, in order, the last shorter.
+    flight.gcs.mav.command_long_send(1, 1, M.MAV_CMD_DO_SET_HOME, 0, 0, 0, 0, 0,
+                                     HOME_LAT + 0.6, HOME_LON, HOME_MSL)
+    assert flight.ack(M.MAV_CMD_DO_SET_HOME).result == M.MAV_RESULT_DENIED
+    first = flight.recv("STATUSTEXT", where=lambda m: m.text.startswith("set home refused"))
+    second = flight.recv("STATUSTEXT", where=lambda m: m.id == first.id)
+    assert first.id != 0 and (first.chunk_seq, second.chunk_seq) == (0, 1)
+    assert len(first.text) == 50 and len(second.text) < 50
+    assert (first.text + second.text).endswith("m from the flight's origin (at most 50000 m)")
+    assert flight.gcs.mav.total_receive_errors == 0
+
+
 def test_parameters_set_read_back_and_refuse_out_of_bounds(flight):
     flight.gcs.mav.param_request_list_send(1, 1)
     names = set()
