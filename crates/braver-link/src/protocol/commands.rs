@@ -300,13 +300,15 @@ impl Ground {
 
     /// DO_SET_HOME's home (COMMAND_LONG: param5..7 latitude, longitude, altitude above mean
     /// sea level; COMMAND_INT: x, y, z in a global frame, z above home in a relative one), or
-    /// with param1 1 where the airplane is, as ArduPlane takes it. The loop checks it further
+    /// with param1 1 (or latitude and longitude 0) where the airplane is, as ArduPlane takes it. The loop checks it further
     /// (finite, within 50 km of the origin).
     fn set_home_asked(&self, c: &Command) -> Result<Home, String> {
         let [p1, ..] = c.params;
         let [lat, lon, z] = c.position;
         match p1 {
             1.0 => return self.home_asked(None),
+            // As ArduPilot: no latitude and longitude is "here" too (0°, 0° is no airfield).
+            0.0 if lat == 0.0 && lon == 0.0 => return self.home_asked(None),
             0.0 => {}
             _ => {
                 return Err(format!(

@@ -59,6 +59,12 @@ fn set_home_here_or_at_a_position_goes_to_the_loop_and_is_acknowledged_on_its_ou
     g.outcome(token, None, &mut out);
     assert_eq!(out.acks[0].result, MavResult::MAV_RESULT_ACCEPTED);
     assert_eq!(out.acks[0].to, GCS);
+    // Latitude and longitude 0 is "here" as well.
+    let zeros = long(MavCmd::MAV_CMD_DO_SET_HOME, [0.0; 7]);
+    assert_eq!(
+        recv(&mut g, zeros, 0.0).commands[0].1,
+        GroundCommand::SetHome(h)
+    );
     // COMMAND_INT in the relative frame: z above the home as it stands.
     let (lat, lon) = origin.lat_lon_deg(-200.0, 0.0);
     let out = recv(
@@ -107,13 +113,17 @@ fn set_home_here_or_at_a_position_goes_to_the_loop_and_is_acknowledged_on_its_ou
         command_int(
             MavCmd::MAV_CMD_DO_SET_HOME,
             MavFrame::MAV_FRAME_LOCAL_NED,
-            0,
-            0,
+            100,
+            100,
             0.0,
         ),
         0.0,
     );
     assert_eq!(out.acks[0].result, MavResult::MAV_RESULT_DENIED);
+    assert_eq!(
+        texts(&out),
+        ["set home: frame 1 is not global (0, 3, 5, 6)"]
+    );
 }
 
 #[test]
