@@ -27,6 +27,16 @@ fn decode(args: &[&str]) -> (bool, String, String) {
     )
 }
 
+/// `braver decode --json` of a dump: its lines, each parsed.
+fn json_lines(path: &std::path::Path) -> Vec<serde_json::Value> {
+    let (ok, stdout, stderr) = decode(&[path.to_str().unwrap(), "--json"]);
+    assert!(ok, "{stderr}");
+    stdout
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect()
+}
+
 #[test]
 fn gps_dump_to_json_lines_and_counters() {
     let mut bytes =
@@ -41,12 +51,7 @@ fn gps_dump_to_json_lines_and_counters() {
     bad[7] ^= 1;
     bytes.extend_from_slice(&bad);
     let path = dump("gps.bin", &bytes);
-    let (ok, stdout, stderr) = decode(&[path.to_str().unwrap(), "--json"]);
-    assert!(ok, "{stderr}");
-    let lines: Vec<serde_json::Value> = stdout
-        .lines()
-        .map(|l| serde_json::from_str(l).unwrap())
-        .collect();
+    let lines = json_lines(&path);
     assert_eq!(lines.len(), 3);
     assert_eq!(lines[0]["protocol"], "nmea");
     assert_eq!(lines[0]["message"], "GGA");
@@ -77,12 +82,7 @@ fn chr6dm_dump_is_detected_and_scaled() {
         .flat_map(|_| Chr6dmMessage::SensorData(SensorData::from_raw(0x000E, raw, &cfg)).to_bytes())
         .collect();
     let path = dump("ahrs.bin", &bytes);
-    let (ok, stdout, stderr) = decode(&[path.to_str().unwrap(), "--json"]);
-    assert!(ok, "{stderr}");
-    let lines: Vec<serde_json::Value> = stdout
-        .lines()
-        .map(|l| serde_json::from_str(l).unwrap())
-        .collect();
+    let lines = json_lines(&path);
     assert_eq!(lines.len(), 6);
     assert_eq!(lines[0]["message"], "SENSOR_DATA");
     assert!((lines[0]["accel_z_mps2"].as_f64().unwrap() - 9.806).abs() < 0.01);
@@ -130,13 +130,7 @@ fn an_sbus_capture_is_detected_and_its_frames_printed() {
     frame.channels[2] = 172;
     frame.frame_lost = true;
     let bytes: Vec<u8> = (0..20).flat_map(|_| frame.to_bytes()).collect();
-    let path = dump("sbus.bin", &bytes);
-    let (ok, stdout, stderr) = decode(&[path.to_str().unwrap(), "--json"]);
-    assert!(ok, "{stderr}");
-    let lines: Vec<serde_json::Value> = stdout
-        .lines()
-        .map(|l| serde_json::from_str(l).unwrap())
-        .collect();
+    let lines = json_lines(&dump("sbus.bin", &bytes));
     assert_eq!(lines.len(), 21);
     assert_eq!(lines[0]["protocol"], "sbus");
     assert_eq!(lines[0]["message"], "FRAME");
