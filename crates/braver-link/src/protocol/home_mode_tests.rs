@@ -7,6 +7,19 @@ use braver_flight::core::home::HomeRefusal;
 use braver_flight::core::rc::RcMode;
 use mavlink::MessageData;
 
+/// The messages of one variant among those `out` holds, in order.
+macro_rules! picked {
+    ($out:expr, $variant:ident) => {
+        $out.messages
+            .iter()
+            .filter_map(|m| match m {
+                MavMessage::$variant(x) => Some(x.clone()),
+                _ => None,
+            })
+            .collect::<Vec<_>>()
+    };
+}
+
 fn command_int(command: MavCmd, frame: MavFrame, x: i32, y: i32, z: f32) -> MavMessage {
     MavMessage::COMMAND_INT(COMMAND_INT_DATA {
         command,
@@ -163,14 +176,7 @@ fn set_home_position_takes_a_home_and_the_new_home_is_announced_and_flown_about(
             .iter()
             .any(|m| matches!(m, MavMessage::HOME_POSITION(_)))
     );
-    let homes: Vec<_> = out2
-        .messages
-        .iter()
-        .filter_map(|m| match m {
-            MavMessage::HOME_POSITION(p) => Some(p.clone()),
-            _ => None,
-        })
-        .collect();
+    let homes = picked!(out2, HOME_POSITION);
     assert_eq!(homes.len(), 1);
     let p = homes[0].clone();
     assert_eq!(
@@ -302,20 +308,12 @@ fn the_safety_pilots_modes_show_in_the_heartbeat_at_once_and_only_the_switch_sel
     });
     let mut out = Out::default();
     g.streams(0.51, &mut out);
-    let hb: Vec<_> = out
-        .messages
+    let hb: Vec<u32> = picked!(out, HEARTBEAT)
         .iter()
-        .filter_map(|m| match m {
-            MavMessage::HEARTBEAT(h) => Some(h.custom_mode),
-            _ => None,
-        })
+        .map(|h| h.custom_mode)
         .collect();
     assert_eq!(hb, [0]);
-    let current = out.messages.iter().find_map(|m| match m {
-        MavMessage::CURRENT_MODE(c) => Some(c.clone()),
-        _ => None,
-    });
-    let c = current.expect("CURRENT_MODE");
+    let c = picked!(out, CURRENT_MODE).pop().expect("CURRENT_MODE");
     // Flown MANUAL, intended AUTO (what flies when the switch goes back).
     assert_eq!((c.custom_mode, c.intended_custom_mode), (0, 10));
     // MANUAL or FBWA from the ground: refused, naming who selects them.
@@ -348,14 +346,7 @@ fn available_modes_current_mode_and_set_standard_mode() {
     };
     let out = recv(&mut g, request(AVAILABLE_MODES_DATA::ID, 0.0), 0.0);
     assert_eq!(out.acks[0].result, MavResult::MAV_RESULT_ACCEPTED);
-    let modes: Vec<_> = out
-        .messages
-        .iter()
-        .filter_map(|m| match m {
-            MavMessage::AVAILABLE_MODES(a) => Some(a.clone()),
-            _ => None,
-        })
-        .collect();
+    let modes = picked!(out, AVAILABLE_MODES);
     assert_eq!(modes.len(), 8);
     for (k, m) in modes.iter().enumerate() {
         assert_eq!((m.number_modes, m.mode_index), (8, k as u8 + 1));
