@@ -10,6 +10,9 @@ use crate::discretize::{Section, to_sections};
 use crate::error::{ControlError, Result};
 use crate::poly::C64;
 
+/// Highest sample rate a design accepts, Hz (a gigahertz: far past any control loop).
+pub const MAX_RATE_HZ: f64 = 1e9;
+
 /// Second-order sections of an order-`order` digital Butterworth low-pass.
 ///
 /// ```
@@ -25,19 +28,26 @@ use crate::poly::C64;
 pub fn lowpass(order: usize, cutoff_hz: f64, rate_hz: f64) -> Result<Vec<Section>> {
     if !(rate_hz.is_finite() && rate_hz > 0.0) {
         return Err(ControlError::NonPositive {
-            what: "sample rate (Hz)",
+            what: "rate_hz (sample rate, Hz)",
             value: rate_hz,
+        });
+    }
+    // The pre-warp computes 2·rate_hz: past this the design overflows into NaN coefficients.
+    if rate_hz > MAX_RATE_HZ {
+        return Err(ControlError::OutOfRange {
+            what: "rate_hz (sample rate, Hz)",
+            why: format!("{rate_hz:e} Hz is above {MAX_RATE_HZ:e} Hz"),
         });
     }
     if !(cutoff_hz.is_finite() && cutoff_hz > 0.0) {
         return Err(ControlError::NonPositive {
-            what: "cut-off frequency (Hz)",
+            what: "cutoff_hz (cut-off frequency, Hz)",
             value: cutoff_hz,
         });
     }
     if cutoff_hz >= rate_hz / 2.0 {
         return Err(ControlError::OutOfRange {
-            what: "cut-off frequency",
+            what: "cutoff_hz (cut-off frequency, Hz)",
             why: format!(
                 "{cutoff_hz} Hz is not below the Nyquist frequency {} Hz",
                 rate_hz / 2.0
@@ -46,7 +56,7 @@ pub fn lowpass(order: usize, cutoff_hz: f64, rate_hz: f64) -> Result<Vec<Section
     }
     if order == 0 || order > 16 {
         return Err(ControlError::OutOfRange {
-            what: "filter order",
+            what: "order (filter order)",
             why: format!("{order} is not in 1..=16"),
         });
     }
@@ -134,5 +144,15 @@ mod tests {
         assert!(lowpass(2, -1.0, 100.0).is_err());
         assert!(lowpass(0, 10.0, 100.0).is_err());
         assert!(lowpass(2, 50.0, 100.0).is_err());
+        // A rate so high that 2·rate_hz overflows is refused by name, not designed into NaNs.
+        let e = lowpass(2, 10.0, 1e308).unwrap_err().to_string();
+        assert_eq!(e, "rate_hz (sample rate, Hz): 1e308 Hz is above 1e9 Hz");
+        assert!(
+            lowpass(2, 10.0, MAX_RATE_HZ)
+                .unwrap()
+                .iter()
+                .flatten()
+                .all(|c| c.is_finite())
+        );
     }
 }

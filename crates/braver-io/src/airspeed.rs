@@ -77,25 +77,30 @@ pub fn true_airspeed_mps(dp_pa: f64, p_static_pa: f64, temp_k: f64) -> f64 {
     (2.0 * dp_pa / rho).sqrt()
 }
 
-/// [`true_airspeed_mps`] for callers that hand over arbitrary values (tools, Python): ΔP must
-/// be finite and not negative, the static pressure and temperature finite and positive, else
-/// an error naming the argument. (The flight path keeps the total function: a negative ΔP is
-/// noise at rest there.)
+/// [`true_airspeed_mps`] for callers that hand over arbitrary values (tools, Python): ΔP within
+/// 0..=100 kPa (a Pitot sensor's range is a few kPa), the static pressure within 1 Pa..=200 kPa
+/// and the temperature within 100..=500 K (air anywhere an airplane flies, with margin), else
+/// an error naming the argument. The bounds keep the density finite and non-zero: a temperature
+/// of 1e308 K would give a density of 0 and an airspeed of 0. (The flight path keeps the total
+/// function: a negative ΔP is noise at rest there.)
 ///
 /// ```
 /// use braver_io::airspeed::checked_true_airspeed_mps;
 /// assert!((checked_true_airspeed_mps(245.0, 101_325.0, 288.15).unwrap() - 20.0).abs() < 0.01);
 /// let e = checked_true_airspeed_mps(245.0, 0.0, 288.15).unwrap_err();
-/// assert_eq!(e.to_string(), "p_static_pa must be a positive finite number, got 0");
+/// assert_eq!(e.to_string(), "p_static_pa must be a static pressure within 1..=200000 Pa, got 0");
 /// ```
 pub fn checked_true_airspeed_mps(
     dp_pa: f64,
     p_static_pa: f64,
     temp_k: f64,
 ) -> Result<f64, AirspeedError> {
-    args::non_negative_finite("dp_pa", dp_pa)?;
-    args::positive_finite("p_static_pa", p_static_pa)?;
-    args::positive_finite("temp_k", temp_k)?;
+    let dp = "a differential pressure within 0..=100000 Pa";
+    args::in_range("dp_pa", dp_pa, 0.0, 1e5, dp)?;
+    let p = "a static pressure within 1..=200000 Pa";
+    args::in_range("p_static_pa", p_static_pa, 1.0, 2e5, p)?;
+    let t = "a temperature within 100..=500 K";
+    args::in_range("temp_k", temp_k, 100.0, 500.0, t)?;
     Ok(true_airspeed_mps(dp_pa, p_static_pa, temp_k))
 }
 

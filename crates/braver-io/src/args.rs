@@ -2,9 +2,25 @@
 //! rule per argument, so both reject the same values with the same message, which names the
 //! argument, what it must be and what it was.
 
+/// A number as an error message shows it: in full up to 1e16, in exponent notation past it
+/// (`1e308`, not 309 digits).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Shown(pub f64);
+
+impl std::fmt::Display for Shown {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let v = self.0;
+        if v.is_finite() && v != 0.0 && !(1e-6..1e16).contains(&v.abs()) {
+            write!(f, "{v:e}")
+        } else {
+            write!(f, "{v}")
+        }
+    }
+}
+
 /// An argument outside its domain.
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
-#[error("{name} must be {expected}, got {got}")]
+#[error("{name} must be {expected}, got {}", Shown(*.got))]
 pub struct InvalidArgument {
     /// The argument's name, as the caller spells it (e.g. `accel_scale_mg`).
     pub name: &'static str,
@@ -59,9 +75,88 @@ pub fn in_range(
     }
 }
 
+/// Days in `month` (1..=12) of `year`, by the Gregorian rule: the last day a date field can
+/// name (the encoders' date checks).
+pub fn days_in_month(year: u16, month: u8) -> u8 {
+    match month {
+        2 if year % 4 == 0 && (year % 100 != 0 || year % 400 == 0) => 29,
+        2 => 28,
+        4 | 6 | 9 | 11 => 30,
+        _ => 31,
+    }
+}
+
+/// An output path that is one of the inputs' files.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{output} {path:?} is the same file as {input}: writing it would destroy the input")]
+pub struct OutputOverInput {
+    /// The output argument's name (e.g. `log_path`).
+    pub output: &'static str,
+    /// The input argument's name (e.g. `airframe`).
+    pub input: &'static str,
+    /// The output path as given.
+    pub path: std::path::PathBuf,
+}
+
+/// Refuses an output path that names the same file as one of the inputs (the same path, a
+/// symbolic or a hard link: the device and inode are compared). An output that does not exist
+/// yet is no input, since an input must exist to be read.
+pub fn output_not_an_input(
+    output: (&'static str, &std::path::Path),
+    inputs: &[(&'static str, Option<&std::path::Path>)],
+) -> Result<(), OutputOverInput> {
+    use std::os::unix::fs::MetadataExt;
+    let Ok(out) = std::fs::metadata(output.1) else {
+        return Ok(());
+    };
+    for (input, path) in inputs {
+        let Some(meta) = path.and_then(|p| std::fs::metadata(p).ok()) else {
+            continue;
+        };
+        if (meta.dev(), meta.ino()) == (out.dev(), out.ino()) {
+            return Err(OutputOverInput {
+                output: output.0,
+                input,
+                path: output.1.to_path_buf(),
+            });
+        }
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_output_over_an_input_is_refused_by_both_names() {
+        let dir = std::env::temp_dir().join(format!("braver-args-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let input = dir.join("plane.toml");
+        std::fs::write(&input, "x").unwrap();
+        let link = dir.join("link.toml");
+        let _ = std::fs::remove_file(&link);
+        std::os::unix::fs::symlink(&input, &link).unwrap();
+        let fresh = dir.join("new.mcap");
+        for out in [&input, &link] {
+            let e = output_not_an_input(("log_path", out), &[("airframe", Some(&input))]);
+            assert_eq!(
+                e.unwrap_err().to_string(),
+                format!(
+                    "log_path {out:?} is the same file as airframe: writing it would destroy the input"
+                )
+            );
+        }
+        assert_eq!(
+            output_not_an_input(("log_path", &fresh), &[("airframe", Some(&input))]),
+            Ok(())
+        );
+        assert_eq!(
+            output_not_an_input(("log_path", &input), &[("mission", None)]),
+            Ok(())
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 
     #[test]
     fn each_check_names_the_argument_and_the_value() {

@@ -123,7 +123,13 @@ pub const fn channel_bit(i: usize) -> u16 {
 ///
 /// Kept as counts (48 bytes) so that a packet moves cheaply through the parser; serialised
 /// (JSON, Python) it also carries every channel's SI value under the names in [`CHANNELS`].
+///
+/// Read back (JSON, Python) it takes the counts (`raw`), the SI values by channel name, or
+/// both: SI values alone are rounded to the nearest count; given beside `raw`, each must be the
+/// value its count gives (to half a count). A channel outside `mask`, an unknown name, or an
+/// SI value past the count's `i16` range is refused by name, never ignored.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(try_from = "SensorDataFields")]
 pub struct SensorData {
     /// Active-channel mask as sent (bit 0 unused).
     pub mask: u16,
@@ -136,6 +142,72 @@ pub struct SensorData {
 
 fn default_accel_scale() -> f64 {
     ACCEL_SCALE_MG_A
+}
+
+/// [`SensorData`] as it is read back: the counts, the SI values by channel name, or both.
+#[derive(Deserialize)]
+struct SensorDataFields {
+    mask: u16,
+    #[serde(default)]
+    raw: Option<[i16; 15]>,
+    #[serde(default = "default_accel_scale")]
+    accel_scale_mg: f64,
+    #[serde(flatten)]
+    si: std::collections::BTreeMap<String, Option<f64>>,
+}
+
+impl TryFrom<SensorDataFields> for SensorData {
+    type Error = String;
+
+    fn try_from(f: SensorDataFields) -> Result<Self, String> {
+        let cfg = Chr6dmConfig::new(f.accel_scale_mg).map_err(|e| e.to_string())?;
+        let scales = cfg.scales();
+        let mut given = [None; 15];
+        for (name, value) in &f.si {
+            let Some(i) = CHANNELS.iter().position(|c| c == name) else {
+                return Err(format!(
+                    "unknown field `{name}` (SensorData has mask, raw, accel_scale_mg and the \
+                     channels {})",
+                    CHANNELS.join(", ")
+                ));
+            };
+            let Some(v) = *value else { continue };
+            if f.mask & channel_bit(i) == 0 {
+                return Err(format!("{name} is given but its channel is not in mask"));
+            }
+            let count = (v / scales[i]).round();
+            if !(count.is_finite() && (i16::MIN as f64..=i16::MAX as f64).contains(&count)) {
+                return Err(format!(
+                    "{name} = {} is past what the channel's i16 counts carry (±{})",
+                    crate::args::Shown(v),
+                    crate::args::Shown(i16::MAX as f64 * scales[i])
+                ));
+            }
+            given[i] = Some((v, count as i16));
+        }
+        let Some(raw) = f.raw else {
+            let counts = core::array::from_fn(|i| given[i].map_or(0, |(_, c)| c));
+            return Ok(SensorData::from_raw(f.mask, counts, &cfg));
+        };
+        for (i, g) in given.iter().enumerate() {
+            if let Some((v, count)) = *g
+                && count != raw[i]
+            {
+                return Err(format!(
+                    "{} = {v} is not what raw[{i}] = {} gives ({}): give the counts or the SI \
+                     value, or both alike",
+                    CHANNELS[i],
+                    raw[i],
+                    raw[i] as f64 * scales[i]
+                ));
+            }
+        }
+        Ok(SensorData {
+            mask: f.mask,
+            raw,
+            accel_scale_mg: cfg.accel_scale_mg,
+        })
+    }
 }
 
 impl Serialize for SensorData {

@@ -478,10 +478,12 @@ impl Nmea {
         let mut x = 0u8;
         for (i, &b) in w.iter().enumerate().skip(1) {
             if b == b'*' {
-                let total = i + 5;
-                if total > MAX_FRAME {
+                // The limit is on the line as it is: "*HH\n" ends a line one byte shorter than
+                // "*HH\r\n", so an LF-only line may end one byte later.
+                if i + 4 > MAX_FRAME {
                     return Verdict::Reject(Reject::BadLength);
                 }
+                let total = i + 5;
                 // "*HH\n" is the shortest ending; "*HH\r\n" the standard one.
                 if w.len() < i + 4 {
                     return Verdict::NeedMore(i + 4);
@@ -491,6 +493,7 @@ impl Nmea {
                 };
                 let total = match w[i + 3] {
                     b'\n' => i + 4,
+                    b'\r' if total > MAX_FRAME => return Verdict::Reject(Reject::BadLength),
                     b'\r' if w.len() < total => return Verdict::NeedMore(total),
                     b'\r' if w[i + 4] == b'\n' => total,
                     _ => return Verdict::Reject(Reject::NotAFrame),
@@ -503,8 +506,8 @@ impl Nmea {
             if b == b'$' || !(0x20..=0x7e).contains(&b) {
                 return Verdict::Reject(Reject::NotAFrame);
             }
-            // A body byte here leaves no room for "*HH\r\n" within the 82 characters.
-            if i + 6 > MAX_FRAME {
+            // A body byte here leaves no room for "*HH\n" (the shorter ending) within the 82.
+            if i + 5 > MAX_FRAME {
                 return Verdict::Reject(Reject::BadLength);
             }
             x ^= b;
@@ -580,6 +583,10 @@ impl core::fmt::Write for Buf<'_> {
     }
 }
 
+/// Largest magnitude of a speed, altitude, DOP or age the encoder writes: far past any GNSS
+/// receiver's, and short enough to be written in full within the 82 characters.
+const MAX_MAGNITUDE: f64 = 1e5;
+
 /// Last millisecond of a day that ends in a leap second, 23:59:60.999.
 const LAST_MS_OF_DAY: u32 = 86_400_999;
 
@@ -652,17 +659,26 @@ fn w_char(w: &mut Buf<'_>, c: Option<u8>) -> core::fmt::Result {
 impl NmeaSentence {
     /// Every field the parser would not read back is an error naming the field.
     fn check(&self) -> Result<(), EncodeError> {
-        let finite = |v: Option<f64>| v.is_none_or(f64::is_finite);
         let at_least_0 = |v: Option<f64>| v.is_none_or(|v| v.is_finite() && v >= 0.0);
         let degrees = |v: Option<f64>, lo: f64, hi: f64| {
             v.is_none_or(|v| v.is_finite() && (lo..=hi).contains(&v))
         };
+        // Magnitudes the fields are written in full (no exponent): past these the digits would
+        // overrun the 82 characters, or (a speed in knots) overflow to "inf".
+        let at_most = |v: Option<f64>, hi: f64| v.is_none_or(|v| v.is_finite() && v.abs() <= hi);
+        let at_least_0 = |v: Option<f64>| at_least_0(v) && at_most(v, MAX_MAGNITUDE);
+        let finite = |v: Option<f64>| at_most(v, MAX_MAGNITUDE);
+        // Up to 23:59:60.999, a leap second (the only way a second of 60 is written).
         let time = |t: Option<u32>| t.is_none_or(|t| t <= LAST_MS_OF_DAY);
         let fail = |what| Err(EncodeError::OutOfRange(what));
         match self {
             NmeaSentence::Gga(g) => {
                 if !time(g.utc_time_ms) {
                     return fail("utc_time_ms");
+                }
+                // 0 invalid … 8 simulation (NMEA 0183 4.11): one digit.
+                if g.quality > 8 {
+                    return fail("quality");
                 }
                 if !at_least_0(g.hdop) {
                     return fail("hdop");
@@ -676,9 +692,19 @@ impl NmeaSentence {
                 if !at_least_0(g.diff_age_s) {
                     return fail("diff_age_s");
                 }
+                if g.diff_station.is_some_and(|s| s > 1023) {
+                    return fail("diff_station");
+                }
             }
             NmeaSentence::Rmc(r) => {
                 if !time(r.utc_time_ms) {
+                    return fail("utc_time_ms");
+                }
+                // A leap second is inserted at the end of 30 June or 31 December only.
+                if let (Some(t), Some(d)) = (r.utc_time_ms, r.date)
+                    && t >= 86_400_000
+                    && !matches!((d.month, d.day), (6, 30) | (12, 31))
+                {
                     return fail("utc_time_ms");
                 }
                 if !at_least_0(r.speed_mps) {
@@ -691,9 +717,9 @@ impl NmeaSentence {
                     return fail("mag_var_deg");
                 }
                 if let Some(d) = r.date
-                    && !((1..=31).contains(&d.day)
-                        && (1..=12).contains(&d.month)
-                        && (1980..=2079).contains(&d.year))
+                    && !((1..=12).contains(&d.month)
+                        && (1980..=2079).contains(&d.year)
+                        && (1..=crate::args::days_in_month(d.year, d.month)).contains(&d.day))
                 {
                     return fail("date");
                 }
@@ -723,6 +749,15 @@ impl NmeaSentence {
                     if !at_least_0(v) {
                         return fail(what);
                     }
+                }
+                // 1 no fix, 2 2D, 3 3D.
+                if !(1..=3).contains(&g.nav_mode) {
+                    return fail("nav_mode");
+                }
+                // The ids NMEA 4.11 defines (1 GPS … 6 NavIC) and room for more, in the one
+                // digit the field has (written in hex, read back in decimal: the same to 9).
+                if g.system_id.is_some_and(|id| !(1..=9).contains(&id)) {
+                    return fail("system_id");
                 }
             }
         }

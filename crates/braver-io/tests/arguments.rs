@@ -60,36 +60,155 @@ fn ubx_startup_rate_is_at_least_25_ms() {
     assert!(ubx::startup_config(25, true, &mut out).unwrap() > 0);
 }
 
+/// A NAV-PVT of a receiver with a 3D fix on 29 September 2014.
+fn nav_pvt() -> ubx::NavPvt {
+    let mut frame = [0u8; 100];
+    let n = ubx::write_frame(1, 7, &[0; 92], &mut frame).unwrap();
+    let mut input = &frame[..n];
+    let Some(ubx::UbxMessage::NavPvt(p)) = ubx::UbxParser::default().next(&mut input) else {
+        panic!("a 92-byte NAV-PVT decodes");
+    };
+    ubx::NavPvt {
+        year: 2014,
+        month: 9,
+        day: 29,
+        hour: 12,
+        fix_type: 3,
+        lat_deg: 25.65,
+        lon_deg: -100.29,
+        ..p
+    }
+}
+
+#[test]
+fn ubx_encoder_refuses_what_no_receiver_sends() {
+    let good = ubx::UbxMessage::NavPvt(nav_pvt());
+    let mut out = [0u8; 128];
+    assert_eq!(good.encode_checked(&mut out), Ok(100));
+    // What the wire cannot carry is refused by the plain encoder too (the world side's): the
+    // latitude was clamped to the i32 count's 214.7°.
+    let far = ubx::UbxMessage::NavPvt(ubx::NavPvt {
+        lat_deg: 1e308,
+        ..nav_pvt()
+    });
+    let e = far.encode(&mut out).unwrap_err().to_string();
+    assert!(
+        e.starts_with(
+            "lat_deg must be a finite value whose count of DEG_1E7 fits the field's i32, got 1e308"
+        ),
+        "{e}"
+    );
+    let nan = ubx::UbxMessage::NavPvt(ubx::NavPvt {
+        g_speed_mps: f64::NAN,
+        ..nav_pvt()
+    });
+    assert!(
+        nan.encode(&mut out)
+            .unwrap_err()
+            .to_string()
+            .starts_with("g_speed_mps must be")
+    );
+    // What the wire carries but no receiver sends is refused by the checked encoder.
+    let cases = [
+        (
+            ubx::NavPvt {
+                month: 13,
+                ..nav_pvt()
+            },
+            "month must be a month within 1..=12, got 13",
+        ),
+        (
+            ubx::NavPvt {
+                month: 2,
+                day: 30,
+                ..nav_pvt()
+            },
+            "day must be a day of its month (1..=28, 29, 30 or 31), got 30",
+        ),
+        (
+            ubx::NavPvt {
+                sec: 61,
+                ..nav_pvt()
+            },
+            "sec must be a second within 0..=60 (60: a leap second), got 61",
+        ),
+        (
+            ubx::NavPvt {
+                fix_type: 99,
+                ..nav_pvt()
+            },
+            "fix_type must be a fix type within 0..=5 (none, dead reckoning, 2D, 3D, GNSS+DR, time only), got 99",
+        ),
+        (
+            ubx::NavPvt {
+                lat_deg: 91.0,
+                ..nav_pvt()
+            },
+            "lat_deg must be a latitude within ±90°, got 91",
+        ),
+        (
+            ubx::NavPvt {
+                lon_deg: -180.5,
+                ..nav_pvt()
+            },
+            "lon_deg must be a longitude within ±180°, got -180.5",
+        ),
+    ];
+    for (pvt, want) in cases {
+        let m = ubx::UbxMessage::NavPvt(pvt);
+        assert_eq!(m.encode_checked(&mut out).unwrap_err().to_string(), want);
+        // The plain encoder still writes it: a message read from a receiver encodes back.
+        assert!(m.encode(&mut out).is_ok());
+    }
+    let leap = ubx::UbxMessage::NavPvt(ubx::NavPvt {
+        sec: 60,
+        month: 2,
+        day: 29,
+        year: 2016,
+        ..nav_pvt()
+    });
+    assert!(leap.encode_checked(&mut out).is_ok());
+}
+
 #[test]
 fn true_airspeed_rejects_what_is_not_a_pressure_or_temperature() {
     let cases = [
         (
             (f64::NAN, 101_325.0, 288.15),
-            "dp_pa must be a finite number, zero or more, got NaN",
+            "dp_pa must be a differential pressure within 0..=100000 Pa, got NaN",
         ),
         (
             (-1.0, 101_325.0, 288.15),
-            "dp_pa must be a finite number, zero or more, got -1",
+            "dp_pa must be a differential pressure within 0..=100000 Pa, got -1",
         ),
         (
             (100.0, 0.0, 288.15),
-            "p_static_pa must be a positive finite number, got 0",
+            "p_static_pa must be a static pressure within 1..=200000 Pa, got 0",
         ),
         (
             (100.0, -5.0, 288.15),
-            "p_static_pa must be a positive finite number, got -5",
+            "p_static_pa must be a static pressure within 1..=200000 Pa, got -5",
         ),
         (
             (100.0, f64::NAN, 288.15),
-            "p_static_pa must be a positive finite number, got NaN",
+            "p_static_pa must be a static pressure within 1..=200000 Pa, got NaN",
         ),
         (
             (100.0, 101_325.0, 0.0),
-            "temp_k must be a positive finite number, got 0",
+            "temp_k must be a temperature within 100..=500 K, got 0",
         ),
         (
             (100.0, 101_325.0, f64::INFINITY),
-            "temp_k must be a positive finite number, got inf",
+            "temp_k must be a temperature within 100..=500 K, got inf",
+        ),
+        // Finite but absurd: the density would round to 0 (and the airspeed with it).
+        (
+            (100.0, 101_325.0, 1e308),
+            "temp_k must be a temperature within 100..=500 K, got 1e308",
+        ),
+        (
+            (1e6, 101_325.0, 288.15),
+            "dp_pa must be a differential pressure within 0..=100000 Pa, got 1000000",
         ),
     ];
     for ((dp, p, t), want) in cases {
@@ -210,6 +329,20 @@ fn nmea_encoder_refuses_fields_its_parser_would_reject() {
         encode_err(NmeaSentence::Gsa(gsa(Some(b'A'), Some(-0.5)))),
         "NMEA field hdop is out of range"
     );
+    // System id 99 was written as hex "63", which reads back as 63.
+    let id99 = Gsa {
+        system_id: Some(99),
+        ..gsa(Some(b'A'), Some(1.0))
+    };
+    assert_eq!(
+        encode_err(NmeaSentence::Gsa(id99)),
+        "NMEA field system_id is out of range"
+    );
+    let gps = Gsa {
+        system_id: Some(1),
+        ..gsa(Some(b'A'), Some(1.0))
+    };
+    assert!(NmeaSentence::Gsa(gps).to_bytes().is_ok());
     // An hour of 27, a negative HDOP, NaN altitude, a date of 1800-13-40.
     let late = NmeaSentence::Gga(Gga {
         utc_time_ms: Some(27 * 3_600_000),
@@ -233,11 +366,43 @@ fn nmea_encoder_refuses_fields_its_parser_would_reject() {
         });
         assert_eq!(encode_err(s), "NMEA field date is out of range");
     }
-    let speed = NmeaSentence::Rmc(Rmc {
-        speed_mps: Some(-1.0),
+    for speed_mps in [-1.0, 1e308] {
+        let speed = NmeaSentence::Rmc(Rmc {
+            speed_mps: Some(speed_mps),
+            ..rmc()
+        });
+        assert_eq!(encode_err(speed), "NMEA field speed_mps is out of range");
+    }
+    // 31 February, 29 February of a common year; and 23:59:60 on a day without a leap second.
+    for (year, month, day) in [(2026, 2, 31), (2026, 2, 29), (2100, 2, 29), (2026, 4, 31)] {
+        let s = NmeaSentence::Rmc(Rmc {
+            date: Some(NmeaDate { year, month, day }),
+            ..rmc()
+        });
+        assert_eq!(
+            encode_err(s),
+            "NMEA field date is out of range",
+            "{year}-{month}-{day}"
+        );
+    }
+    let leap_in_december = NmeaSentence::Rmc(Rmc {
+        utc_time_ms: Some(86_400_000),
         ..rmc()
     });
-    assert_eq!(encode_err(speed), "NMEA field speed_mps is out of range");
+    assert_eq!(
+        encode_err(leap_in_december),
+        "NMEA field utc_time_ms is out of range"
+    );
+    let quality = NmeaSentence::Gga(Gga {
+        quality: 10,
+        ..gga()
+    });
+    assert_eq!(encode_err(quality), "NMEA field quality is out of range");
+    let far = NmeaSentence::Gga(Gga {
+        alt_msl_m: Some(1e308),
+        ..gga()
+    });
+    assert_eq!(encode_err(far), "NMEA field alt_msl_m is out of range");
     let course = NmeaSentence::Rmc(Rmc {
         course_deg: Some(f64::INFINITY),
         ..rmc()
@@ -247,9 +412,15 @@ fn nmea_encoder_refuses_fields_its_parser_would_reject() {
 
 #[test]
 fn nmea_encoder_output_is_read_back() {
-    // Whatever the encoder accepts, its own parser reads back; a leap second stays 23:59:60.
+    // Whatever the encoder accepts, its own parser reads back; a leap second stays 23:59:60
+    // (on a day that ends in one: 30 June or 31 December).
     let leap = NmeaSentence::Rmc(Rmc {
         utc_time_ms: Some(86_400_500),
+        date: Some(NmeaDate {
+            year: 2016,
+            month: 12,
+            day: 31,
+        }),
         ..rmc()
     });
     let bytes = leap.to_bytes().unwrap();

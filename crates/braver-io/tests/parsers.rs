@@ -362,6 +362,33 @@ fn overlong_nmea_is_bad_length_at_any_chunking() {
     }
 }
 
+/// The 82-character limit is on the line as it is: a line ending in LF alone may be 82 bytes
+/// (its CR LF form would be 83, one too many).
+#[test]
+fn an_lf_only_line_of_82_bytes_is_within_the_limit() {
+    // The latitude's minutes written to more decimals than usual, to make the length.
+    let head = "GPGGA,092725.00,4717.11399";
+    let tail = ",N,00833.91590,E,1,08,1.01,499.6,M,48.0,M,,";
+    let fill = "0".repeat(82 - 1 - head.len() - tail.len() - 4);
+    let body = format!("{head}{fill}{tail}");
+    let x = body.bytes().fold(0u8, |a, b| a ^ b);
+    let lf = format!("${body}*{x:02X}\n").into_bytes();
+    assert_eq!(lf.len(), 82);
+    let crlf = format!("${body}*{x:02X}\r\n").into_bytes();
+    for (line, messages, bad_length) in [(&lf, 1, 0), (&crlf, 0, 1)] {
+        for chunk in 1..=line.len() {
+            let mut p = NmeaParser::default();
+            let mut n = 0;
+            for c in line.chunks(chunk) {
+                p.feed(c, |_| n += 1);
+            }
+            p.finish(|_| n += 1);
+            let c = p.counters();
+            assert_eq!((n, c.bad_length), (messages, bad_length), "chunk {chunk}");
+        }
+    }
+}
+
 #[test]
 fn fuzzer_found_nmea_input_is_chunking_invariant() {
     // The crashing input of the nmea fuzz target (first byte: chunk size - 1).
@@ -463,8 +490,17 @@ fn ubx_cfg_msg_long_form_and_polls_are_messages_not_bad_length() {
     let poll_rate = frame(6, 8, &[]);
     let poll_unknown = frame(0x0A, 0x04, &[]); // MON-VER poll: a message we do not decode
     let ack_empty = frame(5, 1, &[]); // an ACK is never polled: still bad length
+    // CFG-MSG, 2 bytes: the poll of NAV-PVT's rate (how a receiver is asked for it).
+    let poll_msg_rate = frame(6, 1, &[1, 7]);
     let mut stream = Vec::new();
-    for f in [&long, &poll_pvt, &poll_rate, &poll_unknown, &ack_empty] {
+    for f in [
+        &long,
+        &poll_pvt,
+        &poll_rate,
+        &poll_unknown,
+        &ack_empty,
+        &poll_msg_rate,
+    ] {
         stream.extend_from_slice(f);
     }
     let mut p = UbxParser::default();
@@ -482,10 +518,15 @@ fn ubx_cfg_msg_long_form_and_polls_are_messages_not_bad_length() {
             long_msg,
             UbxMessage::Poll { class: 1, id: 7 },
             UbxMessage::Poll { class: 6, id: 8 },
+            UbxMessage::CfgMsgPoll {
+                msg_class: 1,
+                msg_id: 7
+            },
         ]
     );
     let c = *p.counters();
-    assert_eq!((c.messages, c.unknown_messages, c.bad_length), (3, 1, 1));
+    assert_eq!((c.messages, c.unknown_messages, c.bad_length), (4, 1, 1));
+    assert_eq!(got[3].to_bytes(), poll_msg_rate);
     // The encoders write the same bytes back.
     assert_eq!(long_msg.to_bytes(), long);
     assert_eq!(UbxMessage::Poll { class: 1, id: 7 }.to_bytes(), poll_pvt);

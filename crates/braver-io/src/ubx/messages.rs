@@ -3,6 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::wire::payload;
+use crate::args::{self, InvalidArgument};
 
 const DEG_1E7: f64 = 1e-7;
 const DEG_1E5: f64 = 1e-5;
@@ -82,9 +83,83 @@ payload! {
     }
 }
 
+/// What a fix type must be, in words.
+pub(super) const FIX_TYPES: &str =
+    "a fix type within 0..=5 (none, dead reckoning, 2D, 3D, GNSS+DR, time only)";
+
 impl NavPvt {
     /// Payload length of the u-blox 7 (protocol 14) message.
     pub const LEN_V7: usize = 84;
+
+    /// The fields with a range the u-blox interface description defines: the UTC date (a day
+    /// the month has) and time (a second of 60 is a leap second), the fraction of a second,
+    /// the fix type, the latitude and the longitude.
+    pub(super) fn check_ranges(&self) -> Result<(), InvalidArgument> {
+        let days = f64::from(args::days_in_month(self.year, self.month.clamp(1, 12)));
+        let fields = [
+            (
+                "month",
+                f64::from(self.month),
+                1.0,
+                12.0,
+                "a month within 1..=12",
+            ),
+            (
+                "day",
+                f64::from(self.day),
+                1.0,
+                days,
+                "a day of its month (1..=28, 29, 30 or 31)",
+            ),
+            (
+                "hour",
+                f64::from(self.hour),
+                0.0,
+                23.0,
+                "an hour within 0..=23",
+            ),
+            (
+                "min",
+                f64::from(self.min),
+                0.0,
+                59.0,
+                "a minute within 0..=59",
+            ),
+            (
+                "sec",
+                f64::from(self.sec),
+                0.0,
+                60.0,
+                "a second within 0..=60 (60: a leap second)",
+            ),
+            (
+                "nano_ns",
+                f64::from(self.nano_ns),
+                -1e9,
+                1e9,
+                "within -1e9..=1e9 ns",
+            ),
+            ("fix_type", f64::from(self.fix_type), 0.0, 5.0, FIX_TYPES),
+            (
+                "lat_deg",
+                self.lat_deg,
+                -90.0,
+                90.0,
+                "a latitude within ±90°",
+            ),
+            (
+                "lon_deg",
+                self.lon_deg,
+                -180.0,
+                180.0,
+                "a longitude within ±180°",
+            ),
+        ];
+        for (name, v, lo, hi, expected) in fields {
+            args::in_range(name, v, lo, hi, expected)?;
+        }
+        Ok(())
+    }
 
     /// Payload length this message encodes to (92, or 84 without the heading fields).
     pub fn payload_len(&self) -> usize {

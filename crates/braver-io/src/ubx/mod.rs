@@ -19,13 +19,13 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::args::InvalidArgument;
+use crate::args::{self, InvalidArgument};
 use crate::framer::{DecodeError, Framer, Protocol, Reject, Verdict};
 
 mod messages;
 mod wire;
 
-use messages::Ack;
+use messages::{Ack, FIX_TYPES};
 pub use messages::{CfgMsg, CfgMsgPorts, CfgRate, NavPosllh, NavPvt, NavSol, NavStatus, NavVelned};
 
 /// First sync byte.
@@ -159,6 +159,14 @@ pub enum UbxMessage {
     CfgMsg(CfgMsg),
     /// CFG-MSG in its 8-byte form, a rate per port.
     CfgMsgPorts(CfgMsgPorts),
+    /// CFG-MSG in its 2-byte form: the poll of one message's rate (the receiver answers with
+    /// the 8-byte form).
+    CfgMsgPoll {
+        /// Class of the message whose rate is asked.
+        msg_class: u8,
+        /// Id of the message whose rate is asked.
+        msg_id: u8,
+    },
     /// A poll request: a message this crate decodes, sent with an empty payload to ask the
     /// receiver for it.
     Poll {
@@ -181,7 +189,9 @@ impl UbxMessage {
             UbxMessage::AckAck { .. } => (CLASS_ACK, 0x01),
             UbxMessage::AckNak { .. } => (CLASS_ACK, 0x00),
             UbxMessage::CfgRate(_) => (CLASS_CFG, ID_CFG_RATE),
-            UbxMessage::CfgMsg(_) | UbxMessage::CfgMsgPorts(_) => (CLASS_CFG, ID_CFG_MSG),
+            UbxMessage::CfgMsg(_) | UbxMessage::CfgMsgPorts(_) | UbxMessage::CfgMsgPoll { .. } => {
+                (CLASS_CFG, ID_CFG_MSG)
+            }
             UbxMessage::Poll { class, id } => (*class, *id),
         }
     }
@@ -197,7 +207,9 @@ impl UbxMessage {
             UbxMessage::AckAck { .. } => "ACK-ACK",
             UbxMessage::AckNak { .. } => "ACK-NAK",
             UbxMessage::CfgRate(_) => "CFG-RATE",
-            UbxMessage::CfgMsg(_) | UbxMessage::CfgMsgPorts(_) => "CFG-MSG",
+            UbxMessage::CfgMsg(_) | UbxMessage::CfgMsgPorts(_) | UbxMessage::CfgMsgPoll { .. } => {
+                "CFG-MSG"
+            }
             UbxMessage::Poll { .. } => "POLL",
         }
     }
@@ -239,6 +251,13 @@ impl UbxMessage {
             (CLASS_CFG, ID_CFG_MSG) if p.len() == CfgMsgPorts::LEN => {
                 UbxMessage::CfgMsgPorts(CfgMsgPorts::decode(p)?)
             }
+            (CLASS_CFG, ID_CFG_MSG) if p.len() == Ack::LEN => {
+                let poll = Ack::decode(p)?;
+                UbxMessage::CfgMsgPoll {
+                    msg_class: poll.class,
+                    msg_id: poll.id,
+                }
+            }
             (CLASS_CFG, ID_CFG_MSG) => UbxMessage::CfgMsg(CfgMsg::decode(p)?),
             _ => return Err(DecodeError::Unknown),
         })
@@ -252,7 +271,9 @@ impl UbxMessage {
             UbxMessage::NavVelned(m) => m.encoded_len(),
             UbxMessage::NavSol(m) => m.encoded_len(),
             UbxMessage::NavStatus(m) => m.encoded_len(),
-            UbxMessage::AckAck { .. } | UbxMessage::AckNak { .. } => Ack::LEN,
+            UbxMessage::AckAck { .. }
+            | UbxMessage::AckNak { .. }
+            | UbxMessage::CfgMsgPoll { .. } => Ack::LEN,
             UbxMessage::CfgRate(m) => m.encoded_len(),
             UbxMessage::CfgMsg(m) => m.encoded_len(),
             UbxMessage::CfgMsgPorts(m) => m.encoded_len(),
@@ -260,7 +281,44 @@ impl UbxMessage {
         }
     }
 
-    /// Encodes the complete frame (sync, header, payload, checksum) into `out`.
+    /// Whether every real fits its wire field (see [`UbxMessage::encode`]); the first that
+    /// does not, by name.
+    fn check_fits(&self) -> Result<(), InvalidArgument> {
+        match self {
+            UbxMessage::NavPvt(m) => m.check_fits(),
+            UbxMessage::NavPosllh(m) => m.check_fits(),
+            UbxMessage::NavVelned(m) => m.check_fits(),
+            UbxMessage::NavSol(m) => m.check_fits(),
+            _ => Ok(()),
+        }
+    }
+
+    /// Whether the message is one a receiver sends: every real fits its wire field, and the
+    /// fields with a defined range are within it (NAV-PVT's date and time, latitude,
+    /// longitude, fix type; NAV-STATUS's fix type). The first field that is not, by name:
+    /// `month must be a month within 1..=12, got 13`. [`UbxMessage::encode`] checks only what
+    /// the wire cannot carry, so that any message read from a receiver encodes back; the
+    /// encoders of values from elsewhere (the Python module, tools) call this first.
+    pub fn check(&self) -> Result<(), InvalidArgument> {
+        self.check_fits()?;
+        match self {
+            UbxMessage::NavPvt(m) => m.check_ranges(),
+            UbxMessage::NavStatus(m) => {
+                args::in_range("gps_fix", m.gps_fix.into(), 0.0, 5.0, FIX_TYPES).map(|_| ())
+            }
+            _ => Ok(()),
+        }
+    }
+
+    /// [`UbxMessage::check`], then [`UbxMessage::encode`].
+    pub fn encode_checked(&self, out: &mut [u8]) -> Result<usize, EncodeError> {
+        self.check()?;
+        self.encode(out)
+    }
+
+    /// Encodes the complete frame (sync, header, payload, checksum) into `out`. A real that
+    /// its wire count cannot carry (a latitude of 1e308, a NaN speed) is an error naming the
+    /// field, not a saturated count; ranges a receiver keeps to are [`UbxMessage::check`]'s.
     ///
     /// ```
     /// use braver_io::ubx::{UbxMessage, UbxParser, CfgRate};
@@ -272,6 +330,7 @@ impl UbxMessage {
     /// assert_eq!(parser.next(&mut input), Some(msg));
     /// ```
     pub fn encode(&self, out: &mut [u8]) -> Result<usize, EncodeError> {
+        self.check_fits()?;
         // NAV-PVT's is the longest payload encoded here.
         let mut p = [0u8; NavPvt::LEN];
         let n = match self {
@@ -285,6 +344,11 @@ impl UbxMessage {
                 id: *id,
             }
             .write_payload(&mut p),
+            UbxMessage::CfgMsgPoll { msg_class, msg_id } => Ack {
+                class: *msg_class,
+                id: *msg_id,
+            }
+            .write_payload(&mut p),
             UbxMessage::CfgRate(m) => m.write_payload(&mut p),
             UbxMessage::CfgMsg(m) => m.write_payload(&mut p),
             UbxMessage::CfgMsgPorts(m) => m.write_payload(&mut p),
@@ -295,11 +359,16 @@ impl UbxMessage {
     }
 
     /// Encodes the complete frame into a new vector (convenience for tests and tools).
+    ///
+    /// # Panics
+    ///
+    /// If [`UbxMessage::encode`] refuses the message (a real its wire field cannot carry):
+    /// for values not known to fit, call `encode`.
     pub fn to_bytes(&self) -> Vec<u8> {
         let mut out = vec![0u8; self.payload_len() + 8];
         let n = self
             .encode(&mut out)
-            .expect("buffer sized from payload_len always fits");
+            .expect("the buffer is sized from payload_len and the reals fit their fields");
         out.truncate(n);
         out
     }

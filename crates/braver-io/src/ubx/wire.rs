@@ -32,6 +32,9 @@ pub(super) trait Count: Wire {
     /// The count nearest to `v / scale`. The cast saturates: values out of range give the
     /// nearest bound, and NaN gives 0.
     fn from_real(v: f64, scale: f64) -> Self;
+    /// Whether `v` is finite and its count `v / scale` is within the integer's range (what
+    /// [`Count::from_real`] writes without saturating).
+    fn fits(v: f64, scale: f64) -> bool;
 }
 
 macro_rules! wire_integers {
@@ -57,6 +60,11 @@ macro_rules! wire_integers {
             fn from_real(v: f64, scale: f64) -> Self {
                 (v / scale).round() as $t
             }
+            #[inline]
+            fn fits(v: f64, scale: f64) -> bool {
+                let count = (v / scale).round();
+                count.is_finite() && count >= <$t>::MIN as f64 && count <= <$t>::MAX as f64
+            }
         }
     )+};
 }
@@ -74,6 +82,10 @@ pub(super) trait Real: Sized {
     fn put<W: Count>(&self, p: &mut [u8], at: usize, scale: f64, tail: bool);
     /// Whether the payload must carry its tail to hold this value.
     fn needs_tail(&self) -> bool;
+    /// Whether the value is absent or fits the count `W` (see [`Count::fits`]).
+    fn fits<W: Count>(&self, scale: f64) -> bool;
+    /// The value, NaN when absent (for error messages).
+    fn value(&self) -> f64;
 }
 
 impl Real for f64 {
@@ -89,6 +101,13 @@ impl Real for f64 {
     #[inline]
     fn needs_tail(&self) -> bool {
         false
+    }
+    #[inline]
+    fn fits<W: Count>(&self, scale: f64) -> bool {
+        W::fits(*self, scale)
+    }
+    fn value(&self) -> f64 {
+        *self
     }
 }
 
@@ -109,6 +128,13 @@ impl Real for Option<f64> {
     #[inline]
     fn needs_tail(&self) -> bool {
         self.is_some()
+    }
+    #[inline]
+    fn fits<W: Count>(&self, scale: f64) -> bool {
+        self.is_none_or(|v| W::fits(v, scale))
+    }
+    fn value(&self) -> f64 {
+        self.unwrap_or(f64::NAN)
     }
 }
 
@@ -140,6 +166,25 @@ macro_rules! field {
     (in_tail $ty:ty, $wire:ident) => {
         <$ty as $crate::ubx::wire::Real>::TAIL
     };
+    (fits $v:expr, $name:ident, $ty:ty) => {
+        Ok(())
+    };
+    (fits $v:expr, $name:ident, $ty:ty, $wire:ident, $scale:expr) => {
+        if $crate::ubx::wire::Real::fits::<$wire>(&$v, $scale) {
+            Ok(())
+        } else {
+            Err($crate::args::InvalidArgument {
+                name: stringify!($name),
+                expected: concat!(
+                    "a finite value whose count of ",
+                    stringify!($scale),
+                    " fits the field's ",
+                    stringify!($wire)
+                ),
+                got: $crate::ubx::wire::Real::value(&$v),
+            })
+        }
+    };
     (needs_tail $v:expr, $ty:ty) => {
         false
     };
@@ -156,8 +201,8 @@ macro_rules! field {
 /// OFFSET name: Option<f64> = W * SCALE,  // the same, in the payload's optional tail
 /// ```
 ///
-/// It generates the struct (every field public), its `LEN`, and the `decode`, `encoded_len`
-/// and `write_payload` the rest of this module calls. A field that does not start where the
+/// It generates the struct (every field public), its `LEN`, and the `decode`, `encoded_len`,
+/// `check_fits` and `write_payload` the rest of this module calls. A field that does not start where the
 /// one before it ends, a table that does not end at `LEN`, or a tail that is not last, fails
 /// to compile.
 macro_rules! payload {
@@ -215,6 +260,16 @@ macro_rules! payload {
                 } else {
                     Self::SHORT_LEN
                 }
+            }
+
+            /// Whether every real fits its wire count (a latitude of 1e308 would be written
+            /// as the count's bound): the first that does not, by name.
+            // A payload of integers only has nothing to check, and no caller.
+            #[allow(dead_code)]
+            pub(super) fn check_fits(&self) -> Result<(), $crate::args::InvalidArgument> {
+                use $crate::ubx::wire::field;
+                $(field!(fits self.$field, $field, $ty $(, $wire, $scale)?)?;)+
+                Ok(())
             }
 
             /// Writes the payload at the start of `buf`, returning its length.
