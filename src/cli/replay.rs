@@ -86,6 +86,10 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         }
     });
     if let Some(why) = reader.end().and_then(|e| e.stopped_by.as_ref()) {
+        // A second log after the first is not a log cut short: refused, not half replayed.
+        if matches!(why, braver_io::mcap_log::ReadStop::TrailingData { .. }) {
+            anyhow::bail!("{}: {why}", args.log.display());
+        }
         eprintln!(
             "note: {} is cut short ({why}); replayed its complete chunks",
             args.log.display()

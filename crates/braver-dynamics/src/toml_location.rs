@@ -55,13 +55,23 @@ impl FileError {
 /// The text of a configuration file, read to at most [`MAX_FILE_BYTES`]: a longer one (or a
 /// device that never ends, `/dev/zero`) is refused without being held.
 pub fn read_text(path: &Path) -> Result<String, FileError> {
+    let file = std::fs::File::open(path).map_err(|source| FileError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    read_text_from(file, path)
+}
+
+/// [`read_text`] of a file already open (`path` names it in errors): for callers that open it
+/// their own way, such as the Python module's, which lets Ctrl-C through a FIFO's wait.
+pub fn read_text_from(input: impl Read, path: &Path) -> Result<String, FileError> {
     let io = |source| FileError::Io {
         path: path.to_path_buf(),
         source,
     };
-    let file = std::fs::File::open(path).map_err(io)?;
     let mut bytes = Vec::new();
-    file.take(MAX_FILE_BYTES + 1)
+    input
+        .take(MAX_FILE_BYTES + 1)
         .read_to_end(&mut bytes)
         .map_err(io)?;
     if bytes.len() as u64 > MAX_FILE_BYTES {

@@ -244,6 +244,33 @@ fn damaged_records_stop_the_read_without_panicking() {
     let log = mcap_log::read_log(&bytes).unwrap();
     assert_eq!(log.messages.len(), 16);
     assert!(!log.complete);
+    // Two logs concatenated: the first is read whole, and the second is reported, not ignored.
+    let one = std::fs::read(&path).unwrap();
+    let two = [&one[..], &one[..]].concat();
+    let log = mcap_log::read_log(&two).unwrap();
+    assert_eq!(log.messages.len(), 16);
+    assert!(!log.complete);
+    assert_eq!(
+        log.stopped_by.as_deref(),
+        Some(
+            format!(
+                "bytes follow the log's end at byte {}, starting with the MCAP magic of another \
+                 log: one file holds one log (are two logs concatenated?)",
+                one.len()
+            )
+            .as_str()
+        )
+    );
+    // One stray byte after the end is reported too.
+    let mut stray = one.clone();
+    stray.push(b'\n');
+    let mut reader = mcap_log::LogReader::new(&stray[..]).unwrap();
+    assert_eq!(reader.by_ref().count(), 16);
+    let end = reader.end().unwrap();
+    assert!(matches!(
+        end.stopped_by,
+        Some(mcap_log::ReadStop::TrailingData { offset, another_log: false }) if offset == one.len() as u64
+    ));
     std::fs::remove_dir_all(&dir).ok();
 }
 

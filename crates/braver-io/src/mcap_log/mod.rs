@@ -25,9 +25,12 @@
 //! - [`records`]: the records and their JSON messages;
 //! - [`schemas`](mod@schemas): the channels' JSON Schemas;
 //! - [`writer`]: [`Logger`] and its writer thread;
-//! - [`reader`]: [`LogReader`], [`read_log`].
+//! - [`reader`]: [`LogReader`], [`read_log`]; its limits and stops ([`ReadLimits`],
+//!   [`ReadStop`]) and the records it decodes are in modules of their own.
 
 pub mod channels;
+mod read_records;
+mod read_stop;
 pub mod reader;
 pub mod records;
 pub mod schemas;

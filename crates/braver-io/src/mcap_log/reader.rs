@@ -11,167 +11,21 @@
 //! short or a limit passed ends the stream with the messages before it and a [`ReadStop`]
 //! saying why; nothing panics.
 
-use std::collections::{HashMap, VecDeque};
+use std::collections::VecDeque;
 use std::fs::File;
 use std::io::{self, BufReader, Read};
 use std::path::Path;
-use std::sync::Arc;
 
 use super::LogError;
+pub use super::read_records::LoggedMessage;
+use super::read_records::{
+    Applied, At, Meta, OP_CHANNEL, OP_CHUNK, OP_FOOTER, OP_MESSAGE, OP_SCHEMA, Rd, Undo, apply,
+    read_full,
+};
+pub use super::read_stop::{MAX_CHUNK_BYTES, ReadLimits, ReadStop};
 
-/// Default largest decompressed chunk (the writer closes chunks far below this).
-pub const MAX_CHUNK_BYTES: u64 = 64 << 20;
-
-const OP_FOOTER: u8 = 0x02;
-const OP_SCHEMA: u8 = 0x03;
-const OP_CHANNEL: u8 = 0x04;
-const OP_MESSAGE: u8 = 0x05;
-const OP_CHUNK: u8 = 0x06;
-
-/// Bytes charged per schema or channel kept, on top of its name.
-const METADATA_ENTRY_BYTES: u64 = 64;
 /// Longest compression name in a chunk header.
 const MAX_COMPRESSION_NAME: u32 = 32;
-
-/// The sizes the reader accepts; anything larger ends the read with a [`ReadStop`].
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct ReadLimits {
-    /// Largest decompressed chunk, bytes.
-    pub max_chunk_bytes: u64,
-    /// Largest schema, channel or message record outside a chunk, bytes.
-    pub max_record_bytes: u64,
-    /// Most bytes of schema names and channel topics kept (plus 64 per entry).
-    pub max_metadata_bytes: u64,
-}
-
-impl Default for ReadLimits {
-    fn default() -> Self {
-        ReadLimits {
-            max_chunk_bytes: MAX_CHUNK_BYTES,
-            max_record_bytes: 16 << 20,
-            max_metadata_bytes: 16 << 20,
-        }
-    }
-}
-
-/// Why a read stopped before the end of a complete log.
-#[derive(Debug, thiserror::Error)]
-pub enum ReadStop {
-    /// The file ends (at a record boundary) before the footer: a log cut short.
-    #[error("file ends before the footer")]
-    NoFooter,
-    /// The file ends inside a record header.
-    #[error("record header cut at byte {offset}")]
-    HeaderCut {
-        /// File offset of the record.
-        offset: u64,
-    },
-    /// The file ends inside a record.
-    #[error("record 0x{op:02x} at byte {offset} is cut short ({claimed} bytes claimed)")]
-    CutShort {
-        /// Record opcode.
-        op: u8,
-        /// File offset of the record.
-        offset: u64,
-        /// Body length the record claims.
-        claimed: u64,
-    },
-    /// The footer is not followed by the end magic.
-    #[error("no end magic after the footer")]
-    NoEndMagic,
-    /// A chunk claims a decompressed size above [`ReadLimits::max_chunk_bytes`].
-    #[error(
-        "chunk at byte {offset} decompresses to {size} bytes, more than the limit of {limit} bytes (max_chunk_bytes)"
-    )]
-    ChunkTooLarge {
-        /// File offset of the chunk record.
-        offset: u64,
-        /// Decompressed size the chunk claims.
-        size: u64,
-        /// The limit.
-        limit: u64,
-    },
-    /// A chunk's compressed data decompresses to more than the size it claims.
-    #[error("chunk at byte {offset} decompresses to more than the {claimed} bytes it claims")]
-    ChunkOverrun {
-        /// File offset of the chunk record.
-        offset: u64,
-        /// Decompressed size the chunk claims.
-        claimed: u64,
-    },
-    /// A schema, channel or message record outside a chunk is above
-    /// [`ReadLimits::max_record_bytes`].
-    #[error(
-        "record 0x{op:02x} at byte {offset} is {len} bytes, more than the limit of {limit} bytes (max_record_bytes)"
-    )]
-    RecordTooLarge {
-        /// Record opcode.
-        op: u8,
-        /// File offset of the record.
-        offset: u64,
-        /// Its body length.
-        len: u64,
-        /// The limit.
-        limit: u64,
-    },
-    /// The schemas and channels defined so far pass [`ReadLimits::max_metadata_bytes`].
-    #[error(
-        "schemas and channels pass the limit of {limit} bytes (max_metadata_bytes) at byte {offset}"
-    )]
-    MetadataTooLarge {
-        /// File offset of the record that passed it.
-        offset: u64,
-        /// The limit.
-        limit: u64,
-    },
-    /// A record's fields do not parse.
-    #[error("malformed record 0x{op:02x} at byte {offset}: {reason}")]
-    Malformed {
-        /// Record opcode.
-        op: u8,
-        /// File offset of the record (of its chunk, for a record inside a chunk).
-        offset: u64,
-        /// What is wrong.
-        reason: String,
-    },
-    /// A chunk is damaged: bad CRC, bad compressed data, a size that does not match.
-    #[error("chunk at byte {offset}: {reason}")]
-    BadChunk {
-        /// File offset of the chunk record.
-        offset: u64,
-        /// What is wrong.
-        reason: String,
-    },
-    /// Reading the input failed.
-    #[error("reading the log: {0}")]
-    Io(#[from] io::Error),
-}
-
-impl ReadStop {
-    /// Whether the read stopped at one of the [`ReadLimits`] rather than at damage or the end
-    /// of a file cut short.
-    pub fn is_limit(&self) -> bool {
-        matches!(
-            self,
-            ReadStop::ChunkTooLarge { .. }
-                | ReadStop::RecordTooLarge { .. }
-                | ReadStop::MetadataTooLarge { .. }
-        )
-    }
-}
-
-/// One message read back from a log.
-#[derive(Debug, Clone, PartialEq)]
-pub struct LoggedMessage {
-    /// Channel topic.
-    pub topic: String,
-    /// Schema name, e.g. `foxglove.LocationFix`.
-    pub schema: String,
-    /// Log time, ns.
-    pub log_time_ns: u64,
-    /// The JSON message.
-    pub data: Vec<u8>,
-}
 
 /// How a streamed read ended.
 #[derive(Debug)]
@@ -195,193 +49,6 @@ pub struct LogContents {
     pub complete: bool,
     /// Why reading stopped early, for a truncated or damaged file.
     pub stopped_by: Option<String>,
-}
-
-/// A bounds-checked little-endian reader over one record body in memory.
-struct Rd<'a>(&'a [u8]);
-
-impl<'a> Rd<'a> {
-    fn take(&mut self, n: u64) -> Option<&'a [u8]> {
-        let n = usize::try_from(n).ok()?;
-        if n > self.0.len() {
-            return None;
-        }
-        let (head, rest) = self.0.split_at(n);
-        self.0 = rest;
-        Some(head)
-    }
-    fn u16(&mut self) -> Option<u16> {
-        self.take(2).map(|b| u16::from_le_bytes([b[0], b[1]]))
-    }
-    fn u32(&mut self) -> Option<u32> {
-        self.take(4)
-            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
-    }
-    fn u64(&mut self) -> Option<u64> {
-        let b = self.take(8)?;
-        let mut a = [0u8; 8];
-        a.copy_from_slice(b);
-        Some(u64::from_le_bytes(a))
-    }
-    fn string(&mut self) -> Option<&'a str> {
-        let n = self.u32()?;
-        core::str::from_utf8(self.take(n as u64)?).ok()
-    }
-}
-
-/// A channel: its topic and schema id.
-#[derive(Debug, Clone)]
-struct Channel {
-    topic: Arc<str>,
-    schema: u16,
-}
-
-/// One change to the metadata, kept to undo a chunk that turns out damaged.
-enum Undo {
-    Schema(u16, Option<Arc<str>>),
-    Channel(u16, Option<Channel>),
-}
-
-/// Schemas and channels seen so far, with their size charged against the limit.
-#[derive(Default)]
-struct Meta {
-    schemas: HashMap<u16, Arc<str>>,
-    channels: HashMap<u16, Channel>,
-    bytes: u64,
-}
-
-impl Meta {
-    fn charge(&mut self, add: u64, remove: u64, limit: u64) -> bool {
-        let bytes = self.bytes.saturating_sub(remove).saturating_add(add);
-        if bytes > limit {
-            return false;
-        }
-        self.bytes = bytes;
-        true
-    }
-}
-
-/// What a record body held.
-enum Applied {
-    Nothing,
-    Message(LoggedMessage),
-}
-
-/// Where a record's fields sit, for error messages.
-#[derive(Clone, Copy)]
-struct At {
-    /// File offset of the top-level record (the chunk, for a record inside one).
-    offset: u64,
-    /// Offset inside the chunk's records, for a record inside one.
-    inner: Option<usize>,
-}
-
-impl At {
-    fn malformed(self, op: u8, what: &str) -> ReadStop {
-        let reason = match self.inner {
-            Some(i) => format!("{what} (at byte {i} of its chunk's records)"),
-            None => what.to_string(),
-        };
-        ReadStop::Malformed {
-            op,
-            offset: self.offset,
-            reason,
-        }
-    }
-}
-
-/// Applies one schema, channel or message record; other records are not needed to read
-/// messages (indexes, statistics, data end, attachments, metadata).
-fn apply(
-    op: u8,
-    body: &[u8],
-    at: At,
-    meta: &mut Meta,
-    limits: &ReadLimits,
-    undo: Option<&mut Vec<Undo>>,
-) -> Result<Applied, ReadStop> {
-    let mut b = Rd(body);
-    let bad = |what: &str| at.malformed(op, what);
-    let too_much = || ReadStop::MetadataTooLarge {
-        offset: at.offset,
-        limit: limits.max_metadata_bytes,
-    };
-    match op {
-        OP_SCHEMA => {
-            let id = b.u16().ok_or_else(|| bad("schema id"))?;
-            let name = b.string().ok_or_else(|| bad("schema name"))?;
-            let old = meta
-                .schemas
-                .get(&id)
-                .map(|s| s.len() as u64 + METADATA_ENTRY_BYTES);
-            let add = name.len() as u64 + METADATA_ENTRY_BYTES;
-            if !meta.charge(add, old.unwrap_or(0), limits.max_metadata_bytes) {
-                return Err(too_much());
-            }
-            let prev = meta.schemas.insert(id, Arc::from(name));
-            if let Some(u) = undo {
-                u.push(Undo::Schema(id, prev));
-            }
-            Ok(Applied::Nothing)
-        }
-        OP_CHANNEL => {
-            let id = b.u16().ok_or_else(|| bad("channel id"))?;
-            let schema = b.u16().ok_or_else(|| bad("channel schema id"))?;
-            let topic = b.string().ok_or_else(|| bad("channel topic"))?;
-            let old = meta
-                .channels
-                .get(&id)
-                .map(|c| c.topic.len() as u64 + METADATA_ENTRY_BYTES);
-            let add = topic.len() as u64 + METADATA_ENTRY_BYTES;
-            if !meta.charge(add, old.unwrap_or(0), limits.max_metadata_bytes) {
-                return Err(too_much());
-            }
-            let channel = Channel {
-                topic: Arc::from(topic),
-                schema,
-            };
-            let prev = meta.channels.insert(id, channel);
-            if let Some(u) = undo {
-                u.push(Undo::Channel(id, prev));
-            }
-            Ok(Applied::Nothing)
-        }
-        OP_MESSAGE => {
-            let channel = b.u16().ok_or_else(|| bad("message channel id"))?;
-            let _sequence = b.u32().ok_or_else(|| bad("message sequence"))?;
-            let log_time_ns = b.u64().ok_or_else(|| bad("message log time"))?;
-            let _publish = b.u64().ok_or_else(|| bad("message publish time"))?;
-            let ch = meta
-                .channels
-                .get(&channel)
-                .ok_or_else(|| bad(&format!("message on unknown channel {channel}")))?;
-            Ok(Applied::Message(LoggedMessage {
-                topic: ch.topic.to_string(),
-                schema: meta
-                    .schemas
-                    .get(&ch.schema)
-                    .map(|s| s.to_string())
-                    .unwrap_or_default(),
-                log_time_ns,
-                data: b.0.to_vec(),
-            }))
-        }
-        _ => Ok(Applied::Nothing),
-    }
-}
-
-/// Reads into `buf` until it is full or the input ends; returns the bytes read.
-fn read_full(input: &mut impl Read, buf: &mut [u8]) -> io::Result<usize> {
-    let mut n = 0;
-    while n < buf.len() {
-        match input.read(&mut buf[n..]) {
-            Ok(0) => break,
-            Ok(k) => n += k,
-            Err(e) if e.kind() == io::ErrorKind::Interrupted => {}
-            Err(e) => return Err(e),
-        }
-    }
-    Ok(n)
 }
 
 /// A streaming MCAP log reader over any [`Read`]: one chunk in memory at a time.
@@ -504,7 +171,11 @@ impl<R: Read> LogReader<R> {
             let (complete, stopped_by) = match self.step() {
                 Ok(Step::More) => continue,
                 Ok(Step::Footer) => match self.end_magic() {
-                    Ok(true) => (true, None),
+                    Ok(true) => match self.trailing() {
+                        Ok(None) => (true, None),
+                        Ok(Some(stop)) => (false, Some(stop)),
+                        Err(e) => (false, Some(ReadStop::Io(e))),
+                    },
                     Ok(false) => (false, Some(ReadStop::NoEndMagic)),
                     Err(e) => (false, Some(ReadStop::Io(e))),
                 },
@@ -521,6 +192,11 @@ impl<R: Read> LogReader<R> {
                 chunks: self.chunks,
             });
         }
+    }
+
+    /// Messages handed out so far.
+    pub fn messages_read(&self) -> u64 {
+        self.messages
     }
 
     /// How the read ended, once the messages have run out (`None` before).
@@ -555,7 +231,18 @@ impl<R: Read> LogReader<R> {
     fn end_magic(&mut self) -> io::Result<bool> {
         let mut magic = [0u8; 8];
         let n = read_full(&mut self.input, &mut magic)?;
+        self.offset += n as u64;
         Ok(n == magic.len() && magic[..] == *mcap::MAGIC)
+    }
+
+    /// After the end magic: nothing more, or what follows (at most its first 8 bytes are read).
+    fn trailing(&mut self) -> io::Result<Option<ReadStop>> {
+        let mut next = [0u8; 8];
+        let n = read_full(&mut self.input, &mut next)?;
+        Ok((n > 0).then(|| ReadStop::TrailingData {
+            offset: self.offset,
+            another_log: n == next.len() && next[..] == *mcap::MAGIC,
+        }))
     }
 
     /// Reads exactly `buf.len()` bytes of a record body with `left` bytes unread.
@@ -803,22 +490,7 @@ impl<R: Read> LogReader<R> {
             Err(e) => {
                 // A chunk counts whole or not at all.
                 self.pending.clear();
-                for u in undo.into_iter().rev() {
-                    match u {
-                        Undo::Schema(id, Some(s)) => {
-                            self.meta.schemas.insert(id, s);
-                        }
-                        Undo::Schema(id, None) => {
-                            self.meta.schemas.remove(&id);
-                        }
-                        Undo::Channel(id, Some(c)) => {
-                            self.meta.channels.insert(id, c);
-                        }
-                        Undo::Channel(id, None) => {
-                            self.meta.channels.remove(&id);
-                        }
-                    }
-                }
+                self.meta.undo(undo);
                 Err(e)
             }
         }
