@@ -62,6 +62,34 @@ fn bad_input_is_a_clear_error() {
         "{err}"
     );
 
+    // An output over an input is refused before the input is destroyed.
+    std::fs::write(&plane, braver_dynamics::airframe::BRAVER_TOML).unwrap();
+    let p = plane.to_str().unwrap();
+    let (ok, _, err) = braver(&["sim", "--duration", "1", "--airframe", p, "--log", p]);
+    assert!(
+        !ok && err.contains(&format!("--log {p:?} is the same file as --airframe")),
+        "{err}"
+    );
+    let (ok, _, err) = braver(&["sim", "--duration", "1", "--airframe", p, "--csv", p]);
+    assert!(!ok && err.contains("--csv"), "{err}");
+    assert_eq!(
+        std::fs::read_to_string(&plane).unwrap(),
+        braver_dynamics::airframe::BRAVER_TOML
+    );
+    // Two logs concatenated into one file: refused, not the first replayed in silence.
+    let log = dir.join(format!("braver-cli-{}.mcap", std::process::id()));
+    let (ok, _, err) = braver(&["sim", "--duration", "1", "--log", log.to_str().unwrap()]);
+    assert!(ok, "{err}");
+    let one = std::fs::read(&log).unwrap();
+    std::fs::write(&log, [&one[..], &one[..]].concat()).unwrap();
+    let (ok, _, err) = braver(&["replay", log.to_str().unwrap()]);
+    std::fs::remove_file(&log).ok();
+    std::fs::remove_file(&plane).ok();
+    assert!(
+        !ok && err.contains("bytes follow the log's end") && err.contains("another log"),
+        "{err}"
+    );
+
     let (ok, _, err) = braver(&["trim", "--airspeed", "3"]);
     assert!(!ok && err.contains("below the stall speed"), "{err}");
     let (ok, _, err) = braver(&["replay", "/nonexistent/flight.mcap"]);

@@ -119,6 +119,23 @@ def _chunk(scenario, is_toml, specs, seed, start, stop, workers, airframe):
     return _braver._monte_carlo_range(scenario, is_toml, specs, seed, start, stop, workers, None, airframe)
 
 
+def _checked_chunk(chunk, a: int, b: int):
+    """An executor's result for runs a..b as ``_monte_carlo_range`` returns it: a dict of
+    columns with one row per run, ``success`` among them; anything else is refused, naming the
+    runs and the column, rather than read as a campaign with runs missing."""
+    runs = f"the executor's result for runs {a}..{b}"
+    if not isinstance(chunk, Mapping):
+        raise TypeError(f"{runs} must be a dict of columns, got {type(chunk).__name__}")
+    for key in ("index", "seed", "outcome", "success"):
+        if key not in chunk:
+            raise ValueError(f"{runs} has no '{key}' column")
+    for key, column in chunk.items():
+        rows = len(column) if hasattr(column, "__len__") else None
+        if rows != b - a:
+            raise ValueError(f"{runs}: column '{key}' has {rows} rows, not {b - a}")
+    return chunk
+
+
 def _concat(chunks: list) -> dict:
     out = {}
     for key in chunks[0]:
@@ -199,7 +216,7 @@ def monte_carlo(
             ]
             chunks = []
             for (a, b), fut in zip(bounds, futures):
-                chunks.append(fut.result())
+                chunks.append(_checked_chunk(fut.result(), a, b))
                 if bar is not None:
                     bar.update(b - a)
             columns = _concat(chunks)

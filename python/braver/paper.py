@@ -69,11 +69,28 @@ def _companion(num: Sequence[float], den: Sequence[float]):
     return a, b, c
 
 
+def _number(name: str, value, lo: float, hi: float, unit: str) -> float:
+    """``value`` as a float within lo..=hi, or an error naming the argument and the value."""
+    if isinstance(value, (bool, str, bytes)) or not hasattr(value, "__float__"):
+        raise TypeError(f"{name} must be a number, got {type(value).__name__}")
+    x = float(value)
+    if not (math.isfinite(x) and lo <= x <= hi):
+        raise ValueError(f"{name} must be within {lo:g}..={hi:g} {unit}, got {x!r}")
+    return x
+
+
 def linear_fig5(mass_kg: float = MASS_KG, duration_s: float = 30.0, rate_hz: float = 5000.0) -> dict:
     """The paper's Fig. 5 on its linear loop: m x'' = T + d, T = K C(s) (r - x - n), with r a
     5 m step at t = 0, d = 10^(7/20) sin(2 pi 0.1 t) N and n = 10^(2/20) sin(2 pi 500 t) m.
     Zero-order-hold exact discretisation at ``rate_hz``. Returns arrays t_s, error_m,
-    perturbation_n, output_m, thrust_n."""
+    perturbation_n, output_m, thrust_n. ``mass_kg`` within 0.01..=100 kg, ``rate_hz`` within
+    1000..=100000 Hz (above twice the 500 Hz noise), ``duration_s`` above 0 and at most
+    10 million samples at ``rate_hz``."""
+    mass_kg = _number("mass_kg", mass_kg, 0.01, 100.0, "kg")
+    rate_hz = _number("rate_hz", rate_hz, 1000.0, 100000.0, "Hz")
+    duration_s = _number("duration_s", duration_s, 0.0, 1e7 / rate_hz, "s")
+    if duration_s == 0.0:
+        raise ValueError("duration_s must be above 0 s, got 0.0")
     num, den = _braver.range_compensator()
     ac, bc, cc = _companion(num, den)
     n = ac.shape[0]

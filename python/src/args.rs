@@ -9,6 +9,7 @@
 
 use std::path::PathBuf;
 
+pub use braver_io::args::Shown;
 use numpy::PyReadonlyArray1;
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;

@@ -8,10 +8,12 @@ use braver_control::range::{self, RangeController};
 use braver_control::sos::{AntiWindup, SosFilter};
 use braver_control::timeresp;
 use braver_control::{ControlError, Margins, TransferFunction, butterworth, margins};
-use numpy::{PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
+use numpy::{PyArray1, PyArray2, PyReadonlyArray2};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyBool, PyBytes, PyDict, PyFloat, PyString};
+use pyo3::types::PyDict;
+
+use crate::args::{self, number, numbers, size};
 
 /// Two numpy vectors (e.g. times and values).
 type ArrayPair<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
@@ -20,86 +22,26 @@ fn err(e: ControlError) -> PyErr {
     PyValueError::new_err(e.to_string())
 }
 
-/// The Python type name of `obj`, for error messages.
-fn type_name(obj: &Bound<'_, PyAny>) -> String {
-    obj.get_type()
-        .name()
-        .map(|n| n.to_string())
-        .unwrap_or_else(|_| "an unknown type".into())
-}
-
-/// A number argument (int, float or anything with `__float__`, not bool); a `TypeError`
-/// naming the argument otherwise: `t_final_s must be a number, got str`.
-pub(crate) fn number_arg(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<f64> {
-    let not_a_number =
-        || PyTypeError::new_err(format!("{name} must be a number, got {}", type_name(obj)));
-    if obj.is_instance_of::<PyBool>() {
-        return Err(not_a_number());
-    }
-    obj.extract::<f64>().map_err(|_| not_a_number())
-}
-
-/// A whole-number argument of at most `max` (the Rust type's range; the library checks the
-/// domain): `n must be an integer, got float`, `n must be zero or more, got -1`.
-pub(crate) fn count_arg(obj: &Bound<'_, PyAny>, name: &str, max: u64) -> PyResult<u64> {
-    if obj.is_instance_of::<PyBool>() || obj.is_instance_of::<PyFloat>() {
-        return Err(PyTypeError::new_err(format!(
-            "{name} must be an integer, got {}",
-            type_name(obj)
-        )));
-    }
-    let index = obj.call_method0("__index__").map_err(|_| {
-        PyTypeError::new_err(format!("{name} must be an integer, got {}", type_name(obj)))
-    })?;
-    if index.lt(0)? {
-        return Err(PyValueError::new_err(format!(
-            "{name} must be zero or more, got {index}"
-        )));
-    }
-    match index.extract::<u64>() {
-        Ok(v) if v <= max => Ok(v),
-        _ => Err(PyValueError::new_err(format!(
-            "{name} must be at most {max}, got {index}"
-        ))),
-    }
-}
-
-/// A sequence of numbers (a list, a tuple, a 1-D numpy array of any numeric dtype); a
-/// `TypeError` naming the argument otherwise: `num must be a sequence of numbers, got str`.
-pub(crate) fn numbers_arg(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<f64>> {
-    if let Ok(a) = obj.extract::<PyReadonlyArray1<'_, f64>>() {
-        return Ok(a.as_array().to_vec());
-    }
-    let not_numbers = || {
-        PyTypeError::new_err(format!(
-            "{name} must be a sequence of numbers, got {}",
-            type_name(obj)
-        ))
-    };
-    if obj.is_instance_of::<PyString>() || obj.is_instance_of::<PyBytes>() {
-        return Err(not_numbers());
-    }
-    obj.extract::<Vec<f64>>().map_err(|_| not_numbers())
-}
-
-/// A `usize` argument (see [`count_arg`]).
-pub(crate) fn usize_arg(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<usize> {
-    Ok(count_arg(obj, name, usize::MAX as u64)? as usize)
-}
-
 /// The transfer function of the `num` and `den` arguments.
 fn tf(num: &Bound<'_, PyAny>, den: &Bound<'_, PyAny>) -> PyResult<TransferFunction> {
-    let (num, den) = (numbers_arg(num, "num")?, numbers_arg(den, "den")?);
+    let (num, den) = (numbers(num, "num")?, numbers(den, "den")?);
     TransferFunction::new(&num, &den).map_err(err)
 }
 
-fn method(name: &str, prewarp_radps: Option<f64>) -> PyResult<Method> {
-    match name {
+/// The `method` argument (default Tustin), with the Tustin pre-warp frequency.
+fn method(
+    name: Option<&Bound<'_, PyAny>>,
+    prewarp_radps: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Method> {
+    let prewarp_radps = prewarp_radps
+        .map(|p| number(p, "prewarp_radps"))
+        .transpose()?;
+    match args::text_or(name, "method", "tustin")?.as_str() {
         "tustin" | "bilinear" => Ok(Method::Tustin { prewarp_radps }),
         "zoh" => Ok(Method::Zoh),
         "matched" => Ok(Method::Matched),
         other => Err(PyValueError::new_err(format!(
-            "unknown method {other:?}: use 'tustin', 'zoh' or 'matched'"
+            "method must be 'tustin', 'zoh' or 'matched', got {other:?}"
         ))),
     }
 }
@@ -153,7 +95,7 @@ fn tf_bode<'py>(
     omega_radps: &Bound<'py, PyAny>,
 ) -> PyResult<ArrayPair<'py>> {
     let g = tf(num, den)?;
-    let b = g.bode(&numbers_arg(omega_radps, "omega_radps")?);
+    let b = g.bode(&numbers(omega_radps, "omega_radps")?);
     let mag: Vec<f64> = b.iter().map(|p| p.magnitude).collect();
     let ph: Vec<f64> = b.iter().map(|p| p.phase_deg).collect();
     Ok((PyArray1::from_vec(py, mag), PyArray1::from_vec(py, ph)))
@@ -176,7 +118,7 @@ fn tf_step<'py>(
     t_final_s: &Bound<'py, PyAny>,
     n: &Bound<'py, PyAny>,
 ) -> PyResult<ArrayPair<'py>> {
-    let (t_final_s, n) = (number_arg(t_final_s, "t_final_s")?, usize_arg(n, "n")?);
+    let (t_final_s, n) = (number(t_final_s, "t_final_s")?, size(n, "n")?);
     arrays(py, timeresp::step_response(&tf(num, den)?, t_final_s, n))
 }
 
@@ -189,7 +131,7 @@ fn tf_impulse<'py>(
     t_final_s: &Bound<'py, PyAny>,
     n: &Bound<'py, PyAny>,
 ) -> PyResult<ArrayPair<'py>> {
-    let (t_final_s, n) = (number_arg(t_final_s, "t_final_s")?, usize_arg(n, "n")?);
+    let (t_final_s, n) = (number(t_final_s, "t_final_s")?, size(n, "n")?);
     arrays(py, timeresp::impulse_response(&tf(num, den)?, t_final_s, n))
 }
 
@@ -203,7 +145,7 @@ fn tf_step_info<'py>(
     t_final_s: &Bound<'py, PyAny>,
     n: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let (t_final_s, n) = (number_arg(t_final_s, "t_final_s")?, usize_arg(n, "n")?);
+    let (t_final_s, n) = (number(t_final_s, "t_final_s")?, size(n, "n")?);
     let s = timeresp::step_info(&tf(num, den)?, t_final_s, n).map_err(err)?;
     let d = PyDict::new(py);
     d.set_item("rise_time_s", s.rise_time_s)?;
@@ -234,15 +176,16 @@ fn discrete_dict<'py>(py: Python<'py>, d: &DiscreteTf) -> PyResult<Bound<'py, Py
 /// (descending powers of z, den[0] = 1), dt_s, gain and sos (rows [b0 b1 b2 1 a1 a2], a pole at
 /// z = 1 in its own, last, section).
 #[pyfunction]
-#[pyo3(signature = (num, den, rate_hz, method="tustin", prewarp_radps=None))]
+#[pyo3(signature = (num, den, rate_hz, method=None, prewarp_radps=None))]
 fn tf_discretize<'py>(
     py: Python<'py>,
     num: &Bound<'py, PyAny>,
     den: &Bound<'py, PyAny>,
-    rate_hz: f64,
-    method: &str,
-    prewarp_radps: Option<f64>,
+    rate_hz: &Bound<'py, PyAny>,
+    method: Option<&Bound<'py, PyAny>>,
+    prewarp_radps: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let rate_hz = number(rate_hz, "rate_hz")?;
     let m = self::method(method, prewarp_radps)?;
     let d = discretize::discretize(&tf(num, den)?, rate_hz, m).map_err(err)?;
     discrete_dict(py, &d)
@@ -265,15 +208,18 @@ fn run_sos<const N: usize>(
 /// (braver_control::sos::SosFilter, 1 to 8 sections) over x from zero state. Non-finite
 /// samples hold the last output.
 #[pyfunction]
-#[pyo3(signature = (sos, x, min=f64::NEG_INFINITY, max=f64::INFINITY, anti_windup=true))]
+#[pyo3(signature = (sos, x, min=None, max=None, anti_windup=None))]
 fn sosfilt<'py>(
     py: Python<'py>,
     sos: &Bound<'py, PyAny>,
     x: &Bound<'py, PyAny>,
-    min: f64,
-    max: f64,
-    anti_windup: bool,
+    min: Option<&Bound<'py, PyAny>>,
+    max: Option<&Bound<'py, PyAny>>,
+    anti_windup: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let min = args::number_or(min, "min", f64::NEG_INFINITY)?;
+    let max = args::number_or(max, "max", f64::INFINITY)?;
+    let anti_windup = args::flag_or(anti_windup, "anti_windup", true)?;
     let rows: Vec<Vec<f64>> = match sos.extract::<PyReadonlyArray2<'py, f64>>() {
         Ok(a) => a
             .as_array()
@@ -281,27 +227,39 @@ fn sosfilt<'py>(
             .into_iter()
             .map(|r| r.to_vec())
             .collect(),
-        Err(_) => sos
-            .try_iter()
-            .and_then(|it| {
-                it.map(|r| r.and_then(|r| numbers_arg(&r, "sos")))
-                    .collect::<PyResult<_>>()
-            })
-            .map_err(|_| {
+        Err(_) => {
+            let text = sos.is_instance_of::<pyo3::types::PyString>();
+            let rows = sos.try_iter().ok().filter(|_| !text).ok_or_else(|| {
                 PyTypeError::new_err(format!(
                     "sos must be rows of 6 numbers, got {}",
-                    type_name(sos)
+                    args::type_name(sos)
                 ))
-            })?,
+            })?;
+            let mut out = Vec::new();
+            for (i, row) in rows.enumerate() {
+                if i >= 8 {
+                    return Err(PyValueError::new_err(
+                        "sos must have 1 to 8 sections (rows), got more than 8",
+                    ));
+                }
+                out.push(numbers(&row?, &format!("sos[{i}]"))?);
+            }
+            out
+        }
     };
-    if rows.iter().any(|r| r.len() != 6) {
-        return Err(PyValueError::new_err("sos must have 6 columns"));
-    }
     let secs: Vec<Section> = rows
         .iter()
-        .map(|r| [r[0], r[1], r[2], r[3], r[4], r[5]])
-        .collect();
-    let x = numbers_arg(x, "x")?;
+        .enumerate()
+        .map(|(i, r)| {
+            <[f64; 6]>::try_from(&r[..]).map_err(|_| {
+                PyValueError::new_err(format!(
+                    "sos[{i}] must be 6 numbers (b0 b1 b2 a0 a1 a2), got {}",
+                    r.len()
+                ))
+            })
+        })
+        .collect::<PyResult<_>>()?;
+    let x = numbers(x, "x")?;
     let aw = if anti_windup {
         AntiWindup::BackCalculation
     } else {
@@ -319,7 +277,7 @@ fn sosfilt<'py>(
         8 => run_sos::<8>(&secs, x, min, max, aw),
         n => {
             return Err(PyValueError::new_err(format!(
-                "{n} sections: 1 to 8 supported"
+                "sos must have 1 to 8 sections (rows), got {n}"
             )));
         }
     }
@@ -331,10 +289,13 @@ fn sosfilt<'py>(
 #[pyfunction]
 fn butter_lowpass<'py>(
     py: Python<'py>,
-    order: usize,
-    cutoff_hz: f64,
-    rate_hz: f64,
+    order: &Bound<'py, PyAny>,
+    cutoff_hz: &Bound<'py, PyAny>,
+    rate_hz: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let order = size(order, "order")?;
+    let cutoff_hz = number(cutoff_hz, "cutoff_hz")?;
+    let rate_hz = number(rate_hz, "rate_hz")?;
     let secs = butterworth::lowpass(order, cutoff_hz, rate_hz).map_err(err)?;
     sections_array(py, &secs)
 }
@@ -348,7 +309,8 @@ fn range_compensator() -> (Vec<f64>, Vec<f64>) {
 
 /// range_loop(mass_kg) -> (num, den): the paper's open loop C(s)/(m s^2).
 #[pyfunction]
-fn range_loop(mass_kg: f64) -> PyResult<(Vec<f64>, Vec<f64>)> {
+fn range_loop(mass_kg: &Bound<'_, PyAny>) -> PyResult<(Vec<f64>, Vec<f64>)> {
+    let mass_kg = number(mass_kg, "mass_kg")?;
     let l = range::paper_loop(mass_kg).map_err(err)?;
     Ok((l.num().to_vec(), l.den().to_vec()))
 }
@@ -356,20 +318,17 @@ fn range_loop(mass_kg: f64) -> PyResult<(Vec<f64>, Vec<f64>)> {
 /// range_discrete_margins(mass_kg, rate_hz, method="tustin", delay_samples=0) -> dict: margins
 /// of the discrete loop (compensator by `method`, plant by ZOH, computation delay).
 #[pyfunction]
-#[pyo3(signature = (mass_kg, rate_hz, method="tustin", delay_samples=None))]
+#[pyo3(signature = (mass_kg, rate_hz, method=None, delay_samples=None))]
 fn range_discrete_margins<'py>(
     py: Python<'py>,
     mass_kg: &Bound<'py, PyAny>,
     rate_hz: &Bound<'py, PyAny>,
-    method: &str,
+    method: Option<&Bound<'py, PyAny>>,
     delay_samples: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let mass_kg = number_arg(mass_kg, "mass_kg")?;
-    let rate_hz = number_arg(rate_hz, "rate_hz")?;
-    let delay_samples = match delay_samples {
-        Some(d) => usize_arg(d, "delay_samples")?,
-        None => 0,
-    };
+    let mass_kg = number(mass_kg, "mass_kg")?;
+    let rate_hz = number(rate_hz, "rate_hz")?;
+    let delay_samples = args::size_or(delay_samples, "delay_samples", 0)?;
     let l =
         range::paper_discrete_loop(mass_kg, rate_hz, self::method(method, None)?, delay_samples)
             .map_err(err)?;
@@ -386,8 +345,16 @@ struct PyRangeController {
 #[pymethods]
 impl PyRangeController {
     #[new]
-    #[pyo3(signature = (rate_hz, thrust_max_n, method="tustin", anti_windup=true))]
-    fn new(rate_hz: f64, thrust_max_n: f64, method: &str, anti_windup: bool) -> PyResult<Self> {
+    #[pyo3(signature = (rate_hz, thrust_max_n, method=None, anti_windup=None))]
+    fn new(
+        rate_hz: &Bound<'_, PyAny>,
+        thrust_max_n: &Bound<'_, PyAny>,
+        method: Option<&Bound<'_, PyAny>>,
+        anti_windup: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let rate_hz = number(rate_hz, "rate_hz")?;
+        let thrust_max_n = number(thrust_max_n, "thrust_max_n")?;
+        let anti_windup = args::flag_or(anti_windup, "anti_windup", true)?;
         let aw = if anti_windup {
             AntiWindup::BackCalculation
         } else {
@@ -400,13 +367,19 @@ impl PyRangeController {
     }
 
     /// step(range_ref_m, range_m) -> thrust_n.
-    fn step(&mut self, range_ref_m: f64, range_m: f64) -> f64 {
-        self.inner.step(range_ref_m, range_m)
+    fn step(
+        &mut self,
+        range_ref_m: &Bound<'_, PyAny>,
+        range_m: &Bound<'_, PyAny>,
+    ) -> PyResult<f64> {
+        let range_ref_m = number(range_ref_m, "range_ref_m")?;
+        Ok(self.inner.step(range_ref_m, number(range_m, "range_m")?))
     }
 
     /// bumpless_start(thrust_n): start at zero error holding this thrust.
-    fn bumpless_start(&mut self, thrust_n: f64) {
-        self.inner.bumpless_start(thrust_n);
+    fn bumpless_start(&mut self, thrust_n: &Bound<'_, PyAny>) -> PyResult<()> {
+        self.inner.bumpless_start(number(thrust_n, "thrust_n")?);
+        Ok(())
     }
 
     /// reset(): zero state.

@@ -10,13 +10,15 @@ use pyo3::types::PyDict;
 
 /// The airframe of an `airframe=` (or `Aircraft(path)`) argument: the file's, or the embedded
 /// Braver's without one. A file that cannot be read is an OSError, a bad one a ValueError
-/// naming its file, line and field.
-pub fn aircraft_arg(path: Option<&std::path::Path>) -> PyResult<Aircraft> {
+/// naming its file, line and field. A FIFO is waited for with Ctrl-C let through.
+pub fn aircraft_arg(py: Python<'_>, path: Option<&std::path::Path>) -> PyResult<Aircraft> {
     let airframe = match path {
-        Some(p) => Airframe::from_file(p).map_err(|e| match e {
-            AirframeError::Io { .. } => PyIOError::new_err(format!("airframe: {e}")),
-            _ => PyValueError::new_err(format!("airframe: {e}")),
-        })?,
+        Some(p) => crate::files::read_text(py, p)?
+            .and_then(|text| Airframe::from_toml_str(&text, p))
+            .map_err(|e| match e {
+                AirframeError::Io { .. } => PyIOError::new_err(format!("airframe: {e}")),
+                _ => PyValueError::new_err(format!("airframe: {e}")),
+            })?,
         None => Airframe::default(),
     };
     Ok(Aircraft::new(airframe))

@@ -7,6 +7,8 @@ use numpy::{PyArray2, ToPyArray};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
+use crate::args;
+
 /// The airplane model: an airframe file (default: the embedded Braver) and its derived model.
 #[pyclass(name = "Aircraft", module = "braver", frozen)]
 pub struct PyAircraft {
@@ -18,9 +20,10 @@ impl PyAircraft {
     /// Aircraft(path=None): load an airframe TOML file, or the embedded Braver.
     #[new]
     #[pyo3(signature = (path=None))]
-    fn new(path: Option<std::path::PathBuf>) -> PyResult<Self> {
+    fn new(py: Python<'_>, path: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+        let path = args::opt_path(path, "path")?;
         Ok(Self {
-            inner: crate::convert::aircraft_arg(path.as_deref())?,
+            inner: crate::convert::aircraft_arg(py, path.as_deref())?,
         })
     }
 
@@ -38,26 +41,38 @@ impl PyAircraft {
     fn derivatives_at<'py>(
         &self,
         py: Python<'py>,
-        airspeed_mps: f64,
+        airspeed_mps: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let airspeed_mps = checked_airspeed(airspeed_mps)?;
         crate::convert::json_to_py(py, &self.inner.derivatives_at(airspeed_mps))
     }
 
-    /// Body moment per radian of (aileron, elevator, rudder) at a dynamic pressure, N·m/rad.
-    fn surface_moment_per_rad(&self, dynamic_pressure_pa: f64) -> (f64, f64, f64) {
-        let v = self.inner.surface_moment_per_rad(dynamic_pressure_pa);
-        (v.x, v.y, v.z)
+    /// Body moment per radian of (aileron, elevator, rudder) at a dynamic pressure, N·m/rad;
+    /// the pressure within 0..=MAX_DYNAMIC_PRESSURE_PA.
+    fn surface_moment_per_rad(
+        &self,
+        dynamic_pressure_pa: &Bound<'_, PyAny>,
+    ) -> PyResult<(f64, f64, f64)> {
+        let q = args::number(dynamic_pressure_pa, "dynamic_pressure_pa")?;
+        if !(q.is_finite() && (0.0..=MAX_DYNAMIC_PRESSURE_PA).contains(&q)) {
+            return Err(PyValueError::new_err(format!(
+                "dynamic_pressure_pa must be within 0..={MAX_DYNAMIC_PRESSURE_PA} Pa, got {}",
+                args::Shown(q)
+            )));
+        }
+        let v = self.inner.surface_moment_per_rad(q);
+        Ok((v.x, v.y, v.z))
     }
 
     /// Trim for steady straight flight; returns a dict (radians, SI).
-    #[pyo3(signature = (airspeed_mps, flight_path_rad=0.0))]
+    #[pyo3(signature = (airspeed_mps, flight_path_rad=None))]
     fn trim<'py>(
         &self,
         py: Python<'py>,
-        airspeed_mps: f64,
-        flight_path_rad: f64,
+        airspeed_mps: &Bound<'py, PyAny>,
+        flight_path_rad: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
+        let flight_path_rad = args::number_or(flight_path_rad, "flight_path_rad", 0.0)?;
         if !(flight_path_rad.is_finite() && flight_path_rad.abs() < 1.2) {
             return Err(PyValueError::new_err(format!(
                 "flight_path_rad must be within ±1.2 rad (±69 deg), got {flight_path_rad}"
@@ -73,7 +88,11 @@ impl PyAircraft {
     }
 
     /// Flight modes about a level trim at an airspeed; returns a dict.
-    fn modes<'py>(&self, py: Python<'py>, airspeed_mps: f64) -> PyResult<Bound<'py, PyAny>> {
+    fn modes<'py>(
+        &self,
+        py: Python<'py>,
+        airspeed_mps: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
         let t = trim(
             &self.inner,
             &TrimRequest::level(checked_airspeed(airspeed_mps)?),
@@ -91,15 +110,15 @@ impl PyAircraft {
     /// the level it meets; a stable mode's infinite time to double is None), among them the
     /// short-period frequency against the CAP lines of §3.2.2.1.1, with `n_per_alpha_g_per_rad`
     /// and `cap_per_g_s2` (ω_sp²/(n/α)) per airspeed.
-    #[pyo3(signature = (airspeeds_mps, phase="B"))]
+    #[pyo3(signature = (airspeeds_mps, phase=None))]
     fn handling_qualities<'py>(
         &self,
         py: Python<'py>,
         airspeeds_mps: Bound<'py, PyAny>,
-        phase: &str,
+        phase: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         use braver_dynamics::handling::{Phase, handling_qualities};
-        let phase = match phase {
+        let phase = match args::text_or(phase, "phase", "B")?.as_str() {
             "B" | "b" => Phase::B,
             "C" | "c" => Phase::C,
             other => {
@@ -108,12 +127,19 @@ impl PyAircraft {
                 )));
             }
         };
-        let speeds: Vec<f64> = match airspeeds_mps.extract::<f64>() {
+        let speeds: Vec<f64> = match args::number(&airspeeds_mps, "airspeeds_mps") {
             Ok(v) => vec![v],
-            Err(_) => airspeeds_mps.extract::<Vec<f64>>().map_err(|_| {
-                pyo3::exceptions::PyTypeError::new_err(
-                    "airspeeds_mps must be a number or a sequence of numbers",
-                )
+            Err(_) => args::numbers(&airspeeds_mps, "airspeeds_mps").map_err(|e| {
+                if e.is_instance_of::<pyo3::exceptions::PyTypeError>(py)
+                    && !e.to_string().contains("airspeeds_mps[")
+                {
+                    pyo3::exceptions::PyTypeError::new_err(format!(
+                        "airspeeds_mps must be a number or a sequence of numbers, got {}",
+                        args::type_name(&airspeeds_mps)
+                    ))
+                } else {
+                    e
+                }
             })?,
         };
         if speeds.is_empty() || speeds.len() > 1000 {
@@ -143,7 +169,7 @@ impl PyAircraft {
     fn linearize<'py>(
         &self,
         py: Python<'py>,
-        airspeed_mps: f64,
+        airspeed_mps: &Bound<'py, PyAny>,
     ) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>)> {
         let t = trim(
             &self.inner,
@@ -173,14 +199,20 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     Ok(())
 }
 
+/// The dynamic pressure of the highest airspeed the methods take (100 m/s at sea level),
+/// rounded up, Pa.
+const MAX_DYNAMIC_PRESSURE_PA: f64 = 10_000.0;
+
 /// The airspeed argument of every trim-based method: finite, positive and at most 100 m/s (far
 /// beyond what a small UAV flies, and where the model's fixed density still holds).
-fn checked_airspeed(airspeed_mps: f64) -> PyResult<f64> {
+fn checked_airspeed(airspeed_mps: &Bound<'_, PyAny>) -> PyResult<f64> {
+    let airspeed_mps = args::number(airspeed_mps, "airspeed_mps")?;
     if airspeed_mps.is_finite() && airspeed_mps > 0.0 && airspeed_mps <= 100.0 {
         Ok(airspeed_mps)
     } else {
         Err(PyValueError::new_err(format!(
-            "airspeed_mps must be within (0, 100] m/s, got {airspeed_mps}"
+            "airspeed_mps must be within (0, 100] m/s, got {}",
+            args::Shown(airspeed_mps)
         )))
     }
 }

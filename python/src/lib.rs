@@ -6,9 +6,11 @@
 
 use pyo3::prelude::*;
 
+mod args;
 mod control;
 mod convert;
 mod dynamics;
+mod files;
 mod io;
 mod mission;
 mod monte_carlo;

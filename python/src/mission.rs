@@ -26,15 +26,16 @@ const KEYS: [&str; 10] = [
 pub fn mission_arg(obj: &Bound<'_, PyAny>) -> PyResult<Mission> {
     let home = Home::default();
     if obj.is_instance_of::<PyString>() || obj.hasattr("__fspath__")? {
-        let path: std::path::PathBuf = obj
-            .extract()
-            .map_err(|_| PyTypeError::new_err("mission: a path must be a str or os.PathLike"))?;
+        let path = crate::args::path(obj, "mission")?;
         return braver_flight::host::mission_file::load(&path, &home)
             .map_err(|e| PyValueError::new_err(format!("mission: {e}")));
     }
-    let list = obj
-        .cast::<PyList>()
-        .map_err(|_| PyTypeError::new_err("mission: must be a path or a list of item dicts"))?;
+    let list = obj.cast::<PyList>().map_err(|_| {
+        PyTypeError::new_err(format!(
+            "mission must be a path or a list of item dicts, got {}",
+            crate::args::type_name(obj)
+        ))
+    })?;
     if list.len() > MAX_MISSION_ITEMS {
         return Err(PyValueError::new_err(format!(
             "mission: {} items, more than {MAX_MISSION_ITEMS}",
@@ -52,9 +53,12 @@ pub fn mission_arg(obj: &Bound<'_, PyAny>) -> PyResult<Mission> {
 }
 
 fn item_of(entry: &Bound<'_, PyAny>, k: usize, home: &Home) -> PyResult<MissionItem> {
-    let d = entry
-        .cast::<PyDict>()
-        .map_err(|_| PyTypeError::new_err(format!("mission[{k}]: must be a dict")))?;
+    let d = entry.cast::<PyDict>().map_err(|_| {
+        PyTypeError::new_err(format!(
+            "mission[{k}] must be a dict, got {}",
+            crate::args::type_name(entry)
+        ))
+    })?;
     for key in d.keys() {
         let name: String = key.extract().unwrap_or_else(|_| format!("{key}"));
         if !KEYS.contains(&name.as_str()) {
@@ -65,20 +69,14 @@ fn item_of(entry: &Bound<'_, PyAny>, k: usize, home: &Home) -> PyResult<MissionI
         }
     }
     let number = |key: &str| -> PyResult<Option<f64>> {
-        match d.get_item(key)? {
-            None => Ok(None),
-            Some(v) => v
-                .extract::<f64>()
-                .map(Some)
-                .map_err(|_| PyTypeError::new_err(format!("mission[{k}].{key}: must be a number"))),
-        }
+        d.get_item(key)?
+            .map(|v| crate::args::number(&v, &format!("mission[{k}].{key}")))
+            .transpose()
     };
     let command = match d.get_item("command")? {
         None => NavCommand::Waypoint,
         Some(c) => {
-            let name: String = c.extract().map_err(|_| {
-                PyTypeError::new_err(format!("mission[{k}].command: must be a str"))
-            })?;
+            let name = crate::args::text(&c, &format!("mission[{k}].command"))?;
             match name.as_str() {
                 "waypoint" => NavCommand::Waypoint,
                 "loiter_unlim" => NavCommand::LoiterUnlimited,

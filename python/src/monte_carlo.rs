@@ -76,7 +76,7 @@ fn _monte_carlo_range<'py>(
     let base = load_scenario(scenario, is_toml)?
         .config()
         .map_err(|e| value_error(format!("scenario: {e}")))?;
-    let aircraft = crate::convert::aircraft_arg(airframe.as_deref())?;
+    let aircraft = crate::convert::aircraft_arg(py, airframe.as_deref())?;
     let control = Control::default();
     let campaign = Campaign {
         aircraft: &aircraft,
@@ -190,7 +190,7 @@ fn _fly_params<'py>(
     if let Some((field, message)) = config.world.dispersion.first_violation() {
         return Err(value_error(format!("params: {field}: {message}")));
     }
-    let aircraft = crate::convert::aircraft_arg(airframe.as_deref())?;
+    let aircraft = crate::convert::aircraft_arg(py, airframe.as_deref())?;
     let world = config.world.aircraft(&aircraft);
     let (samples, metrics) = py
         .detach(|| match braver_sim::run(&aircraft, &config) {

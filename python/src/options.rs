@@ -225,8 +225,8 @@ fn flight_options(py: Python<'_>) -> PyResult<Bound<'_, PyList>> {
 /// the defaults filled in, by the names of its TOML tables (`braver scenarios --show NAME
 /// --json` prints the same).
 #[pyfunction]
-fn scenario<'py>(py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyAny>> {
-    let s = crate::convert::load_scenario(name, false)?;
+fn scenario<'py>(py: Python<'py>, name: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+    let s = crate::convert::load_scenario(&crate::args::text(name, "name")?, false)?;
     crate::convert::json_to_py(py, &s)
 }
 

@@ -7,6 +7,8 @@ use pyo3::exceptions::{PyIOError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+use crate::args;
+
 /// simulate(scenario=None, *, log_path=None, airframe=None, mission=None, gains=None,
 /// estimator=None, **options) -> dict of numpy arrays
 ///
@@ -36,19 +38,43 @@ use pyo3::types::PyDict;
 #[allow(clippy::too_many_arguments)]
 fn simulate<'py>(
     py: Python<'py>,
-    scenario: Option<String>,
-    log_path: Option<std::path::PathBuf>,
-    airframe: Option<std::path::PathBuf>,
+    scenario: Option<&Bound<'py, PyAny>>,
+    log_path: Option<&Bound<'py, PyAny>>,
+    airframe: Option<&Bound<'py, PyAny>>,
     mission: Option<Bound<'py, PyAny>>,
     gains: Option<Bound<'py, PyAny>>,
     estimator: Option<Bound<'py, PyAny>>,
     options: Option<Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let scenario = scenario.map(|s| args::text(s, "scenario")).transpose()?;
+    let log_path = args::opt_path(log_path, "log_path")?;
+    let airframe = args::opt_path(airframe, "airframe")?;
+    if let Some(out) = &log_path {
+        // The mission as a path; a list of items is no file.
+        let mission_path = match &mission {
+            Some(m)
+                if m.is_instance_of::<pyo3::types::PyString>() || m.hasattr("__fspath__")? =>
+            {
+                Some(args::path(m, "mission")?)
+            }
+            _ => None,
+        };
+        let scenario_path = scenario.as_deref().map(std::path::Path::new);
+        braver_io::args::output_not_an_input(
+            ("log_path", out),
+            &[
+                ("airframe", airframe.as_deref()),
+                ("mission", mission_path.as_deref()),
+                ("scenario", scenario_path),
+            ],
+        )
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
+    }
     let mission = mission
         .as_ref()
         .map(crate::mission::mission_arg)
         .transpose()?;
-    let aircraft = crate::convert::aircraft_arg(airframe.as_deref())?;
+    let aircraft = crate::convert::aircraft_arg(py, airframe.as_deref())?;
     let config = crate::options::flight(
         scenario.as_deref(),
         options.as_ref(),
@@ -127,33 +153,42 @@ fn simulate<'py>(
 /// every command is identical) and `stopped_by` (None, or why a cut or damaged log ends early:
 /// its complete chunks are replayed).
 #[pyfunction]
-#[pyo3(signature = (log_path, airspeed_mps=7.0, roll_gains=None, pitch_gains=None, airframe=None, gains=None, estimator=None))]
+#[pyo3(signature = (log_path, airspeed_mps=None, roll_gains=None, pitch_gains=None, airframe=None, gains=None, estimator=None))]
 #[allow(clippy::too_many_arguments)]
 fn replay<'py>(
     py: Python<'py>,
-    log_path: std::path::PathBuf,
-    airspeed_mps: f64,
-    roll_gains: Option<(f64, f64)>,
-    pitch_gains: Option<(f64, f64)>,
-    airframe: Option<std::path::PathBuf>,
+    log_path: &Bound<'py, PyAny>,
+    airspeed_mps: Option<&Bound<'py, PyAny>>,
+    roll_gains: Option<&Bound<'py, PyAny>>,
+    pitch_gains: Option<&Bound<'py, PyAny>>,
+    airframe: Option<&Bound<'py, PyAny>>,
     gains: Option<Bound<'py, PyAny>>,
     estimator: Option<Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let aircraft = crate::convert::aircraft_arg(airframe.as_deref())?;
+    let log_path = args::path(log_path, "log_path")?;
+    let airspeed_mps = args::number_or(airspeed_mps, "airspeed_mps", 7.0)?;
+    let pair = "two gains (k_s1, k_s2)";
+    let roll_gains = roll_gains
+        .map(|g| args::fixed::<2>(g, "roll_gains", pair))
+        .transpose()?;
+    let pitch_gains = pitch_gains
+        .map(|g| args::fixed::<2>(g, "pitch_gains", pair))
+        .transpose()?;
+    let airframe = args::opt_path(airframe, "airframe")?;
+    let aircraft = crate::convert::aircraft_arg(py, airframe.as_deref())?;
     let estimator = crate::options::estimator_arg(estimator.as_ref())?;
     let mut gains = crate::options::gains_arg(gains.as_ref())?;
     for (given, axis, name) in [
         (roll_gains, "roll", "roll_gains"),
         (pitch_gains, "pitch", "pitch_gains"),
     ] {
-        if let Some((ks1, ks2)) = given {
+        if let Some([ks1, ks2]) = given {
             gains
                 .set_attitude_axis(axis, ks1, ks2)
                 .map_err(|e| PyValueError::new_err(format!("{name}: {e}")))?;
         }
     }
-    let mut reader = braver_io::mcap_log::LogReader::open(&log_path)
-        .map_err(|e| PyIOError::new_err(format!("{}: {e}", log_path.display())))?;
+    let (mut reader, interrupt) = crate::io::open_log(py, &log_path)?;
     if !(airspeed_mps.is_finite() && airspeed_mps > 0.0 && airspeed_mps < 100.0) {
         return Err(PyValueError::new_err(format!(
             "airspeed_mps must be within (0, 100) m/s, got {airspeed_mps}"
@@ -167,10 +202,19 @@ fn replay<'py>(
     };
     let outcome =
         braver_sim::replay::replay_stream(&aircraft, reader.by_ref(), &setup, |c| cycles.push(*c));
-    let stopped_by = reader
-        .end()
-        .and_then(|e| e.stopped_by.as_ref())
-        .map(|why| why.to_string());
+    // Ctrl-C while a read waited (a FIFO's writer slow or away).
+    if let Some(e) = interrupt.take() {
+        return Err(e);
+    }
+    let stop = reader.end().and_then(|e| e.stopped_by.as_ref());
+    // A second log after the first is not a log cut short: refused, not half replayed.
+    if let Some(why @ braver_io::mcap_log::ReadStop::TrailingData { .. }) = stop {
+        return Err(PyValueError::new_err(format!(
+            "{}: {why}",
+            log_path.display()
+        )));
+    }
+    let stopped_by = stop.map(|why| why.to_string());
     let summary = outcome.map_err(|e| {
         let cut = stopped_by
             .as_deref()

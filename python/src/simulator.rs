@@ -10,6 +10,8 @@ use pyo3::intern;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 
+use crate::args;
+
 /// Most physics steps one `step` call takes (almost three hours at 1 kHz).
 const MAX_STEPS: u64 = 10_000_000;
 
@@ -35,13 +37,17 @@ fn value_error(e: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(e.to_string())
 }
 
-fn vec3(d: &Bound<'_, PyDict>, key: &str) -> PyResult<Vector3<f64>> {
-    let v: (f64, f64, f64) = d
+/// The entry `key` of the `state` dict, named `state["key"]` in errors.
+fn entry<'py>(d: &Bound<'py, PyDict>, key: &str) -> PyResult<(Bound<'py, PyAny>, String)> {
+    let v = d
         .get_item(key)?
-        .ok_or_else(|| PyValueError::new_err(format!("state needs {key}")))?
-        .extract()
-        .map_err(|_| PyValueError::new_err(format!("state {key} must be three numbers")))?;
-    Ok(Vector3::new(v.0, v.1, v.2))
+        .ok_or_else(|| PyValueError::new_err(format!("state needs {key}")))?;
+    Ok((v, format!("state[\"{key}\"]")))
+}
+
+fn vec3(d: &Bound<'_, PyDict>, key: &str, what: &str) -> PyResult<Vector3<f64>> {
+    let (v, name) = entry(d, key)?;
+    Ok(Vector3::from(args::fixed::<3>(&v, &name, what)?))
 }
 
 fn controls_from(d: &Bound<'_, PyDict>) -> PyResult<Controls> {
@@ -50,10 +56,12 @@ fn controls_from(d: &Bound<'_, PyDict>) -> PyResult<Controls> {
     let py = d.py();
     let get = |key: &Bound<'_, PyString>| -> PyResult<f64> {
         let missing = || PyValueError::new_err(format!("controls needs {key}"));
-        d.get_item(key)?
-            .ok_or_else(missing)?
-            .extract::<f64>()
-            .map_err(|_| PyValueError::new_err(format!("controls {key} must be a number")))
+        let value = d.get_item(key)?.ok_or_else(missing)?;
+        // The common case first: a float needs no name built.
+        match value.cast::<pyo3::types::PyFloat>() {
+            Ok(f) => Ok(f.value()),
+            Err(_) => args::number(&value, &format!("controls[\"{key}\"]")),
+        }
     };
     let c = Controls {
         aileron_rad: get(intern!(py, "aileron_rad"))?,
@@ -117,13 +125,16 @@ impl PySimulator {
     #[new]
     #[pyo3(signature = (scenario=None, *, airframe=None, gains=None, estimator=None, **options))]
     fn new(
-        scenario: Option<String>,
-        airframe: Option<std::path::PathBuf>,
+        py: Python<'_>,
+        scenario: Option<&Bound<'_, PyAny>>,
+        airframe: Option<&Bound<'_, PyAny>>,
         gains: Option<Bound<'_, PyAny>>,
         estimator: Option<Bound<'_, PyAny>>,
         options: Option<Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
-        let aircraft = crate::convert::aircraft_arg(airframe.as_deref())?;
+        let scenario = scenario.map(|s| args::text(s, "scenario")).transpose()?;
+        let airframe = args::opt_path(airframe, "airframe")?;
+        let aircraft = crate::convert::aircraft_arg(py, airframe.as_deref())?;
         let config = crate::options::flight(
             scenario.as_deref(),
             options.as_ref(),
@@ -144,19 +155,25 @@ impl PySimulator {
     }
 
     /// Advances `n` physics steps: by the flight controller, or open loop on `controls`.
-    #[pyo3(signature = (n=1, controls=None))]
+    #[pyo3(signature = (n=None, controls=None))]
     fn step(
         &mut self,
         py: Python<'_>,
-        n: i64,
-        controls: Option<&Bound<'_, PyDict>>,
+        n: Option<&Bound<'_, PyAny>>,
+        controls: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
-        if !(1..=MAX_STEPS as i64).contains(&n) {
+        let n = match n {
+            Some(n) => args::count(n, "n", MAX_STEPS)?,
+            None => 1,
+        };
+        if n == 0 {
             return Err(PyValueError::new_err(format!(
-                "n must be within 1..={MAX_STEPS} physics steps, got {n}"
+                "n must be within 1..={MAX_STEPS} physics steps, got 0"
             )));
         }
-        let controls = controls.map(controls_from).transpose()?;
+        let controls = controls
+            .map(|c| args::dict(c, "controls").and_then(controls_from))
+            .transpose()?;
         if n == 1 {
             // One step is too short to need the thread state released.
             return self
@@ -165,7 +182,7 @@ impl PySimulator {
                 .map(|_| ())
                 .map_err(|e| PyRuntimeError::new_err(e.to_string()));
         }
-        steps(py, &mut self.inner, n as u64, controls, |_| {})
+        steps(py, &mut self.inner, n, controls, |_| {})
     }
 
     /// Flies `duration_s` more (default: the flight's duration, the scenario's) with the flight
@@ -174,9 +191,9 @@ impl PySimulator {
     fn run<'py>(
         &mut self,
         py: Python<'py>,
-        duration_s: Option<f64>,
+        duration_s: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let duration_s = duration_s.unwrap_or(self.duration_s);
+        let duration_s = args::number_or(duration_s, "duration_s", self.duration_s)?;
         if !(duration_s.is_finite() && duration_s > 0.0 && duration_s <= MAX_DURATION_S) {
             return Err(PyValueError::new_err(format!(
                 "duration_s must be within (0, {MAX_DURATION_S}] s, got {duration_s}"
@@ -218,23 +235,17 @@ impl PySimulator {
     }
 
     /// Replaces the true state with a dict of the keys `state` gives (euler_rad is ignored).
-    fn set_state(&mut self, state: &Bound<'_, PyDict>) -> PyResult<()> {
-        let q: (f64, f64, f64, f64) = state
-            .get_item("q_body_to_ned_wxyz")?
-            .ok_or_else(|| PyValueError::new_err("state needs q_body_to_ned_wxyz"))?
-            .extract()
-            .map_err(|_| PyValueError::new_err("state q_body_to_ned_wxyz must be four numbers"))?;
-        let rotor: f64 = state
-            .get_item("rotor_speed_radps")?
-            .ok_or_else(|| PyValueError::new_err("state needs rotor_speed_radps"))?
-            .extract()
-            .map_err(|_| PyValueError::new_err("state rotor_speed_radps must be a number"))?;
+    fn set_state(&mut self, state: &Bound<'_, PyAny>) -> PyResult<()> {
+        let state = args::dict(state, "state")?;
+        let (q, name) = entry(state, "q_body_to_ned_wxyz")?;
+        let [w, x, y, z] = args::fixed::<4>(&q, &name, "four numbers w, x, y, z")?;
+        let (rotor, name) = entry(state, "rotor_speed_radps")?;
         let s = State {
-            pos_ned_m: vec3(state, "pos_ned_m")?,
-            vel_body_mps: vec3(state, "vel_body_mps")?,
-            q_body_to_ned: Quaternion::new(q.0, q.1, q.2, q.3),
-            omega_body_radps: vec3(state, "omega_body_radps")?,
-            rotor_speed_radps: rotor,
+            pos_ned_m: vec3(state, "pos_ned_m", "three numbers north, east, down")?,
+            vel_body_mps: vec3(state, "vel_body_mps", "three numbers x, y, z")?,
+            q_body_to_ned: Quaternion::new(w, x, y, z),
+            omega_body_radps: vec3(state, "omega_body_radps", "three numbers x, y, z")?,
+            rotor_speed_radps: args::number(&rotor, &name)?,
         };
         self.inner.set_state(s).map_err(|e| match e {
             SimError::Config(m) => PyValueError::new_err(format!("state: {m}")),
@@ -251,7 +262,8 @@ impl PySimulator {
     /// The range loop's reference at `t_s` (north, m: a point moving at the trim's ground
     /// speed, plus the step), when the scenario flies the paper's range loop (`mode = "range"`);
     /// None otherwise.
-    fn range_reference_m(&self, t_s: f64) -> PyResult<Option<f64>> {
+    fn range_reference_m(&self, t_s: &Bound<'_, PyAny>) -> PyResult<Option<f64>> {
+        let t_s = args::number(t_s, "t_s")?;
         if !(t_s.is_finite() && (0.0..=MAX_DURATION_S).contains(&t_s)) {
             return Err(PyValueError::new_err(format!(
                 "t_s must be within 0..={MAX_DURATION_S} s, got {t_s}"

@@ -346,7 +346,7 @@ def test_array_arguments_take_any_sequence_of_numbers():
     assert list(braver.control.sosfilt(np.array(sos), (1, 1, 1))) == [0.5, 1.0, 1.0]
     with pytest.raises(TypeError, match="^num must be a sequence of numbers, got str$"):
         b.tf_margins("1", den)
-    with pytest.raises(TypeError, match="^den must be a sequence of numbers, got list$"):
+    with pytest.raises(TypeError, match="^den\\[1\\] must be a number, got str$"):
         b.tf_margins(num, [1.0, "s"])
     with pytest.raises(TypeError, match="^omega_radps must be a sequence of numbers, got float$"):
         braver.control.bode(num, den, 1.0)
@@ -354,7 +354,7 @@ def test_array_arguments_take_any_sequence_of_numbers():
         braver.control.sosfilt(sos, None)
     with pytest.raises(TypeError, match="^sos must be rows of 6 numbers, got int$"):
         braver.control.sosfilt(3, [1.0])
-    with pytest.raises(ValueError, match="^sos must have 6 columns$"):
+    with pytest.raises(ValueError, match=r"^sos\[0\] must be 6 numbers \(b0 b1 b2 a0 a1 a2\), got 2$"):
         braver.control.sosfilt([[1.0, 2.0]], [1.0])
 
 

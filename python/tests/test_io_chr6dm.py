@@ -73,12 +73,12 @@ def test_bad_arguments_name_the_argument():
     with pytest.raises(ValueError, match="^p_min_psi must be a finite pressure, psi, got NaN$"):
         braver.io.ms4525_decode(data, p_min_psi=math.nan)
     cases = [
-        ((math.nan, 101325.0, 288.15), "dp_pa must be a finite number, zero or more, got NaN"),
-        ((-1.0, 101325.0, 288.15), "dp_pa must be a finite number, zero or more, got -1"),
-        ((100.0, 0.0, 288.15), "p_static_pa must be a positive finite number, got 0"),
-        ((100.0, -1.0, 288.15), "p_static_pa must be a positive finite number, got -1"),
-        ((100.0, 101325.0, 0.0), "temp_k must be a positive finite number, got 0"),
-        ((100.0, 101325.0, math.nan), "temp_k must be a positive finite number, got NaN"),
+        ((math.nan, 101325.0, 288.15), "dp_pa must be a differential pressure within 0..=100000 Pa, got NaN"),
+        ((-1.0, 101325.0, 288.15), "dp_pa must be a differential pressure within 0..=100000 Pa, got -1"),
+        ((100.0, 0.0, 288.15), "p_static_pa must be a static pressure within 1..=200000 Pa, got 0"),
+        ((100.0, -1.0, 288.15), "p_static_pa must be a static pressure within 1..=200000 Pa, got -1"),
+        ((100.0, 101325.0, 0.0), "temp_k must be a temperature within 100..=500 K, got 0"),
+        ((100.0, 101325.0, math.nan), "temp_k must be a temperature within 100..=500 K, got NaN"),
     ]
     for args, want in cases:
         with pytest.raises(ValueError, match=f"^{want}$"):

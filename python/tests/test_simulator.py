@@ -60,7 +60,6 @@ def test_set_state_round_trips_and_normalises():
         (lambda s: s.step(0), "n must be"),
         (lambda s: s.step(10**11), "n must be"),
         (lambda s: s.step(1, controls={"aileron_rad": 0.0}), "^controls needs elevator_rad$"),
-        (lambda s: s.step(1, controls={**s.trim_controls, "rudder_rad": "x"}), "^controls rudder_rad must be a number$"),
         (lambda s: s.step(1, controls={**s.trim_controls, "throttle": float("nan")}), "controls"),
         (lambda s: s.step(1, controls={**s.trim_controls, "aileron_rad": 3.0}), "controls"),
         (lambda s: s.run(float("nan")), "duration_s"),

@@ -33,4 +33,6 @@ def test_every_method_has_a_stub_and_back():
             cls = getattr(_braver, node.name)
             stubbed = {n.name for n in node.body if isinstance(n, ast.FunctionDef)} - {"__init__"}
             public = {n for n in dir(cls) if not n.startswith("_")}
+            # The iterator protocol, where a class has it, is stubbed too.
+            public |= {n for n in ("__iter__", "__next__") if n in vars(cls)}
             assert stubbed == public, node.name
