@@ -167,3 +167,57 @@ def test_every_message_of_a_flight_meets_its_channels_schema(tmp_path, pilot):
     if not pilot:
         # What the log writer carries (README's bench row): 827 messages a simulated second.
         assert sum(topics.values()) == 2 * 827, topics
+
+
+def _zstd_bomb(path, chunks=2, per_chunk=600_000):
+    """An MCAP file of a few kB whose zstd chunks hold `chunks` × `per_chunk` tiny messages
+    (19 MB a chunk decompressed, under the reader's 64 MiB limit; the sweep's bomb had more
+    chunks of the same kind): every chunk passes the reader's limits, so only the number of
+    messages held can bound memory."""
+    import struct
+
+    import zstandard
+
+    def record(op, body):
+        return bytes([op]) + struct.pack("<Q", len(body)) + body
+
+    def string(s):
+        return struct.pack("<I", len(s)) + s
+
+    magic = b"\x89MCAP0\r\n"
+    schema = record(0x03, struct.pack("<H", 1) + string(b"s") + string(b"jsonschema") + string(b""))
+    channel = record(0x04, struct.pack("<HH", 1, 1) + string(b"/t") + string(b"json") + struct.pack("<I", 0))
+    message = record(0x05, struct.pack("<HIQQ", 1, 0, 0, 0))
+    content = message * per_chunk
+    packed = zstandard.ZstdCompressor(level=3).compress(content)
+    chunk = record(0x06, struct.pack("<QQQI", 0, 0, len(content), 0) + string(b"zstd")
+                   + struct.pack("<Q", len(packed)) + packed)
+    footer = record(0x02, struct.pack("<QQI", 0, 0, 0))
+    path.write_bytes(magic + schema + channel + chunk * chunks + footer + magic)
+
+
+def test_a_zstd_bomb_is_refused_by_read_log_under_a_4_gb_limit(tmp_path):
+    import subprocess
+    import sys
+
+    bomb = tmp_path / "bomb.mcap"
+    _zstd_bomb(bomb)
+    assert bomb.stat().st_size < 100_000
+    script = (
+        "import resource, sys\n"
+        "resource.setrlimit(resource.RLIMIT_AS, (4 << 30, 4 << 30))\n"
+        "import braver\n"
+        "try:\n"
+        "    braver.io.read_log(sys.argv[1])\n"
+        "except ValueError as e:\n"
+        "    print(e)\n"
+        "n = sum(1 for _ in braver.io.iter_log(sys.argv[1]))\n"
+        "print(n)\n"
+    )
+    r = subprocess.run([sys.executable, "-c", script, str(bomb)], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    refused, streamed = r.stdout.strip().splitlines()
+    assert refused == (f"{bomb}: the log holds more than 1000000 messages (max_messages), which "
+                       "read_log keeps in memory: read it a message at a time with braver.io.iter_log(path)")
+    # Streamed, every message of every chunk is read in the memory of one chunk.
+    assert int(streamed) == 1_200_000
