@@ -171,6 +171,16 @@ def _companion(num: Sequence[float], den: Sequence[float]) -> tuple[np.ndarray, 
     return a, b, c
 
 
+def _number(name: str, value, lo: float, hi: float, unit: str) -> float:
+    """``value`` as a float within lo..=hi, or an error naming the argument and the value."""
+    if isinstance(value, (bool, str, bytes)) or not hasattr(value, "__float__"):
+        raise TypeError(f"{name} must be a number, got {type(value).__name__}")
+    x = float(value)
+    if not (math.isfinite(x) and lo <= x <= hi):
+        raise ValueError(f"{name} must be within {lo:g}..={hi:g} {unit}, got {x!r}")
+    return x
+
+
 def linear_fig5(
     mass_kg: float = MASS_KG,
     duration_s: float = 30.0,
@@ -180,12 +190,18 @@ def linear_fig5(
     """The paper's Fig. 5 on its linear loop: m x'' = T + d, T = K C(s) (r - x - n), with r a
     step of FIG5_STEP_M at ``step_t_s``, d = FIG5_WAVE_N sin(2 pi 0.1 t) N and
     n = FIG5_NOISE_M sin(2 pi 500 t) m. Zero-order-hold exact discretisation at ``rate_hz``.
-    Returns arrays t_s, reference_m, error_m, perturbation_n, output_m, thrust_n."""
-    for name, value in (("mass_kg", mass_kg), ("duration_s", duration_s), ("rate_hz", rate_hz)):
-        if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-            raise ValueError(f"{name} must be a positive number, got {value!r}")
-    if not (isinstance(step_t_s, (int, float)) and 0.0 <= step_t_s < duration_s):
-        raise ValueError(f"step_t_s must be within [0, duration_s = {duration_s}), got {step_t_s!r}")
+    Returns arrays t_s, reference_m, error_m, perturbation_n, output_m, thrust_n.
+    ``mass_kg`` within 0.01..=100 kg, ``rate_hz`` within 1000..=100000 Hz (above twice the
+    500 Hz noise), ``duration_s`` above 0 and at most 10 million samples at ``rate_hz``,
+    ``step_t_s`` within [0, duration_s)."""
+    mass_kg = _number("mass_kg", mass_kg, 0.01, 100.0, "kg")
+    rate_hz = _number("rate_hz", rate_hz, 1000.0, 100000.0, "Hz")
+    duration_s = _number("duration_s", duration_s, 0.0, 1e7 / rate_hz, "s")
+    if duration_s == 0.0:
+        raise ValueError("duration_s must be above 0 s, got 0.0")
+    step_t_s = _number("step_t_s", step_t_s, 0.0, duration_s, "s")
+    if step_t_s >= duration_s:
+        raise ValueError(f"step_t_s must be below duration_s = {duration_s} s, got {step_t_s!r}")
     num, den = _braver.range_compensator()
     ac, bc, cc = _companion(num, den)
     n = ac.shape[0]

@@ -8,6 +8,8 @@ use numpy::{PyArray2, ToPyArray};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
+use crate::args;
+
 /// The airplane model: an airframe file (default: the embedded Braver) and its derived model.
 #[pyclass(name = "Aircraft", module = "braver", frozen)]
 pub struct PyAircraft {
@@ -19,9 +21,10 @@ impl PyAircraft {
     /// Aircraft(path=None): load an airframe TOML file, or the embedded Braver.
     #[new]
     #[pyo3(signature = (path=None))]
-    fn new(path: Option<std::path::PathBuf>) -> PyResult<Self> {
+    fn new(py: Python<'_>, path: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+        let path = args::opt_path(path, "path")?;
         Ok(Self {
-            inner: crate::convert::aircraft_arg(path.as_deref())?,
+            inner: crate::convert::aircraft_arg(py, path.as_deref())?,
         })
     }
 
@@ -39,26 +42,38 @@ impl PyAircraft {
     fn derivatives_at<'py>(
         &self,
         py: Python<'py>,
-        airspeed_mps: f64,
+        airspeed_mps: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let airspeed_mps = checked_airspeed(airspeed_mps)?;
         crate::convert::json_to_py(py, &self.inner.derivatives_at(airspeed_mps))
     }
 
-    /// Body moment per radian of (aileron, elevator, rudder) at a dynamic pressure, N·m/rad.
-    fn surface_moment_per_rad(&self, dynamic_pressure_pa: f64) -> (f64, f64, f64) {
-        let v = self.inner.surface_moment_per_rad(dynamic_pressure_pa);
-        (v.x, v.y, v.z)
+    /// Body moment per radian of (aileron, elevator, rudder) at a dynamic pressure, N·m/rad;
+    /// the pressure within 0..=MAX_DYNAMIC_PRESSURE_PA.
+    fn surface_moment_per_rad(
+        &self,
+        dynamic_pressure_pa: &Bound<'_, PyAny>,
+    ) -> PyResult<(f64, f64, f64)> {
+        let q = args::number(dynamic_pressure_pa, "dynamic_pressure_pa")?;
+        if !(q.is_finite() && (0.0..=MAX_DYNAMIC_PRESSURE_PA).contains(&q)) {
+            return Err(PyValueError::new_err(format!(
+                "dynamic_pressure_pa must be within 0..={MAX_DYNAMIC_PRESSURE_PA} Pa, got {}",
+                args::Shown(q)
+            )));
+        }
+        let v = self.inner.surface_moment_per_rad(q);
+        Ok((v.x, v.y, v.z))
     }
 
     /// Trim for steady straight flight; returns a dict (radians, SI).
-    #[pyo3(signature = (airspeed_mps, flight_path_rad=0.0))]
+    #[pyo3(signature = (airspeed_mps, flight_path_rad=None))]
     fn trim<'py>(
         &self,
         py: Python<'py>,
-        airspeed_mps: f64,
-        flight_path_rad: f64,
+        airspeed_mps: &Bound<'py, PyAny>,
+        flight_path_rad: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
+        let flight_path_rad = args::number_or(flight_path_rad, "flight_path_rad", 0.0)?;
         if !(flight_path_rad.is_finite() && flight_path_rad.abs() < 1.2) {
             return Err(PyValueError::new_err(format!(
                 "flight_path_rad must be within ±1.2 rad (±69 deg), got {flight_path_rad}"
@@ -74,7 +89,11 @@ impl PyAircraft {
     }
 
     /// Flight modes about a level trim at an airspeed; returns a dict.
-    fn modes<'py>(&self, py: Python<'py>, airspeed_mps: f64) -> PyResult<Bound<'py, PyAny>> {
+    fn modes<'py>(
+        &self,
+        py: Python<'py>,
+        airspeed_mps: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
         let t = trim(
             &self.inner,
             &TrimRequest::level(checked_airspeed(airspeed_mps)?),
@@ -92,15 +111,15 @@ impl PyAircraft {
     /// the level it meets; a stable mode's infinite time to double is None), among them the
     /// short-period frequency against the CAP lines of §3.2.2.1.1, with `n_per_alpha_g_per_rad`
     /// and `cap_per_g_s2` (ω_sp²/(n/α)) per airspeed.
-    #[pyo3(signature = (airspeeds_mps, phase="B"))]
+    #[pyo3(signature = (airspeeds_mps, phase=None))]
     fn handling_qualities<'py>(
         &self,
         py: Python<'py>,
         airspeeds_mps: Bound<'py, PyAny>,
-        phase: &str,
+        phase: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         use braver_dynamics::handling::{Phase, handling_qualities};
-        let phase = match phase {
+        let phase = match args::text_or(phase, "phase", "B")?.as_str() {
             "B" | "b" => Phase::B,
             "C" | "c" => Phase::C,
             other => {
@@ -109,12 +128,19 @@ impl PyAircraft {
                 )));
             }
         };
-        let speeds: Vec<f64> = match airspeeds_mps.extract::<f64>() {
+        let speeds: Vec<f64> = match args::number(&airspeeds_mps, "airspeeds_mps") {
             Ok(v) => vec![v],
-            Err(_) => airspeeds_mps.extract::<Vec<f64>>().map_err(|_| {
-                pyo3::exceptions::PyTypeError::new_err(
-                    "airspeeds_mps must be a number or a sequence of numbers",
-                )
+            Err(_) => args::numbers(&airspeeds_mps, "airspeeds_mps").map_err(|e| {
+                if e.is_instance_of::<pyo3::exceptions::PyTypeError>(py)
+                    && !e.to_string().contains("airspeeds_mps[")
+                {
+                    pyo3::exceptions::PyTypeError::new_err(format!(
+                        "airspeeds_mps must be a number or a sequence of numbers, got {}",
+                        args::type_name(&airspeeds_mps)
+                    ))
+                } else {
+                    e
+                }
             })?,
         };
         if speeds.is_empty() || speeds.len() > 1000 {
@@ -143,13 +169,13 @@ impl PyAircraft {
     /// Trim for steady flight, straight or in a steady zero-sideslip turn at a bank (positive
     /// right wing down): trim's keys and bank_rad, turn_rate_radps, turn_radius_m (None when
     /// straight), rudder_rad and load_factor.
-    #[pyo3(signature = (airspeed_mps, flight_path_rad=0.0, bank_rad=0.0))]
+    #[pyo3(signature = (airspeed_mps, flight_path_rad=None, bank_rad=None))]
     fn trim_steady<'py>(
         &self,
         py: Python<'py>,
-        airspeed_mps: f64,
-        flight_path_rad: f64,
-        bank_rad: f64,
+        airspeed_mps: &Bound<'py, PyAny>,
+        flight_path_rad: Option<&Bound<'py, PyAny>>,
+        bank_rad: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let t = self.steady(airspeed_mps, flight_path_rad, bank_rad)?;
         crate::convert::json_to_py(py, &t)
@@ -160,13 +186,13 @@ impl PyAircraft {
     /// The linearisation about a steady trim (straight or turning) with the attitude as Euler
     /// angle perturbations: "a" (13x13) and "b" (13x4) in the state order of `LINEAR_STATE_NAMES`
     /// and the inputs of `INPUT_NAMES`, and "trim" (the dict of trim_steady).
-    #[pyo3(signature = (airspeed_mps, flight_path_rad=0.0, bank_rad=0.0))]
+    #[pyo3(signature = (airspeed_mps, flight_path_rad=None, bank_rad=None))]
     fn linear_model<'py>(
         &self,
         py: Python<'py>,
-        airspeed_mps: f64,
-        flight_path_rad: f64,
-        bank_rad: f64,
+        airspeed_mps: &Bound<'py, PyAny>,
+        flight_path_rad: Option<&Bound<'py, PyAny>>,
+        bank_rad: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let t = self.steady(airspeed_mps, flight_path_rad, bank_rad)?;
         let lin = linearize_euler(&self.inner, &t.trim.state, &t.trim.controls);
@@ -221,7 +247,7 @@ impl PyAircraft {
     fn linearize<'py>(
         &self,
         py: Python<'py>,
-        airspeed_mps: f64,
+        airspeed_mps: &Bound<'py, PyAny>,
     ) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>)> {
         let t = trim(
             &self.inner,
@@ -239,10 +265,14 @@ impl PyAircraft {
     /// The steady trim of the bindings' arguments, each checked and named.
     fn steady(
         &self,
-        airspeed_mps: f64,
-        flight_path_rad: f64,
-        bank_rad: f64,
+        airspeed_mps: &Bound<'_, PyAny>,
+        flight_path_rad: Option<&Bound<'_, PyAny>>,
+        bank_rad: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<braver_dynamics::turn::SteadyTrim> {
+        let number_or_zero =
+            |v: Option<&Bound<'_, PyAny>>, name: &str| v.map_or(Ok(0.0), |v| args::number(v, name));
+        let flight_path_rad = number_or_zero(flight_path_rad, "flight_path_rad")?;
+        let bank_rad = number_or_zero(bank_rad, "bank_rad")?;
         if !(flight_path_rad.is_finite() && flight_path_rad.abs() < 1.2) {
             return Err(PyValueError::new_err(format!(
                 "flight_path_rad must be within ±1.2 rad (±69 deg), got {flight_path_rad}"
@@ -283,14 +313,20 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     Ok(())
 }
 
+/// The dynamic pressure of the highest airspeed the methods take (100 m/s at sea level),
+/// rounded up, Pa.
+const MAX_DYNAMIC_PRESSURE_PA: f64 = 10_000.0;
+
 /// The airspeed argument of every trim-based method: finite, positive and at most 100 m/s (far
 /// beyond what a small UAV flies, and where the model's fixed density still holds).
-fn checked_airspeed(airspeed_mps: f64) -> PyResult<f64> {
+fn checked_airspeed(airspeed_mps: &Bound<'_, PyAny>) -> PyResult<f64> {
+    let airspeed_mps = args::number(airspeed_mps, "airspeed_mps")?;
     if airspeed_mps.is_finite() && airspeed_mps > 0.0 && airspeed_mps <= 100.0 {
         Ok(airspeed_mps)
     } else {
         Err(PyValueError::new_err(format!(
-            "airspeed_mps must be within (0, 100] m/s, got {airspeed_mps}"
+            "airspeed_mps must be within (0, 100] m/s, got {}",
+            args::Shown(airspeed_mps)
         )))
     }
 }
