@@ -149,7 +149,8 @@ pub struct Fin {
     pub end_plate_factor: f64,
 }
 
-/// The fuselage, as the ellipsoid of its length, width and depth (for its Munk moment).
+/// The fuselage, as the ellipsoid of its length, width and depth (for its moments), and where
+/// the wing sits on it (for the wing–body interference in sideslip).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Fuselage {
@@ -159,6 +160,11 @@ pub struct Fuselage {
     pub width_m: f64,
     /// Largest depth, m.
     pub depth_m: f64,
+    /// Distance of the nose ahead of the C.G., m.
+    pub nose_ahead_of_cg_m: f64,
+    /// Height of the wing's root chord above the fuselage's axis, m: +depth/2 for a high wing
+    /// on top of it, 0 for a mid wing, −depth/2 for a low wing.
+    pub wing_height_above_axis_m: f64,
 }
 
 /// A hinged control surface on a tail.
@@ -284,6 +290,7 @@ impl Airframe {
         af.mass.cg_chord_fraction += shift_chord;
         af.horizontal_tail.arm_m -= dx_m;
         af.vertical_tail.arm_m -= dx_m;
+        af.fuselage.nose_ahead_of_cg_m += dx_m;
         af
     }
 
@@ -470,6 +477,16 @@ impl Airframe {
             ("fuselage.length_m", self.fuselage.length_m, Rule::Positive),
             ("fuselage.width_m", self.fuselage.width_m, Rule::Positive),
             ("fuselage.depth_m", self.fuselage.depth_m, Rule::Positive),
+            (
+                "fuselage.nose_ahead_of_cg_m",
+                self.fuselage.nose_ahead_of_cg_m,
+                Rule::Positive,
+            ),
+            (
+                "fuselage.wing_height_above_axis_m",
+                self.fuselage.wing_height_above_axis_m,
+                Rule::Finite,
+            ),
             ("rudder.chord_m", self.rudder.chord_m, Rule::Positive),
             ("rudder.span_m", self.rudder.span_m, Rule::Positive),
             ("rudder.travel_deg", self.rudder.travel_deg, Rule::Positive),
@@ -583,6 +600,27 @@ impl Airframe {
         }
         if self.rudder.chord_m > self.vertical_tail.chord_m {
             return Some(("rudder.chord_m".into(), "longer than the fin chord".into()));
+        }
+        let f = &self.fuselage;
+        if f.nose_ahead_of_cg_m >= f.length_m {
+            return Some((
+                "fuselage.nose_ahead_of_cg_m".into(),
+                format!(
+                    "must be shorter than the fuselage's length {} m, got {}",
+                    f.length_m, f.nose_ahead_of_cg_m
+                ),
+            ));
+        }
+        // DATCOM's wing–body terms are for a wing root on the body.
+        if f.wing_height_above_axis_m.abs() > 0.5 * f.depth_m {
+            return Some((
+                "fuselage.wing_height_above_axis_m".into(),
+                format!(
+                    "must be within half the fuselage's depth ({} m) of its axis, got {}",
+                    0.5 * f.depth_m,
+                    f.wing_height_above_axis_m
+                ),
+            ));
         }
         let inertia = self.inertia_body();
         let eig = inertia.symmetric_eigenvalues();

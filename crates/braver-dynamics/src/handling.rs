@@ -248,6 +248,41 @@ pub struct HandlingQualities {
     /// The requirement that sets that level ("mode: quantity (clause)"; "none: Level 1
     /// throughout" when every requirement meets Level 1).
     pub limiting: String,
+    /// The same modes judged as a Froude-scaled model of a full-size Class I airplane
+    /// ([`froude_scaled_handling_qualities`]); filled by [`handling_qualities`], beside the
+    /// unscaled `level`, which stays the verdict.
+    pub froude_scaled: Option<ScaledVerdict>,
+}
+
+/// The levels of a Froude-scaled assessment, reported beside the unscaled one.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ScaledVerdict {
+    /// Span of the full-size airplane the model is scaled to, m.
+    pub reference_span_m: f64,
+    /// The scaled CAP, 1/(g s²).
+    pub cap_per_g_s2: f64,
+    /// The short period's frequency (CAP) level, scaled.
+    pub short_period_frequency_level: Option<u8>,
+    /// The worst level, scaled.
+    pub level: Option<u8>,
+    /// The requirement that sets it.
+    pub limiting: String,
+}
+
+impl ScaledVerdict {
+    fn of(hq: &HandlingQualities, reference_span_m: f64) -> Self {
+        Self {
+            reference_span_m,
+            cap_per_g_s2: hq.cap_per_g_s2,
+            short_period_frequency_level: hq
+                .checks
+                .iter()
+                .find(|c| c.requirement.clause.starts_with("3.2.2.1.1"))
+                .and_then(|c| c.level),
+            level: hq.level,
+            limiting: hq.limiting.clone(),
+        }
+    }
 }
 
 /// ζ and ω_n of a mode's pair of roots: a complex pair's own, or for two real roots λ1, λ2
@@ -361,10 +396,13 @@ pub fn assess(
         checks,
         level,
         limiting,
+        froude_scaled: None,
     }
 }
 
-/// The flying qualities of `aircraft` in level flight at `airspeed_mps` in `phase`.
+/// The flying qualities of `aircraft` in level flight at `airspeed_mps` in `phase`, against
+/// the unscaled limits (the verdict, `level`), with the Froude-scaled levels for a model of a
+/// [`CLASS_I_REFERENCE_SPAN_M`] airplane beside them (`froude_scaled`).
 pub fn handling_qualities(
     aircraft: &Aircraft,
     airspeed_mps: f64,
@@ -372,12 +410,17 @@ pub fn handling_qualities(
 ) -> Result<HandlingQualities, TrimError> {
     let t = trim(aircraft, &TrimRequest::level(airspeed_mps))?;
     let n_alpha = n_per_alpha_g_per_rad(aircraft, t.dynamic_pressure_pa);
-    Ok(assess(
-        &flight_modes(aircraft, &t),
+    let modes = flight_modes(aircraft, &t);
+    let mut hq = assess(&modes, airspeed_mps, phase, n_alpha);
+    let ratio = aircraft.airframe().wing.span_m / CLASS_I_REFERENCE_SPAN_M;
+    let scaled = assess(
+        &froude_scaled_modes(&modes, ratio),
         airspeed_mps,
         phase,
         n_alpha,
-    ))
+    );
+    hq.froude_scaled = Some(ScaledVerdict::of(&scaled, CLASS_I_REFERENCE_SPAN_M));
+    Ok(hq)
 }
 
 /// The span of the full-size Class I airplane [`froude_scaled_handling_qualities`] compares
@@ -577,13 +620,13 @@ mod tests {
         assert_eq!(slow.level, None);
         assert!(slow.limiting.starts_with("spiral: time to double"));
         assert!(slow.checks[8].value > 1.0 && slow.checks[8].value < 4.0);
-        // The short period is quick for its n/α: ω_sp 15.00 rad/s at 10 m/s against n/α 11.49
-        // g/rad is a CAP of 19.6, beyond Level 2's 10 (a small airplane's stiff pitch), so it
+        // The short period is quick for its n/α: ω_sp 15.19 rad/s at 10 m/s against n/α 11.49
+        // g/rad is a CAP of 20.1 (19.6 with the plain Munk moment of the fuselage), beyond Level 2's 10 (a small airplane's stiff pitch), so it
         // limits the Braver to Level 3 where the spiral does not.
         let hq = handling_qualities(&a, 10.0, Phase::B).unwrap();
-        assert!((hq.checks[1].value - 14.996).abs() < 1e-3, "{hq:?}");
+        assert!((hq.checks[1].value - 15.188).abs() < 1e-3, "{hq:?}");
         assert!((hq.n_per_alpha_g_per_rad - 11.488).abs() < 1e-3);
-        assert!((hq.cap_per_g_s2 - 19.576).abs() < 1e-3);
+        assert!((hq.cap_per_g_s2 - 20.079).abs() < 1e-3);
         assert_eq!((hq.checks[1].level, hq.level), (Some(3), Some(3)));
         assert_eq!(
             hq.limiting,
@@ -594,8 +637,8 @@ mod tests {
 
     #[test]
     fn froude_scaling_judges_the_braver_as_a_model_of_a_light_airplane() {
-        // Full-size limits: CAP about 19.6 at 10 m/s, Level 3 (the short period limits). As a
-        // 1.32 m model of a 10 m airplane (N = 0.132, times × 1/√N = 2.75): CAP × N ≈ 2.6,
+        // Full-size limits: CAP about 20.1 at 10 m/s, Level 3 (the short period limits). As a
+        // 1.32 m model of a 10 m airplane (N = 0.132, times × 1/√N = 2.75): CAP × N ≈ 2.65,
         // within Level 1's 0.085–3.6 in Category B; the spiral's time to double × 2.75.
         let ac = Aircraft::default();
         let full = handling_qualities(&ac, 10.0, Phase::B).unwrap();
@@ -616,6 +659,16 @@ mod tests {
         );
         assert!(full.checks[1].requirement.clause.starts_with("3.2.2.1.1"));
         assert_eq!((sp(&full), sp(&scaled)), (Some(3), Some(1)));
+        // The unscaled report carries the scaled levels beside its own verdict.
+        let beside = full.froude_scaled.as_ref().expect("the scaled levels");
+        assert_eq!(beside.reference_span_m, CLASS_I_REFERENCE_SPAN_M);
+        assert_eq!(beside.cap_per_g_s2, scaled.cap_per_g_s2);
+        assert_eq!(beside.short_period_frequency_level, Some(1));
+        assert_eq!(
+            (beside.level, &beside.limiting),
+            (scaled.level, &scaled.limiting)
+        );
+        assert_eq!(full.level, Some(3));
         // Damping ratios are kept; a time to double grows by 1/√N.
         let (zf, zs) = (full.checks[0].value, scaled.checks[0].value);
         assert!((zf - zs).abs() < 1e-12);

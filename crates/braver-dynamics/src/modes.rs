@@ -621,13 +621,13 @@ mod tests {
     fn the_rotor_speeding_up_with_airspeed_lowers_the_phugoid_damping() {
         // At a fixed throttle the DC motor lets the rotor speed up as the airplane does, so the
         // thrust falls less with speed than at a frozen rotor speed and the phugoid loses some
-        // of its speed damping: at 10 m/s ζ = 0.2187 (λ = −0.194 ± 0.866 i) against 0.2290
-        // with the rotor speed held (λ = −0.203 ± 0.865 i). The rotor's own root is −7.74 /s.
+        // of its speed damping: at 10 m/s ζ = 0.2131 (λ = −0.193 ± 0.886 i) against 0.2230
+        // with the rotor speed held. The rotor's own root is −7.74 /s.
         let ac = Aircraft::default();
         let t = trim(&ac, &TrimRequest::level(10.0)).unwrap();
         let modes = flight_modes(&ac, &t);
         let phugoid = modes.get("phugoid").unwrap().clone();
-        assert!((phugoid.damping_ratio - 0.2187).abs() < 5e-4, "{phugoid:?}");
+        assert!((phugoid.damping_ratio - 0.2131).abs() < 5e-4, "{phugoid:?}");
         let rotor = modes.get("rotor").expect("the rotor's mode");
         assert!((rotor.real_per_s + 7.737).abs() < 0.01, "{rotor:?}");
         // The same airplane with the rotor speed frozen: the 8×8 system without it.
@@ -651,7 +651,7 @@ mod tests {
             .map(|z| -z.re / z.norm())
             .next()
             .expect("the frozen-rotor phugoid");
-        assert!((held - 0.2290).abs() < 5e-4, "{held}");
+        assert!((held - 0.2230).abs() < 5e-4, "{held}");
         assert!(phugoid.damping_ratio < held);
     }
 
@@ -661,22 +661,23 @@ mod tests {
         // without them (λ = −12.0 ± 8.55 i) and 0.9955 with them at the far-wake downwash
         // dε/dα = 0.46 (λ = −14.3 ± 1.36 i); with DATCOM's 0.34 at the tail's distance it is
         // 0.906 (λ = −13.83 ± 6.48 i), and 0.922 (λ = −13.82 ± 5.82 i) once the fuselage's
-        // destabilising Munk moment is in C_mα.
+        // destabilising Munk moment is in C_mα; 0.910 (λ = −13.82 ± 6.29 i) with Multhopp's
+        // fuselage moment (a third of the plain Munk moment's).
         let ac = Aircraft::default();
         let d = ac.aero();
         assert!((d.c_pitch_alpha_dot / (d.c_pitch_q * d.downwash_gradient) - 1.0).abs() < 1e-12);
         assert!((d.c_lift_alpha_dot / (d.c_lift_q * d.downwash_gradient) - 1.0).abs() < 1e-12);
         let t = trim(&ac, &TrimRequest::level(10.0)).unwrap();
         let sp = flight_modes(&ac, &t).get("short period").unwrap().clone();
-        assert!((sp.damping_ratio - 0.9217).abs() < 0.002, "{sp:?}");
+        assert!((sp.damping_ratio - 0.9102).abs() < 0.002, "{sp:?}");
         assert!((sp.real_per_s + 13.82).abs() < 0.05, "{sp:?}");
     }
 
     #[test]
     fn an_aperiodic_phugoid_is_not_called_the_short_period() {
         // A fully charged 4S battery (16.8 V) trims at 26 m/s, where the phugoid splits into two
-        // real roots (−0.623 and −0.223 /s) while the short period stays a pair
-        // (−35.9 ± 15.1i /s). (At 24 m/s the rotor's feedback keeps a slow pair, −0.394 ±
+        // real roots (−0.606 and −0.247 /s) while the short period stays a pair
+        // (−35.9 ± 16.3i /s; ± 15.1i with the plain Munk moment of the fuselage). (At 24 m/s the rotor's feedback keeps a slow pair, −0.394 ±
         // 0.050i, which the blocks alone called aperiodic.)
         // Counting complex pairs called that pair "phugoid" and the slow roots "short period".
         let mut airframe = crate::Airframe::default();
@@ -686,7 +687,7 @@ mod tests {
         let modes = flight_modes(&ac, &t);
         let sp = modes.get("short period").expect("short period");
         assert!((sp.real_per_s + 35.90).abs() < 0.05, "{sp:?}");
-        assert!((sp.imag_radps - 15.07).abs() < 0.05, "{sp:?}");
+        assert!((sp.imag_radps - 16.30).abs() < 0.05, "{sp:?}");
         let slow: Vec<f64> = modes
             .longitudinal
             .iter()
@@ -694,8 +695,8 @@ mod tests {
             .map(|m| m.real_per_s)
             .collect();
         assert_eq!(slow.len(), 2, "{modes:#?}");
-        assert!(slow.iter().any(|r| (r + 0.623).abs() < 0.01), "{slow:?}");
-        assert!(slow.iter().any(|r| (r + 0.223).abs() < 0.01), "{slow:?}");
+        assert!(slow.iter().any(|r| (r + 0.606).abs() < 0.01), "{slow:?}");
+        assert!(slow.iter().any(|r| (r + 0.247).abs() < 0.01), "{slow:?}");
         assert!(modes.get("phugoid").is_none());
         // The lateral modes are unaffected.
         for name in ["roll subsidence", "spiral", "dutch roll"] {
@@ -776,13 +777,13 @@ mod tests {
                     .count();
                 assert!(n >= 1, "{factor}×: no {name}: {modes:#?}");
             }
-            // Measured: at 12× short period −6.89 ± 10.85i, rotor −0.636, Dutch roll
-            // −4.51 ± 0.75i; at 15× short period −6.89 ± 13.54i and its aperiodic −6.25, rotor
-            // −0.510, Dutch roll (aperiodic) −2.70.
+            // Measured at 15×: rotor −0.511, Dutch roll (aperiodic) −6.32 (−0.510 and −2.70
+            // before the lifting-line roll damping, sidewash and Multhopp's fuselage moment).
             if factor == 15.0 {
                 let dr = modes.get("dutch roll (aperiodic)").unwrap();
-                assert!((dr.real_per_s + 2.698).abs() < 1e-3, "{dr:?}");
-                assert!((modes.get("rotor").unwrap().real_per_s + 0.510).abs() < 1e-3);
+                assert!((dr.real_per_s + 6.317).abs() < 1e-3, "{dr:?}");
+                let rotor = modes.get("rotor").unwrap();
+                assert!((rotor.real_per_s + 0.511).abs() < 1e-3, "{rotor:?}");
             }
         }
     }

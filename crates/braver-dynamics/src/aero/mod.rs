@@ -17,21 +17,18 @@
 //!   downwash the wing shed l_h / V earlier, ε(t) = dε/dα α(t − l_h/V), which to first order
 //!   adds C_Lα̇ = 2 η_h V_h a_h dε/dα and C_mα̇ = −2 η_h V_h a_h dε/dα l_h / c = C_mq dε/dα,
 //!   both per α̇ c / 2V (the model in `model.rs` solves for α̇ in closed form, no loop);
-//! - the fin for C_Yβ = −η_v (S_v/S) a_v, C_nβ = η_v V_v a_v, and the rate terms from the fin's
-//!   local sideslip β + 2 z_v/b · p̂ − 2 l_v/b · r̂; its lift slope from Helmbold at the
-//!   effective aspect ratio, the geometric one times the end-plate factor of the horizontal tail
-//!   at its root (an airframe input, DATCOM §5.3.1.1);
-//! - the fuselage by Munk's slender-body theory (Munk 1924, NACA Report 184): in potential flow a
-//!   body of volume 𝒱 at incidence feels a destabilising couple M = 2 q̄ 𝒱 (k₂ − k₁) α about any
-//!   point, with Lamb's apparent-mass factors k₁, k₂ of the prolate spheroid of the same
-//!   fineness ratio (Lamb, Hydrodynamics §373); taken as the ellipsoid of the fuselage's length,
-//!   width and depth, ΔC_mα = 2 (k₂ − k₁) 𝒱 / (S c) and ΔC_nβ = −2 (k₂ − k₁) 𝒱 / (S b);
-//! - dihedral by strip theory: a panel of chord c at span y with dihedral Γ sees a local angle
-//!   of attack Γ β, so C_lβ = −(2 a_w Γ c / (S b)) ∫ y dy over the panels with dihedral, which
-//!   is −a_w Γ (1 − η₁²) / 4 for a rectangular wing with dihedral outboard of η₁ = 2y₁/b (the
-//!   paper puts it at the tips; −a_w Γ / 4 for the whole span overstated it), plus the fin above
-//!   the C.G.;
-//! - strip theory for C_lp = −a_w / 6 (rectangular wing), C_lr = C_L / 4, C_np = −C_L / 8;
+//! - the fin for C_Yβ = −(1 + dσ/dβ) η_v (S_v/S) a_v, C_nβ = −C_Yβ l_v / b, with DATCOM's
+//!   sidewash of the wing–body (DATCOM §5.4.1.1),
+//!   (1 + dσ/dβ) η_v = 0.724 + 3.06 (S_v/S)/(1 + cos Λ) + 0.4 z_w/d + 0.009 A; the rate terms from the fin's local sideslip
+//!   β + 2 z_v/b · p̂ − 2 l_v/b · r̂ at η_v; its lift slope from Helmbold at the effective aspect
+//!   ratio, the geometric one times the end-plate factor of the horizontal tail at its root (an
+//!   airframe input, DATCOM §5.3.1.1);
+//! - the fuselage (`fuselage.rs`): Multhopp's strip method in pitch, Munk's moment in yaw;
+//! - the wing's lateral derivatives by lifting line (`lifting_line.rs`, Glauert's series at
+//!   Multhopp's stations): C_lp, the dihedral panels' C_lβ, C_lr ∝ C_L, C_np ∝ C_L and the
+//!   induced C_nr ∝ C_L², computed once per airframe; plus DATCOM's wing–body C_lβ of a high or
+//!   low wing, 1.2 √A (z_w/b)(2D/b) (DATCOM §5.2.2.1), the fin's shares, and the wing's
+//!   profile-drag yaw damping −C_D0/4 (strip theory);
 //! - thin-airfoil flap effectiveness τ = 1 − (θ_f − sin θ_f)/π, cos θ_f = 2 c_f/c − 1, times the
 //!   file's viscous correction, for the elevator, rudder and ailerons;
 //! - drag C_D0 + C_L² / (π e AR) with Raymer's e = 1.78 (1 − 0.045 AR^0.68) − 0.64;
@@ -51,6 +48,15 @@ use crate::airframe::Airframe;
 use serde::Serialize;
 use std::f64::consts::PI;
 
+mod coefficients;
+pub mod fuselage;
+pub mod lifting_line;
+
+use lifting_line::LiftingLine;
+
+pub use coefficients::{AeroInput, Coefficients};
+pub use fuselage::lamb_apparent_mass_factors;
+
 /// Every derived aerodynamic quantity, by name (non-dimensional unless the name has a unit).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct AeroDerivatives {
@@ -62,7 +68,7 @@ pub struct AeroDerivatives {
     pub tail_lift_slope_per_rad: f64,
     /// Fin lift slope a_v, 1/rad.
     pub fin_lift_slope_per_rad: f64,
-    /// The fuselage's share of C_mα (Munk moment, destabilising), 1/rad.
+    /// The fuselage's share of C_mα (Multhopp's method, destabilising), 1/rad.
     pub c_pitch_alpha_fuselage: f64,
     /// The fuselage's share of C_nβ (Munk moment, destabilising), 1/rad.
     pub c_yaw_beta_fuselage: f64,
@@ -124,20 +130,33 @@ pub struct AeroDerivatives {
     pub c_side_r: f64,
     /// Side force due to rudder, 1/rad.
     pub c_side_delta_r: f64,
-    /// Dihedral effect, 1/rad.
+    /// Dihedral effect, 1/rad: the wing's, the wing–body term's and the fin's.
     pub c_roll_beta: f64,
-    /// Roll damping, per p̂.
+    /// The wing's dihedral effect (lifting line over the panels with dihedral), 1/rad.
+    pub c_roll_beta_wing: f64,
+    /// The wing–body term of a high or low wing (DATCOM), 1/rad.
+    pub c_roll_beta_wing_body: f64,
+    /// Roll damping (the wing by lifting line, and the fin), per p̂.
     pub c_roll_p: f64,
-    /// Fin part of roll due to yaw rate, per r̂ (the wing adds C_L / 4).
+    /// Fin part of roll due to yaw rate, per r̂ (the wing adds `c_roll_r_per_c_lift` C_L).
     pub c_roll_r_fin: f64,
+    /// The wing's roll due to yaw rate per unit lift coefficient (lifting line), C_lr / C_L.
+    pub c_roll_r_per_c_lift: f64,
     /// Aileron power, 1/rad (equivalent of the force–arm model).
     pub c_roll_delta_a: f64,
     /// Weathercock stability, 1/rad.
     pub c_yaw_beta: f64,
-    /// Fin part of yaw due to roll rate, per p̂ (the wing adds −C_L / 8).
+    /// Fin part of yaw due to roll rate, per p̂ (the wing adds `c_yaw_p_per_c_lift` C_L).
     pub c_yaw_p_fin: f64,
-    /// Yaw damping, per r̂.
+    /// The wing's yaw due to roll rate per unit lift coefficient (lifting line), C_np / C_L.
+    pub c_yaw_p_per_c_lift: f64,
+    /// Yaw damping at zero lift (the fin and the wing's profile drag), per r̂; the wing's
+    /// induced drag adds `c_yaw_r_per_c_lift_squared` C_L².
     pub c_yaw_r: f64,
+    /// The wing's induced yaw damping per squared lift coefficient (lifting line), C_nr / C_L².
+    pub c_yaw_r_per_c_lift_squared: f64,
+    /// Sidewash and dynamic-pressure factor of the fin in sideslip, (1 + dσ/dβ) η_v (DATCOM).
+    pub fin_sidewash_efficiency: f64,
     /// Rudder power, 1/rad (equivalent of the force–arm model).
     pub c_yaw_delta_r: f64,
     /// Elevator flap effectiveness τ_e.
@@ -167,30 +186,6 @@ pub fn flap_effectiveness(chord_ratio: f64) -> f64 {
     let e = chord_ratio.clamp(0.0, 1.0);
     let theta_f = libm::acos(2.0 * e - 1.0);
     1.0 - (theta_f - libm::sin(theta_f)) / PI
-}
-
-/// Lamb's apparent-mass factors (k₁ axial, k₂ transverse) of a prolate spheroid of fineness
-/// ratio `fineness` = length / diameter ≥ 1 (Lamb, Hydrodynamics §373).
-pub fn lamb_apparent_mass_factors(fineness: f64) -> (f64, f64) {
-    if fineness <= 1.0 + 1e-9 {
-        return (0.5, 0.5); // the sphere
-    }
-    let e = (1.0 - 1.0 / (fineness * fineness)).sqrt();
-    let ln = libm::log((1.0 + e) / (1.0 - e));
-    let one_e2 = 1.0 - e * e;
-    let e3 = e * e * e;
-    let alpha0 = 2.0 * one_e2 / e3 * (0.5 * ln - e);
-    let beta0 = 1.0 / (e * e) - one_e2 / (2.0 * e3) * ln;
-    (alpha0 / (2.0 - alpha0), beta0 / (2.0 - beta0))
-}
-
-/// 2 (k₂ − k₁) 𝒱, m³: Munk's couple per pascal of dynamic pressure per radian of incidence of
-/// the fuselage's ellipsoid.
-fn munk_moment_factor(f: &crate::airframe::Fuselage) -> f64 {
-    let volume = PI / 6.0 * f.length_m * f.width_m * f.depth_m;
-    let diameter = (f.width_m * f.depth_m).sqrt();
-    let (k1, k2) = lamb_apparent_mass_factors((f.length_m / diameter).max(1.0));
-    2.0 * (k2 - k1) * volume
 }
 
 impl AeroDerivatives {
@@ -232,6 +227,13 @@ impl AeroDerivatives {
         );
         let v_v = s_v * vt.arm_m / (s * b);
         let eta_v = vt.efficiency;
+        // Sidewash at the fin in sideslip (DATCOM §5.4.1.1, Nelson eq. 2.71, unswept wing):
+        // (1 + dσ/dβ) η_v = 0.724 + 3.06 (S_v/S) / (1 + cos Λ) + 0.4 z_w / d + 0.009 A, with z_w
+        // the wing root's distance below the body's axis and d the body's depth.
+        let fus = &a.fuselage;
+        let z_w = -fus.wing_height_above_axis_m;
+        let fin_sidewash_efficiency =
+            0.724 + 3.06 * (s_v / s) / 2.0 + 0.4 * z_w / fus.depth_m + 0.009 * ar;
 
         let visc = a.control_surfaces.viscous_correction;
         let tau_e = flap_effectiveness(a.elevator.chord_m / ht.chord_m) * visc;
@@ -253,8 +255,7 @@ impl AeroDerivatives {
         // Pitching moment about the C.G.
         let h = a.mass.cg_chord_fraction;
         let h_ac = a.wing.aerodynamic_centre_chord_fraction;
-        let munk = munk_moment_factor(&a.fuselage);
-        let c_pitch_alpha_fuselage = munk / (s * c);
+        let c_pitch_alpha_fuselage = fuselage::multhopp_pitch_alpha(a, a_w, deps);
         let c_pitch_alpha =
             a_w * (h - h_ac) - eta_h * v_h * a_h * (1.0 - deps) + c_pitch_alpha_fuselage;
         let c_pitch_0 = a.wing.pitching_moment_coefficient + a_w * (i_w - alpha0_w) * (h - h_ac)
@@ -266,20 +267,26 @@ impl AeroDerivatives {
         let c_pitch_alpha_dot = c_pitch_q * deps;
         let c_pitch_delta_e = -elevator_force * ht.arm_m / (s * c);
 
-        // Lateral-directional.
+        // Lateral-directional: the fin's sideslip sees the sidewash, its rates the dynamic
+        // pressure ratio alone.
         let fin = eta_v * (s_v / s) * a_v;
-        let c_side_beta = -fin;
+        let c_side_beta = -fin_sidewash_efficiency * (s_v / s) * a_v;
         let c_side_p = -fin * 2.0 * vt.height_m / b;
         let c_side_r = fin * 2.0 * vt.arm_m / b;
         let rudder_force = eta_v * s_v * a_v * tau_r * span_r;
         let c_side_delta_r = rudder_force / s;
         let gamma = a.wing.dihedral_deg * deg;
-        let eta_1 = a.wing.dihedral_start_span_fraction;
-        let c_roll_beta =
-            -a_w * gamma * (1.0 - eta_1 * eta_1) / 4.0 + c_side_beta * vt.height_m / b;
-        let c_roll_p = -a_w / 6.0 + c_side_p * vt.height_m / b;
+        let wing = LiftingLine::new(b, s, a.wing.section_lift_slope_per_rad, |_| c)
+            .span_loadings(gamma, a.wing.dihedral_start_span_fraction);
+        // The high (or low) wing on the body (DATCOM §5.2.2.1, eq. 5.2.2.1-a, per radian):
+        // ΔC_lβ = 1.2 √A (z_w / b)(2D / b), D the body's mean diameter at the wing.
+        let body_diameter = (fus.width_m * fus.depth_m).sqrt();
+        let c_roll_beta_wing_body = 1.2 * ar.sqrt() * (z_w / b) * (2.0 * body_diameter / b);
+        let c_roll_beta_wing = wing.c_roll_beta;
+        let c_roll_beta = c_roll_beta_wing + c_roll_beta_wing_body + c_side_beta * vt.height_m / b;
+        let c_roll_p = wing.c_roll_p + c_side_p * vt.height_m / b;
         let c_roll_r_fin = c_side_r * vt.height_m / b;
-        let c_yaw_beta_fuselage = -munk / (s * b);
+        let c_yaw_beta_fuselage = fuselage::munk_yaw_beta(a);
         let c_yaw_beta = -c_side_beta * vt.arm_m / b + c_yaw_beta_fuselage;
         let c_yaw_p_fin = -c_side_p * vt.arm_m / b;
         let c_yaw_r = -c_side_r * vt.arm_m / b - a.drag.zero_lift_coefficient / 4.0;
@@ -336,12 +343,18 @@ impl AeroDerivatives {
             c_side_r,
             c_side_delta_r,
             c_roll_beta,
+            c_roll_beta_wing,
+            c_roll_beta_wing_body,
             c_roll_p,
             c_roll_r_fin,
+            c_roll_r_per_c_lift: wing.c_roll_r_per_c_lift,
             c_roll_delta_a,
             c_yaw_beta,
             c_yaw_p_fin,
+            c_yaw_p_per_c_lift: wing.c_yaw_p_per_c_lift,
             c_yaw_r,
+            c_yaw_r_per_c_lift_squared: wing.c_yaw_r_per_c_lift_squared,
+            fin_sidewash_efficiency,
             c_yaw_delta_r,
             tau_elevator: tau_e,
             tau_rudder: tau_r,
@@ -354,212 +367,11 @@ impl AeroDerivatives {
         d.place_stall(alpha_stall);
         d
     }
-
-    /// Static lift coefficient of the blended curve (q̂ = 0, no elevator).
-    #[inline]
-    pub fn static_lift_coefficient(&self, alpha_rad: f64) -> f64 {
-        let w = self.attached_fraction(alpha_rad);
-        let cl_attached = self.c_lift_0 + self.c_lift_alpha * alpha_rad;
-        if w == 1.0 {
-            cl_attached
-        } else {
-            w * cl_attached + (1.0 - w) * libm::sin(2.0 * alpha_rad)
-        }
-    }
-
-    /// The maximum of the blended static lift curve inside the blend window, as (α, C_L).
-    ///
-    /// Below the window the curve is the attached line (rising); past it, flat-plate lift, which
-    /// stays below ~1 and so below any working wing's maximum. A scan then a golden-section
-    /// refinement of the bracketing cell.
-    pub fn blended_lift_maximum(&self) -> (f64, f64) {
-        const N: usize = 400;
-        let lo = self.stall_blend_start_rad;
-        let h = self.stall_blend_width_rad / N as f64;
-        let best = (0..=N)
-            .max_by(|&i, &j| {
-                self.static_lift_coefficient(lo + i as f64 * h)
-                    .total_cmp(&self.static_lift_coefficient(lo + j as f64 * h))
-            })
-            .unwrap_or(0);
-        let (mut a, mut b) = (lo + (best as f64 - 1.0) * h, lo + (best as f64 + 1.0) * h);
-        let g = 0.5 * (5f64.sqrt() - 1.0);
-        for _ in 0..80 {
-            let x1 = b - g * (b - a);
-            let x2 = a + g * (b - a);
-            if self.static_lift_coefficient(x1) < self.static_lift_coefficient(x2) {
-                a = x1;
-            } else {
-                b = x2;
-            }
-        }
-        let alpha = 0.5 * (a + b);
-        (alpha, self.static_lift_coefficient(alpha))
-    }
-
-    /// Places the blend window so that the blended curve peaks at `alpha_stall_rad`, and
-    /// records the peak. The peak sits a nearly fixed distance past the window's start (the
-    /// attached line has a constant slope), so a few shifts converge to round-off.
-    fn place_stall(&mut self, alpha_stall_rad: f64) {
-        for _ in 0..8 {
-            let (alpha_peak, _) = self.blended_lift_maximum();
-            self.stall_blend_start_rad += alpha_stall_rad - alpha_peak;
-        }
-        let (alpha_peak, cl_peak) = self.blended_lift_maximum();
-        self.alpha_stall_rad = alpha_peak;
-        self.c_lift_max = cl_peak;
-    }
-}
-
-/// Non-dimensional aerodynamic coefficients at one flight condition.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Coefficients {
-    /// Lift (wind axes, up positive).
-    pub c_lift: f64,
-    /// Drag.
-    pub c_drag: f64,
-    /// Side force.
-    pub c_side: f64,
-    /// Rolling moment (about body x).
-    pub c_roll: f64,
-    /// Pitching moment.
-    pub c_pitch: f64,
-    /// Yawing moment.
-    pub c_yaw: f64,
-}
-
-/// The inputs of the coefficient model.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct AeroInput {
-    /// Angle of attack, rad.
-    pub alpha_rad: f64,
-    /// Sideslip, rad.
-    pub beta_rad: f64,
-    /// p b / 2V.
-    pub p_hat: f64,
-    /// q c / 2V.
-    pub q_hat: f64,
-    /// r b / 2V.
-    pub r_hat: f64,
-    /// Elevator, rad (its lift; its moment is in Γ_act).
-    pub elevator_rad: f64,
-    /// Rudder, rad (its side force; its moment is in Γ_act).
-    pub rudder_rad: f64,
-}
-
-impl AeroDerivatives {
-    /// Attached-flow weight w ∈ [0, 1] of the stall blend at angle of attack α: exactly 1 for
-    /// |α| below the blend's start, 0 past its end, a quintic smoothstep (C² at both ends, so
-    /// the lift slope and its derivative are continuous) in between.
-    #[inline]
-    pub fn attached_fraction(&self, alpha_rad: f64) -> f64 {
-        let t = (alpha_rad.abs() - self.stall_blend_start_rad) * self.stall_blend_inv_width_per_rad;
-        if t <= 0.0 {
-            1.0
-        } else if t >= 1.0 {
-            0.0
-        } else {
-            1.0 - t * t * t * (10.0 + t * (-15.0 + 6.0 * t))
-        }
-    }
-
-    /// Coefficients at a flight condition.
-    #[inline]
-    pub fn coefficients(&self, x: &AeroInput) -> Coefficients {
-        let (sa, ca) = libm::sincos(x.alpha_rad);
-        self.coefficients_trig(x, sa, ca)
-    }
-
-    /// [`AeroDerivatives::coefficients`] with sin α and cos α supplied (the model has them from
-    /// the velocity components and saves the trigonometric call).
-    #[inline(always)]
-    pub fn coefficients_trig(&self, x: &AeroInput, sin_alpha: f64, cos_alpha: f64) -> Coefficients {
-        let (sa, ca) = (sin_alpha, cos_alpha);
-        let w = self.attached_fraction(x.alpha_rad);
-        let cl_attached = self.c_lift_0 + self.c_lift_alpha * x.alpha_rad;
-        let cd_attached = self.c_drag_0 + self.c_drag_k * cl_attached * cl_attached;
-        // Below the blend's start (all of normal flight) the weight is exactly 1: a branch the
-        // processor predicts, instead of the blend's arithmetic on every stage.
-        let (cl_static, cd) = if w == 1.0 {
-            (cl_attached, cd_attached)
-        } else {
-            (
-                w * cl_attached + (1.0 - w) * (2.0 * sa * ca),
-                w * cd_attached + (1.0 - w) * (self.c_drag_0 + 2.0 * sa * sa),
-            )
-        };
-        let cl = cl_static + self.c_lift_q * x.q_hat + self.c_lift_delta_e * x.elevator_rad;
-        let cy = self.c_side_beta * x.beta_rad
-            + self.c_side_p * x.p_hat
-            + self.c_side_r * x.r_hat
-            + self.c_side_delta_r * x.rudder_rad;
-        // The wing's C_L/4 and C_L/8 rate terms last: C_L waits on α, the rest does not.
-        let c_roll =
-            (self.c_roll_beta * x.beta_rad + self.c_roll_p * x.p_hat + self.c_roll_r_fin * x.r_hat)
-                + cl_static * (0.25 * x.r_hat);
-        let c_pitch = self.c_pitch_0 + self.c_pitch_alpha * x.alpha_rad + self.c_pitch_q * x.q_hat;
-        let c_yaw =
-            (self.c_yaw_beta * x.beta_rad + self.c_yaw_p_fin * x.p_hat + self.c_yaw_r * x.r_hat)
-                - cl_static * (0.125 * x.p_hat);
-        Coefficients {
-            c_lift: cl,
-            c_drag: cd,
-            c_side: cy,
-            c_roll,
-            c_pitch,
-            c_yaw,
-        }
-    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn lamb_factors_match_his_table() {
-        // Lamb, Hydrodynamics §373: his table's fineness ratios and three decimals (1.5e-3
-        // covers the rounding of both columns).
-        assert_eq!(lamb_apparent_mass_factors(1.0), (0.5, 0.5));
-        for &(fineness, k1, k2) in &[
-            (2.99, 0.122, 0.803),
-            (3.99, 0.082, 0.860),
-            (4.99, 0.059, 0.895),
-            (6.01, 0.045, 0.918),
-            (6.97, 0.036, 0.933),
-            (8.01, 0.029, 0.945),
-            (9.97, 0.021, 0.960),
-        ] {
-            let (a, b) = lamb_apparent_mass_factors(fineness);
-            assert!(
-                (a - k1).abs() < 1.5e-3 && (b - k2).abs() < 1.5e-3,
-                "{fineness}: {a} {b}"
-            );
-        }
-    }
-
-    #[test]
-    fn the_fuselage_destabilises_by_munks_moment() {
-        // 0.90 × 0.07 × 0.08 m ellipsoid: 𝒱 = 2.64e-3 m³, fineness 12.0, k₂ − k₁ = 0.955;
-        // ΔC_mα = 2 (k₂ − k₁) 𝒱 / (S c) = +0.0791 /rad, ΔC_nβ = −0.0132 /rad.
-        let af = Airframe::default();
-        let d = AeroDerivatives::from_airframe(&af);
-        assert!(
-            (d.c_pitch_alpha_fuselage - 0.0791).abs() < 5e-4,
-            "{}",
-            d.c_pitch_alpha_fuselage
-        );
-        assert!(
-            (d.c_yaw_beta_fuselage + 0.0132).abs() < 2e-4,
-            "{}",
-            d.c_yaw_beta_fuselage
-        );
-        // Without the fuselage's share the margin is larger by ΔC_mα / C_Lα.
-        let margin_without = -(d.c_pitch_alpha - d.c_pitch_alpha_fuselage) / d.c_lift_alpha;
-        let shift = margin_without - d.static_margin;
-        assert!((shift - d.c_pitch_alpha_fuselage / d.c_lift_alpha).abs() < 1e-15);
-        assert!((shift - 0.017).abs() < 1e-3, "margin shift {shift}");
-    }
 
     #[test]
     fn the_end_plate_raises_the_fin_slope() {
@@ -616,111 +428,6 @@ mod tests {
     }
 
     #[test]
-    fn lift_breaks_down_past_the_stall() {
-        let a = Airframe::default();
-        let d = AeroDerivatives::from_airframe(&a);
-        let cl_at = |alpha: f64| {
-            d.coefficients(&AeroInput {
-                alpha_rad: alpha,
-                beta_rad: 0.0,
-                p_hat: 0.0,
-                q_hat: 0.0,
-                r_hat: 0.0,
-                elevator_rad: 0.0,
-                rudder_rad: 0.0,
-            })
-            .c_lift
-        };
-        let below = cl_at(d.alpha_stall_rad - 0.1);
-        let peak = (0..400)
-            .map(|i| cl_at(i as f64 * 0.002))
-            .fold(f64::MIN, f64::max);
-        let past = cl_at(d.alpha_stall_rad + 0.25);
-        assert!(
-            past < below,
-            "post-stall lift {past} not below pre-stall {below}"
-        );
-        assert!(peak <= d.c_lift_max * 1.05);
-        // Continuous: the steepest part of the blend falls at 1.875 |C_L,att − C_L,plate| / width
-        // ≈ 1.875 × 1.1 / 0.0698 ≈ 30 /rad, so neighbours 0.2 mrad apart differ by < 0.006.
-        for i in 0..6000 {
-            let a0 = -0.6 + i as f64 * 0.0002;
-            assert!((cl_at(a0 + 0.0002) - cl_at(a0)).abs() < 0.01);
-        }
-    }
-
-    fn still_air(alpha_rad: f64) -> AeroInput {
-        AeroInput {
-            alpha_rad,
-            beta_rad: 0.0,
-            p_hat: 0.0,
-            q_hat: 0.0,
-            r_hat: 0.0,
-            elevator_rad: 0.0,
-            rudder_rad: 0.0,
-        }
-    }
-
-    #[test]
-    fn stall_blend_leaves_the_attached_flow_alone_below_the_stall() {
-        // Before: the sigmoid's attached fraction was 0.994 at the 7 m/s trim (α 3.6°) and its
-        // local lift slope 4.50 instead of 4.64 /rad.
-        let d = AeroDerivatives::from_airframe(&Airframe::default());
-        let two_deg = 2f64.to_radians();
-        for i in 0..=1000 {
-            let alpha = -(d.alpha_stall_rad - two_deg)
-                + 2.0 * (d.alpha_stall_rad - two_deg) * i as f64 / 1000.0;
-            let w = d.attached_fraction(alpha);
-            assert!(
-                w > 0.999,
-                "attached fraction {w} at {:.2}°",
-                alpha.to_degrees()
-            );
-        }
-        let h = 1e-6;
-        for alpha_deg in [-5.0, 0.0, 3.56, 7.36, 10.0] {
-            let a = f64::to_radians(alpha_deg);
-            let slope = (d.coefficients(&still_air(a + h)).c_lift
-                - d.coefficients(&still_air(a - h)).c_lift)
-                / (2.0 * h);
-            assert!(
-                (slope / d.c_lift_alpha - 1.0).abs() < 1e-6,
-                "slope {slope} vs {} at {alpha_deg}°",
-                d.c_lift_alpha
-            );
-        }
-        // Fully flat-plate past the window.
-        let past = d.stall_blend_start_rad + d.stall_blend_width_rad;
-        assert_eq!(d.attached_fraction(past + 1e-9), 0.0);
-        assert_eq!(d.attached_fraction(-past - 1e-9), 0.0);
-    }
-
-    #[test]
-    fn cl_max_and_stall_angle_come_from_the_blended_curve() {
-        // Before: reported C_L,max 1.62 at 13.4°, while the blended curve peaked at 1.20 at 10.3°.
-        let a = Airframe::default();
-        let d = AeroDerivatives::from_airframe(&a);
-        let (mut best_cl, mut best_alpha) = (f64::MIN, 0.0);
-        for i in 0..=200_000 {
-            let alpha = -0.5 + 1.3 * i as f64 / 200_000.0;
-            let cl = d.coefficients(&still_air(alpha)).c_lift;
-            if cl > best_cl {
-                (best_cl, best_alpha) = (cl, alpha);
-            }
-        }
-        assert!(
-            (best_cl - d.c_lift_max).abs() < 1e-9,
-            "{best_cl} vs {}",
-            d.c_lift_max
-        );
-        assert!((best_alpha - d.alpha_stall_rad).abs() < 1e-4);
-        // The peak is where the file puts the stall (15° wing angle, 13.37° body).
-        let file_stall = (a.wing.stall_alpha_deg - a.wing.incidence_deg).to_radians();
-        assert!((d.alpha_stall_rad - file_stall).abs() < 1e-9);
-        assert!((d.c_lift_max - 1.6362).abs() < 1e-4, "{}", d.c_lift_max);
-    }
-
-    #[test]
     fn coefficient_names_keep_lift_and_roll_apart() {
         // `cl_alpha` (lift) and `cl_beta` (roll) differed only by what followed. Every serialized
         // name of a force or moment coefficient now spells its axis: c_lift_, c_drag_, c_side_,
@@ -740,7 +447,7 @@ mod tests {
         let coefficients = keys
             .iter()
             .filter(|k| axes.iter().any(|a| k.starts_with(a)));
-        assert_eq!(coefficients.count(), 27, "{keys:?}");
+        assert_eq!(coefficients.count(), 32, "{keys:?}");
         assert!(keys.iter().any(|k| *k == "c_lift_alpha"));
         assert!(keys.iter().any(|k| *k == "c_roll_beta"));
     }
@@ -767,8 +474,9 @@ mod tests {
     #[test]
     fn neutral_point_and_margin_are_reported_against_the_cg_input() {
         // The C.G. is the file's input (30 % of the chord); the neutral point follows from it:
-        // h_n = h − C_mα / C_Lα = 0.474 (static margin 0.174; it was 0.150 with the far-wake
-        // downwash, 0.191 with DATCOM's before the fuselage's Munk moment).
+        // h_n = h − C_mα / C_Lα = 0.486 (static margin 0.186; it was 0.150 with the far-wake
+        // downwash, 0.191 with DATCOM's before the fuselage's moment, 0.174 with the plain Munk
+        // moment of the fuselage, 0.186 with Multhopp's).
         let a = Airframe::default();
         let d = AeroDerivatives::from_airframe(&a);
         assert_eq!(d.cg_chord_fraction, a.mass.cg_chord_fraction);
@@ -776,38 +484,69 @@ mod tests {
         assert!(
             (d.neutral_point_chord_fraction - d.cg_chord_fraction - d.static_margin).abs() < 1e-15
         );
-        assert!((d.neutral_point_chord_fraction - 0.4740).abs() < 1e-4);
-        assert!((d.static_margin - 0.1740).abs() < 1e-4);
+        assert!((d.neutral_point_chord_fraction - 0.4858).abs() < 1e-4);
+        assert!((d.static_margin - 0.1858).abs() < 1e-4);
     }
 
     #[test]
-    fn dihedral_only_at_the_tips_reduces_the_dihedral_effect() {
-        // Dihedral outboard of 60 % of the semi-span gives (1 − 0.6²) = 64 % of the whole-span
-        // wing's −a_w Γ / 4; with the fin's share, C_lβ goes from −0.0855 to −0.0606 (−29 %).
+    fn the_dihedral_effect_is_the_wings_lifting_line_the_wing_body_term_and_the_fin() {
+        // Before: strip theory −a_w Γ (1 − η₁²)/4 = −0.0443 for the wing and no wing–body term,
+        // C_lβ −0.0606. Lifting line over the tip panels: −0.0294; DATCOM's high-wing term
+        // 1.2 √A (z_w/b)(2D/b) with z_w = −0.04 m, D = √(0.07 × 0.08) m: −0.0101; the fin
+        // above the C.G. with the sidewash: −0.0127. Total −0.0522.
         let a = Airframe::default();
-        let tips = AeroDerivatives::from_airframe(&a);
-        let mut whole = a.clone();
-        whole.wing.dihedral_start_span_fraction = 0.0;
-        let whole = AeroDerivatives::from_airframe(&whole);
+        let d = AeroDerivatives::from_airframe(&a);
+        assert!(
+            (d.c_roll_beta_wing + 0.0294).abs() < 1e-4,
+            "{}",
+            d.c_roll_beta_wing
+        );
+        let d_body = 0.07f64 * 0.08;
+        let wing_body = 1.2 * 6.0f64.sqrt() * (-0.04 / 1.32) * (2.0 * d_body.sqrt() / 1.32);
+        assert!((d.c_roll_beta_wing_body - wing_body).abs() < 1e-4);
+        assert!((wing_body + 0.0101).abs() < 1e-4, "{wing_body}");
+        let fin = d.c_side_beta * a.vertical_tail.height_m / a.wing.span_m;
+        assert!((d.c_roll_beta - d.c_roll_beta_wing - d.c_roll_beta_wing_body - fin).abs() < 1e-15);
+        assert!((d.c_roll_beta + 0.0522).abs() < 1e-4, "{}", d.c_roll_beta);
+        // A flat wing has no dihedral effect of its own; a mid wing no wing–body term.
         let mut flat = a.clone();
         flat.wing.dihedral_deg = 0.0;
-        let fin_only = AeroDerivatives::from_airframe(&flat).c_roll_beta;
-        let ratio = (tips.c_roll_beta - fin_only) / (whole.c_roll_beta - fin_only);
-        assert!((ratio - 0.64).abs() < 1e-12, "{ratio}");
-        let gamma = a.wing.dihedral_deg.to_radians();
-        assert!(
-            (whole.c_roll_beta - fin_only + tips.wing_lift_slope_per_rad * gamma / 4.0).abs()
-                < 1e-12
-        );
-        assert!(
-            (whole.c_roll_beta + 0.0855).abs() < 1e-4,
-            "{}",
-            whole.c_roll_beta
-        );
-        assert!(
-            (tips.c_roll_beta + 0.0606).abs() < 1e-4,
-            "{}",
-            tips.c_roll_beta
-        );
+        flat.fuselage.wing_height_above_axis_m = 0.0;
+        let flat = AeroDerivatives::from_airframe(&flat);
+        assert!(flat.c_roll_beta_wing.abs() < 1e-15 && flat.c_roll_beta_wing_body == 0.0);
+    }
+
+    #[test]
+    fn the_wings_rate_derivatives_come_from_the_lifting_line() {
+        // Before (strip theory): C_lp −0.7254 (−a_w/6 and the fin), C_lr = C_L/4, C_np = −C_L/8,
+        // no induced C_nr. The lifting line at the Braver's rectangular A = 6, a₀ = 5.9: C_lp
+        // −0.5087 with the fin's −0.0025; C_lr/C_L 0.258, C_np/C_L −0.039, C_nr/C_L² −0.0234
+        // (−0.0137 more yaw damping at the 7 m/s trim's C_L 0.83 on −0.116).
+        let d = AeroDerivatives::from_airframe(&Airframe::default());
+        for (got, want, what) in [
+            (d.c_roll_p, -0.5087, "C_lp"),
+            (d.c_roll_r_per_c_lift, 0.2578, "C_lr/C_L"),
+            (d.c_yaw_p_per_c_lift, -0.0393, "C_np/C_L"),
+            (d.c_yaw_r_per_c_lift_squared, -0.0234, "C_nr/C_L²"),
+        ] {
+            assert!((got - want).abs() < 1e-4, "{what}: {got}");
+        }
+    }
+
+    #[test]
+    fn the_fin_sees_the_sidewash_in_sideslip() {
+        // DATCOM's (1 + dσ/dβ) η_v = 0.724 + 3.06 (S_v/S)/2 + 0.4 z_w/d + 0.009 A for the high
+        // wing = 0.702 (the file's η_v = 0.9 before): C_Yβ −0.2146 → −0.1674, C_nβ 0.0941 →
+        // 0.0705. The rate terms and the rudder keep η_v.
+        let a = Airframe::default();
+        let d = AeroDerivatives::from_airframe(&a);
+        let s_v = a.vertical_tail.chord_m * a.vertical_tail.span_m;
+        let want = 0.724 + 3.06 * (s_v / a.wing.area_m2) / 2.0 - 0.4 * 0.04 / 0.08 + 0.009 * 6.0;
+        assert!((d.fin_sidewash_efficiency - want).abs() < 1e-3);
+        assert!((d.fin_sidewash_efficiency - 0.702).abs() < 1e-3);
+        assert!((d.c_side_beta + 0.1674).abs() < 1e-4, "{}", d.c_side_beta);
+        assert!((d.c_yaw_beta - 0.0705).abs() < 1e-4, "{}", d.c_yaw_beta);
+        let fin = a.vertical_tail.efficiency * s_v / a.wing.area_m2 * d.fin_lift_slope_per_rad;
+        assert!((d.c_side_r - fin * 2.0 * a.vertical_tail.arm_m / a.wing.span_m).abs() < 1e-12);
     }
 }
