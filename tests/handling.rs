@@ -20,6 +20,22 @@ fn the_sweep_gives_both_phases_at_every_airspeed() {
         "3.2.2.1.1, CAP"
     );
     assert_eq!(rows[0]["checks"][1]["level"], 3);
+    // Beside the verdict, the same modes as a Froude-scaled model of a 10 m airplane: the
+    // short period's CAP of about 20 at 7 m/s (Level 3) is about 2.7 scaled, Level 1.
+    let scaled = &rows[0]["froude_scaled"];
+    assert_eq!(scaled["reference_span_m"], 10.0);
+    assert_eq!(scaled["short_period_frequency_level"], 1);
+    let cap = rows[0]["cap_per_g_s2"].as_f64().unwrap();
+    let cap_scaled = scaled["cap_per_g_s2"].as_f64().unwrap();
+    assert!(
+        (cap_scaled / cap - 0.132).abs() < 1e-9,
+        "{cap} {cap_scaled}"
+    );
+    let (ok, out, _) = braver(&["modes", "--handling", "--airspeeds", "10:10:1"]);
+    assert!(
+        ok && out.contains("scaled") && out.contains("Froude-scaled model"),
+        "{out}"
+    );
     let (ok, out, _) = braver(&["modes", "--handling", "--airspeeds", "4:6:1"]);
     assert!(ok && out.contains("no trim at 4 m/s"), "{out}");
     assert!(out.contains("MIL-F-8785C"), "{out}");

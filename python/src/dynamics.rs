@@ -90,7 +90,10 @@ impl PyAircraft {
     /// `limiting` requirement, and every check (requirement, its Level 1-3 bounds, the value,
     /// the level it meets; a stable mode's infinite time to double is None), among them the
     /// short-period frequency against the CAP lines of §3.2.2.1.1, with `n_per_alpha_g_per_rad`
-    /// and `cap_per_g_s2` (ω_sp²/(n/α)) per airspeed.
+    /// and `cap_per_g_s2` (ω_sp²/(n/α)) per airspeed. `level` is the verdict against the
+    /// full-size limits; `froude_scaled` gives the levels of the same modes judged as a
+    /// Froude-scaled model of a 10 m Class I airplane (`reference_span_m`, `cap_per_g_s2`,
+    /// `short_period_frequency_level`, `level`, `limiting`).
     #[pyo3(signature = (airspeeds_mps, phase="B"))]
     fn handling_qualities<'py>(
         &self,

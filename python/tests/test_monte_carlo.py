@@ -153,6 +153,14 @@ def test_handling_qualities_against_mil_f_8785c():
     short = [m for m in modes["longitudinal"] if m["name"] == "short period"][0]
     assert sp["value"] == pytest.approx(short["damping_ratio"], rel=1e-12)
     assert ac.handling_qualities(12.0)[0]["phase"] == "B"
+    # Beside the verdict, the Froude-scaled levels (a model of a 10 m airplane): at 10 m/s
+    # the short period's CAP of about 20 (Level 3) is about 2.65 scaled, Level 1.
+    ten = ac.handling_qualities(10.0)[0]
+    scaled = ten["froude_scaled"]
+    assert scaled["reference_span_m"] == 10.0
+    assert scaled["cap_per_g_s2"] == pytest.approx(ten["cap_per_g_s2"] * 1.32 / 10.0, rel=1e-9)
+    assert scaled["short_period_frequency_level"] == 1
+    assert ten["level"] == 3 and scaled["level"] in (1, 2)
 
 
 @pytest.mark.parametrize(

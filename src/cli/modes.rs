@@ -129,7 +129,7 @@ fn handling(args: &Args, aircraft: &braver_dynamics::Aircraft) -> anyhow::Result
         aircraft.airframe().name
     );
     println!(
-        "  {:>6} {:>5} {:>7} {:>7} {:>6} {:>3} {:>7} {:>7} {:>7} {:>7} {:>7} {:>8} {:>5}  limiting",
+        "  {:>6} {:>5} {:>7} {:>7} {:>6} {:>3} {:>7} {:>7} {:>7} {:>7} {:>7} {:>8} {:>5} {:>6}  limiting",
         "V m/s",
         "phase",
         "z_sp",
@@ -142,7 +142,8 @@ fn handling(args: &Args, aircraft: &braver_dynamics::Aircraft) -> anyhow::Result
         "wn_dr",
         "tau_R",
         "T2_sp s",
-        "level"
+        "level",
+        "scaled"
     );
     let level = |l: Option<u8>| l.map_or_else(|| ">3".to_string(), |l| l.to_string());
     for hq in &rows {
@@ -153,7 +154,7 @@ fn handling(args: &Args, aircraft: &braver_dynamics::Aircraft) -> anyhow::Result
             format!("{:.1}", v(8))
         };
         println!(
-            "  {:>6.1} {:>5} {:>7.3} {:>7.2} {:>6.2} {:>3} {:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>8} {:>5}  {}",
+            "  {:>6.1} {:>5} {:>7.3} {:>7.2} {:>6.2} {:>3} {:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>8} {:>5} {:>6}  {}",
             hq.airspeed_mps,
             hq.phase.letter(),
             v(0),
@@ -167,11 +168,16 @@ fn handling(args: &Args, aircraft: &braver_dynamics::Aircraft) -> anyhow::Result
             v(7),
             t2,
             level(hq.level),
+            level(hq.froude_scaled.as_ref().and_then(|f| f.level)),
             hq.limiting
         );
     }
     println!(
         "  wn_sp: short-period frequency (rad/s) against MIL-F-8785C 3.2.2.1.1's CAP = wn_sp^2/(n/alpha) lines, L its level"
+    );
+    println!(
+        "  level: the verdict, against the full-size limits; scaled: the level of the same modes as a Froude-scaled model of a {} m Class I airplane (times x sqrt(b/b_ref): NASA TP-1435, AIAA 2005-1023)",
+        braver_dynamics::handling::CLASS_I_REFERENCE_SPAN_M
     );
     for s in skipped {
         println!("  no trim at {s}");

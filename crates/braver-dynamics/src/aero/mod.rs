@@ -521,7 +521,7 @@ mod tests {
         // Before (strip theory): C_lp −0.7254 (−a_w/6 and the fin), C_lr = C_L/4, C_np = −C_L/8,
         // no induced C_nr. The lifting line at the Braver's rectangular A = 6, a₀ = 5.9: C_lp
         // −0.5087 with the fin's −0.0025; C_lr/C_L 0.258, C_np/C_L −0.039, C_nr/C_L² −0.0234
-        // (−0.0137 more yaw damping at the 7 m/s trim's C_L 0.83 on −0.116).
+        // (−0.0162 more yaw damping at the 7 m/s trim's C_L 0.832, on −0.116).
         let d = AeroDerivatives::from_airframe(&Airframe::default());
         for (got, want, what) in [
             (d.c_roll_p, -0.5087, "C_lp"),

@@ -272,16 +272,7 @@ mod tests {
                 rng.vec(-2.0, 2.0),
                 rng.uniform(0.0, 900.0),
             );
-            let controls = Controls {
-                aileron_rad: rng.uniform(-0.3, 0.3),
-                elevator_rad: rng.uniform(-0.3, 0.3),
-                rudder_rad: rng.uniform(-0.3, 0.3),
-                throttle: rng.uniform(0.0, 1.0),
-            };
-            let env = Environment {
-                wind_ned_mps: rng.vec(-3.0, 3.0),
-                gust_rates_body_radps: rng.vec(-0.5, 0.5),
-            };
+            let (controls, env) = rng.controls_and_air();
             let loads = ac.loads(&state, &controls, &env);
             let dot = ac.derivative(&state, &controls, &env);
             let wind_body = state.attitude().inverse_transform_vector(&env.wind_ned_mps);

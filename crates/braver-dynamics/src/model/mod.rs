@@ -279,6 +279,8 @@ impl Aircraft {
 /// A small deterministic generator (xorshift) so the tests need no RNG crate.
 #[cfg(test)]
 pub(crate) mod test_rng {
+    use super::Environment;
+    use crate::state::Controls;
     use nalgebra::Vector3;
 
     pub(crate) struct Rng(pub(crate) u64);
@@ -295,6 +297,20 @@ pub(crate) mod test_rng {
                 self.uniform(lo, hi),
                 self.uniform(lo, hi),
             )
+        }
+        /// Surfaces within ±0.3 rad, any throttle, a wind of ±3 m/s and gust rates of ±0.5 rad/s.
+        pub(crate) fn controls_and_air(&mut self) -> (Controls, Environment) {
+            let controls = Controls {
+                aileron_rad: self.uniform(-0.3, 0.3),
+                elevator_rad: self.uniform(-0.3, 0.3),
+                rudder_rad: self.uniform(-0.3, 0.3),
+                throttle: self.uniform(0.0, 1.0),
+            };
+            let env = Environment {
+                wind_ned_mps: self.vec(-3.0, 3.0),
+                gust_rates_body_radps: self.vec(-0.5, 0.5),
+            };
+            (controls, env)
         }
     }
 }

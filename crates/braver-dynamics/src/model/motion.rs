@@ -280,16 +280,7 @@ mod tests {
             );
             let xi_dot = r * nu;
             let rotor = rng.uniform(0.0, 900.0);
-            let controls = Controls {
-                aileron_rad: rng.uniform(-0.3, 0.3),
-                elevator_rad: rng.uniform(-0.3, 0.3),
-                rudder_rad: rng.uniform(-0.3, 0.3),
-                throttle: rng.uniform(0.0, 1.0),
-            };
-            let env = Environment {
-                wind_ned_mps: rng.vec(-3.0, 3.0),
-                gust_rates_body_radps: rng.vec(-0.5, 0.5),
-            };
+            let (controls, env) = rng.controls_and_air();
             let (xi_ddot, eta_ddot) = ac
                 .euler_lagrange_accelerations(&xi, &xi_dot, &eta, &eta_dot, rotor, &controls, &env);
 
