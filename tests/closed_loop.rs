@@ -246,12 +246,15 @@ fn the_rudder_holds_trim_without_yaw_gains() {
         .fold(0.0, f64::max);
     assert!((aileron.to_degrees() - 18.46).abs() < 0.05, "{aileron}");
     // Measured after the change: the sideslip is the airplane's own (weathercock stability,
-    // adverse yaw), about +1.4 deg under both laws; the altitude lost is the pitch loop's.
+    // adverse yaw), about +2.2 to +2.4 deg under both laws (+1.37 and +1.42 deg, 0.373 and
+    // 0.295 m lost, before the fin's sidewash, the lifting-line lateral derivatives and
+    // Multhopp's fuselage moment); the altitude lost is the pitch loop's.
+    let mut measured = Vec::new();
     for (law, beta_deg, lost_m) in [
         // (1.435 deg and 1.037 m while the natural-damping law still damped the turn's own
         // pitch rate.)
-        (braver_flight::AttitudeLaw::NaturalDamping, 1.368, 0.373),
-        (braver_flight::AttitudeLaw::Paper, 1.421, 0.295),
+        (braver_flight::AttitudeLaw::NaturalDamping, 2.226, 0.352),
+        (braver_flight::AttitudeLaw::Paper, 2.440, 0.316),
     ] {
         let (r, turning) = half_turn(law);
         assert!(
@@ -271,11 +274,16 @@ fn the_rudder_holds_trim_without_yaw_gains() {
                 .iter()
                 .map(|s| -s.pos_ned_m[2])
                 .fold(f64::INFINITY, f64::min);
-        assert!(
-            (mean_beta.to_degrees() - beta_deg).abs() < 0.05,
-            "{law:?}: mean sideslip {} deg",
+        println!(
+            "{law:?}: mean sideslip {:.3} deg, lost {lost:.3} m",
             mean_beta.to_degrees()
         );
-        assert!((lost - lost_m).abs() < 0.02, "{law:?}: lost {lost} m");
+        measured.push((law, beta_deg, lost_m, mean_beta.to_degrees(), lost));
+    }
+    for (law, beta_deg, lost_m, beta, lost) in measured {
+        assert!(
+            (beta - beta_deg).abs() < 0.05 && (lost - lost_m).abs() < 0.02,
+            "{law:?}: mean sideslip {beta} deg, lost {lost} m"
+        );
     }
 }
