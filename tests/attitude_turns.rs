@@ -96,17 +96,27 @@ fn the_natural_damping_law_holds_bank_and_pitch_in_turns() {
     // deg, altitude change m), measured. Before the kept damping was restricted to the Euler
     // rates φ̇, θ̇, the level 30° turn on the model pulled the pitch 17.3° off its set-point and
     // lost 12.3 m in 20 s (the pitch damping opposed the turn's own q = ψ̇ sin φ cos θ).
-    for (k, climb, bank_deg, pitch_deg, dh_m) in [
-        (1.0, 0.0, 0.030, 5.317, 0.141),
-        (1.2, 0.0, 0.417, 1.946, -0.010),
-        (1.0, 10.0, 0.031, 5.132, 10.941),
-        (1.2, 10.0, 0.421, 5.817, 10.421),
+    for case in [
+        // (With the strip-theory lateral derivatives, no sidewash and the plain Munk moment:
+        // 0.030/5.317/0.141, 0.417/1.946/−0.010, 0.031/5.132/10.941, 0.421/5.817/10.421,
+        // 0.985/14.547/−12.178, 0.985/14.547/−11.622.)
+        (1.0, 0.0, 0.036, 5.622, 0.178),
+        (1.2, 0.0, 0.343, 2.150, 0.007),
+        (1.0, 10.0, 0.033, 5.306, 10.958),
+        (1.2, 10.0, 0.354, 5.999, 10.509),
         // 20 % less lift, damping and control power: 30° of bank at 7 m/s needs C_L 1.2 of its
         // 1.31; the bank is held within 1°, but the pitch is not, and the airplane sinks.
-        (0.8, 0.0, 0.985, 14.547, -12.178),
-        (0.8, 10.0, 0.985, 14.547, -11.622),
-    ] {
+        (0.8, 0.0, 0.838, 13.854, -12.780),
+        (0.8, 10.0, 0.832, 13.791, -12.621),
+    ]
+    .map(|(k, climb, bank_deg, pitch_deg, dh_m)| {
         let (b, p, h) = turn(k, climb);
+        println!(
+            "×{k}, climb {climb}: bank error {b:.3}, pitch error {p:.3}, altitude change {h:.3}"
+        );
+        (k, climb, bank_deg, pitch_deg, dh_m, b, p, h)
+    }) {
+        let (k, climb, bank_deg, pitch_deg, dh_m, b, p, h) = case;
         assert!(
             (b - bank_deg).abs() < 0.02,
             "×{k}, climb {climb}: bank error {b}"
