@@ -265,13 +265,15 @@ fn the_readme_schema_example_is_a_valid_scenario() {
     );
 }
 
-/// The finding of the ±20 % Monte Carlo campaign in one flight each: the paper's law cancels
-/// its model's roll damping and aileron moment, so a world with 20 % less roll damping, or
-/// 20 % more aileron effectiveness, is left with negative roll damping and spirals into the
-/// ground, while the opposite errors are flown; the natural-damping law (the default) keeps
-/// the airplane's own damping and flies all four to a success.
+/// The paper's law cancels its model's roll damping and aileron moment, so a world whose roll
+/// damping or aileron power is 20 % off keeps only the difference. With the strip-theory roll
+/// damping (C_lp −0.73) a world with 20 % less of it, or 20 % more aileron power, was left with
+/// negative roll damping and spiralled into the ground (in 8.5 s); with the lifting line's
+/// −0.51 the difference is smaller and all four are flown, the 20 % weaker aileron rolling
+/// about (7.8° rms of bank: a hold error). The natural-damping law (the default) keeps the
+/// airplane's own damping and flies all four to a success.
 #[test]
-fn the_roll_cancellation_needs_the_worlds_roll_damping() {
+fn the_paper_laws_roll_cancellation_leaves_the_worlds_difference() {
     let a = Aircraft::default();
     let fly = |coefficient: &str, k: f64, paper: bool| {
         let mut s = Scenario::load("upset-recovery").unwrap();
@@ -292,24 +294,26 @@ fn the_roll_cancellation_needs_the_worlds_roll_damping() {
             Err(e) => panic!("{coefficient} x {k}: {e}"),
         }
     };
-    for (coefficient, bad, good) in [("c_roll_delta_a", 1.2, 0.8), ("c_roll_p", 0.8, 1.2)] {
-        let m = fly(coefficient, bad, true);
-        assert_eq!(m.outcome, Outcome::Ground, "{coefficient} x {bad}");
-        // Within 15 s (4.4 s before the estimator flew the controller; 8.5 s with it).
-        assert!(
-            m.flown_s > 2.0 && m.flown_s < 15.0,
-            "{coefficient}: {}",
-            m.flown_s
+    // Measured: Success (0.62° rms bank), HoldError (7.81°), Success (0.69°), Success (0.52°).
+    for (coefficient, k, outcome, bank_deg) in [
+        ("c_roll_delta_a", 1.2, Outcome::Success, 0.62),
+        ("c_roll_delta_a", 0.8, Outcome::HoldError, 7.81),
+        ("c_roll_p", 0.8, Outcome::Success, 0.69),
+        ("c_roll_p", 1.2, Outcome::Success, 0.52),
+    ] {
+        let m = fly(coefficient, k, true);
+        println!(
+            "paper's law, {coefficient} x {k}: {:?} after {:.2} s, bank {:.2} deg",
+            m.outcome, m.flown_s, m.hold_rms_bank_deg
         );
-        let m = fly(coefficient, good, true);
-        // The opposite error does not crash (c_roll_delta_a x 0.8 holds altitude but rolls
-        // about: 11.5 deg of rms bank with the estimator in the loop).
+        assert_eq!(m.outcome, outcome, "{coefficient} x {k}");
         assert!(
-            matches!(m.outcome, Outcome::Success | Outcome::HoldError),
-            "{coefficient} x {good}: {:?}",
-            m.reason()
+            (m.hold_rms_bank_deg - bank_deg).abs() < 0.05,
+            "{coefficient} x {k}: {m:?}"
         );
-        for k in [bad, good] {
+    }
+    for coefficient in ["c_roll_delta_a", "c_roll_p"] {
+        for k in [0.8, 1.2] {
             let m = fly(coefficient, k, false);
             println!(
                 "natural-damping law, {coefficient} x {k}: bank {:.2} deg",
