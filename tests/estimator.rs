@@ -264,10 +264,13 @@ fn a_50_m_glitch_is_rejected_and_a_30_s_outage_dead_reckons_within_its_covarianc
     // 2 s of fixes at 5 Hz jumped by 50 m: every one rejected, the estimate stays.
     let at = |t: f64| tr.rejected_so_far[tr.t_s.iter().position(|&x| x >= t).unwrap()];
     println!(
-        "rejected by 11.9 s {}, by 13.9 s {}, in all {}; resets {}",
+        "rejected by 11.9 s {}, by 13.9 s {}, by 16 s {}, by 19.9 s {}, in all {} of {:.1} s; resets {}",
         at(11.9),
         at(13.9),
+        at(16.0),
+        at(19.9),
         tr.rejected,
+        tr.t_s.last().copied().unwrap_or(0.0),
         tr.resets
     );
     // Every jumped fix (12.0 … 13.8 s) rejected; of the 240-odd good ones, a 99.9 % gate
@@ -343,14 +346,15 @@ fn the_main_job_flies_on_the_realistic_sensors_and_the_estimator() {
         "main job, last 5 s: rms altitude error {alt:.3} m, bank {:.3}°, airspeed error {speed:.3} m/s",
         bank.to_degrees()
     );
-    // Measured 1.19 m, 0.33°, 0.48 m/s (seed 1; 1.21 m, 0.36°, 0.49 m/s while the rudder
+    // Measured 1.20 m, 0.33°, 0.49 m/s (seed 1; 1.19 m, 0.33°, 0.48 m/s with the strip-theory
+    // lateral derivatives, no sidewash and the plain Munk moment; 1.21 m, 0.36°, 0.49 m/s while the rudder
     // still flew the attitude law's yaw row and the natural-damping law damped the turn rates; with the paper's law and the raw AHRS
     // attitude 1.02 m, 0.44°, 0.47 m/s); the altitude error is the GPS's slow vertical error (σ 3 m), which nothing on
     // board can see without a barometer, and the airspeed error the Pitot's (scale 0.95 and a
     // +4.8 Pa offset drawn for this seed).
-    assert!((alt - 1.19).abs() < 0.1, "{alt}");
+    assert!((alt - 1.20).abs() < 0.1, "{alt}");
     assert!((bank.to_degrees() - 0.33).abs() < 0.1, "{bank}");
-    assert!((speed - 0.48).abs() < 0.05, "{speed}");
+    assert!((speed - 0.49).abs() < 0.05, "{speed}");
 }
 
 #[test]
@@ -378,12 +382,12 @@ fn a_30_s_outage_in_turns_dead_reckons_within_its_covariance() {
         "after 30 s without GPS in turns: horizontal error {err:.2} m, predicted σ {sigma:.2} m; largest error/σ during the outage {worst:.2}"
     );
     // The outage is flown as the GPS-loss loiter (a steady 15° turn) after the turns before
-    // it. Measured 0.63 m against a predicted σ of 2.54 m (the largest error/σ over the outage
-    // 0.88); the covariance, grown by the wind's random walk, is pessimistic: the wind the
+    // it. Measured 0.14 m against a predicted σ of 2.55 m (the largest error/σ over the outage
+    // 0.82; 0.63 m, 2.54 m and 0.88 with the strip-theory lateral derivatives); the covariance, grown by the wind's random walk, is pessimistic: the wind the
     // filter holds is what made airspeed and heading agree with the GPS through the turns
     // before the outage.
     assert!(err < 2.15 * sigma, "{err} vs {sigma}");
-    assert!((err - 0.63).abs() < 0.3, "{err}");
+    assert!((err - 0.14).abs() < 0.3, "{err}");
     assert!((sigma - 2.54).abs() < 0.1, "{sigma}");
     assert!(worst < 1.0, "{worst}");
 }
@@ -443,28 +447,32 @@ fn loiter_flies_its_radius_on_the_estimate() {
     // The 30 m loiter. The estimated track's circle has the true one's radius to 0.1 m, its
     // centre ~2 m away (the receiver's slow error): the position estimate does not lag in the
     // turn. What makes the true circle smaller than 30 m is the bank tracking: measured
-    // 27.73 m (estimated 27.67 m) with the natural-damping law and the corrected attitude (28.32
-    // on the raw AHRS), 24.16 m (24.24 m) with the paper's law on the raw AHRS (22.95 m
+    // 28.30 m (estimated 28.24 m; 27.73 m with the strip-theory lateral derivatives) with the
+    // natural-damping law and the corrected attitude (28.32
+    // on the raw AHRS), 24.55 m (24.62 m; 24.16 m before) with the paper's law on the raw AHRS (22.95 m
     // corrected), the 22–25 m first seen with the estimator in the loop.
     let paper = braver_flight::Gains {
         law: braver_flight::AttitudeLaw::Paper,
         attitude: braver_flight::AttitudeLaw::Paper.default_gains(),
         ..Default::default()
     };
-    for (name, gains, corrected, want_m) in [
+    for (name, want_m, t, e) in [
         (
             "natural-damping law",
             braver_flight::Gains::default(),
             true,
-            27.73,
+            28.30,
         ),
-        ("paper's law, raw AHRS", paper, false, 24.16),
-    ] {
+        ("paper's law, raw AHRS", paper, false, 24.55),
+    ]
+    .map(|(name, gains, corrected, want_m)| {
         let (t, e) = loiter(gains, corrected);
         println!(
             "loiter, {name}: true r {:.2} m about ({:.2}, {:.2}); estimated r {:.2} m about ({:.2}, {:.2})",
             t[0], t[1], t[2], e[0], e[1], e[2]
         );
+        (name, want_m, t, e)
+    }) {
         assert!((t[0] - e[0]).abs() < 0.2, "{name}: {t:?} {e:?}");
         assert!((t[0] - want_m).abs() < 0.5, "{name}: {t:?}");
         assert!(
