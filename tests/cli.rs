@@ -81,7 +81,10 @@ fn bad_input_is_a_clear_error() {
         "--pilot",
         "open-loop",
     ]);
-    assert!(!ok && err.contains("diverged"), "{err}");
+    // A 10 Hz step flies open loop into the ground (it diverged while the strip-theory roll
+    // damping put the roll mode at dt λ = −2.9, past RK4's −2.785; the lifting line's −2.05
+    // is inside it).
+    assert!(!ok && err.contains("hit the ground at t = 3.70 s"), "{err}");
     // Hostile values name the flag, as Python names its keyword (one check for both).
     for (flag, value) in [
         ("--duration", "1e7"),
@@ -318,9 +321,9 @@ fn the_simulator_flies_a_fly_configurations_gains_and_an_attitude_law() {
     let plain = summary(&["--duration", "3"]);
     let example_flown = summary(&["--duration", "3", "--config", example]);
     assert!((bank(&plain) - bank(&example_flown)).abs() < 1e-9 * bank(&plain));
-    // Its bank limit is flown: a 90° heading change banks to 22.3° under the default 25° and
-    // to 10.0° under 10° (23.2° and 10.3° while the natural-damping law still damped the
-    // turn's own roll and pitch rates).
+    // Its bank limit is flown: a 90° heading change banks to 22.9° under the default 25° and
+    // to 10.0° under 10° (22.3° with the strip-theory lateral derivatives; 23.2° and 10.3°
+    // while the natural-damping law still damped the turn's own roll and pitch rates).
     let dir = std::env::temp_dir();
     let limited = dir.join(format!("braver-cli-bank10-{}.toml", std::process::id()));
     std::fs::write(
@@ -338,7 +341,8 @@ fn the_simulator_flies_a_fly_configurations_gains_and_an_attitude_law() {
         max_bank(&[]),
         max_bank(&["--config", limited.to_str().unwrap()]),
     );
-    assert!((wide - 22.30).abs() < 0.05, "{wide}");
+    println!("largest bank {wide} deg, {narrow} deg with the 10 deg limit");
+    assert!((wide - 22.94).abs() < 0.05, "{wide}");
     assert!((narrow - 10.00).abs() < 0.05, "{narrow}");
     // A flight flown with a configuration replays identically with it.
     let log = dir.join(format!("braver-cli-bank10-{}.mcap", std::process::id()));
@@ -354,10 +358,11 @@ fn the_simulator_flies_a_fly_configurations_gains_and_an_attitude_law() {
     let paper_gains =
         summary(&[&["--duration", "3", "--attitude-law", "paper"], &own[..]].concat());
     assert_eq!(paper, paper_gains);
-    // 13.67 and 8.48 while the rudder flew the attitude law's yaw row (and the
-    // natural-damping law damped the turn's rates).
-    assert!((bank(&paper) - 13.63).abs() < 0.01, "{}", bank(&paper));
-    assert!((bank(&plain) - 8.31).abs() < 0.01, "{}", bank(&plain));
+    // 13.63 and 8.31 with the strip-theory lateral derivatives; 13.67 and 8.48 while the
+    // rudder flew the attitude law's yaw row (and the natural-damping law damped the turn's
+    // rates).
+    assert!((bank(&paper) - 13.02).abs() < 0.01, "{}", bank(&paper));
+    assert!((bank(&plain) - 7.32).abs() < 0.01, "{}", bank(&plain));
     // Bad input is named: the law, the file's line and field, a scenario beside them.
     let (ok, _, err) = braver(&["sim", "--attitude-law", "cancel"]);
     assert!(
