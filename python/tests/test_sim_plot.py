@@ -33,10 +33,11 @@ def test_sensor_path_estimate_follows_the_truth():
     err = np.degrees(r["est_roll_rad"] - r["roll_rad"])
     # The controller flies the AHRS attitude corrected by the estimator, which is tuned for the
     # realistic sensors (it compensates a 0.15 s GPS latency the white model does not have):
-    # through the upset on white noise its correction errs, 1.12° rms over 10 s (measured,
-    # seed 1; it was under 1° raw), 0.63° after the first 3 s.
-    assert np.sqrt(np.mean(err**2)) == pytest.approx(1.12, abs=0.1)
-    assert np.sqrt(np.mean(err[r["t_s"] >= 3.0] ** 2)) == pytest.approx(0.63, abs=0.1)
+    # through the upset on white noise its correction errs, 1.01° rms over 10 s (measured,
+    # seed 1; 1.12° with the strip-theory lateral derivatives; it was under 1° raw), 0.58°
+    # after the first 3 s (0.63° before).
+    assert np.sqrt(np.mean(err**2)) == pytest.approx(1.01, abs=0.1)
+    assert np.sqrt(np.mean(err[r["t_s"] >= 3.0] ** 2)) == pytest.approx(0.58, abs=0.1)
     alt_err = r["est_altitude_m"] + r["down_m"]
     assert np.sqrt(np.mean(alt_err**2)) < 2.0
     truth = braver.simulate(duration_s=10.0, sensors=False)
@@ -102,7 +103,9 @@ def test_simulate_rejects_bad_input():
         braver.simulate(pilot="autopilot")
     with pytest.raises(ValueError, match="stall"):
         braver.simulate(airspeed_mps=3.0)
-    with pytest.raises(RuntimeError, match="diverged"):
+    # A 10 Hz step flies open loop into the ground (as tests/cli.rs; it diverged while the
+    # strip-theory roll damping put the roll mode at dt λ = −2.9, outside RK4's −2.785).
+    with pytest.raises(RuntimeError, match="hit the ground at t = 3.70 s"):
         braver.simulate(physics_rate_hz=10, control_rate_hz=10, pilot="open-loop")
 
 

@@ -161,9 +161,10 @@ def test_gains_and_estimator_by_their_tables_names():
     turn = dict(duration_s=8.0, bank_deg=0.0, pitch_deg=0.0, heading_deg=90.0, turbulence_w20_mps=0.0,
                 sensors=False)
     max_bank_deg = lambda r: np.degrees(np.max(np.abs(r["roll_rad"])))  # noqa: E731
-    # The bank limit is flown: 22.3° under the default 25°, 10.0° under 10° (as tests/cli.rs;
-    # 23.2° and 10.3° while the natural-damping law damped the turn's own rates).
-    assert abs(max_bank_deg(braver.simulate(**turn)) - 22.30) < 0.05
+    # The bank limit is flown: 22.9° under the default 25°, 10.0° under 10° (as tests/cli.rs;
+    # 22.3° with the strip-theory lateral derivatives; 23.2° and 10.3° while the
+    # natural-damping law damped the turn's own rates).
+    assert abs(max_bank_deg(braver.simulate(**turn)) - 22.94) < 0.05
     limited = braver.simulate(**turn, gains={"bank_limit_deg": 10.0})
     assert abs(max_bank_deg(limited) - 10.00) < 0.05
     np.testing.assert_array_equal(
