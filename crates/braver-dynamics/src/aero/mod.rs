@@ -16,7 +16,7 @@
 //! - the lag of the downwash at the tail (Etkin & Reid §5.9, Nelson §3.6): the tail sees the
 //!   downwash the wing shed l_h / V earlier, ε(t) = dε/dα α(t − l_h/V), which to first order
 //!   adds C_Lα̇ = 2 η_h V_h a_h dε/dα and C_mα̇ = −2 η_h V_h a_h dε/dα l_h / c = C_mq dε/dα,
-//!   both per α̇ c / 2V (the model in `model.rs` solves for α̇ in closed form, no loop);
+//!   both per α̇ c / 2V (the model's `loads.rs` solves for α̇ in closed form, no loop);
 //! - the fin for C_Yβ = −(1 + dσ/dβ) η_v (S_v/S) a_v, C_nβ = −C_Yβ l_v / b, with DATCOM's
 //!   sidewash of the wing–body (DATCOM §5.4.1.1),
 //!   (1 + dσ/dβ) η_v = 0.724 + 3.06 (S_v/S)/(1 + cos Λ) + 0.4 z_w/d + 0.009 A; the rate terms from the fin's local sideslip
