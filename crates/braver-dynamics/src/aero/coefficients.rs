@@ -178,18 +178,7 @@ mod tests {
     fn lift_breaks_down_past_the_stall() {
         let a = Airframe::default();
         let d = AeroDerivatives::from_airframe(&a);
-        let cl_at = |alpha: f64| {
-            d.coefficients(&AeroInput {
-                alpha_rad: alpha,
-                beta_rad: 0.0,
-                p_hat: 0.0,
-                q_hat: 0.0,
-                r_hat: 0.0,
-                elevator_rad: 0.0,
-                rudder_rad: 0.0,
-            })
-            .c_lift
-        };
+        let cl_at = |alpha: f64| d.coefficients(&still_air(alpha)).c_lift;
         let below = cl_at(d.alpha_stall_rad - 0.1);
         let peak = (0..400)
             .map(|i| cl_at(i as f64 * 0.002))
