@@ -98,6 +98,10 @@ fn a_scenario_flown_by_sim_and_by_hil_agrees() {
     );
     assert!(worst[0] <= 0.3, "altitude {worst:?}");
     assert!(worst[1] <= 4.0, "heading {worst:?}");
-    assert!(worst[2] <= 4.0, "bank {worst:?}");
+    // Bank differs most while the heading steps roll the airplane, by the roll rate times the
+    // real-time offset between the two runs. The lifting line's roll damping (C_lp −0.51
+    // against strip theory's −0.73) makes the roll rate per aileron 1.43 times what it was:
+    // measured 4.20° and 4.37° in two runs on a loaded machine (2.02° in one run before).
+    assert!(worst[2] <= 5.5, "bank {worst:?}");
     assert!(worst[3] <= 0.5, "airspeed {worst:?}");
 }
