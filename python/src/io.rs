@@ -180,6 +180,7 @@ fn io_write_log<'py>(
         chunk_interval: std::time::Duration::from_millis(chunk_interval_ms),
         chunk_max_messages,
         compress,
+        log_time_origin_unix_ns: None,
     };
     let mut logger =
         Logger::create(&path, config).map_err(|e| PyIOError::new_err(e.to_string()))?;
@@ -196,9 +197,11 @@ fn io_write_log<'py>(
     Ok(d)
 }
 
-/// io_read_log(path) -> {"messages": [{topic, schema, log_time_ns, data}], "complete": bool}
+/// io_read_log(path) -> {"messages": [{topic, schema, log_time_ns, data}], "complete": bool,
+/// "stopped_by", "log_time_origin_unix_ns"}
 ///
-/// Reads up to the last complete chunk of a truncated file.
+/// Reads up to the last complete chunk of a truncated file; `log_time_ns` is the flight's
+/// time (the file's log time less the wall-clock origin, if the log has one).
 #[pyfunction]
 fn io_read_log<'py>(py: Python<'py>, path: std::path::PathBuf) -> PyResult<Bound<'py, PyDict>> {
     let log = mcap_log::read_log_file(&path).map_err(|e| PyIOError::new_err(e.to_string()))?;
@@ -215,6 +218,7 @@ fn io_read_log<'py>(py: Python<'py>, path: std::path::PathBuf) -> PyResult<Bound
     d.set_item("messages", msgs)?;
     d.set_item("complete", log.complete)?;
     d.set_item("stopped_by", log.stopped_by)?;
+    d.set_item("log_time_origin_unix_ns", log.log_time_origin_unix_ns)?;
     Ok(d)
 }
 

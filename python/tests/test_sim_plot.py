@@ -77,6 +77,42 @@ def test_flight_log_reads_in_the_official_mcap_reader(tmp_path):
     assert last_actuators["throttle"] == r["throttle"][-1]
 
 
+def test_flight_log_is_stamped_with_the_wall_clock_and_reads_back_from_zero(tmp_path):
+    from mcap.reader import make_reader
+    import json
+    import time
+
+    path = tmp_path / "flight.mcap"
+    before_ns = time.time_ns()
+    r = braver.simulate(duration_s=3.0, log_path=str(path))
+    after_ns = time.time_ns()
+    with open(path, "rb") as f:
+        reader = make_reader(f)
+        (meta,) = [m for m in reader.iter_metadata() if m.name == "braver.time"]
+        origin_ns = int(meta.metadata["log_time_origin_unix_ns"])
+        states = [
+            (message.log_time, message.publish_time, json.loads(message.data)["t_ns"])
+            for _, _, message in reader.iter_messages(topics=["/state"])
+        ]
+    # The origin is the wall clock when the flight started: between the call and its return.
+    assert before_ns <= origin_ns <= after_ns
+    # Each message is stamped the origin plus its flight time, which the message keeps.
+    assert len(states) == len(r["t_s"])
+    for log_time, publish_time, t_ns in states:
+        assert log_time == publish_time == origin_ns + t_ns
+    assert states[0][2] == 0
+    # Our readers give the flight's own time axis from 0, the same as the returned arrays.
+    log = braver.io.read_log(str(path))
+    assert log["log_time_origin_unix_ns"] == origin_ns
+    t_state = [m["log_time_ns"] for m in log["messages"] if m["topic"] == "/state"]
+    assert t_state == [t_ns for _, _, t_ns in states]
+    np.testing.assert_allclose(np.array(t_state) * 1e-9, r["t_s"], rtol=0, atol=1e-9)
+    # Replay reads the same time axis: the log flies again identically.
+    same = braver.replay(str(path))
+    assert same["first_difference_s"] is None
+    np.testing.assert_array_equal(same["replayed_elevator_rad"], r["elevator_rad"])
+
+
 def test_simulate_returns_the_wind_estimate():
     # 40 s of the main job in a 3 m/s wind blowing east, straight ahead after the upset.
     r = braver.simulate(duration_s=40.0, wind_ned_mps=(0.0, 3.0, 0.0))

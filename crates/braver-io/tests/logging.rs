@@ -92,6 +92,7 @@ fn write_log(
         chunk_interval: Duration::from_millis(interval_ms),
         chunk_max_messages: 0,
         compress: true,
+        log_time_origin_unix_ns: None,
     };
     let mut logger = Logger::create(path, config).unwrap();
     for (i, r) in recs.iter().enumerate() {
@@ -159,6 +160,7 @@ fn full_queue_counts_drops_without_waiting() {
         chunk_interval: Duration::from_millis(100),
         chunk_max_messages: 0,
         compress: false,
+        log_time_origin_unix_ns: None,
     };
     let mut logger = Logger::create(dir.join("drop.mcap"), config).unwrap();
     let rec = records(1)[0];
@@ -268,6 +270,54 @@ fn our_reader_agrees_with_the_mcap_crate() {
         assert_eq!(a.data, b.data.as_ref());
     }
     std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_wall_clock_origin_stamps_the_file_and_our_reader_takes_it_off() {
+    const ORIGIN_NS: u64 = 1_766_000_000_123_456_789;
+    let recs = records(40);
+    let path = std::env::temp_dir().join(format!("braver-io-origin-{}.mcap", std::process::id()));
+    let mut logger = Logger::create(
+        &path,
+        LogConfig {
+            chunk_max_messages: 8,
+            log_time_origin_unix_ns: Some(ORIGIN_NS),
+            ..LogConfig::default()
+        },
+    )
+    .unwrap();
+    for r in &recs {
+        assert!(logger.log(*r));
+    }
+    logger.finish().unwrap();
+    let bytes = std::fs::read(&path).unwrap();
+    std::fs::remove_file(&path).ok();
+    let ours = mcap_log::read_log(&bytes).unwrap();
+    assert!(ours.complete);
+    assert_eq!(ours.log_time_origin_unix_ns, Some(ORIGIN_NS));
+    let theirs: Vec<_> = mcap::MessageStream::new(&bytes)
+        .unwrap()
+        .map(|m| m.unwrap())
+        .collect();
+    assert_eq!(ours.messages.len(), recs.len());
+    assert_eq!(theirs.len(), recs.len());
+    for ((a, b), r) in ours.messages.iter().zip(&theirs).zip(&recs) {
+        assert_eq!(a.log_time_ns, r.t_ns(), "ours: the flight time");
+        assert_eq!(b.log_time, ORIGIN_NS + r.t_ns(), "the file: the wall clock");
+        assert_eq!(b.publish_time, b.log_time);
+    }
+    let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+    assert_eq!(summary.metadata_indexes.len(), 1);
+    let meta = mcap::read::metadata(&bytes, &summary.metadata_indexes[0]).unwrap();
+    assert_eq!(meta.name, mcap_log::TIME_METADATA);
+    assert_eq!(
+        meta.metadata[mcap_log::TIME_ORIGIN_KEY],
+        ORIGIN_NS.to_string()
+    );
+    // The streaming reader knows the origin before the first message.
+    let mut reader = mcap_log::LogReader::new(&bytes[..]).unwrap();
+    assert!(reader.next_message().is_some());
+    assert_eq!(reader.log_time_origin_unix_ns(), Some(ORIGIN_NS));
 }
 
 #[test]

@@ -17,6 +17,11 @@
 //! as [`item_values`] and [`gains_values`] lay them out), and [`GroundReplay`] makes the same
 //! changes again in replay before the same cycle.
 //!
+//! The log is stamped with the wall clock: a message's MCAP log time is the time the log was
+//! opened plus its cycle's flight time, so Foxglove's timeline shows the date of the flight;
+//! the messages keep the flight time (`t_ns`), and braver-io's reader (replay, the Python
+//! readers) subtracts the origin again.
+//!
 //! In flight the loop never waits for the log (a full queue drops and counts). A simulation
 //! runs faster than real time, so there [`FlightLog::record`] can be told to wait for room in
 //! the queue instead: nothing is lost.
@@ -74,6 +79,7 @@ impl FlightLog {
             // cap its chunks would grow past what a reader accepts (64 MiB). In flight the
             // 0.5 s timer closes them first (about 450 messages at 100 Hz).
             chunk_max_messages: 4096,
+            log_time_origin_unix_ns: Some(wall_clock_unix_ns()),
             ..LogConfig::default()
         };
         Ok(Self {
@@ -84,7 +90,7 @@ impl FlightLog {
     }
 
     /// The log on any seekable writer `w` (a file the caller opened, a buffer), dropping records
-    /// when its queue is full.
+    /// when its queue is full; its log times are the flight times (no wall-clock origin).
     pub fn with_writer(
         w: impl std::io::Write + std::io::Seek + Send + 'static,
     ) -> Result<Self, LogError> {
@@ -448,4 +454,11 @@ impl GroundReplay {
             core.loiter_at(c);
         }
     }
+}
+
+/// Now on the wall clock, ns since the Unix epoch (0 on a clock set before 1970).
+fn wall_clock_unix_ns() -> u64 {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| u64::try_from(d.as_nanos()).unwrap_or(u64::MAX))
 }

@@ -24,6 +24,14 @@ pub const MESSAGE_ENCODING: &str = "json";
 /// How every schema is written.
 pub const SCHEMA_ENCODING: &str = "jsonschema";
 
+/// The metadata record that says where a log's times start on the wall clock: a log written
+/// with [`LogConfig::log_time_origin_unix_ns`](super::LogConfig::log_time_origin_unix_ns)
+/// stamps each message at that origin plus its flight time, so viewers such as Foxglove place
+/// the flight on the calendar, and [`LogReader`](super::LogReader) subtracts it again.
+pub const TIME_METADATA: &str = "braver.time";
+/// The key of [`TIME_METADATA`] holding the origin, decimal nanoseconds since the Unix epoch.
+pub const TIME_ORIGIN_KEY: &str = "log_time_origin_unix_ns";
+
 const fn ch(topic: &'static str, schema_name: &'static str) -> Channel {
     Channel { topic, schema_name }
 }

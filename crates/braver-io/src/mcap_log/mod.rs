@@ -15,6 +15,12 @@
 //! file whose chunks up to the last interval are complete; the reader reads such a file up to
 //! its last complete chunk.
 //!
+//! Time: a message's log time is its flight time (ns from the flight's start) plus, if the
+//! log was written with [`LogConfig::log_time_origin_unix_ns`], the wall-clock start, which a
+//! metadata record ([`TIME_METADATA`]) also holds; the messages keep the flight time in their
+//! `t_ns` field. [`LogReader`] subtracts the origin, so every consumer here (replay, the
+//! Python readers) sees the flight's own time axis from 0, while Foxglove shows the date.
+//!
 //! Reading: [`LogReader`] streams a log one chunk at a time from any [`std::io::Read`], with
 //! every size bounded by [`ReadLimits`] (a chunk's decompressed size above all), and hands out
 //! messages one by one, so a consumer never holds the whole log. [`read_log`] and
@@ -33,7 +39,7 @@ pub mod records;
 pub mod schemas;
 pub mod writer;
 
-pub use channels::{CHANNELS, Channel, Encoder, Publish, topic};
+pub use channels::{CHANNELS, Channel, Encoder, Publish, TIME_METADATA, TIME_ORIGIN_KEY, topic};
 pub use reader::{
     LogContents, LogEnd, LogReader, LoggedMessage, MAX_CHUNK_BYTES, ReadLimits, ReadStop, read_log,
     read_log_file,

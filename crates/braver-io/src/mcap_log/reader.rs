@@ -27,6 +27,7 @@ const OP_SCHEMA: u8 = 0x03;
 const OP_CHANNEL: u8 = 0x04;
 const OP_MESSAGE: u8 = 0x05;
 const OP_CHUNK: u8 = 0x06;
+const OP_METADATA: u8 = 0x0C;
 
 /// Bytes charged per schema or channel kept, on top of its name.
 const METADATA_ENTRY_BYTES: u64 = 64;
@@ -167,7 +168,8 @@ pub struct LoggedMessage {
     pub topic: String,
     /// Schema name, e.g. `foxglove.LocationFix`.
     pub schema: String,
-    /// Log time, ns.
+    /// Log time, ns from the flight's start: the file's log time less the log's wall-clock
+    /// origin, if it has one ([`super::TIME_METADATA`]).
     pub log_time_ns: u64,
     /// The JSON message.
     pub data: Vec<u8>,
@@ -195,6 +197,8 @@ pub struct LogContents {
     pub complete: bool,
     /// Why reading stopped early, for a truncated or damaged file.
     pub stopped_by: Option<String>,
+    /// The wall-clock time of the flight's time 0, ns since the Unix epoch, if the log holds it.
+    pub log_time_origin_unix_ns: Option<u64>,
 }
 
 /// A bounds-checked little-endian reader over one record body in memory.
@@ -248,6 +252,8 @@ struct Meta {
     schemas: HashMap<u16, Arc<str>>,
     channels: HashMap<u16, Channel>,
     bytes: u64,
+    /// The log's wall-clock origin, subtracted from each message's log time.
+    origin_ns: Option<u64>,
 }
 
 impl Meta {
@@ -290,8 +296,9 @@ impl At {
     }
 }
 
-/// Applies one schema, channel or message record; other records are not needed to read
-/// messages (indexes, statistics, data end, attachments, metadata).
+/// Applies one schema, channel, message or metadata record (of metadata only the time
+/// origin); other records are not needed to read messages (indexes, statistics, data end,
+/// attachments).
 fn apply(
     op: u8,
     body: &[u8],
@@ -350,6 +357,9 @@ fn apply(
             let channel = b.u16().ok_or_else(|| bad("message channel id"))?;
             let _sequence = b.u32().ok_or_else(|| bad("message sequence"))?;
             let log_time_ns = b.u64().ok_or_else(|| bad("message log time"))?;
+            let log_time_ns = log_time_ns
+                .checked_sub(meta.origin_ns.unwrap_or(0))
+                .ok_or_else(|| bad("message log time before the log's time origin"))?;
             let _publish = b.u64().ok_or_else(|| bad("message publish time"))?;
             let ch = meta
                 .channels
@@ -365,6 +375,25 @@ fn apply(
                 log_time_ns,
                 data: b.0.to_vec(),
             }))
+        }
+        OP_METADATA => {
+            let name = b.string().ok_or_else(|| bad("metadata name"))?;
+            if name != super::TIME_METADATA {
+                return Ok(Applied::Nothing);
+            }
+            let map_len = b.u32().ok_or_else(|| bad("metadata map length"))?;
+            let mut map = Rd(b.take(map_len as u64).ok_or_else(|| bad("metadata map"))?);
+            while !map.0.is_empty() {
+                let key = map.string().ok_or_else(|| bad("metadata key"))?;
+                let value = map.string().ok_or_else(|| bad("metadata value"))?;
+                if key == super::TIME_ORIGIN_KEY {
+                    let origin = value
+                        .parse()
+                        .map_err(|_| bad(&format!("time origin {value:?} is not a u64")))?;
+                    meta.origin_ns = Some(origin);
+                }
+            }
+            Ok(Applied::Nothing)
         }
         _ => Ok(Applied::Nothing),
     }
@@ -523,6 +552,12 @@ impl<R: Read> LogReader<R> {
         }
     }
 
+    /// The wall-clock time of the flight's time 0, ns since the Unix epoch, once read (the
+    /// writer puts it before the first message), if the log holds it.
+    pub fn log_time_origin_unix_ns(&self) -> Option<u64> {
+        self.meta.origin_ns
+    }
+
     /// How the read ended, once the messages have run out (`None` before).
     pub fn end(&self) -> Option<&LogEnd> {
         self.end.as_ref()
@@ -548,6 +583,7 @@ impl<R: Read> LogReader<R> {
             messages,
             complete: end.complete,
             stopped_by: end.stopped_by.map(|s| s.to_string()),
+            log_time_origin_unix_ns: self.meta.origin_ns,
         }
     }
 
@@ -641,7 +677,7 @@ impl<R: Read> LogReader<R> {
                 self.chunk(at, len)?;
                 Ok(Step::More)
             }
-            OP_SCHEMA | OP_CHANNEL | OP_MESSAGE => {
+            OP_SCHEMA | OP_CHANNEL | OP_MESSAGE | OP_METADATA => {
                 if len > self.limits.max_record_bytes {
                     return Err(ReadStop::RecordTooLarge {
                         op,
@@ -840,6 +876,11 @@ impl<R: Read> LogReader<R> {
             let Some(body) = r.take(len) else {
                 return Err(here.malformed(op, &format!("cut short ({len} bytes claimed)")));
             };
+            // Metadata belongs outside chunks (the MCAP spec), where a damaged chunk cannot
+            // take it back.
+            if op == OP_METADATA {
+                continue;
+            }
             if let Applied::Message(m) =
                 apply(op, body, here, &mut self.meta, &self.limits, Some(undo))?
             {

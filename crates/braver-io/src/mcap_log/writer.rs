@@ -18,7 +18,10 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use super::LogError;
-use super::channels::{CHANNELS, Encoder, MESSAGE_ENCODING, Publish, SCHEMA_ENCODING, schema_of};
+use super::channels::{
+    CHANNELS, Encoder, MESSAGE_ENCODING, Publish, SCHEMA_ENCODING, TIME_METADATA, TIME_ORIGIN_KEY,
+    schema_of,
+};
 use super::records::{LogRecord, RAW_MAX, RawBytes, SensorId};
 
 /// Logger settings.
@@ -33,6 +36,10 @@ pub struct LogConfig {
     pub chunk_max_messages: usize,
     /// zstd-compress chunks.
     pub compress: bool,
+    /// The wall-clock time the records' time 0 is, ns since the Unix epoch: each message is
+    /// stamped this plus its record's time, and a [`TIME_METADATA`] record holds it. `None`:
+    /// the records' own times.
+    pub log_time_origin_unix_ns: Option<u64>,
 }
 
 impl Default for LogConfig {
@@ -42,6 +49,7 @@ impl Default for LogConfig {
             chunk_interval: Duration::from_millis(500),
             chunk_max_messages: 0,
             compress: true,
+            log_time_origin_unix_ns: None,
         }
     }
 }
@@ -134,7 +142,9 @@ impl Logger {
         let (producer, consumer) = rtrb::RingBuffer::new(config.queue_capacity);
         let dropped = Arc::new(AtomicU64::new(0));
         let mut sinks = Sinks {
-            mcap: w.map(|w| McapSink::new(w, config.compress)).transpose()?,
+            mcap: w
+                .map(|w| McapSink::new(w, config.compress, config.log_time_origin_unix_ns))
+                .transpose()?,
             live,
             encoder: Encoder::default(),
             sync: sync.map(Syncer::start).transpose()?,
@@ -243,10 +253,12 @@ struct McapSink<W: Write + Seek> {
     schema_ids: [u16; CHANNELS.len()],
     channel_ids: [Option<u16>; CHANNELS.len()],
     sequence: u32,
+    /// Added to each record's time to make its log time.
+    origin_ns: u64,
 }
 
 impl<W: Write + Seek> McapSink<W> {
-    fn new(w: W, compress: bool) -> Result<Self, LogError> {
+    fn new(w: W, compress: bool, origin_ns: Option<u64>) -> Result<Self, LogError> {
         let opts = mcap::WriteOptions::new()
             .compression(if compress {
                 Some(mcap::Compression::Zstd)
@@ -269,11 +281,19 @@ impl<W: Write + Seek> McapSink<W> {
                 }
             };
         }
+        if let Some(origin) = origin_ns {
+            // Before any message, so that a streaming reader knows the origin from the start.
+            writer.write_metadata(&mcap::records::Metadata {
+                name: TIME_METADATA.into(),
+                metadata: [(TIME_ORIGIN_KEY.to_string(), origin.to_string())].into(),
+            })?;
+        }
         Ok(McapSink {
             writer,
             schema_ids,
             channel_ids: [None; CHANNELS.len()],
             sequence: 0,
+            origin_ns: origin_ns.unwrap_or(0),
         })
     }
 
@@ -292,6 +312,7 @@ impl<W: Write + Seek> McapSink<W> {
             }
         };
         self.sequence = self.sequence.wrapping_add(1);
+        let t_ns = self.origin_ns.saturating_add(t_ns);
         self.writer.write_to_known_channel(
             &mcap::records::MessageHeader {
                 channel_id: id,
