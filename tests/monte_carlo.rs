@@ -131,6 +131,8 @@ fn the_cli_runs_a_campaign_and_refuses_bad_input_by_name() {
         "4",
         "-d",
         "mass=0.05",
+        "-d",
+        "gains.roll_ks1=uniform:0.5:2",
         "--json",
         "--out",
         csv.to_str().unwrap(),
@@ -143,6 +145,22 @@ fn the_cli_runs_a_campaign_and_refuses_bad_input_by_name() {
     let rows = std::fs::read_to_string(&csv).unwrap();
     assert_eq!(rows.lines().count(), 5);
     assert!(rows.starts_with("index,seed,outcome,reason,"));
+    // The gain study's factors are a column, drawn per run within their law.
+    let header: Vec<&str> = rows.lines().next().unwrap().split(',').collect();
+    let col = header
+        .iter()
+        .position(|c| *c == "gain_scale.roll_ks1")
+        .unwrap();
+    for line in rows.lines().skip(1) {
+        // Counted from the end: a reason may hold a comma, the numbers after it do not.
+        let k: f64 = line
+            .rsplit(',')
+            .nth(header.len() - 1 - col)
+            .unwrap()
+            .parse()
+            .unwrap();
+        assert!((0.5..=2.0).contains(&k), "{line}");
+    }
     std::fs::remove_file(&csv).ok();
     for (args, expect) in [
         (vec!["-n", "0"], "--runs (-n) must be within"),
@@ -154,6 +172,10 @@ fn the_cli_runs_a_campaign_and_refuses_bad_input_by_name() {
             "--dispersion: dispersion \"wings\": unknown",
         ),
         (vec!["-d", "aero=uniform:1.2:0.8"], "uniform needs"),
+        (
+            vec!["-d", "gains.roll_kp=0.1"],
+            "--dispersion: dispersion \"gains.roll_kp\": unknown",
+        ),
         (vec!["--scenario", "no-such"], "no scenario \"no-such\""),
         (
             vec!["-n", "1", "--out", "/no/such/dir/runs.parquet"],
@@ -277,4 +299,123 @@ fn the_realistic_sensors_are_dispersed_and_each_run_flies_again_exactly() {
     .unwrap_err()
     .to_string();
     assert!(e.contains("needs the simulated sensors"), "{e}");
+}
+
+/// Flies `range` of the campaign of `base` with the dispersions `specs`, seeded `seed`.
+fn fly_specs(
+    base: &SimConfig,
+    specs: &[&str],
+    seed: u64,
+    range: std::ops::Range<usize>,
+) -> Result<Vec<RunResult>, braver_sim::monte_carlo::CampaignError> {
+    let mut d = Dispersions::default();
+    for spec in specs {
+        d.add_spec(spec).unwrap();
+    }
+    Campaign {
+        aircraft: &Aircraft::default(),
+        base,
+        dispersions: &d,
+        seed,
+    }
+    .fly_range(range, Some(2), &Control::default())
+}
+
+#[test]
+fn a_roll_gain_study_is_a_campaign() {
+    use braver_sim::monte_carlo::{parameters, params_from};
+    let (a, base) = (Aircraft::default(), short());
+    // Seed 17's first four runs draw factors 0.35, 2.74, 3.69 and 1.23: across the range.
+    let runs = fly_specs(&base, &["gains.roll_ks1=uniform:0.25:4"], 17, 0..4).unwrap();
+    let factor = |r: &RunResult, column: &str| {
+        parameters(&r.params)
+            .into_iter()
+            .find(|(n, _)| n == column)
+            .unwrap()
+            .1
+    };
+    let mut study: Vec<(f64, f64)> = runs
+        .iter()
+        .map(|r| {
+            (
+                factor(r, "gain_scale.roll_ks1"),
+                r.metrics.hold_rms_bank_deg,
+            )
+        })
+        .collect();
+    study.sort_by(|x, y| x.0.total_cmp(&y.0));
+    eprintln!("roll k_s1 factor, rms bank deg: {study:?}");
+    // Only the roll gain differs between the runs (the same turbulence and sensor noise): the
+    // stiffer the roll loop, the smaller the bank error, run by run; it levels off at 6.0°
+    // from 2.7 times the gain on (measured: 11.74°, 6.58°, 6.0006°, 6.0000°; 0.01° of slack
+    // where it is level).
+    assert!(
+        study.windows(2).all(|w| w[1].1 < w[0].1 + 0.01),
+        "the rms bank falls as the gain rises: {study:?}"
+    );
+    let (weakest, stiffest) = (study[0], study[study.len() - 1]);
+    assert!((weakest.1 - 11.74).abs() < 0.1, "{study:?}");
+    assert!((stiffest.1 - 6.00).abs() < 0.1, "{study:?}");
+    for r in &runs {
+        let c = run_config(&base, &r.params);
+        let k = factor(r, "gain_scale.roll_ks1");
+        assert_eq!(c.gains.attitude.ks1[2], base.gains.attitude.ks1[2] * k);
+        assert_eq!(c.gains.attitude.ks1[1], base.gains.attitude.ks1[1]);
+        // The row read back by name is the run: it flies again exactly.
+        let row = parameters(&r.params);
+        let p = params_from(r.params.index, r.params.seed, |name| {
+            row.iter().find(|(n, _)| n == name).map(|(_, v)| *v)
+        })
+        .unwrap();
+        assert_eq!(p, r.params);
+        assert_eq!(fly(&a, &run_config(&base, &p)).unwrap(), r.metrics);
+    }
+}
+
+#[test]
+fn estimator_settings_are_dispersed_and_checked_by_name() {
+    use braver_sim::monte_carlo::{CampaignError, draw, parameters};
+    let base = short();
+    let specs = [
+        "estimator.gps_latency_s=uniform:0.5:1.5",
+        "gains.l1_period_s=0.1",
+    ];
+    let mut d = Dispersions::default();
+    for spec in specs {
+        d.add_spec(spec).unwrap();
+    }
+    for i in 0..20 {
+        let p = draw(&base, &d, 5, i);
+        let c = run_config(&base, &p);
+        let k = parameters(&p)
+            .into_iter()
+            .find(|(n, _)| n == "estimator_scale.gps_latency_s")
+            .unwrap()
+            .1;
+        assert!((0.5..=1.5).contains(&k));
+        assert_eq!(c.estimator.gps_latency_s, base.estimator.gps_latency_s * k);
+        assert_ne!(c.gains.guidance, base.gains.guidance);
+        assert_eq!(c.gains.attitude, base.gains.attitude);
+    }
+    // A drawn setting the estimator refuses stops the campaign, naming the run and the setting.
+    let e = fly_specs(&base, &["estimator.gps_latency_s=uniform:5:6"], 1, 0..2).unwrap_err();
+    assert!(matches!(e, CampaignError::Run { index: 0, .. }), "{e}");
+    assert!(e.to_string().contains("estimator.gps_latency_s"), "{e}");
+    // Without simulated sensors there is no estimator to disperse.
+    let mut truth = base.clone();
+    truth.sensors = None;
+    let e = fly_specs(&truth, &specs, 1, 0..1).unwrap_err();
+    assert!(e.to_string().contains("estimator.gps_latency_s"), "{e}");
+    // Unknown gains and settings, and the set-points (not gains), are refused by name.
+    for bad in [
+        "gains.roll_kp",
+        "gains.airspeed_mps",
+        "estimator.fly_estimated_airspeed",
+    ] {
+        let e = Dispersions::default()
+            .add_spec(&format!("{bad}=0.1"))
+            .unwrap_err();
+        assert_eq!(e.name, bad);
+        assert!(e.message.contains("gains.NAME (roll_ks1,"), "{e}");
+    }
 }

@@ -6,8 +6,8 @@ parameters from its own generator seeded by ``seed`` and ``i``, so the results d
 the workers, on the chunking, or on whether a Dask cluster flew them; and every run records
 the parameters it drew, so :func:`refly` flies it again exactly.
 
-Dispersions (of the simulated airplane, the wind and the sensors; the flight controller keeps
-its nominal model), a dict of name -> law, where a law is a number ``sigma`` (normal: a factor
+Dispersions (of the simulated airplane, the wind, the sensors, and the controller's gains and
+estimator settings; the flight controller keeps its nominal model of the airplane), a dict of name -> law, where a law is a number ``sigma`` (normal: a factor
 ``1 + sigma * N(0, 1)``), ``("normal", sigma)`` or ``("uniform", lo, hi)`` (a factor drawn
 uniformly):
 
@@ -28,6 +28,11 @@ uniformly):
                     offset sigma and noise)
 ``sensors.NAME``    one realistic-model parameter (``sensors.pitot.scale``), instead of
                     ``sensors``' draw
+``gains.NAME``      factor on one of the controller's gains, by its ``[gains]`` key or L1
+                    parameter (``gains.roll_ks1``, column ``gain_scale.roll_ks1``), kept
+                    within the gain's range: a gain study is a campaign
+``estimator.NAME``  factor on one of the estimator's settings, by its ``[estimator]`` key
+                    (``estimator.gps_latency_s``, column ``estimator_scale.gps_latency_s``)
 ==================  ===============================================================
 
 The realistic model's constant errors (the biases, the Pitot's offset) follow from the run's
@@ -246,9 +251,11 @@ def refly(
     if not isinstance(run, Mapping) and not hasattr(run, "__getitem__"):
         raise TypeError(f"run must be a row of a monte_carlo result, got {type(run).__name__}")
     params = {k: (int(v) if k == "seed" else float(v)) for k, v in dict(run).items()
-              if k == "seed" or k.startswith(("aero_scale.", "sensor_scale.")) or k in _PARAMS}
+              if k == "seed" or k.startswith(_SCALED) or k in _PARAMS}
     return _braver._fly_params(text, is_toml, params, None if airframe is None else os.fspath(airframe))
 
+
+_SCALED = ("aero_scale.", "sensor_scale.", "gain_scale.", "estimator_scale.")
 
 _PARAMS = {
     "mass_scale",

@@ -187,6 +187,9 @@ fn _fly_params<'py>(
     if let Some((field, message)) = config.world.dispersion.first_violation() {
         return Err(value_error(format!("params: {field}: {message}")));
     }
+    if let Some(message) = braver_sim::monte_carlo::run_config_violation(&config) {
+        return Err(value_error(format!("params: {message}")));
+    }
     let aircraft = crate::convert::aircraft_arg(airframe.as_deref())?;
     let world = config.world.aircraft(&aircraft);
     let (samples, metrics) = py

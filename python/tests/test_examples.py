@@ -32,7 +32,8 @@ def test_reproduce_the_paper(tmp_path):
 
 def test_a_gain_study(tmp_path):
     out = run("gain_study.py", cwd=tmp_path)
-    assert out.count("\n") == 5 and "least altitude error with altitude_kp_rad_per_m" in out
+    assert out.count("\n") == 6 and "least altitude error with altitude_kp_rad_per_m" in out
+    assert "campaign of 16 runs, roll_ks1 x " in out
 
 
 def test_a_custom_controller_through_the_simulator(tmp_path):

@@ -235,3 +235,27 @@ def test_without_tqdm_a_progress_bar_asked_for_says_how_to_get_one(monkeypatch, 
     without_module(monkeypatch, "tqdm")
     with pytest.warns(UserWarning, match="pip install tqdm"):
         braver.monte_carlo(short, n=1, progress=True)
+
+
+def test_a_gain_study_is_a_campaign_and_its_rows_fly_again_with_their_gains(short):
+    # The roll loop's k_s1 dispersed with the estimator's GPS latency (seed 17: factors across
+    # the range); everything else as the scenario flies it.
+    laws = {"gains.roll_ks1": ("uniform", 0.25, 4.0), "estimator.gps_latency_s": ("uniform", 0.5, 1.5)}
+    runs = braver.monte_carlo(short, n=4, dispersions=laws, seed=17, progress=False)
+    k = runs["gain_scale.roll_ks1"]
+    assert np.all((0.25 <= k) & (k <= 4.0)) and len(set(k)) == 4
+    latency = runs["estimator_scale.gps_latency_s"]
+    assert np.all((0.5 <= latency) & (latency <= 1.5))
+    # Every gain and estimator setting has its column; the undispersed ones stay 1.
+    assert np.all(runs["gain_scale.pitch_ks1"] == 1.0) and np.all(runs["estimator_scale.gps_gate_chi2"] == 1.0)
+    # The weakest roll gain leaves the largest bank error.
+    assert runs["hold_rms_bank_deg"][np.argmin(k)] == max(runs["hold_rms_bank_deg"])
+    for i in range(4):
+        m = braver.refly(short, row(runs, i))["metrics"]
+        assert m["hold_rms_bank_deg"] == runs["hold_rms_bank_deg"][i]
+    with pytest.raises(ValueError, match="gain_scale.roll_ks1 out of range"):
+        braver.refly(short, {**row(runs, 0), "gain_scale.roll_ks1": 11.0})
+    with pytest.raises(ValueError, match="estimator.gps_latency_s"):
+        braver.refly(short, {**row(runs, 0), "estimator_scale.gps_latency_s": 10.0})
+    with pytest.raises(ValueError, match="gains.airspeed_mps.*unknown"):
+        braver.monte_carlo(short, n=1, dispersions={"gains.airspeed_mps": 0.1}, progress=False)

@@ -21,6 +21,11 @@
 //! | `turbulence_seed` | each run its own turbulence and sensor-noise seed (the value is ignored) |
 //! | `sensors` | the `white` model: one factor on every noise; the `realistic` model: each of its error parameters ([`SENSOR_PARAMETERS`]: the GPS's Gauss–Markov and white σ, the gyro and accelerometer bias σ and noise, the magnetometer's offset σ and hard iron, the Pitot's scale, offset σ and noise) by its own factor |
 //! | `sensors.NAME` | one realistic-model parameter (`sensors.pitot.scale`), instead of `sensors`' draw for it |
+//! | `gains.NAME` | factor on one of the controller's gains (`gains.roll_ks1`, a parameter of the `[gains]` table or the L1 guidance), kept within its range ([`controller`]) |
+//! | `estimator.NAME` | factor on one of the estimator's settings (`estimator.gps_latency_s`, [`ESTIMATOR_PARAMETERS`]) |
+//!
+//! The controller flies its nominal model of the airplane, but with the dispersed gains and
+//! estimator settings: a gain study is a campaign whose run table holds each run's factors.
 //!
 //! The realistic model's constant errors (each gyro's and accelerometer's bias, the Pitot's
 //! offset, the heading offset) are drawn by the sensor suite from the run's seed with the
@@ -34,6 +39,10 @@ use crate::world::sensors::SensorModel;
 use braver_dynamics::Aircraft;
 use braver_dynamics::dispersion::{COEFFICIENTS, Dispersion};
 use braver_dynamics::seeded::sim_rng;
+use controller::{
+    ESTIMATOR_PARAMETERS, GAIN_SLOTS, estimator_index, gain_factors, gain_index, gain_names,
+    scale_estimator, scale_gains,
+};
 use rand::Rng;
 use rand_distr::StandardNormal;
 use rayon::prelude::*;
@@ -83,6 +92,10 @@ pub enum Target {
     Sensors,
     /// One realistic-model parameter's factor, by its index in [`SENSOR_PARAMETERS`].
     SensorParameter(usize),
+    /// One gain's factor, by its index in braver-flight's parameter table.
+    Gain(usize),
+    /// One estimator setting's factor, by its index in [`ESTIMATOR_PARAMETERS`].
+    Estimator(usize),
 }
 
 /// The realistic sensor model's error parameters that `sensors` disperses, by their names in a
@@ -161,14 +174,20 @@ impl Dispersions {
                     .and_then(Dispersion::coefficient_index),
                 name.strip_prefix("sensors.")
                     .and_then(|n| SENSOR_PARAMETERS.iter().position(|p| *p == n)),
+                name.strip_prefix("gains.").and_then(gain_index),
+                name.strip_prefix("estimator.").and_then(estimator_index),
             ) {
-                (Some(i), _) => Target::Coefficient(i),
-                (_, Some(i)) => Target::SensorParameter(i),
+                (Some(i), ..) => Target::Coefficient(i),
+                (_, Some(i), ..) => Target::SensorParameter(i),
+                (_, _, Some(i), _) => Target::Gain(i),
+                (.., Some(i)) => Target::Estimator(i),
                 _ => {
                     return Err(err(format!(
-                        "unknown; known: mass, inertia, cg, aero, aero.NAME ({}), wind, turbulence, turbulence_seed, sensors, sensors.NAME ({})",
+                        "unknown; known: mass, inertia, cg, aero, aero.NAME ({}), wind, turbulence, turbulence_seed, sensors, sensors.NAME ({}), gains.NAME ({}), estimator.NAME ({})",
                         COEFFICIENTS.map(|(n, _)| n).join(", "),
-                        SENSOR_PARAMETERS.join(", ")
+                        SENSOR_PARAMETERS.join(", "),
+                        gain_names().map(|(_, n)| n).collect::<Vec<_>>().join(", "),
+                        ESTIMATOR_PARAMETERS.join(", ")
                     )));
                 }
             },
@@ -255,6 +274,28 @@ pub struct RunParams {
     /// Factors on the realistic sensor model's parameters, in the order of
     /// [`SENSOR_PARAMETERS`].
     pub sensor_scales: [f64; SENSOR_PARAMETERS.len()],
+    /// Factors on the controller's gains, in the order of braver-flight's parameter table
+    /// (the set-points' stay 1).
+    pub gain_scales: [f64; GAIN_SLOTS],
+    /// Factors on the estimator's settings, in the order of [`ESTIMATOR_PARAMETERS`].
+    pub estimator_scales: [f64; ESTIMATOR_PARAMETERS.len()],
+}
+
+impl RunParams {
+    /// Run `index` flying `seed` with nothing dispersed.
+    pub fn nominal(index: usize, seed: u64) -> RunParams {
+        RunParams {
+            index,
+            seed,
+            dispersion: Dispersion::default(),
+            wind_ne_mps: [0.0; 2],
+            turbulence_scale: 1.0,
+            sensor_scale: 1.0,
+            sensor_scales: [1.0; SENSOR_PARAMETERS.len()],
+            gain_scales: [1.0; GAIN_SLOTS],
+            estimator_scales: [1.0; ESTIMATOR_PARAMETERS.len()],
+        }
+    }
 }
 
 /// One run: what it drew and what it achieved.
@@ -306,15 +347,7 @@ pub fn run_seed(seed: u64, index: usize) -> u64 {
 /// The parameters run `index` draws.
 pub fn draw(base: &SimConfig, dispersions: &Dispersions, seed: u64, index: usize) -> RunParams {
     let mut rng = sim_rng(run_seed(seed, index));
-    let mut p = RunParams {
-        index,
-        seed: base.seed,
-        dispersion: Dispersion::default(),
-        wind_ne_mps: [0.0; 2],
-        turbulence_scale: 1.0,
-        sensor_scale: 1.0,
-        sensor_scales: [1.0; SENSOR_PARAMETERS.len()],
-    };
+    let mut p = RunParams::nominal(index, base.seed);
     let realistic = matches!(base.sensors, Some(SensorModel::Realistic(_)));
     let mut sample = |d: &Distribution, offset: bool| -> f64 {
         match *d {
@@ -353,6 +386,8 @@ pub fn draw(base: &SimConfig, dispersions: &Dispersions, seed: u64, index: usize
             }
             Target::Sensors => p.sensor_scale = sample(d, false),
             Target::SensorParameter(i) => p.sensor_scales[*i] = sample(d, false),
+            Target::Gain(i) => p.gain_scales[*i] = sample(d, false),
+            Target::Estimator(i) => p.estimator_scales[*i] = sample(d, false),
         }
     }
     p
@@ -388,8 +423,19 @@ pub fn run_config(base: &SimConfig, p: &RunParams) -> SimConfig {
         // The Pitot's scale is a factor itself, kept within the model's bounds.
         m.pitot.scale = m.pitot.scale.clamp(0.5, 2.0);
     }
+    scale_gains(&mut c.gains, &p.gain_scales);
+    scale_estimator(&mut c.estimator, &p.estimator_scales);
     c.seed = p.seed;
     c
+}
+
+/// Why a run's configuration cannot be flown: a dispersed estimator setting outside the
+/// estimator's check, naming it.
+pub fn run_config_violation(config: &SimConfig) -> Option<String> {
+    config
+        .estimator
+        .first_violation()
+        .map(|(field, message)| format!("{field}: {message}"))
 }
 
 /// Flies one configuration to its metrics (a ground hit or a divergence is an outcome; a
@@ -451,6 +497,12 @@ impl Campaign<'_> {
                         "dispersion \"sensors\" needs the simulated sensors: the scenario has [sensors] simulated = false".into(),
                     ));
                 }
+                (Target::Estimator(i), None) => {
+                    return Err(CampaignError::Unsupported(format!(
+                        "dispersion \"estimator.{}\" needs the simulated sensors (the estimator flies on them): the scenario has [sensors] simulated = false",
+                        ESTIMATOR_PARAMETERS[*i]
+                    )));
+                }
                 (Target::SensorParameter(i), s)
                     if !matches!(s, Some(SensorModel::Realistic(_))) =>
                 {
@@ -479,7 +531,14 @@ impl Campaign<'_> {
                         });
                     }
                     let params = draw(self.base, self.dispersions, self.seed, index);
-                    let metrics = fly(self.aircraft, &run_config(self.base, &params))
+                    let config = run_config(self.base, &params);
+                    if let Some(message) = run_config_violation(&config) {
+                        return Err(CampaignError::Run {
+                            index,
+                            source: SimError::Config(message),
+                        });
+                    }
+                    let metrics = fly(self.aircraft, &config)
                         .map_err(|source| CampaignError::Run { index, source })?;
                     control.done.fetch_add(1, Ordering::Relaxed);
                     Ok(RunResult { params, metrics })
@@ -524,6 +583,15 @@ fn fields(p: &mut RunParams) -> Vec<(String, &mut f64)> {
     for (name, k) in SENSOR_PARAMETERS.iter().zip(p.sensor_scales.iter_mut()) {
         out.push((format!("sensor_scale.{name}"), k));
     }
+    for (name, k) in gain_factors(&mut p.gain_scales) {
+        out.push((format!("gain_scale.{name}"), k));
+    }
+    for (name, k) in ESTIMATOR_PARAMETERS
+        .iter()
+        .zip(p.estimator_scales.iter_mut())
+    {
+        out.push((format!("estimator_scale.{name}"), k));
+    }
     out
 }
 
@@ -543,20 +611,16 @@ pub fn params_from(
     seed: u64,
     value: impl Fn(&str) -> Option<f64>,
 ) -> Result<RunParams, String> {
-    let mut p = RunParams {
-        index,
-        seed,
-        dispersion: Dispersion::default(),
-        wind_ne_mps: [0.0; 2],
-        turbulence_scale: 1.0,
-        sensor_scale: 1.0,
-        sensor_scales: [1.0; SENSOR_PARAMETERS.len()],
-    };
+    let mut p = RunParams::nominal(index, seed);
     for (name, slot) in fields(&mut p) {
         let v = value(&name).ok_or_else(|| format!("needs {name} (a number)"))?;
         let (lo, hi) = if name.starts_with("wind") {
             (-60.0, 60.0)
-        } else if name.starts_with("sensor_scale") || name == "turbulence_scale" {
+        } else if name.starts_with("sensor_scale")
+            || name.starts_with("gain_scale")
+            || name.starts_with("estimator_scale")
+            || name == "turbulence_scale"
+        {
             (0.0, 10.0)
         } else {
             (f64::NEG_INFINITY, f64::INFINITY)
@@ -617,6 +681,7 @@ fn correlation(x: &[f64], y: &[f64]) -> Option<f64> {
     (sxx > 0.0 && syy > 0.0).then(|| sxy / (sxx * syy).sqrt())
 }
 
+pub mod controller;
 pub mod runs_table;
 pub use runs_table::{Column, table, to_csv};
 
