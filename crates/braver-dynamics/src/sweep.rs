@@ -1,5 +1,5 @@
 //! Trim and mode sweeps: every combination of airspeeds, flight-path angles and banks in one
-//! call, a row per point, with the reason where no trim exists (the [`TrimError`]'s message).
+//! call, a row per point, with the reason where no trim exists (the [`TrimError`](crate::TrimError)'s message).
 
 use crate::model::Aircraft;
 use crate::modes::{FlightModes, flight_modes};
