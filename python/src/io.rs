@@ -205,6 +205,7 @@ fn io_write_log<'py>(
         chunk_interval: std::time::Duration::from_millis(chunk_interval_ms),
         chunk_max_messages,
         compress,
+        log_time_origin_unix_ns: None,
     };
     let mut logger =
         Logger::create(&path, config).map_err(|e| PyIOError::new_err(e.to_string()))?;
@@ -280,9 +281,10 @@ fn end_of(reader: &LogReader<InputFile>) -> (bool, Option<String>) {
 }
 
 /// io_read_log(path, max_messages=1000000) -> {"messages": [{topic, schema, log_time_ns,
-/// data}], "complete": bool, "stopped_by": str | None}
+/// data}], "complete": bool, "stopped_by": str | None, "log_time_origin_unix_ns": int | None}
 ///
-/// Reads up to the last complete chunk of a truncated file. The log is read a chunk at a time
+/// Reads up to the last complete chunk of a truncated file; `log_time_ns` is the flight's
+/// time (the file's log time less the wall-clock origin, if the log has one). The log is read a chunk at a time
 /// with the reader's limits (as `replay`), and at most `max_messages` messages (and 256 MiB of
 /// their data) are held: a longer log is a ValueError that says to stream it with
 /// `io_iter_log`. Ctrl-C gets through, also while a FIFO waits for its writer.
@@ -319,6 +321,7 @@ fn io_read_log<'py>(
     d.set_item("messages", msgs)?;
     d.set_item("complete", complete)?;
     d.set_item("stopped_by", stopped_by)?;
+    d.set_item("log_time_origin_unix_ns", reader.log_time_origin_unix_ns())?;
     Ok(d)
 }
 

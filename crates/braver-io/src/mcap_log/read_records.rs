@@ -13,6 +13,7 @@ pub(super) const OP_SCHEMA: u8 = 0x03;
 pub(super) const OP_CHANNEL: u8 = 0x04;
 pub(super) const OP_MESSAGE: u8 = 0x05;
 pub(super) const OP_CHUNK: u8 = 0x06;
+pub(super) const OP_METADATA: u8 = 0x0C;
 
 /// Bytes charged per schema or channel kept, on top of its name.
 const METADATA_ENTRY_BYTES: u64 = 64;
@@ -24,7 +25,8 @@ pub struct LoggedMessage {
     pub topic: String,
     /// Schema name, e.g. `foxglove.LocationFix`.
     pub schema: String,
-    /// Log time, ns.
+    /// Log time, ns from the flight's start: the file's log time less the log's wall-clock
+    /// origin, if it has one ([`super::TIME_METADATA`]).
     pub log_time_ns: u64,
     /// The JSON message.
     pub data: Vec<u8>,
@@ -81,6 +83,8 @@ pub(super) struct Meta {
     schemas: HashMap<u16, Arc<str>>,
     channels: HashMap<u16, Channel>,
     bytes: u64,
+    /// The log's wall-clock origin, subtracted from each message's log time.
+    pub(super) origin_ns: Option<u64>,
 }
 
 impl Meta {
@@ -143,8 +147,9 @@ impl At {
     }
 }
 
-/// Applies one schema, channel or message record; other records are not needed to read
-/// messages (indexes, statistics, data end, attachments, metadata).
+/// Applies one schema, channel, message or metadata record (of metadata only the time
+/// origin); other records are not needed to read messages (indexes, statistics, data end,
+/// attachments).
 pub(super) fn apply(
     op: u8,
     body: &[u8],
@@ -203,6 +208,9 @@ pub(super) fn apply(
             let channel = b.u16().ok_or_else(|| bad("message channel id"))?;
             let _sequence = b.u32().ok_or_else(|| bad("message sequence"))?;
             let log_time_ns = b.u64().ok_or_else(|| bad("message log time"))?;
+            let log_time_ns = log_time_ns
+                .checked_sub(meta.origin_ns.unwrap_or(0))
+                .ok_or_else(|| bad("message log time before the log's time origin"))?;
             let _publish = b.u64().ok_or_else(|| bad("message publish time"))?;
             let ch = meta
                 .channels
@@ -218,6 +226,25 @@ pub(super) fn apply(
                 log_time_ns,
                 data: b.0.to_vec(),
             }))
+        }
+        OP_METADATA => {
+            let name = b.string().ok_or_else(|| bad("metadata name"))?;
+            if name != super::TIME_METADATA {
+                return Ok(Applied::Nothing);
+            }
+            let map_len = b.u32().ok_or_else(|| bad("metadata map length"))?;
+            let mut map = Rd(b.take(map_len as u64).ok_or_else(|| bad("metadata map"))?);
+            while !map.0.is_empty() {
+                let key = map.string().ok_or_else(|| bad("metadata key"))?;
+                let value = map.string().ok_or_else(|| bad("metadata value"))?;
+                if key == super::TIME_ORIGIN_KEY {
+                    let origin = value
+                        .parse()
+                        .map_err(|_| bad(&format!("time origin {value:?} is not a u64")))?;
+                    meta.origin_ns = Some(origin);
+                }
+            }
+            Ok(Applied::Nothing)
         }
         _ => Ok(Applied::Nothing),
     }

@@ -19,8 +19,8 @@ use std::path::Path;
 use super::LogError;
 pub use super::read_records::LoggedMessage;
 use super::read_records::{
-    Applied, At, Meta, OP_CHANNEL, OP_CHUNK, OP_FOOTER, OP_MESSAGE, OP_SCHEMA, Rd, Undo, apply,
-    read_full,
+    Applied, At, Meta, OP_CHANNEL, OP_CHUNK, OP_FOOTER, OP_MESSAGE, OP_METADATA, OP_SCHEMA, Rd,
+    Undo, apply, read_full,
 };
 pub use super::read_stop::{MAX_CHUNK_BYTES, ReadLimits, ReadStop};
 
@@ -49,6 +49,8 @@ pub struct LogContents {
     pub complete: bool,
     /// Why reading stopped early, for a truncated or damaged file.
     pub stopped_by: Option<String>,
+    /// The wall-clock time of the flight's time 0, ns since the Unix epoch, if the log holds it.
+    pub log_time_origin_unix_ns: Option<u64>,
 }
 
 /// A streaming MCAP log reader over any [`Read`]: one chunk in memory at a time.
@@ -199,6 +201,12 @@ impl<R: Read> LogReader<R> {
         self.messages
     }
 
+    /// The wall-clock time of the flight's time 0, ns since the Unix epoch, once read (the
+    /// writer puts it before the first message), if the log holds it.
+    pub fn log_time_origin_unix_ns(&self) -> Option<u64> {
+        self.meta.origin_ns
+    }
+
     /// How the read ended, once the messages have run out (`None` before).
     pub fn end(&self) -> Option<&LogEnd> {
         self.end.as_ref()
@@ -224,6 +232,7 @@ impl<R: Read> LogReader<R> {
             messages,
             complete: end.complete,
             stopped_by: end.stopped_by.map(|s| s.to_string()),
+            log_time_origin_unix_ns: self.meta.origin_ns,
         }
     }
 
@@ -328,7 +337,7 @@ impl<R: Read> LogReader<R> {
                 self.chunk(at, len)?;
                 Ok(Step::More)
             }
-            OP_SCHEMA | OP_CHANNEL | OP_MESSAGE => {
+            OP_SCHEMA | OP_CHANNEL | OP_MESSAGE | OP_METADATA => {
                 if len > self.limits.max_record_bytes {
                     return Err(ReadStop::RecordTooLarge {
                         op,
@@ -512,6 +521,11 @@ impl<R: Read> LogReader<R> {
             let Some(body) = r.take(len) else {
                 return Err(here.malformed(op, &format!("cut short ({len} bytes claimed)")));
             };
+            // Metadata belongs outside chunks (the MCAP spec), where a damaged chunk cannot
+            // take it back.
+            if op == OP_METADATA {
+                continue;
+            }
             if let Applied::Message(m) =
                 apply(op, body, here, &mut self.meta, &self.limits, Some(undo))?
             {
