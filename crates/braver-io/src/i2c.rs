@@ -29,6 +29,12 @@ pub trait I2cBus: Send {
     fn read(&mut self, buf: &mut [u8]) -> io::Result<()>;
     /// Writes `data` in one transfer.
     fn write(&mut self, data: &[u8]) -> io::Result<()>;
+    /// Writes `data` (a register address) then reads `buf`: a register read. Two transfers
+    /// by default; [`LinuxI2c`] makes it one with a repeated start.
+    fn write_read(&mut self, data: &[u8], buf: &mut [u8]) -> io::Result<()> {
+        self.write(data)?;
+        self.read(buf)
+    }
 }
 
 /// A slave on a Linux I²C adapter (`/dev/i2c-N`, ioctl I2C_SLAVE with the 7-bit address).
@@ -94,6 +100,16 @@ impl I2cBus for LinuxI2c {
 
     fn write(&mut self, data: &[u8]) -> io::Result<()> {
         Ok(self.dev.write(data)?)
+    }
+
+    fn write_read(&mut self, data: &[u8], buf: &mut [u8]) -> io::Result<()> {
+        use i2cdev::core::{I2CMessage, I2CTransfer};
+        use i2cdev::linux::LinuxI2CMessage;
+        // I2C_RDWR: write, repeated start, read, so no other master takes the bus between the
+        // register address and its data.
+        let mut msgs = [LinuxI2CMessage::write(data), LinuxI2CMessage::read(buf)];
+        self.dev.transfer(&mut msgs)?;
+        Ok(())
     }
 }
 

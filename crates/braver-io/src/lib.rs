@@ -6,6 +6,7 @@
 //! - [`sbus`], [`crsf`] and [`rc`]: an RC receiver's S.BUS or CRSF (ExpressLRS, Crossfire)
 //!   channels, with their failsafe and frame-lost flags.
 //! - [`airspeed`]: Eagle Tree MicroSensor V3 and MS4525DO Pitot sensors, airspeed.
+//! - [`baro`]: the BMP280 barometer: its compensation, the I²C worker that reads it, its register file for simulation.
 //! - [`serial`]: a non-blocking byte port trait and its serial-port implementation.
 //! - [`mcap_log`]: the flight logger (lock-free queue, writer thread) and a streaming,
 //!   crash-tolerant reader in bounded memory.
@@ -38,6 +39,7 @@
 
 pub mod airspeed;
 pub mod args;
+pub mod baro;
 pub mod chr6dm;
 pub mod clock;
 pub mod crsf;

@@ -54,6 +54,8 @@ pub mod topic {
     pub const RAW_AIRSPEED: &str = "/raw/airspeed";
     /// The RC receiver's bytes.
     pub const RAW_RC: &str = "/raw/rc";
+    /// The barometer's reads (trimming then data registers).
+    pub const RAW_BARO: &str = "/raw/baro";
     /// The flight's events.
     pub const EVENTS: &str = "/events";
     /// The navigation estimator.
@@ -63,7 +65,7 @@ pub mod topic {
 }
 
 /// Every channel a flight log may hold; a record's [`LogRecord::channel`] indexes it.
-pub const CHANNELS: [Channel; 15] = [
+pub const CHANNELS: [Channel; 16] = [
     ch(topic::GPS_FIX, "foxglove.LocationFix"),
     ch(topic::ATTITUDE, "foxglove.PoseInFrame"),
     ch(topic::TF, "foxglove.FrameTransforms"),
@@ -79,6 +81,7 @@ pub const CHANNELS: [Channel; 15] = [
     ch(topic::ESTIMATOR, "braver.EstimatorState"),
     ch(topic::GROUND, "braver.GroundChange"),
     ch(topic::RAW_RC, "braver.RawBytes"),
+    ch(topic::RAW_BARO, "braver.RawBytes"),
 ];
 
 impl LogRecord {
@@ -98,6 +101,7 @@ impl LogRecord {
                 SensorId::Ahrs => 9,
                 SensorId::Airspeed => 10,
                 SensorId::Rc => 14,
+                SensorId::Baro => 15,
             },
             LogRecord::Event(_) => 11,
             LogRecord::Estimator(_) => 12,

@@ -22,6 +22,8 @@ pub enum SensorId {
     Airspeed,
     /// The RC receiver's port (S.BUS or CRSF).
     Rc,
+    /// The barometer's I2C reads.
+    Baro,
 }
 
 impl SensorId {
@@ -31,6 +33,7 @@ impl SensorId {
             SensorId::Ahrs => "ahrs",
             SensorId::Airspeed => "airspeed",
             SensorId::Rc => "rc",
+            SensorId::Baro => "baro",
         }
     }
 }

@@ -171,7 +171,7 @@ pub fn schemas() -> [(&'static str, String); 12] {
         ("t_ns", integer("time, ns")),
         (
             "source",
-            r#"{"type":"string","enum":["gps","ahrs","airspeed","rc"]}"#.into(),
+            r#"{"type":"string","enum":["gps","ahrs","airspeed","rc","baro"]}"#.into(),
         ),
     ];
     cprops.extend(counter_names.iter().map(|n| (*n, integer(n))));
@@ -186,7 +186,7 @@ pub fn schemas() -> [(&'static str, String); 12] {
         &[
             (
                 "sensor",
-                r#"{"type":"string","enum":["gps","ahrs","airspeed","rc"]}"#.into(),
+                r#"{"type":"string","enum":["gps","ahrs","airspeed","rc","baro"]}"#.into(),
             ),
             (
                 "data",
