@@ -322,6 +322,7 @@ fn the_fly_cycle_on_pseudo_terminals_does_not_allocate() {
         output_health: None,
         watchdog: None,
         rc: None,
+        baro: None,
     };
     let (gps, ahrs, pitot) = braver_sim::world::scripted::level_flight_scripts(CYCLES);
     let mut onboard = braver_sim::world::scripted::onboard_on(devices, None, Some(1.0));

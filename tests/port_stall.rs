@@ -87,6 +87,7 @@ fn a_stalled_gps_reader_leaves_the_loop_on_time_and_only_the_gps_stale() {
         output_health: None,
         watchdog: None,
         rc: None,
+        baro: None,
     };
     let mut onboard = onboard_on(devices, None, None);
     let stop = AtomicBool::new(false);

@@ -35,9 +35,10 @@ use nalgebra::Vector3;
 // The safety pilot's part of the cycle: the RC link, its modes and the bumpless fade.
 mod pilot;
 
-/// Outside air temperature assumed by the Pitot conversion, K (a warm day at Monterrey). The
-/// Braver has no barometer or outside-air thermometer: with the airframe's density this fixes
-/// the static pressure the true airspeed is computed with.
+/// Outside air temperature assumed by the Pitot conversion and the barometer's altitude, K (a
+/// warm day at Monterrey). The Braver has no outside-air thermometer (the barometer's die runs
+/// warmer than the air): with the airframe's density this fixes the static pressure the true
+/// airspeed is computed with.
 pub const AIR_TEMPERATURE_K: f64 = 298.15;
 const R_AIR: f64 = 287.052_87;
 
@@ -91,6 +92,8 @@ pub struct CycleInput<'a> {
     pub ahrs: &'a [u8],
     /// The Pitot sensor's 4-byte reads that arrived (usually none or one).
     pub pitot: &'a [[u8; 4]],
+    /// The barometer's reads that arrived (trimming then data registers; usually none or one).
+    pub baro: &'a [braver_io::baro::BaroRead],
     /// Bytes read from the RC receiver's port (S.BUS or CRSF).
     pub rc: &'a [u8],
     /// Whether the previous cycle overran its period.
@@ -232,6 +235,12 @@ impl FlightCore {
         let in_flight = config.start == Start::InFlight;
         let mut nav = nav;
         nav.set_pitot_check(config.failsafe.pitot, !in_flight);
+        // In the air the barometer is taken as zeroed at home before take-off: home's static
+        // pressure is its zero.
+        nav.set_baro_check(
+            config.failsafe.baro,
+            in_flight.then_some(config.static_pressure_pa),
+        );
         Self {
             nav,
             controller: FlightController::new(aircraft, trim, config.gains),
@@ -293,6 +302,26 @@ impl FlightCore {
         self.nav.feed_ahrs(t, input.ahrs);
         for read in input.pitot {
             self.nav.feed_pitot(t, read, self.config.static_pressure_pa);
+        }
+        for read in input.baro {
+            self.nav.feed_baro(t, read);
+        }
+        self.nav.tick_baro(t);
+        if let Some(tr) = self.nav.take_baro_transition() {
+            use crate::core::baro_check::BaroTransition;
+            let (kind, value) = match tr {
+                BaroTransition::Zeroed(pa) => (EventKind::BaroZeroed, pa),
+                BaroTransition::Lost(s) => (EventKind::BaroLost, s),
+                BaroTransition::Stuck(pa) => (EventKind::BaroStuck, pa),
+                BaroTransition::Implausible(v) => (EventKind::BaroImplausible, v),
+                BaroTransition::Healthy => (EventKind::BaroHealthy, f64::NAN),
+            };
+            self.events.push(Event {
+                t_ns: t,
+                kind,
+                source: None,
+                value,
+            });
         }
         self.fix_this_cycle = self.nav.counters().gps_fixes > had_fixes;
         if let Some(GpsOutcome::Reset { jump_m }) = self.nav.take_gps_outcome() {

@@ -79,6 +79,8 @@ pub struct FailsafeConfig {
     pub gps_loss: crate::core::gps_loss::GpsLossConfig,
     /// The Pitot's zero at start-up and its plausibility ([`crate::core::pitot_check`]).
     pub pitot: crate::core::pitot_check::PitotCheckConfig,
+    /// The barometer's zero and health ([`crate::core::baro_check`]).
+    pub baro: crate::core::baro_check::BaroCheckConfig,
     /// The low-battery failsafe; absent: no battery monitor ([`crate::core::battery`]).
     pub battery: Option<crate::core::battery::BatteryConfig>,
     /// Arm although the real-time set-up failed (a bench or a hardware-in-the-loop run).
@@ -98,6 +100,7 @@ impl Default for FailsafeConfig {
             geofence: None,
             gps_loss: Default::default(),
             pitot: Default::default(),
+            baro: Default::default(),
             battery: None,
             arm_without_realtime: false,
         }
@@ -144,6 +147,7 @@ impl FailsafeConfig {
         let more = [
             self.gps_loss.first_violation(),
             self.pitot.first_violation(),
+            self.baro.first_violation(),
             self.battery.and_then(|b| b.first_violation()),
         ];
         more.into_iter().flatten().next()
@@ -224,6 +228,17 @@ pub enum EventKind {
     PitotImplausible,
     /// The airspeed agrees again.
     PitotPlausible,
+    /// The barometer was zeroed at home (value: the pressure there, Pa).
+    BaroZeroed,
+    /// No barometer read for its time-out: the GPS holds the altitude (value: the age, s).
+    BaroLost,
+    /// The barometer repeats the same raw read: the GPS holds the altitude (value: Pa).
+    BaroStuck,
+    /// The barometer is out of its range or at odds with the estimate: the GPS holds the
+    /// altitude (value: the disagreement, m, or the pressure out of range, Pa).
+    BaroImplausible,
+    /// The barometer is fused again.
+    BaroHealthy,
     /// The battery has been below its warning voltage for the timer (value: V).
     BatteryLow,
     /// The battery has been below its return voltage for the timer: returning (value: V).
@@ -270,6 +285,11 @@ impl EventKind {
             EventKind::PitotCalibrationFailed => "pitot_calibration_failed",
             EventKind::PitotImplausible => "pitot_implausible",
             EventKind::PitotPlausible => "pitot_plausible",
+            EventKind::BaroZeroed => "baro_zeroed",
+            EventKind::BaroLost => "baro_lost",
+            EventKind::BaroStuck => "baro_stuck",
+            EventKind::BaroImplausible => "baro_implausible",
+            EventKind::BaroHealthy => "baro_healthy",
             EventKind::BatteryLow => "battery_low",
             EventKind::BatteryReturn => "battery_return",
             EventKind::NonFiniteMeasurement => "non_finite_measurement",

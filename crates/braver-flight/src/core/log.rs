@@ -130,6 +130,9 @@ impl FlightLog {
         for read in input.pitot {
             self.logger.log_raw(t, SensorId::Airspeed, read);
         }
+        for read in input.baro {
+            self.logger.log_raw(t, SensorId::Baro, read);
+        }
         if !input.rc.is_empty() {
             self.logger.log_raw(t, SensorId::Rc, input.rc);
         }
@@ -148,7 +151,7 @@ impl FlightLog {
         if est.initialised() {
             let inn = est.innovations();
             let v = est.variances();
-            let mut variances = [0.0; 16];
+            let mut variances = [0.0; 17];
             variances.copy_from_slice(v.as_slice());
             let w = est.wind_ne_mps();
             self.push(LogRecord::Estimator(EstimatorState {
@@ -160,12 +163,15 @@ impl FlightLog {
                 accel_bias_z_mps2: est.accel_bias_z_mps2(),
                 pitot_scale: est.pitot_scale(),
                 gps_error_ned_m: est.gps_bias_m().into(),
+                baro_bias_m: est.baro_bias_m(),
                 variances,
                 gps_pos_innovation_m: inn.gps_pos_m,
                 gps_vel_innovation_mps: inn.gps_vel_mps,
                 gps_pos_nis: inn.gps_pos_nis,
                 air_innovation_mps: inn.air_vel_mps,
                 air_nis: inn.air_nis,
+                baro_innovation_m: inn.baro_m,
+                baro_nis: inn.baro_nis,
                 gps_rejected: est.counters().gps_rejected,
                 resets: est.counters().resets,
             }));

@@ -6,6 +6,7 @@
 
 pub mod arming;
 pub mod autopilot;
+pub mod baro_check;
 pub mod battery;
 pub mod controller;
 pub mod cycle;

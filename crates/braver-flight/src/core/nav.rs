@@ -3,7 +3,8 @@
 //! It owns one streaming parser per port (braver-io) and the navigation estimator
 //! ([`crate::core::estimator`]): attitude, body rates and specific force come from the CHR-6dm;
 //! position, velocity and the wind come from the estimator, which predicts with the AHRS at
-//! every cycle and fuses each GPS fix and Pitot read. The controller flies the AHRS attitude
+//! every cycle and fuses each GPS fix, Pitot read and barometer read (the barometer through its
+//! zero and health checks, [`crate::core::baro_check`]). The controller flies the AHRS attitude
 //! corrected by the estimator's attitude error, and the Pitot's own airspeed
 //! (`fly_estimated_attitude`, `fly_estimated_airspeed` of [`EstimatorConfig`]). The CHR-6dm
 //! leans in turns and keeps ~3° of the lean after one; flying it raw, the heading hold took
@@ -22,6 +23,7 @@
 //! ([`Measurement::sources`]); a sample with a non-finite value is rejected and counted, so an
 //! AHRS sending garbage ages out like a silent one.
 
+use crate::core::baro_check::{BaroCheck, BaroCheckConfig, BaroState, BaroTransition, BaroUse};
 use crate::core::estimator::{Estimator, EstimatorConfig, GpsFix, GpsOutcome};
 use crate::core::home::Home;
 use crate::core::measurement::{Measurement, Source, SourceTimes};
@@ -50,6 +52,10 @@ pub struct NavCounters {
     pub pitot_rejected: u64,
     /// AHRS packets rejected (angles missing or non-finite).
     pub ahrs_rejected: u64,
+    /// Barometer reads that decoded.
+    pub baro_samples: u64,
+    /// Barometer reads that did not decode (blank trimming, skipped conversion).
+    pub baro_rejected: u64,
 }
 
 /// The navigator of one airplane.
@@ -79,6 +85,7 @@ pub struct Navigator {
     pitot_check: PitotCheck,
     /// The airspeed of the last Pitot read (calibrated, whether usable or not), m/s, and when.
     pitot_raw: Option<(u64, f64)>,
+    baro: BaroCheck,
 }
 
 impl Navigator {
@@ -118,7 +125,68 @@ impl Navigator {
             gps_outcome: None,
             pitot_check: PitotCheck::new(PitotCheckConfig::default(), false),
             pitot_raw: None,
+            baro: BaroCheck::new(BaroCheckConfig::default(), None),
         }
+    }
+
+    /// Sets the barometer checks: `reference_pa` is the zero of a flight that starts in the
+    /// air, `None` zeroes on the first reads (on the ground at home).
+    pub fn set_baro_check(&mut self, config: BaroCheckConfig, reference_pa: Option<f64>) {
+        self.baro = BaroCheck::new(config, reference_pa);
+    }
+
+    /// The barometer's zero and health.
+    pub fn baro_check(&self) -> &BaroCheck {
+        &self.baro
+    }
+
+    /// The barometer checks' last change, once (the core turns it into an event).
+    pub fn take_baro_transition(&mut self) -> Option<BaroTransition> {
+        self.baro.take_transition()
+    }
+
+    /// One barometer read (trimming and data registers) taken at `t_ns`. Returns whether
+    /// its altitude was fused.
+    pub fn feed_baro(&mut self, t_ns: u64, read: &braver_io::baro::BaroRead) -> bool {
+        let Ok(r) = braver_io::baro::decode(read) else {
+            self.counters.baro_rejected += 1;
+            return false;
+        };
+        self.counters.baro_samples += 1;
+        match self.baro.read(t_ns, &r) {
+            BaroUse::Fuse(h) => {
+                if self.baro.take_reanchor() {
+                    self.estimator.reanchor_baro(h);
+                }
+                if !self.estimator.initialised() {
+                    return false;
+                }
+                let used = self.estimator.update_baro(h);
+                self.baro
+                    .judged(t_ns, used, self.estimator.innovations().baro_m);
+                used
+            }
+            BaroUse::Probe(h) => {
+                if self.estimator.initialised() {
+                    let nis = self.estimator.baro_nis(h);
+                    let passed = nis <= self.estimator.config().baro_gate_chi2;
+                    let nu = h - (-self.estimator.pos_ned_m().z + self.estimator.baro_bias_m());
+                    self.baro.judged(t_ns, passed, nu);
+                }
+                false
+            }
+            BaroUse::Skip => false,
+        }
+    }
+
+    /// Once per cycle at `t_ns`: the barometer's loss time-out.
+    pub fn tick_baro(&mut self, t_ns: u64) {
+        self.baro.tick(t_ns);
+    }
+
+    /// Whether the barometer is being fused.
+    pub fn baro_healthy(&self) -> bool {
+        self.baro.state() == BaroState::Healthy
     }
 
     /// Sets the Pitot checks: `calibrate` takes the zero offset from the first reads (a flight

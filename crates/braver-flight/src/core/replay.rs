@@ -26,6 +26,7 @@ use braver_dynamics::Aircraft;
 use braver_dynamics::Controls;
 use braver_dynamics::trim::{TrimRequest, trim};
 use braver_io::airspeed::Ms4525;
+use braver_io::baro::BaroRead;
 use braver_io::mcap_log::{
     ActuatorCommands, CHANNELS, ControllerOutput, GroundChange, LogContents, LoggedMessage,
     LoopTiming, RawMessage, topic,
@@ -111,6 +112,7 @@ struct Gathered {
     gps: Vec<u8>,
     ahrs: Vec<u8>,
     pitot: Vec<[u8; 4]>,
+    baro: Vec<BaroRead>,
     rc: Vec<u8>,
     ground: GroundReplay,
 }
@@ -127,6 +129,7 @@ struct Cycle {
     gps: Vec<u8>,
     ahrs: Vec<u8>,
     pitot: Vec<[u8; 4]>,
+    baro: Vec<BaroRead>,
     rc: Vec<u8>,
 }
 
@@ -146,6 +149,7 @@ impl Gathered {
             gps: self.gps,
             ahrs: self.ahrs,
             pitot: self.pitot,
+            baro: self.baro,
             rc: self.rc,
         })
     }
@@ -199,7 +203,11 @@ impl Gathered {
                 }
                 self.actuators = Some(c);
             }
-            topic::RAW_GPS | topic::RAW_AHRS | topic::RAW_AIRSPEED | topic::RAW_RC => {
+            topic::RAW_GPS
+            | topic::RAW_AHRS
+            | topic::RAW_AIRSPEED
+            | topic::RAW_RC
+            | topic::RAW_BARO => {
                 let RawMessage { data: bytes, .. } = record(on, t, data)?;
                 // A cycle's bytes are at most a few kB; a record claiming more is not ours.
                 if bytes.len() > 64 * 1024 {
@@ -209,6 +217,12 @@ impl Gathered {
                     topic::RAW_GPS => self.gps.extend_from_slice(&bytes),
                     topic::RAW_AHRS => self.ahrs.extend_from_slice(&bytes),
                     topic::RAW_RC => self.rc.extend_from_slice(&bytes),
+                    topic::RAW_BARO => match BaroRead::try_from(&bytes[..]) {
+                        Ok(read) => self.baro.push(read),
+                        Err(_) => {
+                            return Err(bad(on, t, "a barometer read is 30 bytes"));
+                        }
+                    },
                     _ => match bytes[..] {
                         [a, b, c, d] => self.pitot.push([a, b, c, d]),
                         _ => return Err(bad(on, t, "a Pitot read is 4 bytes")),
@@ -432,6 +446,7 @@ impl Player<'_> {
             gps: &cycle.gps,
             ahrs: &cycle.ahrs,
             pitot: &cycle.pitot,
+            baro: &cycle.baro,
             rc: &cycle.rc,
             overran: cycle.overran,
             missed_periods: cycle.missed_periods,

@@ -65,6 +65,28 @@ pub struct PitotDevice {
     pub path: Option<String>,
 }
 
+/// The barometer: a BMP280 on Linux i2c-dev ([`braver_io::baro`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BaroDevice {
+    /// I²C bus number (`/dev/i2c-N`).
+    #[serde(default = "default_i2c_bus")]
+    pub bus: u8,
+    /// I²C address (0x76 with SDO to ground, 0x77 with SDO high).
+    #[serde(default = "default_baro_address")]
+    pub address: u8,
+    /// Read rate, Hz (at most the 23 Hz the driver's oversampling converts at).
+    #[serde(default = "default_baro_rate")]
+    pub rate_hz: f64,
+}
+
+fn default_baro_address() -> u8 {
+    braver_io::baro::BMP280_ADDR
+}
+fn default_baro_rate() -> f64 {
+    braver_io::baro::BaroReaderConfig::default().rate_hz
+}
+
 fn default_i2c_bus() -> u8 {
     1
 }
@@ -89,6 +111,9 @@ pub struct Devices {
     /// no receiver.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rc: Option<RcDevice>,
+    /// The barometer; absent: none (the GPS holds the altitude alone).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub baro: Option<BaroDevice>,
     /// How long start-up waits for each device's first good frame, s.
     #[serde(default = "default_startup_timeout")]
     pub startup_timeout_s: f64,
@@ -540,6 +565,7 @@ impl Default for FlyConfig {
                 },
                 startup_timeout_s: default_startup_timeout(),
                 rc: None,
+                baro: None,
             },
             control: ControlConfig {
                 rate_hz: 100,
@@ -649,6 +675,12 @@ impl FlyConfig {
                 self.devices.pitot.rate_hz,
                 1.0,
                 200.0,
+            ),
+            (
+                "devices.baro.rate_hz",
+                self.devices.baro.as_ref().map_or(20.0, |b| b.rate_hz),
+                1.0,
+                23.0,
             ),
         ] {
             if !(v.is_finite() && (lo..=hi).contains(&v)) {
@@ -807,6 +839,10 @@ impl FlyConfig {
         // 7-bit I²C addresses outside the reserved blocks.
         for (field, addr) in [
             ("devices.pitot.address", self.devices.pitot.address),
+            (
+                "devices.baro.address",
+                self.devices.baro.as_ref().map_or(0x76, |b| b.address),
+            ),
             ("actuators.address", a.address),
         ] {
             if !(0x08..=0x77).contains(&addr) {

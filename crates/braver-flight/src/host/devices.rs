@@ -342,6 +342,29 @@ pub fn open(
             Box::new(StandInPitot::new(port))
         }
     };
+    // The barometer needs no start-up wait either: its worker opens, checks and configures the
+    // chip (and reopens it after a failure) on its own thread, and until the reads come the
+    // core zeroes nothing and the GPS holds the altitude.
+    let baro: Option<Box<dyn braver_io::baro::BaroSource + Send>> = match &d.baro {
+        Some(b) => {
+            let path = format!("/dev/i2c-{}", b.bus);
+            let reader = braver_io::baro::I2cBaroReader::linux(
+                &path,
+                u16::from(b.address),
+                braver_io::baro::BaroReaderConfig {
+                    rate_hz: b.rate_hz,
+                    ..Default::default()
+                },
+            )
+            .map_err(|e| DeviceError::Open {
+                what: "barometer",
+                path: path.clone(),
+                message: e.to_string(),
+            })?;
+            Some(Box::new(reader))
+        }
+        None => None,
+    };
     // The receiver needs no start-up wait: until its first frames the core counts the RC link
     // as lost (and may refuse to arm on it).
     // Its I/O thread reopens it with its own line settings (S.BUS is 8E2) after a loss.
@@ -389,6 +412,7 @@ pub fn open(
             pitot,
             output: Box::new(output),
             rc,
+            baro,
         },
         home,
     ))

@@ -21,6 +21,7 @@ use crate::host::rt::{Periodic, monotonic_ns};
 use crate::host::timing::{LoopTimingReport, Summary};
 use crate::host::watchdog::WatchdogHealth;
 use braver_dynamics::Controls;
+use braver_io::baro::{BaroRead, BaroSource};
 use braver_io::pitot::PitotSource;
 use braver_io::pwm::PwmOutput;
 use braver_io::serial::BytePort;
@@ -32,6 +33,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 const RX_BYTES: usize = 1024;
 /// Pitot reads taken per cycle.
 const PITOT_READS: usize = 8;
+/// Barometer reads taken per cycle.
+const BARO_READS: usize = 4;
 /// Events kept for the exit report.
 const EVENTS_KEPT: usize = 256;
 
@@ -54,6 +57,8 @@ pub struct Devices {
     pub watchdog: Option<Arc<WatchdogHealth>>,
     /// The RC receiver's port, if there is one.
     pub rc: Option<Box<dyn BytePort + Send>>,
+    /// The barometer, if there is one.
+    pub baro: Option<Box<dyn BaroSource + Send>>,
 }
 
 /// The last counts of the helpers' health seen by the loop, to turn changes into events.
@@ -85,6 +90,8 @@ pub struct PortCounters {
     pub pitot_dropped: u64,
     /// Failed RC receiver reads.
     pub rc_read_errors: u64,
+    /// Barometer reads beyond a cycle's room (dropped).
+    pub baro_dropped: u64,
 }
 
 /// The onboard program: the flight core, its devices, the channel map and the log.
@@ -97,6 +104,7 @@ pub struct Onboard {
     gps_buf: [u8; RX_BYTES],
     ahrs_buf: [u8; RX_BYTES],
     pitot_buf: [[u8; 4]; PITOT_READS],
+    baro_buf: [BaroRead; BARO_READS],
     rc_buf: [u8; RX_BYTES],
     log: Option<FlightLog>,
     arm_at_ns: Option<u64>,
@@ -163,6 +171,7 @@ impl Onboard {
             gps_buf: [0; RX_BYTES],
             ahrs_buf: [0; RX_BYTES],
             pitot_buf: [[0; 4]; PITOT_READS],
+            baro_buf: [[0; braver_io::baro::READ_LEN]; BARO_READS],
             rc_buf: [0; RX_BYTES],
             log,
             arm_at_ns: arm_after_s.map(|s| (s.max(0.0) * 1e9) as u64),
@@ -214,6 +223,17 @@ impl Onboard {
                 self.ports.pitot_dropped += 1;
             }
         }
+        let mut n_baro = 0;
+        if let Some(baro) = self.devices.baro.as_mut() {
+            while let Some(s) = baro.poll() {
+                if n_baro < BARO_READS {
+                    self.baro_buf[n_baro] = s.read;
+                    n_baro += 1;
+                } else {
+                    self.ports.baro_dropped += 1;
+                }
+            }
+        }
         let n_rc = match self
             .devices
             .rc
@@ -232,6 +252,7 @@ impl Onboard {
             gps: &self.gps_buf[..n_gps],
             ahrs: &self.ahrs_buf[..n_ahrs],
             pitot: &self.pitot_buf[..n_pitot],
+            baro: &self.baro_buf[..n_baro],
             rc: &self.rc_buf[..n_rc],
             overran,
             missed_periods,
@@ -670,6 +691,7 @@ mod tests {
                 output_health: None,
                 watchdog: None,
                 rc: None,
+                baro: None,
             },
             &config,
             None,

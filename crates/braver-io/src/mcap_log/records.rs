@@ -130,8 +130,10 @@ pub struct EstimatorState {
     pub pitot_scale: f64,
     /// The GPS receiver's slow position error, north, east, down, m.
     pub gps_error_ned_m: [f64; 3],
-    /// Covariance diagonal, in the state order above (16 variances, SI units squared).
-    pub variances: [f64; 16],
+    /// The barometer's altitude bias, m.
+    pub baro_bias_m: f64,
+    /// Covariance diagonal, in the state order above (17 variances, SI units squared).
+    pub variances: [f64; 17],
     /// Latest GPS position innovation, north, east, down, m.
     pub gps_pos_innovation_m: [f64; 3],
     /// Latest GPS velocity innovation, north, east, down, m/s.
@@ -142,6 +144,10 @@ pub struct EstimatorState {
     pub air_innovation_mps: [f64; 2],
     /// Its normalised square.
     pub air_nis: f64,
+    /// Latest barometer altitude innovation, m.
+    pub baro_innovation_m: f64,
+    /// Its normalised square.
+    pub baro_nis: f64,
     /// GPS positions rejected by the gate so far.
     pub gps_rejected: u64,
     /// Re-initialisations on the GPS so far.
@@ -227,6 +233,11 @@ impl EventRecord {
         "rc_lost",
         "rc_regained",
         "rc_mode_changed",
+        "baro_zeroed",
+        "baro_lost",
+        "baro_stuck",
+        "baro_implausible",
+        "baro_healthy",
     ];
 
     fn static_name(name: &str) -> &'static str {

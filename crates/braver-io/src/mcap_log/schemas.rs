@@ -217,11 +217,12 @@ pub fn schemas() -> [(&'static str, String); 12] {
             ),
             ("pitot_scale", number("true over sensed airspeed")),
             ("gps_error_ned_m", vec3("GPS slow position error, m")),
+            ("baro_bias_m", number("barometer altitude bias, m")),
             (
                 "variances",
                 vecn(
-                    16,
-                    "covariance diagonal: position 3, velocity 3, wind 2, attitude 3, accel bias z, pitot scale, GPS error 3",
+                    17,
+                    "covariance diagonal: position 3, velocity 3, wind 2, attitude 3, accel bias z, pitot scale, GPS error 3, baro bias",
                 ),
             ),
             ("gps_pos_innovation_m", vec3("GPS position innovation, m")),
@@ -235,6 +236,11 @@ pub fn schemas() -> [(&'static str, String); 12] {
                 vecn(2, "air-velocity innovation, m/s"),
             ),
             ("air_nis", number("normalised innovation squared")),
+            (
+                "baro_innovation_m",
+                number("barometer altitude innovation, m"),
+            ),
+            ("baro_nis", number("normalised innovation squared")),
             ("gps_rejected", integer("GPS positions gated so far")),
             ("resets", integer("re-initialisations so far")),
         ],

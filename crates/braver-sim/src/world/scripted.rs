@@ -192,6 +192,7 @@ pub fn scripted_onboard(
         output_health: None,
         watchdog: None,
         rc: None,
+        baro: None,
     };
     (onboard_on(devices, log, arm_after_s), writes)
 }

@@ -1,0 +1,109 @@
+//! The estimator's unit tests.
+
+use super::*;
+
+fn fix(pos: Vector3<f64>, vel: Vector3<f64>) -> GpsFix {
+    GpsFix {
+        pos_ned_m: pos,
+        vel_ned_mps: vel,
+        h_acc_m: 2.0,
+        v_acc_m: 3.2,
+        s_acc_mps: 0.15,
+    }
+}
+
+/// Straight and level at 7 m/s north with exact sensors: the specific force is −g.
+fn fly(e: &mut Estimator, from_s: f64, to_s: f64, offset: Vector3<f64>) {
+    let f = Vector3::new(0.0, 0.0, -GRAVITY_MPS2);
+    let v = Vector3::new(7.0, 0.0, 0.0);
+    let mut t = (from_s * 100.0).round() as u64;
+    while (t as f64) < to_s * 100.0 {
+        t += 1;
+        let t_ns = t * 10_000_000;
+        e.predict(t_ns, 0.01, &Vector3::zeros(), &f);
+        if t % 20 == 0 {
+            let then = (t_ns as f64 / 1e9 - 0.15) * 7.0;
+            e.update_gps(t_ns, &fix(Vector3::new(then, 0.0, -50.0) + offset, v));
+        }
+        if t % 10 == 0 {
+            e.update_airspeed(7.0);
+        }
+    }
+}
+
+#[test]
+fn a_latent_fix_is_compensated() {
+    let mut e = Estimator::new(EstimatorConfig::default());
+    fly(&mut e, 0.0, 20.0, Vector3::zeros());
+    // The fixes describe the airplane 0.15 s before they arrive (1.05 m at 7 m/s).
+    assert!((e.pos_ned_m().x - 140.0).abs() < 0.05, "{}", e.pos_ned_m());
+    assert!(e.vel_ned_mps().x - 7.0 < 0.01);
+    assert_eq!(e.counters().gps_rejected, 0);
+}
+
+#[test]
+fn a_50_m_jump_is_rejected_and_a_sustained_one_re_initialises() {
+    let mut e = Estimator::new(EstimatorConfig::default());
+    fly(&mut e, 0.0, 20.0, Vector3::zeros());
+    fly(&mut e, 20.0, 22.0, Vector3::new(50.0, 0.0, 0.0));
+    // 2 s of jumped fixes: 10 rejected, the estimate stays.
+    assert_eq!(e.counters().gps_rejected, 10);
+    assert!((e.pos_ned_m().x - 154.0).abs() < 0.1, "{}", e.pos_ned_m());
+    fly(&mut e, 22.0, 30.0, Vector3::new(50.0, 0.0, 0.0));
+    // After 5 s of rejected fixes (26 of them, at 20.2 … 25.2 s) it starts on the GPS.
+    assert_eq!(e.counters().resets, 1);
+    assert!((e.pos_ned_m().x - 260.0).abs() < 0.2, "{}", e.pos_ned_m());
+}
+
+#[test]
+fn the_sparse_covariance_prediction_equals_the_dense_one() {
+    let mut e = Estimator::new(EstimatorConfig::default());
+    fly(&mut e, 0.0, 10.0, Vector3::zeros());
+    // A full, well-conditioned covariance (every correlation present), symmetric.
+    let mut x = 0.37f64;
+    let l = Mat::from_fn(|_, _| {
+        x = (x * 3.7 + 0.13).fract();
+        x - 0.5
+    });
+    e.p = l * l.transpose() + Mat::identity() * 0.1;
+    let p0 = e.p;
+    let euler = Vector3::new(0.4, 0.1, -0.5);
+    let f = Vector3::new(0.8, -1.5, -9.3);
+    let dt = 0.01;
+    e.predict(10_010_000_000, dt, &euler, &f);
+    // The dense reference, built from the model as written in the module notes.
+    let r = Rotation3::new(e.att_err_rad) * rotation(&euler);
+    let f_ned = r * (f - Vector3::new(0.0, 0.0, e.accel_bias_z_mps2));
+    let c = e.config;
+    let decay = libm::exp(-dt / c.gps_markov_time_s);
+    let mut phi = Mat::identity();
+    let mut q = Mat::zeros();
+    let dv_datt = -skew(&f_ned) * dt;
+    let z = r * Vector3::z();
+    let m = [
+        c.gps_markov_horizontal_m,
+        c.gps_markov_horizontal_m,
+        c.gps_markov_vertical_m,
+    ];
+    for k in 0..3 {
+        phi[(idx::POS + k, idx::VEL + k)] = dt;
+        phi[(idx::VEL + k, idx::ACCEL_BIAS_Z)] = -z[k] * dt;
+        phi[(idx::GPS_BIAS + k, idx::GPS_BIAS + k)] = decay;
+        for j in 0..3 {
+            phi[(idx::VEL + k, idx::ATT + j)] = dv_datt[(k, j)];
+        }
+        q[(idx::VEL + k, idx::VEL + k)] = c.accel_noise_mps2_per_rt_hz.powi(2) * dt;
+        q[(idx::ATT + k, idx::ATT + k)] = c.attitude_walk_rad_per_rt_s.powi(2) * dt;
+        q[(idx::GPS_BIAS + k, idx::GPS_BIAS + k)] = m[k] * m[k] * (1.0 - decay * decay);
+    }
+    for k in 0..2 {
+        q[(idx::WIND + k, idx::WIND + k)] = c.wind_walk_mps_per_rt_s.powi(2) * dt;
+    }
+    q[(idx::ACCEL_BIAS_Z, idx::ACCEL_BIAS_Z)] = ACCEL_BIAS_WALK.powi(2) * dt;
+    q[(idx::PITOT_SCALE, idx::PITOT_SCALE)] = PITOT_SCALE_WALK.powi(2) * dt;
+    q[(idx::BARO_BIAS, idx::BARO_BIAS)] = c.baro_bias_walk_m_per_rt_s.powi(2) * dt;
+    let dense = phi * p0 * phi.transpose() + q;
+    let rel = (e.p - dense).abs().max() / dense.abs().max();
+    assert!(rel < 1e-12, "relative difference {rel:e}");
+    assert_eq!(e.p, e.p.transpose());
+}
