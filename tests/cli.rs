@@ -357,7 +357,8 @@ fn the_simulator_flies_a_fly_configurations_gains_and_an_attitude_law() {
     // 13.67 and 8.48 while the rudder flew the attitude law's yaw row (and the
     // natural-damping law damped the turn's rates).
     assert!((bank(&paper) - 13.63).abs() < 0.01, "{}", bank(&paper));
-    assert!((bank(&plain) - 8.31).abs() < 0.01, "{}", bank(&plain));
+    // 8.31 before the barometer held the altitude.
+    assert!((bank(&plain) - 8.28).abs() < 0.01, "{}", bank(&plain));
     // Bad input is named: the law, the file's line and field, a scenario beside them.
     let (ok, _, err) = braver(&["sim", "--attitude-law", "cancel"]);
     assert!(

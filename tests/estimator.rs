@@ -343,14 +343,53 @@ fn the_main_job_flies_on_the_realistic_sensors_and_the_estimator() {
         "main job, last 5 s: rms altitude error {alt:.3} m, bank {:.3}°, airspeed error {speed:.3} m/s",
         bank.to_degrees()
     );
-    // Measured 1.19 m, 0.33°, 0.48 m/s (seed 1; 1.21 m, 0.36°, 0.49 m/s while the rudder
-    // still flew the attitude law's yaw row and the natural-damping law damped the turn rates; with the paper's law and the raw AHRS
-    // attitude 1.02 m, 0.44°, 0.47 m/s); the altitude error is the GPS's slow vertical error (σ 3 m), which nothing on
-    // board can see without a barometer, and the airspeed error the Pitot's (scale 0.95 and a
-    // +4.8 Pa offset drawn for this seed).
-    assert!((alt - 1.19).abs() < 0.1, "{alt}");
-    assert!((bank.to_degrees() - 0.33).abs() < 0.1, "{bank}");
-    assert!((speed - 0.48).abs() < 0.05, "{speed}");
+    // Measured 0.33 m, 0.34°, 0.47 m/s (seed 1; 1.19 m, 0.33°, 0.48 m/s without the
+    // barometer, when the altitude was the GPS's slow vertical error, σ 3 m). What is left is
+    // the barometer's: the zero's error, the static-port error of the dynamic pressure and the
+    // die's temperature drift, which the GPS pulls out only over minutes; the airspeed error is
+    // the Pitot's (scale 0.95 and a +4.8 Pa offset drawn for this seed).
+    assert!((alt - 0.33).abs() < 0.05, "{alt}");
+    assert!((bank.to_degrees() - 0.34).abs() < 0.1, "{bank}");
+    assert!((speed - 0.47).abs() < 0.05, "{speed}");
+}
+
+/// The main job's rms altitude error over its last 5 s for seeds 1..=8, two flights at a time.
+fn main_job_altitude_errors(config: &SimConfig) -> Vec<f64> {
+    let seeds: Vec<u64> = (1..=8).collect();
+    let mut out = vec![0.0; seeds.len()];
+    std::thread::scope(|s| {
+        for (chunk, slots) in seeds.chunks(4).zip(out.chunks_mut(4)) {
+            s.spawn(move || {
+                for (seed, slot) in chunk.iter().zip(slots.iter_mut()) {
+                    let c = SimConfig {
+                        seed: *seed,
+                        ..config.clone()
+                    };
+                    *slot = fly(&c, 0.0).holds[0];
+                }
+            });
+        }
+    });
+    out
+}
+
+#[test]
+fn over_eight_seeds_the_barometer_holds_the_altitude_within_0_6_m_mean_and_1_m_worst() {
+    // The main job at 200 Hz physics (as the other flights of this file, for a debug build's
+    // time), seeds 1..8: the goal is at most 0.6 m mean and 1.0 m worst. Measured 0.38 m mean
+    // and 0.77 m worst (seeds 4 and 6; 2.4 m and 4.2 m without the barometer). What limits it
+    // is the barometer's slow error (its zero against home's pressure now, the static-port
+    // error of the dynamic pressure, the die's drift), which no other sensor on board
+    // separates from the altitude within a flight.
+    let errs = main_job_altitude_errors(&fast(SimConfig::default()));
+    let mean = errs.iter().sum::<f64>() / errs.len() as f64;
+    let worst = errs.iter().cloned().fold(0.0, f64::max);
+    println!("rms altitude errors, seeds 1..8: {errs:.3?}; mean {mean:.3} m, worst {worst:.3} m");
+    assert!(mean <= 0.6 && worst <= 1.0, "mean {mean}, worst {worst}");
+    assert!(
+        (mean - 0.38).abs() < 0.03 && (worst - 0.77).abs() < 0.05,
+        "{mean} {worst}"
+    );
 }
 
 #[test]

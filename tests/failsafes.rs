@@ -1,6 +1,7 @@
 //! The failsafes in closed loop on the 6-DOF world with the realistic sensors: a blocked Pitot
 //! tube found implausible against the GPS and the wind and flown around, and a battery that
-//! drains under the motor's current until the low-battery failsafe returns home.
+//! drains under the motor's current until the low-battery failsafe returns home, and a
+//! barometer stuck, silent or with a wet static port, whose altitude the GPS takes over.
 
 use braver_dynamics::Aircraft;
 use braver_flight::core::battery::BatteryConfig;
@@ -8,6 +9,7 @@ use braver_flight::core::health::{Event, EventKind, FailsafeConfig};
 use braver_flight::core::measurement::Source;
 use braver_sim::SimConfig;
 use braver_sim::simulator::Simulator;
+use braver_sim::world::baro::{BaroFault, BaroModel};
 use braver_sim::world::battery::BatteryModel;
 use braver_sim::world::sensor_models::{PitotModel, RealisticModel};
 use braver_sim::world::sensors::SensorModel;
@@ -231,6 +233,7 @@ fn first_armable_s(white_m: f64) -> (Option<f64>, Result<(), braver_flight::ArmR
         specific_force_body_mps2: Vector3::new(0.6, 0.0, -9.8),
         dynamic_pressure_pa: 28.3,
         temperature_k: 298.15,
+        home_pressure_pa: 98_800.0,
         esc_current_a: 3.0,
     };
     let (mut first, mut at_1_5) = (None, Ok(()));
@@ -239,11 +242,15 @@ fn first_armable_s(white_m: f64) -> (Option<f64>, Result<(), braver_flight::ArmR
         truth.pos_ned_m.x = 7.0 * truth.time_ns as f64 / 1e9;
         suite.sample(&truth, &mut bytes);
         let pitot = bytes.pitot.map_or([[0; 4]; 1], |r| [r]);
+        let baro = bytes
+            .baro
+            .map_or([[0; braver_io::baro::READ_LEN]; 1], |r| [r]);
         core.cycle(&CycleInput {
             t_ns: truth.time_ns,
             gps: &bytes.gps[..bytes.gps_len],
             ahrs: &bytes.ahrs[..bytes.ahrs_len],
             pitot: &pitot[..usize::from(bytes.pitot.is_some())],
+            baro: &baro[..usize::from(bytes.baro.is_some())],
             overran: false,
             missed_periods: 0,
             battery: bytes.battery,
@@ -351,4 +358,91 @@ fn without_gps_and_pitot_the_blind_loiter_holds_the_trim_airspeed() {
     assert!((mean_bank_deg - 15.0).abs() < 2.0, "{mean_bank_deg}");
     // The trim pitch at a 15° bank: a slow sink, not a dive.
     assert!(sink_mps.abs() < 1.0, "{sink_mps}");
+}
+
+/// Flies the main job for `duration_s` at 200 Hz physics with the barometer's `fault`; the
+/// events, the barometer altitudes fused, and the rms true altitude error of the last 5 s.
+fn baro_fault(fault: BaroModel, duration_s: f64) -> (Vec<Event>, u64, f64) {
+    let config = SimConfig {
+        duration_s,
+        physics_rate_hz: 200,
+        sensors: Some(SensorModel::Realistic(RealisticModel {
+            baro: fault,
+            ..RealisticModel::default()
+        })),
+        ..SimConfig::default()
+    };
+    let mut sim = Simulator::new(&Aircraft::default(), &config).unwrap();
+    let steps = (config.duration_s * f64::from(config.physics_rate_hz)) as u64;
+    let (mut sq, mut n) = (0.0, 0);
+    for _ in 0..steps {
+        if let Some(s) = sim.advance(None, &mut |_| {}).unwrap() {
+            if s.t_s > duration_s - 5.0 {
+                sq += (-s.pos_ned_m[2] - config.altitude_m).powi(2);
+                n += 1;
+            }
+        }
+    }
+    let fused = sim.core().nav().estimator().counters().baro_fused;
+    (sim.events().to_vec(), fused, (sq / f64::from(n)).sqrt())
+}
+
+#[test]
+fn a_stuck_or_silent_barometer_hands_the_altitude_to_the_gps_and_is_re_anchored_when_back() {
+    // Stuck from 10 s: the read of 9.95 s repeats, the tenth time at 10.40 s.
+    let (ev, fused, _) = baro_fault(
+        BaroModel {
+            fault: BaroFault::Stuck,
+            fault_start_s: 10.0,
+            ..BaroModel::default()
+        },
+        14.0,
+    );
+    let stuck = times(&ev, EventKind::BaroStuck, None);
+    println!("stuck at {stuck:?}, {fused} altitudes fused");
+    assert_eq!(stuck.len(), 1);
+    assert!((stuck[0] - 10.4).abs() <= 0.011, "{stuck:?}");
+    // 20 reads a second until the stuck ones (the first 9 of them fused as they came).
+    assert!((208..=210).contains(&fused), "{fused}");
+    // Silent from 10 s for 5 s: lost one time-out after the last read, healthy again 2 s after
+    // the reads come back (15.0 s), its bias re-anchored on the altitude the GPS held.
+    let (ev, _, alt_err) = baro_fault(
+        BaroModel {
+            fault: BaroFault::Lost,
+            fault_start_s: 10.0,
+            fault_duration_s: 5.0,
+            ..BaroModel::default()
+        },
+        25.0,
+    );
+    let lost = times(&ev, EventKind::BaroLost, None);
+    let healthy = times(&ev, EventKind::BaroHealthy, None);
+    println!("lost at {lost:?}, healthy at {healthy:?}, rms altitude error {alt_err:.2} m");
+    assert_eq!(lost.len(), 1);
+    assert!((lost[0] - 10.46).abs() <= 0.011, "{lost:?}");
+    assert_eq!(healthy.len(), 1);
+    assert!((healthy[0] - 17.0).abs() <= 0.011, "{healthy:?}");
+    // Re-anchored on the GPS-held altitude, the error is the GPS's drift over the 7 s without
+    // the barometer (σ 3 m over 30 s), not the barometer's.
+    assert!(alt_err < 3.0, "{alt_err}");
+}
+
+#[test]
+fn a_wet_static_port_is_gated_then_implausible_and_the_gps_holds_the_altitude() {
+    // +60 Pa from 10 s: the barometer says 5 m lower. Gated from the first read, implausible
+    // 2 s later; flown on it, the airplane would have climbed 5 m.
+    let (ev, _, alt_err) = baro_fault(
+        BaroModel {
+            fault: BaroFault::Offset,
+            fault_start_s: 10.0,
+            fault_offset_pa: 60.0,
+            ..BaroModel::default()
+        },
+        20.0,
+    );
+    let implausible = times(&ev, EventKind::BaroImplausible, None);
+    println!("implausible at {implausible:?}, rms altitude error {alt_err:.2} m");
+    assert_eq!(implausible.len(), 1);
+    assert!((implausible[0] - 12.0).abs() <= 0.2, "{implausible:?}");
+    assert!(alt_err < 2.0, "{alt_err}");
 }

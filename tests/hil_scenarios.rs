@@ -50,7 +50,7 @@ fn every_built_in_scenario_flies_in_hil() {
 #[test]
 fn a_scenario_flown_by_sim_and_by_hil_agrees() {
     let scenario = braver_sim::scenario::Scenario::load("attitude-steps").unwrap();
-    let mut world = scenario.config().unwrap();
+    let mut world = braver_sim::hil::without_baro(scenario.config().unwrap());
     world.duration_s = 12.0;
     let aircraft = Aircraft::default();
     let sim = braver_sim::run(&aircraft, &world).unwrap();

@@ -179,20 +179,27 @@ fn sensor_encoding_and_the_flight_core_cycle_do_not_allocate() {
         specific_force_body_mps2: Vector3::new(0.2, 0.0, -9.8),
         dynamic_pressure_pa: 28.3,
         temperature_k: 298.15,
+        // The core's static pressure at home, the barometer's zero.
+        home_pressure_pa: 97_000.0,
         esc_current_a: 0.0,
     };
     let mut events = 0;
+    let mut kinds = [None; 16];
     let n = allocations_during(|| {
         for k in 0..10_000u64 {
             truth.time_ns = k * 10_000_000;
             truth.pos_ned_m.x = 10.0 + 7.0 * truth.time_ns as f64 / 1e9;
             suite.sample(&truth, &mut bytes);
             let pitot = bytes.pitot.map_or([[0; 4]; 1], |r| [r]);
+            let baro = bytes
+                .baro
+                .map_or([[0; braver_io::baro::READ_LEN]; 1], |r| [r]);
             let input = CycleInput {
                 t_ns: truth.time_ns,
                 gps: &bytes.gps[..bytes.gps_len],
                 ahrs: &bytes.ahrs[..bytes.ahrs_len],
                 pitot: &pitot[..usize::from(bytes.pitot.is_some())],
+                baro: &baro[..usize::from(bytes.baro.is_some())],
                 rc: match k {
                     2000..3000 => &rc_fbwa[..],
                     6000..7000 => &[],
@@ -204,7 +211,10 @@ fn sensor_encoding_and_the_flight_core_cycle_do_not_allocate() {
             };
             std::hint::black_box(core.cycle(&input));
             std::hint::black_box(core.record(input, 0, 0));
-            while core.pop_event().is_some() {
+            while let Some(e) = core.pop_event() {
+                if let Some(slot) = kinds.get_mut(events) {
+                    *slot = Some(e.kind);
+                }
                 events += 1;
             }
         }
@@ -217,6 +227,7 @@ fn sensor_encoding_and_the_flight_core_cycle_do_not_allocate() {
     assert_eq!(est.resets, 1);
     assert!(est.gps_rejected >= 25, "{est:?}");
     // And the receiver's: auto, fbwa, auto, lost, regained.
+    println!("events: {:?}", &kinds[..events.min(16)]);
     assert_eq!(events, 6);
     assert_eq!(core.rc().unwrap().parser().rc_counters().frames, 9_000);
 }

@@ -33,10 +33,13 @@ fn every_built_in_succeeds_and_its_schedule_reaches_the_flight() {
             // The one built-in the natural-damping law does worse: it keeps the airplane's
             // pitch stiffness, so the pitch droops from the altitude loop's set-point until the
             // loop's slow integrator makes up for it, and after the step back down at 41 s the
-            // airplane undershoots: 2.45 m of rms altitude error over the last 5 s (~0.9 m of
-            // it the GPS's slow error), over the 2 m bound; 1.68 m with the paper's law.
-            assert_eq!(m.outcome, Outcome::HoldError, "{name}: {m:?}");
-            assert!((m.hold_rms_altitude_error_m - 2.45).abs() < 0.1, "{m:?}");
+            // airplane undershoots: 1.99 m of rms altitude error over the last 5 s, at the 2 m
+            // bound (2.45 m before the barometer, when ~0.9 m of it was the GPS's slow error,
+            // and a hold error; 1.68 m with the paper's law then). The outcome is whichever
+            // side of the bound it falls.
+            assert!((m.hold_rms_altitude_error_m - 1.99).abs() < 0.1, "{m:?}");
+            let over = m.hold_rms_altitude_error_m > 2.0;
+            assert_eq!(m.outcome == Outcome::HoldError, over, "{name}: {m:?}");
             assert!(m.hold_rms_bank_deg < 0.5, "{m:?}");
         } else {
             assert_eq!(m.outcome, Outcome::Success, "{name}: {:?}", m.reason());

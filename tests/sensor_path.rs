@@ -34,6 +34,7 @@ fn truth() -> Truth {
         specific_force_body_mps2: Vector3::new(0.4, 0.1, -9.7),
         dynamic_pressure_pa: 28.3,
         temperature_k: 298.15,
+        home_pressure_pa: 98_800.0,
         esc_current_a: 0.0,
     }
 }

@@ -67,7 +67,7 @@ def test_flight_log_reads_in_the_official_mcap_reader(tmp_path):
     for topic in ("/state", "/attitude", "/controller", "/actuators", "/timing", "/raw/ahrs", "/estimator"):
         assert counts[topic] == cycles
     assert schemas["/estimator"] == ("braver.EstimatorState", "jsonschema", "json")
-    assert len(last_estimator["variances"]) == 16 and min(last_estimator["variances"]) > 0.0
+    assert len(last_estimator["variances"]) == 17 and min(last_estimator["variances"]) > 0.0
     assert last_estimator["wind_ne_mps"] == [r["est_wind_n_mps"][-1], r["est_wind_e_mps"][-1]]
     assert counts["/gps/fix"] == 15 and counts["/raw/airspeed"] == 30
     assert schemas["/gps/fix"] == ("foxglove.LocationFix", "jsonschema", "json")

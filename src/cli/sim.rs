@@ -274,11 +274,13 @@ fn fly(args: &Args, aircraft: &Aircraft, config: &SimConfig) -> anyhow::Result<(
         println!("the controller read the true state (--no-sensors)");
     } else {
         println!(
-            "sensor path: {} GPS fixes (UBX NAV-PVT), {} AHRS packets (CHR-6dm), {} Pitot reads (MS4525DO, {} rejected); parser errors: GPS {}, AHRS {}",
+            "sensor path: {} GPS fixes (UBX NAV-PVT), {} AHRS packets (CHR-6dm), {} Pitot reads (MS4525DO, {} rejected), {} barometer reads (BMP280, {} rejected); parser errors: GPS {}, AHRS {}",
             result.nav.gps_fixes,
             result.nav.ahrs_samples,
             result.nav.pitot_samples,
             result.nav.pitot_rejected,
+            result.nav.baro_samples,
+            result.nav.baro_rejected,
             result.parsers.0.errors(),
             result.parsers.1.errors()
         );

@@ -163,40 +163,52 @@ impl Calibration {
         b
     }
 
-    /// `t_fine` and the temperature in 0.01 °C (`bmp280_compensate_T_int32`).
+    /// `t_fine` and the temperature in 0.01 °C (`bmp280_compensate_T_int32`). Computed in 64
+    /// bits: the datasheet's 32-bit code overflows for trimming no real part has (a corrupted
+    /// read), and where it does not the results are the same; out of the 32-bit range they
+    /// saturate (and [`Calibration::compensate`] refuses such a temperature).
     pub fn t_fine(&self, adc_t: i32) -> (i32, i32) {
         let (t1, t2, t3) = (
-            i32::from(self.t1),
-            i32::from(self.t[0]),
-            i32::from(self.t[1]),
+            i64::from(self.t1),
+            i64::from(self.t[0]),
+            i64::from(self.t[1]),
         );
+        let adc_t = i64::from(adc_t);
         let var1 = (((adc_t >> 3) - (t1 << 1)) * t2) >> 11;
         let d = (adc_t >> 4) - t1;
         let var2 = (((d * d) >> 12) * t3) >> 14;
+        let sat = |v: i64| v.clamp(i64::from(i32::MIN), i64::from(i32::MAX)) as i32;
         let t_fine = var1 + var2;
-        (t_fine, (t_fine * 5 + 128) >> 8)
+        (sat(t_fine), sat((t_fine * 5 + 128) >> 8))
     }
 
     /// The pressure in Q24.8 Pa at `t_fine` (`bmp280_compensate_P_int64`); `None` where the
-    /// datasheet's code returns 0 (a zero divisor).
+    /// datasheet's code returns 0 (a zero divisor) or the result is no 32-bit value. In 128
+    /// bits, for the same reason as [`Calibration::t_fine`]: the datasheet's 64 bits suffice
+    /// for a real part's trimming and temperatures only.
     pub fn pressure_q24_8(&self, t_fine: i32, adc_p: i32) -> Option<u32> {
-        let p1 = i64::from(self.p1);
-        let [p2, p3, p4, p5, p6, p7, p8, p9] = self.p.map(i64::from);
-        let mut var1 = i64::from(t_fine) - 128_000;
+        let p1 = i128::from(self.p1);
+        let [p2, p3, p4, p5, p6, p7, p8, p9] = self.p.map(i128::from);
+        let mut var1 = i128::from(t_fine) - 128_000;
         let mut var2 = var1 * var1 * p6;
         var2 += (var1 * p5) << 17;
         var2 += p4 << 35;
         var1 = ((var1 * var1 * p3) >> 8) + ((var1 * p2) << 12);
-        var1 = (((1i64 << 47) + var1) * p1) >> 33;
+        var1 = (((1i128 << 47) + var1) * p1) >> 33;
         if var1 == 0 {
             return None;
         }
-        let mut p = 1_048_576 - i64::from(adc_p);
+        let mut p = 1_048_576 - i128::from(adc_p);
         p = (((p << 31) - var2) * 3125) / var1;
+        // Beyond any pressure the part reports: refused before the squares below could leave
+        // even 128 bits.
+        if p.abs() > 1 << 40 {
+            return None;
+        }
         var1 = (p9 * (p >> 13) * (p >> 13)) >> 25;
         var2 = (p8 * p) >> 19;
         p = ((p + var1 + var2) >> 8) + (p7 << 4);
-        Some(p as u32)
+        u32::try_from(p).ok()
     }
 
     /// Compensates raw values (20 bits each).
@@ -210,6 +222,12 @@ impl Calibration {
             return Err(BaroError::Skipped { which: "pressure" });
         }
         let (t_fine, t_centi) = self.t_fine(adc_t);
+        if !(-4000..=8500).contains(&t_centi) {
+            return Err(BaroError::OutOfRange {
+                field: "temperature_c",
+                value: f64::from(t_centi) / 100.0,
+            });
+        }
         let p = self
             .pressure_q24_8(t_fine, adc_p)
             .ok_or(BaroError::Undefined { t_fine })?;
@@ -601,6 +619,27 @@ mod tests {
             e.to_string(),
             "pressure_pa = 20000 is outside the BMP280's range"
         );
+    }
+
+    #[test]
+    fn no_read_panics_whatever_its_bytes() {
+        // xorshift64: every byte of trimming and data, 20 000 times (a corrupted bus).
+        let mut x = 0x9E37_79B9_7F4A_7C15u64;
+        let mut decoded = 0;
+        for _ in 0..20_000 {
+            let mut read = [0u8; READ_LEN];
+            for b in read.iter_mut() {
+                x ^= x << 13;
+                x ^= x >> 7;
+                x ^= x << 17;
+                *b = x as u8;
+            }
+            if let Ok(r) = decode(&read) {
+                assert!(r.pressure_pa.is_finite() && r.temperature_c.is_finite());
+                decoded += 1;
+            }
+        }
+        assert!(decoded < 20_000);
     }
 
     #[test]

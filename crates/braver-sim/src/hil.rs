@@ -355,13 +355,24 @@ fn fly_config(
     Ok(c)
 }
 
+/// The flight `config` with the realistic sensors' barometer removed: what a
+/// hardware-in-the-loop run flies (and what an in-process flight compared with one must fly).
+pub fn without_baro(mut config: SimConfig) -> SimConfig {
+    if let Some(SensorModel::Realistic(m)) = config.sensors.as_mut() {
+        m.baro.enabled = false;
+    }
+    config
+}
+
 /// Runs the world of `config.world` (any flight a scenario describes: its rates, integrator,
 /// wind, disturbances and world airframe) and a `braver fly` child for its duration. The world
 /// is the simulator's own [`World`]; the child flies the controller's side of the flight (its
 /// rate, gains, estimator, mode and set-point schedule). The world flies two pilots itself, as
 /// the simulator does: the open-loop schedule (the child's commands ignored) and the paper's
 /// range loop on the throttle (the child's throttle ignored). A flight without simulated
-/// sensors gets noise-free ones: the child can only fly on bytes.
+/// sensors gets noise-free ones: the child can only fly on bytes. No pseudo-terminal carries a
+/// barometer yet, so the world flies without one ([`without_baro`]) and the child's altitude is
+/// the GPS's.
 pub fn run(aircraft: &Aircraft, config: &HilConfig) -> Result<HilReport, HilError> {
     let mut world_config = config.world.clone();
     if !(world_config.duration_s.is_finite()
@@ -389,7 +400,7 @@ pub fn run(aircraft: &Aircraft, config: &HilConfig) -> Result<HilReport, HilErro
     world_config
         .sensors
         .get_or_insert(SensorModel::White(SensorNoise::NONE));
-    let world_config = world_config;
+    let world_config = without_baro(world_config);
     let (mut world, t) = World::new(aircraft, &world_config)?;
     let (gps_m, gps_s, gps_pts) = pty()?;
     let mut gps_dev = Some((gps_m, gps_s));

@@ -28,6 +28,7 @@
 //! part may have drifted while silent). Each change is one transition, which the core turns
 //! into an event.
 
+use crate::core::health::{Event, EventKind};
 use braver_io::baro::BaroReading;
 
 /// Gas constant of dry air, J/(kg K).
@@ -126,6 +127,25 @@ pub enum BaroTransition {
     Implausible(f64),
     /// Healthy again.
     Healthy,
+}
+
+impl BaroTransition {
+    /// The event of this change at `t_ns`.
+    pub fn event_at(self, t_ns: u64) -> Event {
+        let (kind, value) = match self {
+            BaroTransition::Zeroed(pa) => (EventKind::BaroZeroed, pa),
+            BaroTransition::Lost(s) => (EventKind::BaroLost, s),
+            BaroTransition::Stuck(pa) => (EventKind::BaroStuck, pa),
+            BaroTransition::Implausible(v) => (EventKind::BaroImplausible, v),
+            BaroTransition::Healthy => (EventKind::BaroHealthy, f64::NAN),
+        };
+        Event {
+            t_ns,
+            kind,
+            source: None,
+            value,
+        }
+    }
 }
 
 /// What to do with one read.

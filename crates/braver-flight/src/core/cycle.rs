@@ -308,20 +308,7 @@ impl FlightCore {
         }
         self.nav.tick_baro(t);
         if let Some(tr) = self.nav.take_baro_transition() {
-            use crate::core::baro_check::BaroTransition;
-            let (kind, value) = match tr {
-                BaroTransition::Zeroed(pa) => (EventKind::BaroZeroed, pa),
-                BaroTransition::Lost(s) => (EventKind::BaroLost, s),
-                BaroTransition::Stuck(pa) => (EventKind::BaroStuck, pa),
-                BaroTransition::Implausible(v) => (EventKind::BaroImplausible, v),
-                BaroTransition::Healthy => (EventKind::BaroHealthy, f64::NAN),
-            };
-            self.events.push(Event {
-                t_ns: t,
-                kind,
-                source: None,
-                value,
-            });
+            self.events.push(tr.event_at(t));
         }
         self.fix_this_cycle = self.nav.counters().gps_fixes > had_fixes;
         if let Some(GpsOutcome::Reset { jump_m }) = self.nav.take_gps_outcome() {

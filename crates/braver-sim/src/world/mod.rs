@@ -8,6 +8,7 @@
 //! on pseudo-terminals.
 
 pub mod airframe;
+pub mod baro;
 pub mod battery;
 pub mod disturbance;
 pub mod scripted;

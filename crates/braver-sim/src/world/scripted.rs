@@ -70,6 +70,7 @@ pub fn level_flight_scripts(cycles: usize) -> (Arc<Script>, Arc<Script>, Arc<Scr
                 specific_force_body_mps2: Vector3::new(0.6, 0.0, -9.78),
                 dynamic_pressure_pa: 0.5 * 1.1549 * 49.0,
                 temperature_k: 298.15,
+                home_pressure_pa: 98_800.0,
                 esc_current_a: 0.0,
             },
             &mut bytes,

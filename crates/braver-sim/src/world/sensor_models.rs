@@ -183,6 +183,8 @@ pub struct RealisticModel {
     pub pitot: PitotModel,
     /// The battery and its power monitor.
     pub battery: crate::world::battery::BatteryModel,
+    /// The barometer ([`crate::world::baro`]).
+    pub baro: crate::world::baro::BaroModel,
 }
 
 impl RealisticModel {
@@ -270,6 +272,7 @@ impl RealisticModel {
             .into_iter()
             .find(|(_, v)| !v.is_finite() || v.abs() > 1e6)
             .or_else(|| self.battery.first_violation())
+            .or_else(|| self.baro.first_violation())
     }
 }
 

@@ -11,11 +11,13 @@
 //! Two error models ([`SensorModel`]): `white`, the white noise above, and `realistic`, the
 //! devices' own error sources ([`crate::world::sensor_models`]: Gauss–Markov GPS error and latency, a
 //! leaning AHRS filter, Pitot offset and lag), the default, which also reads the battery through
-//! an INA226 power monitor ([`crate::world::battery`]).
+//! an INA226 power monitor ([`crate::world::battery`]) and has a BMP280 barometer at 20 Hz
+//! ([`crate::world::baro`]; the white model has neither).
 //!
 //! The bytes come from braver-io's encoders, so the simulated flight controller reads them
 //! through the same parsers as in flight. Encoding writes into fixed buffers: no allocation.
 
+use crate::world::baro::{BaroState, BaroTruth};
 use crate::world::sensor_models::{RealisticModel, RealisticState};
 use braver_dynamics::seeded::{SimRng, sim_rng};
 pub use braver_flight::Home;
@@ -127,6 +129,8 @@ pub struct Truth {
     pub dynamic_pressure_pa: f64,
     /// Outside air temperature, K.
     pub temperature_k: f64,
+    /// Static pressure at home, Pa (the barometer's hydrostatic column starts there).
+    pub home_pressure_pa: f64,
     /// Current the ESC draws from the battery, A (the avionics' own is the battery model's).
     pub esc_current_a: f64,
 }
@@ -141,6 +145,9 @@ pub const AHRS_MASK: u16 = channel_bit(0)
     | channel_bit(12)
     | channel_bit(13)
     | channel_bit(14);
+
+/// The barometer's own stream of draws, offset from the sensors' seed.
+const BARO_SEED_OFFSET: u64 = 0xBA40_5EED;
 
 /// Periods of the devices, ns.
 const GPS_PERIOD_NS: u64 = 200_000_000;
@@ -163,6 +170,9 @@ pub struct SensorBytes {
     /// The battery monitor's reading (an INA226's, [`crate::world::battery`]), if one was due
     /// (the realistic model only).
     pub battery: Option<braver_io::power::PowerReading>,
+    /// The barometer's read (trimming and data registers), if one was due (the realistic
+    /// model only).
+    pub baro: Option<braver_io::baro::BaroRead>,
 }
 
 impl Default for SensorBytes {
@@ -174,6 +184,7 @@ impl Default for SensorBytes {
             ahrs_len: 0,
             pitot: None,
             battery: None,
+            baro: None,
         }
     }
 }
@@ -187,6 +198,7 @@ pub struct SensorSuite {
     last_gps_ns: Option<u64>,
     ahrs_config: Chr6dmConfig,
     pitot: Ms4525,
+    baro: Option<BaroState>,
     rng: SimRng,
     next_gps_ns: u64,
     next_ahrs_ns: u64,
@@ -198,11 +210,12 @@ impl SensorSuite {
     /// seeded.
     pub fn new(home: Home, model: impl Into<SensorModel>, seed: u64) -> Self {
         let mut rng = sim_rng(seed);
-        let (noise, realistic) = match model.into() {
-            SensorModel::White(n) => (n, None),
+        let (noise, realistic, baro) = match model.into() {
+            SensorModel::White(n) => (n, None, None),
             SensorModel::Realistic(m) => (
                 SensorNoise::default(),
                 Some(RealisticState::new(m, &mut rng)),
+                Some(BaroState::new(m.baro, seed ^ BARO_SEED_OFFSET)),
             ),
         };
         Self {
@@ -212,6 +225,7 @@ impl SensorSuite {
             last_gps_ns: None,
             ahrs_config: Chr6dmConfig::default(),
             pitot: Ms4525::default(),
+            baro,
             rng,
             next_gps_ns: 0,
             next_ahrs_ns: 0,
@@ -244,6 +258,7 @@ impl SensorSuite {
         out.ahrs_len = 0;
         out.pitot = None;
         out.battery = None;
+        out.baro = None;
         if self.realistic.is_some() {
             self.sample_realistic(truth, out);
             return;
@@ -332,6 +347,15 @@ impl SensorSuite {
             out.ahrs_len = msg.encode(&mut out.ahrs).unwrap_or(0);
         }
         out.battery = model.battery(t, truth.esc_current_a);
+        if let Some(baro) = self.baro.as_mut() {
+            out.baro = baro.sample(&BaroTruth {
+                t_ns: t,
+                altitude_m: -truth.pos_ned_m.z,
+                home_pressure_pa: truth.home_pressure_pa,
+                air_temperature_k: truth.temperature_k,
+                dynamic_pressure_pa: truth.dynamic_pressure_pa,
+            });
+        }
         // The lag runs at every call, the reads at 10 Hz.
         let dp = model.pitot(t, truth.dynamic_pressure_pa, &mut self.rng);
         if t >= self.next_pitot_ns {

@@ -124,6 +124,9 @@ impl InstantTruth {
             specific_force_body_mps2: self.loads.force_body_n / aircraft.mass_kg(),
             dynamic_pressure_pa: self.loads.dynamic_pressure_pa,
             temperature_k: AIR_TEMPERATURE_K,
+            home_pressure_pa: braver_flight::core::cycle::static_pressure_pa(
+                aircraft.atmosphere().density_kgpm3(0.0),
+            ),
             esc_current_a: esc_current_a(
                 &aircraft.airframe().propulsion,
                 self.throttle,

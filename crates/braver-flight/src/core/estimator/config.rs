@@ -35,10 +35,13 @@ pub struct EstimatorConfig {
     /// Gate of the Pitot air-velocity update (χ² of 2 degrees of freedom; 13.82 is 99.9 %).
     pub air_gate_chi2: f64,
     /// σ of the barometer's altitude besides its bias, m: the BMP280's noise (0.04 m after its
-    /// filter) and the static pressure's gust-driven error at the Braver's speeds.
+    /// filter) and the static pressure's gust-driven error at the Braver's speeds (0.04 m),
+    /// widened because both are correlated over several reads.
     pub baro_noise_m: f64,
-    /// σ of the barometer's bias at the first fix, m: what its zeroing at home left, and the
-    /// static-port error of the dynamic pressure in flight.
+    /// σ of the barometer's bias at the first fix, m: what its zeroing at home left (home's
+    /// pressure moving with the weather, 0.26 m for 3 Pa), the static-port error of the dynamic
+    /// pressure in flight (0.12 m) and the die's drift over a flight (0.1 m); 0.25 m keeps the
+    /// position's NEES over seeded flights within its χ² bounds.
     pub baro_initial_bias_sigma_m: f64,
     /// Random walk of the barometer's bias, m per √s (the offset's drift with the die
     /// temperature, 1.5 Pa/K for the BMP280, and the weather).
@@ -75,8 +78,8 @@ impl Default for EstimatorConfig {
             air_velocity_sigma_mps: 1.0,
             gps_gate_chi2: 16.27,
             air_gate_chi2: 13.82,
-            baro_noise_m: 0.3,
-            baro_initial_bias_sigma_m: 0.5,
+            baro_noise_m: 0.1,
+            baro_initial_bias_sigma_m: 0.25,
             baro_bias_walk_m_per_rt_s: 0.02,
             baro_gate_chi2: 10.83,
             reset_after_s: 5.0,

@@ -107,3 +107,34 @@ fn the_sparse_covariance_prediction_equals_the_dense_one() {
     assert!(rel < 1e-12, "relative difference {rel:e}");
     assert_eq!(e.p, e.p.transpose());
 }
+
+#[test]
+fn the_altitude_follows_the_barometer_and_the_gps_offset_goes_to_its_slow_error() {
+    // The GPS says 3 m higher than the truth (its slow vertical error), the barometer 0.1 m
+    // higher (its bias after the zero): 20 s of level flight at 50 m.
+    let mut e = Estimator::new(EstimatorConfig::default());
+    let f = Vector3::new(0.0, 0.0, -GRAVITY_MPS2);
+    let v = Vector3::new(7.0, 0.0, 0.0);
+    let gps_offset = Vector3::new(0.0, 0.0, -3.0);
+    for t in 1..=2000u64 {
+        let t_ns = t * 10_000_000;
+        e.predict(t_ns, 0.01, &Vector3::zeros(), &f);
+        if t % 20 == 0 {
+            let then = (t_ns as f64 / 1e9 - 0.15) * 7.0;
+            e.update_gps(t_ns, &fix(Vector3::new(then, 0.0, -50.0) + gps_offset, v));
+        }
+        if t % 5 == 0 {
+            assert!(e.update_baro(50.1) || t < 25, "gated at {t}");
+        }
+    }
+    let alt = -e.pos_ned_m().z;
+    // Within 0.4 m of the truth although the GPS starts the state 3 m off: the barometer's
+    // bias prior (σ 0.25 m) against the GPS's (σ 3 m) puts the offset on the GPS.
+    assert!((alt - 50.0).abs() < 0.4, "{alt}");
+    assert!((e.gps_bias_m().z - -3.0).abs() < 0.5, "{}", e.gps_bias_m());
+    assert!(e.counters().baro_fused >= 390, "{:?}", e.counters());
+    // Without the barometer the altitude is the GPS's.
+    let mut g = Estimator::new(EstimatorConfig::default());
+    fly(&mut g, 0.0, 20.0, gps_offset);
+    assert!((-g.pos_ned_m().z - 53.0).abs() < 0.3, "{}", g.pos_ned_m());
+}
