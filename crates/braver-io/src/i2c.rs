@@ -343,3 +343,36 @@ where
         thread: Some(thread),
     })
 }
+
+/// A worker that polls a sensor `rate_hz` times a second and queues its reads for the loop
+/// (at most `queue_capacity`): checks the settings (naming the field), makes the queue, builds
+/// the job on its producer with `job`, starts the thread. The reader keeps the consumer.
+pub fn spawn_reader<B, O, J, T>(
+    name: &'static str,
+    open: O,
+    rate_hz: f64,
+    queue_capacity: usize,
+    backoff: Backoff,
+    job: impl FnOnce(rtrb::Producer<T>) -> J,
+) -> Result<(rtrb::Consumer<T>, Worker), DeviceError>
+where
+    B: I2cBus + 'static,
+    O: FnMut() -> io::Result<B> + Send + 'static,
+    J: DeviceJob<B>,
+{
+    if !(rate_hz > 0.0 && rate_hz.is_finite()) {
+        return Err(DeviceError::Config {
+            field: "rate_hz",
+            message: format!("must be positive and finite, got {rate_hz}"),
+        });
+    }
+    if queue_capacity == 0 {
+        return Err(DeviceError::Config {
+            field: "queue_capacity",
+            message: "must be at least 1".into(),
+        });
+    }
+    let (producer, consumer) = rtrb::RingBuffer::new(queue_capacity);
+    let worker = spawn_worker(name, open, 1.0 / rate_hz, backoff, job(producer))?;
+    Ok((consumer, worker))
+}

@@ -120,29 +120,17 @@ impl I2cPitotReader {
         B: I2cBus + 'static,
         O: FnMut() -> io::Result<B> + Send + 'static,
     {
-        if !(config.rate_hz > 0.0 && config.rate_hz.is_finite()) {
-            return Err(DeviceError::Config {
-                field: "rate_hz",
-                message: format!("must be positive and finite, got {}", config.rate_hz),
-            });
-        }
-        if config.queue_capacity == 0 {
-            return Err(DeviceError::Config {
-                field: "queue_capacity",
-                message: "must be at least 1".into(),
-            });
-        }
-        let (producer, consumer) = rtrb::RingBuffer::new(config.queue_capacity);
-        let job = PitotJob {
-            producer,
-            measure_request: config.measure_request,
-        };
-        let worker = crate::i2c::spawn_worker(
+        let measure_request = config.measure_request;
+        let (consumer, worker) = crate::i2c::spawn_reader(
             "braver-pitot",
             open,
-            1.0 / config.rate_hz,
+            config.rate_hz,
+            config.queue_capacity,
             config.backoff,
-            job,
+            |producer| PitotJob {
+                producer,
+                measure_request,
+            },
         )?;
         Ok(I2cPitotReader { consumer, worker })
     }
