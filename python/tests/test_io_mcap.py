@@ -160,10 +160,13 @@ def test_every_message_of_a_flight_meets_its_channels_schema(tmp_path, pilot):
             topics[channel.topic] = topics.get(channel.topic, 0) + 1
     # Every channel a simulated flight writes, at its rate over 2 s (100 Hz control, 5 Hz GPS);
     # /ground holds the mission the flight was given.
-    every = {"/raw/gps", "/raw/ahrs", "/raw/airspeed", "/gps/fix", "/estimator", "/state", "/attitude", "/tf",
-             "/controller", "/actuators", "/timing", "/counters"}
+    every = {"/raw/gps", "/raw/ahrs", "/raw/airspeed", "/raw/baro", "/gps/fix", "/estimator", "/state",
+             "/attitude", "/tf", "/controller", "/actuators", "/timing", "/counters"}
     assert set(topics) == every | ({"/ground"} if "mission" in pilot else set()), topics
     assert topics["/state"] == topics["/controller"] == 200 and topics["/gps/fix"] == 10
+    # The realistic sensors' barometer at 20 Hz.
+    assert topics["/raw/baro"] == 40
     if not pilot:
-        # What the log writer carries (README's bench row): 827 messages a simulated second.
-        assert sum(topics.values()) == 2 * 827, topics
+        # What the log writer carries (README's bench row): 847 messages a simulated second (827
+        # before the barometer).
+        assert sum(topics.values()) == 2 * 847, topics
