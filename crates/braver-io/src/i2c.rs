@@ -29,6 +29,12 @@ pub trait I2cBus: Send {
     fn read(&mut self, buf: &mut [u8]) -> io::Result<()>;
     /// Writes `data` in one transfer.
     fn write(&mut self, data: &[u8]) -> io::Result<()>;
+    /// Writes `data` (a register address) then reads `buf`: a register read. Two transfers
+    /// by default; [`LinuxI2c`] makes it one with a repeated start.
+    fn write_read(&mut self, data: &[u8], buf: &mut [u8]) -> io::Result<()> {
+        self.write(data)?;
+        self.read(buf)
+    }
 }
 
 /// A slave on a Linux I²C adapter (`/dev/i2c-N`, ioctl I2C_SLAVE with the 7-bit address).
@@ -94,6 +100,16 @@ impl I2cBus for LinuxI2c {
 
     fn write(&mut self, data: &[u8]) -> io::Result<()> {
         Ok(self.dev.write(data)?)
+    }
+
+    fn write_read(&mut self, data: &[u8], buf: &mut [u8]) -> io::Result<()> {
+        use i2cdev::core::{I2CMessage, I2CTransfer};
+        use i2cdev::linux::LinuxI2CMessage;
+        // I2C_RDWR: write, repeated start, read, so no other master takes the bus between the
+        // register address and its data.
+        let mut msgs = [LinuxI2CMessage::write(data), LinuxI2CMessage::read(buf)];
+        self.dev.transfer(&mut msgs)?;
+        Ok(())
     }
 }
 
@@ -326,4 +342,37 @@ where
         counters,
         thread: Some(thread),
     })
+}
+
+/// A worker that polls a sensor `rate_hz` times a second and queues its reads for the loop
+/// (at most `queue_capacity`): checks the settings (naming the field), makes the queue, builds
+/// the job on its producer with `job`, starts the thread. The reader keeps the consumer.
+pub fn spawn_reader<B, O, J, T>(
+    name: &'static str,
+    open: O,
+    rate_hz: f64,
+    queue_capacity: usize,
+    backoff: Backoff,
+    job: impl FnOnce(rtrb::Producer<T>) -> J,
+) -> Result<(rtrb::Consumer<T>, Worker), DeviceError>
+where
+    B: I2cBus + 'static,
+    O: FnMut() -> io::Result<B> + Send + 'static,
+    J: DeviceJob<B>,
+{
+    if !(rate_hz > 0.0 && rate_hz.is_finite()) {
+        return Err(DeviceError::Config {
+            field: "rate_hz",
+            message: format!("must be positive and finite, got {rate_hz}"),
+        });
+    }
+    if queue_capacity == 0 {
+        return Err(DeviceError::Config {
+            field: "queue_capacity",
+            message: "must be at least 1".into(),
+        });
+    }
+    let (producer, consumer) = rtrb::RingBuffer::new(queue_capacity);
+    let worker = spawn_worker(name, open, 1.0 / rate_hz, backoff, job(producer))?;
+    Ok((consumer, worker))
 }
