@@ -79,7 +79,9 @@ impl PyAircraft {
             &TrimRequest::level(checked_airspeed(airspeed_mps)?),
         )
         .map_err(|e| PyValueError::new_err(e.to_string()))?;
-        crate::convert::json_to_py(py, &flight_modes(&self.inner, &t))
+        let modes =
+            flight_modes(&self.inner, &t).map_err(|e| PyValueError::new_err(e.to_string()))?;
+        crate::convert::json_to_py(py, &modes)
     }
 
     /// handling_qualities(airspeeds_mps, phase="B") -> list of dicts

@@ -9,6 +9,7 @@ use braver_control::range::{self, claimed};
 use braver_control::timeresp::{self, StepInfo};
 use braver_control::{Margins, TransferFunction, margins};
 use braver_dynamics::Airframe;
+use braver_dynamics::toml_location::show_number;
 use serde_json::{Value, json};
 use std::io::Write;
 
@@ -47,19 +48,19 @@ pub enum MethodArg {
 #[derive(clap::Args, Debug, Clone)]
 pub struct Args {
     /// Airplane mass for the paper's loop, kg (default: the airframe's, 0.7 kg).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_negative_numbers = true, conflicts_with = "num")]
     pub mass: Option<f64>,
     /// Loop rate, Hz: also analyse the discrete loop.
     #[arg(long, allow_negative_numbers = true)]
     pub rate: Option<f64>,
     /// Samples of computation delay in the discrete loop (at most 24).
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, requires = "rate")]
     pub delay_samples: usize,
     /// Discretisation of the compensator (or of a typed-in loop).
     #[arg(long, value_enum, default_value_t = MethodArg::Tustin)]
     pub method: MethodArg,
     /// Tustin pre-warping frequency, rad/s.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, requires = "rate")]
     pub prewarp: Option<f64>,
     /// Open-loop numerator coefficients, highest power first (e.g. `--num 1,2`).
     #[arg(
@@ -103,12 +104,29 @@ impl Args {
     }
 }
 
+/// The loop rates analysed, Hz: a loop slower than 0.1 Hz or faster than 100 kHz is no
+/// airplane's (and past them the sampled plant is not computable in f64).
+const MIN_RATE_HZ: f64 = 0.1;
+const MAX_RATE_HZ: f64 = 1e5;
+
 /// Runs `braver analyze`.
 pub fn run(args: &Args) -> anyhow::Result<()> {
     if let Some(r) = args.rate
-        && !(r.is_finite() && r > 0.0)
+        && !(MIN_RATE_HZ..=MAX_RATE_HZ).contains(&r)
     {
-        bail!("--rate must be a positive number of Hz, got {r}");
+        bail!(
+            "--rate must be within {MIN_RATE_HZ}..={MAX_RATE_HZ} Hz (a loop rate), got {}",
+            show_number(r)
+        );
+    }
+    if let Some(w) = args.prewarp
+        && args.method != MethodArg::Tustin
+    {
+        bail!(
+            "--prewarp {} is Tustin's pre-warping frequency: it does not apply to --method {}",
+            show_number(w),
+            args.method_name()
+        );
     }
     if args.delay_samples > MAX_DELAY_SAMPLES {
         bail!(
@@ -265,9 +283,10 @@ fn discrete_json(d: &DiscreteTf) -> Value {
 fn paper(args: &Args) -> anyhow::Result<()> {
     let airframe_mass = Airframe::default().mass.mass_kg;
     let mass = args.mass.unwrap_or(airframe_mass);
-    let l = range::paper_loop(mass).context("building the paper's loop")?;
-    let m = margins(&l)?;
-    let step = closed_loop_step(&l)?;
+    let l = range::paper_loop(mass).map_err(|e| anyhow::anyhow!("--mass: {e}"))?;
+    let m = margins(&l).with_context(|| format!("the margins at --mass {}", show_number(mass)))?;
+    let step = closed_loop_step(&l)
+        .with_context(|| format!("the closed loop at --mass {}", show_number(mass)))?;
     let phase_at = l.phase_deg(claimed::CROSSOVER_RADPS)?;
     // The mass that puts the crossover at the claimed 4.21 rad/s: |C(jω)| = m ω².
     let w = claimed::CROSSOVER_RADPS;
@@ -275,9 +294,11 @@ fn paper(args: &Args) -> anyhow::Result<()> {
     let discrete = match args.rate {
         None => None,
         Some(rate) => {
-            let dl = range::paper_discrete_loop(mass, rate, args.method(), args.delay_samples)?;
-            let dm = discrete_margins(&dl)?;
-            let dc = discretize(&range::paper_compensator(), rate, args.method())?;
+            let dl = range::paper_discrete_loop(mass, rate, args.method(), args.delay_samples)
+                .with_context(|| discretising(args, rate))?;
+            let dm = discrete_margins(&dl).with_context(|| discretising(args, rate))?;
+            let dc = discretize(&range::paper_compensator(), rate, args.method())
+                .with_context(|| discretising(args, rate))?;
             Some((rate, dm, dc))
         }
     };
@@ -454,15 +475,31 @@ fn paper(args: &Args) -> anyhow::Result<()> {
     emit(&out)
 }
 
+/// What a discretisation error is about: the options that set it.
+fn discretising(args: &Args, rate: f64) -> String {
+    let prewarp = args.prewarp.map_or(String::new(), |w| {
+        format!(", --prewarp {} rad/s", show_number(w))
+    });
+    format!(
+        "--rate {} Hz, --method {}{prewarp}, --delay-samples {}",
+        show_number(rate),
+        clap::ValueEnum::to_possible_value(&args.method)
+            .map_or(String::new(), |v| v.get_name().to_string()),
+        args.delay_samples
+    )
+}
+
 fn custom(args: &Args, num: &[f64], den: &[f64]) -> anyhow::Result<()> {
     let l = TransferFunction::new(num, den).context("the open loop --num/--den")?;
-    let m = margins(&l)?;
-    let step = closed_loop_step(&l)?;
+    let m = margins(&l).context("the margins of the open loop --num/--den")?;
+    let step = closed_loop_step(&l).context("the closed loop of --num/--den")?;
     let discrete = match args.rate {
         None => None,
         Some(rate) => {
-            let d = discretize(&l, rate, args.method())?;
-            let dm = discrete_margins(&d.delayed(args.delay_samples)?)?;
+            let d =
+                discretize(&l, rate, args.method()).with_context(|| discretising(args, rate))?;
+            let dm = discrete_margins(&d.delayed(args.delay_samples)?)
+                .with_context(|| discretising(args, rate))?;
             Some((rate, d, dm))
         }
     };

@@ -16,7 +16,7 @@ impl AirframeArg {
     /// Loads the chosen airframe and builds its model.
     pub fn aircraft(&self) -> anyhow::Result<Aircraft> {
         let airframe = match &self.airframe {
-            Some(path) => Airframe::from_file(path).context("loading the airframe")?,
+            Some(path) => Airframe::from_file(path).context("--airframe")?,
             None => Airframe::default(),
         };
         Ok(Aircraft::new(airframe))

@@ -72,7 +72,7 @@ pub struct WatchdogArgs {
 
 /// Runs the output watchdog for `braver fly`.
 pub fn watchdog_cmd(args: &WatchdogArgs) -> anyhow::Result<()> {
-    let config = FlyConfig::from_file(&args.config)?;
+    let config = FlyConfig::from_file(&args.config).context("--config")?;
     let report = braver_flight::host::watchdog::serve(&config, args.dry_run)
         .map_err(|e| anyhow::anyhow!("the output watchdog: {e}"))?;
     eprintln!(
@@ -92,6 +92,13 @@ pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
     bounded("--duration", args.duration, 86_400.0 * 30.0)?;
     bounded("--timing-test", args.timing_test, 3600.0)?;
     if let Some(seconds) = args.timing_test {
+        // Zero seconds measures no cycle: a report of no wake-ups says nothing of the loop.
+        anyhow::ensure!(
+            seconds > 0.0,
+            "--timing-test must be a positive number of seconds (within (0, 3600] s), got {seconds}"
+        );
+    }
+    if let Some(seconds) = args.timing_test {
         anyhow::ensure!(
             (1..=10_000).contains(&args.rate),
             "--rate must be within 1..=10000 Hz, got {}",
@@ -100,7 +107,7 @@ pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
         return timing(seconds, args.rate, args.json);
     }
     let path = args.config.as_ref().context("--config is required")?;
-    let config = FlyConfig::from_file(path)?;
+    let config = FlyConfig::from_file(path).context("--config")?;
     let aircraft = args.airframe.aircraft()?;
     let t = trim(
         &aircraft,

@@ -63,14 +63,15 @@ pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
     if let Some(d) = args.duration {
         anyhow::ensure!(
             d.is_finite() && d > 0.0 && d <= braver_sim::MAX_DURATION_S,
-            "--duration must be within (0, {}] s, got {d}",
-            braver_sim::MAX_DURATION_S
+            "--duration must be within (0, {}] s, got {}",
+            braver_sim::MAX_DURATION_S,
+            braver_dynamics::toml_location::show_number(d)
         );
     }
     let aircraft = args.airframe.aircraft()?;
     let mut world = match &args.scenario {
         Some(name) => {
-            let scenario = Scenario::load(name)?;
+            let scenario = Scenario::load(name).context("--scenario")?;
             let world = scenario.config()?;
             // Kept in memory nowhere, but the child's log and the world run in real time.
             if args.duration.is_none() && world.duration_s > braver_sim::MAX_DURATION_S {
@@ -89,6 +90,18 @@ pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
     }
     if let Some(seed) = args.seed {
         world.seed = seed;
+    }
+    // A fault that starts after the run's end would never be injected: a run that claims to
+    // test it must not pass in silence.
+    if let Some(f) = args.fault.iter().find(|f| f.start_s >= world.duration_s) {
+        anyhow::bail!(
+            "--fault {}:{}:{} starts at {} s, not before the end of the run at {} s (--duration)",
+            format!("{:?}", f.kind).to_lowercase(),
+            f.start_s,
+            f.duration_s,
+            f.start_s,
+            world.duration_s
+        );
     }
     let work_dir = args
         .work_dir

@@ -44,7 +44,7 @@ pub struct LinkArgs {
     #[arg(long, default_value_t = MavlinkConfig::default().min_waypoint_alt_m, allow_negative_numbers = true)]
     pub min_waypoint_alt_m: f64,
     /// A telemetry stream's rate, e.g. attitude_hz=20 (the `[mavlink]` table's names).
-    #[arg(long, value_name = "NAME=HZ")]
+    #[arg(long, value_name = "NAME=HZ", requires = "mavlink")]
     pub telemetry: Vec<String>,
 }
 

@@ -1,6 +1,7 @@
 //! `braver modes`: linearise about a trim and print the flight modes.
 
 use super::common::AirframeArg;
+use anyhow::Context;
 use braver_dynamics::modes::flight_modes;
 use braver_dynamics::trim::{TrimRequest, trim};
 
@@ -35,8 +36,13 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     if args.handling {
         return handling(args, &aircraft);
     }
-    let t = trim(&aircraft, &TrimRequest::level(args.airspeed))?;
-    let modes = flight_modes(&aircraft, &t);
+    let t = trim(&aircraft, &TrimRequest::level(args.airspeed)).with_context(|| {
+        format!(
+            "trimming at --airspeed {} m/s",
+            braver_dynamics::toml_location::show_number(args.airspeed)
+        )
+    })?;
+    let modes = flight_modes(&aircraft, &t)?;
     if args.json {
         let out = serde_json::json!({ "trim": t, "modes": modes });
         println!("{}", serde_json::to_string_pretty(&out)?);

@@ -66,7 +66,10 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
             .map_err(|e| anyhow::anyhow!("--dispersion: {e}"))?;
     }
     let aircraft = args.airframe.aircraft()?;
-    let base = Scenario::load(&args.scenario)?.config()?;
+    let base = Scenario::load(&args.scenario)
+        .context("--scenario")?
+        .config()
+        .context("--scenario")?;
     let control = Control::default();
     let finished = AtomicBool::new(false);
     let started = std::time::Instant::now();

@@ -85,7 +85,10 @@ impl clap::Args for OverrideArgs {
                     .value_parser(value_parser!(f64))
                     .allow_negative_numbers(true)
                     .value_name("X"),
-                Kind::Integer => arg.value_parser(value_parser!(u64)).value_name("N"),
+                Kind::Integer => arg
+                    .value_parser(value_parser!(u64))
+                    .allow_negative_numbers(true)
+                    .value_name("N"),
                 Kind::Switch(_) => arg.action(ArgAction::SetTrue),
                 Kind::Choice(_) => arg.value_name("NAME"),
                 Kind::Triple => arg

@@ -42,7 +42,8 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     );
     let mut setup = match &args.config {
         Some(path) => {
-            let config = braver_flight::host::config::FlyConfig::from_file(path)?;
+            let config =
+                braver_flight::host::config::FlyConfig::from_file(path).context("--config")?;
             ReplaySetup::fly(&config, braver_flight::Home::default()).map_err(anyhow::Error::msg)?
         }
         None => ReplaySetup::sim(args.gains.gains()?, args.airspeed),

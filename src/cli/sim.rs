@@ -6,7 +6,7 @@ use braver_dynamics::Aircraft;
 use braver_flight::Mode;
 use braver_sim::metrics::MetricsAccumulator;
 use braver_sim::scenario::Scenario;
-use braver_sim::scenario::overrides::name_violation;
+use braver_sim::scenario::overrides::{Value, name_violation};
 use braver_sim::{Pilot, SAMPLE_COLUMNS, Sample, SimConfig, SimError};
 use std::io::Write;
 use std::path::PathBuf;
@@ -60,8 +60,71 @@ impl Default for Args {
     }
 }
 
+/// Options that contradict each other, refused naming both: one file as two outputs or as an
+/// output and an input, and options that say what another one already decides.
+fn refuse_contradictions(args: &Args) -> anyhow::Result<()> {
+    let given = |keyword: &str| {
+        args.options
+            .given
+            .iter()
+            .find(|(o, _)| o.keyword == keyword)
+            .map(|(o, v)| (o.flag, v))
+    };
+    if let (Some((no_sensors, _)), Some((sensors, v))) = (given("sensors"), given("sensor_model")) {
+        anyhow::bail!(
+            "{sensors} {v} and {no_sensors} contradict each other: {no_sensors} flies on the true state, with no sensors to model"
+        );
+    }
+    if let (Some(mission), Some((pilot, v))) = (&args.mission, given("pilot"))
+        && *v != Value::Name("auto".into())
+    {
+        anyhow::bail!(
+            "{pilot} {v} and --mission {} contradict each other: a mission is flown in auto (leave out {pilot}, or give {pilot} auto)",
+            mission.display()
+        );
+    }
+    let outputs = [("--log", &args.log), ("--csv", &args.csv)];
+    let inputs = [
+        ("--airframe", &args.airframe.airframe),
+        ("--mission", &args.mission),
+        ("--config", &args.config),
+    ];
+    let scenario_file = args.scenario.as_ref().map(PathBuf::from);
+    for (i, (out_flag, out)) in outputs.iter().enumerate() {
+        let Some(out) = out else { continue };
+        let others = outputs[i + 1..]
+            .iter()
+            .chain(&inputs)
+            .map(|(f, p)| (*f, p.as_ref()))
+            .chain([("--scenario", scenario_file.as_ref())]);
+        for (flag, path) in others {
+            if let Some(path) = path
+                && same_file(out, path)
+            {
+                anyhow::bail!(
+                    "{out_flag} {} and {flag} {} are one file: {out_flag} would overwrite it",
+                    out.display(),
+                    path.display()
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Whether two paths name one file: the same path, or (for files that exist) the same
+/// canonical path.
+fn same_file(a: &std::path::Path, b: &std::path::Path) -> bool {
+    a == b
+        || matches!(
+            (std::fs::canonicalize(a), std::fs::canonicalize(b)),
+            (Ok(x), Ok(y)) if x == y
+        )
+}
+
 /// Runs `braver sim`.
 pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
+    refuse_contradictions(args)?;
     let aircraft = args.airframe.aircraft()?;
     let config = flight(args)?;
     fly(args, &aircraft, &config)
@@ -72,12 +135,12 @@ pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
 /// checked as one scenario. Errors name the flag (or the scenario's file, line and field).
 fn flight(args: &Args) -> anyhow::Result<SimConfig> {
     let mut scenario = match &args.scenario {
-        Some(name) => Scenario::load(name)?,
+        Some(name) => Scenario::load(name).context("--scenario")?,
         None => Scenario::default(),
     };
     args.options.apply(&mut scenario)?;
     if let Some(path) = &args.config {
-        let fly = braver_flight::host::config::FlyConfig::from_file(path)?;
+        let fly = braver_flight::host::config::FlyConfig::from_file(path).context("--config")?;
         scenario.gains = fly.gains;
         scenario.estimator = fly.estimator;
     }
@@ -90,7 +153,7 @@ fn flight(args: &Args) -> anyhow::Result<SimConfig> {
         })?;
     args.gains.apply(&mut gains)?;
     scenario.gains = braver_flight::host::config::GainsConfig::from_gains(&gains);
-    let mut loaded = scenario.load_files()?;
+    let mut loaded = scenario.load_files().context("--scenario")?;
     if let Some(path) = &args.mission {
         scenario.mission.file = None;
         loaded.mission = Some(
@@ -100,6 +163,9 @@ fn flight(args: &Args) -> anyhow::Result<SimConfig> {
     }
     let config = scenario.config_with(loaded).map_err(|v| {
         // An option's field names the flag; a scenario's own, the scenario.
+        if let (Some(path), "mission.file") = (&args.mission, v.0.as_str()) {
+            return anyhow::anyhow!("--mission {}: {}", path.display(), v.1);
+        }
         let named = name_violation(v);
         match &args.scenario {
             Some(name) if named.keyword == "scenario" => {

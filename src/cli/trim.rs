@@ -1,13 +1,15 @@
 //! `braver trim`: steady level or climbing flight at an airspeed.
 
 use super::common::AirframeArg;
+use anyhow::Context;
+use braver_dynamics::toml_location::show_number;
 use braver_dynamics::trim::{TrimRequest, trim};
 
 /// Arguments of `braver trim`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct Args {
     /// True airspeed, m/s.
-    #[arg(long, default_value_t = 7.0)]
+    #[arg(long, default_value_t = 7.0, allow_negative_numbers = true)]
     pub airspeed: f64,
     /// Flight-path angle, degrees (positive climbs).
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
@@ -27,7 +29,13 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         flight_path_rad: args.climb_deg.to_radians(),
         altitude_m: 0.0,
     };
-    let t = trim(&aircraft, &request)?;
+    let t = trim(&aircraft, &request).with_context(|| {
+        format!(
+            "trimming at --airspeed {} m/s, --climb-deg {}",
+            show_number(args.airspeed),
+            show_number(args.climb_deg)
+        )
+    })?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&t)?);
         return Ok(());

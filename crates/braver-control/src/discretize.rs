@@ -125,7 +125,8 @@ pub fn discretize(tf: &TransferFunction, rate_hz: f64, method: Method) -> Result
                         return Err(ControlError::OutOfRange {
                             what: "pre-warping frequency",
                             why: format!(
-                                "{w0} rad/s must be positive and below the Nyquist frequency {} rad/s",
+                                "{} rad/s must be positive and below the Nyquist frequency {} rad/s",
+                                braver_dynamics::toml_location::show_number(w0),
                                 std::f64::consts::PI / dt
                             ),
                         });

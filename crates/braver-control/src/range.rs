@@ -8,6 +8,8 @@ use crate::discretize::{DiscreteTf, Method, discretize};
 use crate::error::{ControlError, Result};
 use crate::sos::{AntiWindup, SosFilter};
 use crate::tf::TransferFunction;
+use braver_dynamics::airframe::MASS_RANGE_KG;
+use braver_dynamics::toml_location::show_number;
 
 /// The compensator gain `K` of Section IV-C.
 pub const PAPER_K: f64 = 103_510.0;
@@ -42,11 +44,18 @@ pub fn paper_compensator() -> TransferFunction {
 }
 
 /// `G(s) = 1/(m s²)`.
+///
+/// Errors: a mass outside [`MASS_RANGE_KG`] (a mass of 1e-200 kg makes the loop's gain 1e205,
+/// whose responses no sampled computation holds).
 pub fn paper_plant(mass_kg: f64) -> Result<TransferFunction> {
-    if !(mass_kg.is_finite() && mass_kg > 0.0) {
-        return Err(ControlError::NonPositive {
-            what: "mass (kg)",
-            value: mass_kg,
+    let (lo, hi) = MASS_RANGE_KG;
+    if !(lo..=hi).contains(&mass_kg) {
+        return Err(ControlError::OutOfRange {
+            what: "mass",
+            why: format!(
+                "must be within [{lo}, {hi}] kg (a small airplane), got {}",
+                show_number(mass_kg)
+            ),
         });
     }
     TransferFunction::new(&[1.0], &[mass_kg, 0.0, 0.0])

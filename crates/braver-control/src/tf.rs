@@ -47,6 +47,12 @@ pub struct BodePoint {
     pub phase_deg: f64,
 }
 
+/// The highest polynomial degree a transfer function given to [`TransferFunction::new`] may
+/// have. The roots come from a companion matrix of that size (O(n³) work and O(n²) memory): 64
+/// is far above any loop of a small airplane (the paper's range loop has degree 6) and keeps
+/// every analysis to milliseconds, where degree 1000 took a minute and 20 000 ran out of memory.
+pub const MAX_DEGREE: usize = 64;
+
 pub(crate) fn check_finite(p: &[f64], what: &'static str) -> Result<()> {
     if p.iter().all(|c| c.is_finite()) {
         Ok(())
@@ -61,6 +67,24 @@ impl TransferFunction {
     /// Errors: empty or non-finite coefficients, a zero leading denominator coefficient, an
     /// all-zero denominator, or an improper ratio.
     pub fn new(num: &[f64], den: &[f64]) -> Result<Self> {
+        for (what, p) in [("numerator (num)", num), ("denominator (den)", den)] {
+            if p.len() > MAX_DEGREE + 1 {
+                return Err(ControlError::OutOfRange {
+                    what,
+                    why: format!(
+                        "{} coefficients (degree {}) are more than the degree {MAX_DEGREE} this crate analyses",
+                        p.len(),
+                        p.len() - 1
+                    ),
+                });
+            }
+        }
+        Self::unbounded(num, den)
+    }
+
+    /// [`TransferFunction::new`] without the degree bound, for the products of loops this
+    /// crate forms itself (a loop and its feedback path, each within the bound).
+    fn unbounded(num: &[f64], den: &[f64]) -> Result<Self> {
         if num.is_empty() {
             return Err(ControlError::EmptyPolynomial { which: "numerator" });
         }
@@ -182,19 +206,19 @@ impl TransferFunction {
             &poly::mul(&self.num, &other.num),
         );
         let den = poly::trim_leading(&den);
-        Self::new(&num, &den)
+        Self::unbounded(&num, &den)
     }
 
     /// Unity negative feedback `L / (1 + L)` (the complementary sensitivity).
     pub fn unity_feedback(&self) -> Result<Self> {
         let den = poly::trim_leading(&poly::add(&self.den, &self.num));
-        Self::new(&self.num, &den)
+        Self::unbounded(&self.num, &den)
     }
 
     /// The sensitivity `1 / (1 + L)`.
     pub fn sensitivity(&self) -> Result<Self> {
         let den = poly::trim_leading(&poly::add(&self.den, &self.num));
-        Self::new(&self.den, &den)
+        Self::unbounded(&self.den, &den)
     }
 
     /// Number of poles at exactly `s = 0` (trailing zero denominator coefficients).

@@ -10,6 +10,28 @@ use crate::error::{ControlError, Result};
 use crate::tf::TransferFunction;
 use nalgebra::{DMatrix, DVector, RowDVector};
 
+/// The largest 1-norm of `A·Δt` whose exponential is taken. Padé scaling and squaring takes
+/// about log2 of the norm squarings, and its error estimate raises the matrix to the 27th
+/// power: past this bound the power overflows and the squaring count with it (a step response
+/// of entries near 1e200 never returned). A norm of 1e6 is a pole a million times faster than
+/// the sample time, which no sampled response resolves anyway.
+pub const MAX_EXP_NORM: f64 = 1e6;
+
+/// `e^M`, refused when `M` is not finite or its 1-norm is past [`MAX_EXP_NORM`].
+fn bounded_exp(m: &DMatrix<f64>) -> Result<DMatrix<f64>> {
+    let norm = m.iter().fold(0.0_f64, |acc, x| acc.max(x.abs())) * m.nrows() as f64;
+    if !(norm.is_finite() && norm <= MAX_EXP_NORM) {
+        return Err(ControlError::OutOfRange {
+            what: "the matrix exponential",
+            why: format!(
+                "the system times the sample time has a norm of {}, more than {MAX_EXP_NORM:e} (its poles are too fast, or its coefficients too large, for the sample time)",
+                braver_dynamics::toml_location::show_number(norm)
+            ),
+        });
+    }
+    Ok(m.exp())
+}
+
 /// A SISO state-space model `ẋ = A x + B u`, `y = C x + D u`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StateSpace {
@@ -68,7 +90,7 @@ impl StateSpace {
         m.view_mut((0, 0), (n, n)).copy_from(&(&self.a * dt_s));
         m.view_mut((0, n), (n, n))
             .copy_from(&(DMatrix::<f64>::identity(n, n) * dt_s));
-        Ok(m.exp().view((0, n), (n, n)).into_owned())
+        Ok(bounded_exp(&m)?.view((0, n), (n, n)).into_owned())
     }
 
     /// The zero-order-hold discretisation `(Φ, Γ)` at sample time `dt_s`.
@@ -83,7 +105,7 @@ impl StateSpace {
         let mut m = DMatrix::zeros(n + 1, n + 1);
         m.view_mut((0, 0), (n, n)).copy_from(&(&self.a * dt_s));
         m.view_mut((0, n), (n, 1)).copy_from(&(&self.b * dt_s));
-        let e = m.exp();
+        let e = bounded_exp(&m)?;
         Ok((
             e.view((0, 0), (n, n)).into_owned(),
             e.view((0, n), (n, 1)).column(0).into_owned(),

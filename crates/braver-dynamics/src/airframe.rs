@@ -5,15 +5,20 @@
 //! are estimates documented in that file. Angles are degrees in the file and radians in code.
 //!
 //! Every field is required and unknown fields are rejected, so a typo cannot silently fall back
-//! to a default. Physical validity (positive mass and areas, a positive-definite inertia
-//! tensor, fractions within [0, 1]) is checked after parsing, and each error names the file,
-//! the line and the dotted field.
+//! to a default. Physical validity (every field within the range of a small UAV, the fields
+//! consistent with each other, a positive-definite inertia tensor, every derived coefficient
+//! finite: `airframe_limits.rs`) is checked after parsing, and each error names the file, the
+//! line, the dotted field and the value.
 
 use crate::error::AirframeError;
 use crate::toml_location::TomlSpot;
 use nalgebra::Matrix3;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
+
+/// The masses an airframe may have, kg: a small fixed-wing UAV, from a 10 g hand-launched model
+/// to 150 kg (the range every mass given to the model or the paper's loop is checked against).
+pub const MASS_RANGE_KG: (f64, f64) = (0.01, 150.0);
 
 /// The Braver airframe file, embedded at compile time.
 pub const BRAVER_TOML: &str = include_str!("../../../configs/braver.toml");
@@ -305,7 +310,7 @@ impl Airframe {
         };
         let airframe: Airframe =
             toml::from_str(text).map_err(|err| invalid(TomlSpot::of_parse_error(text, &err)))?;
-        if let Some((field, message)) = airframe.first_violation() {
+        if let Some((field, message)) = crate::airframe_limits::first_violation(&airframe) {
             return Err(invalid(TomlSpot::of_field(text, field, message)));
         }
         Ok(airframe)
@@ -330,314 +335,6 @@ impl Airframe {
     /// Aspect ratio b²/S of the wing.
     pub fn aspect_ratio(&self) -> f64 {
         self.wing.span_m * self.wing.span_m / self.wing.area_m2
-    }
-
-    /// The first physically invalid field, as (dotted path, message).
-    fn first_violation(&self) -> Option<(String, String)> {
-        let mut checks: Vec<(&str, f64, Rule)> = vec![
-            ("mass.mass_kg", self.mass.mass_kg, Rule::Positive),
-            ("mass.ixx_kgm2", self.mass.ixx_kgm2, Rule::Positive),
-            ("mass.iyy_kgm2", self.mass.iyy_kgm2, Rule::Positive),
-            ("mass.izz_kgm2", self.mass.izz_kgm2, Rule::Positive),
-            ("mass.ixz_kgm2", self.mass.ixz_kgm2, Rule::Finite),
-            (
-                "mass.cg_chord_fraction",
-                self.mass.cg_chord_fraction,
-                Rule::Finite,
-            ),
-            ("wing.area_m2", self.wing.area_m2, Rule::Positive),
-            ("wing.span_m", self.wing.span_m, Rule::Positive),
-            ("wing.chord_m", self.wing.chord_m, Rule::Positive),
-            ("wing.incidence_deg", self.wing.incidence_deg, Rule::Finite),
-            ("wing.dihedral_deg", self.wing.dihedral_deg, Rule::Finite),
-            (
-                "wing.dihedral_start_span_fraction",
-                self.wing.dihedral_start_span_fraction,
-                Rule::Fraction,
-            ),
-            (
-                "wing.calibration_alpha_deg",
-                self.wing.calibration_alpha_deg,
-                Rule::Finite,
-            ),
-            (
-                "wing.calibration_lift_coefficient",
-                self.wing.calibration_lift_coefficient,
-                Rule::Finite,
-            ),
-            (
-                "wing.section_lift_slope_per_rad",
-                self.wing.section_lift_slope_per_rad,
-                Rule::Positive,
-            ),
-            (
-                "wing.stall_alpha_deg",
-                self.wing.stall_alpha_deg,
-                Rule::Positive,
-            ),
-            (
-                "wing.stall_transition_deg",
-                self.wing.stall_transition_deg,
-                Rule::Positive,
-            ),
-            (
-                "wing.pitching_moment_coefficient",
-                self.wing.pitching_moment_coefficient,
-                Rule::Finite,
-            ),
-            (
-                "wing.aerodynamic_centre_chord_fraction",
-                self.wing.aerodynamic_centre_chord_fraction,
-                Rule::Fraction,
-            ),
-            (
-                "drag.zero_lift_coefficient",
-                self.drag.zero_lift_coefficient,
-                Rule::NonNegative,
-            ),
-            (
-                "drag.max_oswald_efficiency",
-                self.drag.max_oswald_efficiency,
-                Rule::PositiveFraction,
-            ),
-            (
-                "horizontal_tail.chord_m",
-                self.horizontal_tail.chord_m,
-                Rule::Positive,
-            ),
-            (
-                "horizontal_tail.span_m",
-                self.horizontal_tail.span_m,
-                Rule::Positive,
-            ),
-            (
-                "horizontal_tail.arm_m",
-                self.horizontal_tail.arm_m,
-                Rule::Positive,
-            ),
-            (
-                "horizontal_tail.height_above_wing_m",
-                self.horizontal_tail.height_above_wing_m,
-                Rule::Finite,
-            ),
-            (
-                "horizontal_tail.incidence_deg",
-                self.horizontal_tail.incidence_deg,
-                Rule::Finite,
-            ),
-            (
-                "horizontal_tail.efficiency",
-                self.horizontal_tail.efficiency,
-                Rule::PositiveFraction,
-            ),
-            ("elevator.chord_m", self.elevator.chord_m, Rule::Positive),
-            ("elevator.span_m", self.elevator.span_m, Rule::Positive),
-            (
-                "elevator.travel_deg",
-                self.elevator.travel_deg,
-                Rule::Positive,
-            ),
-            (
-                "vertical_tail.chord_m",
-                self.vertical_tail.chord_m,
-                Rule::Positive,
-            ),
-            (
-                "vertical_tail.span_m",
-                self.vertical_tail.span_m,
-                Rule::Positive,
-            ),
-            (
-                "vertical_tail.arm_m",
-                self.vertical_tail.arm_m,
-                Rule::Positive,
-            ),
-            (
-                "vertical_tail.height_m",
-                self.vertical_tail.height_m,
-                Rule::Finite,
-            ),
-            (
-                "vertical_tail.efficiency",
-                self.vertical_tail.efficiency,
-                Rule::PositiveFraction,
-            ),
-            (
-                "vertical_tail.end_plate_factor",
-                self.vertical_tail.end_plate_factor,
-                Rule::Positive,
-            ),
-            ("fuselage.length_m", self.fuselage.length_m, Rule::Positive),
-            ("fuselage.width_m", self.fuselage.width_m, Rule::Positive),
-            ("fuselage.depth_m", self.fuselage.depth_m, Rule::Positive),
-            ("rudder.chord_m", self.rudder.chord_m, Rule::Positive),
-            ("rudder.span_m", self.rudder.span_m, Rule::Positive),
-            ("rudder.travel_deg", self.rudder.travel_deg, Rule::Positive),
-            ("ailerons.chord_m", self.ailerons.chord_m, Rule::Positive),
-            (
-                "ailerons.inner_span_fraction",
-                self.ailerons.inner_span_fraction,
-                Rule::Fraction,
-            ),
-            (
-                "ailerons.outer_span_fraction",
-                self.ailerons.outer_span_fraction,
-                Rule::Fraction,
-            ),
-            (
-                "ailerons.travel_deg",
-                self.ailerons.travel_deg,
-                Rule::Positive,
-            ),
-            (
-                "control_surfaces.viscous_correction",
-                self.control_surfaces.viscous_correction,
-                Rule::PositiveFraction,
-            ),
-            (
-                "propulsion.propeller_diameter_m",
-                self.propulsion.propeller_diameter_m,
-                Rule::Positive,
-            ),
-            (
-                "propulsion.static_thrust_coefficient",
-                self.propulsion.static_thrust_coefficient,
-                Rule::Positive,
-            ),
-            (
-                "propulsion.zero_thrust_advance_ratio",
-                self.propulsion.zero_thrust_advance_ratio,
-                Rule::Positive,
-            ),
-            (
-                "propulsion.static_power_coefficient",
-                self.propulsion.static_power_coefficient,
-                Rule::Positive,
-            ),
-            (
-                "propulsion.zero_thrust_power_coefficient",
-                self.propulsion.zero_thrust_power_coefficient,
-                Rule::Positive,
-            ),
-            (
-                "propulsion.battery_voltage_v",
-                self.propulsion.battery_voltage_v,
-                Rule::Positive,
-            ),
-            (
-                "propulsion.motor_kv_rpm_per_v",
-                self.propulsion.motor_kv_rpm_per_v,
-                Rule::Positive,
-            ),
-            (
-                "propulsion.motor_resistance_ohm",
-                self.propulsion.motor_resistance_ohm,
-                Rule::Positive,
-            ),
-            (
-                "propulsion.motor_no_load_current_a",
-                self.propulsion.motor_no_load_current_a,
-                Rule::NonNegative,
-            ),
-            (
-                "propulsion.rotor_inertia_kgm2",
-                self.propulsion.rotor_inertia_kgm2,
-                Rule::Positive,
-            ),
-        ];
-        match &self.atmosphere {
-            AtmosphereConfig::Fixed { density_kgpm3 } => {
-                checks.push(("atmosphere.density_kgpm3", *density_kgpm3, Rule::Positive))
-            }
-            AtmosphereConfig::Isa {
-                sea_level_altitude_m,
-            } => checks.push((
-                "atmosphere.sea_level_altitude_m",
-                *sea_level_altitude_m,
-                Rule::Finite,
-            )),
-        }
-        for (field, value, rule) in checks {
-            if let Some(message) = rule.violation(value) {
-                return Some((field.to_string(), message));
-            }
-        }
-        // Cross-field checks.
-        if self.ailerons.inner_span_fraction >= self.ailerons.outer_span_fraction {
-            return Some((
-                "ailerons.inner_span_fraction".into(),
-                "must be smaller than outer_span_fraction".into(),
-            ));
-        }
-        if self.ailerons.chord_m > self.wing.chord_m {
-            return Some((
-                "ailerons.chord_m".into(),
-                "longer than the wing chord".into(),
-            ));
-        }
-        if self.elevator.chord_m > self.horizontal_tail.chord_m {
-            return Some((
-                "elevator.chord_m".into(),
-                "longer than the tail chord".into(),
-            ));
-        }
-        if self.rudder.chord_m > self.vertical_tail.chord_m {
-            return Some(("rudder.chord_m".into(), "longer than the fin chord".into()));
-        }
-        let inertia = self.inertia_body();
-        let eig = inertia.symmetric_eigenvalues();
-        let min = eig.min();
-        if min <= 0.0 {
-            return Some((
-                "mass.ixz_kgm2".into(),
-                format!(
-                    "inertia tensor is not positive definite (smallest eigenvalue {min:.3e} kg m^2)"
-                ),
-            ));
-        }
-        // A rigid body's principal moments obey the triangle inequality.
-        let (a, b, c) = (eig[0], eig[1], eig[2]);
-        if a > b + c || b > a + c || c > a + b {
-            return Some((
-                "mass.izz_kgm2".into(),
-                "principal moments violate the triangle inequality (no rigid body has them)".into(),
-            ));
-        }
-        None
-    }
-}
-
-#[derive(Clone, Copy)]
-enum Rule {
-    Finite,
-    Positive,
-    NonNegative,
-    Fraction,
-    PositiveFraction,
-}
-
-impl Rule {
-    fn violation(self, v: f64) -> Option<String> {
-        if !v.is_finite() {
-            return Some(format!("must be finite, got {v}"));
-        }
-        match self {
-            Rule::Finite => None,
-            Rule::Positive if v <= 0.0 => Some(format!("must be positive, got {v}")),
-            // Masses, lengths, areas and inertias of a small UAV in SI units are far below this;
-            // a value beyond it is a typo (a unit, an exponent) and would fail later, obscurely.
-            Rule::Positive | Rule::NonNegative if v > 1e4 => Some(format!(
-                "must be at most 1e4 (SI units of a small UAV), got {v}"
-            )),
-            Rule::NonNegative if v < 0.0 => Some(format!("must not be negative, got {v}")),
-            Rule::Fraction if !(0.0..=1.0).contains(&v) => {
-                Some(format!("must be within [0, 1], got {v}"))
-            }
-            Rule::PositiveFraction if !(v > 0.0 && v <= 1.0) => {
-                Some(format!("must be within (0, 1], got {v}"))
-            }
-            _ => None,
-        }
     }
 }
 
@@ -716,7 +413,7 @@ mod tests {
         let (line, field, message) = invalid_at(&text, "mass_kg = -0.70", "-0.70");
         assert_eq!(line, line_of(&text, "mass_kg = -0.70"));
         assert_eq!(field, "mass.mass_kg");
-        assert!(message.contains("positive"), "{message}");
+        assert!(message.contains("got -0.7"), "{message}");
     }
 
     #[test]
@@ -725,7 +422,10 @@ mod tests {
         let (line, field, message) = invalid_at(&text, "mass_kg = 1e308", "1e308");
         assert_eq!(line, line_of(&text, "mass_kg = 1e308"));
         assert_eq!(field, "mass.mass_kg");
-        assert!(message.contains("at most 1e4"), "{message}");
+        assert!(
+            message.contains("must be within [0.01, 150] kg, got 1e308"),
+            "{message}"
+        );
     }
 
     #[test]

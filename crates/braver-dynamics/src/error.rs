@@ -83,6 +83,18 @@ pub enum TrimError {
         /// Norm of the remaining force and moment residual.
         residual: f64,
     },
+    /// The QR iteration of a linearisation's eigenvalues did not converge in its bound.
+    #[error(
+        "the eigenvalues of the {what} at {airspeed_mps:.2} m/s did not converge in {iterations} QR iterations"
+    )]
+    EigenvaluesNoConvergence {
+        /// Which matrix (the longitudinal or lateral block, the coupled system).
+        what: &'static str,
+        /// The trim's airspeed.
+        airspeed_mps: f64,
+        /// The iteration bound.
+        iterations: usize,
+    },
 }
 
 /// A simulation that left the space of finite states.

@@ -373,7 +373,7 @@ pub fn handling_qualities(
     let t = trim(aircraft, &TrimRequest::level(airspeed_mps))?;
     let n_alpha = n_per_alpha_g_per_rad(aircraft, t.dynamic_pressure_pa);
     Ok(assess(
-        &flight_modes(aircraft, &t),
+        &flight_modes(aircraft, &t)?,
         airspeed_mps,
         phase,
         n_alpha,
@@ -423,7 +423,7 @@ pub fn froude_scaled_handling_qualities(
     let n_alpha = n_per_alpha_g_per_rad(aircraft, t.dynamic_pressure_pa);
     let ratio = aircraft.airframe().wing.span_m / reference_span_m;
     Ok(assess(
-        &froude_scaled_modes(&flight_modes(aircraft, &t), ratio),
+        &froude_scaled_modes(&flight_modes(aircraft, &t)?, ratio),
         airspeed_mps,
         phase,
         n_alpha,

@@ -20,6 +20,7 @@
 
 pub mod aero;
 pub mod airframe;
+mod airframe_limits;
 pub mod atmosphere;
 pub mod dispersion;
 pub mod error;

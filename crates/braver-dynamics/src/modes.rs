@@ -31,6 +31,7 @@
 //! block eigenvalue (or of the rotor's own lag) by the assignment of least total distance, so
 //! that none is dropped or named twice when the rotor couples strongly.
 
+use crate::TrimError;
 use crate::frames;
 use crate::model::{Aircraft, Environment};
 use crate::state::{Controls, State};
@@ -229,8 +230,31 @@ fn coupled_matrix(az: &SMatrix<f64, N_STATE, N_STATE>) -> SMatrix<f64, 9, 9> {
     SMatrix::<f64, 9, 9>::from_fn(|i, j| az[(both[i], both[j])])
 }
 
+/// The most QR iterations an eigenvalue computation takes before it gives up: far more than a
+/// 9×9 matrix of finite entries needs (a few dozen), so only a matrix of absurd entries meets it.
+pub const MAX_QR_ITERATIONS: usize = 10_000;
+
+/// The eigenvalues of a square matrix by the real Schur decomposition, bounded by
+/// [`MAX_QR_ITERATIONS`]; `None` when the iteration does not converge (or an entry is not
+/// finite).
+fn eigenvalues<const N: usize>(m: &SMatrix<f64, N, N>) -> Option<Vec<Complex<f64>>> {
+    if m.iter().any(|x| !x.is_finite()) {
+        return None;
+    }
+    let d = nalgebra::DMatrix::from_fn(N, N, |i, j| m[(i, j)]);
+    let schur = nalgebra::linalg::Schur::try_new(d, f64::EPSILON, MAX_QR_ITERATIONS)?;
+    Some(schur.complex_eigenvalues().iter().copied().collect())
+}
+
 /// Linearises about a trim and names its modes.
-pub fn flight_modes(aircraft: &Aircraft, trim: &Trim) -> FlightModes {
+///
+/// Errors: an eigenvalue computation that does not converge within [`MAX_QR_ITERATIONS`].
+pub fn flight_modes(aircraft: &Aircraft, trim: &Trim) -> Result<FlightModes, TrimError> {
+    let no_convergence = |what| TrimError::EigenvaluesNoConvergence {
+        what,
+        airspeed_mps: trim.airspeed_mps,
+        iterations: MAX_QR_ITERATIONS,
+    };
     let az = euler_state_matrix(aircraft, trim);
     let block = |idx: &[usize; 4]| Matrix4::from_fn(|i, j| az[(idx[i], idx[j])]);
     let mut coupling: f64 = 0.0;
@@ -240,24 +264,27 @@ pub fn flight_modes(aircraft: &Aircraft, trim: &Trim) -> FlightModes {
         }
     }
     let half_span = 0.5 * aircraft.airframe().wing.span_m;
-    let longitudinal = classify_longitudinal(&block(&LONGITUDINAL));
+    let longitudinal = classify_longitudinal(&block(&LONGITUDINAL))
+        .ok_or_else(|| no_convergence("longitudinal block"))?;
     let lateral = classify_lateral(
         &block(&LATERAL),
         trim.airspeed_mps,
         trim.alpha_rad,
         half_span,
-    );
+    )
+    .ok_or_else(|| no_convergence("lateral block"))?;
     // The blocks name the modes; the values come from the coupled 9×9 system (the propeller's
     // gyroscopic moment and the aileron that holds its torque couple the two sets; the rotor
     // speed feeds the thrust back).
-    let coupled = coupled_matrix(&az).complex_eigenvalues();
+    let coupled =
+        eigenvalues(&coupled_matrix(&az)).ok_or_else(|| no_convergence("coupled system"))?;
     let (longitudinal, lateral) =
         values_from_coupled(&longitudinal, &lateral, az[(12, 12)], &coupled);
-    FlightModes {
+    Ok(FlightModes {
         longitudinal,
         lateral,
         coupling,
-    }
+    })
 }
 
 /// The assignment of `n` rows to `n` columns of least total cost (exhaustive, with the partial
@@ -310,7 +337,7 @@ fn values_from_coupled(
     longitudinal: &[Mode],
     lateral: &[Mode],
     rotor_root: f64,
-    coupled: &nalgebra::OVector<nalgebra::Complex<f64>, nalgebra::Const<9>>,
+    coupled: &[nalgebra::Complex<f64>],
 ) -> (Vec<Mode>, Vec<Mode>) {
     use nalgebra::Complex;
     let base = |name: &str| name.trim_end_matches(" (aperiodic)").to_string();
@@ -404,8 +431,8 @@ impl Root {
 
 /// The roots of a block with their eigenvectors (inverse iteration at the eigenvalue, shifted
 /// by a relative 1e-9 so that the shifted matrix is invertible).
-fn roots(m: &Matrix4<f64>) -> Vec<Root> {
-    let eig = m.complex_eigenvalues();
+fn roots(m: &Matrix4<f64>) -> Option<Vec<Root>> {
+    let eig = eigenvalues(m)?;
     let scale = 1.0 + eig.iter().map(|z| z.norm()).fold(0.0, f64::max);
     let mc = m.map(|x| Complex::new(x, 0.0));
     let mut out = Vec::new();
@@ -439,7 +466,7 @@ fn roots(m: &Matrix4<f64>) -> Vec<Root> {
             vector: v,
         });
     }
-    out
+    Some(out)
 }
 
 /// Splits roots into those standing for the two eigenvalues with the largest `score`, and the
@@ -475,15 +502,15 @@ fn named(roots: &[Root], name: &str) -> Vec<Mode> {
 
 /// Longitudinal block in (u, w, q, θ): phugoid by speed share (δu / V against δw / V ≈ δα;
 /// V cancels in the share).
-fn classify_longitudinal(m: &Matrix4<f64>) -> Vec<Mode> {
+fn classify_longitudinal(m: &Matrix4<f64>) -> Option<Vec<Mode>> {
     let speed_share = |r: &Root| {
         let (u, a) = (r.vector[0].norm(), r.vector[1].norm());
         if u + a > 0.0 { u / (u + a) } else { 0.0 }
     };
-    let (phugoid, rest) = take_two_by(roots(m), speed_share);
+    let (phugoid, rest) = take_two_by(roots(m)?, speed_share);
     let mut out = named(&rest, "short period");
     out.extend(named(&phugoid, "phugoid"));
-    out
+    Some(out)
 }
 
 /// Lateral block in (v, p, r, φ) at airspeed `v` for a half span `b/2`: Dutch roll by
@@ -493,7 +520,7 @@ fn classify_lateral(
     airspeed_mps: f64,
     alpha_rad: f64,
     half_span_m: f64,
-) -> Vec<Mode> {
+) -> Option<Vec<Mode>> {
     // Rates in stability axes: at a high angle of attack a body-axis roll is partly a yaw about
     // the airflow and carries sideslip; a roll about the airflow does not.
     let (sa, ca) = libm::sincos(alpha_rad);
@@ -517,7 +544,7 @@ fn classify_lateral(
             [0.0; 4]
         }
     };
-    let (dutch, mut rest) = take_two_by(roots(m), |r| {
+    let (dutch, mut rest) = take_two_by(roots(m)?, |r| {
         let s = shares(r);
         s[0] + s[2]
     });
@@ -531,7 +558,7 @@ fn classify_lateral(
         _ => out.extend(named(&rest, "roll-spiral")),
     }
     out.extend(named(&dutch, "dutch roll"));
-    out
+    Some(out)
 }
 
 #[cfg(test)]
@@ -543,7 +570,7 @@ mod tests {
     fn braver_has_the_five_classical_modes() {
         let ac = Aircraft::default();
         let t = trim(&ac, &TrimRequest::level(10.0)).unwrap();
-        let modes = flight_modes(&ac, &t);
+        let modes = flight_modes(&ac, &t).unwrap();
         for name in [
             "short period",
             "phugoid",
@@ -563,7 +590,11 @@ mod tests {
         // Phugoid: Lanchester's scaling ω ∝ 1/V, below his √2 g / V (which assumes an
         // infinitely stiff short period).
         let t14 = trim(&ac, &TrimRequest::level(14.0)).unwrap();
-        let ph14 = flight_modes(&ac, &t14).get("phugoid").unwrap().clone();
+        let ph14 = flight_modes(&ac, &t14)
+            .unwrap()
+            .get("phugoid")
+            .unwrap()
+            .clone();
         let (wv10, wv14) = (
             ph.natural_frequency_radps * 10.0,
             ph14.natural_frequency_radps * 14.0,
@@ -611,7 +642,7 @@ mod tests {
             let ac = Aircraft::new(airframe);
             let t = trim(&ac, &TrimRequest::level(10.0)).unwrap();
             assert!(t.aileron_rad.abs() > 1e-3, "{}", t.aileron_rad);
-            flight_modes(&ac, &t).coupling / t.aileron_rad.abs()
+            flight_modes(&ac, &t).unwrap().coupling / t.aileron_rad.abs()
         };
         let (a, b) = (coupling_per_aileron(0.045), coupling_per_aileron(0.030));
         assert!((a / b - 1.0).abs() < 0.01, "{a} vs {b}");
@@ -625,7 +656,7 @@ mod tests {
         // with the rotor speed held (λ = −0.203 ± 0.865 i). The rotor's own root is −7.74 /s.
         let ac = Aircraft::default();
         let t = trim(&ac, &TrimRequest::level(10.0)).unwrap();
-        let modes = flight_modes(&ac, &t);
+        let modes = flight_modes(&ac, &t).unwrap();
         let phugoid = modes.get("phugoid").unwrap().clone();
         assert!((phugoid.damping_ratio - 0.2187).abs() < 5e-4, "{phugoid:?}");
         let rotor = modes.get("rotor").expect("the rotor's mode");
@@ -667,7 +698,11 @@ mod tests {
         assert!((d.c_pitch_alpha_dot / (d.c_pitch_q * d.downwash_gradient) - 1.0).abs() < 1e-12);
         assert!((d.c_lift_alpha_dot / (d.c_lift_q * d.downwash_gradient) - 1.0).abs() < 1e-12);
         let t = trim(&ac, &TrimRequest::level(10.0)).unwrap();
-        let sp = flight_modes(&ac, &t).get("short period").unwrap().clone();
+        let sp = flight_modes(&ac, &t)
+            .unwrap()
+            .get("short period")
+            .unwrap()
+            .clone();
         assert!((sp.damping_ratio - 0.9217).abs() < 0.002, "{sp:?}");
         assert!((sp.real_per_s + 13.82).abs() < 0.05, "{sp:?}");
     }
@@ -683,7 +718,7 @@ mod tests {
         airframe.propulsion.battery_voltage_v = 16.8;
         let ac = Aircraft::new(airframe);
         let t = trim(&ac, &TrimRequest::level(26.0)).unwrap();
-        let modes = flight_modes(&ac, &t);
+        let modes = flight_modes(&ac, &t).unwrap();
         let sp = modes.get("short period").expect("short period");
         assert!((sp.real_per_s + 35.90).abs() < 0.05, "{sp:?}");
         assert!((sp.imag_radps - 15.07).abs() < 0.05, "{sp:?}");
@@ -710,7 +745,7 @@ mod tests {
         let ac = Aircraft::default();
         for v in [5.5, 7.0, 10.0, 14.0, 17.0] {
             let t = trim(&ac, &TrimRequest::level(v)).unwrap();
-            let modes = flight_modes(&ac, &t);
+            let modes = flight_modes(&ac, &t).unwrap();
             let sp = modes
                 .get("short period")
                 .unwrap_or_else(|| panic!("{v}: {modes:#?}"));
@@ -741,7 +776,7 @@ mod tests {
             af.propulsion.rotor_inertia_kgm2 *= factor;
             let ac = Aircraft::new(af);
             let t = trim(&ac, &TrimRequest::level(7.0)).unwrap();
-            let modes = flight_modes(&ac, &t);
+            let modes = flight_modes(&ac, &t).unwrap();
             // Every eigenvalue once: a pair counts twice.
             let all: Vec<&Mode> = modes.longitudinal.iter().chain(&modes.lateral).collect();
             let count: usize = all

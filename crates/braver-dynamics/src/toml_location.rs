@@ -81,6 +81,50 @@ pub fn read_text(path: &Path) -> Result<String, FileError> {
     })
 }
 
+/// A fixed-length array of numbers (`[n, e, d]`), for `#[serde(deserialize_with = ...)]`:
+/// serde's own arrays take the first `N` elements of a longer one and drop the rest (even a
+/// string); this refuses any length but `N`, naming the length, and stops reading the numbers
+/// at the first one too many.
+pub fn exact_array<'de, D, const N: usize>(d: D) -> Result<[f64; N], D::Error>
+where
+    D: serde::Deserializer<'de>,
+{
+    struct Exact<const N: usize>;
+    impl<'de, const N: usize> serde::de::Visitor<'de> for Exact<N> {
+        type Value = [f64; N];
+        fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+            write!(f, "an array of exactly {N} numbers")
+        }
+        fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut seq: A) -> Result<[f64; N], A::Error> {
+            let mut out = [0.0; N];
+            for (i, slot) in out.iter_mut().enumerate() {
+                *slot = seq
+                    .next_element()?
+                    .ok_or_else(|| serde::de::Error::invalid_length(i, &self))?;
+            }
+            let mut len = N;
+            while seq.next_element::<serde::de::IgnoredAny>()?.is_some() {
+                len += 1;
+            }
+            if len != N {
+                return Err(serde::de::Error::invalid_length(len, &self));
+            }
+            Ok(out)
+        }
+    }
+    d.deserialize_seq(Exact::<N>)
+}
+
+/// A number as a user reads it in an error: `1e308` and `5e-324` in exponent form (not 309
+/// digits), `0.7` and `-51` as they are.
+pub fn show_number(x: f64) -> String {
+    if x != 0.0 && x.is_finite() && !(1e-4..1e6).contains(&x.abs()) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
+
 /// A place in a TOML text and what is wrong there.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct TomlSpot {
@@ -214,6 +258,31 @@ pub fn locate_field(text: &str, field: &str) -> (usize, usize) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_fixed_length_array_refuses_any_other_length() {
+        #[derive(serde::Deserialize, Debug)]
+        struct T {
+            #[serde(deserialize_with = "exact_array")]
+            #[allow(dead_code)]
+            v: [f64; 3],
+        }
+        assert!(toml::from_str::<T>("v = [1, 2, 3]").is_ok());
+        for (text, want) in [
+            (
+                "v = [0, 0, 0, 99]",
+                "invalid length 4, expected an array of exactly 3 numbers",
+            ),
+            ("v = [0, 0, 0, \"x\"]", "invalid length 4"),
+            ("v = [0, 0]", "invalid length 2"),
+            ("v = [0, \"x\", 0]", "invalid type: string"),
+        ] {
+            let e = toml::from_str::<T>(text).unwrap_err();
+            let at = TomlSpot::of_parse_error(text, &e);
+            assert_eq!(at.field, "v", "{text}");
+            assert!(at.message.contains(want), "{text}: {}", at.message);
+        }
+    }
 
     #[test]
     fn a_parse_error_and_a_checked_field_are_placed() {

@@ -140,7 +140,13 @@ pub fn stall_speed_mps(aircraft: &Aircraft, request: &TrimRequest) -> f64 {
     if !stalls(low) {
         return weight_only.min(low);
     }
-    while high - low > 1e-6 {
+    // Bisection to 1e-6 m/s; bounded, because at speeds where the spacing of doubles exceeds
+    // 1e-6 the interval never shrinks below it (200 halvings take any bracket of doubles to
+    // adjacent values).
+    for _ in 0..200 {
+        if (high - low).is_nan() || high - low <= 1e-6 {
+            break;
+        }
         let mid = 0.5 * (low + high);
         if stalls(mid) {
             low = mid;
@@ -151,13 +157,18 @@ pub fn stall_speed_mps(aircraft: &Aircraft, request: &TrimRequest) -> f64 {
     high
 }
 
+/// The fastest airspeed trimmed, m/s: far beyond any small UAV, and below the speeds where the
+/// incompressible model stops holding (Mach 0.3).
+pub const MAX_AIRSPEED_MPS: f64 = 100.0;
+
 /// [`trim`] with the stall reported by the weight-only lift coefficient (its first check).
 fn trim_or_stall(aircraft: &Aircraft, request: &TrimRequest) -> Result<Trim, TrimError> {
     let v = request.airspeed_mps;
     let gamma = request.flight_path_rad;
-    if !(v.is_finite() && v > 0.0) {
+    if !(v.is_finite() && v > 0.0 && v <= MAX_AIRSPEED_MPS) {
         return Err(TrimError::InvalidRequest(format!(
-            "airspeed must be positive, got {v} m/s"
+            "airspeed must be within (0, {MAX_AIRSPEED_MPS}] m/s, got {} m/s",
+            crate::toml_location::show_number(v)
         )));
     }
     if !(gamma.is_finite() && gamma.abs() < 1.2) {

@@ -63,12 +63,25 @@ impl Home {
     /// Whether this is a usable home: finite, latitude within ±89° (the flat-earth offset
     /// degenerates at the poles), height within −500..9000 m.
     pub fn is_valid(&self) -> bool {
-        self.lat_deg.is_finite()
-            && self.lon_deg.is_finite()
-            && self.h_msl_m.is_finite()
-            && self.lat_deg.abs() <= 89.0
-            && self.lon_deg.abs() <= 180.0
-            && (-500.0..=9000.0).contains(&self.h_msl_m)
+        self.first_violation().is_none()
+    }
+
+    /// The first coordinate out of range, as (its name, why), each reported against itself.
+    pub fn first_violation(&self) -> Option<(&'static str, String)> {
+        let show = braver_dynamics::toml_location::show_number;
+        for (name, v, lo, hi, unit) in [
+            ("lat_deg", self.lat_deg, -89.0, 89.0, "deg"),
+            ("lon_deg", self.lon_deg, -180.0, 180.0, "deg"),
+            ("h_msl_m", self.h_msl_m, -500.0, 9000.0, "m"),
+        ] {
+            if !(v.is_finite() && (lo..=hi).contains(&v)) {
+                return Some((
+                    name,
+                    format!("must be within {lo}..={hi} {unit}, got {}", show(v)),
+                ));
+            }
+        }
+        None
     }
 }
 

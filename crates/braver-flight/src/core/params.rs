@@ -26,6 +26,11 @@ use nalgebra::Vector3;
 /// The largest gain of law (15).
 pub const ATTITUDE_GAIN_MAX: f64 = 1000.0;
 
+/// The smallest gain of law (15): k_s1 = ωn² and k_s2 = 2ζωn, so 0.01 is a natural frequency of
+/// 0.1 rad/s (a minute per cycle) or a damping term of 0.01 /s, already no control an airplane
+/// feels; below it a gain such as 1e-300 is a typo that passed as "positive".
+pub const ATTITUDE_GAIN_MIN: f64 = 0.01;
+
 /// One parameter.
 #[derive(Debug, Clone, Copy)]
 pub struct Param {
@@ -90,8 +95,8 @@ impl Unit {
 pub enum Range {
     /// `min..=max`.
     Within(f64, f64),
-    /// `(0, ATTITUDE_GAIN_MAX]`: one of the two gains of law (15) on an axis (zero or a negative
-    /// gain makes the law unstable). A refusal gives the axis's pair, as the command line's
+    /// `ATTITUDE_GAIN_MIN..=ATTITUDE_GAIN_MAX`: one of the two gains of law (15) on an axis
+    /// (zero or a negative gain makes the law unstable, a vanishing one does nothing). A refusal gives the axis's pair, as the command line's
     /// `--roll-gains` does ([`Gains::set_attitude_axis`]).
     AttitudeGain(Axis),
 }
@@ -101,15 +106,17 @@ impl Range {
     pub fn contains(&self, v: f64) -> bool {
         match *self {
             Range::Within(min, max) => v.is_finite() && (min..=max).contains(&v),
-            Range::AttitudeGain(_) => v.is_finite() && v > 0.0 && v <= ATTITUDE_GAIN_MAX,
+            Range::AttitudeGain(_) => {
+                v.is_finite() && (ATTITUDE_GAIN_MIN..=ATTITUDE_GAIN_MAX).contains(&v)
+            }
         }
     }
 
-    /// Its smallest and largest bounds (the smallest excluded for an attitude gain).
+    /// Its smallest and largest bounds.
     pub fn bounds(&self) -> (f64, f64) {
         match *self {
             Range::Within(min, max) => (min, max),
-            Range::AttitudeGain(_) => (0.0, ATTITUDE_GAIN_MAX),
+            Range::AttitudeGain(_) => (ATTITUDE_GAIN_MIN, ATTITUDE_GAIN_MAX),
         }
     }
 
@@ -118,7 +125,10 @@ impl Range {
         if self.contains(v) {
             Ok(v)
         } else {
-            Err(format!("must be within {self}, got {v}"))
+            Err(format!(
+                "must be within {self}, got {}",
+                braver_dynamics::toml_location::show_number(v)
+            ))
         }
     }
 }
@@ -127,7 +137,7 @@ impl std::fmt::Display for Range {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match *self {
             Range::Within(min, max) => write!(f, "{min}..={max}"),
-            Range::AttitudeGain(_) => write!(f, "(0, {ATTITUDE_GAIN_MAX}]"),
+            Range::AttitudeGain(_) => write!(f, "{ATTITUDE_GAIN_MIN}..={ATTITUDE_GAIN_MAX}"),
         }
     }
 }
@@ -170,9 +180,11 @@ impl Axis {
     /// Why the pair (k_s1, k_s2) is refused.
     pub fn refusal(self, ks1: f64, ks2: f64) -> String {
         format!(
-            "{} gains must be two numbers k_s1,k_s2 in {}, got ({ks1}, {ks2})",
+            "{} gains must be two numbers k_s1,k_s2 in {}, got ({}, {})",
             self.name(),
-            Range::AttitudeGain(self)
+            Range::AttitudeGain(self),
+            braver_dynamics::toml_location::show_number(ks1),
+            braver_dynamics::toml_location::show_number(ks2)
         )
     }
 
@@ -687,10 +699,12 @@ mod tests {
         let roll_ks2 = by_name("roll_ks2").unwrap();
         assert_eq!(
             roll_ks2.check(-1.0, &g),
-            Err("roll gains must be two numbers k_s1,k_s2 in (0, 1000], got (100, -1)".into())
+            Err("roll gains must be two numbers k_s1,k_s2 in 0.01..=1000, got (100, -1)".into())
         );
         assert_eq!(roll_ks2.check(1000.0, &g), Ok(1000.0));
         assert!(roll_ks2.check(0.0, &g).is_err());
+        assert!(roll_ks2.check(1e-300, &g).is_err());
+        assert_eq!(roll_ks2.check(0.01, &g), Ok(0.01));
         let bank = by_name("bank_limit_deg").unwrap();
         assert_eq!(
             bank.check(80.0, &g),

@@ -118,7 +118,10 @@ pub fn check(
         } else {
             Err((
                 format!("{table}.{field}"),
-                format!("must be a number within {lo}..={hi} {unit}, got {v}"),
+                format!(
+                    "must be a number within {lo}..={hi} {unit}, got {}",
+                    braver_dynamics::toml_location::show_number(v)
+                ),
             ))
         }
     };

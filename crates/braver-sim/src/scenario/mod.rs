@@ -167,9 +167,37 @@ fn within(field: &str, v: f64, lo: f64, hi: f64, unit: &str) -> Result<f64, Viol
     } else {
         Err((
             field.to_string(),
-            format!("must be a number within {lo}..={hi} {unit}, got {v}"),
+            format!(
+                "must be a number within {lo}..={hi} {unit}, got {}",
+                braver_dynamics::toml_location::show_number(v)
+            ),
         ))
     }
+}
+
+/// The lowest altitude flown or asked for, m: the simulated ground is at 0 m (home's
+/// altitude), and a set-point under this flies into it.
+pub const MIN_ALTITUDE_M: f64 = 1.0;
+/// The highest altitude asked for, m.
+const MAX_ALTITUDE_M: f64 = 3000.0;
+
+/// An altitude set-point, refused below the ground (and past [`MAX_ALTITUDE_M`]).
+fn above_ground(field: &str, altitude_m: f64) -> Result<f64, Violation> {
+    if altitude_m.is_finite() && (MIN_ALTITUDE_M..=MAX_ALTITUDE_M).contains(&altitude_m) {
+        return Ok(altitude_m);
+    }
+    let why = if altitude_m < MIN_ALTITUDE_M {
+        " (below the ground at 0 m)"
+    } else {
+        ""
+    };
+    Err((
+        field.to_string(),
+        format!(
+            "the altitude set-point must be within {MIN_ALTITUDE_M}..={MAX_ALTITUDE_M} m{why}, got {} m",
+            braver_dynamics::toml_location::show_number(altitude_m)
+        ),
+    ))
 }
 
 impl Scenario {
@@ -188,8 +216,22 @@ impl Scenario {
     }
 
     /// Reads a scenario file.
+    ///
+    /// A file with no table and no key (empty, or comments only) is refused: it would fly the
+    /// default scenario in silence, which is rarely what the file's author meant.
     pub fn from_file(path: &Path) -> Result<Self, ScenarioError> {
         let text = read_text(path)?;
+        if toml::from_str::<toml::Table>(&text).is_ok_and(|t| t.is_empty()) {
+            return Err(ScenarioError::File(FileError::Invalid {
+                path: path.to_path_buf(),
+                line: 1,
+                column: 1,
+                field: "file".into(),
+                message: "the scenario file is empty (no table, no key); the default scenario is \
+                          flown without --scenario"
+                    .into(),
+            }));
+        }
         Self::from_toml_str(&text, path)
     }
 
@@ -295,19 +337,31 @@ impl Scenario {
                 ),
             ));
         }
+        // A flight shorter than one control period has no sample to report.
+        let period_s = 1.0 / f64::from(r.control_hz);
+        if duration_s < period_s {
+            return Err((
+                "duration_s".into(),
+                format!(
+                    "must be at least one control period ({period_s} s at {} Hz), got {} s",
+                    r.control_hz,
+                    braver_dynamics::toml_location::show_number(duration_s)
+                ),
+            ));
+        }
         let i = self.initial;
         let airspeed = within("initial.airspeed_mps", i.airspeed_mps, 1.0, 60.0, "m/s")?;
-        let altitude = within("initial.altitude_m", i.altitude_m, 1.0, 3000.0, "m")?;
+        let altitude = within(
+            "initial.altitude_m",
+            i.altitude_m,
+            MIN_ALTITUDE_M,
+            MAX_ALTITUDE_M,
+            "m",
+        )?;
         let bank = within("initial.bank_deg", i.bank_deg, -180.0, 180.0, "degrees")?;
         let pitch = within("initial.pitch_deg", i.pitch_deg, -80.0, 80.0, "degrees")?;
         let p = &self.pilot;
-        let alt_sp = within(
-            "pilot.altitude_m",
-            p.altitude_m.unwrap_or(altitude),
-            -100.0,
-            3000.0,
-            "m",
-        )?;
+        let alt_sp = above_ground("pilot.altitude_m", p.altitude_m.unwrap_or(altitude))?;
         let heading = within("pilot.heading_deg", p.heading_deg, -360.0, 360.0, "degrees")?;
         let v_sp = within(
             "pilot.airspeed_mps",
@@ -321,6 +375,28 @@ impl Scenario {
             &p.setpoint,
             MAX_STREAMED_DURATION_S,
         )?;
+        for (i, sp) in p.setpoint.iter().enumerate() {
+            if let Some(a) = sp.altitude_m {
+                above_ground("pilot.setpoint", a)
+                    .map_err(|(f, m)| (f, format!("[{i}].altitude_m: {m}")))?;
+            }
+        }
+        // The simulated ground is flat at home's altitude: a mission item below it (a global
+        // frame's altitude under home's) would fly into it.
+        if let Some(m) = &loaded.mission {
+            for (i, item) in m.items().iter().enumerate() {
+                if !item.altitude_m.is_nan() && item.altitude_m < MIN_ALTITUDE_M {
+                    return Err((
+                        "mission.file".into(),
+                        format!(
+                            "item {} is at {} m above home, below the simulated ground (at least {MIN_ALTITUDE_M} m above it)",
+                            i + 1,
+                            item.altitude_m
+                        ),
+                    ));
+                }
+            }
+        }
         let mut controls = Vec::with_capacity(p.control.len());
         let mut last_t = 0.0;
         for c in &p.control {

@@ -171,6 +171,7 @@ impl Default for PilotToml {
 #[serde(deny_unknown_fields, default)]
 pub struct WindToml {
     /// Mean wind north, east, down, m/s (each within ±30).
+    #[serde(deserialize_with = "braver_dynamics::toml_location::exact_array")]
     pub mean_ned_mps: [f64; 3],
     /// Dryden turbulence: the wind speed at 20 ft, m/s (0: none), 0..=30.
     pub turbulence_w20_mps: f64,

@@ -11,6 +11,7 @@ use serde::{Deserialize, Serialize};
 #[serde(deny_unknown_fields)]
 pub struct SineWind {
     /// Amplitude per axis, north, east, down, m/s.
+    #[serde(deserialize_with = "braver_dynamics::toml_location::exact_array")]
     pub amplitude_ned_mps: [f64; 3],
     /// Frequency, Hz.
     pub frequency_hz: f64,
@@ -25,6 +26,7 @@ pub struct Gust {
     /// How long it lasts, s.
     pub duration_s: f64,
     /// Its peak per axis, north, east, down, m/s (a negative down component is an updraft).
+    #[serde(deserialize_with = "braver_dynamics::toml_location::exact_array")]
     pub amplitude_ned_mps: [f64; 3],
 }
 

@@ -72,6 +72,7 @@ pub struct GpsModel {
     /// Its duration, s.
     pub glitch_duration_s: f64,
     /// Its offset, NED, m.
+    #[serde(deserialize_with = "braver_dynamics::toml_location::exact_array")]
     pub glitch_ned_m: [f64; 3],
 }
 
