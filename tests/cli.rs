@@ -390,3 +390,164 @@ fn the_simulator_flies_a_fly_configurations_gains_and_an_attitude_law() {
     std::fs::remove_file(&limited).ok();
     std::fs::remove_file(&bad).ok();
 }
+
+/// The hostile sweep of the second round: each row is a command line that hung, aborted, ran
+/// out of memory, flew in silence or failed with an error naming nothing, and the words its
+/// error must now hold (the argument or `file:line:col: field`, and the value). Every row
+/// fails fast, before any flight.
+#[test]
+fn the_hostile_sweep_names_the_argument_and_the_value() {
+    let dir = std::env::temp_dir().join(format!("braver-sweep-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = |name: &str, text: &str| {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        p.to_str().unwrap().to_string()
+    };
+    let plane = braver_dynamics::airframe::BRAVER_TOML;
+    let fin = file(
+        "fin.toml",
+        &plane.replace("height_m = 0.10 ", "height_m = 1e308 "),
+    );
+    let tall_fin = file(
+        "tallfin.toml",
+        &plane.replace("height_m = 0.10 ", "height_m = 5.0 "),
+    );
+    let dihedral = file(
+        "dihedral.toml",
+        &plane.replace("dihedral_deg = 3.66 ", "dihedral_deg = 45 "),
+    );
+    let tiny = file(
+        "tiny.toml",
+        &plane.replace("span_m = 1.32 ", "span_m = 5e-324 "),
+    );
+    let wind4 = file("wind4.toml", "[wind]\nmean_ned_mps = [0, 0, 0, 99]\n");
+    let wind4s = file("wind4s.toml", "[wind]\nmean_ned_mps = [0, 0, 0, \"x\"]\n");
+    let below = file(
+        "below.toml",
+        "[[pilot.setpoint]]\nt_s = 1.0\naltitude_m = -100.0\n",
+    );
+    let empty = file("empty.toml", "# nothing\n");
+    let world = file("world.toml", "[world]\nairframe = \"/dev/zero\"\n");
+    // A mission item in frame 0 (altitude above mean sea level) at 50 m: 490 m under home.
+    let mission = file(
+        "below.waypoints",
+        "QGC WPL 110\n0\t1\t0\t16\t0\t0\t0\t0\t25.7250\t-100.3130\t540\t1\n\
+         1\t0\t0\t16\t0\t0\t0\t0\t25.7260\t-100.3130\t50\t1\n",
+    );
+    let (_, defaults, _) = braver(&["fly", "--print-config"]);
+    let lon = file(
+        "lon.toml",
+        &format!("{defaults}\n[home]\nlat_deg = 25.7\nlon_deg = 1e308\nh_msl_m = 540.0\n"),
+    );
+    let same = dir.join("same.out");
+    let same = same.to_str().unwrap();
+    let den_1000 = vec!["1"; 1000].join(",");
+    let den_20000 = vec!["1"; 20_000].join(",");
+    // A FIFO fed forever: the reader must stop at its limit.
+    let fifo = dir.join("fifo");
+    nix::unistd::mkfifo(&fifo, nix::sys::stat::Mode::S_IRWXU).unwrap();
+    let feeder = {
+        let fifo = fifo.clone();
+        std::thread::spawn(move || {
+            use std::io::Write;
+            let mut w = std::fs::OpenOptions::new().write(true).open(&fifo).unwrap();
+            // Ends when the reader closes its end (EPIPE: the test ignores SIGPIPE).
+            while w.write_all(&[b'x'; 4096]).is_ok() {}
+        })
+    };
+    let fifo = fifo.to_str().unwrap();
+    // Each row: the category before this round (hang: no answer in 20 s; unclear: an error
+    // naming neither the argument nor the value; silent: accepted; clear), the command line ({name} is a file made above), and the
+    // words its error must hold, separated by "; ".
+    let table = r#"
+hang    | modes --airframe {fin}                              | vertical_tail.height_m; got 1e308
+hang    | analyze --mass 1e-200                               | --mass; got 1e-200
+hang    | analyze --mass 1e-300                               | --mass; got 1e-300
+hang    | analyze --num 1 --den {den_1000}                    | --den; 1000 coefficients; degree 64
+hang    | analyze --num 1 --den {den_20000}                   | --den; 20000 coefficients
+unclear | sim --duration 1 --scenario {fifo}                  | --scenario; fifo:1:1: file: more than the 1048576 bytes
+unclear | sim --duration 1 --airframe {fin}                   | --airframe; vertical_tail.height_m; got 1e308
+silent  | trim --airframe {dihedral}                          | wing.dihedral_deg; [-30, 30] deg, got 45
+unclear | trim --airframe {tiny}                              | wing.span_m; got 5e-324
+silent  | trim --airframe {tall_fin}                          | vertical_tail.height_m; more than the fin span
+unclear | fly --dry-run --config {lon}                        | home.lon_deg; got 1e308
+unclear | analyze --mass 1e308                                | --mass; got 1e308
+unclear | sim --duration 1 --config /dev/zero                 | --config; /dev/zero; more than the 1048576 bytes
+unclear | sim --duration 1 --scenario /dev/zero               | --scenario; /dev/zero; more than the 1048576 bytes
+unclear | sim --duration 1 --airframe /dev/urandom            | --airframe; /dev/urandom; more than the 1048576 bytes
+clear   | sim --duration 1 --mission /dev/zero                | --mission; /dev/zero; more than the 1048576 bytes
+unclear | modes --airframe /proc/self/maps                    | --airframe; /proc/self/maps:1:
+clear   | sim --duration 1 --scenario {world}                 | --scenario; world.airframe; more than the 1048576 bytes
+unclear | fly --dry-run --config /dev/zero                    | --config; /dev/zero; more than the 1048576 bytes
+silent  | sim --duration 1 --scenario {wind4}                 | wind4.toml:2:; wind.mean_ned_mps; invalid length 4
+silent  | sim --duration 1 --scenario {wind4s}                | wind.mean_ned_mps; invalid length 4
+silent  | sim --duration 1 --log {same} --csv {same}          | --log; --csv; one file
+silent  | sim --duration 1 --telemetry attitude_hz=5          | --mavlink; --telemetry
+silent  | sim --duration 1 --sensors white --no-sensors       | --sensors white; --no-sensors
+silent  | sim --duration 1 --pilot cruise --mission {mission} | --pilot cruise; --mission
+silent  | analyze --delay-samples 2                           | --rate; --delay-samples
+silent  | analyze --prewarp 10                                | --rate; --prewarp
+silent  | analyze --rate 100 --prewarp 10 --method zoh        | --prewarp 10; --method zoh
+silent  | sim --duration 1 --climb-m -51                      | --climb-m; below the ground; got -1 m
+silent  | sim --duration 1 --scenario {below}                 | below.toml:1:1: pilot.setpoint; got -100 m
+silent  | sim --duration 1 --mission {mission}                | --mission; item 1 is at -490 m above home
+silent  | sim --duration 1 --roll-gains 1e-300,1e-300         | --roll-gains; 0.01..=1000; got (1e-300, 1e-300)
+silent  | hil --fault gps:5:1 --duration 2                    | --fault gps:5:1; starts at 5 s; --duration
+silent  | fly --timing-test 0                                 | --timing-test; got 0
+silent  | sim --scenario {empty}                              | --scenario; empty.toml:1:1: file: the scenario file is empty
+unclear | sim --duration 1e-9                                 | --duration; one control period; got 1e-9 s
+unclear | trim --airspeed 1e308                               | --airspeed 1e308; within (0, 100] m/s
+unclear | modes --airspeed 1e308                              | --airspeed 1e308; within (0, 100] m/s
+unclear | trim --airspeed nan                                 | --airspeed NaN; got NaN
+unclear | trim --climb-deg 89                                 | --climb-deg 89; ±69 deg
+unclear | analyze --rate 1e308                                | --rate; got 1e308
+unclear | analyze --rate 1e-300                               | --rate; got 1e-300
+unclear | analyze --num 1e308 --den 1,1                       | --num/--den; non-finite
+unclear | analyze --rate 100 --prewarp 1e308                  | --prewarp 1e308; Nyquist
+unclear | analyze --rate 100 --prewarp -1                     | --prewarp -1; Nyquist
+unclear | sim --duration 1 --seed -1                          | --seed; '-1'
+"#;
+    let files = [
+        ("{fin}", fin.as_str()),
+        ("{tall_fin}", tall_fin.as_str()),
+        ("{dihedral}", dihedral.as_str()),
+        ("{tiny}", tiny.as_str()),
+        ("{wind4}", wind4.as_str()),
+        ("{wind4s}", wind4s.as_str()),
+        ("{below}", below.as_str()),
+        ("{empty}", empty.as_str()),
+        ("{world}", world.as_str()),
+        ("{mission}", mission.as_str()),
+        ("{lon}", lon.as_str()),
+        ("{same}", same),
+        ("{den_1000}", den_1000.as_str()),
+        ("{den_20000}", den_20000.as_str()),
+        ("{fifo}", fifo),
+    ];
+    let rows: Vec<(&str, Vec<&str>, Vec<&str>)> = table
+        .lines()
+        .filter(|l| !l.trim().is_empty())
+        .map(|l| {
+            let [before, args, want] = l.split('|').map(str::trim).collect::<Vec<_>>()[..] else {
+                panic!("a row of three columns: {l}")
+            };
+            let args = args
+                .split_whitespace()
+                .map(|a| files.iter().find(|(k, _)| *k == a).map_or(a, |(_, v)| *v))
+                .collect();
+            (before, args, want.split("; ").collect())
+        })
+        .collect();
+    assert_eq!(rows.len(), 46);
+    for (before, args, want) in &rows {
+        let (ok, _, err) = braver(args);
+        assert!(!ok, "{before}: {args:?} succeeded");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+        for w in want {
+            assert!(err.contains(w), "{before}: {args:?}: wants {w:?} in {err}");
+        }
+    }
+    feeder.join().unwrap();
+    std::fs::remove_dir_all(&dir).ok();
+}

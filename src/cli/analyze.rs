@@ -284,13 +284,8 @@ fn paper(args: &Args) -> anyhow::Result<()> {
     let airframe_mass = Airframe::default().mass.mass_kg;
     let mass = args.mass.unwrap_or(airframe_mass);
     let l = range::paper_loop(mass).map_err(|e| anyhow::anyhow!("--mass: {e}"))?;
-    let m = margins(&l).with_context(|| format!("the margins at --mass {}", show_number(mass)))?;
-    let step = closed_loop_step(&l)
-        .with_context(|| format!("the closed loop at --mass {}", show_number(mass)))?;
-    let phase_at = l.phase_deg(claimed::CROSSOVER_RADPS)?;
-    // The mass that puts the crossover at the claimed 4.21 rad/s: |C(jω)| = m ω².
-    let w = claimed::CROSSOVER_RADPS;
-    let mass_for_claim = range::paper_compensator().freq_response(w).norm() / (w * w);
+    // The discrete loop first: a bad --rate or --prewarp is refused before the seconds of
+    // the continuous analysis.
     let discrete = match args.rate {
         None => None,
         Some(rate) => {
@@ -302,6 +297,13 @@ fn paper(args: &Args) -> anyhow::Result<()> {
             Some((rate, dm, dc))
         }
     };
+    let m = margins(&l).with_context(|| format!("the margins at --mass {}", show_number(mass)))?;
+    let step = closed_loop_step(&l)
+        .with_context(|| format!("the closed loop at --mass {}", show_number(mass)))?;
+    let phase_at = l.phase_deg(claimed::CROSSOVER_RADPS)?;
+    // The mass that puts the crossover at the claimed 4.21 rad/s: |C(jω)| = m ω².
+    let w = claimed::CROSSOVER_RADPS;
+    let mass_for_claim = range::paper_compensator().freq_response(w).norm() / (w * w);
     let upper_gm = m
         .phase_crossovers
         .iter()
