@@ -440,6 +440,8 @@ fn the_hostile_sweep_names_the_argument_and_the_value() {
         "lon.toml",
         &format!("{defaults}\n[home]\nlat_deg = 25.7\nlon_deg = 1e308\nh_msl_m = 540.0\n"),
     );
+    let log = dir.join("flight.mcap");
+    let log = log.to_str().unwrap();
     let same = dir.join("same.out");
     let same = same.to_str().unwrap();
     let den_1000 = vec!["1"; 1000].join(",");
@@ -507,6 +509,11 @@ unclear | analyze --num 1e308 --den 1,1                       | --num/--den; non
 unclear | analyze --rate 100 --prewarp 1e308                  | --prewarp 1e308; Nyquist
 unclear | analyze --rate 100 --prewarp -1                     | --prewarp -1; Nyquist
 unclear | sim --duration 1 --seed -1                          | --seed; '-1'
+silent  | replay {log} --csv {log}                            | --csv; is the log being replayed
+unclear | hil --duration 1 --seed -1                          | --seed; '-1'
+clear   | replay {log} --airspeed 1e308                       | --airspeed; got 1e308
+clear   | monte-carlo --runs 2 --dispersion mass=1e308        | --dispersion; "mass"; got 1e308
+clear   | fly --config {lon} --arm-after 1e308                | --arm-after; got 1e308
 "#;
     let files = [
         ("{fin}", fin.as_str()),
@@ -524,6 +531,7 @@ unclear | sim --duration 1 --seed -1                          | --seed; '-1'
         ("{den_1000}", den_1000.as_str()),
         ("{den_20000}", den_20000.as_str()),
         ("{fifo}", fifo),
+        ("{log}", log),
     ];
     let rows: Vec<(&str, Vec<&str>, Vec<&str>)> = table
         .lines()
@@ -539,7 +547,7 @@ unclear | sim --duration 1 --seed -1                          | --seed; '-1'
             (before, args, want.split("; ").collect())
         })
         .collect();
-    assert_eq!(rows.len(), 46);
+    assert_eq!(rows.len(), 51);
     for (before, args, want) in &rows {
         let (ok, _, err) = braver(args);
         assert!(!ok, "{before}: {args:?} succeeded");

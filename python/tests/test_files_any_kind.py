@@ -3,6 +3,7 @@
 are refused with an error naming the keyword and the file, after reading at most the 1 MiB a
 configuration or mission file may hold, never by growing until memory runs out."""
 
+import math
 import os
 import threading
 
@@ -87,3 +88,16 @@ def test_a_proc_file_is_read_and_refused_as_what_it_is(entry, where, log_path):
         call("/proc/self/maps", log_path)
     message = str(e.value)
     assert message.startswith(f"{keyword}: ") and where in message, message
+
+
+def test_the_polynomial_degree_is_bounded_in_the_core_naming_the_argument():
+    # The bound lives in braver-control, so `margins` gets it with `braver analyze --den`:
+    # 1000 coefficients took a minute, 20 000 ran out of memory.
+    for n in (66, 1000, 20_000):
+        with pytest.raises(ValueError) as e:
+            braver.control.margins([1.0], [1.0] * n)
+        message = str(e.value)
+        assert "den" in message and f"{n} coefficients" in message and "64" in message, message
+    # Degree 64 itself is analysed: (s + 1)^64 has its 64 roots at -1.
+    stable = [float(math.comb(64, k)) for k in range(65)]
+    assert braver.control.margins([1.0], stable)["phase_crossovers"] is not None

@@ -1,4 +1,5 @@
-//! What several subcommands share: choosing the airframe.
+//! What several subcommands share: choosing the airframe, the gains, and whether two paths
+//! name one file.
 
 use anyhow::Context;
 use braver_dynamics::{Aircraft, Airframe};
@@ -84,4 +85,14 @@ impl GainsArg {
 /// `--attitude-law`: a law by its configuration name.
 fn attitude_law_arg(name: &str) -> Result<braver_flight::AttitudeLaw, String> {
     braver_flight::AttitudeLaw::from_name(name)
+}
+
+/// Whether two paths name one file: the same path, or (for files that exist) the same
+/// canonical path.
+pub fn same_file(a: &std::path::Path, b: &std::path::Path) -> bool {
+    a == b
+        || matches!(
+            (std::fs::canonicalize(a), std::fs::canonicalize(b)),
+            (Ok(x), Ok(y)) if x == y
+        )
 }

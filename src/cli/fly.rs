@@ -53,7 +53,8 @@ fn bounded(name: &str, v: Option<f64>, max: f64) -> anyhow::Result<()> {
     if let Some(x) = v {
         anyhow::ensure!(
             x.is_finite() && (0.0..=max).contains(&x),
-            "{name} must be within 0..={max} s, got {x}"
+            "{name} must be within 0..={max} s, got {}",
+            braver_dynamics::toml_location::show_number(x)
         );
     }
     Ok(())

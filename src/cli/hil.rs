@@ -21,7 +21,7 @@ pub struct Args {
     #[arg(long, value_name = "KIND:START_S:DURATION_S")]
     pub fault: Vec<Fault>,
     /// Seed of the turbulence and the sensor noise (default: the scenario's, or 1).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub seed: Option<u64>,
     /// Directory for the child's configuration and flight log.
     #[arg(long, value_name = "DIR")]

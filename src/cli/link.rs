@@ -107,7 +107,7 @@ pub fn run(
     if !(args.link_loss_s.is_finite() && (1.0..=600.0).contains(&args.link_loss_s)) {
         anyhow::bail!(
             "--link-loss-s: must be within 1..=600 s, got {}",
-            args.link_loss_s
+            braver_dynamics::toml_location::show_number(args.link_loss_s)
         );
     }
     let Some(_) = &args.mavlink else {

@@ -38,8 +38,16 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     anyhow::ensure!(
         args.airspeed.is_finite() && args.airspeed > 0.0 && args.airspeed < 100.0,
         "--airspeed must be within (0, 100) m/s, got {}",
-        args.airspeed
+        braver_dynamics::toml_location::show_number(args.airspeed)
     );
+    if let Some(csv) = &args.csv {
+        anyhow::ensure!(
+            !super::common::same_file(csv, &args.log),
+            "--csv {} is the log being replayed ({}): it would overwrite it",
+            csv.display(),
+            args.log.display()
+        );
+    }
     let mut setup = match &args.config {
         Some(path) => {
             let config =

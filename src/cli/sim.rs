@@ -99,7 +99,7 @@ fn refuse_contradictions(args: &Args) -> anyhow::Result<()> {
             .chain([("--scenario", scenario_file.as_ref())]);
         for (flag, path) in others {
             if let Some(path) = path
-                && same_file(out, path)
+                && super::common::same_file(out, path)
             {
                 anyhow::bail!(
                     "{out_flag} {} and {flag} {} are one file: {out_flag} would overwrite it",
@@ -110,16 +110,6 @@ fn refuse_contradictions(args: &Args) -> anyhow::Result<()> {
         }
     }
     Ok(())
-}
-
-/// Whether two paths name one file: the same path, or (for files that exist) the same
-/// canonical path.
-fn same_file(a: &std::path::Path, b: &std::path::Path) -> bool {
-    a == b
-        || matches!(
-            (std::fs::canonicalize(a), std::fs::canonicalize(b)),
-            (Ok(x), Ok(y)) if x == y
-        )
 }
 
 /// Runs `braver sim`.

@@ -330,6 +330,29 @@ mod tests {
     }
 
     #[test]
+    fn the_degree_is_bounded_and_the_argument_named() {
+        let ones = |n: usize| vec![1.0; n];
+        assert!(TransferFunction::new(&[1.0], &ones(MAX_DEGREE + 1)).is_ok());
+        for (num, den, which) in [
+            (ones(1), ones(MAX_DEGREE + 2), "denominator (den)"),
+            (ones(1), ones(20_000), "denominator (den)"),
+            (ones(MAX_DEGREE + 2), ones(3), "numerator (num)"),
+        ] {
+            match TransferFunction::new(&num, &den) {
+                Err(ControlError::OutOfRange { what, why }) => {
+                    assert_eq!(what, which);
+                    assert!(why.contains("more than the degree 64"), "{why}");
+                }
+                other => panic!("{which}: {other:?}"),
+            }
+        }
+        // The loops this crate forms from bounded ones may go past it (a loop of degree 64
+        // closed over a path of degree 64).
+        let l = TransferFunction::new(&[1.0], &ones(MAX_DEGREE + 1)).unwrap();
+        assert_eq!(l.feedback(&l).unwrap().order(), 2 * MAX_DEGREE);
+    }
+
+    #[test]
     fn connections() {
         let a = TransferFunction::new(&[1.0], &[1.0, 1.0]).unwrap();
         let b = TransferFunction::new(&[2.0], &[1.0, 3.0]).unwrap();

@@ -365,4 +365,21 @@ mod tests {
         assert!(step_response(&g, -1.0, 100).is_err());
         assert!(step_response(&g, 1.0, 1).is_err());
     }
+
+    #[test]
+    fn a_matrix_exponential_past_its_bound_is_refused_not_spun_on() {
+        // The paper's loop at m = 1e-200 kg: a gain of 1e205 in the closed loop, whose
+        // exponential's scaling count overflowed (the step response never returned).
+        let g = TransferFunction::new(&[1e205, 1.0], &[1.0, 120.0, 4496.0, 49920.0, 0.0]).unwrap();
+        let e = step_response(&g.unity_feedback().unwrap(), 2.5, 1000).unwrap_err();
+        assert!(
+            matches!(&e, ControlError::OutOfRange { what: "the matrix exponential", why }
+                if why.contains("more than 1e6")),
+            "{e}"
+        );
+        // Within the bound the response is computed as before.
+        let ss = StateSpace::from_tf(&TransferFunction::new(&[1.0], &[1.0, 1.0]).unwrap());
+        assert!(ss.zoh(1e5).is_ok());
+        assert!(ss.zoh(1e7).is_err());
+    }
 }

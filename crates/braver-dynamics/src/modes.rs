@@ -567,6 +567,17 @@ mod tests {
     use crate::trim::{TrimRequest, trim};
 
     #[test]
+    fn eigenvalues_are_bounded_and_refuse_what_is_not_finite() {
+        let m = SMatrix::<f64, 4, 4>::from_diagonal(&Vector4::new(-1.0, -2.0, -3.0, -4.0));
+        let mut re: Vec<f64> = eigenvalues(&m).unwrap().iter().map(|z| z.re).collect();
+        re.sort_by(f64::total_cmp);
+        assert_eq!(re, [-4.0, -3.0, -2.0, -1.0]);
+        let mut bad = m;
+        bad[(1, 2)] = f64::NAN;
+        assert_eq!(eigenvalues(&bad), None);
+    }
+
+    #[test]
     fn braver_has_the_five_classical_modes() {
         let ac = Aircraft::default();
         let t = trim(&ac, &TrimRequest::level(10.0)).unwrap();

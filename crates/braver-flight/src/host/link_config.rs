@@ -101,13 +101,22 @@ impl MavlinkConfig {
         for (name, hz) in names.iter().zip(self.rates_hz()) {
             let lo = if *name == "heartbeat_hz" { 0.2 } else { 0.0 };
             if !(hz.is_finite() && (lo..=50.0).contains(&hz)) {
-                return Some((name, format!("must be within {lo}..=50 Hz, got {hz}")));
+                return Some((
+                    name,
+                    format!(
+                        "must be within {lo}..=50 Hz, got {}",
+                        braver_dynamics::toml_location::show_number(hz)
+                    ),
+                ));
             }
         }
         if !(self.link_loss_s.is_finite() && (1.0..=600.0).contains(&self.link_loss_s)) {
             return Some((
                 "link_loss_s",
-                format!("must be within 1..=600 s, got {}", self.link_loss_s),
+                format!(
+                    "must be within 1..=600 s, got {}",
+                    braver_dynamics::toml_location::show_number(self.link_loss_s)
+                ),
             ));
         }
         if !(self.min_waypoint_alt_m.is_finite()
@@ -117,7 +126,7 @@ impl MavlinkConfig {
                 "min_waypoint_alt_m",
                 format!(
                     "must be within -500..=10000 m, got {}",
-                    self.min_waypoint_alt_m
+                    braver_dynamics::toml_location::show_number(self.min_waypoint_alt_m)
                 ),
             ));
         }

@@ -184,7 +184,8 @@ impl Dispersions {
                 let hi = if offset { bound } else { 1.0 };
                 if !(sigma.is_finite() && (0.0..=hi).contains(&sigma)) {
                     return Err(err(format!(
-                        "the standard deviation must be within 0..={hi}, got {sigma}"
+                        "the standard deviation must be within 0..={hi}, got {}",
+                        braver_dynamics::toml_location::show_number(sigma)
                     )));
                 }
             }
@@ -192,7 +193,9 @@ impl Dispersions {
                 let (min, max) = if offset { (-bound, bound) } else { (0.1, 10.0) };
                 if !(lo.is_finite() && hi.is_finite() && min <= lo && lo <= hi && hi <= max) {
                     return Err(err(format!(
-                        "uniform needs {min} <= lo <= hi <= {max}, got {lo}..{hi}"
+                        "uniform needs {min} <= lo <= hi <= {max}, got {}..{}",
+                        braver_dynamics::toml_location::show_number(lo),
+                        braver_dynamics::toml_location::show_number(hi)
                     )));
                 }
             }
@@ -562,7 +565,10 @@ pub fn params_from(
             (f64::NEG_INFINITY, f64::INFINITY)
         };
         if !(v.is_finite() && (lo..=hi).contains(&v)) {
-            return Err(format!("{name} out of range, got {v}"));
+            return Err(format!(
+                "{name} out of range, got {}",
+                braver_dynamics::toml_location::show_number(v)
+            ));
         }
         *slot = v;
     }
