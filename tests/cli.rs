@@ -404,23 +404,21 @@ fn the_hostile_sweep_names_the_argument_and_the_value() {
         std::fs::write(&p, text).unwrap();
         p.to_str().unwrap().to_string()
     };
-    let plane = braver_dynamics::airframe::BRAVER_TOML;
-    let fin = file(
-        "fin.toml",
-        &plane.replace("height_m = 0.10 ", "height_m = 1e308 "),
-    );
-    let tall_fin = file(
-        "tallfin.toml",
-        &plane.replace("height_m = 0.10 ", "height_m = 5.0 "),
-    );
-    let dihedral = file(
+    // The Braver with one value changed.
+    let plane = |name: &str, from: &str, to: &str| {
+        file(
+            name,
+            &braver_dynamics::airframe::BRAVER_TOML.replace(from, to),
+        )
+    };
+    let fin = plane("fin.toml", "height_m = 0.10 ", "height_m = 1e308 ");
+    let tall_fin = plane("tallfin.toml", "height_m = 0.10 ", "height_m = 5.0 ");
+    let dihedral = plane(
         "dihedral.toml",
-        &plane.replace("dihedral_deg = 3.66 ", "dihedral_deg = 45 "),
+        "dihedral_deg = 3.66 ",
+        "dihedral_deg = 45 ",
     );
-    let tiny = file(
-        "tiny.toml",
-        &plane.replace("span_m = 1.32 ", "span_m = 5e-324 "),
-    );
+    let tiny = plane("tiny.toml", "span_m = 1.32 ", "span_m = 5e-324 ");
     let wind4 = file("wind4.toml", "[wind]\nmean_ned_mps = [0, 0, 0, 99]\n");
     let wind4s = file("wind4s.toml", "[wind]\nmean_ned_mps = [0, 0, 0, \"x\"]\n");
     let below = file(
