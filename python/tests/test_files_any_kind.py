@@ -5,7 +5,7 @@ configuration or mission file may hold, never by growing until memory runs out."
 
 import math
 import os
-import threading
+import subprocess
 
 import pytest
 
@@ -16,23 +16,20 @@ LIMIT = "more than the 1048576 bytes"
 
 @pytest.fixture
 def fed_fifo(tmp_path):
-    """A FIFO with a writer that writes until the reader closes its end."""
+    """A FIFO with a writer that writes until the reader closes its end. The writer is another
+    process: a thread of this one would wait for the interpreter lock that the reading call
+    holds."""
     path = tmp_path / "fifo"
     os.mkfifo(path)
-
-    def feed():
-        try:
-            with open(path, "wb") as w:
-                while True:
-                    w.write(b"x = 1\n" * 1024)
-        except (BrokenPipeError, OSError):
-            pass
-
-    writer = threading.Thread(target=feed, daemon=True)
-    writer.start()
+    writer = subprocess.Popen(["sh", "-c", 'exec yes "x = 1" > "$0"', str(path)])
     yield str(path)
-    writer.join(timeout=5)
-    assert not writer.is_alive(), "the reader stopped reading but kept the FIFO open"
+    try:
+        # SIGPIPE ends it once the reader has closed the FIFO.
+        writer.wait(timeout=5)
+    except subprocess.TimeoutExpired:
+        writer.kill()
+        writer.wait()
+        pytest.fail("the reader stopped reading but kept the FIFO open")
 
 
 @pytest.fixture(scope="module")
