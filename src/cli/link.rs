@@ -44,7 +44,7 @@ pub struct LinkArgs {
     #[arg(long, default_value_t = MavlinkConfig::default().min_waypoint_alt_m, allow_negative_numbers = true)]
     pub min_waypoint_alt_m: f64,
     /// A telemetry stream's rate, e.g. attitude_hz=20 (the `[mavlink]` table's names).
-    #[arg(long, value_name = "NAME=HZ")]
+    #[arg(long, value_name = "NAME=HZ", requires = "mavlink")]
     pub telemetry: Vec<String>,
 }
 
@@ -107,7 +107,7 @@ pub fn run(
     if !(args.link_loss_s.is_finite() && (1.0..=600.0).contains(&args.link_loss_s)) {
         anyhow::bail!(
             "--link-loss-s: must be within 1..=600 s, got {}",
-            args.link_loss_s
+            braver_dynamics::toml_location::show_number(args.link_loss_s)
         );
     }
     let Some(_) = &args.mavlink else {

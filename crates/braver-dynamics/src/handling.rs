@@ -410,7 +410,7 @@ pub fn handling_qualities(
 ) -> Result<HandlingQualities, TrimError> {
     let t = trim(aircraft, &TrimRequest::level(airspeed_mps))?;
     let n_alpha = n_per_alpha_g_per_rad(aircraft, t.dynamic_pressure_pa);
-    let modes = flight_modes(aircraft, &t);
+    let modes = flight_modes(aircraft, &t)?;
     let mut hq = assess(&modes, airspeed_mps, phase, n_alpha);
     let ratio = aircraft.airframe().wing.span_m / CLASS_I_REFERENCE_SPAN_M;
     let scaled = assess(
@@ -466,7 +466,7 @@ pub fn froude_scaled_handling_qualities(
     let n_alpha = n_per_alpha_g_per_rad(aircraft, t.dynamic_pressure_pa);
     let ratio = aircraft.airframe().wing.span_m / reference_span_m;
     Ok(assess(
-        &froude_scaled_modes(&flight_modes(aircraft, &t), ratio),
+        &froude_scaled_modes(&flight_modes(aircraft, &t)?, ratio),
         airspeed_mps,
         phase,
         n_alpha,

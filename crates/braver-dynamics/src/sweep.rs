@@ -92,10 +92,12 @@ pub fn sweep(
                     altitude_m: 0.0,
                 };
                 let (trim, modes, reason) = match trim_steady(aircraft, &request) {
-                    Ok(t) => {
-                        let modes = with_modes.then(|| flight_modes(aircraft, &t.trim));
-                        (Some(t), modes, None)
-                    }
+                    Ok(t) if with_modes => match flight_modes(aircraft, &t.trim) {
+                        Ok(modes) => (Some(t), Some(modes), None),
+                        // A trim whose eigenvalues do not converge has no modes to name.
+                        Err(e) => (Some(t), None, Some(e.to_string())),
+                    },
+                    Ok(t) => (Some(t), None, None),
                     Err(e) => (None, None, Some(e.to_string())),
                 };
                 out.push(SweepPoint {
