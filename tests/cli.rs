@@ -67,7 +67,9 @@ fn bad_input_is_a_clear_error() {
     let p = plane.to_str().unwrap();
     let (ok, _, err) = braver(&["sim", "--duration", "1", "--airframe", p, "--log", p]);
     assert!(
-        !ok && err.contains(&format!("--log {p:?} is the same file as --airframe")),
+        !ok && err.contains(&format!(
+            "--log {p} and --airframe {p} are one file: --log would overwrite it"
+        )),
         "{err}"
     );
     let (ok, _, err) = braver(&["sim", "--duration", "1", "--airframe", p, "--csv", p]);
@@ -386,11 +388,12 @@ fn the_simulator_flies_a_fly_configurations_gains_and_an_attitude_law() {
     let paper_gains =
         summary(&[&["--duration", "3", "--attitude-law", "paper"], &own[..]].concat());
     assert_eq!(paper, paper_gains);
-    // 13.67 and 8.48 while the rudder flew the attitude law's yaw row (and the
-    // natural-damping law damped the turn's rates).
-    assert!((bank(&paper) - 13.63).abs() < 0.01, "{}", bank(&paper));
-    // 8.31 before the barometer held the altitude.
-    assert!((bank(&plain) - 8.28).abs() < 0.01, "{}", bank(&plain));
+    // 13.63 with the strip-theory lateral derivatives; 13.67 and 8.48 while the rudder flew the
+    // attitude law's yaw row (and the natural-damping law damped the turn's rates).
+    assert!((bank(&paper) - 13.01).abs() < 0.01, "{}", bank(&paper));
+    // 7.32 before the barometer held the altitude; 8.28 with it and the strip-theory lateral
+    // derivatives, 8.31 with neither.
+    assert!((bank(&plain) - 7.29).abs() < 0.01, "{}", bank(&plain));
     // Bad input is named: the law, the file's line and field, a scenario beside them.
     let (ok, _, err) = braver(&["sim", "--attitude-law", "cancel"]);
     assert!(

@@ -30,14 +30,15 @@ fn the_main_job_with_adams_bashforth_3_is_the_rk4_flight() {
             worst_deg = worst_deg.max((a.euler_rad[i] - b.euler_rad[i]).abs().to_degrees());
         }
     }
-    // Measured: 0.021 m and 0.063° at worst (0.0145 m and 0.033° before the barometer)
+    // Measured: 0.0085 m and 0.028° at worst (0.021 m and 0.063° with the barometer and the
+    // strip-theory lateral derivatives; 0.0145 m and 0.033° before the barometer)
     // over the 30 s closed loop with sensors and
     // turbulence (about 210 m flown; 0.040 m and 0.053° while the rudder still flew the
     // attitude law's yaw row, to full travel at the start). The commands change every 10 ms and the turbulence every
     // step, which the method's history spans, so it is not third order here; still 2e-4 of
     // the distance flown.
     assert!(
-        (0.01..0.03).contains(&worst_m) && worst_deg < 0.08,
+        (0.005..0.012).contains(&worst_m) && worst_deg < 0.04,
         "{worst_m} m, {worst_deg} deg"
     );
 }

@@ -297,11 +297,11 @@ fn the_paper_laws_roll_cancellation_leaves_the_worlds_difference() {
             Err(e) => panic!("{coefficient} x {k}: {e}"),
         }
     };
-    // Measured: Success (0.62° rms bank), HoldError (7.81°), Success (0.69°), Success (0.52°).
+    // Measured: Success (0.65° rms bank), HoldError (7.08°), Success (0.74°), Success (0.53°).
     for (coefficient, k, outcome, bank_deg) in [
-        ("c_roll_delta_a", 1.2, Outcome::Success, 0.62),
-        ("c_roll_delta_a", 0.8, Outcome::HoldError, 7.81),
-        ("c_roll_p", 0.8, Outcome::Success, 0.69),
+        ("c_roll_delta_a", 1.2, Outcome::Success, 0.65),
+        ("c_roll_delta_a", 0.8, Outcome::HoldError, 7.08),
+        ("c_roll_p", 0.8, Outcome::Success, 0.74),
         ("c_roll_p", 1.2, Outcome::Success, 0.52),
     ] {
         let m = fly(coefficient, k, true);

@@ -90,9 +90,11 @@ fn attitude_law_arg(name: &str) -> Result<braver_flight::AttitudeLaw, String> {
 /// Whether two paths name one file: the same path, or (for files that exist) the same
 /// canonical path.
 pub fn same_file(a: &std::path::Path, b: &std::path::Path) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    // The device and inode catch a hard link as well as another spelling of the path.
     a == b
         || matches!(
-            (std::fs::canonicalize(a), std::fs::canonicalize(b)),
-            (Ok(x), Ok(y)) if x == y
+            (std::fs::metadata(a), std::fs::metadata(b)),
+            (Ok(x), Ok(y)) if x.dev() == y.dev() && x.ino() == y.ino()
         )
 }

@@ -115,19 +115,6 @@ fn refuse_contradictions(args: &Args) -> anyhow::Result<()> {
 /// Runs `braver sim`.
 pub fn run_cmd(args: &Args) -> anyhow::Result<()> {
     refuse_contradictions(args)?;
-    // An output over an input file would destroy it before it is read.
-    let scenario = args.scenario.as_deref().map(std::path::Path::new);
-    let inputs = [
-        ("--airframe", args.airframe.airframe.as_deref()),
-        ("--mission", args.mission.as_deref()),
-        ("--config", args.config.as_deref()),
-        ("--scenario", scenario),
-    ];
-    for (flag, out) in [("--log", &args.log), ("--csv", &args.csv)] {
-        if let Some(out) = out {
-            braver_io::args::output_not_an_input((flag, out), &inputs)?;
-        }
-    }
     let aircraft = args.airframe.aircraft()?;
     let config = flight(args)?;
     fly(args, &aircraft, &config)

@@ -18,7 +18,7 @@ pub const GAIN_SLOTS: usize = PARAMS.len();
 
 /// The estimator's settings that `estimator.NAME` disperses, by their names in the
 /// `[estimator]` table (its numbers; its two switches are not dispersed).
-pub const ESTIMATOR_PARAMETERS: [&str; 15] = [
+pub const ESTIMATOR_PARAMETERS: [&str; 19] = [
     "gps_latency_s",
     "gps_markov_horizontal_m",
     "gps_markov_vertical_m",
@@ -34,6 +34,10 @@ pub const ESTIMATOR_PARAMETERS: [&str; 15] = [
     "initial_wind_sigma_mps",
     "initial_pitot_scale_sigma",
     "initial_attitude_sigma_rad",
+    "baro_noise_m",
+    "baro_initial_bias_sigma_m",
+    "baro_bias_walk_m_per_rt_s",
+    "baro_gate_chi2",
 ];
 
 /// The estimator setting `ESTIMATOR_PARAMETERS[i]`.
@@ -53,7 +57,11 @@ fn estimator_parameter(e: &mut EstimatorConfig, i: usize) -> &mut f64 {
         11 => &mut e.reset_after_s,
         12 => &mut e.initial_wind_sigma_mps,
         13 => &mut e.initial_pitot_scale_sigma,
-        _ => &mut e.initial_attitude_sigma_rad,
+        14 => &mut e.initial_attitude_sigma_rad,
+        15 => &mut e.baro_noise_m,
+        16 => &mut e.baro_initial_bias_sigma_m,
+        17 => &mut e.baro_bias_walk_m_per_rt_s,
+        _ => &mut e.baro_gate_chi2,
     }
 }
 
