@@ -310,9 +310,23 @@ fn range_compensator() -> (Vec<f64>, Vec<f64>) {
 /// range_loop(mass_kg) -> (num, den): the paper's open loop C(s)/(m s^2).
 #[pyfunction]
 fn range_loop(mass_kg: &Bound<'_, PyAny>) -> PyResult<(Vec<f64>, Vec<f64>)> {
-    let mass_kg = number(mass_kg, "mass_kg")?;
+    let mass_kg = paper_mass(mass_kg)?;
     let l = range::paper_loop(mass_kg).map_err(err)?;
     Ok((l.num().to_vec(), l.den().to_vec()))
+}
+
+/// The mass of the paper's range loop, named `mass_kg` when out of the core's range.
+fn paper_mass(mass_kg: &Bound<'_, PyAny>) -> PyResult<f64> {
+    let mass_kg = number(mass_kg, "mass_kg")?;
+    let (lo, hi) = braver_dynamics::airframe::MASS_RANGE_KG;
+    if (lo..=hi).contains(&mass_kg) {
+        Ok(mass_kg)
+    } else {
+        Err(PyValueError::new_err(format!(
+            "mass_kg must be within [{lo}, {hi}] kg (a small airplane), got {}",
+            args::Shown(mass_kg)
+        )))
+    }
 }
 
 /// range_discrete_margins(mass_kg, rate_hz, method="tustin", delay_samples=0) -> dict: margins
@@ -326,7 +340,7 @@ fn range_discrete_margins<'py>(
     method: Option<&Bound<'py, PyAny>>,
     delay_samples: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let mass_kg = number(mass_kg, "mass_kg")?;
+    let mass_kg = paper_mass(mass_kg)?;
     let rate_hz = number(rate_hz, "rate_hz")?;
     let delay_samples = args::size_or(delay_samples, "delay_samples", 0)?;
     let l =

@@ -141,7 +141,7 @@ CASES = [
     ("range_loop(str)", lambda f: braver.control.range_loop("0.7"), TypeError,
      r"mass_kg must be a number, got str$"),
     ("range_loop(nan)", lambda f: braver.control.range_loop(NAN), ValueError,
-     r"mass \(kg\) must be positive and finite, got NaN$"),
+     r"mass_kg must be within \[0\.01, 150\] kg \(a small airplane\), got NaN$"),
     ("range_discrete_margins(rate=str)", lambda f: braver.control.range_discrete_margins(0.7, "100"),
      TypeError, r"rate_hz must be a number, got str$"),
     ("RangeController(rate=str)", lambda f: braver.control.RangeController("100", 8.0), TypeError,

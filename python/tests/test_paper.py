@@ -55,10 +55,10 @@ def test_the_claims_carry_our_numbers(written):
     # Fig. 2 is the plant with the simple integrator: phase -270 deg, margin exactly -90.
     fig2 = ours("phase margin of the plant with the simple integrator, G(s)/s = 1/(m s^3)")
     assert fig2["ours"] == pytest.approx(-90.0, abs=1e-9) and fig2["verdict"] == "agrees"
-    # The wing trims at 5.17 deg at 7 m/s (alpha 3.54 deg plus the 1.63 deg incidence): the
+    # The wing trims at 5.18 deg at 7 m/s (alpha 3.55 deg plus the 1.63 deg incidence): the
     # paper's 5 deg within its whole degree's rounding.
     wing = ours("wing angle of attack carrying the weight at 7 m/s")
-    assert wing["ours"] == pytest.approx(5.17, abs=0.01) and wing["verdict"] == "agrees"
+    assert wing["ours"] == pytest.approx(5.18, abs=0.01) and wing["verdict"] == "agrees"
     # Span, chord and aspect ratio are Table I's; every number the model takes from the paper
     # is an input, not a check.
     for claim in ("wing span", "wing chord", "aspect ratio", "minimum theoretical lift: the weight m g"):

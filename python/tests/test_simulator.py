@@ -63,7 +63,6 @@ def test_set_state_round_trips_and_normalises():
         (lambda s: s.step(0), "n must be"),
         (lambda s: s.step(10**11), "n must be"),
         (lambda s: s.step(1, controls={"aileron_rad": 0.0, "elevatr_rad": 0.0}), "^controls has no key elevatr_rad;"),
-        (lambda s: s.step(1, controls={**s.trim_controls, "rudder_rad": "x"}), r'^controls\["rudder_rad"\] must be a number, got str'),
         (lambda s: s.step(1, controls={**s.trim_controls, "throttle": float("nan")}), "controls"),
         (lambda s: s.step(1, controls={**s.trim_controls, "aileron_rad": 3.0}), "controls"),
         (lambda s: s.run(float("nan")), "duration_s"),
@@ -77,6 +76,12 @@ def test_bad_arguments_are_named(call, name):
     sim = braver.Simulator()
     with pytest.raises(ValueError, match=name):
         call(sim)
+
+
+def test_a_control_of_the_wrong_type_is_named():
+    sim = braver.Simulator()
+    with pytest.raises(TypeError, match=r'^controls\["rudder_rad"\] must be a number, got str$'):
+        sim.step(1, controls={**sim.trim_controls, "rudder_rad": "x"})
 
 
 def test_bad_construction_is_named_as_simulate_names_it():
@@ -142,13 +147,14 @@ def test_keywords_change_a_scenario_and_a_bad_name_or_keyword_is_refused():
 
 def test_the_integrator_keyword_steps_with_adams_bashforth_3():
     # One evaluation of the loads a step instead of RK4's four: the main job's flight is the
-    # RK4 one to within 0.03 m over its 30 s (0.021 m measured; 0.0145 m before the barometer,
-    # 0.040 m while the rudder still flew the attitude law's yaw row).
+    # RK4 one to within 0.012 m over its 30 s (0.0085 m measured; 0.021 m with the barometer and
+    # the strip-theory lateral derivatives, 0.0145 m before the barometer, 0.040 m while the
+    # rudder still flew the attitude law's yaw row).
     rk4 = braver.simulate()
     ab3 = braver.simulate(integrator="adams-bashforth-3")
     pos = lambda r: np.column_stack([r["north_m"], r["east_m"], r["down_m"]])  # noqa: E731
     gap_m = np.max(np.linalg.norm(pos(rk4) - pos(ab3), axis=1))
-    assert 0.01 < gap_m < 0.03, gap_m
+    assert 0.005 < gap_m < 0.012, gap_m
     stepped = braver.Simulator(integrator="adams-bashforth-3").run(30.0)
     np.testing.assert_array_equal(pos(stepped), pos(ab3))
     for bad in ("euler", ""):
