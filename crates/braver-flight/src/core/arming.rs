@@ -3,7 +3,7 @@
 //! they are checked:
 //!
 //! 1. the terminate action is latched (disarm first);
-//! 2. the configuration is inconsistent ([`crate::core::cycle::CoreConfig::first_inconsistency`]);
+//! 2. the configuration is inconsistent (`CoreConfig::first_inconsistency`, in the cycle's configuration);
 //! 3. the host's real-time set-up failed, unless `failsafe.arm_without_realtime`;
 //! 4. the host's last write to the outputs failed;
 //! 5. a configured battery monitor is silent, or below its warning voltage
@@ -17,7 +17,6 @@
 //! Each refusal is an `arm_refused` event whose value is [`ArmRefusal::code`] (and whose source is
 //! the unhealthy sensor), so the log and the ground station name it too.
 
-use crate::core::controller::Mode;
 use crate::core::measurement::Source;
 
 /// Fixes the estimator must have taken before arming (the first, which starts it, counts): it
@@ -120,75 +119,6 @@ pub fn estimator_converged(e: &crate::core::estimator::Estimator) -> bool {
         && e.counters().gps_fused >= MIN_GPS_FIXES
         && pos <= MAX_POSITION_SIGMA_M
         && vel <= MAX_VELOCITY_SIGMA_MPS
-}
-
-// Beside the checks that use it; the configuration's fields are its own.
-impl crate::core::cycle::CoreConfig {
-    /// The first field out of range or inconsistent with another, with why: what arming
-    /// checks ([`crate::core::arming`]), so that a core built in code is held to what a
-    /// configuration file is.
-    pub fn first_inconsistency(&self) -> Option<(&'static str, String)> {
-        if let Some(v) = self.failsafe.first_violation() {
-            return Some(v);
-        }
-        if let Some(v) = self.estimator.first_violation() {
-            return Some(v);
-        }
-        if !self.mode.is_valid() {
-            return Some((
-                "control.mode",
-                format!("a set-point is not usable: {:?}", self.mode),
-            ));
-        }
-        let bank_limit_deg = self.gains.bank_limit_rad.to_degrees();
-        if self.failsafe.gps_loss.bank_deg > bank_limit_deg {
-            return Some((
-                "failsafe.gps_loss.bank_deg",
-                format!(
-                    "must be within the bank limit ({bank_limit_deg:.1} deg), got {}",
-                    self.failsafe.gps_loss.bank_deg
-                ),
-            ));
-        }
-        if let Some(g) = self.failsafe.geofence {
-            // Return circles home at the loiter radius: inside the fence, with its margin.
-            let loiter = self.gains.guidance.loiter_radius_m;
-            if g.radius_m < 2.0 * loiter {
-                return Some((
-                    "failsafe.geofence.radius_m",
-                    format!(
-                        "must be at least twice the loiter radius ({loiter} m), got {}",
-                        g.radius_m
-                    ),
-                ));
-            }
-            let altitude = match self.mode {
-                Mode::Cruise { altitude_m, .. }
-                | Mode::Loiter { altitude_m, .. }
-                | Mode::Return { altitude_m, .. } => Some(altitude_m),
-                _ => None,
-            };
-            if let Some(a) = altitude.filter(|a| *a >= g.ceiling_m - 5.0) {
-                return Some((
-                    "failsafe.geofence.ceiling_m",
-                    format!(
-                        "must be more than 5 m above the mode's altitude ({a} m), got {}",
-                        g.ceiling_m
-                    ),
-                ));
-            }
-        }
-        if self.period_ns == 0 {
-            return Some(("control.rate_hz", "the control period is zero".into()));
-        }
-        if !(self.static_pressure_pa.is_finite() && self.static_pressure_pa > 0.0) {
-            return Some((
-                "static_pressure_pa",
-                format!("must be positive, got {}", self.static_pressure_pa),
-            ));
-        }
-        None
-    }
 }
 
 #[cfg(test)]

@@ -3,7 +3,7 @@
 //!
 //! **Altitude.** The pressure becomes an altitude above home by the hypsometric equation of an
 //! isothermal layer, h = (R T / g) ln(p_ref / p), at the outside air temperature the core
-//! assumes ([`crate::core::cycle::AIR_TEMPERATURE_K`]): over the tens of metres a mini airplane
+//! assumes ([`crate::core::air::AIR_TEMPERATURE_K`]): over the tens of metres a mini airplane
 //! climbs the ISA lapse changes h by 0.1 %, while an air temperature wrong by 10 K scales it by
 //! 3.4 % (1.7 m at 50 m: the limit of a barometer without an outside-air thermometer).
 //!
@@ -28,11 +28,10 @@
 //! part may have drifted while silent). Each change is one transition, which the core turns
 //! into an event.
 
+use crate::core::air::{AIR_TEMPERATURE_K, R_AIR};
 use crate::core::health::{Event, EventKind};
 use braver_io::baro::BaroReading;
 
-/// Gas constant of dry air, J/(kg K).
-const R_AIR: f64 = 287.052_87;
 /// Standard gravity, m/s².
 const G0_MPS2: f64 = 9.80665;
 
@@ -231,8 +230,7 @@ impl BaroCheck {
 
     /// The altitude above home of a pressure, m.
     pub fn altitude_m(&self, pressure_pa: f64) -> f64 {
-        R_AIR * crate::core::cycle::AIR_TEMPERATURE_K / G0_MPS2
-            * libm::log(self.reference_pa / pressure_pa)
+        R_AIR * AIR_TEMPERATURE_K / G0_MPS2 * libm::log(self.reference_pa / pressure_pa)
     }
 
     /// Takes one decoded read at `t_ns`.

@@ -13,74 +13,29 @@ pub use crate::core::arming::ArmRefusal;
 use crate::core::autopilot::{Autopilot, LoiterCircle};
 use crate::core::battery::{Battery, BatteryLevel};
 use crate::core::controller::{FlightController, Gains, Mode, Status, Targets};
-use crate::core::estimator::{Estimator, EstimatorConfig, GpsOutcome};
+use crate::core::estimator::{Estimator, GpsOutcome};
 use crate::core::gps_loss::{GpsLoss, GpsLossStep};
-use crate::core::health::{
-    Event, EventKind, EventQueue, FailsafeConfig, FenceAction, Health, TerminateAction,
-};
+use crate::core::health::{Event, EventKind, EventQueue, FenceAction, Health, TerminateAction};
 use crate::core::home::Home;
 use crate::core::measurement::{Measurement, Source};
 use crate::core::mission::Mission;
 use crate::core::nav::{NavCounters, Navigator};
 use crate::core::pitot_check::PitotTransition;
-use crate::core::rc::{Drive, RcConfig, RcLink, RcMode, Transition};
+use crate::core::rc::{Drive, RcLink, RcMode, Transition};
 use braver_dynamics::trim::Trim;
 use braver_dynamics::{Aircraft, Controls};
 use braver_io::Counters;
-use braver_io::airspeed::Ms4525;
 use braver_io::power::PowerReading;
 use braver_io::ubx::NavPvt;
 use nalgebra::Vector3;
 
 // The safety pilot's part of the cycle: the RC link, its modes and the bumpless fade.
+mod config;
 mod home;
 mod pilot;
 
-/// Outside air temperature assumed by the Pitot conversion and the barometer's altitude, K (a
-/// warm day at Monterrey). The Braver has no outside-air thermometer (the barometer's die runs
-/// warmer than the air): with the airframe's density this fixes the static pressure the true
-/// airspeed is computed with.
-pub const AIR_TEMPERATURE_K: f64 = 298.15;
-const R_AIR: f64 = 287.052_87;
-
-/// Static pressure at a density, Pa (ideal gas at [`AIR_TEMPERATURE_K`]).
-pub fn static_pressure_pa(density_kgpm3: f64) -> f64 {
-    density_kgpm3 * R_AIR * AIR_TEMPERATURE_K
-}
-
-/// How a flight starts.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Start {
-    /// Already flying: armed, every sensor healthy (a simulation that starts in the air).
-    InFlight,
-    /// On the ground: disarmed, every sensor waiting for its first samples (`braver fly`).
-    Disarmed,
-}
-
-/// Everything the core needs besides the airframe and its trim.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct CoreConfig {
-    /// The mode flown when armed and healthy.
-    pub mode: Mode,
-    /// The controller's gains.
-    pub gains: Gains,
-    /// The NED origin.
-    pub home: Home,
-    /// Failsafe time-outs and actions.
-    pub failsafe: FailsafeConfig,
-    /// The Pitot sensor's transfer function.
-    pub pitot: Ms4525,
-    /// Static pressure for the true airspeed, Pa.
-    pub static_pressure_pa: f64,
-    /// Nominal control period, ns (the first cycle's dt).
-    pub period_ns: u64,
-    /// How the flight starts.
-    pub start: Start,
-    /// The navigation estimator's tuning and what the controller flies of it.
-    pub estimator: EstimatorConfig,
-    /// The safety pilot's RC receiver, if there is one ([`crate::core::rc`]).
-    pub rc: Option<RcConfig>,
-}
+pub use crate::core::air::{AIR_TEMPERATURE_K, static_pressure_pa};
+pub use config::{CoreConfig, Start};
 
 /// The bytes one cycle received, and when.
 #[derive(Debug, Clone, Copy, Default)]

@@ -1,6 +1,7 @@
 //! The cycle's own tests: arming on health, and what flies after each loss.
 
 use super::*;
+use crate::core::health::FailsafeConfig;
 use crate::core::health::TerminateAction;
 
 use crate::core::failsafe_tests::{MS, measured};

@@ -4,6 +4,7 @@
 //! hardware-in-the-loop child and `braver fly` run the same code. Nothing here uses
 //! [`crate::host`].
 
+pub mod air;
 pub mod arming;
 pub mod autopilot;
 pub mod baro_check;

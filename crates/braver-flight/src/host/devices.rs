@@ -9,19 +9,45 @@
 
 use crate::core::home::Home;
 use crate::host::config::{FlyConfig, OutputDriver, PitotDriver};
-use crate::host::onboard::Devices;
+use crate::host::output_thread::OutputHealth;
 use crate::host::output_thread::OutputThread;
 use crate::host::port_thread::{PortHealth, PortThread};
 use crate::host::rt::{ThreadPolicy, monotonic_ns};
+use crate::host::watchdog::WatchdogHealth;
 use crate::host::watchdog::WatchdogLink;
+use braver_io::baro::BaroSource;
 use braver_io::chr6dm::{Chr6dmMessage, Chr6dmParser, channel_bit, startup_commands};
 use braver_io::gps::{GpsMessage, GpsParser};
+use braver_io::pitot::PitotSource;
 use braver_io::pitot::{I2cPitotReader, PitotReaderConfig};
 use braver_io::pitot_link::StandInPitot;
 use braver_io::pwm::{DryRunOutput, MaestroOutput, Pca9685Config, Pca9685Output, PwmOutput};
 use braver_io::serial::{BytePort, SerialPort};
 use braver_io::ubx::{UbxMessage, startup_config};
 use std::sync::Arc;
+
+/// The devices of one flight, behind their traits.
+pub struct Devices {
+    /// The GPS port.
+    pub gps: Box<dyn BytePort + Send>,
+    /// The AHRS port.
+    pub ahrs: Box<dyn BytePort + Send>,
+    /// The Pitot sensor.
+    pub pitot: Box<dyn PitotSource + Send>,
+    /// Servos and ESC.
+    pub output: Box<dyn PwmOutput + Send>,
+    /// Loss and reopen counters of the GPS, AHRS, Pitot, output and RC receiver ports, where
+    /// they are served by an I/O thread of this process.
+    pub port_health: [Option<Arc<PortHealth>>; 5],
+    /// The output thread's counters.
+    pub output_health: Option<Arc<OutputHealth>>,
+    /// The output watchdog's counters, when it holds the outputs.
+    pub watchdog: Option<Arc<WatchdogHealth>>,
+    /// The RC receiver's port, if there is one.
+    pub rc: Option<Box<dyn BytePort + Send>>,
+    /// The barometer, if there is one.
+    pub baro: Option<Box<dyn BaroSource + Send>>,
+}
 
 /// Active channels of the CHR-6dm: yaw, pitch, roll, the three gyros, the three accelerometers.
 pub const AHRS_MASK: u16 = channel_bit(0)

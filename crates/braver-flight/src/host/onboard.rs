@@ -15,17 +15,12 @@ use crate::core::health::{Event, EventKind};
 use crate::core::log::FlightLog;
 use crate::core::measurement::Source;
 use crate::host::config::{Channel, FlyConfig, Function};
-use crate::host::output_thread::OutputHealth;
-use crate::host::port_thread::PortHealth;
+pub use crate::host::devices::Devices;
 use crate::host::rt::{Periodic, monotonic_ns};
 use crate::host::timing::{LoopTimingReport, Summary};
-use crate::host::watchdog::WatchdogHealth;
 use braver_dynamics::Controls;
-use braver_io::baro::{BaroRead, BaroSource};
-use braver_io::pitot::PitotSource;
+use braver_io::baro::BaroRead;
 use braver_io::pwm::PwmOutput;
-use braver_io::serial::BytePort;
-use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Bytes taken from a serial port per cycle: 115 200 baud brings 115 bytes per 10 ms; 1 kB is
@@ -37,29 +32,6 @@ const PITOT_READS: usize = 8;
 const BARO_READS: usize = 4;
 /// Events kept for the exit report.
 const EVENTS_KEPT: usize = 256;
-
-/// The devices of one flight, behind their traits.
-pub struct Devices {
-    /// The GPS port.
-    pub gps: Box<dyn BytePort + Send>,
-    /// The AHRS port.
-    pub ahrs: Box<dyn BytePort + Send>,
-    /// The Pitot sensor.
-    pub pitot: Box<dyn PitotSource + Send>,
-    /// Servos and ESC.
-    pub output: Box<dyn PwmOutput + Send>,
-    /// Loss and reopen counters of the GPS, AHRS, Pitot, output and RC receiver ports, where
-    /// they are served by an I/O thread of this process.
-    pub port_health: [Option<Arc<PortHealth>>; 5],
-    /// The output thread's counters.
-    pub output_health: Option<Arc<OutputHealth>>,
-    /// The output watchdog's counters, when it holds the outputs.
-    pub watchdog: Option<Arc<WatchdogHealth>>,
-    /// The RC receiver's port, if there is one.
-    pub rc: Option<Box<dyn BytePort + Send>>,
-    /// The barometer, if there is one.
-    pub baro: Option<Box<dyn BaroSource + Send>>,
-}
 
 /// The last counts of the helpers' health seen by the loop, to turn changes into events.
 #[derive(Debug, Clone, Copy, Default)]
@@ -631,7 +603,9 @@ mod tests {
     use braver_dynamics::Aircraft;
     use braver_dynamics::trim::{TrimRequest, trim};
     use braver_io::pitot::PitotSample;
+    use braver_io::pitot::PitotSource;
     use braver_io::serial::ReplayPort;
+    use std::sync::Arc;
     use std::sync::Mutex;
 
     /// Records every write (a test double: the loop under test is not the no-alloc one).
