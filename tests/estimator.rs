@@ -435,7 +435,7 @@ fn a_30_s_outage_in_turns_dead_reckons_within_its_covariance() {
     // filter holds is what made airspeed and heading agree with the GPS through the turns
     // before the outage.
     assert!(err < 2.15 * sigma, "{err} vs {sigma}");
-    assert!((err - 0.70).abs() < 0.3, "{err}");
+    assert!((err - 0.70).abs() < 0.05, "{err}");
     assert!((sigma - 2.54).abs() < 0.1, "{sigma}");
     assert!(worst < 1.0, "{worst}");
 }

@@ -38,7 +38,7 @@ fn the_main_job_with_adams_bashforth_3_is_the_rk4_flight() {
     // step, which the method's history spans, so it is not third order here; still 2e-4 of
     // the distance flown.
     assert!(
-        (0.005..0.012).contains(&worst_m) && worst_deg < 0.04,
+        (worst_m - 0.0085).abs() < 0.0005 && (worst_deg - 0.028).abs() < 0.002,
         "{worst_m} m, {worst_deg} deg"
     );
 }

@@ -154,7 +154,7 @@ def test_the_integrator_keyword_steps_with_adams_bashforth_3():
     ab3 = braver.simulate(integrator="adams-bashforth-3")
     pos = lambda r: np.column_stack([r["north_m"], r["east_m"], r["down_m"]])  # noqa: E731
     gap_m = np.max(np.linalg.norm(pos(rk4) - pos(ab3), axis=1))
-    assert 0.005 < gap_m < 0.012, gap_m
+    assert abs(gap_m - 0.0085) < 0.0005, gap_m
     stepped = braver.Simulator(integrator="adams-bashforth-3").run(30.0)
     np.testing.assert_array_equal(pos(stepped), pos(ab3))
     for bad in ("euler", ""):
