@@ -388,12 +388,19 @@ fn the_simulator_flies_a_fly_configurations_gains_and_an_attitude_law() {
     let paper_gains =
         summary(&[&["--duration", "3", "--attitude-law", "paper"], &own[..]].concat());
     assert_eq!(paper, paper_gains);
-    // 13.63 with the strip-theory lateral derivatives; 13.67 and 8.48 while the rudder flew the
-    // attitude law's yaw row (and the natural-damping law damped the turn's rates).
-    assert!((bank(&paper) - 13.01).abs() < 0.01, "{}", bank(&paper));
+    println!(
+        "rms bank of the 3 s flights: paper's law {:.2} deg, natural-damping {:.2} deg",
+        bank(&paper),
+        bank(&plain)
+    );
+    // 13.01 and 7.29 when the estimator's tilt walked as slowly as its heading (the attitude
+    // flown is the AHRS's corrected by it); 13.63 with the strip-theory lateral derivatives;
+    // 13.67 and 8.48 while the rudder flew the attitude law's yaw row (and the natural-damping
+    // law damped the turn's rates).
+    assert!((bank(&paper) - 13.16).abs() < 0.01, "{}", bank(&paper));
     // 7.32 before the barometer held the altitude; 8.28 with it and the strip-theory lateral
     // derivatives, 8.31 with neither.
-    assert!((bank(&plain) - 7.29).abs() < 0.01, "{}", bank(&plain));
+    assert!((bank(&plain) - 7.34).abs() < 0.01, "{}", bank(&plain));
     // Bad input is named: the law, the file's line and field, a scenario beside them.
     let (ok, _, err) = braver(&["sim", "--attitude-law", "cancel"]);
     assert!(

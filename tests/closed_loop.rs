@@ -246,15 +246,17 @@ fn the_rudder_holds_trim_without_yaw_gains() {
         .fold(0.0, f64::max);
     assert!((aileron.to_degrees() - 18.46).abs() < 0.05, "{aileron}");
     // Measured after the change: the sideslip is the airplane's own (weathercock stability,
-    // adverse yaw), about +2.2 to +2.4 deg under both laws (+1.37 and +1.42 deg, 0.373 and
-    // 0.295 m lost, before the fin's sidewash, the lifting-line lateral derivatives and
-    // Multhopp's fuselage moment); the altitude lost is the pitch loop's.
+    // adverse yaw), about +1.8 to +1.9 deg under both laws (+2.23 and +2.44 deg, 0.352 and
+    // 0.316 m lost, when the estimator's tilt walked as slowly as its heading, so the bank
+    // flown kept more of the AHRS's lean; +1.37 and +1.42 deg, 0.373 and 0.295 m lost, before
+    // the fin's sidewash, the lifting-line lateral derivatives and Multhopp's fuselage
+    // moment); the altitude lost is the pitch loop's.
     let mut measured = Vec::new();
     for (law, beta_deg, lost_m) in [
         // (1.435 deg and 1.037 m while the natural-damping law still damped the turn's own
         // pitch rate.)
-        (braver_flight::AttitudeLaw::NaturalDamping, 2.226, 0.352),
-        (braver_flight::AttitudeLaw::Paper, 2.440, 0.316),
+        (braver_flight::AttitudeLaw::NaturalDamping, 1.816, 0.383),
+        (braver_flight::AttitudeLaw::Paper, 1.936, 0.363),
     ] {
         let (r, turning) = half_turn(law);
         assert!(

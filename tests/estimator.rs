@@ -277,36 +277,37 @@ fn a_50_m_glitch_is_rejected_then_a_30_s_outage_dead_reckons() {
     // may reject one by chance (here one, at 15.8 s).
     assert_eq!(at(13.9) - at(11.9), 10);
     assert_eq!(at(19.9), 11);
-    // KNOWN DEFECT, measured on this model (the lifting-line lateral derivatives): the
-    // dead-reckoned position after the outage below is 3.9 σ off, so the first 7 good fixes
-    // after the GPS returns (50.15 … 51.35 s) are gated too, 18 in all (at most 12 on the
-    // strip-theory model, whose dead reckoning stayed within 0.2 σ). The estimator does not
-    // reset, and takes the GPS back within 1.4 s.
-    assert_eq!(tr.rejected, 18, "{}", tr.rejected);
+    // Nothing but the glitch is gated: the dead reckoning below stays within its covariance,
+    // so the fixes after the outage are fused at once (18 were rejected, 7 of them good fixes
+    // after the outage, when the filter took the air velocity along the body x axis: the
+    // heading drifted 14° in the GPS-loss loiter to explain the sideslip and the AHRS's lean).
+    assert_eq!(tr.rejected, 11, "{}", tr.rejected);
     assert_eq!(tr.resets, 0);
     let during: f64 = (1200..1450)
         .map(|k| tr.pos_err[k].xy().norm())
         .fold(0.0, f64::max);
     println!("largest horizontal error during the glitch {during:.2} m");
     assert!(during < 6.0, "{during}");
-    // The last cycle before the fix returns at 50 s (latency 0.15 s): 30 s of dead
-    // reckoning from airspeed, heading and the wind estimate.
-    let k = tr.t_s.iter().position(|&t| t >= 50.0).unwrap();
+    // 30 s of dead reckoning from airspeed, heading and the wind estimate, to the last cycle
+    // before the first fix after the outage (generated at 50 s) is fused.
+    let k = tr.t_s.iter().position(|&t| t >= 50.0).unwrap() - 1;
     let err = tr.pos_err[k].xy().norm();
     let sigma = tr.sigma_h[k];
     let sigma_start = tr.sigma_h[tr.t_s.iter().position(|&t| t >= 20.0).unwrap()];
     println!(
         "after 30 s without GPS: horizontal error {err:.2} m, predicted σ {sigma:.2} m (from {sigma_start:.2} m)"
     );
-    // KNOWN DEFECT: measured 45.4 m against a predicted σ of 11.5 m (2.23 m when the GPS went),
-    // 3.9 σ, outside the radial 99 % bound of a circular normal (3.03 σ per axis = 2.15 √(σn² +
-    // σe²)). On the strip-theory lateral derivatives it was 0.45 m against 2.52 m. The wind
-    // estimate drifts by 1.5 m/s during the outage (from 0.5 m/s off after the glitch): the
-    // filter's air-velocity model has no sideslip, and this model flies the loiter with more.
-    // Asserted as measured, so that a fix shows here: the estimator must be brought back
-    // within 2.15 σ.
-    assert!((err - 45.4).abs() < 1.0, "{err} vs {sigma}");
-    assert!((sigma - 11.5).abs() < 0.3, "{sigma}");
+    // Measured 16.3 m against a predicted σ of 13.5 m (2.2 m when the GPS went), 1.2 σ,
+    // inside the radial 99 % bound of a circular normal (3.03 σ per axis = 2.15 √(σn² + σe²)).
+    // Most of it is the wind estimate's error when the GPS went (0.5 m/s), held through the
+    // 30 s: after 20 s of straight flight the wind is known only as well as the Pitot's scale
+    // and the heading let it be, and the covariance says so.
+    // Before the tilt had a random walk of its own and the air velocity its sideslip and angle
+    // of attack: 37.9 m against 12.8 m, 3.0 σ; with the tilt walk alone 18.5 m against 13.4 m,
+    // with the air-velocity model alone 30.5 m against 13.0 m.
+    assert!(err < 2.15 * sigma, "{err} vs {sigma}");
+    assert!((err - 16.3).abs() < 0.5, "{err} vs {sigma}");
+    assert!((sigma - 13.5).abs() < 0.3, "{sigma}");
     assert!(
         sigma > sigma_start,
         "the covariance grew: {sigma_start} → {sigma}"
@@ -356,13 +357,14 @@ fn the_main_job_flies_on_the_realistic_sensors_and_the_estimator() {
         "main job, last 5 s: rms altitude error {alt:.3} m, bank {:.3}°, airspeed error {speed:.3} m/s",
         bank.to_degrees()
     );
-    // Measured 0.33 m, 0.34°, 0.47 m/s (seed 1; 1.19 m, 0.33°, 0.48 m/s without the
+    // Measured 0.34 m, 0.37°, 0.47 m/s (seed 1; 0.34° when the estimator's tilt walked as
+    // slowly as its heading; 1.19 m, 0.33°, 0.48 m/s without the
     // barometer, when the altitude was the GPS's slow vertical error, σ 3 m). What is left is
     // the barometer's: the zero's error, the static-port error of the dynamic pressure and the
     // die's temperature drift, which the GPS pulls out only over minutes; the airspeed error is
     // the Pitot's (scale 0.95 and a +4.8 Pa offset drawn for this seed).
-    assert!((alt - 0.33).abs() < 0.05, "{alt}");
-    assert!((bank.to_degrees() - 0.34).abs() < 0.1, "{bank}");
+    assert!((alt - 0.34).abs() < 0.05, "{alt}");
+    assert!((bank.to_degrees() - 0.37).abs() < 0.1, "{bank}");
     assert!((speed - 0.47).abs() < 0.05, "{speed}");
 }
 
@@ -390,7 +392,7 @@ fn main_job_altitude_errors(config: &SimConfig) -> Vec<f64> {
 fn over_eight_seeds_the_barometer_holds_the_altitude_within_0_6_m_mean_and_1_m_worst() {
     // The main job at 200 Hz physics (as the other flights of this file, for a debug build's
     // time), seeds 1..8: the goal is at most 0.6 m mean and 1.0 m worst. Measured 0.38 m mean
-    // and 0.77 m worst (seeds 4 and 6; 2.4 m and 4.2 m without the barometer). What limits it
+    // and 0.76 m worst (seeds 4 and 6; 2.4 m and 4.2 m without the barometer). What limits it
     // is the barometer's slow error (its zero against home's pressure now, the static-port
     // error of the dynamic pressure, the die's drift), which no other sensor on board
     // separates from the altitude within a flight.
@@ -400,7 +402,7 @@ fn over_eight_seeds_the_barometer_holds_the_altitude_within_0_6_m_mean_and_1_m_w
     println!("rms altitude errors, seeds 1..8: {errs:.3?}; mean {mean:.3} m, worst {worst:.3} m");
     assert!(mean <= 0.6 && worst <= 1.0, "mean {mean}, worst {worst}");
     assert!(
-        (mean - 0.38).abs() < 0.03 && (worst - 0.77).abs() < 0.05,
+        (mean - 0.38).abs() < 0.03 && (worst - 0.76).abs() < 0.05,
         "{mean} {worst}"
     );
 }
@@ -420,7 +422,8 @@ fn a_30_s_outage_in_turns_dead_reckons_within_its_covariance() {
         ..SimConfig::default()
     });
     let tr = fly(&config, 10.0);
-    let k = tr.t_s.iter().position(|&t| t >= 50.0).unwrap();
+    // The last cycle before the first fix after the outage (generated at 50 s) is fused.
+    let k = tr.t_s.iter().position(|&t| t >= 50.0).unwrap() - 1;
     let err = tr.pos_err[k].xy().norm();
     let sigma = tr.sigma_h[k];
     let worst = (2000..=k)
@@ -430,14 +433,14 @@ fn a_30_s_outage_in_turns_dead_reckons_within_its_covariance() {
         "after 30 s without GPS in turns: horizontal error {err:.2} m, predicted σ {sigma:.2} m; largest error/σ during the outage {worst:.2}"
     );
     // The outage is flown as the GPS-loss loiter (a steady 15° turn) after the turns before
-    // it. Measured 0.70 m against a predicted σ of 2.54 m with the barometer (0.14 m without
-    // it; 0.63 m, 2.54 m and 0.88 with the strip-theory lateral derivatives); the covariance, grown by the wind's random walk, is pessimistic: the wind the
-    // filter holds is what made airspeed and heading agree with the GPS through the turns
-    // before the outage.
+    // it. Measured 3.85 m against a predicted σ of 9.65 m, the largest error/σ of the outage
+    // 1.04 (3.73 m, 9.57 m and 0.77 when the air velocity was taken along the body x axis); the
+    // covariance, grown by the wind's random walk, is pessimistic: the wind the filter holds is
+    // what made airspeed and heading agree with the GPS through the turns before the outage.
     assert!(err < 2.15 * sigma, "{err} vs {sigma}");
-    assert!((err - 0.70).abs() < 0.05, "{err}");
-    assert!((sigma - 2.54).abs() < 0.1, "{sigma}");
-    assert!(worst < 1.0, "{worst}");
+    assert!((err - 3.85).abs() < 0.2, "{err}");
+    assert!((sigma - 9.65).abs() < 0.2, "{sigma}");
+    assert!(worst < 2.15 && (worst - 1.04).abs() < 0.05, "{worst}");
 }
 
 /// The least-squares circle (Kåsa) through horizontal points: centre north, east and radius, m.
@@ -495,10 +498,11 @@ fn loiter_flies_its_radius_on_the_estimate() {
     // The 30 m loiter. The estimated track's circle has the true one's radius to 0.1 m, its
     // centre ~2 m away (the receiver's slow error): the position estimate does not lag in the
     // turn. What makes the true circle smaller than 30 m is the bank tracking: measured
-    // 28.30 m (estimated 28.24 m; 27.73 m with the strip-theory lateral derivatives) with the
-    // natural-damping law and the corrected attitude (28.32
-    // on the raw AHRS), 24.55 m (24.62 m; 24.16 m before) with the paper's law on the raw AHRS (22.95 m
-    // corrected), the 22–25 m first seen with the estimator in the loop.
+    // 29.27 m (estimated 29.24 m; 28.30 m when the estimator's tilt walked as slowly as its
+    // heading, so the corrected attitude kept more of the AHRS's lean; 27.73 m with the
+    // strip-theory lateral derivatives) with the natural-damping law and the corrected
+    // attitude, 24.63 m (24.74 m; 24.55 m before) with the paper's law on the raw AHRS, the
+    // 22–25 m first seen with the estimator in the loop.
     let paper = braver_flight::Gains {
         law: braver_flight::AttitudeLaw::Paper,
         attitude: braver_flight::AttitudeLaw::Paper.default_gains(),
@@ -509,9 +513,9 @@ fn loiter_flies_its_radius_on_the_estimate() {
             "natural-damping law",
             braver_flight::Gains::default(),
             true,
-            28.30,
+            29.27,
         ),
-        ("paper's law, raw AHRS", paper, false, 24.55),
+        ("paper's law, raw AHRS", paper, false, 24.63),
     ]
     .map(|(name, gains, corrected, want_m)| {
         let (t, e) = loiter(gains, corrected);

@@ -349,11 +349,11 @@ fn without_gps_and_pitot_the_blind_loiter_holds_the_trim_airspeed() {
     assert!((loiter[0] - 12.8).abs() <= 0.02, "{loiter:?}");
     assert!(times(ev, EventKind::Terminated, None).is_empty());
     // At the trim pitch in a 15° bank the angle of attack is less than the trim's (the pitch
-    // splits into α cos φ): it settles faster than the trim's 7 m/s, 7.86 m/s on average here
-    // (7.0 to 8.5 in the turbulence), far from the stall and from a dive. (8.1 m/s while the
-    // attitude law's yaw row still drove the rudder: the rudder now holds its trim, and the
-    // turn's sideslip and drag changed with it.)
-    assert!((mean_v - 7.86).abs() < 0.2, "{mean_v}");
+    // splits into α cos φ): it settles faster than the trim's 7 m/s, 7.56 m/s on average here
+    // (7.1 to 8.0 in the turbulence), far from the stall and from a dive. (7.86 m/s when the
+    // estimator's tilt walked as slowly as its heading, so the pitch flown kept more of the
+    // AHRS's lean; 8.1 m/s while the attitude law's yaw row still drove the rudder.)
+    assert!((mean_v - 7.56).abs() < 0.2, "{mean_v}");
     assert!(v_range[0] > 6.5 && v_range[1] < 9.5, "{v_range:?}");
     assert!((mean_bank_deg - 15.0).abs() < 2.0, "{mean_bank_deg}");
     // The trim pitch at a 15° bank: a slow sink, not a dive.

@@ -30,7 +30,8 @@ fn the_main_job_with_adams_bashforth_3_is_the_rk4_flight() {
             worst_deg = worst_deg.max((a.euler_rad[i] - b.euler_rad[i]).abs().to_degrees());
         }
     }
-    // Measured: 0.0085 m and 0.028° at worst (0.021 m and 0.063° with the barometer and the
+    // Measured: 0.0094 m and 0.027° at worst (0.0085 m and 0.028° when the estimator's tilt
+    // walked as slowly as its heading; 0.021 m and 0.063° with the barometer and the
     // strip-theory lateral derivatives; 0.0145 m and 0.033° before the barometer)
     // over the 30 s closed loop with sensors and
     // turbulence (about 210 m flown; 0.040 m and 0.053° while the rudder still flew the
@@ -38,7 +39,7 @@ fn the_main_job_with_adams_bashforth_3_is_the_rk4_flight() {
     // step, which the method's history spans, so it is not third order here; still 2e-4 of
     // the distance flown.
     assert!(
-        (worst_m - 0.0085).abs() < 0.0005 && (worst_deg - 0.028).abs() < 0.002,
+        (worst_m - 0.0094).abs() < 0.0005 && (worst_deg - 0.027).abs() < 0.002,
         "{worst_m} m, {worst_deg} deg"
     );
 }

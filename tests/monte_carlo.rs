@@ -347,7 +347,8 @@ fn a_roll_gain_study_is_a_campaign() {
     eprintln!("roll k_s1 factor, rms bank deg: {study:?}");
     // Only the roll gain differs between the runs (the same turbulence and sensor noise): the
     // stiffer the roll loop, the smaller the bank error, run by run; it levels off at 6.0°
-    // from 2.7 times the gain on (measured: 10.50°, 5.79°, 5.30°, 5.28°; 11.74°, 6.58°, 6.0006°,
+    // from 2.7 times the gain on (measured: 10.63°, 5.82°, 5.32°, 5.30°; 10.50°, 5.79°, 5.30°,
+    // 5.28° when the estimator's tilt walked as slowly as its heading; 11.74°, 6.58°, 6.0006°,
     // 6.0000° with the strip-theory lateral derivatives, before the barometer; 0.01° of slack
     // where it is level).
     assert!(
@@ -355,8 +356,8 @@ fn a_roll_gain_study_is_a_campaign() {
         "the rms bank falls as the gain rises: {study:?}"
     );
     let (weakest, stiffest) = (study[0], study[study.len() - 1]);
-    assert!((weakest.1 - 10.50).abs() < 0.1, "{study:?}");
-    assert!((stiffest.1 - 5.28).abs() < 0.1, "{study:?}");
+    assert!((weakest.1 - 10.63).abs() < 0.1, "{study:?}");
+    assert!((stiffest.1 - 5.30).abs() < 0.1, "{study:?}");
     for r in &runs {
         let c = run_config(&base, &r.params);
         let k = factor(r, "gain_scale.roll_ks1");

@@ -297,18 +297,22 @@ fn the_paper_laws_roll_cancellation_leaves_the_worlds_difference() {
             Err(e) => panic!("{coefficient} x {k}: {e}"),
         }
     };
-    // Measured: Success (0.65° rms bank), HoldError (7.08°), Success (0.74°), Success (0.53°).
-    for (coefficient, k, outcome, bank_deg) in [
-        ("c_roll_delta_a", 1.2, Outcome::Success, 0.65),
-        ("c_roll_delta_a", 0.8, Outcome::HoldError, 7.08),
-        ("c_roll_p", 0.8, Outcome::Success, 0.74),
-        ("c_roll_p", 1.2, Outcome::Success, 0.52),
-    ] {
+    // Measured: Success (0.68° rms bank), HoldError (7.48°), Success (0.86°), Success (0.39°)
+    // (0.65°, 7.08°, 0.74°, 0.53° when the estimator's tilt walked as slowly as its heading).
+    for (coefficient, k, outcome, bank_deg, m) in [
+        ("c_roll_delta_a", 1.2, Outcome::Success, 0.68),
+        ("c_roll_delta_a", 0.8, Outcome::HoldError, 7.48),
+        ("c_roll_p", 0.8, Outcome::Success, 0.86),
+        ("c_roll_p", 1.2, Outcome::Success, 0.39),
+    ]
+    .map(|(coefficient, k, outcome, bank_deg)| {
         let m = fly(coefficient, k, true);
         println!(
             "paper's law, {coefficient} x {k}: {:?} after {:.2} s, bank {:.2} deg",
             m.outcome, m.flown_s, m.hold_rms_bank_deg
         );
+        (coefficient, k, outcome, bank_deg, m)
+    }) {
         assert_eq!(m.outcome, outcome, "{coefficient} x {k}");
         assert!(
             (m.hold_rms_bank_deg - bank_deg).abs() < 0.05,

@@ -140,9 +140,12 @@ pub struct EstimatorState {
     pub gps_vel_innovation_mps: [f64; 3],
     /// Its normalised square (position).
     pub gps_pos_nis: f64,
-    /// Latest air-velocity innovation north, east, m/s.
-    pub air_innovation_mps: [f64; 2],
-    /// Its normalised square.
+    /// Latest Pitot innovations: the airspeed's, m/s (the Pitot's scaled airspeed minus the
+    /// estimated air velocity's magnitude) …
+    pub airspeed_innovation_mps: f64,
+    /// … and the sideslip's (minus the estimated one), rad.
+    pub sideslip_innovation_rad: f64,
+    /// Their normalised square.
     pub air_nis: f64,
     /// Latest barometer altitude innovation, m.
     pub baro_innovation_m: f64,

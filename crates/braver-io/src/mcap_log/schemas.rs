@@ -232,8 +232,12 @@ pub fn schemas() -> [(&'static str, String); 12] {
             ),
             ("gps_pos_nis", number("normalised innovation squared")),
             (
-                "air_innovation_mps",
-                vecn(2, "air-velocity innovation, m/s"),
+                "airspeed_innovation_mps",
+                number("Pitot airspeed innovation, m/s"),
+            ),
+            (
+                "sideslip_innovation_rad",
+                number("synthetic sideslip innovation, rad"),
             ),
             ("air_nis", number("normalised innovation squared")),
             (

@@ -18,7 +18,7 @@ pub const GAIN_SLOTS: usize = PARAMS.len();
 
 /// The estimator's settings that `estimator.NAME` disperses, by their names in the
 /// `[estimator]` table (its numbers; its two switches are not dispersed).
-pub const ESTIMATOR_PARAMETERS: [&str; 19] = [
+pub const ESTIMATOR_PARAMETERS: [&str; 21] = [
     "gps_latency_s",
     "gps_markov_horizontal_m",
     "gps_markov_vertical_m",
@@ -26,7 +26,7 @@ pub const ESTIMATOR_PARAMETERS: [&str; 19] = [
     "gps_min_white_m",
     "accel_noise_mps2_per_rt_hz",
     "wind_walk_mps_per_rt_s",
-    "attitude_walk_rad_per_rt_s",
+    "heading_walk_rad_per_rt_s",
     "air_velocity_sigma_mps",
     "gps_gate_chi2",
     "air_gate_chi2",
@@ -38,6 +38,8 @@ pub const ESTIMATOR_PARAMETERS: [&str; 19] = [
     "baro_initial_bias_sigma_m",
     "baro_bias_walk_m_per_rt_s",
     "baro_gate_chi2",
+    "tilt_walk_rad_per_rt_s",
+    "sideslip_sigma_rad",
 ];
 
 /// The estimator setting `ESTIMATOR_PARAMETERS[i]`.
@@ -50,7 +52,7 @@ fn estimator_parameter(e: &mut EstimatorConfig, i: usize) -> &mut f64 {
         4 => &mut e.gps_min_white_m,
         5 => &mut e.accel_noise_mps2_per_rt_hz,
         6 => &mut e.wind_walk_mps_per_rt_s,
-        7 => &mut e.attitude_walk_rad_per_rt_s,
+        7 => &mut e.heading_walk_rad_per_rt_s,
         8 => &mut e.air_velocity_sigma_mps,
         9 => &mut e.gps_gate_chi2,
         10 => &mut e.air_gate_chi2,
@@ -61,7 +63,9 @@ fn estimator_parameter(e: &mut EstimatorConfig, i: usize) -> &mut f64 {
         15 => &mut e.baro_noise_m,
         16 => &mut e.baro_initial_bias_sigma_m,
         17 => &mut e.baro_bias_walk_m_per_rt_s,
-        _ => &mut e.baro_gate_chi2,
+        18 => &mut e.baro_gate_chi2,
+        19 => &mut e.tilt_walk_rad_per_rt_s,
+        _ => &mut e.sideslip_sigma_rad,
     }
 }
 

@@ -25,10 +25,20 @@ pub struct EstimatorConfig {
     pub accel_noise_mps2_per_rt_hz: f64,
     /// Random walk of the wind, m/s per √s.
     pub wind_walk_mps_per_rt_s: f64,
-    /// Random walk of the AHRS attitude error, rad per √s.
-    pub attitude_walk_rad_per_rt_s: f64,
-    /// σ of the air-velocity measurement besides the airspeed's (sideslip, gusts), m/s.
+    /// Random walk of the AHRS heading error (the rotation about down of its correction), rad
+    /// per √s: its magnetometer's heading, which drifts slowly and is all that holds the
+    /// heading when the GPS is lost.
+    pub heading_walk_rad_per_rt_s: f64,
+    /// Random walk of the AHRS tilt error (the rotations about north and east), rad per √s: the
+    /// CHR-6dm's complementary filter leans by degrees within seconds of entering a turn (it
+    /// takes the centripetal acceleration for gravity), so the filter must be free to follow.
+    pub tilt_walk_rad_per_rt_s: f64,
+    /// σ of the airspeed measurement besides its scale (gusts, the sensor's noise and lag),
+    /// m/s.
     pub air_velocity_sigma_mps: f64,
+    /// σ of the sideslip the air-velocity update assumes zero, rad: the sideslip the airframe
+    /// flies in turns with its rudder at trim, and in turbulence.
+    pub sideslip_sigma_rad: f64,
     /// Gate of the GPS position and velocity updates: the largest normalised innovation
     /// squared accepted (χ² of 3 degrees of freedom; 16.27 is 99.9 %).
     pub gps_gate_chi2: f64,
@@ -74,8 +84,10 @@ impl Default for EstimatorConfig {
             gps_min_white_m: 0.3,
             accel_noise_mps2_per_rt_hz: 0.15,
             wind_walk_mps_per_rt_s: 0.05,
-            attitude_walk_rad_per_rt_s: 0.3f64.to_radians(),
+            heading_walk_rad_per_rt_s: 0.3f64.to_radians(),
+            tilt_walk_rad_per_rt_s: 1f64.to_radians(),
             air_velocity_sigma_mps: 1.0,
+            sideslip_sigma_rad: 0.1,
             gps_gate_chi2: 16.27,
             air_gate_chi2: 13.82,
             baro_noise_m: 0.1,
@@ -134,8 +146,14 @@ impl EstimatorConfig {
                 10.0,
             ),
             (
-                "estimator.attitude_walk_rad_per_rt_s",
-                self.attitude_walk_rad_per_rt_s,
+                "estimator.heading_walk_rad_per_rt_s",
+                self.heading_walk_rad_per_rt_s,
+                0.0,
+                1.0,
+            ),
+            (
+                "estimator.tilt_walk_rad_per_rt_s",
+                self.tilt_walk_rad_per_rt_s,
                 0.0,
                 1.0,
             ),
@@ -144,6 +162,12 @@ impl EstimatorConfig {
                 self.air_velocity_sigma_mps,
                 0.01,
                 20.0,
+            ),
+            (
+                "estimator.sideslip_sigma_rad",
+                self.sideslip_sigma_rad,
+                1e-3,
+                1.0,
             ),
             ("estimator.gps_gate_chi2", self.gps_gate_chi2, 1.0, 1e6),
             ("estimator.air_gate_chi2", self.air_gate_chi2, 1.0, 1e6),

@@ -91,9 +91,14 @@ impl Estimator {
             }
         }
         let q_markov = |k: usize| m[k] * m[k] * (1.0 - decay * decay);
+        let attitude_walk = [
+            c.tilt_walk_rad_per_rt_s,
+            c.tilt_walk_rad_per_rt_s,
+            c.heading_walk_rad_per_rt_s,
+        ];
         for k in 0..3 {
             p[col(idx::VEL + k) + idx::VEL + k] += c.accel_noise_mps2_per_rt_hz.powi(2) * dt_s;
-            p[col(idx::ATT + k) + idx::ATT + k] += c.attitude_walk_rad_per_rt_s.powi(2) * dt_s;
+            p[col(idx::ATT + k) + idx::ATT + k] += attitude_walk[k].powi(2) * dt_s;
             p[col(idx::GPS_BIAS + k) + idx::GPS_BIAS + k] += q_markov(k);
         }
         for k in 0..2 {

@@ -20,9 +20,16 @@
 //!   leaves above the Gauss–Markov σ. The receiver's latency is compensated: the innovation is
 //!   taken against the nominal state of `gps_latency_s` ago (a 64-entry ring at the control
 //!   rate) and the correction applied to the present one (and to the stored past).
-//! - **Pitot**: the horizontal air-relative velocity v − w = k V_pitot · (the body x axis in
-//!   NED, horizontal part), which carries the heading: this makes the wind observable in turns
-//!   and gives dead reckoning from airspeed, heading and wind when the GPS is lost.
+//! - **Pitot**: the air velocity a = v − w (w horizontal) as its magnitude |a| = k V_pitot and
+//!   a synthetic sideslip a_y / a_x = 0 in body axes (PX4 EKF2's airspeed and sideslip fusion
+//!   for fixed wings). Its direction carries the heading: this makes the wind observable in
+//!   turns and gives dead reckoning from airspeed, heading and wind when the GPS is lost. The
+//!   angle of attack is left free, and the sideslip is a soft constraint (σ 0.1 rad), so a
+//!   banked turn's α and β do not read as a heading error.
+//!
+//! The attitude correction walks slowly about down (the AHRS's magnetometer heading, which
+//! alone holds the heading without GPS) and faster about north and east (its lean, which the
+//! CHR-6dm takes within seconds of entering a turn).
 //! - **Barometer**: the altitude above home its pressure gives, h_baro = −p_D + b_baro.
 //!
 //! **Why a bias state, not a complementary filter.** Both slow altitude errors are states of
@@ -146,9 +153,11 @@ pub struct Innovations {
     pub gps_vel_mps: [f64; 3],
     /// Its normalised square (position).
     pub gps_pos_nis: f64,
-    /// Air-velocity innovation north, east, m/s.
-    pub air_vel_mps: [f64; 2],
-    /// Its normalised square.
+    /// Pitot airspeed innovation, m/s.
+    pub airspeed_mps: f64,
+    /// Synthetic sideslip innovation, rad.
+    pub sideslip_rad: f64,
+    /// Their normalised square.
     pub air_nis: f64,
     /// Barometer altitude innovation, m.
     pub baro_m: f64,

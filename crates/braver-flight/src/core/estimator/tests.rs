@@ -93,7 +93,12 @@ fn the_sparse_covariance_prediction_equals_the_dense_one() {
             phi[(idx::VEL + k, idx::ATT + j)] = dv_datt[(k, j)];
         }
         q[(idx::VEL + k, idx::VEL + k)] = c.accel_noise_mps2_per_rt_hz.powi(2) * dt;
-        q[(idx::ATT + k, idx::ATT + k)] = c.attitude_walk_rad_per_rt_s.powi(2) * dt;
+        let walk = if k < 2 {
+            c.tilt_walk_rad_per_rt_s
+        } else {
+            c.heading_walk_rad_per_rt_s
+        };
+        q[(idx::ATT + k, idx::ATT + k)] = walk.powi(2) * dt;
         q[(idx::GPS_BIAS + k, idx::GPS_BIAS + k)] = m[k] * m[k] * (1.0 - decay * decay);
     }
     for k in 0..2 {
@@ -137,4 +142,94 @@ fn the_altitude_follows_the_barometer_and_the_gps_offset_goes_to_its_slow_error(
     let mut g = Estimator::new(EstimatorConfig::default());
     fly(&mut g, 0.0, 20.0, gps_offset);
     assert!((-g.pos_ned_m().z - 53.0).abs() < 0.3, "{}", g.pos_ned_m());
+}
+
+#[test]
+fn the_pitot_update_s_jacobian_equals_finite_differences() {
+    // A climbing, banked, yawed airplane in a cross wind with a scale off 1: every entry of H
+    // that the error state moves, against central differences of the innovation.
+    let mut e = Estimator::new(EstimatorConfig::default());
+    e.start_on(
+        &fix(
+            Vector3::new(10.0, -5.0, -50.0),
+            Vector3::new(5.0, 4.0, -0.6),
+        ),
+        false,
+    );
+    e.wind_ne_mps = Vector2::new(-1.5, 0.8);
+    e.pitot_scale = 0.93;
+    e.ahrs_rot = rotation(&Vector3::new(0.9, 0.12, 0.45));
+    let airspeed = 7.4;
+    let (nu, h) = e.air_innovation(airspeed).unwrap();
+    assert!(nu.y.abs() > 0.05, "a sideslip to measure: {nu}");
+    let step = 1e-6;
+    for j in 0..N {
+        let mut dx = VecN::zeros();
+        dx[j] = step;
+        let (mut plus, mut minus) = (e.clone(), e.clone());
+        plus.inject(&dx);
+        minus.inject(&-dx);
+        let (nu_p, _) = plus.air_innovation(airspeed).unwrap();
+        let (nu_m, _) = minus.air_innovation(airspeed).unwrap();
+        // ν = −h(x), so ∂h/∂x = −∂ν/∂x.
+        let numeric = -(nu_p - nu_m) / (2.0 * step);
+        for i in 0..2 {
+            assert!(
+                (numeric[i] - h[(i, j)]).abs() < 1e-7,
+                "H[{i}, {j}] = {} against {}",
+                h[(i, j)],
+                numeric[i]
+            );
+        }
+    }
+}
+
+#[test]
+fn the_angle_of_attack_in_a_banked_turn_does_not_turn_the_heading() {
+    // 60 s without GPS in a steady 20° right turn at 7 m/s (0.51 rad/s) at 6° angle of attack,
+    // the AHRS, the accelerometers and the barometer exact. The angle of attack is not
+    // measured, so the heading correction stays at 0.0014° and the wind within 0.001 m/s of
+    // the truth (measured). Taking the horizontal air velocity along the body x axis, as the
+    // filter first did, reads the flight path's α sin φ = 2° off the nose's horizontal
+    // projection as a heading and wind error: 0.80° and 0.10 m/s there.
+    let mut e = Estimator::new(EstimatorConfig::default());
+    fly(&mut e, 0.0, 20.0, Vector3::zeros());
+    let (v_air, bank, alpha) = (7.0, 20f64.to_radians(), 6f64.to_radians());
+    let rate = GRAVITY_MPS2 * libm::tan(bank) / v_air;
+    let mut heading = 0.0f64;
+    for t in 2001..=8000u64 {
+        heading += rate * 0.01;
+        let t_ns = t * 10_000_000;
+        // Wind axes banked about the flight path, the body pitched by α from them:
+        // R = R_wind · R_y(α), so a_body = V (cos α, 0, sin α).
+        let r = rotation(&Vector3::new(heading, 0.0, bank))
+            * Rotation3::from_euler_angles(0.0, alpha, 0.0);
+        let (roll, pitch, yaw) = r.euler_angles();
+        let euler = Vector3::new(yaw, pitch, roll);
+        let a_ned = Vector3::new(libm::cos(heading), libm::sin(heading), 0.0) * v_air;
+        let centripetal =
+            Vector3::new(-libm::sin(heading), libm::cos(heading), 0.0) * (rate * v_air);
+        let f_body = r.inverse() * (centripetal - Vector3::new(0.0, 0.0, GRAVITY_MPS2));
+        if t == 2001 {
+            let u = r.inverse() * a_ned;
+            assert!(
+                (libm::atan2(u.z, u.x) - alpha).abs() < 1e-12 && u.y.abs() < 1e-12,
+                "{u}"
+            );
+        }
+        e.predict(t_ns, 0.01, &euler, &f_body);
+        if t % 10 == 0 {
+            e.update_airspeed(a_ned.norm());
+        }
+        if t % 5 == 0 {
+            e.update_baro(50.0);
+        }
+    }
+    let heading_err = e.att_err_rad.z.to_degrees();
+    assert!(
+        heading_err.abs() < 0.005,
+        "heading correction {heading_err}°"
+    );
+    assert!(e.wind_ne_mps.norm() < 0.001, "wind {}", e.wind_ne_mps);
+    assert_eq!(e.counters().pitot_rejected, 0);
 }

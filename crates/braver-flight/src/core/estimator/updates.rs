@@ -90,33 +90,29 @@ impl Estimator {
         GpsOutcome::Fused
     }
 
-    /// Fuses the Pitot's airspeed (the sensor's true airspeed, m/s) as an air velocity along
-    /// the corrected heading. Returns whether it was used.
+    /// Fuses the Pitot's airspeed (the sensor's true airspeed, m/s) with the airframe's small
+    /// sideslip: two measurements of the air velocity a = v − w (w horizontal), its magnitude
+    /// |a| = k V_pitot and its body sideslip a_y / a_x = 0 with σ `sideslip_sigma_rad` (a
+    /// synthetic measurement: the direction the airframe flies through the air, which carries
+    /// the heading in turns and gives dead reckoning from airspeed, heading and wind when the
+    /// GPS is lost). The angle of attack is left free: the air velocity's component along the
+    /// body z axis is not measured, so a bank does not turn α into a heading error. Returns
+    /// whether it was used.
     pub fn update_airspeed(&mut self, airspeed_mps: f64) -> bool {
         if !self.initialised || !airspeed_mps.is_finite() || airspeed_mps < 1.0 {
             return false;
         }
-        let d_hat = self.attitude() * Vector3::x();
-        let k = self.pitot_scale;
-        let v_air = k * airspeed_mps;
-        // 0 = v − w − k V d(ε): its innovation and Jacobian in the horizontal plane.
-        let nu = Vector2::new(
-            v_air * d_hat.x - self.vel_ned_mps.x + self.wind_ne_mps.x,
-            v_air * d_hat.y - self.vel_ned_mps.y + self.wind_ne_mps.y,
+        let Some((nu, h)) = self.air_innovation(airspeed_mps) else {
+            self.counters.pitot_rejected += 1;
+            return false;
+        };
+        let noise = Vector2::new(
+            self.config.air_velocity_sigma_mps.powi(2),
+            self.config.sideslip_sigma_rad.powi(2),
         );
-        let mut h = SMatrix::<f64, 2, N>::zeros();
-        let dd = skew(&d_hat) * v_air;
-        for i in 0..2 {
-            h[(i, idx::VEL + i)] = 1.0;
-            h[(i, idx::WIND + i)] = -1.0;
-            h[(i, idx::PITOT_SCALE)] = -airspeed_mps * d_hat[i];
-            for j in 0..3 {
-                h[(i, idx::ATT + j)] = dd[(i, j)];
-            }
-        }
-        let sigma2 = self.config.air_velocity_sigma_mps.powi(2);
-        let (nis, used) = self.update(&nu, &h, &Vector2::repeat(sigma2), self.config.air_gate_chi2);
-        self.innovations.air_vel_mps = nu.into();
+        let (nis, used) = self.update(&nu, &h, &noise, self.config.air_gate_chi2);
+        self.innovations.airspeed_mps = nu.x;
+        self.innovations.sideslip_rad = nu.y;
         self.innovations.air_nis = nis;
         if used {
             self.counters.pitot_fused += 1;
@@ -124,6 +120,44 @@ impl Estimator {
             self.counters.pitot_rejected += 1;
         }
         used
+    }
+
+    /// The Pitot update's innovation ν = −h(x) and Jacobian H = ∂h/∂δx of h(x) = (|a| − k V,
+    /// a_y / a_x), a = v − w in body axes; `None` when the airplane flies nearly sideways or
+    /// backwards through the air (a filter far off before its first fixes settle), where the
+    /// sideslip's linearisation means nothing.
+    pub(super) fn air_innovation(
+        &self,
+        airspeed_mps: f64,
+    ) -> Option<(Vector2<f64>, SMatrix<f64, 2, N>)> {
+        let r = self.attitude();
+        let a = Vector3::new(
+            self.vel_ned_mps.x - self.wind_ne_mps.x,
+            self.vel_ned_mps.y - self.wind_ne_mps.y,
+            self.vel_ned_mps.z,
+        );
+        let speed = a.norm();
+        let rt = r.inverse().into_inner();
+        let u = rt * a;
+        if speed < 1.0 || u.x < 0.5 * speed {
+            return None;
+        }
+        let beta = u.y / u.x;
+        let nu = Vector2::new(self.pitot_scale * airspeed_mps - speed, -beta);
+        // ∂u/∂δε: R' = (I + [δε]×) R, so u' = Rᵀ (a − δε × a) = u + Rᵀ [a]× δε.
+        let du_datt = rt * skew(&a);
+        let mut h = SMatrix::<f64, 2, N>::zeros();
+        for i in 0..3 {
+            h[(0, idx::VEL + i)] = a[i] / speed;
+            h[(1, idx::VEL + i)] = (rt[(1, i)] - beta * rt[(0, i)]) / u.x;
+            h[(1, idx::ATT + i)] = (du_datt[(1, i)] - beta * du_datt[(0, i)]) / u.x;
+        }
+        for i in 0..2 {
+            h[(0, idx::WIND + i)] = -h[(0, idx::VEL + i)];
+            h[(1, idx::WIND + i)] = -h[(1, idx::VEL + i)];
+        }
+        h[(0, idx::PITOT_SCALE)] = -airspeed_mps;
+        Some((nu, h))
     }
 
     /// Fuses the barometer's altitude above home, m (h = −p_D + b). Returns whether it was
