@@ -33,20 +33,22 @@ def test_sensor_path_estimate_follows_the_truth():
     err = np.degrees(r["est_roll_rad"] - r["roll_rad"])
     # The controller flies the AHRS attitude corrected by the estimator, which is tuned for the
     # realistic sensors (it compensates a 0.15 s GPS latency the white model does not have):
-    # through the upset on white noise its correction errs, 1.01° rms over 10 s (measured,
-    # seed 1; 1.12° with the strip-theory lateral derivatives; it was under 1° raw), 0.58°
-    # after the first 3 s (0.63° before).
-    assert np.sqrt(np.mean(err**2)) == pytest.approx(1.01, abs=0.1)
-    assert np.sqrt(np.mean(err[r["t_s"] >= 3.0] ** 2)) == pytest.approx(0.58, abs=0.1)
+    # through the upset on white noise its correction errs, 1.03° rms over 10 s (measured,
+    # seed 1; 1.12° with the strip-theory lateral derivatives; it was under 1° raw), 0.70°
+    # after the first 3 s (0.58° while the tilt correction walked as slowly as the heading's:
+    # the white model has no lean to follow, so the faster walk only lets in more noise).
+    assert np.sqrt(np.mean(err**2)) == pytest.approx(1.03, abs=0.05)
+    assert np.sqrt(np.mean(err[r["t_s"] >= 3.0] ** 2)) == pytest.approx(0.70, abs=0.05)
     alt_err = r["est_altitude_m"] + r["down_m"]
     assert np.sqrt(np.mean(alt_err**2)) < 2.0
     truth = braver.simulate(duration_s=10.0, sensors=False)
     np.testing.assert_array_equal(truth["est_roll_rad"], truth["roll_rad"])
-    # The realistic CHR-6dm leans through the upset: 1.22° rms of roll error raw, 0.83° once
-    # corrected by the estimator, as the controller flies it (measured, seed 1).
+    # The realistic CHR-6dm leans through the upset: 1.22° rms of roll error raw, 0.72° once
+    # corrected by the estimator, as the controller flies it (measured, seed 1; 0.83° while the
+    # tilt correction walked as slowly as the heading's and could not follow the lean).
     real = braver.simulate(duration_s=10.0)
     err = np.degrees(real["est_roll_rad"] - real["roll_rad"])
-    assert np.sqrt(np.mean(err**2)) == pytest.approx(0.83, abs=0.1)
+    assert np.sqrt(np.mean(err**2)) == pytest.approx(0.72, abs=0.05)
 
 
 def test_flight_log_reads_in_the_official_mcap_reader(tmp_path):

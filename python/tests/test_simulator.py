@@ -147,14 +147,15 @@ def test_keywords_change_a_scenario_and_a_bad_name_or_keyword_is_refused():
 
 def test_the_integrator_keyword_steps_with_adams_bashforth_3():
     # One evaluation of the loads a step instead of RK4's four: the main job's flight is the
-    # RK4 one to within 0.012 m over its 30 s (0.0085 m measured; 0.021 m with the barometer and
+    # RK4 one to within 0.012 m over its 30 s (0.0094 m measured; 0.0085 m while the estimator's
+    # tilt correction walked as slowly as its heading's; 0.021 m with the barometer and
     # the strip-theory lateral derivatives, 0.0145 m before the barometer, 0.040 m while the
     # rudder still flew the attitude law's yaw row).
     rk4 = braver.simulate()
     ab3 = braver.simulate(integrator="adams-bashforth-3")
     pos = lambda r: np.column_stack([r["north_m"], r["east_m"], r["down_m"]])  # noqa: E731
     gap_m = np.max(np.linalg.norm(pos(rk4) - pos(ab3), axis=1))
-    assert abs(gap_m - 0.0085) < 0.0005, gap_m
+    assert abs(gap_m - 0.0094) < 0.0005, gap_m
     stepped = braver.Simulator(integrator="adams-bashforth-3").run(30.0)
     np.testing.assert_array_equal(pos(stepped), pos(ab3))
     for bad in ("euler", ""):
