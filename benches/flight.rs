@@ -4,34 +4,19 @@
 
 use braver_dynamics::Aircraft;
 use braver_dynamics::trim::{TrimRequest, trim};
-use braver_flight::{FlightController, Gains, Measurement, Mode};
+use braver_flight::{FlightController, Gains};
 use braver_sim::{Pilot, SimConfig, run};
 use criterion::{Criterion, criterion_group, criterion_main};
-use nalgebra::Vector3;
 use std::hint::black_box;
+
+#[path = "../tests/support/mod.rs"]
+mod support;
 
 fn bench_flight(c: &mut Criterion) {
     let aircraft = Aircraft::default();
     let t = trim(&aircraft, &TrimRequest::level(7.0)).expect("the Braver trims at 7 m/s");
     let mut fc = FlightController::new(aircraft.clone(), t, Gains::default());
-    let mode = Mode::Cruise {
-        altitude_m: 10.0,
-        heading_rad: 0.3,
-        airspeed_mps: 7.5,
-    };
-    let m = Measurement {
-        t_ns: 0,
-        sources: Default::default(),
-        euler_rad: Vector3::new(0.1, 0.05, 0.3),
-        omega_body_radps: Vector3::new(0.1, -0.05, 0.02),
-        altitude_m: 8.0,
-        climb_rate_mps: 0.2,
-        airspeed_mps: 7.2,
-        rotor_speed_radps: 420.0,
-        specific_force_body_mps2: nalgebra::Vector3::new(0.3, 0.05, -9.6),
-        pos_ned_m: nalgebra::Vector3::new(100.0, 20.0, -8.0),
-        vel_ned_mps: nalgebra::Vector3::new(7.0, 0.5, -0.2),
-    };
+    let (mode, m) = support::manoeuvre();
     c.bench_function("flight/controller_cycle", |b| {
         b.iter(|| fc.update(&mode, black_box(&m), 0.01))
     });

@@ -7,12 +7,35 @@ use braver_dynamics::Aircraft;
 use braver_flight::core::battery::BatteryConfig;
 use braver_flight::core::health::{Event, EventKind, FailsafeConfig};
 use braver_flight::core::measurement::Source;
-use braver_sim::SimConfig;
 use braver_sim::simulator::Simulator;
 use braver_sim::world::baro::{BaroFault, BaroModel};
 use braver_sim::world::battery::BatteryModel;
 use braver_sim::world::sensor_models::{PitotModel, RealisticModel};
 use braver_sim::world::sensors::SensorModel;
+use braver_sim::{Sample, SimConfig};
+
+mod support;
+
+/// The main job for `duration_s` at 200 Hz physics on the realistic sensors `model`.
+fn on_realistic(duration_s: f64, model: RealisticModel) -> SimConfig {
+    SimConfig {
+        duration_s,
+        physics_rate_hz: 200,
+        sensors: Some(SensorModel::Realistic(model)),
+        ..SimConfig::default()
+    }
+}
+
+/// Steps `sim` through the whole flight of `config`, handing `each` the simulator and the
+/// sample of every control cycle.
+fn fly(sim: &mut Simulator, config: &SimConfig, mut each: impl FnMut(&Simulator, &Sample)) {
+    let steps = (config.duration_s * f64::from(config.physics_rate_hz)) as u64;
+    for _ in 0..steps {
+        if let Some(s) = sim.advance(None, &mut |_| {}).unwrap() {
+            each(sim, &s);
+        }
+    }
+}
 
 fn times(events: &[Event], kind: EventKind, source: Option<Source>) -> Vec<f64> {
     events
@@ -24,28 +47,22 @@ fn times(events: &[Event], kind: EventKind, source: Option<Source>) -> Vec<f64> 
 
 #[test]
 fn a_blocked_pitot_is_implausible_after_22_fixes_and_trusted_again_after_it_clears() {
-    let config = SimConfig {
-        duration_s: 52.0,
-        physics_rate_hz: 200,
-        sensors: Some(SensorModel::Realistic(RealisticModel {
+    let config = on_realistic(
+        52.0,
+        RealisticModel {
             pitot: PitotModel {
                 blockage_start_s: 10.0,
                 blockage_duration_s: 8.0,
                 ..PitotModel::default()
             },
             ..RealisticModel::default()
-        })),
-        ..SimConfig::default()
-    };
-    let aircraft = Aircraft::default();
-    let mut sim = Simulator::new(&aircraft, &config).unwrap();
-    let steps = (config.duration_s * f64::from(config.physics_rate_hz)) as u64;
+        },
+    );
+    let mut sim = Simulator::new(&Aircraft::default(), &config).unwrap();
     let mut lowest_m = f64::INFINITY;
-    for _ in 0..steps {
-        if let Some(s) = sim.advance(None, &mut |_| {}).unwrap() {
-            lowest_m = lowest_m.min(-s.pos_ned_m[2]);
-        }
-    }
+    fly(&mut sim, &config, |_, s| {
+        lowest_m = lowest_m.min(-s.pos_ned_m[2])
+    });
     let ev = sim.events();
     let implausible = times(ev, EventKind::PitotImplausible, None);
     let lost = times(ev, EventKind::SourceLost, Some(Source::Pitot));
@@ -103,37 +120,32 @@ fn the_battery_drains_under_the_motor_and_the_failsafe_warns_then_returns_home()
         return_v: 11.2,
         timer_s: 3.0,
     };
-    let config = SimConfig {
-        duration_s: 60.0,
-        physics_rate_hz: 200,
-        sensors: Some(SensorModel::Realistic(RealisticModel {
+    let config = on_realistic(
+        60.0,
+        RealisticModel {
             battery: BatteryModel {
                 capacity_mah: 35.0,
                 ..BatteryModel::default()
             },
             ..RealisticModel::default()
-        })),
-        ..SimConfig::default()
-    };
+        },
+    );
     let aircraft = Aircraft::default();
     let failsafe = FailsafeConfig {
         battery: Some(battery),
         ..FailsafeConfig::default()
     };
     let mut sim = Simulator::with_failsafe(&aircraft, &config, failsafe).unwrap();
-    let steps = (config.duration_s * f64::from(config.physics_rate_hz)) as u64;
     // The readings the core took: (time, voltage).
     let mut readings: Vec<(f64, f64)> = Vec::new();
-    for _ in 0..steps {
-        if sim.advance(None, &mut |_| {}).unwrap().is_some() {
-            if let Some((t, r)) = sim.core().battery().last() {
-                let t = t as f64 / 1e9;
-                if readings.last().is_none_or(|l| l.0 < t) {
-                    readings.push((t, r.voltage_v));
-                }
+    fly(&mut sim, &config, |sim, _| {
+        if let Some((t, r)) = sim.core().battery().last() {
+            let t = t as f64 / 1e9;
+            if readings.last().is_none_or(|l| l.0 < t) {
+                readings.push((t, r.voltage_v));
             }
         }
-    }
+    });
     println!(
         "readings: {:?} ... {:?}",
         &readings[..3],
@@ -181,7 +193,7 @@ fn the_battery_drains_under_the_motor_and_the_failsafe_warns_then_returns_home()
 fn first_armable_s(white_m: f64) -> (Option<f64>, Result<(), braver_flight::ArmRefusal>) {
     use braver_dynamics::trim::{TrimRequest, trim};
     use braver_flight::core::pitot_check::PitotCheckConfig;
-    use braver_flight::{CoreConfig, CycleInput, FlightCore, Gains, Mode, Start};
+    use braver_flight::{CoreConfig, FlightCore, Start};
     use braver_sim::world::sensor_models::GpsModel;
     use braver_sim::world::sensors::{Home, SensorBytes, SensorSuite, Truth};
     use nalgebra::Vector3;
@@ -196,33 +208,18 @@ fn first_armable_s(white_m: f64) -> (Option<f64>, Result<(), braver_flight::ArmR
     let mut suite = SensorSuite::new(home, model, 5);
     let aircraft = Aircraft::default();
     let t = trim(&aircraft, &TrimRequest::level(7.0)).unwrap();
-    let mut core = FlightCore::new(
-        aircraft,
-        t,
-        CoreConfig {
-            mode: Mode::Cruise {
-                altitude_m: 50.0,
-                heading_rad: 0.0,
-                airspeed_mps: 7.0,
+    let config = CoreConfig {
+        failsafe: FailsafeConfig {
+            // In the air: no zero to take.
+            pitot: PitotCheckConfig {
+                calibration_samples: 0,
+                ..PitotCheckConfig::default()
             },
-            gains: Gains::default(),
-            home,
-            failsafe: FailsafeConfig {
-                // In the air: no zero to take.
-                pitot: PitotCheckConfig {
-                    calibration_samples: 0,
-                    ..PitotCheckConfig::default()
-                },
-                ..FailsafeConfig::default()
-            },
-            pitot: *suite.pitot(),
-            static_pressure_pa: 97_000.0,
-            period_ns: 10_000_000,
-            start: Start::Disarmed,
-            estimator: Default::default(),
-            rc: None,
+            ..FailsafeConfig::default()
         },
-    );
+        ..support::core_config(support::CRUISE, home, *suite.pitot(), Start::Disarmed)
+    };
+    let mut core = FlightCore::new(aircraft, t, config);
     let mut bytes = SensorBytes::default();
     let mut truth = Truth {
         time_ns: 0,
@@ -241,21 +238,7 @@ fn first_armable_s(white_m: f64) -> (Option<f64>, Result<(), braver_flight::ArmR
         truth.time_ns = k * 10_000_000;
         truth.pos_ned_m.x = 7.0 * truth.time_ns as f64 / 1e9;
         suite.sample(&truth, &mut bytes);
-        let pitot = bytes.pitot.map_or([[0; 4]; 1], |r| [r]);
-        let baro = bytes
-            .baro
-            .map_or([[0; braver_io::baro::READ_LEN]; 1], |r| [r]);
-        core.cycle(&CycleInput {
-            t_ns: truth.time_ns,
-            gps: &bytes.gps[..bytes.gps_len],
-            ahrs: &bytes.ahrs[..bytes.ahrs_len],
-            pitot: &pitot[..usize::from(bytes.pitot.is_some())],
-            baro: &baro[..usize::from(bytes.baro.is_some())],
-            overran: false,
-            missed_periods: 0,
-            battery: bytes.battery,
-            rc: &[],
-        });
+        core.cycle(&bytes.cycle_input(truth.time_ns));
         let check = core.arm_check(truth.time_ns);
         if k == 150 {
             at_1_5 = check;
@@ -287,10 +270,9 @@ fn arming_waits_for_the_estimator_to_converge_on_a_poor_receiver() {
 #[test]
 fn without_gps_and_pitot_the_blind_loiter_holds_the_trim_airspeed() {
     use braver_sim::world::sensor_models::GpsModel;
-    let config = SimConfig {
-        duration_s: 32.0,
-        physics_rate_hz: 200,
-        sensors: Some(SensorModel::Realistic(RealisticModel {
+    let config = on_realistic(
+        32.0,
+        RealisticModel {
             gps: GpsModel {
                 outage_start_s: 12.0,
                 outage_duration_s: 15.0,
@@ -302,18 +284,12 @@ fn without_gps_and_pitot_the_blind_loiter_holds_the_trim_airspeed() {
                 ..PitotModel::default()
             },
             ..RealisticModel::default()
-        })),
-        ..SimConfig::default()
-    };
-    let aircraft = Aircraft::default();
-    let mut sim = Simulator::new(&aircraft, &config).unwrap();
-    let steps = (config.duration_s * f64::from(config.physics_rate_hz)) as u64;
+        },
+    );
+    let mut sim = Simulator::new(&Aircraft::default(), &config).unwrap();
     let (mut v_range, mut v_sum, mut bank_sum, mut n) = ([f64::INFINITY, 0.0f64], 0.0, 0.0, 0);
     let (mut alt_start, mut alt_end) = (f64::NAN, f64::NAN);
-    for _ in 0..steps {
-        let Some(s) = sim.advance(None, &mut |_| {}).unwrap() else {
-            continue;
-        };
+    fly(&mut sim, &config, |sim, s| {
         // The blind loiter's steady part: from 3 s after it began until the GPS returns.
         if (16.0..27.0).contains(&s.t_s) {
             let h = sim.core().health();
@@ -334,7 +310,7 @@ fn without_gps_and_pitot_the_blind_loiter_holds_the_trim_airspeed() {
             }
             alt_end = -s.pos_ned_m[2];
         }
-    }
+    });
     let ev = sim.events();
     let loiter = times(ev, EventKind::GpsLossLoiter, None);
     let mean_bank_deg = (bank_sum / f64::from(n)).to_degrees();
@@ -363,26 +339,21 @@ fn without_gps_and_pitot_the_blind_loiter_holds_the_trim_airspeed() {
 /// Flies the main job for `duration_s` at 200 Hz physics with the barometer's `fault`; the
 /// events, the barometer altitudes fused, and the rms true altitude error of the last 5 s.
 fn baro_fault(fault: BaroModel, duration_s: f64) -> (Vec<Event>, u64, f64) {
-    let config = SimConfig {
+    let config = on_realistic(
         duration_s,
-        physics_rate_hz: 200,
-        sensors: Some(SensorModel::Realistic(RealisticModel {
+        RealisticModel {
             baro: fault,
             ..RealisticModel::default()
-        })),
-        ..SimConfig::default()
-    };
+        },
+    );
     let mut sim = Simulator::new(&Aircraft::default(), &config).unwrap();
-    let steps = (config.duration_s * f64::from(config.physics_rate_hz)) as u64;
     let (mut sq, mut n) = (0.0, 0);
-    for _ in 0..steps {
-        if let Some(s) = sim.advance(None, &mut |_| {}).unwrap() {
-            if s.t_s > duration_s - 5.0 {
-                sq += (-s.pos_ned_m[2] - config.altitude_m).powi(2);
-                n += 1;
-            }
+    fly(&mut sim, &config, |_, s| {
+        if s.t_s > duration_s - 5.0 {
+            sq += (-s.pos_ned_m[2] - config.altitude_m).powi(2);
+            n += 1;
         }
-    }
+    });
     let fused = sim.core().nav().estimator().counters().baro_fused;
     (sim.events().to_vec(), fused, (sq / f64::from(n)).sqrt())
 }

@@ -10,56 +10,13 @@ use braver_control::sos::SosFilter;
 use braver_dynamics::trim::{TrimRequest, trim};
 use braver_dynamics::{Aircraft, Environment};
 use nalgebra::Vector3;
-use std::alloc::{GlobalAlloc, Layout, System};
 use std::hint::black_box;
 
 mod support;
 
-struct Counting;
-
-thread_local! {
-    // Only the measuring thread counts: the test harness allocates on its own threads.
-    static COUNTING: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
-    // Per thread too, so that concurrent tests do not add to each other's counts.
-    static ALLOCATIONS: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
-}
-
-fn count() {
-    if COUNTING.with(|c| c.get()) {
-        ALLOCATIONS.with(|n| n.set(n.get() + 1));
-    }
-}
-
-// SAFETY: every call is forwarded unchanged to the system allocator, which upholds the
-// GlobalAlloc contract; the counters are const-initialised thread-locals without destructors,
-// so touching them never allocates or re-enters the allocator.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        count();
-        // SAFETY: same layout the caller gave us, forwarded to System.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: ptr was allocated by System with this layout (through alloc above).
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        count();
-        // SAFETY: ptr and layout come from a previous System allocation, as the caller promises.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
-
-fn allocations_during(f: impl FnOnce()) -> usize {
-    let before = ALLOCATIONS.with(|n| n.get());
-    COUNTING.with(|c| c.set(true));
-    f();
-    COUNTING.with(|c| c.set(false));
-    ALLOCATIONS.with(|n| n.get()) - before
-}
+#[path = "../crates/braver-io/tests/support/counting_alloc.rs"]
+mod counting_alloc;
+use counting_alloc::allocations;
 
 #[test]
 fn six_dof_step_does_not_allocate() {
@@ -70,7 +27,7 @@ fn six_dof_step_does_not_allocate() {
         ..Environment::default()
     };
     let mut state = t.state;
-    let n = allocations_during(|| {
+    let n = allocations(|| {
         for i in 0..1000 {
             state = aircraft
                 .step(i as f64 * 1e-3, &state, &t.controls, &env, 1e-3)
@@ -80,34 +37,17 @@ fn six_dof_step_does_not_allocate() {
     });
     assert_eq!(n, 0, "the 6-DOF step allocated {n} times");
     // The counter itself works: a Vec allocates.
-    assert!(allocations_during(|| drop(std::hint::black_box(vec![1u8; 64]))) > 0);
+    assert!(allocations(|| drop(std::hint::black_box(vec![1u8; 64]))) > 0);
 }
 
 #[test]
 fn flight_controller_cycle_does_not_allocate() {
-    use braver_flight::{FlightController, Gains, Measurement, Mode};
+    use braver_flight::{FlightController, Gains};
     let aircraft = Aircraft::default();
     let t = trim(&aircraft, &TrimRequest::level(7.0)).unwrap();
     let mut fc = FlightController::new(aircraft, t, Gains::default());
-    let mode = Mode::Cruise {
-        altitude_m: 10.0,
-        heading_rad: 0.3,
-        airspeed_mps: 7.5,
-    };
-    let m = Measurement {
-        t_ns: 0,
-        sources: Default::default(),
-        euler_rad: nalgebra::Vector3::new(0.1, 0.05, 0.3),
-        omega_body_radps: nalgebra::Vector3::new(0.1, -0.05, 0.02),
-        altitude_m: 8.0,
-        climb_rate_mps: 0.2,
-        airspeed_mps: 7.2,
-        rotor_speed_radps: 420.0,
-        specific_force_body_mps2: nalgebra::Vector3::new(0.3, 0.05, -9.6),
-        pos_ned_m: nalgebra::Vector3::new(100.0, 20.0, -8.0),
-        vel_ned_mps: nalgebra::Vector3::new(7.0, 0.5, -0.2),
-    };
-    let n = allocations_during(|| {
+    let (mode, m) = support::manoeuvre();
+    let n = allocations(|| {
         for _ in 0..1000 {
             std::hint::black_box(fc.update(&mode, std::hint::black_box(&m), 0.01));
         }
@@ -121,7 +61,7 @@ fn flight_controller_cycle_does_not_allocate() {
 /// controller) over 10 000 cycles.
 #[test]
 fn sensor_encoding_and_the_flight_core_cycle_do_not_allocate() {
-    use braver_flight::{CoreConfig, CycleInput, FlightCore, Gains, Mode, Start};
+    use braver_flight::{CoreConfig, CycleInput, FlightCore, Mode, Start};
     use braver_sim::world::sensor_models::{GpsModel, RealisticModel};
     use braver_sim::world::sensors::{Home, SensorBytes, SensorModel, SensorSuite, Truth};
     use nalgebra::Vector3;
@@ -138,29 +78,19 @@ fn sensor_encoding_and_the_flight_core_cycle_do_not_allocate() {
     let mut suite = SensorSuite::new(home, model, 3);
     let aircraft = Aircraft::default();
     let t = trim(&aircraft, &TrimRequest::level(7.0)).unwrap();
-    let mut core = FlightCore::new(
-        aircraft,
-        t,
-        CoreConfig {
-            mode: Mode::Cruise {
-                altitude_m: 50.0,
-                heading_rad: 0.2,
-                airspeed_mps: 7.0,
-            },
-            gains: Gains::default(),
-            home,
-            failsafe: Default::default(),
-            pitot: *suite.pitot(),
-            static_pressure_pa: 97_000.0,
-            period_ns: 10_000_000,
-            start: Start::InFlight,
-            estimator: Default::default(),
-            rc: Some(braver_flight::core::rc::RcConfig {
-                loss_action: braver_flight::core::rc::RcLossAction::Continue,
-                ..Default::default()
-            }),
-        },
-    );
+    let mode = Mode::Cruise {
+        altitude_m: 50.0,
+        heading_rad: 0.2,
+        airspeed_mps: 7.0,
+    };
+    let config = CoreConfig {
+        rc: Some(braver_flight::core::rc::RcConfig {
+            loss_action: braver_flight::core::rc::RcLossAction::Continue,
+            ..Default::default()
+        }),
+        ..support::core_config(mode, home, *suite.pitot(), Start::InFlight)
+    };
+    let mut core = FlightCore::new(aircraft, t, config);
     // The safety pilot's receiver: auto, 1 s of fbwa with centred sticks, auto again, then
     // 1 s of silence (an RC loss and its release).
     let rc_frame = |mode_us: f64| {
@@ -185,29 +115,19 @@ fn sensor_encoding_and_the_flight_core_cycle_do_not_allocate() {
     };
     let mut events = 0;
     let mut kinds = [None; 16];
-    let n = allocations_during(|| {
+    let n = allocations(|| {
         for k in 0..10_000u64 {
             truth.time_ns = k * 10_000_000;
             truth.pos_ned_m.x = 10.0 + 7.0 * truth.time_ns as f64 / 1e9;
             suite.sample(&truth, &mut bytes);
-            let pitot = bytes.pitot.map_or([[0; 4]; 1], |r| [r]);
-            let baro = bytes
-                .baro
-                .map_or([[0; braver_io::baro::READ_LEN]; 1], |r| [r]);
             let input = CycleInput {
-                t_ns: truth.time_ns,
-                gps: &bytes.gps[..bytes.gps_len],
-                ahrs: &bytes.ahrs[..bytes.ahrs_len],
-                pitot: &pitot[..usize::from(bytes.pitot.is_some())],
-                baro: &baro[..usize::from(bytes.baro.is_some())],
                 rc: match k {
                     2000..3000 => &rc_fbwa[..],
                     6000..7000 => &[],
                     _ => &rc_auto[..],
                 },
-                overran: false,
-                missed_periods: 0,
                 battery: None,
+                ..bytes.cycle_input(truth.time_ns)
             };
             std::hint::black_box(core.cycle(&input));
             std::hint::black_box(core.record(input, 0, 0));
@@ -242,7 +162,7 @@ fn the_fly_cycle_with_in_memory_ports_does_not_allocate() {
     let log = FlightLog::create(&path, false).unwrap();
     let (mut onboard, writes) =
         braver_sim::world::scripted::scripted_onboard(10_000, Some(log), Some(1.0));
-    let n = allocations_during(|| {
+    let n = allocations(|| {
         for k in 0..10_000u64 {
             black_box(onboard.step(k * 10_000_000, 0, false, 0));
         }
@@ -382,7 +302,7 @@ fn the_fly_cycle_on_pseudo_terminals_does_not_allocate() {
     });
     // 1 ms apart (ten times the loop's own rate; the loop time is still 10 ms a cycle), and
     // once the feeder has written everything, 100 cycles more for the last bytes on their way.
-    let n = allocations_during(|| {
+    let n = allocations(|| {
         let mut after = 0;
         for k in 0..3 * CYCLES {
             black_box(onboard.step(k as u64 * 10_000_000, 0, false, 0));
@@ -440,7 +360,7 @@ fn control_loop_pieces_do_not_allocate() {
     let mut airspeed = AirspeedHold::new(2.0, 1.0, 0.6, 4.0);
 
     let mut acc = 0.0;
-    let allocations = allocations_during(|| {
+    let allocations = allocations(|| {
         for k in 0..10_000 {
             let t = k as f64 * 0.01;
             let x = if k % 997 == 0 {
@@ -495,7 +415,7 @@ fn the_guided_modes_and_mission_changes_do_not_allocate() {
     core.set_mission(&mission);
     let (mut pos, mut course) = ([0.0f64, 0.0f64], 0.0f64);
     let (mut reached, mut changes) = (0, 0);
-    let n = allocations_during(|| {
+    let n = allocations(|| {
         for k in 0..10_000u64 {
             let t_ns = k * 10_000_000;
             match k {
@@ -576,7 +496,7 @@ fn the_ground_links_loop_side_does_not_allocate() {
         while link_end.events.pop().is_ok() {}
         let t_ns = k * 10_000_000;
         let m = support::steady(&t, t_ns, Vector3::new(0.07 * k as f64, 0.0, -50.0), 0.0);
-        total += allocations_during(|| {
+        total += allocations(|| {
             while let Some((token, c)) = loop_end.command() {
                 let outcome = apply(&mut core, &c, &mut watchdog, t_ns).err();
                 loop_end.outcome(token, outcome);

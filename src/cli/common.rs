@@ -1,5 +1,4 @@
-//! What several subcommands share: choosing the airframe, the gains, and whether two paths
-//! name one file.
+//! What several subcommands share: choosing the airframe and the gains.
 
 use anyhow::Context;
 use braver_dynamics::{Aircraft, Airframe};
@@ -85,16 +84,4 @@ impl GainsArg {
 /// `--attitude-law`: a law by its configuration name.
 fn attitude_law_arg(name: &str) -> Result<braver_flight::AttitudeLaw, String> {
     braver_flight::AttitudeLaw::from_name(name)
-}
-
-/// Whether two paths name one file: the same path, or (for files that exist) the same
-/// canonical path.
-pub fn same_file(a: &std::path::Path, b: &std::path::Path) -> bool {
-    use std::os::unix::fs::MetadataExt;
-    // The device and inode catch a hard link as well as another spelling of the path.
-    a == b
-        || matches!(
-            (std::fs::metadata(a), std::fs::metadata(b)),
-            (Ok(x), Ok(y)) if x.dev() == y.dev() && x.ino() == y.ino()
-        )
 }

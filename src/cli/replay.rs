@@ -42,7 +42,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     );
     if let Some(csv) = &args.csv {
         anyhow::ensure!(
-            !super::common::same_file(csv, &args.log),
+            !braver_io::args::same_file(csv, &args.log),
             "--csv {} is the log being replayed ({}): it would overwrite it",
             csv.display(),
             args.log.display()

@@ -99,7 +99,7 @@ fn refuse_contradictions(args: &Args) -> anyhow::Result<()> {
             .chain([("--scenario", scenario_file.as_ref())]);
         for (flag, path) in others {
             if let Some(path) = path
-                && super::common::same_file(out, path)
+                && braver_io::args::same_file(out, path)
             {
                 anyhow::bail!(
                     "{out_flag} {} and {flag} {} are one file: {out_flag} would overwrite it",

@@ -1,6 +1,7 @@
-//! Set-up shared by the integration tests and the guidance and link benches: the Braver's
-//! flight core in the air at its 7 m/s trim, a measurement of steady flight, a mission through
-//! points about home, and the `braver` binary run as a user runs it. Included with `#[path]` (not every user needs
+//! Set-up shared by the integration tests and the flight, guidance and link benches: the
+//! Braver's flight core in the air at its 7 m/s trim and the configuration it starts from, a
+//! measurement of steady flight and one of a manoeuvre, a mission through points about home,
+//! and the `braver` binary run as a user runs it. Included with `#[path]` (not every user needs
 //! every function).
 #![allow(dead_code)]
 
@@ -8,6 +9,7 @@ use braver_dynamics::Aircraft;
 use braver_dynamics::trim::{Trim, TrimRequest, trim};
 use braver_flight::core::mission::{Mission, MissionItem};
 use braver_flight::{CoreConfig, FlightCore, Gains, Home, Measurement, Mode, SourceTimes, Start};
+use braver_io::airspeed::Ms4525;
 use nalgebra::Vector3;
 
 /// The cruise the benches and tests fly: 50 m, north, 7 m/s.
@@ -26,22 +28,50 @@ pub fn trim_7() -> (Aircraft, Trim) {
 
 /// A flight core in the air (armed) about `t`, flying `mode` at 100 Hz with the default gains.
 pub fn core_in_flight(aircraft: &Aircraft, t: Trim, mode: Mode) -> FlightCore {
-    FlightCore::new(
-        aircraft.clone(),
-        t,
-        CoreConfig {
-            mode,
-            gains: Gains::default(),
-            home: Home::default(),
-            failsafe: Default::default(),
-            pitot: Default::default(),
-            static_pressure_pa: 97_000.0,
-            period_ns: 10_000_000,
-            start: Start::InFlight,
-            estimator: Default::default(),
-            rc: None,
-        },
-    )
+    let config = core_config(mode, Home::default(), Default::default(), Start::InFlight);
+    FlightCore::new(aircraft.clone(), t, config)
+}
+
+/// The flight core's configuration the tests start from: `mode` at 100 Hz about `home` with
+/// the default gains, failsafes and estimator, the Pitot sensor `pitot`, a static pressure of
+/// 97 kPa, no RC receiver, started as `start`.
+pub fn core_config(mode: Mode, home: Home, pitot: Ms4525, start: Start) -> CoreConfig {
+    CoreConfig {
+        mode,
+        gains: Gains::default(),
+        home,
+        failsafe: Default::default(),
+        pitot,
+        static_pressure_pa: 97_000.0,
+        period_ns: 10_000_000,
+        start,
+        estimator: Default::default(),
+        rc: None,
+    }
+}
+
+/// A measurement of a pull-up in a turn at 7.2 m/s (banked, climbing, every rate non-zero)
+/// for the flight controller's own no-allocation test and its bench.
+pub fn manoeuvre() -> (Mode, Measurement) {
+    let mode = Mode::Cruise {
+        altitude_m: 10.0,
+        heading_rad: 0.3,
+        airspeed_mps: 7.5,
+    };
+    let m = Measurement {
+        t_ns: 0,
+        sources: Default::default(),
+        euler_rad: Vector3::new(0.1, 0.05, 0.3),
+        omega_body_radps: Vector3::new(0.1, -0.05, 0.02),
+        altitude_m: 8.0,
+        climb_rate_mps: 0.2,
+        airspeed_mps: 7.2,
+        rotor_speed_radps: 420.0,
+        specific_force_body_mps2: Vector3::new(0.3, 0.05, -9.6),
+        pos_ned_m: Vector3::new(100.0, 20.0, -8.0),
+        vel_ned_mps: Vector3::new(7.0, 0.5, -0.2),
+    };
+    (mode, m)
 }
 
 /// Steady flight at 7 m/s on `course_rad`, wings level at the trim pitch, at `pos_ned_m`,

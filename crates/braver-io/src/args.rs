@@ -98,22 +98,29 @@ pub struct OutputOverInput {
     pub path: std::path::PathBuf,
 }
 
-/// Refuses an output path that names the same file as one of the inputs (the same path, a
-/// symbolic or a hard link: the device and inode are compared). An output that does not exist
-/// yet is no input, since an input must exist to be read.
+/// Whether two paths name one file: the same path (whether or not it exists yet), or two
+/// existing paths with the same device and inode, which catches a symbolic or a hard link as
+/// well as another spelling of the path.
+pub fn same_file(a: &std::path::Path, b: &std::path::Path) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    a == b
+        || matches!(
+            (std::fs::metadata(a), std::fs::metadata(b)),
+            (Ok(x), Ok(y)) if (x.dev(), x.ino()) == (y.dev(), y.ino())
+        )
+}
+
+/// Refuses an output path that names the same file as one of the inputs ([`same_file`]). An
+/// output that does not exist yet is no input, since an input must exist to be read.
 pub fn output_not_an_input(
     output: (&'static str, &std::path::Path),
     inputs: &[(&'static str, Option<&std::path::Path>)],
 ) -> Result<(), OutputOverInput> {
-    use std::os::unix::fs::MetadataExt;
-    let Ok(out) = std::fs::metadata(output.1) else {
+    if std::fs::metadata(output.1).is_err() {
         return Ok(());
-    };
+    }
     for (input, path) in inputs {
-        let Some(meta) = path.and_then(|p| std::fs::metadata(p).ok()) else {
-            continue;
-        };
-        if (meta.dev(), meta.ino()) == (out.dev(), out.ino()) {
+        if path.is_some_and(|p| same_file(output.1, p)) {
             return Err(OutputOverInput {
                 output: output.0,
                 input,
@@ -155,6 +162,12 @@ mod tests {
             output_not_an_input(("log_path", &input), &[("mission", None)]),
             Ok(())
         );
+        // A hard link is the same file; so is one path named twice before it exists.
+        let hard = dir.join("hard.toml");
+        let _ = std::fs::remove_file(&hard);
+        std::fs::hard_link(&input, &hard).unwrap();
+        assert!(same_file(&hard, &input) && same_file(&link, &input));
+        assert!(same_file(&fresh, &fresh) && !same_file(&fresh, &input));
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

@@ -2,9 +2,6 @@
 //! parsing (whole slices and one byte at a time, clean and noisy), encoding, one log
 //! enqueue, and the device paths (actuator encoding and writes, Pitot polls).
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
 use braver_io::chr6dm::{self, Chr6dmConfig, Chr6dmMessage, Chr6dmParser, SensorData};
 use braver_io::gps::GpsParser;
 use braver_io::mcap_log::{LogConfig, LogRecord, Logger, RawBytes, SensorId, VehicleState};
@@ -19,52 +16,9 @@ use braver_io::pitot_link::{self, StandInPitot};
 use braver_io::pwm::{DryRunOutput, MaestroOutput, Pca9685Config, Pca9685Output, PwmOutput};
 use braver_io::serial::{BytePort, PortError, ReplayPort};
 
-struct Counting;
-
-thread_local! {
-    // Only the measuring thread counts: the harness and the log writer allocate on theirs.
-    static COUNTING: Cell<bool> = const { Cell::new(false) };
-    // Per thread too, so that concurrent tests do not add to each other's counts.
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-}
-
-fn count() {
-    if COUNTING.with(|c| c.get()) {
-        ALLOCATIONS.with(|n| n.set(n.get() + 1));
-    }
-}
-
-// SAFETY: every call is forwarded unchanged to the system allocator, which upholds the
-// GlobalAlloc contract; the counters are const-initialised thread-locals without destructors,
-// so touching them never allocates or re-enters the allocator.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        count();
-        // SAFETY: same layout the caller gave us, forwarded to System.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: ptr was allocated by System with this layout (through alloc above).
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        count();
-        // SAFETY: ptr and layout come from a previous System allocation, as the caller promises.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
-
-/// Allocations made by `f` on this thread.
-fn allocations(f: impl FnOnce()) -> usize {
-    let before = ALLOCATIONS.with(|n| n.get());
-    COUNTING.with(|c| c.set(true));
-    f();
-    COUNTING.with(|c| c.set(false));
-    ALLOCATIONS.with(|n| n.get()) - before
-}
+#[path = "support/counting_alloc.rs"]
+mod counting_alloc;
+use counting_alloc::allocations;
 
 fn stream() -> Vec<u8> {
     let mut s = Vec::new();

@@ -143,8 +143,6 @@ impl Simulator {
                 self.core.set_mode(mode);
             }
             let started = std::time::Instant::now();
-            let mut pitot = [[0u8; 4]; 1];
-            let mut baro = [[0u8; braver_io::baro::READ_LEN]; 1];
             let on_sensors = self.world.has_sensors();
             let instant = self.world.instant(&self.controls, &env);
             self.world.sense(&instant);
@@ -159,27 +157,7 @@ impl Simulator {
                     }
                 }
                 Some(bytes) => {
-                    let n_pitot = match bytes.pitot {
-                        Some(read) => {
-                            pitot[0] = read;
-                            1
-                        }
-                        None => 0,
-                    };
-                    if let Some(read) = bytes.baro {
-                        baro[0] = read;
-                    }
-                    let input = CycleInput {
-                        t_ns: time_ns,
-                        gps: &bytes.gps[..bytes.gps_len],
-                        ahrs: &bytes.ahrs[..bytes.ahrs_len],
-                        pitot: &pitot[..n_pitot],
-                        baro: &baro[..usize::from(bytes.baro.is_some())],
-                        rc: &[],
-                        overran: false,
-                        missed_periods: 0,
-                        battery: bytes.battery,
-                    };
+                    let input = bytes.cycle_input(time_ns);
                     self.core.cycle(&input);
                     input
                 }

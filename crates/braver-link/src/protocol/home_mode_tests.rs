@@ -1,7 +1,7 @@
 //! The home a ground station moves, STATUSTEXT in chunks, the safety pilot's modes on the
 //! wire and the standard-modes protocol, message by message.
 
-use super::tests::{GCS, ground, long, recv, texts};
+use super::tests::{GCS, command, ground, long, recv, texts};
 use super::*;
 use braver_flight::core::home::HomeRefusal;
 use braver_flight::core::rc::RcMode;
@@ -108,13 +108,10 @@ fn set_home_here_or_at_a_position_goes_to_the_loop_and_is_acknowledged_on_its_ou
         "set home refused: home 60000 m from the flight's origin (at most 50000 m)"
     );
     // Neither "here" nor a position: param1 2 is refused, naming it; a local frame too.
-    let out = recv(
+    let out = command(
         &mut g,
-        long(
-            MavCmd::MAV_CMD_DO_SET_HOME,
-            [2.0, 0.0, 0.0, 0.0, 25.0, -100.0, 500.0],
-        ),
-        0.0,
+        MavCmd::MAV_CMD_DO_SET_HOME,
+        [2.0, 0.0, 0.0, 0.0, 25.0, -100.0, 500.0],
     );
     assert_eq!(out.acks[0].result, MavResult::MAV_RESULT_DENIED);
     assert_eq!(
@@ -318,13 +315,10 @@ fn the_safety_pilots_modes_show_in_the_heartbeat_at_once_and_only_the_switch_sel
     assert_eq!((c.custom_mode, c.intended_custom_mode), (0, 10));
     // MANUAL or FBWA from the ground: refused, naming who selects them.
     for (custom, name) in [(0.0, "MANUAL"), (5.0, "FBWA")] {
-        let out = recv(
+        let out = command(
             &mut g,
-            long(
-                MavCmd::MAV_CMD_DO_SET_MODE,
-                [1.0, custom, 0.0, 0.0, 0.0, 0.0, 0.0],
-            ),
-            0.0,
+            MavCmd::MAV_CMD_DO_SET_MODE,
+            [1.0, custom, 0.0, 0.0, 0.0, 0.0, 0.0],
         );
         assert!(out.commands.is_empty());
         assert_eq!(out.acks[0].result, MavResult::MAV_RESULT_DENIED);

@@ -666,43 +666,44 @@ fn wire_message(w: &WireItem, seq: u16, int: bool, to: Sender) -> MavMessage {
     } else {
         w.altitude_m as f32
     };
-    let [p1, p2, p3, p4] = w.params.map(|v| v as f32);
+    let [param1, param2, param3, param4] = w.params.map(|v| v as f32);
+    // The two messages differ only in their type and in x and y (1e-7 degrees or degrees):
+    // one list of the fields for both.
+    macro_rules! item {
+        ($message:ident, $data:ident, $x:expr, $y:expr) => {
+            MavMessage::$message($data {
+                param1,
+                param2,
+                param3,
+                param4,
+                x: $x,
+                y: $y,
+                z,
+                seq,
+                command: cmd,
+                target_system: to.system,
+                target_component: to.component,
+                frame,
+                current: u8::from(seq == 0),
+                autocontinue: 1,
+                ..Default::default()
+            })
+        };
+    }
     if int {
-        MavMessage::MISSION_ITEM_INT(MISSION_ITEM_INT_DATA {
-            param1: p1,
-            param2: p2,
-            param3: p3,
-            param4: p4,
-            x: (w.lat_deg * 1e7).round() as i32,
-            y: (w.lon_deg * 1e7).round() as i32,
-            z,
-            seq,
-            command: cmd,
-            target_system: to.system,
-            target_component: to.component,
-            frame,
-            current: u8::from(seq == 0),
-            autocontinue: 1,
-            ..Default::default()
-        })
+        item!(
+            MISSION_ITEM_INT,
+            MISSION_ITEM_INT_DATA,
+            (w.lat_deg * 1e7).round() as i32,
+            (w.lon_deg * 1e7).round() as i32
+        )
     } else {
-        MavMessage::MISSION_ITEM(MISSION_ITEM_DATA {
-            param1: p1,
-            param2: p2,
-            param3: p3,
-            param4: p4,
-            x: w.lat_deg as f32,
-            y: w.lon_deg as f32,
-            z,
-            seq,
-            command: cmd,
-            target_system: to.system,
-            target_component: to.component,
-            frame,
-            current: u8::from(seq == 0),
-            autocontinue: 1,
-            ..Default::default()
-        })
+        item!(
+            MISSION_ITEM,
+            MISSION_ITEM_DATA,
+            w.lat_deg as f32,
+            w.lon_deg as f32
+        )
     }
 }
 

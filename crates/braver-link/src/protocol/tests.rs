@@ -37,6 +37,11 @@ pub(super) fn recv(g: &mut Ground, m: MavMessage, now_s: f64) -> Out {
     out
 }
 
+/// COMMAND_LONG `command` with `params` from the ground station, received at 0 s.
+pub(super) fn command(g: &mut Ground, command: MavCmd, params: [f32; 7]) -> Out {
+    recv(g, long(command, params), 0.0)
+}
+
 pub(super) fn long(command: MavCmd, params: [f32; 7]) -> MavMessage {
     let [param1, param2, param3, param4, param5, param6, param7] = params;
     MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
@@ -89,11 +94,7 @@ fn count(n: u16) -> MavMessage {
 #[test]
 fn a_disarm_goes_to_the_loop_forced_only_with_21196() {
     let mut g = ground();
-    let out = recv(
-        &mut g,
-        long(MavCmd::MAV_CMD_COMPONENT_ARM_DISARM, [0.0; 7]),
-        0.0,
-    );
+    let out = command(&mut g, MavCmd::MAV_CMD_COMPONENT_ARM_DISARM, [0.0; 7]);
     assert_eq!(out.commands[0].1, GroundCommand::Disarm { forced: false });
     // The loop refuses it in flight: DENIED to the sender, with the reason.
     let mut out2 = Out::default();
@@ -111,23 +112,17 @@ fn a_disarm_goes_to_the_loop_forced_only_with_21196() {
         }]
     );
     assert!(texts(&out2)[0].starts_with("disarm refused: in flight"));
-    let out = recv(
+    let out = command(
         &mut g,
-        long(
-            MavCmd::MAV_CMD_COMPONENT_ARM_DISARM,
-            [0.0, 21196.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-        ),
-        0.0,
+        MavCmd::MAV_CMD_COMPONENT_ARM_DISARM,
+        [0.0, 21196.0, 0.0, 0.0, 0.0, 0.0, 0.0],
     );
     assert_eq!(out.commands[0].1, GroundCommand::Disarm { forced: true });
     // Another magic number does not force it.
-    let out = recv(
+    let out = command(
         &mut g,
-        long(
-            MavCmd::MAV_CMD_COMPONENT_ARM_DISARM,
-            [0.0, 21195.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-        ),
-        0.0,
+        MavCmd::MAV_CMD_COMPONENT_ARM_DISARM,
+        [0.0, 21195.0, 0.0, 0.0, 0.0, 0.0, 0.0],
     );
     assert_eq!(out.commands[0].1, GroundCommand::Disarm { forced: false });
 }
@@ -148,13 +143,10 @@ fn a_mode_braver_does_not_understand_is_refused_never_mapped() {
         (256.0, 12.0, 0.0, MavResult::MAV_RESULT_UNSUPPORTED),
         (f32::NAN, 12.0, 0.0, MavResult::MAV_RESULT_UNSUPPORTED),
     ] {
-        let out = recv(
+        let out = command(
             &mut g,
-            long(
-                MavCmd::MAV_CMD_DO_SET_MODE,
-                [base, custom, sub, 0.0, 0.0, 0.0, 0.0],
-            ),
-            0.0,
+            MavCmd::MAV_CMD_DO_SET_MODE,
+            [base, custom, sub, 0.0, 0.0, 0.0, 0.0],
         );
         assert!(out.commands.is_empty(), "{base} {custom} {sub}");
         assert_eq!(
@@ -168,13 +160,10 @@ fn a_mode_braver_does_not_understand_is_refused_never_mapped() {
         );
         assert_eq!(texts(&out).len(), 1);
     }
-    let out = recv(
+    let out = command(
         &mut g,
-        long(
-            MavCmd::MAV_CMD_DO_SET_MODE,
-            [1.0, 4.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-        ),
-        0.0,
+        MavCmd::MAV_CMD_DO_SET_MODE,
+        [1.0, 4.0, 0.0, 0.0, 0.0, 0.0, 0.0],
     );
     assert_eq!(texts(&out)[0], "mode 4 (ACRO): not a mode Braver flies");
     // ArduPlane's numbers, with the armed flag or not: the loop is asked for Braver's modes.
@@ -185,13 +174,10 @@ fn a_mode_braver_does_not_understand_is_refused_never_mapped() {
         (1.0, 7.0, 1),
         (1.0, 2.0, 0),
     ] {
-        let out = recv(
+        let out = command(
             &mut g,
-            long(
-                MavCmd::MAV_CMD_DO_SET_MODE,
-                [base, custom, 0.0, 0.0, 0.0, 0.0, 0.0],
-            ),
-            0.0,
+            MavCmd::MAV_CMD_DO_SET_MODE,
+            [base, custom, 0.0, 0.0, 0.0, 0.0, 0.0],
         );
         assert_eq!(out.commands[0].1, GroundCommand::SetMode(braver));
         assert!(out.acks.is_empty());
@@ -342,6 +328,26 @@ fn an_upload_asks_the_sender_for_each_item_home_first_and_keeps_every_item() {
     assert_eq!(back[2].param2, 9.0);
     assert_eq!(back[3].command, MavCmd::MAV_CMD_NAV_LOITER_UNLIM);
     assert_eq!(back[3].x, 257_270_000);
+    // The deprecated MISSION_REQUEST gets the same item as a MISSION_ITEM, in degrees.
+    let out = recv(
+        &mut g,
+        MavMessage::MISSION_REQUEST(MISSION_REQUEST_DATA {
+            seq: 3,
+            target_system: 1,
+            ..Default::default()
+        }),
+        2.0,
+    );
+    let MavMessage::MISSION_ITEM(it) = out.messages[0].clone() else {
+        panic!("{:?}", out.messages)
+    };
+    assert_eq!(
+        (it.seq, it.command, it.frame),
+        (3, back[3].command, back[3].frame)
+    );
+    assert_eq!((it.x, it.y, it.z), (25.727, -100.313, back[3].z));
+    assert_eq!((it.target_system, it.target_component), (255, 190));
+    assert_eq!((it.current, it.autocontinue), (0, 1));
     // DO_SET_MISSION_CURRENT to the speed change makes the loiter (nav item 1) current.
     let out = recv(
         &mut g,
@@ -477,13 +483,10 @@ fn a_bad_item_is_refused_with_the_reason_naming_it() {
 #[test]
 fn arming_is_acknowledged_to_the_sender_when_the_loop_says_how_it_went() {
     let mut g = ground();
-    let out = recv(
+    let out = command(
         &mut g,
-        long(
-            MavCmd::MAV_CMD_COMPONENT_ARM_DISARM,
-            [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-        ),
-        0.0,
+        MavCmd::MAV_CMD_COMPONENT_ARM_DISARM,
+        [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
     );
     assert!(out.messages.is_empty() && out.acks.is_empty());
     let (token, cmd) = out.commands[0];
@@ -519,13 +522,10 @@ fn state_is_published_on_request_and_intervals_change_the_streams() {
         mode: 1,
         ..Snapshot::default()
     });
-    let out = recv(
+    let out = command(
         &mut g,
-        long(
-            MavCmd::MAV_CMD_REQUEST_MESSAGE,
-            [148.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-        ),
-        0.0,
+        MavCmd::MAV_CMD_REQUEST_MESSAGE,
+        [148.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
     );
     let MavMessage::AUTOPILOT_VERSION(v) = &out.messages[0] else {
         panic!("{:?}", out.messages)
@@ -539,38 +539,29 @@ fn state_is_published_on_request_and_intervals_change_the_streams() {
         assert!(v.capabilities.contains(c));
     }
     assert_eq!(out.acks[0].result, MavResult::MAV_RESULT_ACCEPTED);
-    let out = recv(
+    let out = command(
         &mut g,
-        long(
-            MavCmd::MAV_CMD_REQUEST_MESSAGE,
-            [242.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-        ),
-        0.0,
+        MavCmd::MAV_CMD_REQUEST_MESSAGE,
+        [242.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
     );
     let MavMessage::HOME_POSITION(h) = &out.messages[0] else {
         panic!("{:?}", out.messages)
     };
     assert_eq!(h.altitude, 540_000);
-    let out = recv(
+    let out = command(
         &mut g,
-        long(
-            MavCmd::MAV_CMD_REQUEST_MESSAGE,
-            [245.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-        ),
-        0.0,
+        MavCmd::MAV_CMD_REQUEST_MESSAGE,
+        [245.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
     );
     assert!(
         matches!(out.messages[0], MavMessage::EXTENDED_SYS_STATE(ref e)
         if e.landed_state == MavLandedState::MAV_LANDED_STATE_IN_AIR)
     );
     // Attitude at 2 Hz instead of 10: over 10 s of the link's clock, 20 of them.
-    let out = recv(
+    let out = command(
         &mut g,
-        long(
-            MavCmd::MAV_CMD_SET_MESSAGE_INTERVAL,
-            [30.0, 500_000.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-        ),
-        0.0,
+        MavCmd::MAV_CMD_SET_MESSAGE_INTERVAL,
+        [30.0, 500_000.0, 0.0, 0.0, 0.0, 0.0, 0.0],
     );
     assert_eq!(out.acks[0].result, MavResult::MAV_RESULT_ACCEPTED);
     assert_eq!(g.rates_hz()[2], 2.0);
@@ -586,13 +577,10 @@ fn state_is_published_on_request_and_intervals_change_the_streams() {
     }
     assert_eq!(attitudes, 20);
     for (p1, p2) in [(30.0, 1000.0), (0.0, -1.0), (31_999.0, 1e6)] {
-        let out = recv(
+        let out = command(
             &mut g,
-            long(
-                MavCmd::MAV_CMD_SET_MESSAGE_INTERVAL,
-                [p1, p2, 0.0, 0.0, 0.0, 0.0, 0.0],
-            ),
-            0.0,
+            MavCmd::MAV_CMD_SET_MESSAGE_INTERVAL,
+            [p1, p2, 0.0, 0.0, 0.0, 0.0, 0.0],
         );
         assert_ne!(
             out.acks[0].result,

@@ -189,6 +189,25 @@ impl Default for SensorBytes {
     }
 }
 
+impl SensorBytes {
+    /// The flight core's input of one cycle at `t_ns` from these bytes: the two ports' bytes,
+    /// the Pitot, barometer and battery reads that were due, nothing from an RC receiver, and
+    /// no overrun (a simulated cycle is never late).
+    pub fn cycle_input(&self, t_ns: u64) -> braver_flight::CycleInput<'_> {
+        braver_flight::CycleInput {
+            t_ns,
+            gps: &self.gps[..self.gps_len],
+            ahrs: &self.ahrs[..self.ahrs_len],
+            pitot: self.pitot.as_slice(),
+            baro: self.baro.as_slice(),
+            rc: &[],
+            overran: false,
+            missed_periods: 0,
+            battery: self.battery,
+        }
+    }
+}
+
 /// The three simulated devices.
 #[derive(Debug, Clone)]
 pub struct SensorSuite {
