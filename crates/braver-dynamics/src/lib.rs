@@ -20,6 +20,7 @@
 
 pub mod aero;
 pub mod airframe;
+mod airframe_file;
 mod airframe_limits;
 pub mod atmosphere;
 pub mod dispersion;

@@ -29,7 +29,7 @@
 //! into an event.
 
 use crate::core::air::{AIR_TEMPERATURE_K, R_AIR};
-use crate::core::health::{Event, EventKind};
+use crate::core::event::{Event, EventKind};
 use braver_io::baro::BaroReading;
 
 /// Standard gravity, m/s².

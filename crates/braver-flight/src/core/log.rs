@@ -29,7 +29,7 @@
 use crate::core::autopilot::LoiterCircle;
 use crate::core::controller::Gains;
 use crate::core::cycle::{CycleRecord, FlightCore};
-use crate::core::health::Event;
+use crate::core::event::Event;
 use crate::core::home::Home;
 use crate::core::mission::{MAX_MISSION_ITEMS, Mission, MissionItem, NavCommand};
 use crate::core::params::PARAMS;

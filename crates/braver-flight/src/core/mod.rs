@@ -12,6 +12,7 @@ pub mod battery;
 pub mod controller;
 pub mod cycle;
 pub mod estimator;
+pub mod event;
 #[cfg(test)]
 mod failsafe_tests;
 pub mod gps_loss;

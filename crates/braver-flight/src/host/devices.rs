@@ -8,11 +8,13 @@
 //! ([`crate::host::watchdog`]) when it is on.
 
 use crate::core::home::Home;
-use crate::host::config::{FlyConfig, OutputDriver, PitotDriver};
+use crate::host::config::{FlyConfig, PitotDriver};
+pub use crate::host::device_open::{DeviceError, OutputDevice, open_output};
+use crate::host::device_open::{open_serial, port_thread};
 use crate::host::output_thread::OutputHealth;
 use crate::host::output_thread::OutputThread;
 use crate::host::port_thread::{PortHealth, PortThread};
-use crate::host::rt::{ThreadPolicy, monotonic_ns};
+use crate::host::rt::monotonic_ns;
 use crate::host::watchdog::WatchdogHealth;
 use crate::host::watchdog::WatchdogLink;
 use braver_io::baro::BaroSource;
@@ -21,7 +23,7 @@ use braver_io::gps::{GpsMessage, GpsParser};
 use braver_io::pitot::PitotSource;
 use braver_io::pitot::{I2cPitotReader, PitotReaderConfig};
 use braver_io::pitot_link::StandInPitot;
-use braver_io::pwm::{DryRunOutput, MaestroOutput, Pca9685Config, Pca9685Output, PwmOutput};
+use braver_io::pwm::PwmOutput;
 use braver_io::serial::{BytePort, SerialPort};
 use braver_io::ubx::{UbxMessage, startup_config};
 use std::sync::Arc;
@@ -59,41 +61,6 @@ pub const AHRS_MASK: u16 = channel_bit(0)
     | channel_bit(12)
     | channel_bit(13)
     | channel_bit(14);
-
-/// A device that could not be started.
-#[derive(Debug, thiserror::Error)]
-pub enum DeviceError {
-    /// Opening failed.
-    #[error("{what} on {path}: {message}")]
-    Open {
-        /// Which device.
-        what: &'static str,
-        /// Its path.
-        path: String,
-        /// Why.
-        message: String,
-    },
-    /// No good frame within the time-out.
-    #[error("{what} on {path}: no good frame in {timeout_s} s: {arrived}")]
-    Silent {
-        /// Which device.
-        what: &'static str,
-        /// Its path.
-        path: String,
-        /// The time-out, s.
-        timeout_s: f64,
-        /// What arrived instead.
-        arrived: String,
-    },
-}
-
-fn open_serial(what: &'static str, path: &str, baud: u32) -> Result<SerialPort, DeviceError> {
-    SerialPort::open(path, baud).map_err(|e| DeviceError::Open {
-        what,
-        path: path.into(),
-        message: e.to_string(),
-    })
-}
 
 /// Waits for the GPS's first 3-D NAV-PVT; returns it as a home point (used when the
 /// configuration gives none). The bytes read meanwhile are discarded: the loop starts fresh.
@@ -195,85 +162,6 @@ pub enum OutputPath {
     Watchdog(std::process::Command),
     /// Written by this process (no watchdog: tests, or `watchdog_timeout_s = 0`).
     InProcess,
-}
-
-fn port_thread(
-    what: &'static str,
-    port: SerialPort,
-    path: &str,
-    baud: u32,
-    startup: Vec<u8>,
-    policy: ThreadPolicy,
-) -> Result<PortThread, DeviceError> {
-    PortThread::serial(
-        &format!("braver-{}", what.to_lowercase()),
-        port,
-        path,
-        baud,
-        startup,
-        policy,
-    )
-    .map_err(|e| DeviceError::Open {
-        what,
-        path: path.into(),
-        message: format!("starting its I/O thread: {e}"),
-    })
-}
-
-/// An output device, and its port's health where it has a port of its own.
-pub type OutputDevice = (Box<dyn PwmOutput + Send>, Option<Arc<PortHealth>>);
-
-/// Opens the output device of `config` (the Maestro's port served by its I/O thread, the
-/// PCA9685 by its I²C worker, or nothing with `dry_run`); also returns the port's health where
-/// it has a port.
-pub fn open_output(config: &FlyConfig, dry_run: bool) -> Result<OutputDevice, DeviceError> {
-    let a = &config.actuators;
-    let channels = a
-        .channel
-        .iter()
-        .map(|c| usize::from(c.index) + 1)
-        .max()
-        .unwrap_or(4);
-    let open_err = |what: &'static str, path: &str, e: String| DeviceError::Open {
-        what,
-        path: path.into(),
-        message: e,
-    };
-    if dry_run {
-        let out = DryRunOutput::new(channels)
-            .map_err(|e| open_err("dry-run output", "-", e.to_string()))?;
-        return Ok((Box::new(out), None));
-    }
-    match a.driver {
-        OutputDriver::Maestro => {
-            let path = a.path.clone().unwrap_or_default();
-            let port = port_thread(
-                "Maestro",
-                open_serial("Maestro", &path, a.baud)?,
-                &path,
-                a.baud,
-                Vec::new(),
-                config.rt.io_policy(),
-            )?;
-            let health = port.health();
-            let out = MaestroOutput::new(port, Default::default(), channels)
-                .map_err(|e| open_err("Maestro", &path, e.to_string()))?;
-            Ok((Box::new(out), Some(health)))
-        }
-        OutputDriver::Pca9685 => {
-            let path = format!("/dev/i2c-{}", a.bus);
-            let out = Pca9685Output::linux(
-                &path,
-                u16::from(a.address),
-                Pca9685Config {
-                    channels,
-                    ..Pca9685Config::default()
-                },
-            )
-            .map_err(|e| open_err("PCA9685", &path, e.to_string()))?;
-            Ok((Box::new(out), None))
-        }
-    }
 }
 
 /// Opens and configures every device of `config`, waits for the GPS and AHRS, and returns the

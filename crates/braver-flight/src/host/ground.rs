@@ -8,7 +8,7 @@
 use crate::core::autopilot::LoiterCircle;
 use crate::core::controller::{Gains, Mode};
 use crate::core::cycle::{ArmRefusal, FlightCore};
-use crate::core::health::{Event, EventKind};
+use crate::core::event::{Event, EventKind};
 use crate::core::home::{Home, HomeRefusal};
 use crate::core::mission::Mission;
 

@@ -4,6 +4,7 @@
 //! uses it.
 
 pub mod config;
+pub mod device_open;
 pub mod devices;
 pub mod ground;
 pub mod link_config;

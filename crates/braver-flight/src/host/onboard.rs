@@ -11,7 +11,7 @@
 //! A helper thread that ends (its panic, a device gone) is an event, and the flight goes on.
 
 use crate::core::cycle::{CycleInput, FlightCore};
-use crate::core::health::{Event, EventKind};
+use crate::core::event::{Event, EventKind};
 use crate::core::log::FlightLog;
 use crate::core::measurement::Source;
 use crate::host::config::{Channel, FlyConfig, Function};

@@ -345,7 +345,7 @@ pub fn serve(
         ));
     }
     let (mut device, port) =
-        crate::host::devices::open_output(config, dry_run).map_err(|e| e.to_string())?;
+        crate::host::device_open::open_output(config, dry_run).map_err(|e| e.to_string())?;
     if crate::host::rt::apply(config.rt.io_policy()).is_err() {
         let _ = crate::host::rt::apply(crate::host::rt::ThreadPolicy::Normal);
     }

@@ -4,7 +4,7 @@
 
 use super::FlightCore;
 use crate::core::controller::{Mode, Targets};
-use crate::core::health::{Event, EventKind};
+use crate::core::event::{Event, EventKind};
 use crate::core::measurement::Measurement;
 use crate::core::rc::{Drive, RcLink, RcLossAction, RcMode};
 use braver_dynamics::Controls;
