@@ -15,19 +15,26 @@
 //! `garbage` (random bytes on the GPS port instead of its frames) and `close` (the GPS port
 //! disappears and returns: the child sees the GPS through a symbolic link in the work
 //! directory, which the world removes and points at a new pseudo-terminal).
+//!
+//! The faults are in `faults.rs`, the child's configuration in `child.rs`, and what a run gives
+//! in `report.rs`; the run itself, the world's side, is here.
+
+mod child;
+mod faults;
+mod report;
+
+pub use faults::{Fault, FaultKind};
+pub use report::{HilError, HilReport, TracePoint, Transition};
 
 use crate::config::{MAX_DURATION_S, Pilot, SimConfig};
 use crate::pilot::range::RangePilot;
 use crate::pilot::schedule::Cursor;
 use crate::world::World;
-use crate::world::sensors::{Home, SensorModel, SensorNoise};
+use crate::world::sensors::{SensorModel, SensorNoise};
 use braver_dynamics::seeded::sim_rng;
 use braver_dynamics::{Aircraft, Controls};
 use braver_flight::Mode;
-use braver_flight::core::schedule::SetPointToml;
-use braver_flight::host::config::{
-    Channel, FlyConfig, Function, GainsConfig, LogConfig, ModeName, OutputDriver, PitotDriver,
-};
+use braver_flight::host::config::{Channel, Function};
 use braver_flight::host::link_config::{FoxgloveConfig, MavlinkConfig};
 use braver_flight::host::rt::{monotonic_ns, sleep_until};
 use braver_io::maestro::MaestroParser;
@@ -35,79 +42,8 @@ use braver_io::serial::{BytePort, SerialPort};
 use rand::Rng;
 use std::io::Read;
 use std::os::fd::AsRawFd;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::{Child, Command, Stdio};
-
-/// What a fault interrupts.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum FaultKind {
-    /// The GPS falls silent.
-    Gps,
-    /// The AHRS falls silent.
-    Ahrs,
-    /// The Pitot sensor falls silent.
-    Pitot,
-    /// Random bytes on the GPS port instead of its frames.
-    Garbage,
-    /// The GPS port disappears (its pseudo-terminal is closed and its path removed) and comes
-    /// back on the same path, as a USB adapter unplugged and plugged in again.
-    Close,
-}
-
-/// One fault: a kind over a stretch of time.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
-pub struct Fault {
-    /// What it interrupts.
-    pub kind: FaultKind,
-    /// Start, s after the world starts.
-    pub start_s: f64,
-    /// Length, s.
-    pub duration_s: f64,
-}
-
-impl std::str::FromStr for Fault {
-    type Err = String;
-
-    /// `KIND:START_S:DURATION_S`, e.g. `gps:5:3`.
-    fn from_str(s: &str) -> Result<Self, String> {
-        let parts: Vec<_> = s.split(':').collect();
-        let [kind, start, duration] = parts[..] else {
-            return Err(format!("a fault is KIND:START_S:DURATION_S, got {s:?}"));
-        };
-        let kind = match kind {
-            "gps" => FaultKind::Gps,
-            "ahrs" => FaultKind::Ahrs,
-            "pitot" => FaultKind::Pitot,
-            "garbage" => FaultKind::Garbage,
-            "close" => FaultKind::Close,
-            k => {
-                return Err(format!(
-                    "unknown fault kind {k:?} (gps, ahrs, pitot, garbage, close)"
-                ));
-            }
-        };
-        let num = |x: &str, name: &str| -> Result<f64, String> {
-            x.parse::<f64>()
-                .ok()
-                .filter(|v| v.is_finite() && (0.0..=3600.0).contains(v))
-                .ok_or_else(|| {
-                    format!("fault {name} must be a number of seconds within 0..=3600, got {x:?}")
-                })
-        };
-        Ok(Fault {
-            kind,
-            start_s: num(start, "start")?,
-            duration_s: num(duration, "duration")?,
-        })
-    }
-}
-
-impl Fault {
-    fn active(&self, t_s: f64) -> bool {
-        t_s >= self.start_s && t_s < self.start_s + self.duration_s
-    }
-}
 
 /// The world's SCHED_FIFO priority where allowed.
 const WORLD_PRIORITY: u8 = 60;
@@ -167,102 +103,6 @@ pub struct HilConfig {
     pub rc: Option<crate::pilot::rc::RcScript>,
 }
 
-/// A failsafe transition the child reported.
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct Transition {
-    /// World time, s: the child's loop time plus its loop's start after the world's.
-    pub t_s: f64,
-    /// What happened.
-    pub kind: String,
-    /// The source, if any.
-    pub source: Option<String>,
-    /// The event's figure (e.g. the RC mode's number), if it has one.
-    #[serde(default)]
-    pub value: Option<f64>,
-}
-
-/// What a run gave.
-#[derive(Debug, Clone, serde::Serialize)]
-pub struct HilReport {
-    /// Seconds the world ran.
-    pub duration_s: f64,
-    /// Control cycles the child ran (0 after SIGKILL: it could not report).
-    pub cycles: u64,
-    /// The child's loop rate, Hz.
-    pub rate_hz: f64,
-    /// Cycles whose work ended past the next deadline.
-    pub overruns: u64,
-    /// The child's wake-up lateness, 99th percentile, µs.
-    pub lateness_p99_us: f64,
-    /// The child's report (cycles, rate, overruns, timing), as it printed it; null after SIGKILL.
-    pub fly: serde_json::Value,
-    /// Every transition the child reported.
-    pub transitions: Vec<Transition>,
-    /// Actuator commands the world decoded.
-    pub commands_received: u64,
-    /// The last pulses the world received per channel, µs.
-    pub last_pulses_us: Vec<f64>,
-    /// The safe pulses of the configuration (motor minimum, surfaces at trim), µs.
-    pub safe_pulses_us: Vec<f64>,
-    /// Time from the stopping signal until the actuator port carried the safe outputs, ms
-    /// (`None`: not within 0.5 s).
-    pub safe_after_stop_ms: Option<f64>,
-    /// The world's own worst lag behind real time at a control instant, ms: its sensor bytes
-    /// were that late (a loaded machine starving the world, not the child).
-    pub world_lag_max_ms: f64,
-    /// Control instants at which the world lagged more than 100 ms.
-    pub world_late_instants: u64,
-    /// World time of the first actuator command from the child, s: its start-up (loading,
-    /// opening the ports, the first frames) ends about then.
-    pub first_command_s: Option<f64>,
-    /// Hold errors over the last min(5 s, duration): rms altitude error (m), rms bank (deg),
-    /// rms airspeed error (m/s).
-    pub hold_rms_altitude_error_m: f64,
-    /// See above.
-    pub hold_rms_bank_deg: f64,
-    /// See above.
-    pub hold_rms_airspeed_error_mps: f64,
-    /// The world's true flight at 10 Hz (left out of the JSON report).
-    #[serde(skip)]
-    pub trace: Vec<TracePoint>,
-    /// The child's flight log.
-    pub log_path: PathBuf,
-    /// The child's standard error.
-    pub fly_stderr: String,
-}
-
-/// The world's true state at an instant of a hardware-in-the-loop run.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TracePoint {
-    /// World time, s.
-    pub t_s: f64,
-    /// Altitude above home, m.
-    pub altitude_m: f64,
-    /// Euler angles (ψ, θ, φ), rad.
-    pub euler_rad: [f64; 3],
-    /// True airspeed, m/s.
-    pub airspeed_mps: f64,
-}
-
-/// Why a run failed.
-#[derive(Debug, thiserror::Error)]
-pub enum HilError {
-    /// Setting up failed.
-    #[error("hil: {0}")]
-    Setup(String),
-    /// The world could not start.
-    #[error(transparent)]
-    Sim(#[from] crate::config::SimError),
-    /// The child failed.
-    #[error("braver fly exited with {status}: {stderr}")]
-    Child {
-        /// Its exit status.
-        status: String,
-        /// Its standard error.
-        stderr: String,
-    },
-}
-
 fn pty() -> Result<(SerialPort, serialport::TTYPort, String), HilError> {
     let (master, slave) = serialport::TTYPort::pair()
         .map_err(|e| HilError::Setup(format!("opening a pseudo-terminal: {e}")))?;
@@ -280,79 +120,6 @@ fn pty() -> Result<(SerialPort, serialport::TTYPort, String), HilError> {
         .map_err(|e| HilError::Setup(format!("setting close-on-exec on a pseudo-terminal: {e}")))?;
     }
     Ok((SerialPort::from_port(Box::new(master)), slave, name))
-}
-
-/// The child's configuration on the ptys: the flight's rate, gains, estimator, mode and
-/// set-point schedule, as the simulator's flight core would fly them.
-fn fly_config(
-    gps: &str,
-    ahrs: &str,
-    pitot: &str,
-    act: &str,
-    log: &Path,
-    world: &SimConfig,
-) -> Result<FlyConfig, HilError> {
-    let mut c = FlyConfig::default();
-    c.devices.gps.path = gps.into();
-    c.devices.ahrs.path = ahrs.into();
-    c.devices.pitot.driver = PitotDriver::Stream;
-    c.devices.pitot.path = Some(pitot.into());
-    c.devices.startup_timeout_s = 5.0;
-    c.actuators.driver = OutputDriver::Maestro;
-    c.actuators.path = Some(act.into());
-    c.home = Some(Home::default());
-    c.control.rate_hz = world.control_rate_hz;
-    c.control.trim_airspeed_mps = world.airspeed_mps;
-    c.control.airspeed_mps = world.airspeed_mps;
-    c.control.altitude_m = world.altitude_m;
-    match world.pilot {
-        Pilot::Controller(Mode::Cruise {
-            altitude_m,
-            heading_rad,
-            airspeed_mps,
-        }) => {
-            c.control.mode = ModeName::Cruise;
-            c.control.altitude_m = altitude_m;
-            c.control.heading_deg = heading_rad.to_degrees();
-            c.control.airspeed_mps = airspeed_mps;
-        }
-        Pilot::Controller(Mode::Level { heading_rad }) => {
-            c.control.mode = ModeName::Level;
-            c.control.heading_deg = heading_rad.to_degrees();
-        }
-        // The world flies the open-loop schedule itself and ignores the child's commands.
-        Pilot::OpenLoop => c.control.mode = ModeName::Level,
-        Pilot::Controller(other) => {
-            return Err(HilError::Setup(format!(
-                "hil flies cruise, level, range and open-loop pilots; the child has no {} mode",
-                other.name()
-            )));
-        }
-    }
-    c.gains = GainsConfig::from_gains(&world.gains);
-    c.estimator = world.estimator;
-    c.setpoint = world
-        .schedule
-        .setpoints
-        .iter()
-        .map(|s| SetPointToml {
-            t_s: s.t_s,
-            altitude_m: s.altitude_m,
-            heading_deg: s.heading_rad.map(f64::to_degrees),
-            airspeed_mps: s.airspeed_mps,
-        })
-        .collect();
-    // In the air from the start: arm as soon as the sensors have been good for 0.3 s.
-    c.failsafe.release_s = 0.3;
-    // The tube is never at rest in a flight that starts in the air: no zero offset to take.
-    c.failsafe.pitot.calibration_samples = 0;
-    // The child shares the machine with the world and its tests, often without the
-    // privileges SCHED_FIFO needs.
-    c.failsafe.arm_without_realtime = true;
-    c.log = Some(LogConfig {
-        path: log.display().to_string(),
-    });
-    Ok(c)
 }
 
 /// The flight `config` with the realistic sensors' barometer removed: what a
@@ -415,7 +182,7 @@ pub fn run(aircraft: &Aircraft, config: &HilConfig) -> Result<HilReport, HilErro
     std::os::unix::fs::symlink(&gps_pts, &gps_link)
         .map_err(|e| HilError::Setup(format!("{}: {e}", gps_link.display())))?;
     let gps_name = gps_link.display().to_string();
-    let mut fly = fly_config(
+    let mut fly = child::fly_config(
         &gps_name,
         &ahrs_name,
         &pitot_name,
