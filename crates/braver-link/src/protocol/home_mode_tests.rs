@@ -47,17 +47,14 @@ fn flying() -> Snapshot {
 fn set_home_here_or_at_a_position_goes_to_the_loop_and_is_acknowledged_on_its_outcome() {
     let origin = Home::default();
     let mut g = ground();
-    let here = long(
-        MavCmd::MAV_CMD_DO_SET_HOME,
-        [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-    );
+    let here = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
     // No position yet: refused at once, with the reason.
-    let out = recv(&mut g, here.clone(), 0.0);
+    let out = command(&mut g, MavCmd::MAV_CMD_DO_SET_HOME, here);
     assert_eq!(out.acks[0].result, MavResult::MAV_RESULT_DENIED);
     assert_eq!(texts(&out), ["set home here refused: no GPS position"]);
     // "Here": where the airplane is, above mean sea level; acknowledged when the loop says.
     g.snapshot(flying());
-    let out = recv(&mut g, here, 0.0);
+    let out = command(&mut g, MavCmd::MAV_CMD_DO_SET_HOME, here);
     assert!(out.acks.is_empty());
     let (token, GroundCommand::SetHome(h)) = out.commands[0] else {
         panic!("{:?}", out.commands)

@@ -97,6 +97,21 @@ fn frame_number(f: MavFrame) -> u8 {
 impl Inbound {
     /// The normalised form of a decoded message.
     pub fn of(msg: MavMessage) -> Inbound {
+        // MISSION_ITEM_INT and the deprecated MISSION_ITEM differ only in their position (1e-7
+        // degrees or degrees): one list of the fields for both.
+        macro_rules! item {
+            ($i:ident, $position:expr) => {
+                Inbound::Item(Item {
+                    seq: $i.seq,
+                    target_system: $i.target_system,
+                    command: cmd_number($i.command),
+                    frame: frame_number($i.frame),
+                    params: [$i.param1, $i.param2, $i.param3, $i.param4],
+                    position: $position,
+                    mission_type: $i.mission_type as u32 as u8,
+                })
+            };
+        }
         match msg {
             MavMessage::COMMAND_LONG(c) => Inbound::Command(Command {
                 number: cmd_number(c.command),
@@ -117,24 +132,11 @@ impl Inbound {
                 base_mode: m.base_mode as u32 as u8,
                 custom_mode: m.custom_mode,
             },
-            MavMessage::MISSION_ITEM_INT(i) => Inbound::Item(Item {
-                seq: i.seq,
-                target_system: i.target_system,
-                command: cmd_number(i.command),
-                frame: frame_number(i.frame),
-                params: [i.param1, i.param2, i.param3, i.param4],
-                position: [f64::from(i.x) / 1e7, f64::from(i.y) / 1e7, f64::from(i.z)],
-                mission_type: i.mission_type as u32 as u8,
-            }),
-            MavMessage::MISSION_ITEM(i) => Inbound::Item(Item {
-                seq: i.seq,
-                target_system: i.target_system,
-                command: cmd_number(i.command),
-                frame: frame_number(i.frame),
-                params: [i.param1, i.param2, i.param3, i.param4],
-                position: [i.x, i.y, i.z].map(f64::from),
-                mission_type: i.mission_type as u32 as u8,
-            }),
+            MavMessage::MISSION_ITEM_INT(i) => item!(
+                i,
+                [f64::from(i.x) / 1e7, f64::from(i.y) / 1e7, f64::from(i.z)]
+            ),
+            MavMessage::MISSION_ITEM(i) => item!(i, [i.x, i.y, i.z].map(f64::from)),
             MavMessage::PARAM_SET(p) => Inbound::ParamSet {
                 target_system: p.target_system,
                 id: p.param_id.to_str().unwrap_or("").to_string(),

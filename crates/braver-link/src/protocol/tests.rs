@@ -39,7 +39,12 @@ pub(super) fn recv(g: &mut Ground, m: MavMessage, now_s: f64) -> Out {
 
 /// COMMAND_LONG `command` with `params` from the ground station, received at 0 s.
 pub(super) fn command(g: &mut Ground, command: MavCmd, params: [f32; 7]) -> Out {
-    recv(g, long(command, params), 0.0)
+    command_at(g, command, params, 0.0)
+}
+
+/// [`command`] received at `now_s`.
+pub(super) fn command_at(g: &mut Ground, command: MavCmd, params: [f32; 7], now_s: f64) -> Out {
+    recv(g, long(command, params), now_s)
 }
 
 pub(super) fn long(command: MavCmd, params: [f32; 7]) -> MavMessage {
@@ -349,21 +354,17 @@ fn an_upload_asks_the_sender_for_each_item_home_first_and_keeps_every_item() {
     assert_eq!((it.target_system, it.target_component), (255, 190));
     assert_eq!((it.current, it.autocontinue), (0, 1));
     // DO_SET_MISSION_CURRENT to the speed change makes the loiter (nav item 1) current.
-    let out = recv(
+    let out = command_at(
         &mut g,
-        long(
-            MavCmd::MAV_CMD_DO_SET_MISSION_CURRENT,
-            [2.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-        ),
+        MavCmd::MAV_CMD_DO_SET_MISSION_CURRENT,
+        [2.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
         3.0,
     );
     assert_eq!(out.commands[0].1, GroundCommand::SetCurrentItem(1));
-    let out = recv(
+    let out = command_at(
         &mut g,
-        long(
-            MavCmd::MAV_CMD_DO_SET_MISSION_CURRENT,
-            [9.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-        ),
+        MavCmd::MAV_CMD_DO_SET_MISSION_CURRENT,
+        [9.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
         3.0,
     );
     assert_eq!(out.acks[0].result, MavResult::MAV_RESULT_DENIED);
@@ -673,19 +674,16 @@ fn reposition_and_orbit_circle_the_point_asked() {
 #[test]
 fn guided_circles_where_the_airplane_is_and_shows_as_guided() {
     let mut g = ground();
-    let set_guided = long(
-        MavCmd::MAV_CMD_DO_SET_MODE,
-        [1.0, 15.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-    );
+    let guided = [1.0, 15.0, 0.0, 0.0, 0.0, 0.0, 0.0];
     // No position yet: refused.
-    let out = recv(&mut g, set_guided.clone(), 0.0);
+    let out = command(&mut g, MavCmd::MAV_CMD_DO_SET_MODE, guided);
     assert_eq!(out.acks[0].result, MavResult::MAV_RESULT_DENIED);
     g.snapshot(Snapshot {
         mode: 1,
         pos_ned_m: [120.0, -40.0, -50.0],
         ..Snapshot::default()
     });
-    let out = recv(&mut g, set_guided, 0.0);
+    let out = command(&mut g, MavCmd::MAV_CMD_DO_SET_MODE, guided);
     let GroundCommand::LoiterAt { circle, altitude_m } = out.commands[0].1 else {
         panic!("{:?}", out.commands)
     };
