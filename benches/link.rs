@@ -3,13 +3,12 @@
 //! published, commands polled); and one simulated second (100 cycles) with no link and with a
 //! live link thread sending its telemetry over UDP.
 
+use braver_flight::Home;
 use braver_flight::host::ground::{LinkLossAction, LinkWatchdog};
-use braver_flight::{Gains, Home};
 use braver_link::link::encode;
-use braver_link::params::Params;
 use braver_link::snapshot::{Snapshot, queues};
 use braver_link::telemetry::{Rates, attitude, global_position};
-use braver_link::{Link, LinkConfig, LinkUrl};
+use braver_link::{Link, LinkUrl};
 use braver_sim::link::{GroundSide, run_linked};
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
@@ -61,18 +60,11 @@ fn bench_link(c: &mut Criterion) {
     let sink = std::net::UdpSocket::bind("127.0.0.1:0").expect("a loopback port");
     let (loop_end, link_end) = queues();
     let link = Link::spawn(
-        LinkConfig {
-            url: LinkUrl::UdpOut(sink.local_addr().expect("bound")),
-            rates: Rates { hz: [50.0; 9] },
+        support::link_config(
+            LinkUrl::UdpOut(sink.local_addr().expect("bound")),
+            Rates { hz: [50.0; 9] },
             home,
-            params: Params {
-                gains: Gains::default(),
-                airspeed_mps: 7.0,
-                altitude_m: 50.0,
-            },
-            mission: Default::default(),
-            min_altitude_m: 10.0,
-        },
+        ),
         link_end,
     )
     .expect("a UDP link");

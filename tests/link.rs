@@ -5,13 +5,13 @@
 //! wall time.
 
 use braver_dynamics::Aircraft;
-use braver_flight::Gains;
 use braver_flight::host::ground::{LinkLossAction, LinkWatchdog};
-use braver_link::params::Params;
 use braver_link::snapshot::{SNAPSHOT_SLOTS, queues};
 use braver_link::telemetry::Rates;
-use braver_link::{Link, LinkConfig, LinkUrl};
+use braver_link::{Link, LinkUrl};
 use braver_sim::link::{GroundSide, run_linked};
+
+mod support;
 
 fn watchdog() -> LinkWatchdog {
     LinkWatchdog::new(2.0, LinkLossAction::Return)
@@ -24,22 +24,18 @@ fn an_absent_stalled_or_unheard_link_changes_nothing_in_the_loop() {
         duration_s: 5.0,
         ..braver_sim::SimConfig::default()
     };
-    let (alone, none) = run_linked(&aircraft, &config, None, false, |_| {}, || false).unwrap();
+    // The flight with the link's loop side `ground` (or none), nothing observed or stopped.
+    let fly = |ground: Option<&mut GroundSide>| {
+        run_linked(&aircraft, &config, ground, false, |_| {}, || false).unwrap()
+    };
+    let (alone, none) = fly(None);
     assert_eq!(none.cycles, 500);
     assert_eq!(alone.samples.len(), 500);
 
     // Stalled: the link's end is held but never read.
     let (loop_end, _stalled_link_end) = queues();
     let mut ground = GroundSide::new(loop_end, watchdog());
-    let (stalled, c) = run_linked(
-        &aircraft,
-        &config,
-        Some(&mut ground),
-        false,
-        |_| {},
-        || false,
-    )
-    .unwrap();
+    let (stalled, c) = fly(Some(&mut ground));
     assert_eq!(c.cycles, 500);
     assert_eq!(stalled.samples, alone.samples);
     // The snapshot ring took its 256 and the loop dropped the rest instead of waiting.
@@ -52,31 +48,16 @@ fn an_absent_stalled_or_unheard_link_changes_nothing_in_the_loop() {
     drop(silent);
     let (loop_end, link_end) = queues();
     let link = Link::spawn(
-        LinkConfig {
-            url: LinkUrl::UdpOut(format!("127.0.0.1:{port}").parse().unwrap()),
-            rates: Rates::default(),
-            home: Default::default(),
-            params: Params {
-                gains: Gains::default(),
-                airspeed_mps: 7.0,
-                altitude_m: 50.0,
-            },
-            mission: Default::default(),
-            min_altitude_m: 10.0,
-        },
+        support::link_config(
+            LinkUrl::UdpOut(format!("127.0.0.1:{port}").parse().unwrap()),
+            Rates::default(),
+            Default::default(),
+        ),
         link_end,
     )
     .unwrap();
     let mut ground = GroundSide::new(loop_end, watchdog());
-    let (unheard, c) = run_linked(
-        &aircraft,
-        &config,
-        Some(&mut ground),
-        false,
-        |_| {},
-        || false,
-    )
-    .unwrap();
+    let (unheard, c) = fly(Some(&mut ground));
     let stats = link.stop();
     assert_eq!(c.cycles, 500);
     assert_eq!(unheard.samples, alone.samples);

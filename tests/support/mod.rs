@@ -1,7 +1,7 @@
 //! Set-up shared by the integration tests and the flight, guidance and link benches: the
 //! Braver's flight core in the air at its 7 m/s trim and the configuration it starts from, a
 //! measurement of steady flight and one of a manoeuvre, a mission through points about home,
-//! and the `braver` binary run as a user runs it. Included with `#[path]` (not every user needs
+//! the ground link's configuration, and the `braver` binary run as a user runs it. Included with `#[path]` (not every user needs
 //! every function).
 #![allow(dead_code)]
 
@@ -72,6 +72,28 @@ pub fn manoeuvre() -> (Mode, Measurement) {
         vel_ned_mps: Vector3::new(7.0, 0.5, -0.2),
     };
     (mode, m)
+}
+
+/// The ground link of the tests and benches: to `url` at `rates` about `home`, its parameters
+/// the default gains and the 7 m/s, 50 m cruise, no mission, 10 m the lowest altitude a
+/// command may ask.
+pub fn link_config(
+    url: braver_link::LinkUrl,
+    rates: braver_link::telemetry::Rates,
+    home: Home,
+) -> braver_link::LinkConfig {
+    braver_link::LinkConfig {
+        url,
+        rates,
+        home,
+        params: braver_link::params::Params {
+            gains: Gains::default(),
+            airspeed_mps: 7.0,
+            altitude_m: 50.0,
+        },
+        mission: Default::default(),
+        min_altitude_m: 10.0,
+    }
 }
 
 /// Steady flight at 7 m/s on `course_rad`, wings level at the trim pitch, at `pos_ned_m`,
