@@ -43,8 +43,8 @@ fn every_built_in_scenario_flies_in_hil() {
 
 /// The set-point schedule of `attitude-steps` (heading +30° at 5 s) flown by the simulator and
 /// by the `fly` child on the same world: the two flights agree within 0.3 m of altitude, 4° of
-/// heading and bank and 0.5 m/s of airspeed at every 0.1 s (measured: 0.11 m, 1.8°, 2.0°,
-/// 0.26 m/s). They differ by the child's
+/// heading, 5.5° of bank and 0.5 m/s of airspeed at every 0.1 s (the bank's bound below). They
+/// differ by the child's
 /// real-time phase against the world's sensor instants (up to a cycle) and its start-up delay
 /// (the child's schedule counts from its loop's start).
 #[test]
