@@ -6,6 +6,33 @@ cd "$(dirname "$0")/.."
 # Each stage prints the seconds since the start, so that a slow CI run says where it went.
 stage() { echo "== [$SECONDS s] $*"; }
 
+# The Python tests' packages (the module's dependencies and its test extra, read from
+# python/pyproject.toml) download and install in the background while the Rust stages build:
+# the wait on the network and the unpacking overlap the compiling, and the Python stage below
+# then installs only the module. With a Python older than 3.11 (no tomllib) nothing is
+# prefetched and that stage installs them all.
+venv="target/test-venv"
+rm -rf "$venv"
+python3 -m venv "$venv"
+prefetch_pid=""
+if "$venv/bin/python" - > target/test-requirements.txt <<'PY'
+import sys
+try:
+    import tomllib
+except ModuleNotFoundError:
+    sys.exit(1)
+with open("python/pyproject.toml", "rb") as f:
+    project = tomllib.load(f)["project"]
+print("\n".join(project["dependencies"] + project["optional-dependencies"]["test"]))
+PY
+then
+  "$venv/bin/python" -m pip install --quiet -r target/test-requirements.txt \
+    > target/test-prefetch.log 2>&1 &
+  prefetch_pid=$!
+  # A failed stage ends the script: the prefetch goes with it.
+  trap 'kill "$prefetch_pid" 2>/dev/null || true' EXIT
+fi
+
 stage "cargo fmt"
 cargo fmt --all -- --check
 stage "cargo clippy"
@@ -32,16 +59,23 @@ if [ "${FUZZ_SECONDS:-0}" != "0" ]; then
   bash scripts/fuzz-ci.sh
 fi
 
-stage "python: build the module into a fresh virtual environment and run pytest"
-venv="target/test-venv"
-rm -rf "$venv"
-python3 -m venv "$venv"
-"$venv/bin/python" -m pip install --quiet --upgrade pip
-# The wheel without debug info (the release profile keeps it for profiling benches).
-CARGO_PROFILE_RELEASE_DEBUG=0 "$venv/bin/python" -m pip install --quiet "./python[test]"
+stage "python: build the module into the virtual environment and run pytest"
+if [ -n "$prefetch_pid" ] && ! wait "$prefetch_pid"; then
+  cat target/test-prefetch.log
+  exit 1
+fi
+trap - EXIT
+# The module in cargo's dev profile, as `cargo test` built the crates above: what the two builds
+# share (the dependencies with the same features, the build scripts) is compiled once, and the
+# flight and simulation crates are optimised in that profile too (Cargo.toml). A release build
+# compiled the whole tree a second time, with optimisations, for tests that spend most of their
+# time in Python, in the oracles and on the wall clock.
+MATURIN_PEP517_ARGS="--profile dev" "$venv/bin/python" -m pip install --quiet "./python[test]"
 # The real MAVProxy for the ground-link tests, without the 0.6 GB of vtk and opencv its
 # package declares for its map and camera modules (the tests load only its console modules).
 "$venv/bin/python" -m pip install --quiet --no-deps "mavproxy>=1.8.75"
-# The slowest tests are named in the log, so a slow CI run says where its Python time went.
-(cd python/tests && ../../"$venv"/bin/python -m pytest -q --durations=15 .)
+# Two pytest workers (pytest-xdist): many tests wait on real time (flights paced by the wall
+# clock, ground stations, subprocesses), so two keep both cores busy. The slowest tests are
+# named in the log, so a slow CI run says where its Python time went.
+(cd python/tests && ../../"$venv"/bin/python -m pytest -q -n 2 --durations=15 .)
 stage "done"
