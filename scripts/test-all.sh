@@ -32,6 +32,14 @@ then
   # A failed stage ends the script: the prefetch goes with it.
   trap 'kill "$prefetch_pid" 2>/dev/null || true' EXIT
 fi
+prefetch_done() {
+  if [ -n "$prefetch_pid" ] && ! wait "$prefetch_pid"; then
+    cat target/test-prefetch.log
+    exit 1
+  fi
+  prefetch_pid=""
+  trap - EXIT
+}
 
 stage "cargo fmt"
 cargo fmt --all -- --check
@@ -41,6 +49,10 @@ stage "cargo test"
 # The Python module's crate has no Rust tests (pytest tests it below, and clippy checks it above):
 # building it here would compile pyo3, numpy and a second feature set of the braver library in
 # debug only to run nothing.
+cargo test --workspace --exclude braver-python --no-run
+# The hardware-in-the-loop tests fly on the wall clock: the install must not share the two cores
+# with them (on a loaded machine they miss the sensors' deadlines).
+prefetch_done
 cargo test --workspace --exclude braver-python
 stage "the onboard binary compiles for aarch64 (static musl; rustup target, Zig from PyPI)"
 # A check, not a build: an optimised cross build of the binary takes longer than CI can spare.
@@ -60,11 +72,6 @@ if [ "${FUZZ_SECONDS:-0}" != "0" ]; then
 fi
 
 stage "python: build the module into the virtual environment and run pytest"
-if [ -n "$prefetch_pid" ] && ! wait "$prefetch_pid"; then
-  cat target/test-prefetch.log
-  exit 1
-fi
-trap - EXIT
 # The module in cargo's dev profile, as `cargo test` built the crates above: what the two builds
 # share (the dependencies with the same features, the build scripts) is compiled once, and the
 # flight and simulation crates are optimised in that profile too (Cargo.toml). A release build
