@@ -39,7 +39,6 @@ if ! "$venv/bin/python" -c "import ziglang" 2>/dev/null \
     || [[ "$("$venv/bin/cargo-zigbuild" --version 2>/dev/null)" != "cargo-zigbuild $CARGO_ZIGBUILD_VERSION" ]]; then
     echo "installing ziglang $ZIGLANG_VERSION and cargo-zigbuild $CARGO_ZIGBUILD_VERSION into $venv"
     python3 -m venv "$venv"
-    "$venv/bin/python" -m pip install --quiet --upgrade pip
     "$venv/bin/python" -m pip install --quiet "ziglang==$ZIGLANG_VERSION" "cargo-zigbuild==$CARGO_ZIGBUILD_VERSION"
 fi
 # cargo-zigbuild runs Zig as `python3 -m ziglang`: the venv's python3 must come first.
