@@ -101,7 +101,9 @@ fn a_scenario_flown_by_sim_and_by_hil_agrees() {
     // Bank differs most while the heading steps roll the airplane, by the roll rate times the
     // real-time offset between the two runs. The lifting line's roll damping (C_lp −0.51
     // against strip theory's −0.73) makes the roll rate per aileron 1.43 times what it was:
-    // measured 4.20° and 4.37° in two runs on a loaded machine (2.02° in one run before).
+    // measured 2.30°, 2.49° and 2.51° in three runs on an idle machine, 4.20° and 4.37° in two
+    // on one loaded by other builds, where the child starts later against the world (2.02° in
+    // one run before). The bound is the loaded machine's, since CI's may be.
     assert!(worst[2] <= 5.5, "bank {worst:?}");
     assert!(worst[3] <= 0.5, "airspeed {worst:?}");
 }
