@@ -19,6 +19,20 @@ fn the_main_job_needs_no_flags() {
 }
 
 #[test]
+fn the_main_job_flies_without_its_barometer_on_the_gps_altitude() {
+    let (ok, out, err) = braver(&["sim", "--no-baro"]);
+    assert!(ok, "{err}");
+    assert!(out.contains(", 0 barometer reads (BMP280"), "{out}");
+    let (ok, json, err) = braver(&["sim", "--no-baro", "--json"]);
+    assert!(ok, "{err}");
+    let summary: serde_json::Value = serde_json::from_str(&json).unwrap();
+    let alt = summary["hold_rms_altitude_error_m"].as_f64().unwrap();
+    // Measured 1.21 m (seed 1): the GPS's slow vertical error (σ 3 m, 30 s) is the altitude
+    // now, against 0.34 m on the barometer.
+    assert!((alt - 1.21).abs() < 0.02, "{alt}");
+}
+
+#[test]
 fn a_logged_flight_replays_identically() {
     let dir = std::env::temp_dir();
     let log = dir.join(format!("braver-cli-{}.mcap", std::process::id()));

@@ -89,6 +89,7 @@ class Simulator:
         integrator: Optional[str] = None,
         sensors: Optional[bool] = None,
         sensor_model: Optional[str] = None,
+        barometer: Optional[bool] = None,
     ) -> None: ...
     def reset(self) -> None: ...
     def step(self, n: int = 1, controls: Optional[Mapping[str, float]] = None) -> Optional[dict[str, Any]]: ...
@@ -134,6 +135,7 @@ def simulate(
     integrator: Optional[str] = None,
     sensors: Optional[bool] = None,
     sensor_model: Optional[str] = None,
+    barometer: Optional[bool] = None,
 ) -> _Arrays: ...
 def replay(
     log_path: _Path,

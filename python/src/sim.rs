@@ -17,7 +17,7 @@ use crate::args;
 /// given as keywords applied onto it (`duration_s`, `airspeed_mps`, `bank_deg`, `pitch_deg`,
 /// `pilot`, `climb_m`, `heading_deg`, `wind_ned_mps`, `turbulence_w20_mps`, `seed`,
 /// `rotational_gusts`, `physics_rate_hz`, `control_rate_hz`, `integrator`, `sensors`,
-/// `sensor_model`: `braver.flight_options()` lists them with their flags, units, docs and
+/// `sensor_model`, `barometer`: `braver.flight_options()` lists them with their flags, units, docs and
 /// defaults; `None` leaves one as the scenario has it). With `sensors` the controller flies on
 /// the simulated GPS, AHRS and Pitot bytes read back through the flight parsers (the `est_*`
 /// columns are what it saw); without, on the true state. With `log_path` the flight is also

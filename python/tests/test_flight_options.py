@@ -4,6 +4,7 @@ exactly them, and a scenario reads the same from Python as from its TOML file.""
 
 import ast
 import pathlib
+import numpy as np
 import pytest
 
 try:
@@ -31,7 +32,7 @@ def _stub_keywords(name, method=None):
 
 def test_the_stubs_list_the_tables_options_in_its_order():
     table = [o["keyword"] for o in braver.flight_options()]
-    assert len(table) == 16
+    assert len(table) == 17
     assert _stub_keywords("simulate") == table
     assert _stub_keywords("Simulator", "__init__") == table
 
@@ -89,6 +90,7 @@ def test_a_scenario_reads_the_same_from_python_as_from_its_toml(name):
         ("wind_ned_mps", "1,2,3", TypeError, r"^wind_ned_mps must be a sequence of three numbers"),
         ("pilot", "", ValueError, r"^--pilot \(pilot\) must be cruise, level, auto, loiter, return, open-loop or range, got \"\""),
         ("sensors", 1, TypeError, r"^sensors must be a bool, got int"),
+        ("barometer", "no", TypeError, r"^barometer must be a bool, got str"),
     ],
 )
 def test_a_bad_option_is_refused_by_name_before_it_flies(keyword, value, error, message):
@@ -96,3 +98,15 @@ def test_a_bad_option_is_refused_by_name_before_it_flies(keyword, value, error, 
         braver.simulate(**{keyword: value})
     with pytest.raises(error, match=message):
         braver.Simulator(**{keyword: value})
+
+
+def test_the_barometer_is_an_option():
+    # The realistic sensors without their BMP280: the GPS's slow vertical error is the altitude
+    # (1.21 m rms over the main job's last 5 s, seed 1, as `braver sim --no-baro` flies it).
+    (o,) = [o for o in braver.flight_options() if o["keyword"] == "barometer"]
+    assert (o["flag"], o["field"], o["default"]) == ("--no-baro", "sensors.barometer", True)
+    r = braver.simulate(barometer=False)
+    late = r["t_s"] > r["t_s"][-1] - 5.0
+    rms = float(np.sqrt(np.mean((-r["down_m"][late] - 50.0) ** 2)))
+    assert rms == pytest.approx(1.21, abs=0.02)
+    assert braver.scenario("upset-recovery")["sensors"]["barometer"] is True

@@ -22,6 +22,7 @@ use crate::config::{Pilot, SimConfig};
 use crate::pilot::schedule::{ControlStep, Schedule};
 use crate::world::airframe::WorldAirframe;
 use crate::world::disturbance::Disturbance;
+use crate::world::sensor_models::RealisticModel;
 use crate::world::sensors::SensorModel;
 use braver_dynamics::Airframe;
 use braver_dynamics::toml_location::{FileError, TomlSpot, read_text};
@@ -543,7 +544,11 @@ impl Scenario {
             within(field, v, 0.0, hi, "")?;
         }
         let model = match s.model.as_str() {
-            "realistic" => SensorModel::default(),
+            "realistic" => {
+                let mut m = RealisticModel::default();
+                m.baro.enabled = s.barometer;
+                SensorModel::Realistic(m)
+            }
             "white" => SensorModel::White(s.noise()),
             other => {
                 return Err((
@@ -610,6 +615,25 @@ mod tests {
             let back = Scenario::from_toml_str(&s.to_toml(), Path::new("x.toml")).unwrap();
             assert_eq!(back, s, "{name}");
         }
+    }
+
+    #[test]
+    fn a_scenario_flies_the_realistic_sensors_without_their_barometer() {
+        let text = "name = \"x\"\n[sensors]\nbarometer = false\n";
+        let s = Scenario::from_toml_str(text, Path::new("s.toml")).unwrap();
+        let Some(SensorModel::Realistic(m)) = s.config().unwrap().sensors else {
+            panic!("the realistic model");
+        };
+        assert!(!m.baro.enabled);
+        // Everything else is the main job's, which flies the barometer.
+        let mut without = SimConfig::default();
+        if let Some(SensorModel::Realistic(m)) = without.sensors.as_mut() {
+            assert!(m.baro.enabled);
+            m.baro.enabled = false;
+        }
+        assert_eq!(s.config().unwrap(), without);
+        let back = Scenario::from_toml_str(&s.to_toml(), Path::new("x.toml")).unwrap();
+        assert_eq!(back, s);
     }
 
     #[test]

@@ -179,7 +179,7 @@ const INTEGRATORS: [&str; 2] = ["rk4", "adams-bashforth-3"];
 const SENSOR_MODELS: [&str; 2] = ["realistic", "white"];
 
 /// Every option, in the order `--help` lists them.
-pub const OVERRIDES: [Override; 16] = [
+pub const OVERRIDES: [Override; 17] = [
     Override {
         keyword: "duration_s",
         flag: "--duration",
@@ -359,6 +359,17 @@ pub const OVERRIDES: [Override; 16] = [
               latency, the AHRS filter's lean, Pitot offset and lag) or white (white noise only)",
         set: |s, v| s.sensors.model = name(v).into(),
         get: |s| Value::Name(s.sensors.model.clone()),
+    },
+    Override {
+        keyword: "barometer",
+        flag: "--no-baro",
+        field: "sensors.barometer",
+        unit: "",
+        kind: Kind::Switch(false),
+        doc: "Fly the realistic sensors without their barometer (the GPS holds the altitude, as \
+              in a hardware-in-the-loop run)",
+        set: |s, v| s.sensors.barometer = boolean(v),
+        get: |s| Value::Bool(s.sensors.barometer),
     },
 ];
 

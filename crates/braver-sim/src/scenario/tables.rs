@@ -205,6 +205,9 @@ pub struct SensorsToml {
     pub simulated: bool,
     /// `realistic` or `white`.
     pub model: String,
+    /// The realistic sensors' BMP280 barometer (false: none, the GPS holds the altitude, as
+    /// in a hardware-in-the-loop run; the white model has none either way).
+    pub barometer: bool,
     /// GPS position, m.
     pub gps_position_m: f64,
     /// GPS velocity, m/s.
@@ -225,6 +228,7 @@ impl Default for SensorsToml {
         Self {
             simulated: true,
             model: "realistic".into(),
+            barometer: true,
             gps_position_m: n.gps_position_m,
             gps_velocity_mps: n.gps_velocity_mps,
             ahrs_angle_deg: n.ahrs_angle_rad.to_degrees(),
