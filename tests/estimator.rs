@@ -364,7 +364,7 @@ fn the_main_job_flies_on_the_realistic_sensors_and_the_estimator() {
     // die's temperature drift, which the GPS pulls out only over minutes; the airspeed error is
     // the Pitot's (scale 0.95 and a +4.8 Pa offset drawn for this seed).
     assert!((alt - 0.34).abs() < 0.05, "{alt}");
-    assert!((bank.to_degrees() - 0.37).abs() < 0.1, "{bank}");
+    assert!((bank.to_degrees() - 0.37).abs() < 0.03, "{bank}");
     assert!((speed - 0.47).abs() < 0.05, "{speed}");
 }
 
@@ -526,7 +526,7 @@ fn loiter_flies_its_radius_on_the_estimate() {
         (name, want_m, t, e)
     }) {
         assert!((t[0] - e[0]).abs() < 0.2, "{name}: {t:?} {e:?}");
-        assert!((t[0] - want_m).abs() < 0.5, "{name}: {t:?}");
+        assert!((t[0] - want_m).abs() < 0.05, "{name}: {t:?}");
         assert!(
             (t[1] - e[1]).hypot(t[2] - e[2]) < 4.0,
             "{name}: {t:?} {e:?}"

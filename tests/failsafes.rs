@@ -329,7 +329,7 @@ fn without_gps_and_pitot_the_blind_loiter_holds_the_trim_airspeed() {
     // (7.1 to 8.0 in the turbulence), far from the stall and from a dive. (7.86 m/s when the
     // estimator's tilt walked as slowly as its heading, so the pitch flown kept more of the
     // AHRS's lean; 8.1 m/s while the attitude law's yaw row still drove the rudder.)
-    assert!((mean_v - 7.56).abs() < 0.2, "{mean_v}");
+    assert!((mean_v - 7.56).abs() < 0.05, "{mean_v}");
     assert!(v_range[0] > 6.5 && v_range[1] < 9.5, "{v_range:?}");
     assert!((mean_bank_deg - 15.0).abs() < 2.0, "{mean_bank_deg}");
     // The trim pitch at a 15° bank: a slow sink, not a dive.

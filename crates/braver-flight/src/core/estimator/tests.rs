@@ -184,25 +184,24 @@ fn the_pitot_update_s_jacobian_equals_finite_differences() {
     }
 }
 
-#[test]
-fn the_angle_of_attack_in_a_banked_turn_does_not_turn_the_heading() {
-    // 60 s without GPS in a steady 20° right turn at 7 m/s (0.51 rad/s) at 6° angle of attack,
-    // the AHRS, the accelerometers and the barometer exact. The angle of attack is not
-    // measured, so the heading correction stays at 0.0014° and the wind within 0.001 m/s of
-    // the truth (measured). Taking the horizontal air velocity along the body x axis, as the
-    // filter first did, reads the flight path's α sin φ = 2° off the nose's horizontal
-    // projection as a heading and wind error: 0.80° and 0.10 m/s there.
+/// 60 s without GPS in a steady 20° right turn at 7 m/s (0.51 rad/s) after 20 s of straight
+/// flight, at angle of attack `alpha` and sideslip `beta` (rad), the accelerometers and the
+/// barometer exact, the AHRS exact but for `lean` (rad, roll and pitch), which it takes within
+/// 3 s of the turn's start and holds. The heading correction at the end (degrees) and the wind
+/// estimate (the true wind is zero).
+fn steady_turn_without_gps(alpha: f64, beta: f64, lean: f64) -> (f64, Vector2<f64>) {
     let mut e = Estimator::new(EstimatorConfig::default());
     fly(&mut e, 0.0, 20.0, Vector3::zeros());
-    let (v_air, bank, alpha) = (7.0, 20f64.to_radians(), 6f64.to_radians());
+    let (v_air, bank) = (7.0, 20f64.to_radians());
     let rate = GRAVITY_MPS2 * libm::tan(bank) / v_air;
     let mut heading = 0.0f64;
     for t in 2001..=8000u64 {
         heading += rate * 0.01;
         let t_ns = t * 10_000_000;
-        // Wind axes banked about the flight path, the body pitched by α from them:
-        // R = R_wind · R_y(α), so a_body = V (cos α, 0, sin α).
+        // Wind axes banked about the flight path, the body yawed by β and pitched by α from
+        // them: R = R_wind · R_z(−β) · R_y(α), so a_body = V (cos α cos β, sin β, sin α cos β).
         let r = rotation(&Vector3::new(heading, 0.0, bank))
+            * Rotation3::from_euler_angles(0.0, 0.0, -beta)
             * Rotation3::from_euler_angles(0.0, alpha, 0.0);
         let (roll, pitch, yaw) = r.euler_angles();
         let euler = Vector3::new(yaw, pitch, roll);
@@ -211,13 +210,17 @@ fn the_angle_of_attack_in_a_banked_turn_does_not_turn_the_heading() {
             Vector3::new(-libm::sin(heading), libm::cos(heading), 0.0) * (rate * v_air);
         let f_body = r.inverse() * (centripetal - Vector3::new(0.0, 0.0, GRAVITY_MPS2));
         if t == 2001 {
-            let u = r.inverse() * a_ned;
-            assert!(
-                (libm::atan2(u.z, u.x) - alpha).abs() < 1e-12 && u.y.abs() < 1e-12,
-                "{u}"
+            let u = r.inverse() * a_ned / v_air;
+            let want = Vector3::new(
+                libm::cos(alpha) * libm::cos(beta),
+                libm::sin(beta),
+                libm::sin(alpha) * libm::cos(beta),
             );
+            assert!((u - want).norm() < 1e-12, "{u} against {want}");
         }
-        e.predict(t_ns, 0.01, &euler, &f_body);
+        let ramp = ((t - 2000) as f64 / 300.0).min(1.0);
+        let ahrs = euler + Vector3::new(0.0, lean, -lean) * ramp;
+        e.predict(t_ns, 0.01, &ahrs, &f_body);
         if t % 10 == 0 {
             e.update_airspeed(a_ned.norm());
         }
@@ -225,11 +228,37 @@ fn the_angle_of_attack_in_a_banked_turn_does_not_turn_the_heading() {
             e.update_baro(50.0);
         }
     }
-    let heading_err = e.att_err_rad.z.to_degrees();
+    assert_eq!(e.counters().pitot_rejected, 0);
+    (e.att_err_rad.z.to_degrees(), e.wind_ne_mps)
+}
+
+#[test]
+fn the_angle_of_attack_in_a_banked_turn_does_not_turn_the_heading() {
+    // At 6° angle of attack, no sideslip, exact sensors: the angle of attack is not measured,
+    // so the heading correction stays at 0.0014° and the wind within 0.001 m/s of the truth
+    // (measured). Taking the horizontal air velocity along the body x axis, as the filter first
+    // did, reads the flight path's α sin φ = 2° off the nose's horizontal projection as a
+    // heading and wind error: 0.80° and 0.10 m/s there.
+    let (heading_err, wind) = steady_turn_without_gps(6f64.to_radians(), 0.0, 0.0);
     assert!(
-        heading_err.abs() < 0.005,
+        (heading_err - 0.0014).abs() < 0.0005,
         "heading correction {heading_err}°"
     );
-    assert!(e.wind_ne_mps.norm() < 0.001, "wind {}", e.wind_ne_mps);
-    assert_eq!(e.counters().pitot_rejected, 0);
+    assert!(wind.norm() < 0.001, "wind {wind}");
+}
+
+#[test]
+fn what_a_steady_sideslip_and_a_held_lean_cost_without_gps() {
+    // The synthetic sideslip is a soft constraint: a steady 4° of sideslip (this airframe's in
+    // the GPS-loss loiter) pulls the heading correction by 2.11° over the 60 s (measured; 0.84°
+    // with the air velocity along the body x axis, which the angle of attack costs instead).
+    let (sideslip, _) = steady_turn_without_gps(6f64.to_radians(), 4f64.to_radians(), 0.0);
+    assert!((sideslip - 2.11).abs() < 0.05, "{sideslip}°");
+    // An AHRS that leans 3.5° in roll and pitch and holds it through the whole turn is beyond
+    // the tilt's random walk: its error goes into the velocity the filter integrates, and the
+    // heading drifts 20.9° (measured; 33° with the old air model and one slow walk). The cure
+    // is a filter that integrates the gyros itself rather than correcting the AHRS's attitude.
+    let (lean, _) =
+        steady_turn_without_gps(6f64.to_radians(), 4f64.to_radians(), 3.5f64.to_radians());
+    assert!((lean - 20.9).abs() < 0.5, "{lean}°");
 }
