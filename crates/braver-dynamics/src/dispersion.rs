@@ -77,8 +77,15 @@ impl Dispersion {
     /// ±0.5 chord), named, with why.
     pub fn first_violation(&self) -> Option<(String, String)> {
         let factor = |name: String, v: f64| {
-            (!(v.is_finite() && (0.1..=10.0).contains(&v)))
-                .then(|| (name, format!("must be a factor within 0.1..=10, got {v}")))
+            (!(v.is_finite() && (0.1..=10.0).contains(&v))).then(|| {
+                (
+                    name,
+                    format!(
+                        "must be a factor within 0.1..=10, got {}",
+                        crate::toml_location::show_number(v)
+                    ),
+                )
+            })
         };
         factor("mass_scale".into(), self.mass_scale)
             .or_else(|| factor("inertia_scale".into(), self.inertia_scale))

@@ -90,7 +90,13 @@ impl BaroCheckConfig {
             ),
         ] {
             if !(v.is_finite() && (lo..=hi).contains(&v)) {
-                return Some((name, format!("must be within {lo}..={hi}, got {v}")));
+                return Some((
+                    name,
+                    format!(
+                        "must be within {lo}..={hi}, got {}",
+                        braver_dynamics::toml_location::show_number(v)
+                    ),
+                ));
             }
         }
         None

@@ -43,7 +43,13 @@ impl BatteryConfig {
             ("failsafe.battery.timer_s", self.timer_s, 0.0, 120.0),
         ] {
             if !(v.is_finite() && (lo..=hi).contains(&v)) {
-                return Some((name, format!("must be within {lo}..={hi}, got {v}")));
+                return Some((
+                    name,
+                    format!(
+                        "must be within {lo}..={hi}, got {}",
+                        braver_dynamics::toml_location::show_number(v)
+                    ),
+                ));
             }
         }
         if self.return_v >= self.warn_v {

@@ -120,7 +120,13 @@ impl FailsafeConfig {
             ("failsafe.glide_throttle", self.glide_throttle, 0.0, 1.0),
         ] {
             if !(v.is_finite() && (lo..=hi).contains(&v)) {
-                return Some((name, format!("must be within {lo}..={hi}, got {v}")));
+                return Some((
+                    name,
+                    format!(
+                        "must be within {lo}..={hi}, got {}",
+                        braver_dynamics::toml_location::show_number(v)
+                    ),
+                ));
             }
         }
         if self.overrun_storm > 64 {

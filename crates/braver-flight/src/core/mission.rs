@@ -92,7 +92,12 @@ impl MissionItem {
 
     /// Checks the item's fields, naming the first one out of bounds.
     pub fn check(&self) -> Result<(), String> {
-        let bad = |field: &str, v: f64, what: &str| Err(format!("{field}: {what}, got {v}"));
+        let bad = |field: &str, v: f64, what: &str| {
+            Err(format!(
+                "{field}: {what}, got {}",
+                braver_dynamics::toml_location::show_number(v)
+            ))
+        };
         if self.command != NavCommand::ReturnToLaunch {
             if !(self.lat_deg.is_finite() && self.lat_deg.abs() <= 89.0) {
                 return bad("latitude", self.lat_deg, "must be within ±89°");

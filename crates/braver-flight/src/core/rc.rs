@@ -327,7 +327,13 @@ impl RcConfig {
             ("rc.transition_s", self.transition_s, 0.0, 10.0),
         ] {
             if !(v.is_finite() && (lo..=hi).contains(&v)) {
-                return Some((name.into(), format!("must be within {lo}..={hi}, got {v}")));
+                return Some((
+                    name.into(),
+                    format!(
+                        "must be within {lo}..={hi}, got {}",
+                        braver_dynamics::toml_location::show_number(v)
+                    ),
+                ));
             }
         }
         None

@@ -69,7 +69,10 @@ impl RangeLoop {
             (!(v.is_finite() && (lo..=hi).contains(&v))).then(|| {
                 (
                     name,
-                    format!("must be a number within {lo}..={hi}, got {v}"),
+                    format!(
+                        "must be a number within {lo}..={hi}, got {}",
+                        braver_dynamics::toml_location::show_number(v)
+                    ),
                 )
             })
         })

@@ -262,3 +262,32 @@ fn what_a_steady_sideslip_and_a_held_lean_cost_without_gps() {
         steady_turn_without_gps(6f64.to_radians(), 4f64.to_radians(), 3.5f64.to_radians());
     assert!((lean - 20.9).abs() < 0.5, "{lean}°");
 }
+
+#[test]
+fn a_setting_out_of_range_is_named_with_its_value_as_written() {
+    for (v, shown) in [
+        (1e300, "1e300"),
+        (f64::NAN, "NaN"),
+        (-1.0, "-1"),
+        (5e-324, "5e-324"),
+    ] {
+        let c = EstimatorConfig {
+            sideslip_sigma_rad: v,
+            ..EstimatorConfig::default()
+        };
+        let (name, why) = c.first_violation().unwrap();
+        assert_eq!(name, "estimator.sideslip_sigma_rad");
+        assert_eq!(why, format!("must be within 0.001..=1, got {shown}"));
+    }
+    for tilt in [f64::INFINITY, -0.1, 2.0] {
+        let c = EstimatorConfig {
+            tilt_walk_rad_per_rt_s: tilt,
+            ..EstimatorConfig::default()
+        };
+        assert_eq!(
+            c.first_violation().unwrap().0,
+            "estimator.tilt_walk_rad_per_rt_s"
+        );
+    }
+    assert_eq!(EstimatorConfig::default().first_violation(), None);
+}

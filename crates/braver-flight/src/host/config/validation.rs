@@ -41,7 +41,13 @@ impl FlyConfig {
             ),
         ] {
             if !(v.is_finite() && (lo..=hi).contains(&v)) {
-                return Some((name.into(), format!("must be within {lo}..={hi}, got {v}")));
+                return Some((
+                    name.into(),
+                    format!(
+                        "must be within {lo}..={hi}, got {}",
+                        braver_dynamics::toml_location::show_number(v)
+                    ),
+                ));
             }
         }
         for (name, d) in [
